@@ -1,0 +1,27 @@
+# Primary config. It names no experiment: choose one with +experiment=<name> (conf/experiment/).
+defaults:
+  - paths: default
+  - mlflow: default
+  - dataset: hermes_bo_360_090_090
+  - occlusion: default
+  - ties: default
+  - impute: default
+  - _self_
+
+experiment_name: adhoc   # MLflow experiment; every preset sets its own
+pipeline: [ingest]       # stage kinds to run, in pipelines/stages/
+datasets: null           # {id: dataset config} for multi-dataset experiments; else `dataset`
+seed: 0
+debug: null             # +debug=smoke shrinks any experiment to seconds
+force: false             # rerun every stage even when its cache entry is valid
+dag:
+  dry_run: false         # print the plan (stages, keys, cached or not) and exit
+
+hydra:
+  run:
+    dir: ${paths.output_dir}/hydra/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: ${paths.output_dir}/multirun/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.num}
+  job:
+    chdir: false

@@ -1,0 +1,6 @@
+# HERMES 2009 corridor bidirectional run bo-360-050-050, cm, 16 fps
+name: hermes_bo_360_050_050
+format: hermes_txt
+path: ${paths.data_dir}/hermes/corridor_bidirectional/bo-360-050-050.txt
+fps: null
+unit: null

@@ -1,0 +1,6 @@
+# HERMES 2009 corridor bidirectional run bot-360-075-075, cm, 16 fps
+name: hermes_bot_360_075_075
+format: hermes_txt
+path: ${paths.data_dir}/hermes/corridor_bidirectional/bot-360-075-075.txt
+fps: null
+unit: null

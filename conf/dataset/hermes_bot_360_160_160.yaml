@@ -1,0 +1,6 @@
+# HERMES 2009 corridor bidirectional run bot-360-160-160, cm, 16 fps
+name: hermes_bot_360_160_160
+format: hermes_txt
+path: ${paths.data_dir}/hermes/corridor_bidirectional/bot-360-160-160.txt
+fps: null
+unit: null

@@ -1,0 +1,6 @@
+# HERMES 2009 corridor bidirectional run bot-360-250-250, cm, 16 fps
+name: hermes_bot_360_250_250
+format: hermes_txt
+path: ${paths.data_dir}/hermes/corridor_bidirectional/bot-360-250-250.txt
+fps: null
+unit: null

@@ -1,0 +1,6 @@
+# HERMES 2009 corridor unidirectional run uo-050-180-180, cm, 16 fps
+name: hermes_uo_050_180_180
+format: hermes_txt
+path: ${paths.data_dir}/hermes/corridor_unidirectional/uo-050-180-180.txt
+fps: null
+unit: null

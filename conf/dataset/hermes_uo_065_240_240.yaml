@@ -1,0 +1,6 @@
+# HERMES 2009 corridor unidirectional run uo-065-240-240, cm, 16 fps
+name: hermes_uo_065_240_240
+format: hermes_txt
+path: ${paths.data_dir}/hermes/corridor_unidirectional/uo-065-240-240.txt
+fps: null
+unit: null

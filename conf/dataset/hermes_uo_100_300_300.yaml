@@ -1,0 +1,6 @@
+# HERMES 2009 corridor unidirectional run uo-100-300-300, cm, 16 fps
+name: hermes_uo_100_300_300
+format: hermes_txt
+path: ${paths.data_dir}/hermes/corridor_unidirectional/uo-100-300-300.txt
+fps: null
+unit: null

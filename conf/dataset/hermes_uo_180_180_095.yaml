@@ -1,0 +1,6 @@
+# HERMES 2009 bottleneck run uo-180-180-095, cm, 16 fps
+name: hermes_uo_180_180_095
+format: hermes_txt
+path: ${paths.data_dir}/hermes/bottleneck/uo-180-180-095.txt
+fps: null
+unit: null

@@ -1,0 +1,6 @@
+# Juelich bottleneck entrance (PeTrack headers, m, 25 fps)
+name: juelich_040_c_56_h
+format: petrack_txt
+path: ${paths.data_dir}/hermes/juelich_25fps/040_c_56_h-.txt
+fps: null
+unit: null

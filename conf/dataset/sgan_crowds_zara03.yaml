@@ -1,0 +1,6 @@
+# Social-GAN 4-column file crowds_zara03 (nominal 0.4 s steps)
+name: sgan_crowds_zara03
+format: sgan_txt
+path: ${paths.data_dir}/eth_ucy_sgan/all_data/crowds_zara03.txt
+fps: null
+unit: null

@@ -1,0 +1,6 @@
+# Social-GAN 4-column file students001 (nominal 0.4 s steps)
+name: sgan_students001
+format: sgan_txt
+path: ${paths.data_dir}/eth_ucy_sgan/all_data/students001.txt
+fps: null
+unit: null

@@ -1,0 +1,6 @@
+# Social-GAN 4-column file students003 (nominal 0.4 s steps)
+name: sgan_students003
+format: sgan_txt
+path: ${paths.data_dir}/eth_ucy_sgan/all_data/students003.txt
+fps: null
+unit: null

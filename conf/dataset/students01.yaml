@@ -1,0 +1,6 @@
+# UCY students01, vsp splines sampled at 2.5 Hz, Social-GAN metres
+name: students01
+format: ucy_vsp
+path: ${paths.data_dir}/ucy/students01/annotation.vsp
+fps: null
+unit: null

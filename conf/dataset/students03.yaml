@@ -1,0 +1,6 @@
+# UCY students03, vsp splines sampled at 2.5 Hz, Social-GAN metres
+name: students03
+format: ucy_vsp
+path: ${paths.data_dir}/ucy/students03/annotation.vsp
+fps: null
+unit: null

@@ -1,0 +1,6 @@
+# UCY zara02, vsp splines sampled at 2.5 Hz, Social-GAN metres
+name: zara02
+format: ucy_vsp
+path: ${paths.data_dir}/ucy/zara02/annotation.vsp
+fps: null
+unit: null

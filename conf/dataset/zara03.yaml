@@ -1,0 +1,6 @@
+# UCY zara03, vsp splines sampled at 2.5 Hz, Social-GAN metres
+name: zara03
+format: ucy_vsp
+path: ${paths.data_dir}/ucy/zara03/annotation.vsp
+fps: null
+unit: null

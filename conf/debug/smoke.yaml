@@ -1,0 +1,10 @@
+# @package _global_
+# Shrinks any experiment to seconds: few robots, few frames, one hypothesis.
+debug: smoke
+occlusion:
+  max_robots: 2
+  frame_stride: 16
+impute:
+  max_robots: 1
+  max_frames_per_robot: 2
+  hypotheses: 2

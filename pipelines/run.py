@@ -1,0 +1,106 @@
+"""Entry point: ``python -m pipelines.run +experiment=<name> [key=value ...]``.
+
+``run(cfg)`` is the testable core; ``main`` is the thin Hydra wrapper.
+"""
+
+from __future__ import annotations
+
+import shutil
+import sys
+from pathlib import Path
+
+import hydra
+from omegaconf import DictConfig, OmegaConf
+
+from crowdkit.errors import CrowdkitError
+from pipelines.config import PROJECT_ROOT, plain, require, selected_datasets
+from pipelines.dag import FIGURES, Runner, Stage, StageResult
+from pipelines.stages import builder
+
+
+def build_stages(cfg: DictConfig) -> list[Stage]:
+    stages: list[Stage] = []
+    for kind in require(cfg, "pipeline"):
+        stages.extend(builder(str(kind))(cfg))
+    return stages
+
+
+def print_plan(runner: Runner, stages: list[Stage]) -> None:
+    print(f"{'stage':48s} {'key':22s} status")
+    for stage, key, cached in runner.plan(stages):
+        print(f"{stage.name:48s} {key or '(after inputs)':22s} {'cached' if cached else 'to run'}")
+
+
+def publish_figures(results: dict[str, StageResult], reports_dir: Path) -> list[Path]:
+    """Copy every stage's figures to ``<reports_dir>/figures/<stage name>/``."""
+    written = []
+    for res in results.values():
+        src = res.out_dir / FIGURES
+        if not src.is_dir():
+            continue
+        dst = reports_dir / FIGURES / res.name
+        dst.mkdir(parents=True, exist_ok=True)
+        for fig in sorted(src.glob("*.png")):
+            shutil.copyfile(fig, dst / fig.name)
+            written.append(dst / fig.name)
+    return written
+
+
+def headline_metrics(cfg: DictConfig, results: dict[str, StageResult]) -> dict[str, float]:
+    """Parent-run metrics: each stage module may define ``summarize(cfg, results)``."""
+    import importlib
+
+    out: dict[str, float] = {}
+    for kind in cfg.pipeline:
+        module = importlib.import_module(f"pipelines.stages.{kind}")
+        if hasattr(module, "summarize"):
+            out.update(module.summarize(cfg, results))
+    return out
+
+
+def run(cfg: DictConfig) -> dict[str, StageResult]:
+    from pipelines.tracking import Tracker, resolve_tracking_uri, run_tags
+
+    stages = build_stages(cfg)
+    runner = Runner(Path(require(cfg, "paths.cache_dir")), force=bool(cfg.force))
+    if bool(OmegaConf.select(cfg, "dag.dry_run", default=False)):
+        print_plan(runner, stages)
+        return {}
+
+    output_dir = Path(require(cfg, "paths.output_dir"))
+    output_dir.mkdir(parents=True, exist_ok=True)
+    tracker = Tracker(
+        tracking_uri=resolve_tracking_uri(OmegaConf.select(cfg, "mlflow.tracking_uri"), output_dir),
+        experiment=str(require(cfg, "experiment_name")),
+        artifact_dir=Path(require(cfg, "paths.artifact_dir")),
+    )
+    runner.tracker = tracker
+    datasets = [str(d.name) for d in selected_datasets(cfg)]
+    tags = run_tags(experiment=str(cfg.experiment_name), datasets=datasets, root=PROJECT_ROOT,
+                    seed=int(cfg.seed))
+    if cfg.get("debug"):
+        tags["debug"] = str(cfg.debug)
+    from pipelines.tracking import flatten
+
+    config_yaml = OmegaConf.to_yaml(cfg, resolve=True)
+    with tracker.parent(run_name=str(cfg.experiment_name), tags=tags,
+                        params=flatten(plain(cfg)), config_yaml=config_yaml):
+        results = runner.run(stages)
+        tracker.log_parent_metrics(headline_metrics(cfg, results))
+        publish_figures(results, Path(require(cfg, "paths.reports_dir")))
+    n_cached = sum(r.cached for r in results.values())
+    print(f"done: {len(results)} stages, {n_cached} cached; MLflow: {tracker.tracking_uri}")
+    return results
+
+
+@hydra.main(version_base="1.3", config_path="../conf", config_name="config")
+def main(cfg: DictConfig) -> None:
+    try:
+        run(cfg)
+    except CrowdkitError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(2)
+
+
+if __name__ == "__main__":
+    main()

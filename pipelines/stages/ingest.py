@@ -1,0 +1,110 @@
+"""Stage ``ingest/<dataset>``: raw recording(s) -> canonical ``trajectories.parquet``.
+
+``dataset.path`` is a file or a glob; each matching file becomes one scene (its stem).
+Metrics: rows, agents, frames, duration, mean and 95th-percentile speed, agents per frame and
+the global density (agents per m^2 of the scene's bounding box).
+"""
+
+from __future__ import annotations
+
+import glob
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from omegaconf import DictConfig
+
+from crowdkit import io, schema as S
+from crowdkit.errors import ConfigError
+from pipelines.config import plain, selected_datasets
+from pipelines.dag import Stage, StageContext
+
+TRAJECTORIES = "trajectories.parquet"
+
+
+def stage_name(dataset_name: str) -> str:
+    return f"ingest/{dataset_name}"
+
+
+def dataset_files(ds: DictConfig) -> tuple[Path, ...]:
+    pattern = str(ds.path)
+    files = sorted(Path(p) for p in glob.glob(pattern)) if glob.has_magic(pattern) else [Path(pattern)]
+    if not files:
+        raise ConfigError(f"no file matches '{pattern}'", key="dataset.path")
+    return tuple(files)
+
+
+def build(cfg: DictConfig) -> list[Stage]:
+    stages = []
+    for ds in selected_datasets(cfg):
+        if str(ds.format) not in io.FORMATS:
+            raise ConfigError(f"unknown format '{ds.format}'; known: {sorted(io.FORMATS)}",
+                              key="dataset.format")
+        params = {k: plain(ds.get(k)) for k in ("name", "format", "fps", "unit")}
+        stages.append(Stage(name=stage_name(ds.name), run=run, params=params,
+                            files=dataset_files(ds), code=("crowdkit.io", "crowdkit.schema"),
+                            tags={"dataset": str(ds.name)}))
+    return stages
+
+
+def run(ctx: StageContext) -> dict[str, float]:
+    p = ctx.params
+    parts = [io.read_trajectories(f, format=p["format"], fps=p["fps"], unit=p["unit"],
+                                  dataset=p["name"], scene=f.stem)
+             for f in ctx.files]
+    traj = parts[0] if len(parts) == 1 else _concat(parts)
+    io.write_parquet(traj, ctx.out_dir / TRAJECTORIES)
+    ctx.save_figure(plot_scene(traj, title=p["name"]), "trajectories.png")
+    return statistics(traj)
+
+
+def _concat(parts: list[pd.DataFrame]) -> pd.DataFrame:
+    attrs = dict(parts[0].attrs)
+    attrs[S.META_SOURCE] = ";".join(str(p.attrs.get(S.META_SOURCE, "")) for p in parts)
+    attrs[S.META_SHA256] = ";".join(str(p.attrs.get(S.META_SHA256, "")) for p in parts)
+    out = pd.concat(parts, ignore_index=True)
+    out.attrs = attrs
+    return out
+
+
+def statistics(traj: pd.DataFrame) -> dict[str, float]:
+    speed = np.hypot(traj[S.VX].to_numpy(), traj[S.VY].to_numpy())
+    speed = speed[np.isfinite(speed)]
+    per_frame = traj.groupby([S.SCENE, S.FRAME]).size()
+    area = max((traj[S.X].max() - traj[S.X].min()) * (traj[S.Y].max() - traj[S.Y].min()), 1e-9)
+    duration = traj.groupby(S.SCENE)[S.T].agg(lambda t: t.max() - t.min()).sum()
+    return {
+        "rows": float(len(traj)),
+        "agents": float(traj.groupby(S.SCENE)[S.AGENT_ID].nunique().sum()),
+        "frames": float(len(per_frame)),
+        "duration_s": float(duration),
+        "speed_mean_m_s": float(speed.mean()) if speed.size else float("nan"),
+        "speed_p95_m_s": float(np.percentile(speed, 95)) if speed.size else float("nan"),
+        "agents_per_frame_mean": float(per_frame.mean()),
+        "agents_per_frame_max": float(per_frame.max()),
+        "global_density_mean_per_m2": float(per_frame.mean() / area),
+    }
+
+
+def plot_scene(traj: pd.DataFrame, *, title: str, max_agents: int = 400):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 6))
+    for i, (_, g) in enumerate(traj.groupby([S.SCENE, S.AGENT_ID], sort=True)):
+        if i >= max_agents:
+            break
+        ax.plot(g[S.X].to_numpy(), g[S.Y].to_numpy(), lw=0.6, alpha=0.7)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"{title}: {traj[S.AGENT_ID].nunique()} agents")
+    fig.tight_layout()
+    return fig
+
+
+def load(stage_dir: Path) -> pd.DataFrame:
+    """The canonical table an ingest stage produced (for downstream stages)."""
+    return io.read_parquet(stage_dir / TRAJECTORIES)

@@ -1,0 +1,195 @@
+"""Everything MLflow: one parent run per invocation, one nested run per stage.
+
+The default store is an embedded SQLite file under ``paths.output_dir``; ``mlflow.tracking_uri``
+in the config, or the MLFLOW_TRACKING_URI environment variable, points it anywhere else
+(a real ``mlflow server`` included). Artifacts of a SQLite store go to
+``<output_dir>/mlartifacts`` so that nothing lands in the current working directory.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import subprocess
+import sys
+from collections.abc import Mapping
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import mlflow
+from mlflow.entities import Metric, Param
+from mlflow.tracking import MlflowClient
+
+from pipelines.dag import FIGURES, Stage
+
+MAX_PARAM_CHARS = 500
+_SMALL_ARTIFACT_BYTES = 2_000_000
+
+
+def resolve_tracking_uri(configured: str | None, output_dir: Path) -> str:
+    """Config first, then MLFLOW_TRACKING_URI, then ``sqlite:///<output_dir>/mlflow.db``."""
+    if configured:
+        return str(configured)
+    if os.environ.get("MLFLOW_TRACKING_URI"):
+        return os.environ["MLFLOW_TRACKING_URI"]
+    return f"sqlite:///{Path(output_dir).resolve() / 'mlflow.db'}"
+
+
+def flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, str]:
+    """{"a": {"b": 1}} -> {"a.b": "1"}; values cut to MLflow's safe length."""
+    out: dict[str, str] = {}
+    for k, v in tree.items():
+        name = f"{prefix}{k}"
+        if isinstance(v, Mapping):
+            out.update(flatten(v, name + "."))
+        else:
+            out[name] = str(v)[:MAX_PARAM_CHARS]
+    return out
+
+
+def git_revision(root: Path) -> str:
+    try:
+        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True,
+                             text=True, timeout=5)
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
+                               capture_output=True, text=True, timeout=5)
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    if rev.returncode != 0:
+        return "unknown"
+    return rev.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
+
+
+def versions() -> dict[str, str]:
+    import numpy, pandas, scipy, torch  # noqa: E401 - versions logged with every run
+
+    import crowdkit
+
+    return {
+        "python": platform.python_version(),
+        "crowdkit": crowdkit.__version__,
+        "numpy": numpy.__version__,
+        "pandas": pandas.__version__,
+        "scipy": scipy.__version__,
+        "torch": torch.__version__,
+        "mlflow": mlflow.__version__,
+    }
+
+
+class Tracker:
+    """Owns the MLflow parent run of one ``pipelines.run`` invocation."""
+
+    def __init__(self, *, tracking_uri: str, experiment: str, artifact_dir: Path):
+        self.tracking_uri = tracking_uri
+        self.experiment = experiment
+        self.artifact_dir = Path(artifact_dir)
+        mlflow.set_tracking_uri(tracking_uri)
+        self.client = MlflowClient(tracking_uri)
+        self.experiment_id = self._experiment_id()
+        self.parent_id: str | None = None
+
+    def _experiment_id(self) -> str:
+        exp = self.client.get_experiment_by_name(self.experiment)
+        if exp is not None:
+            return exp.experiment_id
+        location = None
+        if self.tracking_uri.startswith("sqlite:"):
+            self.artifact_dir.mkdir(parents=True, exist_ok=True)
+            location = self.artifact_dir.resolve().as_uri()
+        try:
+            return self.client.create_experiment(self.experiment, artifact_location=location)
+        except mlflow.exceptions.MlflowException:  # created concurrently by a sweep sibling
+            return self.client.get_experiment_by_name(self.experiment).experiment_id
+
+    @contextmanager
+    def parent(self, *, run_name: str, tags: Mapping[str, str], params: Mapping[str, str],
+               config_yaml: str):
+        run = self.client.create_run(self.experiment_id, run_name=run_name,
+                                     tags={"mlflow.runName": run_name, **tags})
+        self.parent_id = run.info.run_id
+        status = "FAILED"
+        try:
+            self._log_batch(self.parent_id, params=params)
+            self.client.log_text(self.parent_id, config_yaml, "config.yaml")
+            yield self
+            status = "FINISHED"
+        except KeyboardInterrupt:
+            status = "KILLED"
+            raise
+        finally:
+            self.client.set_terminated(self.parent_id, status)
+
+    def log_parent_metrics(self, metrics: Mapping[str, float]) -> None:
+        self._log_batch(self.parent_id, metrics=metrics)
+
+    def log_parent_artifact(self, path: Path, artifact_path: str | None = None) -> None:
+        self.client.log_artifact(self.parent_id, str(path), artifact_path)
+
+    @contextmanager
+    def stage(self, stage: Stage, key: str, *, cached: bool):
+        tags = {
+            "mlflow.parentRunId": self.parent_id,
+            "mlflow.runName": stage.name,
+            "stage": stage.name.split("/")[0],
+            "stage_name": stage.name,
+            "cache_key": key,
+            "cached": str(cached).lower(),
+            **{k: str(v) for k, v in stage.tags.items()},
+        }
+        run = self.client.create_run(self.experiment_id, run_name=stage.name, tags=tags)
+        handle = _StageRun(self, run.info.run_id, cached=cached)
+        self._log_batch(handle.run_id, params=flatten(stage.params))
+        status = "FAILED"
+        try:
+            yield handle
+            status = "FINISHED"
+        except KeyboardInterrupt:
+            status = "KILLED"
+            raise
+        finally:
+            self.client.set_terminated(handle.run_id, status)
+
+    def _log_batch(self, run_id: str, *, params: Mapping[str, str] | None = None,
+                   metrics: Mapping[str, float] | None = None, step: int = 0) -> None:
+        import time
+
+        now = int(time.time() * 1000)
+        p = [Param(k, v) for k, v in (params or {}).items()]
+        m = [Metric(k, float(v), now, step) for k, v in (metrics or {}).items()]
+        for i in range(0, max(len(p), len(m), 1), 100):  # MLflow caps a batch at 100 params
+            self.client.log_batch(run_id, metrics=m[i:i + 100], params=p[i:i + 100])
+
+
+class _StageRun:
+    def __init__(self, tracker: Tracker, run_id: str, *, cached: bool):
+        self.tracker = tracker
+        self.run_id = run_id
+        self.cached = cached
+
+    def log(self, metrics: Mapping[str, float], out_dir: Path) -> None:
+        self.tracker._log_batch(self.run_id, metrics=metrics)
+        if self.cached:
+            return  # artifacts were logged by the run that produced the cache entry
+        for path in sorted(Path(out_dir).rglob("*")):
+            if not path.is_file() or path.stat().st_size > _SMALL_ARTIFACT_BYTES:
+                continue
+            rel = path.relative_to(out_dir)
+            if rel.parts[0] == FIGURES or path.suffix in {".json", ".csv"}:
+                sub = rel.parent.as_posix()
+                self.tracker.client.log_artifact(self.run_id, str(path),
+                                                 None if sub == "." else sub)
+
+    def log_step(self, name: str, value: float, step: int) -> None:
+        self.tracker._log_batch(self.run_id, metrics={name: value}, step=step)
+
+
+def run_tags(*, experiment: str, datasets: list[str], root: Path, seed: int) -> dict[str, str]:
+    return {
+        "experiment": experiment,
+        "datasets": ",".join(datasets)[:MAX_PARAM_CHARS],
+        "git_revision": git_revision(root),
+        "seed": str(seed),
+        "command": " ".join(sys.argv)[:MAX_PARAM_CHARS],
+        **{f"version.{k}": v for k, v in versions().items()},
+    }
