@@ -27,6 +27,23 @@ MAX_PARAM_CHARS = 500
 _SMALL_ARTIFACT_BYTES = 2_000_000
 
 
+@contextmanager
+def _sqlite_init_lock(uri: str):
+    if not uri.startswith("sqlite:///"):
+        yield
+        return
+    import fcntl
+
+    db = Path(uri[len("sqlite:///"):].split("?", 1)[0])
+    db.parent.mkdir(parents=True, exist_ok=True)
+    with open(db.with_name(db.name + ".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+
+
 def resolve_tracking_uri(configured: str | None, output_dir: Path) -> str:
     """Config first, then MLFLOW_TRACKING_URI, then ``sqlite:///<output_dir>/mlflow.db``."""
     if configured:
@@ -85,8 +102,11 @@ class Tracker:
         self.experiment = experiment
         self.artifact_dir = Path(artifact_dir)
         mlflow.set_tracking_uri(tracking_uri)
-        self.client = MlflowClient(tracking_uri)
-        self.experiment_id = self._experiment_id()
+        # Parallel sweep jobs share one SQLite file: creating its tables (Alembic migrations)
+        # and the experiment must happen once, so they run under an exclusive file lock.
+        with _sqlite_init_lock(tracking_uri):
+            self.client = MlflowClient(tracking_uri)
+            self.experiment_id = self._experiment_id()
         self.parent_id: str | None = None
 
     def _experiment_id(self) -> str:

@@ -1,0 +1,11 @@
+# @package _global_
+# The main job: a robot replaces each test pedestrian (last 30 % of agents) of a HERMES
+# bi-directional run; ties learned on the first 70 % of frames; occluded pedestrians imputed
+# (D4.3 Algorithm 1) and compared with PCF and Vanilla-MOT by occupancy-map MSE (Figures 23, 24).
+# Any HERMES file: dataset.path=<file> dataset.format=hermes_txt; the low-occlusion case:
+# dataset=eth_univ.
+defaults:
+  - override /dataset: hermes_bo_360_090_090
+
+experiment_name: hermes_impute
+pipeline: [ingest, ties, impute]

@@ -1,0 +1,112 @@
+"""pipelines.run end to end on small real files: config, cache, bad input, tracking."""
+
+from __future__ import annotations
+
+import shutil
+
+import mlflow
+import pytest
+from mlflow.tracking import MlflowClient
+
+from crowdkit.errors import ConfigError, CrowdkitError
+from pipelines.dag import output_hashes
+from pipelines.run import run
+
+HERMES = "hermes/corridor_unidirectional/uo-050-180-180.txt"
+
+
+def _two_datasets(tmp_path, data_dir):
+    a, b = tmp_path / "a.txt", tmp_path / "b.txt"
+    shutil.copyfile(data_dir / HERMES, a)
+    shutil.copyfile(data_dir / "hermes/corridor_unidirectional/uo-065-240-240.txt", b)
+    return a, b, [f"+datasets={{a: {{name: a, format: hermes_txt, path: '{a}', fps: null, unit: null}},"
+                  f" b: {{name: b, format: hermes_txt, path: '{b}', fps: null, unit: null}}}}"]
+
+
+def test_any_file_ingests_through_dataset_path(compose, tmp_path, data_dir, mlflow_uri):
+    src = tmp_path / "elsewhere.txt"
+    shutil.copyfile(data_dir / HERMES, src)
+    cfg = compose([f"dataset.path={src}", "dataset.format=hermes_txt", "dataset.name=mine",
+                   "experiment_name=test_any_file"])
+    results = run(cfg)
+    res = results["ingest/mine"]
+    assert res.metrics["agents"] == 61  # MANIFEST.md: uo-050-180-180 has 61 pedestrians
+    assert (res.out_dir / "trajectories.parquet").is_file()
+    assert (tmp_path / "out" / "reports" / "figures" / "ingest" / "mine" / "trajectories.png").is_file()
+
+    client = MlflowClient(mlflow_uri)
+    exp = client.get_experiment_by_name("test_any_file")
+    runs = client.search_runs([exp.experiment_id])
+    parent = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
+    child = [r for r in runs if r.data.tags.get("mlflow.parentRunId") == parent[0].info.run_id]
+    assert len(parent) == 1 and len(child) == 1
+    assert parent[0].data.tags["experiment"] == "test_any_file"
+    assert parent[0].data.params["dataset.format"] == "hermes_txt"
+    assert child[0].data.metrics["agents"] == 61
+    assert child[0].data.tags["dataset"] == "mine"
+
+
+def test_second_run_is_cached_and_one_changed_file_reruns_only_it(compose, tmp_path, data_dir):
+    a, b, override = _two_datasets(tmp_path, data_dir)
+    cfg = compose(["experiment_name=test_cache", *override])
+    first = run(cfg)
+    assert sorted(first) == ["ingest/a", "ingest/b"] and not any(r.cached for r in first.values())
+    assert all(r.cached for r in run(cfg).values())
+    a.write_bytes(b"".join(a.read_bytes().splitlines(keepends=True)[:-100]))
+    third = run(cfg)
+    assert not third["ingest/a"].cached and third["ingest/b"].cached
+
+
+def test_dry_run_prints_plan_and_writes_nothing(compose, tmp_path, capsys):
+    cfg = compose(["dag.dry_run=true", "experiment_name=test_dry"])
+    assert run(cfg) == {}
+    out = capsys.readouterr().out
+    assert "ingest/hermes_bo_360_090_090" in out and "to run" in out
+    assert not (tmp_path / "out" / "cache").exists()
+
+
+@pytest.mark.parametrize("override, key", [
+    ("~dataset.format", "dataset.format"),
+    ("~dataset.path", "dataset.path"),
+    ("dataset.format=nosuchformat", "dataset.format"),
+    ("pipeline=[nosuchstage]", "pipeline"),
+])
+def test_missing_or_wrong_config_key_is_named(compose, override, key):
+    cfg = compose([override, "experiment_name=test_keys"])
+    with pytest.raises(ConfigError) as err:
+        run(cfg)
+    assert err.value.key == key
+
+
+def test_bad_file_leaves_no_output_and_keeps_earlier_entries(compose, tmp_path, data_dir):
+    a, b, override = _two_datasets(tmp_path, data_dir)
+    cfg = compose(["experiment_name=test_bad", *override])
+    good = run(cfg)
+    before = {k: output_hashes(r.out_dir) for k, r in good.items()}
+    lines = b.read_bytes().splitlines(keepends=True)
+    lines[10] = b"11 57 abc 774.009 183.02\r\n"
+    b.write_bytes(b"".join(lines))
+    with pytest.raises(CrowdkitError) as err:
+        run(cfg)
+    assert str(b) in str(err.value) and ":11" in str(err.value)
+    entries = [p.name for p in (tmp_path / "out" / "cache" / "ingest" / "b").iterdir()]
+    assert entries == [good["ingest/b"].key]  # only the old, valid entry; no new one
+    assert {k: output_hashes(r.out_dir) for k, r in good.items()} == before
+
+
+def test_output_dir_moves_cache_and_default_store(tmp_path, data_dir, monkeypatch):
+    from hydra import compose as hydra_compose, initialize_config_dir
+
+    from pipelines.config import CONF_DIR
+
+    monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)
+    out = tmp_path / "moved"
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = hydra_compose("config", overrides=[
+            f"paths.output_dir={out}", f"paths.reports_dir={out}/reports",
+            f"dataset.path={data_dir / HERMES}", "dataset.name=moved",
+            "experiment_name=test_moved"])
+    run(cfg)
+    assert (out / "mlflow.db").is_file()
+    assert any((out / "cache" / "ingest" / "moved").iterdir())
+    mlflow.set_tracking_uri(None)
