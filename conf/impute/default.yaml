@@ -9,7 +9,18 @@ hypotheses: 5             # H
 alpha: 0.2
 beta: 0.1
 eps_s: 0.5
+min_separation_m: density  # density: RSA jamming spacing at the crowd's density | a distance in m
 r_s_m: 2.0
 r_nav_m: 8.0
 kde_sigma_m: 0.5
+# Options that reproduce the reference code (crowdkit.imputation documents each):
+pdf_style: d43            # d43: mean-1 densities | reference: its smoothing, tanh, 4th root, clip 1.05
+stop_rule: eps_s          # eps_s (D4.3) | n_tries (reference: a fixed number of draws) | expected_count
+n_tries: 12
+count_density: training   # expected_count: rho from the training split | visible: from the detections
+rejection: none           # none (D4.3) | distance (reference: nearest agent < 0.7 m or > 5 m)
+draw_region: r_nav        # r_nav | grid (reference)
+territory_rule: knn       # knn (D4.3) | kernel (reference: argmax of summed Gaussian kernels)
 pcf_region: blind         # blind (default) | bbox (reference code)
+walkable_margin_m: 0.5    # floor = cells within this distance of a training-split position
+prior_occupancy: density  # density: P0 from the training split | none: P0 = 1 (bare product)

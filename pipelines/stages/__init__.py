@@ -10,7 +10,7 @@ import importlib
 
 from crowdkit.errors import ConfigError
 
-KINDS = ("ingest",)
+KINDS = ("ingest", "occlusion", "ties", "impute")
 
 
 def builder(kind: str):

@@ -1,0 +1,112 @@
+"""Stages ``occlusion/<dataset>`` and ``occlusion/summary``: occlusion severity (D4.3 Figure 21).
+
+Per dataset, a robot replaces each selected pedestrian in turn, follows its trajectory and
+scans the others with a 2D LiDAR every ``frame_stride``-th frame (crowdkit.sensing). Output:
+``occlusion.parquet`` with one row per (robot_id, frame, agent_id) and ``summary.csv`` with
+D4.3's four categories per 1 m distance bin and overall. The summary stage stacks the datasets
+into the Figure 21 chart.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from omegaconf import DictConfig
+
+from crowdkit import schema as S
+from crowdkit.errors import ConfigError
+from crowdkit.sensing.occlusion import CATEGORIES, summarize_occlusion
+from crowdkit.sensing.plot import plot_occlusion_severity
+from crowdkit.sensing.robot import sense_crowd
+from pipelines.config import plain, selected_datasets
+from pipelines.dag import Stage, StageContext
+from pipelines.stages import ingest
+
+OCCLUSION = "occlusion.parquet"
+SUMMARY = "summary.csv"
+
+
+def build(cfg: DictConfig) -> list[Stage]:
+    params = plain(cfg.occlusion)
+    stages, names = [], []
+    for ds in selected_datasets(cfg):
+        names.append(str(ds.name))
+        stages.append(Stage(name=f"occlusion/{ds.name}", run=run,
+                            params={**params, "dataset": str(ds.name), "seed": int(cfg.seed)},
+                            inputs={"traj": ingest.stage_name(ds.name)},
+                            code=("crowdkit.sensing",), tags={"dataset": str(ds.name)}))
+    if len(names) > 1:
+        stages.append(Stage(name="occlusion/summary", run=run_summary, params={"datasets": names},
+                            inputs={n: f"occlusion/{n}" for n in names}, code=("crowdkit.sensing",)))
+    return stages
+
+
+def robot_ids(traj: pd.DataFrame, *, robots, max_robots, seed: int, test_fraction: float = 0.3):
+    """Agents the robot replaces: ``all``, ``test`` (last 30 % by first appearance) or a
+    seeded sample of n; at most ``max_robots`` (the first ones in that order)."""
+    first_seen = traj.groupby(S.AGENT_ID)[S.FRAME].min().sort_values(kind="stable")
+    ids = first_seen.index.to_numpy(np.int64)
+    if robots == "all":
+        chosen = ids
+    elif robots == "test":
+        chosen = ids[int(np.floor((1.0 - test_fraction) * ids.size)):]
+    elif isinstance(robots, int) and robots > 0:
+        rng = np.random.default_rng(seed)
+        chosen = np.sort(rng.choice(ids, size=min(robots, ids.size), replace=False))
+    else:
+        raise ConfigError(f"expected 'all', 'test' or a positive integer, got {robots!r}",
+                          key="occlusion.robots")
+    return chosen if max_robots is None else chosen[: int(max_robots)]
+
+
+def _robot_frames(traj: pd.DataFrame, robot_id: int, stride: int) -> np.ndarray:
+    frames = np.sort(traj.loc[traj[S.AGENT_ID] == robot_id, S.FRAME].to_numpy())
+    return frames[::stride]
+
+
+def run(ctx: StageContext) -> dict[str, float]:
+    p = ctx.params
+    traj = ingest.load(ctx.input("traj"))
+    tables = []
+    for rid in robot_ids(traj, robots=p["robots"], max_robots=p["max_robots"], seed=p["seed"]):
+        frames = _robot_frames(traj, int(rid), int(p["frame_stride"]))
+        if frames.size < 2:
+            continue  # a single-sample track has no heading: the robot cannot replace it
+        tables.append(sense_crowd(
+            traj, robot_id=int(rid), body=p["body"], radius_m=p["body_radius_m"],
+            n_rays=p["n_rays"], fov_deg=p["fov_deg"], range_min=p["range_min_m"],
+            range_max=p["range_max_m"], min_hits=p["min_hits"], frames=frames))
+    table = pd.concat(tables, ignore_index=True) if tables else pd.DataFrame()
+    table.to_parquet(ctx.out_dir / OCCLUSION, index=False)
+    if table.empty:
+        pd.DataFrame().to_csv(ctx.out_dir / SUMMARY, index=False)
+        return {"robots": 0.0, "robot_frames": 0.0}
+    summary = summarize_occlusion(table, by=("dataset",), distance_bin_m=p["distance_bin_m"])
+    summary.to_csv(ctx.out_dir / SUMMARY, index=False, float_format="%.6g")
+    ctx.save_figure(plot_occlusion_severity(summary), "fig21_occlusion_severity.png")
+    overall = summary[summary["scope"] == "overall"].iloc[0]
+    metrics = {
+        "robots": float(table["robot_id"].nunique()),
+        "robot_frames": float(table[["robot_id", "frame"]].drop_duplicates().shape[0]),
+        "pedestrian_observations": float(len(table)),
+        "in_range_fraction": float(table["in_range"].mean()),
+        "detected_fraction": float(overall["detected_fraction"]),
+        "occlusion_mean": float(table["occlusion"].mean()),
+    }
+    metrics.update({f"fraction_{c}": float(overall[c]) for c in CATEGORIES})
+    return metrics
+
+
+def run_summary(ctx: StageContext) -> dict[str, float]:
+    parts = [pd.read_csv(ctx.input(n) / SUMMARY) for n in ctx.params["datasets"]]
+    summary = pd.concat([s for s in parts if not s.empty], ignore_index=True)
+    summary.to_csv(ctx.out_dir / SUMMARY, index=False, float_format="%.6g")
+    ctx.save_figure(plot_occlusion_severity(summary), "fig21_occlusion_severity.png")
+    overall = summary[summary["scope"] == "overall"].set_index("dataset")
+    return {f"{d}.fraction_fully_occluded": float(overall.loc[d, "fully_occluded"])
+            for d in overall.index}
+
+
+def summarize(cfg: DictConfig, results) -> dict[str, float]:
+    res = results.get("occlusion/summary")
+    return dict(res.metrics) if res is not None else {}
