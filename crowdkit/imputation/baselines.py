@@ -1,0 +1,171 @@
+"""Baselines of the imputation study (D4.3 Figure 23): Vanilla-MOT and PCF crowd synthesis.
+
+Like ``impute_crowd``, each baseline returns the *virtual* agents only; the evaluated set of a
+method is the tracked agents (robot + detections) plus what it returns.
+
+- Vanilla-MOT predicts nothing where the robot does not see: no virtual agent.
+- PCF synthesis (reference code ``pcf.py``/``pcf_crowd_synthesis.py``). Pair correlation
+      g(r) = sum_{i != j} exp(-(d_ij - r)^2 / sigma^2) / (sqrt(pi) sigma) / A(r),
+      A(r) = pi (r + 0.5)^2 - pi max(r - 0.5, 0)^2,   sigma = 0.25 m,
+  at r = 0.2, 0.3, ..., 4.9 m (48 radii, numpy's arange(0.2, 5, 0.1) as in the reference code;
+  the sum is over ordered pairs). Target g* = mean g over the training frames, then the element-wise
+  max with g of the known points. N_max is drawn from the training frames' agent counts. A candidate
+  is accepted if g_all(r) <= g*(r) + 0.04 at every r; at most 5000 tries; the synthesis stops once
+  known + virtual points reach N_max. Each try adds only the candidate's distances to g, so a try
+  costs O(n) instead of recomputing all pairs.
+
+Choices:
+- ``region="blind"`` (default): candidates uniform over the blind cells (a uniform blind cell,
+  then uniform inside it), so PCF, like ours, only fills what the robot cannot see.
+  ``region="bbox"`` (reference code): uniform over the whole grid box, visible cells included.
+- ``double_count_detections=True`` reproduces the reference evaluation's quirk (its PCF set
+  already holds the detections and the evaluator adds them again): the known points are returned
+  along with the virtual ones. Off by default.
+- ``learn_pcf_prior`` accumulates the training pair distances in 1 mm bins and applies the kernel
+  once to the histogram: g is linear in the pair set, and the binning moves a distance by at most
+  0.5 mm (sigma = 250 mm); the test bounds the error at 0.1 % of max g. ``pair_correlation`` is
+  exact.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from scipy.spatial.distance import pdist
+
+from crowdkit.errors import InputError
+from crowdkit.grid import Grid
+
+__all__ = ["PCF_RADII_M", "PCFPrior", "PCFParams", "annulus_area", "pair_correlation",
+           "learn_pcf_prior", "impute_pcf", "impute_vanilla_mot"]
+
+PCF_RADII_M = np.round(np.arange(0.2, 5.0, 0.1), 10)
+
+
+def _points(xy, name: str) -> np.ndarray:
+    p = np.asarray(xy, dtype=float)
+    if p.size == 0:
+        return np.empty((0, 2))
+    if p.ndim != 2 or p.shape[1] != 2 or not np.isfinite(p).all():
+        raise InputError(f"{name} must be finite positions of shape (n, 2), got {p.shape}")
+    return p
+
+
+def impute_vanilla_mot(*, agents_xy) -> np.ndarray:
+    """Vanilla-MOT: the tracked set itself, so no virtual agent: an empty (0, 2) array."""
+    _points(agents_xy, "agents_xy")
+    return np.empty((0, 2))
+
+
+def annulus_area(radii_m: np.ndarray) -> np.ndarray:
+    """A(r) = pi (r + 0.5)^2 - pi max(r - 0.5, 0)^2 in m^2."""
+    r = np.asarray(radii_m, dtype=float)
+    return np.pi * (r + 0.5) ** 2 - np.pi * np.maximum(r - 0.5, 0.0) ** 2
+
+
+def _kernel_sum(d: np.ndarray, radii_m: np.ndarray, sigma_m: float,
+                weights: np.ndarray | None = None) -> np.ndarray:
+    """sum_d w_d exp(-(d - r)^2 / sigma^2) / (sqrt(pi) sigma) for every r."""
+    k = np.exp(-((d[:, None] - radii_m[None, :]) ** 2) / sigma_m ** 2) / (np.sqrt(np.pi) * sigma_m)
+    return k.sum(axis=0) if weights is None else weights @ k
+
+
+def pair_correlation(*, points, radii_m: np.ndarray = PCF_RADII_M,
+                     sigma_m: float = 0.25) -> np.ndarray:
+    """g(r) of a point set (n, 2) at ``radii_m``; 0 for fewer than two points."""
+    p = _points(points, "points")
+    r = np.asarray(radii_m, dtype=float)
+    if len(p) < 2:
+        return np.zeros(r.size)
+    return 2.0 * _kernel_sum(pdist(p), r, sigma_m) / annulus_area(r)
+
+
+@dataclass(frozen=True, eq=False)   # holds arrays: compare fields, not records
+class PCFPrior:
+    """Target g*(r) (mean over training frames) and the agent count of each training frame."""
+
+    radii_m: np.ndarray
+    target: np.ndarray
+    counts: np.ndarray
+    sigma_m: float = 0.25
+
+
+def learn_pcf_prior(*, frames: Iterable, radii_m: np.ndarray = PCF_RADII_M,
+                    sigma_m: float = 0.25, bin_m: float = 0.001) -> PCFPrior:
+    """Mean g(r) over training frames, each an (n_f, 2) array of positions, and their counts."""
+    r = np.asarray(radii_m, dtype=float)
+    d_max = float(r.max()) + 6 * sigma_m    # farther pairs add < e^-36 to any g(r)
+    edges = np.arange(0.0, d_max + bin_m, bin_m)
+    hist = np.zeros(edges.size - 1)
+    counts = []
+    for f in frames:
+        p = _points(f, "frame")
+        counts.append(len(p))
+        if len(p) >= 2:
+            hist += np.histogram(pdist(p), bins=edges)[0]
+    if not counts:
+        raise InputError("learn_pcf_prior needs at least one training frame")
+    centres = 0.5 * (edges[:-1] + edges[1:])
+    used = hist > 0
+    g = 2.0 * _kernel_sum(centres[used], r, sigma_m, hist[used]) / annulus_area(r) / len(counts)
+    return PCFPrior(radii_m=r, target=g, counts=np.asarray(counts, dtype=np.int64),
+                    sigma_m=sigma_m)
+
+
+@dataclass(frozen=True)
+class PCFParams:
+    """``region`` "blind" (default) or "bbox" (reference); tolerance 0.04; at most 5000 tries."""
+
+    region: Literal["blind", "bbox"] = "blind"
+    tolerance: float = 0.04
+    max_tries: int = 5000
+    double_count_detections: bool = False
+
+    def __post_init__(self) -> None:
+        if self.region not in ("blind", "bbox") or self.tolerance < 0 or self.max_tries < 0:
+            raise InputError(f"invalid PCFParams: {self}")
+
+
+def impute_pcf(*, grid: Grid, blind, known_xy, prior: PCFPrior, params: PCFParams = PCFParams(),
+               seed: int = 0) -> np.ndarray:
+    """Virtual agents (k, 2) synthesised so the crowd's g(r) stays under the learned target.
+
+    ``known_xy`` (n, 2) the robot and the detected agents; ``blind`` (ny, nx) bool map.
+    """
+    b = np.asarray(blind)
+    if b.shape != grid.shape or b.dtype != bool:
+        raise InputError(f"blind must be a boolean map of shape {grid.shape}, got {b.shape} {b.dtype}")
+    known = _points(known_xy, "known_xy")
+    rng = np.random.default_rng(seed)
+    r, sigma = prior.radii_m, prior.sigma_m
+    area = annulus_area(r)
+    g = pair_correlation(points=known, radii_m=r, sigma_m=sigma)
+    bound = np.maximum(prior.target, g) + params.tolerance
+    n_max = int(rng.choice(prior.counts)) if prior.counts.size else 0
+    iy, ix = np.nonzero(b) if params.region == "blind" else (None, None)
+    if params.region == "blind" and iy.size == 0:
+        n_max = 0
+    pts = np.empty((len(known) + max(n_max - len(known), 0), 2))
+    pts[:len(known)] = known
+    n = len(known)
+    for _ in range(params.max_tries):
+        if n >= n_max:
+            break
+        if params.region == "blind":
+            c = rng.integers(iy.size)
+            xy = np.array([grid.x_min_m + (ix[c] + rng.random()) * grid.cell_m,
+                           grid.y_min_m + (iy[c] + rng.random()) * grid.cell_m])
+        else:
+            xy = np.array([grid.x_min_m + rng.random() * grid.nx * grid.cell_m,
+                           grid.y_min_m + rng.random() * grid.ny * grid.cell_m])
+        d = np.hypot(*(pts[:n] - xy).T)
+        g_new = g + 2.0 * _kernel_sum(d, r, sigma) / area   # only the new point's pairs
+        if np.all(g_new <= bound):
+            g = g_new
+            pts[n] = xy
+            n += 1
+    virtual = pts[len(known):n].copy()
+    return np.vstack([known, virtual]) if params.double_count_detections else virtual
