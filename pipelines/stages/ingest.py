@@ -49,8 +49,9 @@ def build(cfg: DictConfig) -> list[Stage]:
 
 def run(ctx: StageContext) -> dict[str, float]:
     p = ctx.params
+    # One file: the reader names the scene (its folder or stem); a glob: each file's stem.
     parts = [io.read_trajectories(f, format=p["format"], fps=p["fps"], unit=p["unit"],
-                                  dataset=p["name"], scene=f.stem)
+                                  dataset=p["name"], scene=f.stem if len(ctx.files) > 1 else None)
              for f in ctx.files]
     traj = parts[0] if len(parts) == 1 else _concat(parts)
     io.write_parquet(traj, ctx.out_dir / TRAJECTORIES)

@@ -1,0 +1,62 @@
+"""Jülich / PeTrack trajectory files with ``#`` headers (Jülich data archive): F-JUELICH25.
+
+Format: ``id frame x y [z]`` whitespace-separated (tabs or spaces), ``#`` header/comment lines.
+The leading ``#`` block may state the frame rate (``# framerate: 25 fps`` / ``25.00``) and the
+unit through the column labels (``# id frame x/m y/m z/m`` or ``x/cm``).
+
+Header versus arguments, as in PedPy's ``load_trajectory``: a header value and an explicit
+``fps=``/``unit=`` that differ is an error (naming the header line); when the header says
+nothing, the argument decides; when neither says, a clear error asks for the argument.
+(``traj_UNI_CORR_500_01.txt`` states 25 fps but no unit: read it with ``unit="m"``.)
+Unlike PedPy, blank lines inside the header block do not end it.
+
+Coordinates are converted to metres; a 5th column is kept as ``z`` in metres (position height
+or body height, per the file's own comment). Velocities: backward differences (NaN at a track's
+first sample and after a gap).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+from crowdkit import schema
+from crowdkit.io import _common as c
+
+FORMAT = "petrack_txt"
+READER_VERSION = f"{FORMAT}/1"
+DEFAULT_DATASET = "juelich"
+
+
+def read(
+    path: str | Path,
+    *,
+    fps: float | None = None,
+    unit: str | None = None,
+    dataset: str | None = None,
+    scene: str | None = None,
+    check_units: bool = True,
+) -> pd.DataFrame:
+    """Read a PeTrack ``id frame x y [z]`` file; header facts must agree with fps/unit."""
+    p, data = c.load_bytes(path)
+    facts = c.parse_hash_header(data)
+    fps_eff, unit_eff = c.resolve_fps_unit(facts, fps=fps, unit=unit, path=p)
+    k = c.unit_factor(unit_eff, path=p)
+    a = c.parse_numeric_table(data, path=p, ncols=(5, 4), what="columns (id frame x y [z])")
+    extra = {schema.Z: a[:, 4] * k} if a.shape[1] == 5 else None
+    return c.build_table(
+        path=p,
+        data=data,
+        frame=c.as_int_column(a[:, 1], name="frame", path=p, data=data),
+        agent_id=c.as_int_column(a[:, 0], name="id", path=p, data=data),
+        x_m=a[:, 2] * k,
+        y_m=a[:, 3] * k,
+        extra=extra,
+        fps=fps_eff,
+        unit=unit_eff,
+        dataset=dataset or DEFAULT_DATASET,
+        scene=scene or c.default_scene(p),
+        reader_version=READER_VERSION,
+        check_units=check_units,
+    )
