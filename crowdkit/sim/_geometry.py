@@ -1,0 +1,142 @@
+"""Numba helpers shared by the cost kernels: time to collision (TTC) and point–segment distance.
+
+Conventions: p = x_i − x_j (relative position of the querying agent), u = v_i − v_j (its relative
+velocity); a collision means ‖p + u t‖ ≤ R with R = r_i + r_j. Obstacles are edge segments
+(a_x, a_y, b_x, b_y). TTC is 0 when the disks already overlap (as UMANS) and +inf without a
+future collision.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+INF = np.inf
+
+
+@njit(cache=True)
+def ttc_disks(px, py, ux, uy, radius):
+    """TTC of two disks with summed radius ``radius``: smallest t ≥ 0 with ‖p + u t‖ = R."""
+    c = px * px + py * py - radius * radius
+    if c <= 0.0:
+        return 0.0
+    a = ux * ux + uy * uy
+    b = px * ux + py * uy  # half of the linear coefficient
+    if a <= 1e-12 or b >= 0.0:  # c > 0 and b >= 0: both roots lie in the past
+        return INF
+    d = b * b - a * c
+    if d <= 0.0:
+        return INF
+    return (-b - math.sqrt(d)) / a
+
+
+@njit(cache=True)
+def nearest_on_segment(x, y, ax, ay, bx, by):
+    """Closest point (cx, cy) of segment [a, b] to (x, y)."""
+    ex = bx - ax
+    ey = by - ay
+    l2 = ex * ex + ey * ey
+    if l2 <= 1e-24:
+        return ax, ay
+    s = ((x - ax) * ex + (y - ay) * ey) / l2
+    if s < 0.0:
+        s = 0.0
+    elif s > 1.0:
+        s = 1.0
+    return ax + s * ex, ay + s * ey
+
+
+@njit(cache=True)
+def ttc_segment(x, y, ux, uy, r, ax, ay, bx, by):
+    """TTC of a disk (centre (x, y), radius r, velocity u) with the static segment [a, b]."""
+    cx, cy = nearest_on_segment(x, y, ax, ay, bx, by)
+    if (x - cx) ** 2 + (y - cy) ** 2 <= r * r:
+        return 0.0
+    t = min(ttc_disks(x - ax, y - ay, ux, uy, r), ttc_disks(x - bx, y - by, ux, uy, r))
+    ex = bx - ax
+    ey = by - ay
+    length = math.sqrt(ex * ex + ey * ey)
+    if length <= 1e-12:
+        return t
+    ex /= length
+    ey /= length
+    nx = -ey
+    ny = ex
+    h = (x - ax) * nx + (y - ay) * ny  # signed distance of the centre to the segment's line
+    vn = ux * nx + uy * ny
+    if h > 0.0 and vn < 0.0:
+        ti = (h - r) / (-vn)
+    elif h < 0.0 and vn > 0.0:
+        ti = (-h - r) / vn
+    else:
+        return t
+    if ti < 0.0:
+        return t
+    s = (x + ux * ti - ax) * ex + (y + uy * ti - ay) * ey
+    if 0.0 <= s <= length and ti < t:
+        t = ti
+    return t
+
+
+@njit(cache=True)
+def ttc_first(i, ux, uy, px, py, rad, vel, indptr, nbr, rel, segs, range2, ignore_current):
+    """Time to the first collision of agent i at velocity u with its neighbours within range.
+
+    ``rel[k] = x_j − x_i`` for the k-th neighbour (minimal image in toric worlds); obstacles
+    farther than the range are skipped. ``ignore_current`` drops neighbours already touching
+    (TTC = 0), as UMANS's ``ComputeTimeToFirstCollision(..., ignoreCurrentCollisions)``.
+    """
+    best = INF
+    ri = rad[i]
+    for k in range(indptr[i], indptr[i + 1]):
+        rx = rel[k, 0]
+        ry = rel[k, 1]
+        if rx * rx + ry * ry > range2:
+            continue
+        j = nbr[k]
+        t = ttc_disks(-rx, -ry, ux - vel[j, 0], uy - vel[j, 1], ri + rad[j])
+        if ignore_current and t == 0.0:
+            continue
+        if t < best:
+            best = t
+    for s in range(segs.shape[0]):
+        ax = segs[s, 0]
+        ay = segs[s, 1]
+        bx = segs[s, 2]
+        by = segs[s, 3]
+        cx, cy = nearest_on_segment(px, py, ax, ay, bx, by)
+        if (px - cx) ** 2 + (py - cy) ** 2 > range2:
+            continue
+        t = ttc_segment(px, py, ux, uy, ri, ax, ay, bx, by)
+        if ignore_current and t == 0.0:
+            continue
+        if t < best:
+            best = t
+    return best
+
+
+@njit(cache=True)
+def angle_between(ax, ay, bx, by):
+    """Unsigned angle in [0, π] between two vectors; 0 when either is (nearly) zero."""
+    na = math.sqrt(ax * ax + ay * ay)
+    nb = math.sqrt(bx * bx + by * by)
+    if na < 1e-12 or nb < 1e-12:
+        return 0.0
+    c = (ax * bx + ay * by) / (na * nb)
+    if c > 1.0:
+        c = 1.0
+    elif c < -1.0:
+        c = -1.0
+    return math.acos(c)
+
+
+@njit(cache=True)
+def cos_between(ax, ay, bx, by):
+    """cos of the angle between two vectors; 1 when either is (nearly) zero (no deviation)."""
+    na = math.sqrt(ax * ax + ay * ay)
+    nb = math.sqrt(bx * bx + by * by)
+    if na < 1e-12 or nb < 1e-12:
+        return 1.0
+    return (ax * bx + ay * by) / (na * nb)

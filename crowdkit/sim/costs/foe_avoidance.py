@@ -1,0 +1,85 @@
+"""FOEAvoidance: optic-flow steering on the focus of expansion (López, Chaumette, Marchand &
+Pettré, Eurographics 2019, "Character navigation in dynamic environments based on optical flow").
+
+In the agent's frame aligned with the candidate v (forward axis y = v/‖v‖, lateral x to its
+right), each neighbour within ``range`` with relative position P and relative velocity
+U = R^T (v_j − v) is seen at image abscissa x_g = P_x/P_y and its flow expands from the focus
+x_f = U_x/U_y. Neighbours nearer than 0.1 m ahead or not approaching (U_y > −0.01) are skipped.
+
+    C(v) = Σ_j I(ttc_j) exp(−|x_g − x_f| / σ_j),   ttc_j = −P_y/U_y,
+    σ_j = ((r_i + r_j)/P_y) / ln 10,   I(t) = clamp(10 − 2t, 0.1, 10) for 0 ≤ t ≤ 10, else 0;
+    C(0) = 0.
+
+Gradient: central difference of this cost (UMANS has a hand-derived gradient in the polar
+(angle, speed) frame with a clamped angular part; we use the cost's own derivative). No obstacles.
+No parameters besides coeff and range (default 5).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+from crowdkit.sim.costs._base import CostFunction
+
+_MIN_DISTANCE = 0.1
+_MIN_VELOCITY = 0.01
+_LN10 = math.log(10.0)
+
+
+@njit(cache=True)
+def importance(ttc):
+    if ttc < 0.0 or ttc > 10.0:
+        return 0.0
+    return min(max(10.0 - 2.0 * ttc, 0.1), 10.0)
+
+
+@njit(cache=True, parallel=True)
+def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr, rel, segs,
+          range2):
+    out = np.zeros((sel.shape[0], cand.shape[1]))
+    for ii in prange(sel.shape[0]):
+        i = sel[ii]
+        for s in range(cand.shape[1]):
+            vx = cand[ii, s, 0]
+            vy = cand[ii, s, 1]
+            sp = math.sqrt(vx * vx + vy * vy)
+            if sp < 1e-12:
+                continue
+            fx = vx / sp  # forward
+            fy = vy / sp
+            lx = fy  # lateral (right-hand)
+            ly = -fx
+            c = 0.0
+            for k in range(indptr[i], indptr[i + 1]):
+                qx = rel[k, 0]
+                qy = rel[k, 1]
+                if qx * qx + qy * qy > range2:
+                    continue
+                j = nbr[k]
+                wx = vel[j, 0] - vx
+                wy = vel[j, 1] - vy
+                p_lat = qx * lx + qy * ly
+                p_fwd = qx * fx + qy * fy
+                u_lat = wx * lx + wy * ly
+                u_fwd = wx * fx + wy * fy
+                if p_fwd < _MIN_DISTANCE or u_fwd > -_MIN_VELOCITY:
+                    continue
+                dx = p_lat / p_fwd - u_lat / u_fwd
+                ttc = -p_fwd / u_fwd
+                sigma = ((rad[i] + rad[j]) / p_fwd) / _LN10
+                c += importance(ttc) * math.exp(-abs(dx) / sigma)
+            out[ii, s] = c
+    return out
+
+
+@dataclass(frozen=True)
+class FOEAvoidance(CostFunction):
+    name = "FOEAvoidance"
+
+    def cost(self, ctx, sel, cand):
+        return _cost(sel, np.ascontiguousarray(cand, dtype=np.float64), *ctx.kernel_args(),
+                     self.range ** 2)

@@ -1,0 +1,111 @@
+"""Karamouzas: velocity-based collision avoidance (Karamouzas & Overmars, IVA 2010 / TVCG 2012).
+
+The time to collision at the preferred velocity, tc = TTC(v_p), sets the admissible velocities:
+a maximum deviation angle from v_p and a speed interval; velocities outside get +∞. Inside,
+
+    C(v) = α (1 − cos∠(v, v_p)/2) + β |‖v‖ − ‖v_c‖| / v_max + γ ‖v − v_p‖ / (2 v_max)
+           + δ · max(0, t_max − TTC(v)) / t_max.
+
+Admissible set (thresholds tc_min 2.5 s, tc_mid 6 s, tc_max = t_max; angles d_min 0.05,
+d_mid π/6, d_max π/2 rad; speed margin 0.05 m/s):
+- no collision (tc = ∞ or tc ≥ tc_max): angle ≤ d_min, speed within v_pref ± 0.05;
+- tc < tc_min: angle ≤ d_mid + ((tc_min − tc)/tc_min)² (d_max − d_mid), any speed in [0, v_max + 0.05];
+- tc_min ≤ tc < tc_mid: angle ≤ d_mid;
+- tc_mid ≤ tc < tc_max: angle decreasing linearly from d_mid to d_min;
+  the last two use speeds within v_pref ± (|v_max − v_pref| + 0.05).
+TTCs ignore neighbours already touching. Defaults (UMANS): alpha 5, beta 0.5, gamma 1, delta 1,
+t_max 8, range 5.
+
+UMANS bugs, reproduced with ``umans_bugs=True``: tc_max is fixed at 8 s when the function is
+constructed (a ``t_max`` from XML does not move it), and the "linear decrease" is written
+d_min + d_mid − (tc_max − tc)/(tc_max − tc_mid), which is not an interpolation (it is negative at
+tc_mid). By default tc_max = t_max and the angle is interpolated linearly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+from crowdkit.sim._geometry import angle_between, cos_between, ttc_first
+from crowdkit.sim.costs._base import CostFunction
+
+TC_MIN = 2.5
+TC_MID = 6.0
+D_MIN = 0.05
+D_MID = math.pi / 6.0
+D_MAX = math.pi / 2.0
+_SPEED_EPS = 0.05
+
+
+@njit(cache=True)
+def max_deviation_angle(tc, tc_max, umans):
+    """Largest admissible angle ∠(v, v_p) in rad given tc = TTC(v_p)."""
+    if tc <= 0.0 or tc >= tc_max:
+        return D_MIN
+    if tc < TC_MIN:
+        return D_MID + ((TC_MIN - tc) / TC_MIN) ** 2 * (D_MAX - D_MID)
+    if tc < TC_MID:
+        return D_MID
+    if umans:
+        return D_MIN + D_MID - (tc_max - tc) / (tc_max - TC_MID)
+    return D_MIN + (D_MID - D_MIN) * (tc_max - tc) / (tc_max - TC_MID)
+
+
+@njit(cache=True)
+def speed_interval(tc, tc_max, pref, vmax):
+    """Admissible speed interval [lo, hi] (m/s) given tc = TTC(v_p)."""
+    if tc <= 0.0 or tc >= tc_max:
+        return pref - _SPEED_EPS, pref + _SPEED_EPS
+    if tc < TC_MIN:
+        return 0.0, vmax + _SPEED_EPS
+    dv = abs(vmax - pref)
+    return pref - dv - _SPEED_EPS, pref + dv + _SPEED_EPS
+
+
+@njit(cache=True, parallel=True)
+def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr, rel, segs,
+          range2, alpha, beta, gamma, delta, t_max, tc_max, umans):
+    out = np.empty((sel.shape[0], cand.shape[1]))
+    for ii in prange(sel.shape[0]):
+        i = sel[ii]
+        px = pos[i, 0]
+        py = pos[i, 1]
+        tc = ttc_first(i, vpref[i, 0], vpref[i, 1], px, py, rad, vel, indptr, nbr, rel, segs,
+                       range2, True)
+        amax = max_deviation_angle(tc, tc_max, umans)
+        lo, hi = speed_interval(tc, tc_max, pspeed[i], vmax[i])
+        sc = math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2)
+        for s in range(cand.shape[1]):
+            vx = cand[ii, s, 0]
+            vy = cand[ii, s, 1]
+            sp = math.sqrt(vx * vx + vy * vy)
+            if angle_between(vx, vy, vpref[i, 0], vpref[i, 1]) > amax or sp < lo or sp > hi:
+                out[ii, s] = np.inf
+                continue
+            t = ttc_first(i, vx, vy, px, py, rad, vel, indptr, nbr, rel, segs, range2, True)
+            c = alpha * (1.0 - cos_between(vx, vy, vpref[i, 0], vpref[i, 1]) / 2.0)
+            c += beta * abs(sp - sc) / vmax[i]
+            c += gamma * math.sqrt((vx - vpref[i, 0]) ** 2 + (vy - vpref[i, 1]) ** 2) / (2.0 * vmax[i])
+            c += delta * max(0.0, t_max - t) / t_max
+            out[ii, s] = c
+    return out
+
+
+@dataclass(frozen=True)
+class Karamouzas(CostFunction):
+    alpha: float = 5.0
+    beta: float = 0.5
+    gamma: float = 1.0
+    delta: float = 1.0
+    t_max: float = 8.0
+    name = "Karamouzas"
+
+    def cost(self, ctx, sel, cand):
+        tc_max = 8.0 if self.umans_bugs else self.t_max
+        return _cost(sel, np.ascontiguousarray(cand, dtype=np.float64), *ctx.kernel_args(),
+                     self.range ** 2, self.alpha, self.beta, self.gamma, self.delta, self.t_max,
+                     tc_max, self.umans_bugs)

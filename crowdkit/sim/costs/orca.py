@@ -1,0 +1,241 @@
+"""ORCA: optimal reciprocal collision avoidance (van den Berg, Guy, Lin & Manocha, ISRR 2011).
+
+For each neighbour j within ``range`` the velocity obstacle of the pair (truncated at
+τ = ``timeHorizon``, default 5 s; when already overlapping, truncated at the step Δt) gives the
+smallest change u that leaves it; agent i takes half: the half-plane
+ORCA_ij = {v : (v − (v_c + u/2)) · n ≥ 0}. The new velocity solves the linear program
+
+    v* = argmin_{v ∈ ∩_j ORCA_ij, ‖v‖ ≤ v_max} ‖v − v_p‖
+
+(incremental 2D LP; when infeasible, the 3D LP minimises the largest violation), written here
+from the paper's construction. ``global`` optimisation returns v*; as a cost for sampling or
+gradients, C(v) = ‖v − v_p‖ inside all half-planes and (max violation + 2 v_max) outside (UMANS).
+Obstacles are ignored, as in UMANS.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+from crowdkit.sim.costs._base import CostFunction
+
+_EPS = 1e-5
+
+
+@njit(cache=True)
+def _det(ax, ay, bx, by):
+    return ax * by - ay * bx
+
+
+@njit(cache=True)
+def _orca_lines(i, vel, rad, indptr, nbr, rel, range2, time_horizon, dt):
+    """Half-planes (point_x, point_y, dir_x, dir_y); feasible side is left of dir."""
+    n = indptr[i + 1] - indptr[i]
+    lines = np.empty((n, 4))
+    cnt = 0
+    inv_th = 1.0 / time_horizon
+    for k in range(indptr[i], indptr[i + 1]):
+        px = rel[k, 0]
+        py = rel[k, 1]
+        dist2 = px * px + py * py
+        if dist2 > range2:
+            continue
+        j = nbr[k]
+        vx = vel[i, 0] - vel[j, 0]
+        vy = vel[i, 1] - vel[j, 1]
+        r = rad[i] + rad[j]
+        r2 = r * r
+        if dist2 > r2:
+            wx = vx - inv_th * px
+            wy = vy - inv_th * py
+            wl2 = wx * wx + wy * wy
+            dot1 = wx * px + wy * py
+            if dot1 < 0.0 and dot1 * dot1 > r2 * wl2:
+                wl = math.sqrt(wl2)
+                ux_ = wx / wl
+                uy_ = wy / wl
+                dx = uy_
+                dy = -ux_
+                ux = (r * inv_th - wl) * ux_
+                uy = (r * inv_th - wl) * uy_
+            else:
+                leg = math.sqrt(dist2 - r2)
+                if _det(px, py, wx, wy) > 0.0:
+                    dx = (px * leg - py * r) / dist2
+                    dy = (px * r + py * leg) / dist2
+                else:
+                    dx = -(px * leg + py * r) / dist2
+                    dy = -(-px * r + py * leg) / dist2
+                d2 = vx * dx + vy * dy
+                ux = d2 * dx - vx
+                uy = d2 * dy - vy
+        else:
+            inv_dt = 1.0 / dt
+            wx = vx - inv_dt * px
+            wy = vy - inv_dt * py
+            wl = math.sqrt(wx * wx + wy * wy)
+            if wl < 1e-12:
+                continue
+            ux_ = wx / wl
+            uy_ = wy / wl
+            dx = uy_
+            dy = -ux_
+            ux = (r * inv_dt - wl) * ux_
+            uy = (r * inv_dt - wl) * uy_
+        lines[cnt, 0] = vel[i, 0] + 0.5 * ux
+        lines[cnt, 1] = vel[i, 1] + 0.5 * uy
+        lines[cnt, 2] = dx
+        lines[cnt, 3] = dy
+        cnt += 1
+    return lines[:cnt]
+
+
+@njit(cache=True)
+def _lp1(lines, no, radius, ox, oy, dir_opt, rx, ry):
+    px = lines[no, 0]
+    py = lines[no, 1]
+    dx = lines[no, 2]
+    dy = lines[no, 3]
+    dot = px * dx + py * dy
+    disc = dot * dot + radius * radius - (px * px + py * py)
+    if disc < 0.0:
+        return False, rx, ry
+    sd = math.sqrt(disc)
+    t_left = -dot - sd
+    t_right = -dot + sd
+    for i in range(no):
+        den = _det(dx, dy, lines[i, 2], lines[i, 3])
+        num = _det(lines[i, 2], lines[i, 3], px - lines[i, 0], py - lines[i, 1])
+        if abs(den) <= _EPS:
+            if num < 0.0:
+                return False, rx, ry
+            continue
+        t = num / den
+        if den >= 0.0:
+            t_right = min(t_right, t)
+        else:
+            t_left = max(t_left, t)
+        if t_left > t_right:
+            return False, rx, ry
+    if dir_opt:
+        t = t_right if ox * dx + oy * dy > 0.0 else t_left
+    else:
+        t = dx * (ox - px) + dy * (oy - py)
+        t = min(max(t, t_left), t_right)
+    return True, px + t * dx, py + t * dy
+
+
+@njit(cache=True)
+def _lp2(lines, radius, ox, oy, dir_opt):
+    if dir_opt:
+        rx = ox * radius
+        ry = oy * radius
+    elif ox * ox + oy * oy > radius * radius:
+        n = math.sqrt(ox * ox + oy * oy)
+        rx = ox / n * radius
+        ry = oy / n * radius
+    else:
+        rx = ox
+        ry = oy
+    for i in range(lines.shape[0]):
+        if _det(lines[i, 2], lines[i, 3], lines[i, 0] - rx, lines[i, 1] - ry) > 0.0:
+            ok, nx, ny = _lp1(lines, i, radius, ox, oy, dir_opt, rx, ry)
+            if not ok:
+                return i, rx, ry
+            rx = nx
+            ry = ny
+    return lines.shape[0], rx, ry
+
+
+@njit(cache=True)
+def _lp3(lines, begin, radius, rx, ry):
+    distance = 0.0
+    for i in range(begin, lines.shape[0]):
+        if _det(lines[i, 2], lines[i, 3], lines[i, 0] - rx, lines[i, 1] - ry) > distance:
+            proj = np.empty((i, 4))
+            cnt = 0
+            for j in range(i):
+                det = _det(lines[i, 2], lines[i, 3], lines[j, 2], lines[j, 3])
+                if abs(det) <= _EPS:
+                    if lines[i, 2] * lines[j, 2] + lines[i, 3] * lines[j, 3] > 0.0:
+                        continue
+                    qx = 0.5 * (lines[i, 0] + lines[j, 0])
+                    qy = 0.5 * (lines[i, 1] + lines[j, 1])
+                else:
+                    t = _det(lines[j, 2], lines[j, 3], lines[i, 0] - lines[j, 0],
+                             lines[i, 1] - lines[j, 1]) / det
+                    qx = lines[i, 0] + t * lines[i, 2]
+                    qy = lines[i, 1] + t * lines[i, 3]
+                ddx = lines[j, 2] - lines[i, 2]
+                ddy = lines[j, 3] - lines[i, 3]
+                nn = math.sqrt(ddx * ddx + ddy * ddy)
+                proj[cnt, 0] = qx
+                proj[cnt, 1] = qy
+                proj[cnt, 2] = ddx / nn
+                proj[cnt, 3] = ddy / nn
+                cnt += 1
+            fail, nx, ny = _lp2(proj[:cnt], radius, -lines[i, 3], lines[i, 2], True)
+            if fail >= cnt:
+                rx = nx
+                ry = ny
+            distance = _det(lines[i, 2], lines[i, 3], lines[i, 0] - rx, lines[i, 1] - ry)
+    return rx, ry
+
+
+@njit(cache=True)
+def solve_orca(lines, vmax, ox, oy):
+    """v* of the ORCA linear program for half-planes ``lines`` and preferred velocity (ox, oy)."""
+    fail, rx, ry = _lp2(lines, vmax, ox, oy, False)
+    if fail < lines.shape[0]:
+        rx, ry = _lp3(lines, fail, vmax, rx, ry)
+    return rx, ry
+
+
+@njit(cache=True, parallel=True)
+def _global(sel, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt):
+    out = np.zeros((sel.shape[0], 2))
+    for ii in prange(sel.shape[0]):
+        i = sel[ii]
+        lines = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt)
+        rx, ry = solve_orca(lines, vmax[i], vpref[i, 0], vpref[i, 1])
+        out[ii, 0] = rx
+        out[ii, 1] = ry
+    return out
+
+
+@njit(cache=True, parallel=True)
+def _cost(sel, cand, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt):
+    out = np.empty((sel.shape[0], cand.shape[1]))
+    for ii in prange(sel.shape[0]):
+        i = sel[ii]
+        lines = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt)
+        for s in range(cand.shape[1]):
+            vx = cand[ii, s, 0]
+            vy = cand[ii, s, 1]
+            worst = -np.inf
+            for q in range(lines.shape[0]):
+                worst = max(worst, _det(lines[q, 2], lines[q, 3], lines[q, 0] - vx, lines[q, 1] - vy))
+            if worst <= 0.0:
+                out[ii, s] = math.sqrt((vx - vpref[i, 0]) ** 2 + (vy - vpref[i, 1]) ** 2)
+            else:
+                out[ii, s] = worst + 2.0 * vmax[i]
+    return out
+
+
+@dataclass(frozen=True)
+class ORCA(CostFunction):
+    timeHorizon: float = 5.0
+    name = "ORCA"
+
+    def cost(self, ctx, sel, cand):
+        return _cost(sel, np.ascontiguousarray(cand, dtype=np.float64), ctx.vel, ctx.vpref,
+                     ctx.rad, ctx.max_speed, ctx.indptr, ctx.nbr, ctx.rel, self.range ** 2,
+                     self.timeHorizon, ctx.dt)
+
+    def global_minimum(self, ctx, sel):
+        return _global(sel, ctx.vel, ctx.vpref, ctx.rad, ctx.max_speed, ctx.indptr, ctx.nbr,
+                       ctx.rel, self.range ** 2, self.timeHorizon, ctx.dt)

@@ -1,0 +1,81 @@
+"""Small records describing a scenario: the world, agents, obstacles (UMANS names and defaults)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from crowdkit.errors import InputError
+from crowdkit.sim.policy import Policy
+
+
+@dataclass(frozen=True)
+class World:
+    """``Infinite`` plane, or ``Toric`` rectangle [−w/2, w/2] × [−h/2, h/2] that wraps around."""
+
+    kind: str = "infinite"
+    width_m: float | None = None
+    height_m: float | None = None
+
+    def __post_init__(self):
+        if self.kind not in ("infinite", "toric"):
+            raise InputError(f"world kind must be 'infinite' or 'toric', got {self.kind!r}")
+        if self.kind == "toric" and not (self.width_m and self.height_m and self.width_m > 0
+                                         and self.height_m > 0):
+            raise InputError("a toric world needs positive width_m and height_m")
+
+    @property
+    def is_toric(self) -> bool:
+        return self.kind == "toric"
+
+
+@dataclass(frozen=True)
+class AgentSpec:
+    """One ``<Agent>``: disk of radius ``radius_m`` walking to one static goal."""
+
+    position: tuple[float, float]
+    goal: tuple[float, float] | None = None  # None: stays where it is (UMANS: goal = position)
+    policy_id: int = 0
+    id: int | None = None
+    radius_m: float = 0.24  # rad
+    pref_speed: float = 1.4  # pref_speed, m/s
+    max_speed: float = 1.8  # max_speed, m/s
+    max_acceleration: float = 5.0  # max_acceleration, m/s²
+    remove_at_goal: bool = False
+    start_time_s: float = 0.0
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A whole simulation: Δt, end time, world, policies by id, agents, obstacle polygons."""
+
+    name: str
+    dt_s: float
+    end_time_s: float | None
+    world: World
+    policies: dict[int, Policy]
+    agents: tuple[AgentSpec, ...]
+    obstacles: tuple[np.ndarray, ...] = field(default=())  # each (k, 2) polygon vertices
+    source: str | None = None
+
+    def n_steps(self) -> int:
+        """UMANS runs ceil(end_time / Δt) steps."""
+        if self.end_time_s is None:
+            raise InputError(f"scenario '{self.name}' has no end_time; pass n_steps")
+        return int(np.ceil(self.end_time_s / self.dt_s - 1e-9))
+
+
+def polygon_edges(polygons: tuple[np.ndarray, ...]) -> np.ndarray:
+    """Edge segments (k, 4) of closed polygons; a 2-point obstacle is one segment."""
+    segs = []
+    for p in polygons:
+        p = np.asarray(p, dtype=np.float64).reshape(-1, 2)
+        if len(p) == 1:
+            segs.append(np.concatenate([p[0], p[0]]))
+        elif len(p) == 2:
+            segs.append(np.concatenate([p[0], p[1]]))
+        else:
+            for a, b in zip(p, np.roll(p, -1, axis=0)):
+                segs.append(np.concatenate([a, b]))
+    return np.asarray(segs, dtype=np.float64).reshape(-1, 4)

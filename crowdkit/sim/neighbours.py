@@ -1,0 +1,132 @@
+"""Fixed-radius neighbour search on a uniform grid (cell list), compiled with numba.
+
+Cells are at least ``radius`` wide, so the neighbours of an agent lie in its 3 × 3 block of cells:
+O(n · density · r²) work instead of all pairs. In a toric world the grid covers
+[−w/2, w/2) × [−h/2, h/2) and wraps; relative positions use the minimal image
+(x_j − x_i − w·round((x_j − x_i)/w)), which equals UMANS's displaced queries while the range is
+below half the world size. The result is CSR (indptr, nbr, rel), ordered by cell then index,
+hence deterministic. When the agents' bounding box is huge, cells grow so their number stays
+≤ 4n + 16.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True)
+def _cells(pos, radius, toric, width, height):
+    n = pos.shape[0]
+    if toric:
+        x0 = -0.5 * width
+        y0 = -0.5 * height
+        ncx = max(1, int(width / radius))
+        ncy = max(1, int(height / radius))
+        cw = width / ncx
+        ch = height / ncy
+    else:
+        x0 = pos[:, 0].min()
+        y0 = pos[:, 1].min()
+        ex = pos[:, 0].max() - x0
+        ey = pos[:, 1].max() - y0
+        cw = radius
+        while (int(ex / cw) + 1) * (int(ey / cw) + 1) > 4 * n + 16:
+            cw *= 2.0
+        ch = cw
+        ncx = int(ex / cw) + 1
+        ncy = int(ey / ch) + 1
+    cell = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        cx = int(math.floor((pos[i, 0] - x0) / cw))
+        cy = int(math.floor((pos[i, 1] - y0) / ch))
+        if toric:
+            cx %= ncx
+            cy %= ncy
+        else:
+            cx = min(max(cx, 0), ncx - 1)
+            cy = min(max(cy, 0), ncy - 1)
+        cell[i] = cy * ncx + cx
+    order = np.argsort(cell, kind="mergesort")
+    start = np.zeros(ncx * ncy + 1, dtype=np.int64)
+    for i in range(n):
+        start[cell[i] + 1] += 1
+    for c in range(ncx * ncy):
+        start[c + 1] += start[c]
+    return cell, order, start, ncx, ncy
+
+
+@njit(cache=True)
+def _offsets(nc, toric):
+    """Distinct neighbouring cell offsets along one axis (all columns when the grid is narrow)."""
+    if toric and nc < 3:
+        return np.arange(nc)  # absolute offsets 0..nc-1 cover every column once
+    return np.array([-1, 0, 1])
+
+
+@njit(cache=True, parallel=True)
+def _search(pos, radius, toric, width, height, cell, order, start, ncx, ncy, fill, indptr,
+            nbr, rel, counts):
+    r2 = radius * radius
+    offx = _offsets(ncx, toric)
+    offy = _offsets(ncy, toric)
+    n = pos.shape[0]
+    for i in prange(n):
+        cx = cell[i] % ncx
+        cy = cell[i] // ncx
+        cnt = 0
+        w = indptr[i] if fill else 0
+        for oy in offy:
+            yy = oy if (toric and ncy < 3) else cy + oy
+            if toric:
+                yy %= ncy
+            elif yy < 0 or yy >= ncy:
+                continue
+            for ox in offx:
+                xx = ox if (toric and ncx < 3) else cx + ox
+                if toric:
+                    xx %= ncx
+                elif xx < 0 or xx >= ncx:
+                    continue
+                c = yy * ncx + xx
+                for q in range(start[c], start[c + 1]):
+                    j = order[q]
+                    if j == i:
+                        continue
+                    dx = pos[j, 0] - pos[i, 0]
+                    dy = pos[j, 1] - pos[i, 1]
+                    if toric:
+                        dx -= width * np.round(dx / width)
+                        dy -= height * np.round(dy / height)
+                    if dx * dx + dy * dy <= r2:
+                        if fill:
+                            nbr[w] = j
+                            rel[w, 0] = dx
+                            rel[w, 1] = dy
+                            w += 1
+                        cnt += 1
+        counts[i] = cnt
+
+
+def neighbour_csr(pos: np.ndarray, radius_m: float, *, toric: bool = False,
+                  width_m: float = 0.0, height_m: float = 0.0):
+    """CSR neighbours within ``radius_m``: (indptr (n+1,), nbr (m,), rel (m, 2) = x_j − x_i)."""
+    pos = np.ascontiguousarray(pos, dtype=np.float64)
+    n = pos.shape[0]
+    if n < 2 or radius_m <= 0:
+        return np.zeros(n + 1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 2))
+    cell, order, start, ncx, ncy = _cells(pos, float(radius_m), toric, float(width_m), float(height_m))
+    counts = np.zeros(n, dtype=np.int64)
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    dummy_n = np.zeros(0, dtype=np.int64)
+    dummy_r = np.zeros((0, 2))
+    _search(pos, float(radius_m), toric, float(width_m), float(height_m), cell, order, start,
+            ncx, ncy, False, indptr, dummy_n, dummy_r, counts)
+    np.cumsum(counts, out=indptr[1:])
+    nbr = np.empty(indptr[-1], dtype=np.int64)
+    rel = np.empty((indptr[-1], 2))
+    _search(pos, float(radius_m), toric, float(width_m), float(height_m), cell, order, start,
+            ncx, ncy, True, indptr, nbr, rel, counts)
+    return indptr, nbr, rel

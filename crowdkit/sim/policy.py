@@ -1,0 +1,175 @@
+"""Policies: a weighted sum of cost functions C(v) = Σ_k coeff_k C_k(v) plus an optimisation method.
+
+- ``gradient``: a = −Σ_k coeff_k ∇C_k(v_c) (force models are reproduced exactly, see costs._base).
+- ``sampling``: evaluate C on candidate velocities, v* = argmin, a = (v* − v_c)/max(τ, Δt).
+- ``global``: with exactly one cost function, its closed form (ORCA's linear program; a force
+  model's v_c + F/m Δt); otherwise, or when the function has none, regular sampling with
+  :meth:`SamplingParameters.approximate_global` (base 0, unit direction, radius v_max, 360°,
+  11 speeds × 36 angles, base included), as UMANS.
+
+Then a is clamped to a_max and v_new = clamp(v_c + a Δt, v_max); an agent at its goal (v_p = 0)
+stops at once (UMANS). If every candidate costs +∞, v* = 0 (UMANS keeps its initial best (0, 0)).
+A sampling direction that is undefined (zero current/preferred velocity) falls back to the
+preferred direction, then to +x; UMANS would collapse all samples onto the base.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from crowdkit.sim.context import StepContext
+from crowdkit.sim.costs import CostFunction
+
+OPTIMISATION_METHODS = ("gradient", "sampling", "global")
+SAMPLING_TYPES = ("regular", "random")
+SAMPLING_BASES = ("zero", "current velocity")
+SAMPLING_DIRECTIONS = ("unit", "current velocity", "preferred velocity")
+SAMPLING_RADII = ("preferred speed", "maximum speed", "maximum acceleration")
+
+
+@dataclass(frozen=True)
+class SamplingParameters:
+    """Where candidates lie: a disk or cone around ``base`` (UMANS names and defaults)."""
+
+    type: str = "regular"  # SamplingType
+    base: str = "zero"  # SamplingBase
+    base_direction: str = "current velocity"  # SamplingBaseDirection
+    radius: str = "preferred speed"  # SamplingRadius
+    angle_deg: float = 180.0  # SamplingAngle: full opening of the cone
+    speed_samples: int = 4  # SpeedSamples
+    angle_samples: int = 11  # AngleSamples
+    random_samples: int = 100  # RandomSamples
+    include_base: bool = False  # IncludeBaseAsSample
+
+    @staticmethod
+    def approximate_global() -> "SamplingParameters":
+        return SamplingParameters(type="regular", base="zero", base_direction="unit",
+                                  radius="maximum speed", angle_deg=360.0, speed_samples=11,
+                                  angle_samples=36, include_base=True)
+
+    def n_candidates(self) -> int:
+        if self.type == "random":
+            return self.random_samples
+        if self.include_base:
+            return 1 + max(self.speed_samples - 1, 0) * self.angle_samples
+        return self.speed_samples * self.angle_samples
+
+    def regular_grid(self) -> np.ndarray:
+        """(S, 2) of (relative length in [0, 1], angle in rad) for regular sampling."""
+        half = self.angle_deg / 360.0 * np.pi
+        steps = self.angle_samples if self.angle_deg == 360 else max(self.angle_samples - 1, 1)
+        angles = -half + np.arange(self.angle_samples) * (2 * half / steps)
+        if self.include_base:
+            n = max(self.speed_samples - 1, 1)
+            lengths = np.arange(1, self.speed_samples) / n
+            grid = [(0.0, -half)]
+        else:
+            lengths = np.arange(1, self.speed_samples + 1) / self.speed_samples
+            grid = []
+        grid += [(l, a) for l in lengths for a in angles]
+        return np.asarray(grid, dtype=np.float64).reshape(-1, 2)
+
+    def candidates(self, ctx: StepContext, sel: np.ndarray) -> np.ndarray:
+        """Candidate velocities (ns, S, 2) for agents ``sel``."""
+        v = ctx.vel[sel]
+        ns = sel.shape[0]
+        base = np.zeros((ns, 2)) if self.base == "zero" else v.copy()
+        if self.radius == "preferred speed":
+            rad = ctx.pref_speed[sel]
+        elif self.radius == "maximum speed":
+            rad = ctx.max_speed[sel]
+        else:
+            rad = np.minimum(2 * ctx.max_speed[sel], ctx.max_acc[sel] * ctx.dt)
+        unit = np.tile([1.0, 0.0], (ns, 1))
+        if self.base_direction == "unit":
+            d = unit
+        else:
+            d = v if self.base_direction == "current velocity" else ctx.vpref[sel]
+            d = _unit_or(d, _unit_or(ctx.vpref[sel], unit))
+        theta0 = np.arctan2(d[:, 1], d[:, 0])
+        if self.type == "random":
+            half = self.angle_deg / 360.0 * np.pi
+            ang = ctx.rng.uniform(-half, half, size=(ns, self.random_samples))
+            length = ctx.rng.uniform(0.0, 1.0, size=(ns, self.random_samples)) * rad[:, None]
+        else:
+            grid = self.regular_grid()
+            ang = np.broadcast_to(grid[:, 1], (ns, grid.shape[0]))
+            length = grid[None, :, 0] * rad[:, None]
+        th = theta0[:, None] + ang
+        out = np.empty((ns, th.shape[1], 2))
+        out[..., 0] = base[:, None, 0] + length * np.cos(th)
+        out[..., 1] = base[:, None, 1] + length * np.sin(th)
+        return out
+
+
+def _unit_or(d: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+    n = np.linalg.norm(d, axis=1)
+    ok = n > 1e-12
+    out = fallback.copy()
+    out[ok] = d[ok] / n[ok, None]
+    return out
+
+
+def clamp_norm(v: np.ndarray, vmax: np.ndarray) -> np.ndarray:
+    """Scale rows of v down to norm ≤ vmax (rows)."""
+    n = np.linalg.norm(v, axis=1)
+    s = np.where(n > vmax, vmax / np.maximum(n, 1e-300), 1.0)
+    return v * s[:, None]
+
+
+@dataclass(frozen=True)
+class Policy:
+    """One UMANS ``<Policy>``: cost functions with their coefficients and an optimisation method."""
+
+    id: int
+    costs: tuple[CostFunction, ...]
+    method: str = "gradient"  # OptimizationMethod
+    sampling: SamplingParameters = field(default_factory=SamplingParameters)
+    relaxation_time_s: float = 0.0  # RelaxationTime τ
+    contact_force_scale: float = 5000.0  # ContactForceScale (N/m, divided by the 80 kg mass)
+
+    @property
+    def interaction_range(self) -> float:
+        """Neighbour query radius: the largest ``range`` of its cost functions (m)."""
+        return max((c.range for c in self.costs), default=0.0)
+
+    def total_cost(self, ctx: StepContext, sel: np.ndarray, cand: np.ndarray) -> np.ndarray:
+        ctx.tau = self.relaxation_time_s
+        total = np.zeros(cand.shape[:2])
+        for c in self.costs:
+            total += c.coeff * c.cost(ctx, sel, cand)
+        return total
+
+    def best_velocity_sampling(self, ctx, sel, params: SamplingParameters) -> np.ndarray:
+        cand = params.candidates(ctx, sel)
+        total = self.total_cost(ctx, sel, cand)
+        best = np.argmin(total, axis=1)
+        v = cand[np.arange(sel.shape[0]), best]
+        v[~np.isfinite(total[np.arange(sel.shape[0]), best])] = 0.0
+        return v
+
+    def acceleration(self, ctx: StepContext, sel: np.ndarray) -> np.ndarray:
+        """a* (before clamping) for agents ``sel``."""
+        ctx.tau = self.relaxation_time_s
+        if self.method == "gradient":
+            g = np.zeros((sel.shape[0], 2))
+            for c in self.costs:
+                g += c.coeff * c.gradient(ctx, sel)
+            return -g
+        best = None
+        if self.method == "global" and len(self.costs) == 1:
+            best = self.costs[0].global_minimum(ctx, sel)
+        if best is None:
+            params = self.sampling if self.method == "sampling" else SamplingParameters.approximate_global()
+            best = self.best_velocity_sampling(ctx, sel, params)
+        return (best - ctx.vel[sel]) / max(self.relaxation_time_s, ctx.dt)
+
+    def new_velocity(self, ctx: StepContext, sel: np.ndarray) -> np.ndarray:
+        """v_new = clamp(v_c + clamp(a*, a_max) Δt, v_max); 0 for agents at their goal."""
+        a = clamp_norm(self.acceleration(ctx, sel), ctx.max_acc[sel])
+        v = clamp_norm(ctx.vel[sel] + a * ctx.dt, ctx.max_speed[sel])
+        at_goal = ~np.any(ctx.vpref[sel] != 0.0, axis=1)
+        v[at_goal] = 0.0
+        return v

@@ -1,0 +1,6 @@
+<?xml version="1.0" encoding="utf-8"?>
+<Simulation delta_time="0.1" end_time="20">
+	<World type="Infinite" />
+	<Policies file="policies/PLEdestrians.xml" />
+	<Agents file="agents/1to1-90Degrees.xml" />
+</Simulation>

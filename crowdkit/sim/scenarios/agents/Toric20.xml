@@ -1,0 +1,103 @@
+<?xml version="1.0" encoding="utf-8"?>
+<Agents>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="-4.0000" y="-4.0000" />
+		<goal x="1000.0000" y="-4.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="-2.0000" y="-4.0000" />
+		<goal x="1000.0000" y="-4.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="0.0000" y="-4.0000" />
+		<goal x="1000.0000" y="-4.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="2.0000" y="-4.0000" />
+		<goal x="1000.0000" y="-4.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="-4.0000" y="-2.0000" />
+		<goal x="1000.0000" y="-2.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="-2.0000" y="-2.0000" />
+		<goal x="1000.0000" y="-2.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="0.0000" y="-2.0000" />
+		<goal x="1000.0000" y="-2.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="2.0000" y="-2.0000" />
+		<goal x="1000.0000" y="-2.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="-4.0000" y="0.0000" />
+		<goal x="1000.0000" y="0.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="-2.0000" y="0.0000" />
+		<goal x="1000.0000" y="0.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="0.0000" y="0.0000" />
+		<goal x="1000.0000" y="0.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="2.0000" y="0.0000" />
+		<goal x="1000.0000" y="0.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="-4.0000" y="2.0000" />
+		<goal x="1000.0000" y="2.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="-2.0000" y="2.0000" />
+		<goal x="1000.0000" y="2.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="0.0000" y="2.0000" />
+		<goal x="1000.0000" y="2.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="2.0000" y="2.0000" />
+		<goal x="1000.0000" y="2.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="-4.0000" y="4.0000" />
+		<goal x="1000.0000" y="4.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="-2.0000" y="4.0000" />
+		<goal x="1000.0000" y="4.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="0.0000" y="4.0000" />
+		<goal x="1000.0000" y="4.0000" />
+		<Policy id="0" />
+	</Agent>
+	<Agent rad="0.3" pref_speed="1.3" max_speed="1.6">
+		<pos x="2.0000" y="4.0000" />
+		<goal x="1000.0000" y="4.0000" />
+		<Policy id="0" />
+	</Agent>
+</Agents>

@@ -1,0 +1,273 @@
+"""The step loop (UMANS ``WorldBase::DoStep``) over structure-of-arrays agent state.
+
+Per step of length Δt:
+1. agents whose start time has come enter the world;
+2. neighbours within the largest policy range (and 2·r_max, for contacts) on a grid;
+3. v_p = v_pref (g − x)/‖g − x‖, or 0 when ‖g − x‖ ≤ r (goal reached);
+4. each policy gives v_new = clamp(v_c + clamp(a*, a_max) Δt, v_max)  (see ``policy``);
+5. contact forces F_c = Σ scale · overlap · n̂ over overlapping agents and obstacle edges;
+6. semi-implicit Euler: v ← v_new + F_c/m Δt with m = 80 kg, x ← x + v Δt (toric: wrap into
+   [−w/2, w/2] × [−h/2, h/2]); viewing direction ← unit((2v + v_p)/3) when ‖·‖² > 0.01;
+7. t ← t + Δt; agents with ``remove_at_goal`` that reached their goal leave (no row that step).
+
+Choices: the 2020 UMANS constants (contact mass 80 kg, ``ContactForceScale`` 5000, so 62.5 m/s²
+per metre of overlap, the same as the MIT snapshot's 1 kg and 62.5); contact forces use every
+neighbour within 2·r_max even when a policy's range is smaller; randomness (random sampling,
+RandomFunction) comes from one ``numpy`` generator seeded by ``seed`` (UMANS seeds one engine
+per agent id), so the same seed gives the same trajectories; obstacles are not wrapped in toric
+worlds; in a toric world the goal direction is the plain difference g − x.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+import pandas as pd
+from numba import njit, prange
+
+from crowdkit import schema as S
+from crowdkit.errors import InputError
+from crowdkit.sim._geometry import nearest_on_segment
+from crowdkit.sim.context import StepContext
+from crowdkit.sim.model import Scenario, polygon_edges
+from crowdkit.sim.neighbours import neighbour_csr
+
+CONTACT_MASS_KG = 80.0
+OVERLAP_TOLERANCE_M = 0.01
+
+
+@njit(cache=True, parallel=True)
+def _contact_forces(pos, rad, scale, indptr, nbr, rel, segs):
+    n = pos.shape[0]
+    out = np.zeros((n, 2))
+    for i in prange(n):
+        if scale[i] <= 0.0:
+            continue
+        fx = 0.0
+        fy = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            d = math.sqrt(rel[k, 0] ** 2 + rel[k, 1] ** 2)
+            ov = rad[i] + rad[nbr[k]] - d
+            if ov > 0.0 and d > 1e-12:
+                fx -= rel[k, 0] / d * scale[i] * ov
+                fy -= rel[k, 1] / d * scale[i] * ov
+        for s in range(segs.shape[0]):
+            cx, cy = nearest_on_segment(pos[i, 0], pos[i, 1], segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
+            dx = pos[i, 0] - cx
+            dy = pos[i, 1] - cy
+            d = math.sqrt(dx * dx + dy * dy)
+            ov = rad[i] - d
+            if ov > 0.0 and d > 1e-12:
+                fx += dx / d * scale[i] * ov
+                fy += dy / d * scale[i] * ov
+        out[i, 0] = fx
+        out[i, 1] = fy
+    return out
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """What :meth:`Simulation.run` returns: the canonical table and summary metrics."""
+
+    trajectories: pd.DataFrame
+    metrics: dict[str, float]
+
+
+class Simulation:
+    """A running scenario: call :meth:`step` or :meth:`run`; read :meth:`trajectories`."""
+
+    def __init__(self, scenario: Scenario, *, seed: int = 0, threads: int = 1):
+        if threads < 1:
+            raise InputError(f"threads must be ≥ 1, got {threads}")
+        self.scenario = scenario
+        self.dt = float(scenario.dt_s)
+        self.threads = min(int(threads), numba.config.NUMBA_NUM_THREADS)
+        self.rng = np.random.default_rng(seed)
+        self.world = scenario.world
+        self.policies = [scenario.policies[k] for k in sorted(scenario.policies)]
+        pindex = {p.id: k for k, p in enumerate(self.policies)}
+        agents = scenario.agents
+        n = len(agents)
+        for a in agents:
+            if a.policy_id not in pindex:
+                raise InputError(f"agent {a.id} uses unknown policy id {a.policy_id}")
+        self.ids = _assign_ids([a.id for a in agents])
+        self.pos = np.array([a.position for a in agents], dtype=np.float64).reshape(n, 2)
+        self.goal = np.array([a.goal if a.goal is not None else a.position for a in agents],
+                             dtype=np.float64).reshape(n, 2)
+        self.vel = np.zeros((n, 2))
+        self.rad = np.array([a.radius_m for a in agents], dtype=np.float64)
+        self.pref_speed = np.array([a.pref_speed for a in agents], dtype=np.float64)
+        self.max_speed = np.array([a.max_speed for a in agents], dtype=np.float64)
+        self.max_acc = np.array([a.max_acceleration for a in agents], dtype=np.float64)
+        self.start = np.array([a.start_time_s for a in agents], dtype=np.float64)
+        self.remove_at_goal = np.array([a.remove_at_goal for a in agents], dtype=bool)
+        self.pidx = np.array([pindex[a.policy_id] for a in agents], dtype=np.int64)
+        self.scale = np.array([p.contact_force_scale for p in self.policies])[self.pidx] \
+            if n else np.zeros(0)
+        d = self.goal - self.pos
+        nd = np.linalg.norm(d, axis=1)
+        self.view = np.where(nd[:, None] > 0, d / np.maximum(nd, 1e-300)[:, None], [1.0, 0.0])
+        self.started = np.zeros(n, dtype=bool)
+        self.removed = np.zeros(n, dtype=bool)
+        self.reach_time = np.full(n, np.nan)
+        self.segs = polygon_edges(scenario.obstacles)
+        rmax = float(self.rad.max()) if n else 0.0
+        self.search_radius = max([p.interaction_range for p in self.policies] + [2 * rmax])
+        self.time = 0.0
+        self.steps_done = 0
+        self.agent_steps = 0
+        self.overlap_events = 0
+        self.max_overlap_m = 0.0
+        self._rows: list[tuple] = []
+
+    # -- neighbours and overlaps ---------------------------------------------------------
+    def _neighbours(self, p: np.ndarray):
+        w = self.world
+        return neighbour_csr(p, self.search_radius, toric=w.is_toric,
+                             width_m=w.width_m or 0.0, height_m=w.height_m or 0.0)
+
+    def _count_overlaps(self, act, indptr, nbr, rel):
+        if nbr.size == 0:
+            return
+        i = np.repeat(np.arange(act.size), np.diff(indptr))
+        keep = i < nbr
+        ov = self.rad[act][i[keep]] + self.rad[act][nbr[keep]] - np.linalg.norm(rel[keep], axis=1)
+        if ov.size:
+            self.max_overlap_m = max(self.max_overlap_m, float(ov.max()))
+            self.overlap_events += int(np.count_nonzero(ov > OVERLAP_TOLERANCE_M))
+
+    # -- the loop ------------------------------------------------------------------------
+    def step(self) -> None:
+        """Advance the simulation by one Δt."""
+        numba.set_num_threads(self.threads)
+        dt = self.dt
+        self.started |= self.start <= self.time + 1e-9
+        act = np.flatnonzero(self.started & ~self.removed)
+        if act.size:
+            p = self.pos[act]
+            v = self.vel[act]
+            indptr, nbr, rel = self._neighbours(p)
+            self._count_overlaps(act, indptr, nbr, rel)
+            d = self.goal[act] - p
+            dn = np.linalg.norm(d, axis=1)
+            at_goal = dn <= self.rad[act]
+            vpref = d / np.maximum(dn, 1e-300)[:, None] * self.pref_speed[act][:, None]
+            vpref[at_goal] = 0.0
+            ctx = StepContext(pos=p, vel=v, vpref=vpref, goal=self.goal[act], view=self.view[act],
+                              rad=self.rad[act], pref_speed=self.pref_speed[act],
+                              max_speed=self.max_speed[act], max_acc=self.max_acc[act],
+                              indptr=indptr, nbr=nbr, rel=rel, segs=self.segs, dt=dt, rng=self.rng)
+            new_v = np.zeros_like(v)
+            pidx = self.pidx[act]
+            for k, pol in enumerate(self.policies):
+                sel = np.flatnonzero(pidx == k)
+                if sel.size:
+                    new_v[sel] = pol.new_velocity(ctx, sel)
+            fc = _contact_forces(p, self.rad[act], self.scale[act], indptr, nbr, rel, self.segs)
+            v = new_v + fc / CONTACT_MASS_KG * dt
+            vd = (2 * v + vpref) / 3
+            ok = np.einsum("ij,ij->i", vd, vd) > 0.01
+            view = self.view[act]
+            view[ok] = vd[ok] / np.linalg.norm(vd[ok], axis=1)[:, None]
+            p = p + v * dt
+            if self.world.is_toric:
+                size = np.array([self.world.width_m, self.world.height_m])
+                p = (p + size / 2) % size - size / 2
+            self.pos[act] = p
+            self.vel[act] = v
+            self.view[act] = view
+            self.agent_steps += act.size
+        self.time = (self.steps_done + 1) * dt
+        self.steps_done += 1
+        if act.size:
+            reached = np.linalg.norm(self.goal[act] - self.pos[act], axis=1) <= self.rad[act]
+            first = reached & np.isnan(self.reach_time[act])
+            self.reach_time[act[first]] = self.time
+            gone = reached & self.remove_at_goal[act]
+            self.removed[act[gone]] = True
+            keep = act[~gone]
+            self._rows.append((self.steps_done, self.time, self.ids[keep], self.pos[keep].copy(),
+                               self.vel[keep].copy(), self.view[keep].copy()))
+
+    def run(self, *, n_steps: int | None = None) -> SimulationResult:
+        """Run ``n_steps`` (default ceil(end_time/Δt)) and return the table and metrics."""
+        n_steps = self.scenario.n_steps() if n_steps is None else int(n_steps)
+        if n_steps < 0:
+            raise InputError(f"n_steps must be ≥ 0, got {n_steps}")
+        t0 = time.perf_counter()
+        for _ in range(n_steps):
+            self.step()
+        wall = time.perf_counter() - t0
+        act = np.flatnonzero(self.started & ~self.removed)
+        if act.size:
+            indptr, nbr, rel = self._neighbours(self.pos[act])
+            self._count_overlaps(act, indptr, nbr, rel)
+        return SimulationResult(trajectories=self.trajectories(), metrics=self._metrics(wall))
+
+    def _metrics(self, wall_s: float) -> dict[str, float]:
+        speeds = np.concatenate([np.linalg.norm(r[4], axis=1) for r in self._rows]) \
+            if self._rows else np.zeros(0)
+        ok = ~np.isnan(self.reach_time)
+        ttg = self.reach_time[ok] - self.start[ok]
+        return {
+            "agents": float(len(self.ids)),
+            "steps": float(self.steps_done),
+            "dt_s": self.dt,
+            "agent_steps": float(self.agent_steps),
+            "wall_time_s": wall_s,
+            "agent_steps_per_s": self.agent_steps / wall_s if wall_s > 0 else float("nan"),
+            "overlap_events": float(self.overlap_events),
+            "max_overlap_m": self.max_overlap_m,
+            "mean_speed_mps": float(speeds.mean()) if speeds.size else float("nan"),
+            "reached_goal": float(ok.sum()),
+            "mean_time_to_goal_s": float(ttg.mean()) if ttg.size else float("nan"),
+        }
+
+    def trajectories(self) -> pd.DataFrame:
+        """Canonical table: dataset "umans", scene = scenario name, one row per agent per step
+        from t = Δt (UMANS CSV rows), plus the viewing direction ``dir_x, dir_y``."""
+        if self._rows:
+            frames = np.concatenate([np.full(len(r[2]), r[0]) for r in self._rows])
+            ts = np.concatenate([np.full(len(r[2]), r[1]) for r in self._rows])
+            ids = np.concatenate([r[2] for r in self._rows])
+            xy = np.concatenate([r[3] for r in self._rows])
+            vv = np.concatenate([r[4] for r in self._rows])
+            dd = np.concatenate([r[5] for r in self._rows])
+        else:
+            frames = ts = ids = np.zeros(0)
+            xy = vv = dd = np.zeros((0, 2))
+        df = pd.DataFrame({
+            S.DATASET: pd.array(["umans"] * len(ids), dtype="string"),
+            S.SCENE: pd.array([self.scenario.name] * len(ids), dtype="string"),
+            S.FRAME: frames.astype("int64"), S.T: ts.astype("float64"),
+            S.AGENT_ID: ids.astype("int64"),
+            S.X: xy[:, 0], S.Y: xy[:, 1], S.VX: vv[:, 0], S.VY: vv[:, 1],
+            "dir_x": dd[:, 0], "dir_y": dd[:, 1],
+        })
+        df = df.sort_values([S.AGENT_ID, S.FRAME], kind="stable").reset_index(drop=True)
+        df.attrs[S.META_DT] = self.dt
+        df.attrs[S.META_FPS] = 1.0 / self.dt
+        df.attrs[S.META_SOURCE] = self.scenario.source or self.scenario.name
+        df.attrs[S.META_READER_VERSION] = "crowdkit.sim/1"
+        return df
+
+
+def _assign_ids(given: list[int | None]) -> np.ndarray:
+    """Explicit ids are kept; the others get the smallest unused integers, in file order."""
+    used = {g for g in given if g is not None}
+    if len(used) != sum(g is not None for g in given):
+        raise InputError("duplicate agent ids")
+    out, nxt = [], 0
+    for g in given:
+        if g is None:
+            while nxt in used:
+                nxt += 1
+            used.add(nxt)
+            g = nxt
+        out.append(g)
+    return np.asarray(out, dtype=np.int64)

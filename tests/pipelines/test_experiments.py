@@ -1,0 +1,69 @@
+"""Every experiment preset runs end to end in its +debug=smoke size, on the shipped data."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from mlflow.tracking import MlflowClient
+
+from pipelines.config import CONF_DIR
+from pipelines.dag import output_hashes
+from pipelines.run import run
+
+EXPERIMENTS = sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml"))
+
+
+@pytest.fixture(scope="module")
+def shared_out(tmp_path_factory) -> Path:
+    """One output folder for the module, so presets share their ingest cache."""
+    return tmp_path_factory.mktemp("experiments")
+
+
+@pytest.mark.parametrize("name", EXPERIMENTS)
+def test_experiment_runs_in_smoke_mode(name, compose, shared_out, mlflow_uri):
+    cfg = compose([f"+experiment={name}", "+debug=smoke"], out=shared_out)
+    results = run(cfg)
+    assert results, f"{name} ran no stage"
+    client = MlflowClient(mlflow_uri)
+    exp = client.get_experiment_by_name(cfg.experiment_name)
+    parent = client.search_runs([exp.experiment_id], "tags.debug = 'smoke'",
+                                order_by=["attributes.start_time DESC"], max_results=1)[0]
+    assert parent.info.status == "FINISHED"
+    assert parent.data.tags["experiment"] == cfg.experiment_name
+    assert "config.yaml" in [a.path for a in client.list_artifacts(parent.info.run_id)]
+
+
+def test_hermes_impute_smoke_compares_three_methods(compose, shared_out):
+    cfg = compose(["+experiment=hermes_impute", "+debug=smoke"], out=shared_out)
+    res = run(cfg)["impute/hermes_bo_360_090_090"]
+    table = pd.read_parquet(res.out_dir / "results.parquet")
+    assert set(table["method"]) == {"ours", "pcf", "vanilla_mot"}
+    assert table["mse"].ge(0).all() and table["density"].gt(0).all()
+    # Vanilla-MOT imputes nothing; ours has one row per hypothesis.
+    assert table.loc[table["method"] == "vanilla_mot", "n_imputed"].eq(0).all()
+    n_frames = len(table[["robot_id", "frame"]].drop_duplicates())
+    assert (table["method"] == "ours").sum() == n_frames * cfg.impute.hypotheses
+    assert res.metrics["robot_frames"] == n_frames
+    for fig in ("fig23_mse_vs_density.png", "fig24_imputation_frames.png"):
+        assert (res.out_dir / "figures" / fig).is_file()
+
+
+def test_same_seed_same_numbers(compose, shared_out, tmp_path):
+    overrides = ["+experiment=hermes_impute", "+debug=smoke"]
+    first = run(compose(overrides, out=shared_out))["impute/hermes_bo_360_090_090"]
+    again = run(compose([*overrides, "force=true"], out=tmp_path / "fresh"))
+    second = again["impute/hermes_bo_360_090_090"]
+    assert output_hashes(first.out_dir) == output_hashes(second.out_dir)
+    assert json.loads((first.out_dir / "manifest.json").read_text())["metrics"] == second.metrics
+
+
+def test_hermes_is_more_occluded_than_eth(compose, shared_out):
+    cfg = compose(["+experiment=occlusion_severity", "+debug=smoke"], out=shared_out)
+    res = run(cfg)
+    eth = res["occlusion/eth_univ"].metrics
+    hermes = res["occlusion/hermes_bo_360_090_090"].metrics
+    assert hermes["fraction_fully_occluded"] > 2 * eth["fraction_fully_occluded"]
+    assert hermes["detected_fraction"] < eth["detected_fraction"]

@@ -1,0 +1,141 @@
+"""Each cost function against values computed by hand from its formula."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from crowdkit.sim.costs import REGISTRY
+from crowdkit.sim.costs.karamouzas import D_MID, D_MIN, max_deviation_angle
+from tests.sim._helpers import SEL0, cand, make_ctx
+
+
+def test_registry_has_all_umans_functions():
+    assert set(REGISTRY) == {"GoalReachingForce", "SocialForcesAvoidance", "PowerLaw", "ORCA", "RVO",
+                             "PLEdestrians", "Karamouzas", "Moussaid", "TtcaDca", "FOEAvoidance",
+                             "Paris", "VanToll", "RandomFunction"}
+
+
+def test_goal_reaching_force_cost_and_gradient():
+    ctx = make_ctx([0, 0], [0.3, 0], [1.3, 0], tau=0.5, dt=0.1)
+    f = REGISTRY["GoalReachingForce"]()
+    # F = (1.3 - 0.3)/0.5 = 2 → v_t = 0.3 + 2·0.1 = 0.5; C(0) = ½·0.25/0.1
+    assert f.cost(ctx, SEL0, cand([0, 0]))[0, 0] == pytest.approx(1.25)
+    np.testing.assert_allclose(f.gradient(ctx, SEL0), [[-2.0, 0.0]])
+    np.testing.assert_allclose(f.global_minimum(ctx, SEL0), [[0.5, 0.0]])
+
+
+def test_social_forces_static_neighbour_paper_and_umans():
+    ctx = make_ctx([[0, 0], [2, 0]], [[0, 0], [0, 0]], [[1.3, 0], [0, 0]])
+    mag = 2.1 / 0.3 * math.exp(-2 / 0.3)  # b = ‖R‖ = 2 when the neighbour stands still
+    f = REGISTRY["SocialForcesAvoidance"]()
+    np.testing.assert_allclose(f.force(ctx, SEL0), [[-mag, 0.0]], rtol=1e-9)
+    np.testing.assert_allclose(f.gradient(ctx, SEL0), [[mag, 0.0]], rtol=1e-9)
+    u = REGISTRY["SocialForcesAvoidance"](umans_bugs=True)
+    np.testing.assert_allclose(u.force(ctx, SEL0), [[-2 * mag, 0.0]], rtol=1e-9)  # × ‖R‖
+
+
+def test_social_forces_overlap_and_obstacle():
+    ctx = make_ctx([[0, 0], [0.5, 0]], [[0, 0], [0, 0]], [[1.3, 0], [0, 0]])
+    np.testing.assert_allclose(REGISTRY["SocialForcesAvoidance"]().force(ctx, SEL0), [[0, 0]])
+    ctx = make_ctx([0, 0], [0, 0], [1.3, 0], segs=[-1, 1, 1, 1])
+    np.testing.assert_allclose(REGISTRY["SocialForcesAvoidance"]().force(ctx, SEL0),
+                               [[0.0, -10 / 0.2 * math.exp(-1 / 0.2)]], rtol=1e-9)
+
+
+def test_social_forces_u0_bug_option():
+    from crowdkit.sim.costs.social_forces_avoidance import SocialForcesAvoidance as SF
+    assert SF.from_xml({"U0": 3.0}).U0 == 3.0 and SF.from_xml({"U0": 3.0}).V0 == 2.1
+    bug = SF.from_xml({"U0": 3.0}, umans_bugs=True)
+    assert bug.V0 == 3.0 and bug.U0 == 10.0
+
+
+def test_power_law_head_on():
+    ctx = make_ctx([[0, 0], [3, 0]], [[1, 0], [-1, 0]], [[1.3, 0], [-1.3, 0]])
+    # x = (-3,0), v = (2,0): a = 4, b = 6, c = 9 - 0.36, d = 1.44, τ = (6 - 1.2)/4 = 1.2
+    tau = 1.2
+    m = -1.5 * math.exp(-tau / 3) * (2 / tau + 1 / 3) / (4 * tau ** 2)
+    np.testing.assert_allclose(REGISTRY["PowerLaw"]().force(ctx, SEL0), [[2 * m, 0.0]], rtol=1e-9)
+    far = make_ctx([[0, 0], [30, 0]], [[1, 0], [-1, 0]], [[1.3, 0], [-1.3, 0]], radius=50)
+    np.testing.assert_allclose(REGISTRY["PowerLaw"]().force(far, SEL0), [[0, 0]])
+
+
+def test_orca_half_plane_solution_and_cost():
+    ctx = make_ctx([[0, 0], [2, 0]], [[1, 0], [-1, 0]], [[1, 0], [-1, 0]], rad=0.25)
+    f = REGISTRY["ORCA"]()
+    # right leg d = (-0.96825, 0.25); u = (-0.125, -0.48412); point = v + u/2; v_p lies on the
+    # wrong side by exactly 0.25 and projects onto the point itself
+    leg = math.sqrt(4 - 0.25)
+    d = np.array([-2 * leg, 2 * 0.5]) / 4
+    u = (2 * d[0]) * d - np.array([2.0, 0.0])
+    np.testing.assert_allclose(np.array([1.0, 0.0]) + u / 2, [0.9375, -0.2420615], atol=1e-6)
+    np.testing.assert_allclose(f.global_minimum(ctx, SEL0), [[0.9375, -0.2420615]], atol=1e-6)
+    c = f.cost(ctx, SEL0, cand([1, 0], [0.9375, -0.2420615]))
+    np.testing.assert_allclose(c, [[0.25 + 2 * 1.6, 0.25]], atol=1e-6)
+    alone = make_ctx([[0, 0], [20, 0]], [[1, 0], [0, 0]], [[3, 0], [0, 0]], radius=30)
+    np.testing.assert_allclose(f.global_minimum(alone, SEL0), [[1.6, 0.0]])  # clamped to v_max
+
+
+def test_rvo_cost():
+    ctx = make_ctx([[0, 0], [3, 0]], [[0, 0], [0, 0]], [[1.3, 0], [0, 0]])
+    c = REGISTRY["RVO"]().cost(ctx, SEL0, cand([1, 0], [0, 1], [2, 0]))
+    # u = 2v - v_c = (2,0): TTC = (3 - 0.6)/2 = 1.2; (0,1) misses the neighbour
+    np.testing.assert_allclose(c, [[1 / 1.2 + 0.3, math.hypot(1.3, 1), np.inf]])
+
+
+def test_pledestrians_cost():
+    ctx = make_ctx([[0, 0], [20, 20]], [[0, 0], [0, 0]], [[1.3, 0], [0, 0]], goal=[[10, 0], [20, 20]])
+    c = REGISTRY["PLEdestrians"]().cost(ctx, SEL0, cand([1, 0]))
+    assert c[0, 0] == pytest.approx(3 * (2.23 + 1.26) + 2 * math.sqrt(2.23 * 1.26) * 7)
+    near = make_ctx([[0, 0], [1, 0]], [[0, 0], [0, 0]], [[1.3, 0], [0, 0]])
+    assert np.isinf(REGISTRY["PLEdestrians"]().cost(near, SEL0, cand([1, 0]))[0, 0])  # TTC 0.4 < 0.5
+
+
+def test_karamouzas_cost_and_angle_rule():
+    ctx = make_ctx([0, 0], [1.3, 0], [1.3, 0])
+    f = REGISTRY["Karamouzas"]()
+    c = f.cost(ctx, SEL0, cand([1.3, 0], [1.3 * math.cos(0.1), 1.3 * math.sin(0.1)], [0.5, 0]))
+    np.testing.assert_allclose(c, [[5 * 0.5, np.inf, np.inf]])  # no collision: only ±0.05 rad, v_pref ± 0.05
+    assert max_deviation_angle(7.0, 8.0, False) == pytest.approx(D_MIN + (D_MID - D_MIN) / 2)
+    assert max_deviation_angle(7.0, 8.0, True) == pytest.approx(D_MIN + D_MID - 0.5)
+
+
+def test_moussaid_cost():
+    ctx = make_ctx([0, 0], [0, 0], [1.3, 0], tau=0.5)
+    c = REGISTRY["Moussaid"]().cost(ctx, SEL0, cand([1.3, 0], [0.65, 0], [0, 1.3]))
+    np.testing.assert_allclose(c, [[1.0, 1.25, 129.0]])  # K = 1 along v_p, 2·64 + 1 sideways
+
+
+def test_ttca_dca_cost_and_gradient():
+    ctx = make_ctx([[0, 0], [2, 0]], [[1, 0], [0, 0]], [[1.3, 0], [0, 0]])
+    c = REGISTRY["TtcaDca"]().cost(ctx, SEL0, cand([1, 0]))
+    cm = 1 - (1 + math.exp(-0.5 * (0.3 / 2) ** 2)) / 2
+    assert c[0, 0] == pytest.approx(math.exp(-0.5 * 1.4 ** 2) + cm)  # ttca 1.4, dca 0
+    alone = make_ctx([0, 0], [1, 0], [1.3, 0])
+    g = REGISTRY["TtcaDca"]().gradient(alone, SEL0)
+    cmf = lambda s: 1 - (1 + math.exp(-0.5 * ((s - 1.3) / 2) ** 2)) / 2
+    assert g[0, 0] == pytest.approx((cmf(1.1) - cmf(0.9)) / 0.2)
+    assert g[0, 1] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_foe_cost():
+    ctx = make_ctx([[0, 0], [4, 0]], [[1, 0], [0, 0]], [[1.3, 0], [0, 0]])
+    c = REGISTRY["FOEAvoidance"]().cost(ctx, SEL0, cand([1, 0], [0, 0]))
+    np.testing.assert_allclose(c, [[2.0, 0.0]])  # ttc 4 → I = 10 − 8; focus on the neighbour
+
+
+def test_vantoll_and_paris_alone():
+    ctx = make_ctx([0, 0], [1.3, 0], [1.3, 0])
+    np.testing.assert_allclose(REGISTRY["VanToll"]().cost(ctx, SEL0, cand([1.3, 0], [0.65, 0])),
+                               [[0.0, 0.5]], atol=1e-12)
+    np.testing.assert_allclose(REGISTRY["Paris"]().cost(ctx, SEL0, cand([1.3, 0], [0, 1.3])),
+                               [[0.0, 250 + 0.001 * 1.3 * math.sqrt(2)]], atol=1e-9)
+
+
+def test_random_function_is_seeded():
+    a = REGISTRY["RandomFunction"]().cost(make_ctx([0, 0], [0, 0], [1, 0], seed=3), SEL0, cand(*[[0, 0]] * 5))
+    b = REGISTRY["RandomFunction"]().cost(make_ctx([0, 0], [0, 0], [1, 0], seed=3), SEL0, cand(*[[0, 0]] * 5))
+    np.testing.assert_array_equal(a, b)
+    assert np.all(np.abs(a) <= 1) and np.unique(a).size == 5

@@ -1,0 +1,106 @@
+"""Behaviour of the engine on our scenario files: UMANS's head-on standstill, circles, toric wrap."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from crowdkit import schema as S
+from crowdkit.sim import load_scenario, load_scenario_spec, Simulation
+from crowdkit.sim.neighbours import neighbour_csr
+from crowdkit.sim.output import write_umans_csv
+
+SCEN = Path(__file__).resolve().parents[2] / "crowdkit" / "sim" / "scenarios"
+
+
+def test_head_on_social_forces_standstill_like_umans():
+    res = load_scenario(SCEN / "1to1-180Degrees-SocialForces.xml").run()
+    df = res.trajectories
+    a0 = df[df[S.AGENT_ID] == 0]
+    # UMANS's measured first rows: 0.1,-4.974,0 and 0.2,-4.9272,0
+    np.testing.assert_allclose(a0[[S.T, S.X, S.Y]].to_numpy()[:2], [[0.1, -4.974, 0], [0.2, -4.9272, 0]],
+                               atol=1e-9)
+    last = df.groupby(S.AGENT_ID).tail(1)
+    assert np.all((np.abs(last[S.X]) > 0.25) & (np.abs(last[S.X]) < 0.30))
+    np.testing.assert_allclose(last[S.Y], 0.0)
+    assert np.all(np.abs(last[S.VX]) < 1e-6)
+    assert res.metrics["reached_goal"] == 0
+
+
+def test_csv_rows_equal_end_time_over_dt(tmp_path):
+    sim = load_scenario(SCEN / "1to1-90Degrees-RVO.xml")
+    res = sim.run()
+    files = write_umans_csv(res.trajectories, out_dir=tmp_path)
+    assert sorted(f.name for f in files) == ["output_0.csv", "output_1.csv"]
+    for f in files:
+        rows = np.loadtxt(f, delimiter=",")
+        assert rows.shape == (200, 3)  # end_time 20 s / Δt 0.1 s
+        np.testing.assert_allclose(rows[:3, 0], [0.1, 0.2, 0.3])
+    S.validate_trajectories(res.trajectories)
+    assert res.trajectories.attrs["dt_s"] == 0.1
+
+
+@pytest.mark.parametrize("policy, max_events, max_overlap", [
+    ("ORCA", 0, 0.01), ("RVO", 0, 0.01), ("Moussaid", 0, 0.01),
+    ("PowerLaw", 5, 0.10), ("SocialForces", 600, 0.16), ("Dutra", 5, 0.22),
+    ("PLEdestrians", 400, 0.11),
+])
+def test_circle10_policies_reach_goals(policy, max_events, max_overlap):
+    spec = load_scenario_spec(SCEN / f"Circle10-{policy}.xml")
+    sc = dataclasses.replace(spec, end_time_s=40.0)
+    m = Simulation(sc).run().metrics
+    if policy != "ORCA":  # ORCA deadlocks in the symmetric Circle10 centre (measured)
+        assert m["reached_goal"] == 10
+    assert m["overlap_events"] <= max_events
+    assert m["max_overlap_m"] <= max_overlap
+
+
+def test_orca_crossing_flows_without_overlap():
+    m = load_scenario(SCEN / "25to25-90Degrees-ORCA.xml").run().metrics
+    assert m["reached_goal"] == 50
+    assert m["max_overlap_m"] <= 0.01
+
+
+def test_toric_wrap_around():
+    sim = load_scenario(SCEN / "Toric-ORCA.xml")
+    df = sim.run(n_steps=150).trajectories
+    assert df[S.X].between(-5, 5).all() and df[S.Y].between(-5, 5).all()
+    jumps = df.groupby(S.AGENT_ID)[S.X].diff().abs()
+    assert (jumps > 5).sum() >= 20  # every agent crossed the x border at least once
+
+
+def test_same_seed_same_trajectories():
+    a = load_scenario(SCEN / "Circle10-RVO.xml", seed=7).run(n_steps=60).trajectories
+    b = load_scenario(SCEN / "Circle10-RVO.xml", seed=7).run(n_steps=60).trajectories
+    c = load_scenario(SCEN / "Circle10-RVO.xml", seed=8).run(n_steps=60).trajectories
+    np.testing.assert_array_equal(a[[S.X, S.Y]].to_numpy(), b[[S.X, S.Y]].to_numpy())
+    assert not np.array_equal(a[[S.X, S.Y]].to_numpy(), c[[S.X, S.Y]].to_numpy())
+
+
+def test_corridor_walls_hold_agents():
+    df = load_scenario(SCEN / "Corridor-SocialForces.xml").run(n_steps=200).trajectories
+    assert df[S.Y].abs().max() < 3.0
+
+
+def test_remove_at_goal_stops_rows():
+    df = load_scenario(SCEN / "OneWayFlow40-ORCA.xml").run().trajectories
+    n_rows = df.groupby(S.AGENT_ID).size()
+    assert n_rows.max() < 400 and n_rows.nunique() > 1
+
+
+@pytest.mark.parametrize("toric", [False, True])
+def test_grid_neighbours_match_brute_force(toric):
+    rng = np.random.default_rng(0)
+    p = rng.uniform(-5, 5, size=(300, 2))
+    indptr, nbr, rel = neighbour_csr(p, 1.3, toric=toric, width_m=10.0, height_m=10.0)
+    d = p[None, :, :] - p[:, None, :]
+    if toric:
+        d -= 10.0 * np.round(d / 10.0)
+    close = (np.linalg.norm(d, axis=2) <= 1.3) & ~np.eye(300, dtype=bool)
+    for i in range(300):
+        got = nbr[indptr[i]:indptr[i + 1]]
+        assert sorted(got) == list(np.flatnonzero(close[i]))
+        np.testing.assert_allclose(rel[indptr[i]:indptr[i + 1]], d[i, got])

@@ -1,0 +1,122 @@
+"""Scenario XML: includes, configPath, errors with file/element/line, hostile XML refused."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from crowdkit.errors import ScenarioError
+from crowdkit.sim import load_scenario_spec, plot_policy_comparison
+from crowdkit.sim.__main__ import main
+from crowdkit.sim.plot import compare_policies
+
+SCEN = Path(__file__).resolve().parents[2] / "crowdkit" / "sim" / "scenarios"
+
+GOOD = """<?xml version="1.0"?>
+<Simulation delta_time="0.1" end_time="1">
+  <World type="Infinite" />
+  <Policies>
+    <Policy id="0" OptimizationMethod="gradient" RelaxationTime="0.5">
+      <costfunction name="GoalReachingForce" />
+    </Policy>
+  </Policies>
+  <Agents>
+    <Agent rad="0.3"><pos x="0" y="0"/><goal x="5" y="0"/><Policy id="0"/></Agent>
+  </Agents>
+</Simulation>
+"""
+
+
+def _write(tmp_path, text, name="s.xml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_includes_and_defaults():
+    sc = load_scenario_spec(SCEN / "Corridor-Karamouzas.xml")
+    pol = sc.policies[0]
+    assert pol.method == "sampling" and pol.sampling.speed_samples == 15
+    assert pol.sampling.angle_samples == 19 and pol.sampling.include_base
+    assert pol.sampling.n_candidates() == 1 + 14 * 19
+    assert len(sc.obstacles) == 2 and len(sc.agents) == 18 and sc.n_steps() == 400
+    assert sc.agents[0].radius_m == 0.3 and sc.agents[0].max_acceleration == 5.0
+
+
+def test_config_path_redirect():
+    sc = load_scenario_spec(SCEN / "Circle25.xml")
+    assert sc.name == "Circle25" and len(sc.agents) == 25 and sc.policies[0].method == "global"
+
+
+@pytest.mark.parametrize("old, new, line, what", [
+    ('<World type="Infinite" />', '<World type="Infinite" colour="red"/>', 3, "unknown attribute"),
+    ('<costfunction name="GoalReachingForce" />', '<costfunction name="Nope" />', 6, "unknown cost function"),
+    ('<costfunction name="GoalReachingForce" />', '<costfunction name="ORCA" tau="3"/>', 6, "unknown attribute"),
+    ('<goal x="5" y="0"/>', '<goal x="5" y="0"/><target/>', 10, "unknown element"),
+    ('delta_time="0.1"', 'delta_time="-1"', 2, "positive"),
+    ('<Policy id="0"/></Agent>', '<Policy id="3"/></Agent>', 10, "not defined"),
+    ('RelaxationTime="0.5"', 'RelaxationTime="0.5" SamplingType="grid"', 5, "SamplingType"),
+])
+def test_errors_name_file_element_line(tmp_path, old, new, line, what):
+    p = _write(tmp_path, GOOD.replace(old, new))
+    with pytest.raises(ScenarioError, match=what) as e:
+        load_scenario_spec(p)
+    assert e.value.line == line and e.value.path == str(p.resolve())
+
+
+def test_missing_include(tmp_path):
+    p = _write(tmp_path, GOOD.replace('<Agents>', '<Agents file="agents/none.xml"/><Nope>')
+               .replace('</Agents>', '</Nope>'))
+    with pytest.raises(ScenarioError):
+        load_scenario_spec(p)
+    p = _write(tmp_path, '<Simulation delta_time="0.1"><World/><Policies file="p/none.xml"/></Simulation>')
+    with pytest.raises(ScenarioError, match="included file not found") as e:
+        load_scenario_spec(p)
+    assert e.value.element == "Policies" and e.value.line == 1
+
+
+def test_billion_laughs_refused(tmp_path):
+    bomb = ('<?xml version="1.0"?>\n<!DOCTYPE lolz [<!ENTITY lol "lol">'
+            '<!ENTITY lol2 "&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;">]>\n'
+            '<Simulation delta_time="0.1">&lol2;</Simulation>')
+    with pytest.raises(ScenarioError, match="hostile"):
+        load_scenario_spec(_write(tmp_path, bomb))
+
+
+def test_external_entity_refused(tmp_path):
+    secret = _write(tmp_path, "secret", "secret.txt")
+    xxe = (f'<?xml version="1.0"?>\n<!DOCTYPE s [<!ENTITY x SYSTEM "file://{secret}">]>\n'
+           '<Simulation delta_time="0.1">&x;</Simulation>')
+    with pytest.raises(ScenarioError, match="hostile"):
+        load_scenario_spec(_write(tmp_path, xxe))
+
+
+def test_malformed_xml_line(tmp_path):
+    with pytest.raises(ScenarioError, match="well-formed") as e:
+        load_scenario_spec(_write(tmp_path, '<Simulation delta_time="0.1">\n<World>\n</Simulation>'))
+    assert e.value.line == 3
+
+
+def test_cli_csv_and_parquet(tmp_path, capsys):
+    import pandas as pd
+
+    scen = _write(tmp_path, GOOD)
+    assert main(["-i", str(scen), "-o", str(tmp_path / "csv")]) == 0
+    assert (tmp_path / "csv" / "output_0.csv").read_text().count("\n") == 10
+    assert main(["-i", str(scen), "-o", str(tmp_path / "pq"), "--format", "parquet"]) == 0
+    df = pd.read_parquet(tmp_path / "pq" / "s.parquet")
+    assert len(df) == 10 and (df["scene"] == "s").all() and (df["dataset"] == "umans").all()
+    assert main(["-i", str(tmp_path / "missing.xml")]) == 2
+    assert "Computation time used" in capsys.readouterr().out
+
+
+def test_policy_comparison_figure():
+    base = load_scenario_spec(SCEN / "1to1-90Degrees-ORCA.xml")
+    names = ["Dutra", "Karamouzas", "Moussaid", "ORCA", "PLEdestrians", "PowerLaw", "RVO", "SocialForces"]
+    pols = {n: load_scenario_spec(SCEN / f"1to1-90Degrees-{n}.xml").policies[0] for n in names}
+    res = compare_policies(scenario=base, policies=pols, n_steps=30)
+    fig = plot_policy_comparison(trajectories={k: r.trajectories for k, r in res.items()})
+    visible = [ax for ax in fig.axes if ax.get_visible()]
+    assert [ax.get_title() for ax in visible] == names
+    assert all(len(ax.lines) == 4 for ax in visible)  # 2 agents × (path + end dot)
