@@ -1,0 +1,19 @@
+"""Prediction metrics: ADE/FDE (m), the leave-one-out 1-NN two-sample test and EMD (POT)."""
+
+from crowdkit.metrics.displacement import REDUCTIONS, DisplacementErrors, ade_fde
+from crowdkit.metrics.two_sample import (
+    METRICS,
+    EMDResult,
+    NNAccuracy,
+    OptimalTransportError,
+    by_condition,
+    emd,
+    nn_two_sample_accuracy,
+    pairwise_distances,
+)
+
+__all__ = [
+    "REDUCTIONS", "DisplacementErrors", "ade_fde",
+    "METRICS", "EMDResult", "NNAccuracy", "OptimalTransportError", "by_condition", "emd",
+    "nn_two_sample_accuracy", "pairwise_distances",
+]

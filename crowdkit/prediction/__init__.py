@@ -1,0 +1,29 @@
+"""Trajectory prediction: windows and benchmarks, baselines, Social Ways (torch), training, plots.
+
+torch is imported only by ``socialways`` and ``train``; import them explicitly
+(``from crowdkit.prediction.train import train, predict``).
+"""
+
+from crowdkit.prediction.baselines import constant_velocity, constant_velocity_samples, linear_fit
+from crowdkit.prediction.windows import (
+    BENCHMARKS,
+    SEQUENCES,
+    Benchmark,
+    WindowSet,
+    WindowSpec,
+    build_benchmark,
+    build_temporal_benchmark,
+    build_windows,
+    concat_windows,
+    neighbour_index,
+    observed_states,
+    temporal_split,
+    windows_from_arrays,
+)
+
+__all__ = [
+    "constant_velocity", "constant_velocity_samples", "linear_fit",
+    "BENCHMARKS", "SEQUENCES", "Benchmark", "WindowSet", "WindowSpec", "build_benchmark",
+    "build_temporal_benchmark", "build_windows", "concat_windows", "neighbour_index", "observed_states",
+    "temporal_split", "windows_from_arrays",
+]

@@ -1,0 +1,375 @@
+"""Social Ways: a GAN trajectory predictor with social attention and an InfoGAN code (D4.3 2.1.2-2.1.3).
+
+Generator (D4.3 defaults, ``SocialWaysConfig()``):
+
+- input states [x, y, vx, vy] per observed step: positions relative to the agent's last observed
+  position (m), velocities by backward differences within the observation (m/s, v_0 := v_1);
+- embedding mu: FC 4 -> 128, then LSTM-E (128 units) over the n_obs = 8 observed states;
+- social features delta_ij in R^3 between agent i and each neighbour j of its window, from the
+  last observed positions/velocities: distance ||p_j - p_i||, bearing angle of j seen from i
+  relative to i's heading, and the distance of closest approach DCA (``social_features``);
+- attention pooling: f_ij = MLP(delta_ij) (3 -> 32 -> 64), score sigma_ij = f_ij . W h_j / sqrt(64),
+  a_i = softmax_j(sigma_i) over real neighbours (padding masked), pooled s_i = sum_j a_ij W h_j (64-d);
+  s_i = 0 without neighbours or with ``use_social=False``;
+- noise z (62) and latent code c (2): 128 + 64 + 62 + 2 = 256-d decoder input, as D4.3 counts;
+- LSTM-D (128 units) and FC 64 -> 32 -> 2 giving a displacement dp; p_{t+1} = p_t + dp. The new
+  state [p_{t+1}, dp/dt] is fed back through the *same* embedding and LSTM-E (D4.3: "weights are
+  shared among LSTM layers with the same function"), which updates the encoder part of the input.
+
+Discriminator: LSTM-OE and LSTM-PE (128 units) over the observed and the future 4-d states, each
+followed by two FC 64 layers; the concatenation feeds a real/fake head (logit, 1) and a latent-code
+head Q (2). All internal FC layers use LeakyReLU(0.1).
+
+Losses: BCE (on logits) for D and G; InfoGAN term ``info_weight * MSE(Q(x, y_hat), c)`` (a fixed-
+variance Gaussian Q, the reference code's choice) for G and D; optional ``l2_weight * MSE(y_hat, y)``;
+optional variety loss: K samples *each with its own noise*, ``min_k mean_t ||y_hat_k - y||^2`` per agent.
+
+Choices where D4.3 and the reference code (``crowdbotp/socialways`` HEAD) differ; D4.3 is the default,
+``SocialWaysConfig.reference()`` gives the code's values:
+
+==========================  ==========================  =================================
+item                        default (D4.3)              reference()
+==========================  ==========================  =================================
+sizes (embed/LSTM/noise)    128 / 128 / z 62 + c 2       64 / 64 / z 32 with c = z[:, :2]
+noise distribution          z ~ N(0, 1), c ~ U(-1, 1)   U(0, 1) (code inside z)
+LeakyReLU slope             0.1                         0.2
+adversarial loss            BCE, hard labels            least squares on soft labels
+                                                        (0 ~ U(0, .1), 1 ~ U(.9, 1))
+info weight                 0.5 (D4.3 gives none)       0.5
+batch                       64                          256
+social attention            on                          off (``use_social=False``)
+bearing feature             signed angle (rad), i->j    cos of angle to j->i
+DCA                         future only (t_ca >= 0)     t_ca unclamped
+==========================  ==========================  =================================
+
+Not reproduced from the reference code (the D4.3 architecture is kept in both modes): its FC
+decoder without LSTM-D, its MLP prediction encoder in D, and its whole-file min/max normalisation
+(which reads test-set extents and does not transfer across leave-one-out scenes). Its broken
+variety loss (one noise for all K samples) is replaced by a correct one.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields, replace
+
+import torch
+from torch import nn
+
+from crowdkit.errors import ConfigError
+
+ADVERSARIAL_LOSSES = ("bce", "lsgan")
+NOISE_KINDS = ("normal", "uniform01")
+BEARINGS = ("angle", "cos_reference")
+_EPS = 1e-6
+
+
+@dataclass(frozen=True)
+class SocialWaysConfig:
+    """Architecture and training hyper-parameters of Social Ways (see the module docstring)."""
+
+    n_obs: int = 8
+    n_pred: int = 12
+    dt_s: float = 0.4
+    embed_size: int = 128
+    encoder_size: int = 128
+    decoder_size: int = 128
+    decoder_fc: tuple[int, ...] = (64, 32)
+    feature_hidden: int = 32
+    pool_size: int = 64
+    noise_size: int = 62
+    code_size: int = 2
+    code_from_noise: bool = False
+    noise: str = "normal"
+    disc_size: int = 128
+    disc_fc: int = 64
+    leaky_slope: float = 0.1
+    use_social: bool = True
+    bearing: str = "angle"
+    dca_future_only: bool = True
+    adversarial_loss: str = "bce"
+    soft_labels: bool = False
+    info_weight: float = 0.5
+    l2_weight: float = 0.0
+    variety_k: int = 0
+    variety_weight: float = 1.0
+    unroll_steps: int = 0
+    batch_size: int = 64
+    lr_g: float = 1e-3
+    lr_d: float = 1e-4
+    betas: tuple[float, float] = (0.9, 0.999)
+
+    def __post_init__(self) -> None:
+        checks = {
+            "adversarial_loss": self.adversarial_loss in ADVERSARIAL_LOSSES,
+            "noise": self.noise in NOISE_KINDS,
+            "bearing": self.bearing in BEARINGS,
+            "n_obs": self.n_obs >= 2, "n_pred": self.n_pred >= 1, "dt_s": self.dt_s > 0,
+            "code_size": self.code_size >= 0 and (not self.code_from_noise or self.code_size <= self.noise_size),
+            "variety_k": self.variety_k == 0 or self.variety_k >= 2,
+            "unroll_steps": self.unroll_steps >= 0, "batch_size": self.batch_size >= 1,
+            "info_weight": self.info_weight >= 0 and (self.info_weight == 0 or self.code_size > 0),
+        }
+        for key, ok in checks.items():
+            if not ok:
+                raise ConfigError(f"invalid value {getattr(self, key)!r}", key=f"model.{key}")
+        # Hydra/JSON give lists; keep the dataclass hashable and comparable.
+        object.__setattr__(self, "decoder_fc", tuple(int(x) for x in self.decoder_fc))
+        object.__setattr__(self, "betas", tuple(float(x) for x in self.betas))
+
+    @classmethod
+    def reference(cls, **overrides) -> SocialWaysConfig:
+        """The ``crowdbotp/socialways`` HEAD values (least squares, sizes 64, no attention)."""
+        base = dict(
+            embed_size=64, encoder_size=64, decoder_size=64, decoder_fc=(80, 40), noise_size=32,
+            code_from_noise=True, noise="uniform01", disc_size=64, disc_fc=32, leaky_slope=0.2,
+            use_social=False, bearing="cos_reference", dca_future_only=False,
+            adversarial_loss="lsgan", soft_labels=True, info_weight=0.5, batch_size=256,
+        )
+        base.update(overrides)
+        return cls(**base)
+
+    def to_dict(self) -> dict:
+        """Plain types (tuples as lists), for checkpoints and logging."""
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> SocialWaysConfig:
+        known = {f.name for f in fields(cls)}
+        unknown = set(d) - known
+        if unknown:
+            raise ConfigError(f"unknown keys {sorted(unknown)}", key="model")
+        return cls(**d)
+
+    def with_(self, **changes) -> SocialWaysConfig:
+        return replace(self, **changes)
+
+
+# --------------------------------------------------------------------------- features
+
+def states_from_positions(pos: torch.Tensor, *, dt_s: float, prev: torch.Tensor | None = None) -> torch.Tensor:
+    """[x, y, vx, vy] of positions (N, T, 2) by backward differences.
+
+    With ``prev`` (N, 2), the sample before the first, v_0 = (p_0 - prev) / dt; else v_0 := v_1.
+    """
+    v = torch.diff(pos, dim=1) / dt_s
+    if prev is None:
+        v0 = v[:, :1]
+    else:
+        v0 = ((pos[:, 0] - prev) / dt_s)[:, None]
+    return torch.cat([pos, torch.cat([v0, v], dim=1)], dim=-1)
+
+
+def social_features(p: torch.Tensor, v: torch.Tensor, nbr: torch.Tensor, *, bearing: str = "angle",
+                    dca_future_only: bool = True) -> torch.Tensor:
+    """delta_ij (N, M, 3) = [distance (m), bearing, DCA (m)] of agent i to each neighbour nbr[i, m].
+
+    p, v (N, 2): positions and velocities; nbr (N, M) neighbour indices, -1 = padding (its
+    features are 0). DCA: with dp = p_j - p_i and dv = v_j - v_i, t_ca = -(dp.dv)/(|dv|^2 + eps)
+    (clamped at 0 when ``dca_future_only``) and DCA = |dp + t_ca dv|.
+    ``bearing="angle"``: the signed angle (rad, in (-pi, pi]) from i's velocity to dp;
+    ``"cos_reference"``: cos of the angle between v_i and p_i - p_j (the reference code).
+    """
+    valid = nbr >= 0
+    j = nbr.clamp(min=0)
+    dp = p[j] - p[:, None]
+    dv = v[j] - v[:, None]
+    dist = dp.norm(dim=-1)
+    vi = v[:, None].expand_as(dp)
+    if bearing == "angle":
+        cross = vi[..., 0] * dp[..., 1] - vi[..., 1] * dp[..., 0]
+        dot = (vi * dp).sum(-1)
+        brg = torch.atan2(cross, dot)
+    else:
+        brg = (-dp * vi).sum(-1) / (dist * vi.norm(dim=-1) + _EPS)
+    ttca = -(dp * dv).sum(-1) / ((dv * dv).sum(-1) + _EPS)
+    if dca_future_only:
+        ttca = ttca.clamp(min=0.0)
+    dca = (dp + ttca[..., None] * dv).norm(dim=-1)
+    feat = torch.stack([dist, brg, dca], dim=-1)
+    return feat * valid[..., None]
+
+
+def _mlp(sizes: list[int], slope: float, *, last_act: bool) -> nn.Sequential:
+    layers: list[nn.Module] = []
+    for k, (a, b) in enumerate(zip(sizes[:-1], sizes[1:])):
+        layers.append(nn.Linear(a, b))
+        if k < len(sizes) - 2 or last_act:
+            layers.append(nn.LeakyReLU(slope))
+    return nn.Sequential(*layers)
+
+
+class AttentionPooling(nn.Module):
+    """s_i = sum_j softmax_j(f(delta_ij) . W h_j / sqrt(d)) W h_j over real neighbours j."""
+
+    def __init__(self, cfg: SocialWaysConfig):
+        super().__init__()
+        self.cfg = cfg
+        self.feature_mlp = _mlp([3, cfg.feature_hidden, cfg.pool_size], cfg.leaky_slope, last_act=False)
+        self.w_h = nn.Linear(cfg.encoder_size, cfg.pool_size)
+
+    def forward(self, h: torch.Tensor, p: torch.Tensor, v: torch.Tensor, nbr: torch.Tensor) -> torch.Tensor:
+        if nbr.shape[1] == 0:
+            return h.new_zeros(h.shape[0], self.cfg.pool_size)
+        valid = nbr >= 0
+        delta = social_features(p, v, nbr, bearing=self.cfg.bearing, dca_future_only=self.cfg.dca_future_only)
+        f = self.feature_mlp(delta)  # (N, M, d)
+        wh = self.w_h(h)  # (N, d)
+        wh_j = wh[nbr.clamp(min=0)]  # (N, M, d)
+        score = (f * wh_j).sum(-1) / math.sqrt(self.cfg.pool_size)
+        score = score.masked_fill(~valid, float("-inf"))
+        # Agents without neighbours: all -inf -> NaN softmax; zero their weights instead.
+        alpha = torch.softmax(score, dim=1)
+        alpha = torch.where(valid, alpha, torch.zeros_like(alpha))
+        return (alpha[..., None] * wh_j).sum(1)
+
+
+class Generator(nn.Module):
+    """G(x_obs, neighbours, z, c) -> predicted world positions (N, n_pred, 2)."""
+
+    def __init__(self, cfg: SocialWaysConfig):
+        super().__init__()
+        self.cfg = cfg
+        self.embed = nn.Linear(4, cfg.embed_size)
+        self.encoder = nn.LSTMCell(cfg.embed_size, cfg.encoder_size)
+        self.pool = AttentionPooling(cfg) if cfg.use_social else None
+        latent = cfg.noise_size + (0 if cfg.code_from_noise else cfg.code_size)
+        self.decoder = nn.LSTMCell(cfg.encoder_size + cfg.pool_size + latent, cfg.decoder_size)
+        self.head = _mlp([cfg.decoder_size, *cfg.decoder_fc, 2], cfg.leaky_slope, last_act=False)
+
+    def forward(self, obs: torch.Tensor, nbr: torch.Tensor, z: torch.Tensor, c: torch.Tensor) -> torch.Tensor:
+        cfg = self.cfg
+        origin = obs[:, -1]
+        rel = obs - origin[:, None]
+        states = states_from_positions(rel, dt_s=cfg.dt_s)
+        n = obs.shape[0]
+        h = obs.new_zeros(n, cfg.encoder_size)
+        cell = obs.new_zeros(n, cfg.encoder_size)
+        for t in range(states.shape[1]):
+            h, cell = self.encoder(self.embed(states[:, t]), (h, cell))
+        if self.pool is not None:
+            s = self.pool(h, obs[:, -1], states[:, -1, 2:], nbr)
+        else:
+            s = obs.new_zeros(n, cfg.pool_size)
+        latent = z if cfg.code_from_noise else torch.cat([z, c], dim=-1)
+        hd = obs.new_zeros(n, cfg.decoder_size)
+        cd = obs.new_zeros(n, cfg.decoder_size)
+        p = rel[:, -1]
+        out = []
+        for _ in range(cfg.n_pred):
+            hd, cd = self.decoder(torch.cat([h, s, latent], dim=-1), (hd, cd))
+            dp = self.head(hd)
+            p = p + dp
+            out.append(p)
+            h, cell = self.encoder(self.embed(torch.cat([p, dp / cfg.dt_s], dim=-1)), (h, cell))
+        return torch.stack(out, dim=1) + origin[:, None]
+
+
+class Discriminator(nn.Module):
+    """D(x_obs, y) -> (real/fake logit (N,), latent-code estimate Q (N, code_size))."""
+
+    def __init__(self, cfg: SocialWaysConfig):
+        super().__init__()
+        self.cfg = cfg
+        s = cfg.leaky_slope
+        self.obs_lstm = nn.LSTM(4, cfg.disc_size, batch_first=True)
+        self.fut_lstm = nn.LSTM(4, cfg.disc_size, batch_first=True)
+        self.obs_fc = _mlp([cfg.disc_size, cfg.disc_fc, cfg.disc_fc], s, last_act=True)
+        self.fut_fc = _mlp([cfg.disc_size, cfg.disc_fc, cfg.disc_fc], s, last_act=True)
+        self.d_head = _mlp([2 * cfg.disc_fc, cfg.disc_fc, 1], s, last_act=False)
+        self.q_head = _mlp([2 * cfg.disc_fc, cfg.disc_fc, max(cfg.code_size, 1)], s, last_act=False)
+
+    def forward(self, obs: torch.Tensor, fut: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        origin = obs[:, -1]
+        rel_obs = obs - origin[:, None]
+        rel_fut = fut - origin[:, None]
+        so = states_from_positions(rel_obs, dt_s=self.cfg.dt_s)
+        sf = states_from_positions(rel_fut, dt_s=self.cfg.dt_s, prev=rel_obs[:, -1])
+        _, (ho, _) = self.obs_lstm(so)
+        _, (hf, _) = self.fut_lstm(sf)
+        code = torch.cat([self.obs_fc(ho[-1]), self.fut_fc(hf[-1])], dim=-1)
+        return self.d_head(code)[:, 0], self.q_head(code)
+
+
+class SocialWays(nn.Module):
+    """Generator + discriminator of one configuration."""
+
+    def __init__(self, cfg: SocialWaysConfig):
+        super().__init__()
+        self.cfg = cfg
+        self.generator = Generator(cfg)
+        self.discriminator = Discriminator(cfg)
+
+    def sample_latent(self, n: int, *, generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
+        """(z, c) for n agents, drawn on the CPU from ``generator`` (same numbers on any device)."""
+        cfg = self.cfg
+        if cfg.noise == "normal":
+            z = torch.randn(n, cfg.noise_size, generator=generator)
+        else:
+            z = torch.rand(n, cfg.noise_size, generator=generator)
+        if cfg.code_from_noise:
+            c = z[:, : cfg.code_size]
+        else:
+            c = 2.0 * torch.rand(n, cfg.code_size, generator=generator) - 1.0
+        dev = next(self.parameters()).device
+        return z.to(dev), c.to(dev)
+
+    def sample(self, obs: torch.Tensor, nbr: torch.Tensor, *, k: int, generator: torch.Generator,
+               return_codes: bool = False):
+        """K samples (K, N, n_pred, 2), each with its own (z, c); neighbours stay within a sample.
+
+        With ``return_codes`` also the codes c (K, N, code_size).
+        """
+        n = obs.shape[0]
+        obs_k = obs.repeat(k, 1, 1)
+        offs = (torch.arange(k, device=nbr.device) * n).repeat_interleave(n)[:, None]
+        nbr_k = torch.where(nbr.repeat(k, 1) >= 0, nbr.repeat(k, 1) + offs, nbr.repeat(k, 1))
+        z, c = self.sample_latent(k * n, generator=generator)
+        out = self.generator(obs_k, nbr_k, z, c).reshape(k, n, self.cfg.n_pred, 2)
+        return (out, c.reshape(k, n, -1)) if return_codes else out
+
+
+# --------------------------------------------------------------------------- losses
+
+def _labels(n: int, real: bool, cfg: SocialWaysConfig, generator: torch.Generator, device) -> torch.Tensor:
+    if not cfg.soft_labels:
+        return torch.full((n,), 1.0 if real else 0.0, device=device)
+    # Reference: one scalar per batch, 1 ~ U(0.9, 1.0), 0 ~ U(0, 0.1).
+    u = float(torch.rand(1, generator=generator)) * 0.1
+    return torch.full((n,), 0.9 + u if real else u, device=device)
+
+
+def adversarial_loss(logit: torch.Tensor, target: torch.Tensor, cfg: SocialWaysConfig) -> torch.Tensor:
+    """BCE on logits (D4.3) or least squares on the raw output (reference code)."""
+    if cfg.adversarial_loss == "bce":
+        return nn.functional.binary_cross_entropy_with_logits(logit, target)
+    return nn.functional.mse_loss(logit, target)
+
+
+def discriminator_loss(model: SocialWays, obs, fut, fake, c, *, generator: torch.Generator) -> dict[str, torch.Tensor]:
+    """L_D = adv(D(x, y), 1) + adv(D(x, y_hat), 0) + info_weight * MSE(Q(x, y_hat), c)."""
+    cfg = model.cfg
+    n = obs.shape[0]
+    logit_r, _ = model.discriminator(obs, fut)
+    logit_f, q_f = model.discriminator(obs, fake)
+    adv = adversarial_loss(logit_r, _labels(n, True, cfg, generator, obs.device), cfg) + adversarial_loss(
+        logit_f, _labels(n, False, cfg, generator, obs.device), cfg)
+    info = nn.functional.mse_loss(q_f[:, : cfg.code_size], c) if cfg.info_weight > 0 else adv.new_zeros(())
+    return {"loss_d": adv + cfg.info_weight * info, "loss_d_adv": adv, "loss_d_info": info}
+
+
+def generator_loss(model: SocialWays, obs, fut, fake, c, *, generator: torch.Generator,
+                   samples: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+    """L_G = adv(D(x, y_hat), 1) + info + l2 + variety (``samples``: (K, N, T, 2) for the variety term)."""
+    cfg = model.cfg
+    logit, q = model.discriminator(obs, fake)
+    adv = adversarial_loss(logit, _labels(obs.shape[0], True, cfg, generator, obs.device), cfg)
+    zero = adv.new_zeros(())
+    info = nn.functional.mse_loss(q[:, : cfg.code_size], c) if cfg.info_weight > 0 else zero
+    l2 = nn.functional.mse_loss(fake, fut) if cfg.l2_weight > 0 else zero
+    variety = zero
+    if samples is not None:
+        per_k = ((samples - fut[None]) ** 2).sum(-1).mean(-1)  # (K, N): mean_t ||.||^2
+        variety = per_k.min(dim=0).values.mean()
+    total = adv + cfg.info_weight * info + cfg.l2_weight * l2 + cfg.variety_weight * variety
+    return {"loss_g": total, "loss_g_adv": adv, "loss_g_info": info, "loss_g_l2": l2, "loss_g_variety": variety}

@@ -1,0 +1,297 @@
+"""Training and sampling of Social Ways: seeded, resumable, validated every epoch.
+
+One iteration (the reference schedule, notes section 2.2): 1 + ``unroll_steps`` discriminator
+updates on the same fake batch, then one generator update; with unrolling, D (weights *and* Adam
+state, unlike the reference which restores only its Linear layers) is reset to its state after the
+first update. No gradient flows through the unrolled steps (as in the reference, not Metz et al.).
+
+Batches are whole windows (neighbours stay together), packed greedily up to ``batch_size`` agents
+in an order shuffled per epoch (the reference walks frames in time order without shuffling).
+
+Determinism: the batch order of epoch e comes from ``np.random.default_rng([seed, e])``; all noise
+and soft labels come from one CPU ``torch.Generator`` seeded with ``seed``, whose state is saved in
+the checkpoint. Same seed, same data and same device give the same numbers, and a resumed run
+continues exactly like an uninterrupted one.
+
+Checkpoints (``checkpoint_dir``): ``last.pt`` (model, both Adam states, the noise generator state,
+torch's global RNG state, epoch/batch position, history) after every epoch and at the end, and
+``best.pt`` (model state of the best validation ADE). They hold only tensors and plain Python
+values and are read with ``torch.load(weights_only=True)``; files are replaced atomically.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from crowdkit.errors import ConfigError, InputError
+from crowdkit.metrics import ade_fde
+from crowdkit.prediction.socialways import SocialWays, SocialWaysConfig, discriminator_loss, generator_loss
+from crowdkit.prediction.windows import WindowSet, neighbour_index
+
+LAST = "last.pt"
+BEST = "best.pt"
+
+
+@dataclass(frozen=True, eq=False)
+class TrainResult:
+    """The model with the best-validation weights loaded, and the per-epoch metrics."""
+
+    model: SocialWays
+    history: list[dict] = field(default_factory=list)
+    best_epoch: int = -1
+    best_val_ade: float = math.inf
+    iterations: int = 0
+
+
+def resolve_device(device: str) -> torch.device:
+    """``"cpu"``, ``"cuda"`` or ``"auto"`` (CUDA when present)."""
+    if device == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if device not in ("cpu", "cuda"):
+        raise ConfigError(f"device {device!r} is not 'cpu', 'cuda' or 'auto'", key="train.device")
+    if device == "cuda" and not torch.cuda.is_available():
+        raise ConfigError("device 'cuda' requested but CUDA is not available", key="train.device")
+    return torch.device(device)
+
+
+def _group_ranges(group: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    if np.any(np.diff(group) < 0):
+        raise InputError("WindowSet agents must be sorted by window (group)")
+    _, start, size = np.unique(group, return_index=True, return_counts=True)
+    return start, size
+
+
+def batch_indices(ws: WindowSet, *, batch_size: int, rng: np.random.Generator | None) -> list[np.ndarray]:
+    """Agent indices of each batch: whole windows, shuffled by ``rng`` (None: time order), packed
+    up to ``batch_size`` agents (a larger window is a batch of its own)."""
+    start, size = _group_ranges(ws.group)
+    order = rng.permutation(start.size) if rng is not None else np.arange(start.size)
+    batches, cur, n_cur = [], [], 0
+    for g in order:
+        if cur and n_cur + size[g] > batch_size:
+            batches.append(np.concatenate(cur))
+            cur, n_cur = [], 0
+        cur.append(np.arange(start[g], start[g] + size[g]))
+        n_cur += int(size[g])
+    if cur:
+        batches.append(np.concatenate(cur))
+    return batches
+
+
+def _to_tensors(ws: WindowSet, idx: np.ndarray, device: torch.device):
+    # Local window labels in batch order keep the agents of a window contiguous and sorted.
+    g = ws.group[idx]
+    local = np.concatenate([[0], np.cumsum(g[1:] != g[:-1])]) if g.size else g
+    nbr = torch.as_tensor(neighbour_index(local), device=device)
+    obs = torch.as_tensor(ws.obs[idx], dtype=torch.float32, device=device)
+    fut = torch.as_tensor(ws.fut[idx], dtype=torch.float32, device=device)
+    return obs, fut, nbr
+
+
+def _check_data(cfg: SocialWaysConfig, ws: WindowSet, what: str) -> None:
+    if len(ws) == 0:
+        raise InputError(f"{what} set has no windows")
+    if ws.obs.shape[1] != cfg.n_obs or ws.fut.shape[1] != cfg.n_pred:
+        raise InputError(f"{what} windows are {ws.obs.shape[1]}+{ws.fut.shape[1]} steps, the model "
+                         f"expects {cfg.n_obs}+{cfg.n_pred}")
+    if abs(ws.dt_s - cfg.dt_s) > 1e-9:
+        raise InputError(f"{what} windows have dt_s={ws.dt_s}, the model expects {cfg.dt_s}")
+
+
+@torch.no_grad()
+def predict(model: SocialWays, batch: WindowSet, *, k: int = 20, seed: int = 0,
+            max_agents_per_chunk: int = 4096) -> np.ndarray:
+    """K samples per agent, (K, N, n_pred, 2) world positions in metres, reproducible by ``seed``."""
+    if k < 1:
+        raise InputError(f"k={k} must be >= 1")
+    _check_data(model.cfg, batch, "prediction")
+    device = next(model.parameters()).device
+    was_training = model.training
+    model.eval()
+    gen = torch.Generator().manual_seed(int(seed))
+    out = np.empty((k, len(batch), model.cfg.n_pred, 2))
+    for idx in batch_indices(batch, batch_size=max(1, max_agents_per_chunk // k), rng=None):
+        obs, _, nbr = _to_tensors(batch, idx, device)
+        out[:, idx] = model.sample(obs, nbr, k=k, generator=gen).cpu().numpy()
+    model.train(was_training)
+    return out
+
+
+def _atomic_save(obj: dict, path: Path) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    torch.save(obj, tmp)
+    os.replace(tmp, path)
+
+
+def _unpack_data(data) -> tuple[WindowSet, WindowSet | None]:
+    if hasattr(data, "train") and hasattr(data, "val"):
+        return data.train, data.val
+    if isinstance(data, (tuple, list)) and len(data) == 2:
+        return data[0], data[1]
+    if isinstance(data, WindowSet):
+        return data, None
+    raise InputError("data must be a Benchmark, a (train, val) pair of WindowSets or a WindowSet")
+
+
+def _train_step(model, opt_g, opt_d, obs, fut, nbr, gen) -> dict[str, float]:
+    cfg = model.cfg
+    k = max(cfg.variety_k, 1)
+    with torch.no_grad():
+        fake0, c0 = model.sample(obs, nbr, k=1, generator=gen, return_codes=True)
+    logs: dict[str, float] = {}
+    backup = None
+    for u in range(1 + cfg.unroll_steps):
+        opt_d.zero_grad(set_to_none=True)
+        ld = discriminator_loss(model, obs, fut, fake0[0], c0[0], generator=gen)
+        ld["loss_d"].backward()
+        opt_d.step()
+        if u == 0:
+            logs.update({key: v.detach().item() for key, v in ld.items()})
+            if cfg.unroll_steps:
+                backup = (copy.deepcopy(model.discriminator.state_dict()), copy.deepcopy(opt_d.state_dict()))
+    opt_g.zero_grad(set_to_none=True)
+    samples, codes = model.sample(obs, nbr, k=k, generator=gen, return_codes=True)
+    lg = generator_loss(model, obs, fut, samples[0], codes[0], generator=gen,
+                        samples=samples if cfg.variety_k else None)
+    lg["loss_g"].backward()
+    opt_g.step()
+    if backup is not None:
+        model.discriminator.load_state_dict(backup[0])
+        opt_d.load_state_dict(backup[1])
+    logs.update({key: v.detach().item() for key, v in lg.items()})
+    return logs
+
+
+def train(
+    model_cfg: SocialWaysConfig,
+    data,
+    *,
+    epochs: int | None = None,
+    iterations: int | None = None,
+    seed: int = 0,
+    checkpoint_dir: str | Path | None = None,
+    device: str = "cpu",
+    on_epoch: Callable[[int, dict], None] | None = None,
+    progress: bool = True,
+    val_k: int = 20,
+    val_seed: int = 12345,
+) -> TrainResult:
+    """Train Social Ways on ``data`` (a Benchmark or (train, val) WindowSets).
+
+    Stops after ``epochs`` passes or ``iterations`` generator updates, whichever comes first.
+    Each epoch ends with best-of-``val_k`` ADE/FDE (m) on the validation set (fixed ``val_seed``
+    noise, so epochs are comparable); ``on_epoch(epoch, metrics)`` is then called. With
+    ``checkpoint_dir``, an existing ``last.pt`` of the same config is resumed.
+    """
+    if epochs is None and iterations is None:
+        raise InputError("give epochs= or iterations=")
+    if (epochs is not None and epochs < 1) or (iterations is not None and iterations < 1):
+        raise InputError("epochs and iterations must be >= 1")
+    from tqdm.auto import tqdm  # only the training loop needs it
+
+    train_ws, val_ws = _unpack_data(data)
+    _check_data(model_cfg, train_ws, "training")
+    if val_ws is not None and len(val_ws):
+        _check_data(model_cfg, val_ws, "validation")
+    dev = resolve_device(device)
+    torch.manual_seed(seed)  # weight initialisation
+    model = SocialWays(model_cfg).to(dev)
+    opt_g = torch.optim.Adam(model.generator.parameters(), lr=model_cfg.lr_g, betas=model_cfg.betas)
+    opt_d = torch.optim.Adam(model.discriminator.parameters(), lr=model_cfg.lr_d, betas=model_cfg.betas)
+    gen = torch.Generator().manual_seed(int(seed))
+    n_batches = len(batch_indices(train_ws, batch_size=model_cfg.batch_size, rng=None))
+    if epochs is None:
+        epochs = math.ceil(iterations / n_batches)
+    max_iter = iterations if iterations is not None else epochs * n_batches
+
+    epoch, batch_pos, step = 0, 0, 0
+    history: list[dict] = []
+    best_ade, best_epoch, best_state = math.inf, -1, None
+    ckpt = Path(checkpoint_dir) if checkpoint_dir is not None else None
+    if ckpt is not None:
+        ckpt.mkdir(parents=True, exist_ok=True)
+        if (ckpt / LAST).exists():
+            # On the CPU: RNG states must stay CPU byte tensors; load_state_dict moves weights to dev.
+            st = torch.load(ckpt / LAST, map_location="cpu", weights_only=True)
+            if st["config"] != model_cfg.to_dict() or st["seed"] != seed:
+                raise ConfigError(f"{ckpt / LAST} was written with another config or seed", key="train.checkpoint_dir")
+            model.load_state_dict(st["model"])
+            opt_g.load_state_dict(st["opt_g"])
+            opt_d.load_state_dict(st["opt_d"])
+            gen.set_state(st["noise_rng"])
+            torch.set_rng_state(st["torch_rng"])
+            epoch, batch_pos, step = int(st["epoch"]), int(st["batch_pos"]), int(st["step"])
+            history = list(st["history"])
+            best_ade, best_epoch = float(st["best_val_ade"]), int(st["best_epoch"])
+            if (ckpt / BEST).exists():
+                best_state = torch.load(ckpt / BEST, map_location=dev, weights_only=True)["model"]
+
+    def save_last() -> None:
+        if ckpt is None:
+            return
+        _atomic_save({
+            "config": model_cfg.to_dict(), "seed": seed, "model": model.state_dict(),
+            "opt_g": opt_g.state_dict(), "opt_d": opt_d.state_dict(), "noise_rng": gen.get_state(),
+            "torch_rng": torch.get_rng_state(), "epoch": epoch, "batch_pos": batch_pos, "step": step,
+            "history": history, "best_val_ade": best_ade, "best_epoch": best_epoch,
+        }, ckpt / LAST)
+
+    model.train()
+    while epoch < epochs and step < max_iter:
+        batches = batch_indices(train_ws, batch_size=model_cfg.batch_size, rng=np.random.default_rng([seed, epoch]))
+        sums: dict[str, float] = {}
+        n_done, n_agents, t0 = 0, 0, time.perf_counter()
+        bar = tqdm(total=len(batches), initial=batch_pos, desc=f"epoch {epoch}", disable=not progress, leave=False)
+        for b in range(batch_pos, len(batches)):
+            if step >= max_iter:
+                break
+            obs, fut, nbr = _to_tensors(train_ws, batches[b], dev)
+            logs = _train_step(model, opt_g, opt_d, obs, fut, nbr, gen)
+            for key, v in logs.items():
+                sums[key] = sums.get(key, 0.0) + v
+            n_done += 1
+            n_agents += len(batches[b])
+            step += 1
+            batch_pos = b + 1
+            bar.update(1)
+            bar.set_postfix(loss_g=f"{logs['loss_g']:.3f}", loss_d=f"{logs['loss_d']:.3f}")
+        bar.close()
+        if batch_pos < len(batches):  # stopped mid-epoch by the iteration budget
+            save_last()
+            break
+        metrics = {key: v / max(n_done, 1) for key, v in sums.items()}
+        metrics.update(epoch=epoch, iterations=step, train_samples_per_s=n_agents / max(time.perf_counter() - t0, 1e-9))
+        if val_ws is not None and len(val_ws):
+            err = ade_fde(predict(model, val_ws, k=val_k, seed=val_seed), val_ws.fut)
+            metrics.update(val_ade=err.ade, val_fde=err.fde)
+            if err.ade < best_ade:
+                best_ade, best_epoch = err.ade, epoch
+                best_state = copy.deepcopy(model.state_dict())
+                if ckpt is not None:
+                    _atomic_save({"config": model_cfg.to_dict(), "model": best_state, "epoch": epoch}, ckpt / BEST)
+        history.append(metrics)
+        epoch, batch_pos = epoch + 1, 0
+        save_last()
+        if on_epoch is not None:
+            on_epoch(metrics["epoch"], metrics)
+    if best_state is not None:
+        model.load_state_dict(best_state)
+    model.eval()
+    return TrainResult(model=model, history=history, best_epoch=best_epoch, best_val_ade=best_ade, iterations=step)
+
+
+def load_model(path: str | Path, *, device: str = "cpu") -> SocialWays:
+    """A model from a ``best.pt``/``last.pt`` file (read with weights_only=True)."""
+    st = torch.load(Path(path), map_location=resolve_device(device), weights_only=True)
+    model = SocialWays(SocialWaysConfig.from_dict(st["config"])).to(resolve_device(device))
+    model.load_state_dict(st["model"])
+    return model.eval()

@@ -1,0 +1,347 @@
+"""Observation/prediction windows and the ETH/UCY leave-one-out benchmarks.
+
+A window is L = n_obs + n_pred samples spaced ``step_s`` apart (defaults 8 + 12 at 0.4 s:
+3.2 s observed, 4.8 s predicted). Durations are given in seconds and converted with the table's
+``dt_s``; ``step_s`` must be an integer multiple r of ``dt_s`` (resampling takes every r-th
+sample, nothing is interpolated), otherwise an InputError is raised.
+
+Windowing convention (``WindowSpec``):
+
+- default, Social-GAN (``agrimgupta92/sgan`` ``TrajectoryDataset``): a window starts at every
+  annotated frame; the agents of a window are those present at all L sample times; those same
+  agents are each other's neighbours (partially tracked people are not neighbours, as in S-GAN
+  and the Social-Ways code). Unlike S-GAN, which takes 20 consecutive *rows of its unique-frame
+  list*, windows here are 20 consecutive *times*, so a window never spans a gap in the frame
+  counter (on the shipped files both give the same windows).
+- ``min_agents`` (default 1) drops windows with fewer fully present agents. The S-GAN loader keeps
+  a window only if ``num_peds_considered > min_ped`` with min_ped = 1, i.e. ``min_agents=2``:
+  test sets of 181 / 1053 / 24334 / 2253 / 5833 agent-windows (eth / hotel / univ / zara1 / zara2),
+  the "very small" ETH, hotel and zara1 sizes named in google/next-prediction issue #42. With the
+  default 1 (lone pedestrians kept, as the Social-Ways code's samples: one per pedestrian and
+  first-prediction frame, grouped by frame) they are 364 / 1197 / 24334 / 2356 / 5910.
+
+Splits:
+
+- ``build_benchmark(name)``: the Social-GAN leave-one-out protocol as laid out by Trajectron++
+  (datasets/MANIFEST.md, F-SGAN4 "Split"): test = the ``all_data`` file(s) of the scene,
+  train/val = the ``_train``/``_val`` files of every other sequence.
+- ``build_temporal_benchmark(sequence)``: the Social-Ways code's split, the first 4/5 of one
+  scene's windows (in time order) for training and the rest for testing; the last
+  ``val_fraction`` of the training windows is held out for validation (AC-VRNN's choice; the
+  reference code has no validation set).
+
+Model inputs are functions of observed positions only: ``observed_states`` uses backward
+differences within the observation (v_0 := v_1, as the reference ``get_traj_4d``), never the
+table's vx/vy nor any future sample. One convention-level caveat remains (shared by S-GAN and the
+Social-Ways code): *which* agents and neighbours enter a window depends on their presence during
+the prediction horizon too, since only fully tracked agents are kept.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from crowdkit import schema
+from crowdkit.errors import InputError
+
+BENCHMARKS: dict[str, tuple[str, ...]] = {
+    "eth": ("biwi_eth",),
+    "hotel": ("biwi_hotel",),
+    "univ": ("students001", "students003"),
+    "zara1": ("crowds_zara01",),
+    "zara2": ("crowds_zara02",),
+}
+SEQUENCES: tuple[str, ...] = (
+    "biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "crowds_zara03",
+    "students001", "students003", "uni_examples",
+)
+_TOL = 1e-6
+
+
+@dataclass(frozen=True)
+class WindowSpec:
+    """Window lengths in seconds, the sample step in seconds and the agent-count filter."""
+
+    obs_s: float = 3.2
+    pred_s: float = 4.8
+    step_s: float = 0.4
+    min_agents: int = 1
+
+    def steps(self) -> tuple[int, int]:
+        """(n_obs, n_pred): the number of observed and predicted samples."""
+        n_obs, n_pred = _int_ratio(self.obs_s, self.step_s, "obs_s"), _int_ratio(self.pred_s, self.step_s, "pred_s")
+        if n_obs < 2 or n_pred < 1:
+            raise InputError(f"need at least 2 observed and 1 predicted step, got {n_obs} and {n_pred}")
+        return n_obs, n_pred
+
+
+def _int_ratio(num: float, den: float, name: str) -> int:
+    if not (np.isfinite(num) and np.isfinite(den) and num > 0 and den > 0):
+        raise InputError(f"{name}={num} and step {den} must be positive")
+    r = num / den
+    k = int(round(r))
+    if k < 1 or abs(r - k) > _TOL * max(1.0, r):
+        raise InputError(f"{name}={num} s is not an integer multiple of {den} s")
+    return k
+
+
+@dataclass(frozen=True, eq=False)
+class WindowSet:
+    """Windows of many agents, sorted by window (``group``), agents of one window contiguous.
+
+    obs (N, n_obs, 2) and fut (N, n_pred, 2) are world positions in metres; ``group`` (N,) the
+    window id (agents sharing it are neighbours); ``t_last_obs_s`` the time of the last observed
+    sample; ``scene`` the sequence name; ``dt_s`` the window step.
+    """
+
+    obs: np.ndarray
+    fut: np.ndarray
+    group: np.ndarray
+    agent_id: np.ndarray
+    t_last_obs_s: np.ndarray
+    scene: np.ndarray
+    dt_s: float
+
+    def __len__(self) -> int:
+        return int(self.obs.shape[0])
+
+    @property
+    def n_windows(self) -> int:
+        return int(np.unique(self.group).size)
+
+    def subset(self, mask: np.ndarray) -> WindowSet:
+        """The agents where ``mask`` is true (keep whole windows to keep neighbourhoods intact)."""
+        return WindowSet(self.obs[mask], self.fut[mask], self.group[mask], self.agent_id[mask],
+                         self.t_last_obs_s[mask], self.scene[mask], self.dt_s)
+
+    def to_arrays(self, prefix: str = "") -> dict[str, np.ndarray]:
+        """Plain arrays (fixed-width unicode for scene) for ``np.savez``; no pickled objects."""
+        out = {prefix + f.name: np.asarray(getattr(self, f.name)) for f in fields(self)}
+        out[prefix + "scene"] = out[prefix + "scene"].astype(str)
+        out[prefix + "dt_s"] = np.asarray(self.dt_s, dtype=np.float64)
+        return out
+
+    @classmethod
+    def from_arrays(cls, arrays, prefix: str = "") -> WindowSet:
+        try:
+            return cls(
+                obs=np.asarray(arrays[prefix + "obs"], dtype=np.float64),
+                fut=np.asarray(arrays[prefix + "fut"], dtype=np.float64),
+                group=np.asarray(arrays[prefix + "group"], dtype=np.int64),
+                agent_id=np.asarray(arrays[prefix + "agent_id"], dtype=np.int64),
+                t_last_obs_s=np.asarray(arrays[prefix + "t_last_obs_s"], dtype=np.float64),
+                scene=np.asarray(arrays[prefix + "scene"]).astype(str),
+                dt_s=float(arrays[prefix + "dt_s"]),
+            )
+        except KeyError as exc:
+            raise InputError(f"window arrays lack key {exc.args[0]!r}") from None
+
+    def to_npz(self, path: str | Path) -> None:
+        np.savez(path, **self.to_arrays())
+
+    @classmethod
+    def from_npz(cls, path: str | Path) -> WindowSet:
+        with np.load(path, allow_pickle=False) as z:
+            return cls.from_arrays(z)
+
+
+def _empty(n_obs: int, n_pred: int, dt_s: float) -> WindowSet:
+    return WindowSet(np.zeros((0, n_obs, 2)), np.zeros((0, n_pred, 2)), np.zeros(0, np.int64),
+                     np.zeros(0, np.int64), np.zeros(0), np.zeros(0, dtype="<U1"), dt_s)
+
+
+def build_windows(table: pd.DataFrame, *, spec: WindowSpec = WindowSpec(), scene: str | None = None) -> WindowSet:
+    """All windows of one scene's canonical table (see the module docstring for the convention)."""
+    for col in (schema.T, schema.AGENT_ID, schema.X, schema.Y):
+        if col not in table.columns:
+            raise InputError(f"trajectory table lacks column {col!r}")
+    if schema.META_DT not in table.attrs:
+        raise InputError("trajectory table has no 'dt_s' in attrs; read it with crowdkit.io")
+    dt = float(table.attrs[schema.META_DT])
+    n_obs, n_pred = spec.steps()
+    stride = _int_ratio(spec.step_s, dt, "step_s")
+    if spec.min_agents < 1:
+        raise InputError(f"min_agents={spec.min_agents} must be >= 1")
+    name = scene if scene is not None else (str(table[schema.SCENE].iloc[0]) if len(table) else "")
+    if len(table) == 0:
+        return _empty(n_obs, n_pred, spec.step_s)
+
+    k_float = table[schema.T].to_numpy(np.float64) / dt
+    k = np.rint(k_float).astype(np.int64)
+    if np.abs(k_float - k).max() > 1e-3:
+        raise InputError(f"scene {name!r}: times are not on a {dt} s grid")
+    k -= k.min()
+    ids, agent_idx = np.unique(table[schema.AGENT_ID].to_numpy(), return_inverse=True)
+    n_frames = int(k.max()) + 1
+    # Dense (agent, frame) grids: ETH/UCY scenes are at most a few hundred x ~2000 cells.
+    pos = np.full((ids.size, n_frames, 2), np.nan)
+    pos[agent_idx, k] = table[[schema.X, schema.Y]].to_numpy(np.float64)
+    present = ~np.isnan(pos[..., 0])
+
+    length = n_obs + n_pred
+    offsets = stride * np.arange(length)
+    starts = np.unique(k)
+    starts = starts[starts + offsets[-1] < n_frames]
+    if starts.size == 0:
+        return _empty(n_obs, n_pred, spec.step_s)
+    full = present[:, starts[:, None] + offsets[None, :]].all(axis=2)  # (A, S)
+    keep = full.sum(axis=0) >= spec.min_agents
+    starts, full = starts[keep], full[:, keep]
+    win, ag = np.nonzero(full.T)  # sorted by window, then agent index (= agent_id order)
+    traj = pos[ag[:, None], starts[win][:, None] + offsets[None, :]]  # (N, L, 2)
+    t_last = (starts[win] + offsets[n_obs - 1]) * dt + table[schema.T].min()
+    return WindowSet(
+        obs=traj[:, :n_obs].copy(), fut=traj[:, n_obs:].copy(), group=win.astype(np.int64),
+        agent_id=ids[ag].astype(np.int64), t_last_obs_s=t_last.astype(np.float64),
+        scene=np.full(win.size, name), dt_s=spec.step_s,
+    )
+
+
+def windows_from_arrays(obs: np.ndarray, fut: np.ndarray, *, dt_s: float, group: np.ndarray | None = None,
+                        scene: str = "synthetic") -> WindowSet:
+    """A WindowSet of given observed/future positions (e.g. the toy benchmark).
+
+    ``group`` (N,) window ids (sorted); default: every agent alone in its window (no neighbours).
+    """
+    obs = np.asarray(obs, dtype=np.float64)
+    fut = np.asarray(fut, dtype=np.float64)
+    if obs.ndim != 3 or fut.ndim != 3 or obs.shape[0] != fut.shape[0] or obs.shape[-1] != 2 or fut.shape[-1] != 2:
+        raise InputError(f"obs (N, n_obs, 2) and fut (N, n_pred, 2) do not match: {obs.shape}, {fut.shape}")
+    if not (np.isfinite(obs).all() and np.isfinite(fut).all()):
+        raise InputError("obs/fut contain NaN or inf")
+    n = obs.shape[0]
+    g = np.arange(n, dtype=np.int64) if group is None else np.asarray(group, dtype=np.int64)
+    if g.shape != (n,) or np.any(np.diff(g) < 0):
+        raise InputError("group must hold one sorted window id per agent")
+    t = np.arange(n, dtype=np.float64) * dt_s
+    return WindowSet(obs, fut, g, np.arange(n, dtype=np.int64), t, np.full(n, scene), float(dt_s))
+
+
+def concat_windows(sets: list[WindowSet]) -> WindowSet:
+    """One WindowSet of several, with window ids renumbered so that they stay distinct."""
+    sets = [s for s in sets if len(s)] or sets[:1]
+    if not sets:
+        raise InputError("concat_windows needs at least one WindowSet")
+    if len({round(s.dt_s, 9) for s in sets}) > 1:
+        raise InputError("cannot concatenate windows with different dt_s")
+    groups, off = [], 0
+    for s in sets:
+        _, g = np.unique(s.group, return_inverse=True)
+        groups.append(g + off)
+        off += int(g.max()) + 1 if g.size else 0
+    cat = lambda name: np.concatenate([getattr(s, name) for s in sets])  # noqa: E731
+    return WindowSet(cat("obs"), cat("fut"), np.concatenate(groups).astype(np.int64), cat("agent_id"),
+                     cat("t_last_obs_s"), cat("scene").astype(str), sets[0].dt_s)
+
+
+def neighbour_index(group: np.ndarray) -> np.ndarray:
+    """(N, M) indices of each agent's neighbours (same window, not itself), padded with -1.
+
+    ``group`` must be sorted (agents of a window contiguous), as in every WindowSet and batch.
+    M = (largest window size) - 1; the padding mask is ``index >= 0``.
+    """
+    group = np.asarray(group)
+    n = group.size
+    if n == 0:
+        return np.zeros((0, 0), np.int64)
+    if np.any(np.diff(group) < 0):
+        raise InputError("neighbour_index needs agents sorted by window (group)")
+    _, start, size = np.unique(group, return_index=True, return_counts=True)
+    inv = np.repeat(np.arange(start.size), size)
+    m = int(size.max())
+    cand = start[inv][:, None] + np.arange(m)[None, :]
+    valid = (np.arange(m)[None, :] < size[inv][:, None]) & (cand != np.arange(n)[:, None])
+    order = np.argsort(~valid, axis=1, kind="stable")  # valid entries first, in index order
+    idx = np.where(valid, cand, -1)
+    idx = np.take_along_axis(idx, order, axis=1)[:, : m - 1]
+    return idx.astype(np.int64)
+
+
+def observed_states(obs: np.ndarray, *, dt_s: float) -> np.ndarray:
+    """[x, y, vx, vy] (m, m/s) of observed positions (..., n_obs, 2) by backward differences.
+
+    v_k = (p_k - p_{k-1}) / dt_s for k >= 1 and v_0 := v_1: only observed samples are used.
+    """
+    obs = np.asarray(obs)
+    if obs.shape[-2] < 2:
+        raise InputError("observed_states needs at least two observed positions")
+    v = np.diff(obs, axis=-2) / dt_s
+    v = np.concatenate([v[..., :1, :], v], axis=-2)
+    return np.concatenate([obs, v], axis=-1)
+
+
+# --------------------------------------------------------------------------- benchmarks
+
+@dataclass(frozen=True, eq=False)
+class Benchmark:
+    """A named train/val/test split of windows (``name`` e.g. ``"eth"`` or ``"hotel-temporal"``)."""
+
+    name: str
+    train: WindowSet
+    val: WindowSet
+    test: WindowSet
+
+    def to_npz(self, path: str | Path) -> None:
+        arrays = {"name": np.asarray(self.name)}
+        for part in ("train", "val", "test"):
+            arrays.update(getattr(self, part).to_arrays(prefix=part + "/"))
+        np.savez(path, **arrays)
+
+    @classmethod
+    def from_npz(cls, path: str | Path) -> Benchmark:
+        with np.load(path, allow_pickle=False) as z:
+            return cls(str(z["name"]), *(WindowSet.from_arrays(z, prefix=p + "/") for p in ("train", "val", "test")))
+
+
+def _read_sequence(path: Path, scene: str, time: str) -> pd.DataFrame:
+    from crowdkit.io import read_trajectories  # io is a sibling feature; import on use
+
+    return read_trajectories(path, format="sgan_txt", scene=scene, time=time)
+
+
+def build_benchmark(name: str, *, data_dir: str | Path, spec: WindowSpec = WindowSpec(),
+                    time: str = "published") -> Benchmark:
+    """Leave-one-out benchmark ``name`` (eth, hotel, univ, zara1, zara2) from ``data_dir``.
+
+    ``data_dir`` is the ``eth_ucy_sgan`` folder (with all_data/, train/, val/); ``time`` is the
+    sgan_txt reader's convention ("published": 0.4 s steps everywhere, as the published tables).
+    """
+    if name not in BENCHMARKS:
+        raise InputError(f"unknown benchmark {name!r}; known: {sorted(BENCHMARKS)}")
+    root = Path(data_dir)
+    test_seqs = BENCHMARKS[name]
+    others = [s for s in SEQUENCES if s not in test_seqs]
+    part = lambda folder, seqs, suffix: concat_windows([  # noqa: E731
+        build_windows(_read_sequence(root / folder / f"{s}{suffix}.txt", s, time), spec=spec, scene=s) for s in seqs
+    ])
+    return Benchmark(name=name, train=part("train", others, "_train"), val=part("val", others, "_val"),
+                     test=part("all_data", test_seqs, ""))
+
+
+def temporal_split(ws: WindowSet, *, train_fraction: float = 0.8) -> tuple[WindowSet, WindowSet]:
+    """The first ``train_fraction`` of the windows (in time order) and the rest."""
+    if not 0.0 < train_fraction < 1.0:
+        raise InputError(f"train_fraction={train_fraction} must be in (0, 1)")
+    g = np.unique(ws.group)
+    t_of_g = np.array([ws.t_last_obs_s[ws.group == x][0] for x in g]) if g.size else np.zeros(0)
+    ordered = g[np.argsort(t_of_g, kind="stable")]
+    cut = int(np.floor(train_fraction * ordered.size))
+    first = np.isin(ws.group, ordered[:cut])
+    return ws.subset(first), ws.subset(~first)
+
+
+def build_temporal_benchmark(sequence: str, *, data_dir: str | Path, spec: WindowSpec = WindowSpec(),
+                             train_fraction: float = 0.8, val_fraction: float = 0.2,
+                             time: str = "published") -> Benchmark:
+    """The Social-Ways code's within-scene split of one sequence's ``all_data`` file."""
+    if sequence not in SEQUENCES:
+        raise InputError(f"unknown sequence {sequence!r}; known: {SEQUENCES}")
+    ws = build_windows(_read_sequence(Path(data_dir) / "all_data" / f"{sequence}.txt", sequence, time),
+                       spec=spec, scene=sequence)
+    train, test = temporal_split(ws, train_fraction=train_fraction)
+    train, val = temporal_split(train, train_fraction=1.0 - val_fraction)
+    return Benchmark(name=f"{sequence}-temporal", train=train, val=val, test=test)

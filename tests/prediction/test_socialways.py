@@ -1,0 +1,135 @@
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from crowdkit.errors import ConfigError
+from crowdkit.prediction.socialways import (
+    SocialWays,
+    SocialWaysConfig,
+    social_features,
+    states_from_positions,
+)
+from crowdkit.prediction.windows import neighbour_index, observed_states
+
+SMALL = SocialWaysConfig(embed_size=16, encoder_size=16, decoder_size=16, decoder_fc=(8, 4), feature_hidden=8,
+                         pool_size=8, noise_size=6, disc_size=16, disc_fc=8)
+
+
+def test_dca_of_two_crossing_agents():
+    # A at the origin walking +x at 1 m/s; B at (5, -5) walking +y: both reach (5, 0) at t = 5 s.
+    p = torch.tensor([[0.0, 0.0], [5.0, -5.0]])
+    v = torch.tensor([[1.0, 0.0], [0.0, 1.0]])
+    nbr = torch.tensor([[1], [0]])
+    f = social_features(p, v, nbr)
+    assert f[0, 0, 0].item() == pytest.approx(math.hypot(5, 5))
+    assert f[0, 0, 2].item() == pytest.approx(0.0, abs=1e-5)
+    # B seen from A: direction (5, -5), 45 deg to the right of A's heading +x (negative angle).
+    assert f[0, 0, 1].item() == pytest.approx(-math.pi / 4)
+    # A seen from B: direction (-5, 5) at 135 deg, B heads at 90 deg: 45 deg to its left.
+    assert f[1, 0, 1].item() == pytest.approx(math.pi / 4)
+
+
+def test_dca_near_miss_and_past_approach():
+    # dp = (4, -3), dv = (-1, 1): t_ca = 3.5 s, closest offset (0.5, 0.5) -> DCA = sqrt(0.5).
+    p = torch.tensor([[0.0, 0.0], [4.0, -3.0]])
+    v = torch.tensor([[1.0, 0.0], [0.0, 1.0]])
+    f = social_features(p, v, torch.tensor([[1], [0]]))
+    assert f[0, 0, 2].item() == pytest.approx(math.sqrt(0.5), rel=1e-5)
+    # Moving apart: the closest approach lies in the past. Future-only DCA = current distance.
+    v_away = torch.tensor([[-1.0, 0.0], [1.0, 0.0]])
+    p2 = torch.tensor([[0.0, 0.0], [2.0, 1.0]])
+    fut_only = social_features(p2, v_away, torch.tensor([[1], [0]]))
+    unclamped = social_features(p2, v_away, torch.tensor([[1], [0]]), dca_future_only=False)
+    assert fut_only[0, 0, 2].item() == pytest.approx(math.hypot(2, 1), rel=1e-5)
+    assert unclamped[0, 0, 2].item() == pytest.approx(1.0, rel=1e-5)
+
+
+def test_reference_bearing_is_cosine_towards_j_to_i():
+    p = torch.tensor([[0.0, 0.0], [3.0, 0.0]])
+    v = torch.tensor([[1.0, 0.0], [1.0, 0.0]])
+    f = social_features(p, v, torch.tensor([[1], [0]]), bearing="cos_reference")
+    # j ahead of i: the vector j->i points backwards, cos = -1 (the reference code's sign).
+    assert f[0, 0, 1].item() == pytest.approx(-1.0, abs=1e-5)
+    assert f[1, 0, 1].item() == pytest.approx(1.0, abs=1e-5)
+
+
+def test_padding_gives_zero_features():
+    p = torch.zeros(2, 2)
+    v = torch.ones(2, 2)
+    f = social_features(p, v, torch.tensor([[1, -1], [-1, -1]]))
+    assert torch.all(f[0, 1] == 0) and torch.all(f[1] == 0)
+
+
+def _batch(group, seed=0):
+    rng = np.random.default_rng(seed)
+    n = len(group)
+    start = rng.uniform(-5, 5, (n, 1, 2))
+    steps = rng.normal(0.4, 0.1, (n, 8, 2)).cumsum(1)
+    obs = torch.tensor(start + steps, dtype=torch.float32)
+    return obs, torch.as_tensor(neighbour_index(np.asarray(group)))
+
+
+def test_generator_shapes_and_window_isolation():
+    torch.manual_seed(0)
+    model = SocialWays(SMALL)
+    group = [0, 1, 1, 1, 2, 2]  # windows of 1, 3 and 2 agents
+    obs, nbr = _batch(group)
+    gen = torch.Generator().manual_seed(0)
+    samples = model.sample(obs, nbr, k=4, generator=gen)
+    assert samples.shape == (4, 6, 12, 2) and torch.isfinite(samples).all()
+    # Agents of window 1 predicted alone in their batch give the same numbers: other windows and
+    # the padding width (2 here, 1 with only window 2 present) do not leak in.
+    z, c = model.sample_latent(6, generator=torch.Generator().manual_seed(1))
+    full = model.generator(obs, nbr, z, c)
+    sub = model.generator(obs[1:4], torch.as_tensor(neighbour_index(np.array([1, 1, 1]))), z[1:4], c[1:4])
+    torch.testing.assert_close(full[1:4], sub, rtol=1e-5, atol=1e-5)
+    lone = model.generator(obs[4:6], torch.as_tensor(neighbour_index(np.array([2, 2]))), z[4:6], c[4:6])
+    torch.testing.assert_close(full[4:6], lone, rtol=1e-5, atol=1e-5)
+
+
+def test_neighbours_matter_only_with_attention():
+    torch.manual_seed(0)
+    obs, nbr = _batch([0, 0, 0])
+    none = torch.full_like(nbr, -1)
+    z, c = SocialWays(SMALL).sample_latent(3, generator=torch.Generator().manual_seed(2))
+    for use_social, differs in ((True, True), (False, False)):
+        torch.manual_seed(0)
+        m = SocialWays(SMALL.with_(use_social=use_social))
+        a, b = m.generator(obs, nbr, z, c), m.generator(obs, none, z, c)
+        assert (not torch.allclose(a, b)) is differs
+
+
+def test_discriminator_outputs_logit_and_code():
+    torch.manual_seed(0)
+    model = SocialWays(SMALL)
+    obs, _ = _batch([0, 0, 1])
+    logit, q = model.discriminator(obs, obs[:, -1:].repeat(1, 12, 1))
+    assert logit.shape == (3,) and q.shape == (3, 2)
+
+
+def test_states_match_numpy_backward_differences():
+    obs = np.random.default_rng(0).normal(size=(3, 8, 2))
+    t = states_from_positions(torch.tensor(obs), dt_s=0.4).numpy()
+    np.testing.assert_allclose(t, observed_states(obs, dt_s=0.4))
+
+
+def test_d43_sizes_and_reference_preset():
+    cfg = SocialWaysConfig()
+    m = SocialWays(cfg)
+    assert m.generator.decoder.input_size == 256  # 128 + 64 + 62 + 2, as D4.3 counts
+    assert m.generator.encoder.hidden_size == 128 and m.generator.decoder.hidden_size == 128
+    assert [l.out_features for l in m.generator.head if isinstance(l, torch.nn.Linear)] == [64, 32, 2]
+    assert m.generator.head[1].negative_slope == 0.1
+    ref = SocialWaysConfig.reference()
+    assert ref.adversarial_loss == "lsgan" and not ref.use_social and ref.noise_size == 32
+    assert SocialWays(ref).generator.pool is None
+    assert SocialWaysConfig.from_dict(cfg.to_dict()) == cfg
+
+
+@pytest.mark.parametrize("bad", [dict(adversarial_loss="hinge"), dict(variety_k=1), dict(noise="cauchy"),
+                                 dict(code_size=40, code_from_noise=True, noise_size=32)])
+def test_bad_config_is_config_error(bad):
+    with pytest.raises(ConfigError):
+        SocialWaysConfig(**bad)

@@ -1,0 +1,145 @@
+import numpy as np
+import pytest
+
+from crowdkit.errors import InputError
+from crowdkit.metrics import ade_fde
+from crowdkit.prediction.baselines import constant_velocity
+from crowdkit.prediction.windows import (
+    BENCHMARKS,
+    Benchmark,
+    WindowSet,
+    WindowSpec,
+    build_windows,
+    concat_windows,
+    neighbour_index,
+    observed_states,
+    temporal_split,
+)
+
+from .conftest import make_table
+
+SHORT = WindowSpec(obs_s=0.8, pred_s=0.4, step_s=0.4)  # 2 observed + 1 predicted sample
+
+
+def _toy():
+    # Agent 1 at frames 0..4, agent 2 at frames 1..3, agent 3 at frames 0..1 only; x = frame + id/10.
+    rows = [(f, 1, f + 0.1, 0.0) for f in range(5)]
+    rows += [(f, 2, f + 0.2, 1.0) for f in range(1, 4)]
+    rows += [(f, 3, f + 0.3, 2.0) for f in range(2)]
+    return make_table(rows)
+
+
+def test_windows_hand_counted():
+    ws = build_windows(_toy(), spec=SHORT)
+    # Starts 0, 1, 2 (length 3): {1}, {1, 2}, {1}; agent 3 is never present for 3 samples.
+    assert ws.group.tolist() == [0, 1, 1, 2]
+    assert ws.agent_id.tolist() == [1, 1, 2, 1]
+    np.testing.assert_allclose(ws.obs[1], [[1.1, 0.0], [2.1, 0.0]])
+    np.testing.assert_allclose(ws.fut[2], [[3.2, 1.0]])
+    np.testing.assert_allclose(ws.t_last_obs_s, [0.4, 0.8, 0.8, 1.2])
+    sgan = build_windows(_toy(), spec=WindowSpec(obs_s=0.8, pred_s=0.4, step_s=0.4, min_agents=2))
+    assert sgan.agent_id.tolist() == [1, 2]
+
+
+def test_resampling_to_integer_multiples_only():
+    table = make_table([(f, 1, 0.5 * f, 0.0) for f in range(10)], dt_s=0.2)
+    ws = build_windows(table, spec=WindowSpec(obs_s=0.8, pred_s=0.4, step_s=0.4))
+    np.testing.assert_allclose(ws.obs[0, :, 0], [0.0, 1.0])  # every second sample
+    assert ws.dt_s == 0.4 and len(ws) == 6
+    with pytest.raises(InputError, match="integer multiple"):
+        build_windows(table, spec=WindowSpec(obs_s=0.9, pred_s=0.3, step_s=0.3))
+    with pytest.raises(InputError, match="integer multiple"):
+        WindowSpec(obs_s=3.0, pred_s=4.8, step_s=0.4).steps()
+
+
+def test_neighbour_index_variable_counts():
+    idx = neighbour_index(np.array([0, 1, 1, 1, 2, 2]))
+    assert idx.shape == (6, 2)
+    assert idx.tolist() == [[-1, -1], [2, 3], [1, 3], [1, 2], [5, -1], [4, -1]]
+    with pytest.raises(InputError):
+        neighbour_index(np.array([1, 0]))
+
+
+def test_observed_states_use_only_past_positions():
+    obs = np.array([[[0.0, 0.0], [0.4, 0.0], [1.2, 0.4]]])
+    st = observed_states(obs, dt_s=0.4)
+    np.testing.assert_allclose(st[0, :, 2:], [[1.0, 0.0], [1.0, 0.0], [2.0, 1.0]])
+    # Changing a later position never changes an earlier state.
+    obs2 = obs.copy()
+    obs2[0, 2] = [9.0, 9.0]
+    np.testing.assert_array_equal(observed_states(obs2, dt_s=0.4)[0, :2], st[0, :2])
+
+
+def test_npz_round_trip(tmp_path, hotel):
+    p = tmp_path / "hotel.npz"
+    hotel.to_npz(p)
+    back = Benchmark.from_npz(p)
+    assert back.name == "hotel"
+    for part in ("train", "val", "test"):
+        a, b = getattr(hotel, part), getattr(back, part)
+        np.testing.assert_array_equal(a.obs, b.obs)
+        np.testing.assert_array_equal(a.group, b.group)
+        np.testing.assert_array_equal(a.scene, b.scene)
+    hotel.test.to_npz(tmp_path / "t.npz")
+    assert len(WindowSet.from_npz(tmp_path / "t.npz")) == len(hotel.test)
+    with np.load(p, allow_pickle=False) as z:
+        assert all(z[k].dtype != object for k in z.files)
+
+
+def test_benchmark_splits_leave_the_test_scene_out(all_benchmarks):
+    for name, b in all_benchmarks.items():
+        assert len(b.test) > 0 and len(b.train) > 0 and len(b.val) > 0
+        assert set(b.test.scene) == set(BENCHMARKS[name])
+        assert not set(b.train.scene) & set(BENCHMARKS[name])
+        assert not set(b.val.scene) & set(BENCHMARKS[name])
+        assert "crowds_zara03" in set(b.train.scene) and "uni_examples" in set(b.train.scene)
+        # every window has its agents contiguous and ids are distinct across scenes
+        assert np.all(np.diff(b.train.group) >= 0)
+        assert b.test.obs.shape[1:] == (8, 2) and b.test.fut.shape[1:] == (12, 2)
+        assert np.isfinite(b.test.obs).all() and np.isfinite(b.test.fut).all()
+
+
+def test_benchmark_is_deterministic(hotel):
+    from crowdkit.prediction.windows import build_benchmark
+
+    from .conftest import DATA
+
+    again = build_benchmark("hotel", data_dir=DATA)
+    np.testing.assert_array_equal(again.test.obs, hotel.test.obs)
+    np.testing.assert_array_equal(again.train.agent_id, hotel.train.agent_id)
+    # S-GAN loader rule (>1 agent per window) keeps a subset of windows with >= 2 agents.
+    from crowdkit.prediction.windows import WindowSpec as WS
+    sgan = build_benchmark("hotel", data_dir=DATA, spec=WS(min_agents=2))
+    assert 0 < len(sgan.test) < len(hotel.test)
+    _, counts = np.unique(sgan.test.group, return_counts=True)
+    assert counts.min() >= 2
+
+
+def test_temporal_split_orders_by_time(hotel):
+    train, test = temporal_split(hotel.test, train_fraction=0.8)
+    assert len(train) + len(test) == len(hotel.test)
+    assert train.t_last_obs_s.max() <= test.t_last_obs_s.min()
+    assert train.n_windows == int(np.floor(0.8 * hotel.test.n_windows))
+
+
+def test_concat_keeps_windows_distinct():
+    a = build_windows(_toy(), spec=SHORT, scene="a")
+    both = concat_windows([a, a])
+    assert both.n_windows == 2 * a.n_windows
+    assert np.all(np.diff(both.group) >= 0)
+
+
+def test_constant_velocity_eth_in_published_range(all_benchmarks):
+    """Protocol: S-GAN leave-one-out eth test (all_data/biwi_eth.txt, 0.4 s convention, 8+12 steps,
+    every fully observed agent), deterministic constant velocity from the last displacement.
+    Expected range from the anchor table: ETH is the hardest scene; a single deterministic
+    prediction is worse than best-of-20 S-GAN (0.71-0.81 / 1.29-1.52) and in the range of the
+    single-sample Social-LSTM (1.09 / 2.35)."""
+    t = all_benchmarks["eth"].test
+    e = ade_fde(constant_velocity(t.obs), t.fut)
+    assert 0.8 < e.ade < 1.4 and 1.6 < e.fde < 3.0
+    # Averaged over the five benchmarks it is within ~0.4 m of the CVM's 0.39 / 0.83 (which also
+    # scores partial tracks with a masked future, notes 6.3) and below Social-LSTM's 0.72 / 1.54.
+    errs = [ade_fde(constant_velocity(b.test.obs), b.test.fut) for b in all_benchmarks.values()]
+    ade, fde = np.mean([x.ade for x in errs]), np.mean([x.fde for x in errs])
+    assert 0.39 <= ade < 0.72 and 0.83 <= fde < 1.54
