@@ -6,6 +6,8 @@ defaults:
   - occlusion: default
   - ties: default
   - impute: default
+  - prediction: default
+  - sim: default
   - _self_
 
 experiment_name: adhoc   # MLflow experiment; every preset sets its own

@@ -7,7 +7,9 @@ Its cache key is the sha256 of
     stage code version (source of its module and of the ``code`` modules it names)
     + resolved params + content hashes of its input stages' outputs and of its raw files.
 
-Outputs are written into ``<cache_dir>/<stage>/.tmp-<key>-<pid>/`` and renamed to
+A long stage (training) keeps resumable state in ``ctx.work_dir`` =
+``<cache_dir>/<stage>/.work-<key>/``, which survives a failure or a kill of that key and is
+removed once the stage commits. Outputs are written into ``<cache_dir>/<stage>/.tmp-<key>-<pid>/`` and renamed to
 ``<cache_dir>/<stage>/<key>/`` only when complete, together with ``manifest.json``
 (key, input and output hashes, metrics, MLflow run id). A rerun verifies the manifest's output
 hashes (not just the folder's existence), skips every stage whose key is unchanged and resumes
@@ -61,6 +63,7 @@ class StageContext:
     out_dir: Path
     input_dirs: Mapping[str, Path]
     files: tuple[Path, ...]
+    work_dir: Path | None = None  # survives failures of this key (checkpoints); removed on commit
     log_step: Callable[[str, float, int], None] = lambda name, value, step: None
 
     def input(self, name: str) -> Path:
@@ -277,6 +280,7 @@ class Runner:
             out_dir=tmp,
             input_dirs={k: self.results[v].out_dir for k, v in stage.inputs.items()},
             files=tuple(Path(f) for f in stage.files),
+            work_dir=final.parent / f".work-{key}",
         )
         try:
             with self._tracked(stage, key) as tracked:
@@ -294,6 +298,7 @@ class Runner:
                 }
                 (tmp / MANIFEST).write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
                 self._commit(tmp, final)
+            shutil.rmtree(ctx.work_dir, ignore_errors=True)
         except BaseException:
             shutil.rmtree(tmp, ignore_errors=True)
             raise

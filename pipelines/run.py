@@ -46,6 +46,19 @@ def publish_figures(results: dict[str, StageResult], reports_dir: Path) -> list[
     return written
 
 
+def dataset_names(cfg: DictConfig) -> list[str]:
+    """Datasets an invocation touches, for the run's tags (a stage module may say its own)."""
+    import importlib
+
+    names: list[str] = []
+    for kind in cfg.pipeline:
+        module = importlib.import_module(f"pipelines.stages.{kind}")
+        more = (module.dataset_names(cfg) if hasattr(module, "dataset_names")
+                else [str(d.name) for d in selected_datasets(cfg)])
+        names += [n for n in more if n not in names]
+    return names
+
+
 def headline_metrics(cfg: DictConfig, results: dict[str, StageResult]) -> dict[str, float]:
     """Parent-run metrics: each stage module may define ``summarize(cfg, results)``."""
     import importlib
@@ -75,7 +88,7 @@ def run(cfg: DictConfig) -> dict[str, StageResult]:
         artifact_dir=Path(require(cfg, "paths.artifact_dir")),
     )
     runner.tracker = tracker
-    datasets = [str(d.name) for d in selected_datasets(cfg)]
+    datasets = dataset_names(cfg)
     tags = run_tags(experiment=str(cfg.experiment_name), datasets=datasets, root=PROJECT_ROOT,
                     seed=int(cfg.seed))
     if cfg.get("debug"):

@@ -8,3 +8,9 @@ impute:
   max_robots: 1
   max_frames_per_robot: 2
   hypotheses: 2
+prediction:
+  iterations: 3
+  k: 4
+  plot_samples: 8
+sim:
+  max_steps: 20

@@ -10,7 +10,7 @@ import importlib
 
 from crowdkit.errors import ConfigError
 
-KINDS = ("ingest", "occlusion", "ties", "impute")
+KINDS = ("ingest", "occlusion", "ties", "impute", "prediction", "simulate")
 
 
 def builder(kind: str):

@@ -1,0 +1,7 @@
+# The UMANS-style simulator (crowdkit.sim). Scenario files follow UMANS's XML format.
+scenario: crowdkit/sim/scenarios/Circle25-ORCA.xml   # a path, absolute or relative to the project root
+max_steps: null           # null: the scenario's end_time / delta_time
+write_csv: true           # also write UMANS's output_<id>.csv files
+threads: 1
+compare_base: Circle25    # Figure 27: <compare_base>-<Policy>.xml of crowdkit/sim/scenarios/
+compare_policies: []      # e.g. [Dutra, Karamouzas, Moussaid, ORCA, PLEdestrians, PowerLaw, RVO, SocialForces]
