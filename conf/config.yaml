@@ -18,6 +18,9 @@ debug: null             # +debug=smoke shrinks any experiment to seconds
 force: false             # rerun every stage even when its cache entry is valid
 dag:
   dry_run: false         # print the plan (stages, keys, cached or not) and exit
+report:
+  index: false           # write reports/index.html (paper_figures does)
+  ui_url: http://127.0.0.1:5000   # where `mlflow ui` serves the runs the report links to
 
 hydra:
   run:

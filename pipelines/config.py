@@ -40,11 +40,27 @@ def plain(cfg: Any) -> Any:
     return cfg
 
 
-def selected_datasets(cfg: DictConfig) -> list[DictConfig]:
-    """The datasets an experiment runs on: ``datasets`` (a mapping) if set, else ``dataset``."""
+def stage_params(cfg: DictConfig, kind: str) -> dict:
+    """The resolved ``<kind>`` config group as a stage's parameters (its dataset filter left out:
+    which datasets a stage runs on is its name, not a parameter)."""
+    params = plain(require(cfg, kind))
+    params.pop("datasets", None)
+    return params
+
+
+def selected_datasets(cfg: DictConfig, kind: str | None = None) -> list[DictConfig]:
+    """The datasets an experiment runs on: ``datasets`` (a mapping) if set, else ``dataset``.
+
+    A stage kind may narrow the mapping with ``<kind>.datasets: [name, ...]`` (e.g. imputation
+    on two of the datasets whose ties are learned).
+    """
     many = OmegaConf.select(cfg, "datasets")
+    only = OmegaConf.select(cfg, f"{kind}.datasets") if kind else None
     if many:
-        nodes = [(f"datasets.{k}", v) for k, v in many.items()]
+        nodes = [(f"datasets.{k}", v) for k, v in many.items() if not only or k in only]
+        missing = sorted(set(only or []) - set(many))
+        if missing:
+            raise ConfigError(f"names datasets not in `datasets`: {missing}", key=f"{kind}.datasets")
     else:
         nodes = [("dataset", require(cfg, "dataset"))]
     for prefix, node in nodes:

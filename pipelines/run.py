@@ -5,7 +5,6 @@
 
 from __future__ import annotations
 
-import shutil
 import sys
 from pathlib import Path
 
@@ -14,7 +13,8 @@ from omegaconf import DictConfig, OmegaConf
 
 from crowdkit.errors import CrowdkitError
 from pipelines.config import PROJECT_ROOT, plain, require, selected_datasets
-from pipelines.dag import FIGURES, Runner, Stage, StageResult
+from pipelines import report
+from pipelines.dag import Runner, Stage, StageResult
 from pipelines.stages import builder
 
 
@@ -29,21 +29,6 @@ def print_plan(runner: Runner, stages: list[Stage]) -> None:
     print(f"{'stage':48s} {'key':22s} status")
     for stage, key, cached in runner.plan(stages):
         print(f"{stage.name:48s} {key or '(after inputs)':22s} {'cached' if cached else 'to run'}")
-
-
-def publish_figures(results: dict[str, StageResult], reports_dir: Path) -> list[Path]:
-    """Copy every stage's figures to ``<reports_dir>/figures/<stage name>/``."""
-    written = []
-    for res in results.values():
-        src = res.out_dir / FIGURES
-        if not src.is_dir():
-            continue
-        dst = reports_dir / FIGURES / res.name
-        dst.mkdir(parents=True, exist_ok=True)
-        for fig in sorted(src.glob("*.png")):
-            shutil.copyfile(fig, dst / fig.name)
-            written.append(dst / fig.name)
-    return written
 
 
 def dataset_names(cfg: DictConfig) -> list[str]:
@@ -100,7 +85,16 @@ def run(cfg: DictConfig) -> dict[str, StageResult]:
                         params=flatten(plain(cfg)), config_yaml=config_yaml):
         results = runner.run(stages)
         tracker.log_parent_metrics(headline_metrics(cfg, results))
-        publish_figures(results, Path(require(cfg, "paths.reports_dir")))
+        reports_dir = Path(require(cfg, "paths.reports_dir"))
+        report.publish_figures(results, {s.name: s for s in stages}, reports_dir=reports_dir,
+                               experiment_id=tracker.experiment_id,
+                               git_revision=tags["git_revision"])
+        if OmegaConf.select(cfg, "report.index", default=False):
+            index = report.write_index(results, reports_dir=reports_dir,
+                                       title=f"crowdkit: {cfg.experiment_name}",
+                                       ui_url=str(cfg.report.ui_url),
+                                       experiment_id=tracker.experiment_id)
+            tracker.log_parent_artifact(index)
     n_cached = sum(r.cached for r in results.values())
     print(f"done: {len(results)} stages, {n_cached} cached; MLflow: {tracker.tracking_uri}")
     return results

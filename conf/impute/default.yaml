@@ -1,4 +1,5 @@
 # Crowd imputation (D4.3 Algorithm 1) and its evaluation (2.2.6.4.3).
+datasets: null            # restrict this stage to some of `datasets` (names); null: all
 test_fraction: 0.3        # robots = the last 30 % of agents (by first appearance)
 max_robots: null          # cap on robots (null: all test agents)
 every_s: 1.0              # impute once per second of the robot's track (as the reference code)

@@ -1,4 +1,5 @@
 # Robot replaces a pedestrian and scans the crowd with a 2D LiDAR (D4.3 2.2.6, SICK TiM571-like).
+datasets: null            # restrict this stage to some of `datasets` (names); null: all
 robots: all          # all | test (last 30 % of agents) | a number n: a seeded sample of n agents
 max_robots: null     # cap on the number of robots per dataset (null: no cap)
 frame_stride: 1      # scan every k-th frame of the robot's track

@@ -1,4 +1,5 @@
 # Social ties (D4.3 2.2.5.1, hyper-parameters 2.2.6.2); reference-code variants named in crowdkit.ties.
+datasets: null            # restrict this stage to some of `datasets` (names); null: all
 r_max_m: 5.0
 t_c_s: 1.0
 distance_tol_m: 0.5

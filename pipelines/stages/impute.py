@@ -54,7 +54,7 @@ from crowdkit.sensing.robot import sense_crowd
 from crowdkit.ties.communities import find_communities
 from crowdkit.ties.histogram import training_frames
 from crowdkit.ties.ties import compute_ties
-from pipelines.config import plain, selected_datasets
+from pipelines.config import selected_datasets, stage_params
 from pipelines.dag import Stage, StageContext
 from pipelines.stages import ingest, ties as ties_stage
 from pipelines.stages.occlusion import robot_ids
@@ -66,8 +66,8 @@ METHODS = ("ours", "pcf", "vanilla_mot")
 
 def build(cfg: DictConfig) -> list[Stage]:
     stages = []
-    for ds in selected_datasets(cfg):
-        params = {**plain(cfg.impute), "sensor": plain(cfg.occlusion), "ties": plain(cfg.ties),
+    for ds in selected_datasets(cfg, "impute"):
+        params = {**stage_params(cfg, "impute"), "sensor": stage_params(cfg, "occlusion"), "ties": stage_params(cfg, "ties"),
                   "dataset": str(ds.name), "seed": int(cfg.seed)}
         stages.append(Stage(
             name=f"impute/{ds.name}", run=run, params=params,

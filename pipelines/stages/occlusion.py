@@ -18,7 +18,7 @@ from crowdkit.errors import ConfigError
 from crowdkit.sensing.occlusion import CATEGORIES, summarize_occlusion
 from crowdkit.sensing.plot import plot_occlusion_severity
 from crowdkit.sensing.robot import sense_crowd
-from pipelines.config import plain, selected_datasets
+from pipelines.config import selected_datasets, stage_params
 from pipelines.dag import Stage, StageContext
 from pipelines.stages import ingest
 
@@ -27,9 +27,9 @@ SUMMARY = "summary.csv"
 
 
 def build(cfg: DictConfig) -> list[Stage]:
-    params = plain(cfg.occlusion)
+    params = stage_params(cfg, "occlusion")
     stages, names = [], []
-    for ds in selected_datasets(cfg):
+    for ds in selected_datasets(cfg, "occlusion"):
         names.append(str(ds.name))
         stages.append(Stage(name=f"occlusion/{ds.name}", run=run,
                             params={**params, "dataset": str(ds.name), "seed": int(cfg.seed)},

@@ -17,7 +17,7 @@ from crowdkit import schema as S
 from crowdkit.ties import plot as tie_plot
 from crowdkit.ties.histogram import TieHistograms, learn_histograms, training_frames
 from crowdkit.ties.ties import TieParams, compute_ties
-from pipelines.config import plain, selected_datasets
+from pipelines.config import selected_datasets, stage_params
 from pipelines.dag import Stage, StageContext
 from pipelines.stages import ingest
 
@@ -38,10 +38,10 @@ def tie_params(p: dict) -> TieParams:
 
 
 def build(cfg: DictConfig) -> list[Stage]:
-    params = plain(cfg.ties)
+    params = stage_params(cfg, "ties")
     tie_params(params)  # refuse bad values before anything runs
     stages, names = [], []
-    for ds in selected_datasets(cfg):
+    for ds in selected_datasets(cfg, "ties"):
         name = stage_name(ds.name)
         names.append(str(ds.name))
         stages.append(Stage(name=name, run=run, params={**params, "dataset": str(ds.name)},

@@ -1,0 +1,25 @@
+# @package _global_
+# Regenerates every D4.3 figure the data can reproduce into reports/figures/ and writes
+# reports/index.html, from cached stage outputs (computing what is missing). `quick` (this
+# default) runs in minutes on 2 CPU cores; the documented full budget is
+#   impute.every_s=0.0625 impute.hypotheses=20 occlusion.robots=all prediction.epochs=100 prediction.device=cuda
+defaults:
+  - /dataset@datasets.eth_univ: eth_univ
+  - /dataset@datasets.eth_hotel: eth_hotel
+  - /dataset@datasets.zara01: zara01
+  - /dataset@datasets.zara02: zara02
+  - /dataset@datasets.hermes_uo_300_300_300: hermes_uo_300_300_300
+  - /dataset@datasets.hermes_bo_360_090_090: hermes_bo_360_090_090
+  - /dataset@datasets.hermes_bo_360_160_160: hermes_bo_360_160_160
+  - /dataset@datasets.hermes_uo_180_180_070: hermes_uo_180_180_070
+
+experiment_name: paper_figures
+pipeline: [ingest, occlusion, ties, impute, prediction, simulate]
+occlusion:
+  datasets: [eth_univ, zara01, zara02, hermes_uo_300_300_300, hermes_bo_360_090_090]
+impute:
+  datasets: [hermes_bo_360_090_090, eth_univ]
+sim:
+  compare_policies: [Dutra, Karamouzas, Moussaid, ORCA, PLEdestrians, PowerLaw, RVO, SocialForces]
+report:
+  index: true

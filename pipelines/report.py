@@ -1,0 +1,124 @@
+"""Publishing: figures to ``reports/figures/`` with their provenance, and ``reports/index.html``.
+
+Every published figure gets a ``<figure>.json`` beside it: the MLflow run (and experiment)
+that produced it, the stage, its cache key and parameters, and the invocation's git revision,
+so a figure can always be traced to the run and config behind it. ``write_index`` builds a
+static page (no server needed) with each figure, the D4.3 figure it reproduces, its caption,
+the headline numbers beside the published ones where D4.3 or the reference notes give them,
+and links to the runs in the MLflow UI.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import shutil
+from pathlib import Path
+
+from pipelines.dag import FIGURES, Stage, StageResult
+
+# file-name prefix -> (D4.3 figure, caption)
+CATALOG = {
+    "fig08": ("Figure 8", "Social-Ways samples (magenta, K=128) for a test agent, with the "
+                          "observation (blue), ground truth (cyan) and constant velocity (orange)."),
+    "fig09": ("Figure 9", "The toy multi-modal trajectories: 6 conditions, 3 modes each."),
+    "fig12": ("Figure 12", "Samples of each GAN variant on the toy set at a few iterations."),
+    "fig13": ("Figure 13", "1-NN accuracy (50 % is ideal) and EMD over training, per GAN variant."),
+    "fig18": ("Figure 18", "Strong (left) and absent (right) social-tie densities p(delta|tau, H) "
+                           "in the agent's frame (heading up), per dataset."),
+    "fig19": ("Figure 19", "One frame: strong ties (green) and the communities they form."),
+    "fig21": ("Figure 21", "Occlusion severity seen by a robot replacing each pedestrian in turn: "
+                           "fully visible 0-15 %, partially 15-50 %, largely 50-85 %, fully 85-100 %."),
+    "fig22": ("Figure 22", "Normalised entropy of the strong and absent tie distributions "
+                           "(lower = more structured)."),
+    "fig23": ("Figure 23", "Occupancy-map MSE per robot trajectory against the local density "
+                           "at the robot: ours, PCF and Vanilla-MOT."),
+    "fig24": ("Figure 24", "Imputation frames: true crowd, detections, blind spots, q(x) and "
+                           "imputed agents."),
+    "fig27": ("Figure 27", "One algorithm, eight crowd simulators: the shipped policies on the "
+                           "same scenario."),
+    "fig35": ("Figure 35", "General profiles of the robot controllers in the challenge scenarios."),
+    "fig36": ("Figure 36", "Energetic profiles of the robot controllers."),
+}
+
+# What D4.3 or the reference notes publish, beside which our numbers are shown.
+PUBLISHED = {
+    "evaluate": "Social-Ways (paper, best-of-20 ADE/FDE m): eth 0.39/0.64, hotel 0.39/0.66, "
+                "univ 0.55/1.31, zara1 0.44/0.64, zara2 0.51/0.92, avg 0.46/0.83; constant "
+                "velocity 0.39/0.83 avg (deterministic), 0.28/0.56 (K=20).",
+    "occlusion": "D4.3: HERMES sequences show severe occlusion, ETH and Zara do not.",
+    "ties": "D4.3: strong ties are more structured (lower entropy) than absent ties.",
+    "impute": "D4.3: ours improves on Vanilla-MOT and PCF on HERMES, not on ETH.",
+    "policies": "UMANS C++ single thread (agent-steps/s, 500 agents): PowerLaw 719k, ORCA 563k, "
+                "SocialForces 455k, Dutra 412k, Moussaid 56k, PLEdestrians 33k, "
+                "Karamouzas 22k, RVO 21k.",
+}
+
+
+def publish_figures(results: dict[str, StageResult], stages: dict[str, Stage], *,
+                    reports_dir: Path, experiment_id: str | None, git_revision: str) -> list[Path]:
+    """Copy each stage's figures to ``<reports_dir>/figures/<stage name>/`` with provenance."""
+    written = []
+    for res in results.values():
+        src = res.out_dir / FIGURES
+        if not src.is_dir():
+            continue
+        manifest = json.loads((res.out_dir / "manifest.json").read_text())
+        dst = reports_dir / FIGURES / res.name
+        dst.mkdir(parents=True, exist_ok=True)
+        for fig in sorted(src.glob("*.png")):
+            shutil.copyfile(fig, dst / fig.name)
+            provenance = {
+                "figure": fig.name, "stage": res.name, "cache_key": res.key,
+                "mlflow_run_id": manifest.get("mlflow_run_id"),
+                "mlflow_experiment_id": experiment_id, "git_revision": git_revision,
+                "params": dict(stages[res.name].params) if res.name in stages else None,
+            }
+            (dst / (fig.stem + ".json")).write_text(json.dumps(provenance, indent=2,
+                                                               sort_keys=True, default=str) + "\n")
+            written.append(dst / fig.name)
+    return written
+
+
+def _metrics_html(metrics: dict[str, float], limit: int = 14) -> str:
+    items = sorted(metrics.items())[:limit]
+    return "".join(f"<code>{html.escape(k)}</code> = {v:.4g}<br>" for k, v in items)
+
+
+def write_index(results: dict[str, StageResult], *, reports_dir: Path, title: str,
+                ui_url: str, experiment_id: str | None) -> Path:
+    """reports/index.html: every published figure with caption, numbers and run links."""
+    blocks = []
+    for res in sorted(results.values(), key=lambda r: r.name):
+        src = reports_dir / FIGURES / res.name
+        kind = res.name.split("/")[0]
+        for fig in sorted(src.glob("fig*.png")) if src.is_dir() else []:
+            d43, caption = CATALOG.get(fig.name[:5], ("", ""))
+            run_id = json.loads((src / (fig.stem + ".json")).read_text()).get("mlflow_run_id")
+            link = (f'<a href="{ui_url}/#/experiments/{experiment_id}/runs/{run_id}">MLflow run '
+                    f"{run_id[:8]}</a>" if run_id and experiment_id else "")
+            published = PUBLISHED.get(kind, "")
+            blocks.append(
+                f'<section><h2>{html.escape(d43)} &middot; {html.escape(res.name)}</h2>'
+                f'<img src="{FIGURES}/{html.escape(res.name)}/{fig.name}" alt="{fig.name}">'
+                f"<p>{html.escape(caption)}</p>"
+                f'<div class="nums"><b>ours</b><br>{_metrics_html(dict(res.metrics))}</div>'
+                + (f'<div class="nums"><b>published</b><br>{html.escape(published)}</div>'
+                   if published else "")
+                + f"<p>{link} &middot; cache key <code>{res.key}</code></p></section>")
+    page = f"""<!doctype html>
+<html><head><meta charset="utf-8"><title>{html.escape(title)}</title>
+<style>body{{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}}
+section{{border-top:1px solid #ccc;padding:.5em 0}} img{{max-width:100%}}
+.nums{{display:inline-block;vertical-align:top;width:48%;font-size:.85em}}</style></head>
+<body><h1>{html.escape(title)}</h1>
+<p>Regenerated by <code>python -m pipelines.run +experiment=paper_figures</code>. Each figure's
+provenance (MLflow run, stage parameters, cache key) is in the <code>.json</code> beside it.
+Run links open the MLflow UI started with
+<code>mlflow ui --backend-store-uri sqlite:///outputs/mlflow.db</code>.</p>
+{''.join(blocks)}
+</body></html>
+"""
+    path = reports_dir / "index.html"
+    path.write_text(page)
+    return path
