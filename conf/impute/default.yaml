@@ -4,7 +4,7 @@ test_fraction: 0.3        # robots = the last 30 % of agents (by first appearanc
 max_robots: null          # cap on robots (null: all test agents)
 every_s: 1.0              # impute once per second of the robot's track (as the reference code)
 max_frames_per_robot: null
-window_half_m: 8.0        # grid window around the robot, clipped to the scene's box
+window_half_m: 8.5        # grid window around the robot (LiDAR range + a body), clipped to the scene box
 cells_per_m: 8
 hypotheses: 5             # H
 alpha: 0.2
