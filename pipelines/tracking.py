@@ -108,6 +108,7 @@ class Tracker:
             self.client = MlflowClient(tracking_uri)
             self.experiment_id = self._experiment_id()
         self.parent_id: str | None = None
+        self.shared_tags: dict[str, str] = {}
 
     def _experiment_id(self) -> str:
         exp = self.client.get_experiment_by_name(self.experiment)
@@ -128,6 +129,10 @@ class Tracker:
         run = self.client.create_run(self.experiment_id, run_name=run_name,
                                      tags={"mlflow.runName": run_name, **tags})
         self.parent_id = run.info.run_id
+        # Stage runs carry the invocation's key tags too, so the UI filters them directly
+        # (tags.stage = "impute" and tags.seed = "0").
+        self.shared_tags = {k: str(tags[k]) for k in ("experiment", "seed", "debug", "git_revision")
+                            if k in tags}
         status = "FAILED"
         try:
             self._log_batch(self.parent_id, params=params)
@@ -155,6 +160,7 @@ class Tracker:
             "stage_name": stage.name,
             "cache_key": key,
             "cached": str(cached).lower(),
+            **self.shared_tags,
             **{k: str(v) for k, v in stage.tags.items()},
         }
         run = self.client.create_run(self.experiment_id, run_name=stage.name, tags=tags)
