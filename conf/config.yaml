@@ -8,6 +8,8 @@ defaults:
   - impute: default
   - prediction: default
   - sim: default
+  - protocol@protocols.sgan: sgan
+  - protocol@protocols.socialways: socialways
   - _self_
 
 experiment_name: adhoc   # MLflow experiment; every preset sets its own
@@ -22,7 +24,13 @@ report:
   index: false           # write reports/index.html (paper_figures does)
   ui_url: http://127.0.0.1:5000   # where `mlflow ui` serves the runs the report links to
 
+sweep:
+  fail_fast: false       # multirun: stop at the first failing job (else list failures and go on)
+
 hydra:
+  callbacks:
+    mlflow_sweep:
+      _target_: pipelines.sweep.MlflowSweep
   run:
     dir: ${paths.output_dir}/hydra/${now:%Y-%m-%d_%H-%M-%S}
   sweep:

@@ -81,6 +81,11 @@ def run(cfg: DictConfig) -> dict[str, StageResult]:
     from pipelines.tracking import flatten
 
     config_yaml = OmegaConf.to_yaml(cfg, resolve=True)
+    from pipelines.sweep import sweep_parent_run
+
+    sweep_run = sweep_parent_run()
+    if sweep_run:
+        tags["mlflow.parentRunId"] = sweep_run
     with tracker.parent(run_name=str(cfg.experiment_name), tags=tags,
                         params=flatten(plain(cfg)), config_yaml=config_yaml):
         results = runner.run(stages)
@@ -102,11 +107,14 @@ def run(cfg: DictConfig) -> dict[str, StageResult]:
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="config")
 def main(cfg: DictConfig) -> None:
+    from pipelines.sweep import record_failure
+
     try:
         run(cfg)
     except CrowdkitError as exc:
         print(f"error: {exc}", file=sys.stderr)
-        sys.exit(2)
+        if bool(OmegaConf.select(cfg, "sweep.fail_fast", default=False)) or not record_failure(str(exc)):
+            sys.exit(2)
 
 
 if __name__ == "__main__":

@@ -79,19 +79,19 @@ def git_revision(root: Path) -> str:
 
 
 def versions() -> dict[str, str]:
-    import numpy, pandas, scipy, torch  # noqa: E401 - versions logged with every run
+    """Versions of Python and the main packages (from their metadata: nothing is imported)."""
+    from importlib.metadata import PackageNotFoundError, version
 
     import crowdkit
 
-    return {
-        "python": platform.python_version(),
-        "crowdkit": crowdkit.__version__,
-        "numpy": numpy.__version__,
-        "pandas": pandas.__version__,
-        "scipy": scipy.__version__,
-        "torch": torch.__version__,
-        "mlflow": mlflow.__version__,
-    }
+    out = {"python": platform.python_version(), "crowdkit": crowdkit.__version__}
+    for dist in ("numpy", "pandas", "scipy", "torch", "numba", "mlflow",
+                 "hydra-core"):
+        try:
+            out[dist] = version(dist)
+        except PackageNotFoundError:
+            out[dist] = "not installed"
+    return out
 
 
 class Tracker:

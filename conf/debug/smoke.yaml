@@ -10,7 +10,6 @@ impute:
   hypotheses: 2
 prediction:
   iterations: 3
-  k: 4
   plot_samples: 8
 sim:
   max_steps: 20

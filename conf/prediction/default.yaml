@@ -11,6 +11,7 @@ model_overrides: {}       # any SocialWaysConfig field, e.g. {loss: l2, unrolled
 epochs: 3                 # CPU default; the published budget is >= 100 epochs (see README)
 iterations: null          # a cap on generator updates (null: epochs decide)
 device: auto              # cpu | cuda | auto (CUDA when present)
-k: 20                     # samples per agent for best-of-K / mean-of-K
+protocols: [sgan, socialways]   # evaluation protocols (conf/protocol/), all on the same checkpoint
+pretrained: null          # a state_dict file (e.g. models/socialways/{benchmark}.pt): evaluate it, no training
 cv_sigma_deg: 25.0        # heading noise of the K-sample constant-velocity baseline
 plot_samples: 128

@@ -7,8 +7,12 @@ train: Social-Ways (crowdkit.prediction.socialways) trained with its seed; per-e
 validation ADE/FDE go to MLflow; checkpoints live in the stage's work folder, so a killed
 training resumes; the model kept is the best on validation (``best.pt``, a state_dict file).
 evaluate: best-of-K and mean-of-K ADE/FDE (m) of Social-Ways and of the baselines (constant
-velocity, deterministic and K samples with heading noise; linear fit), per scene and averaged
-(``results.csv``), and a Figure 8-like plot.
+velocity, deterministic and K samples with heading noise; linear fit), per scene and averaged,
+under each evaluation protocol of ``prediction.protocols`` (conf/protocol/: which windows count,
+best of K per agent or per window, the constant-velocity lag), all on the same checkpoint and
+the same samples (``results.csv`` with a protocol column, the records in ``protocols.json``),
+and a Figure 8-like plot. ``prediction.pretrained`` evaluates a shipped state_dict instead of
+training (stage ``pretrained/<benchmark>``).
 """
 
 from __future__ import annotations
@@ -19,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from crowdkit.errors import ConfigError
 from crowdkit.metrics import ade_fde
@@ -34,13 +38,14 @@ from crowdkit.prediction import (
     linear_fit,
 )
 from crowdkit.prediction.plot import plot_predictions
-from pipelines.config import plain
+from pipelines.config import PROJECT_ROOT, plain
 from pipelines.dag import Stage, StageContext
 
 BENCHMARK = "benchmark.npz"
 BEST = "best.pt"
 HISTORY = "history.json"
 RESULTS = "results.csv"
+PROTOCOLS = "protocols.json"
 
 
 def benchmark_id(p: dict) -> str:
@@ -68,14 +73,35 @@ def build(cfg: DictConfig) -> list[Stage]:
     train_params = {"model": p["model"], "model_overrides": p["model_overrides"],
                     "epochs": p["epochs"], "iterations": p["iterations"], "device": p["device"],
                     "seed": int(cfg.seed)}
-    eval_params = {k: p[k] for k in ("k", "cv_sigma_deg", "plot_samples")} | {"seed": int(cfg.seed)}
+    protocols = {}
+    for name in p["protocols"]:
+        record = plain(OmegaConf.select(cfg, f"protocols.{name}"))
+        if record is None:
+            raise ConfigError(f"unknown protocol {name!r}; known: {sorted(cfg.protocols)}",
+                              key="prediction.protocols")
+        for key, ours in (("obs_s", p["obs_s"]), ("pred_s", p["pred_s"]), ("dt_s", p["step_s"])):
+            if abs(record[key] - ours) > 1e-9:
+                raise ConfigError(f"protocol {name} has {key}={record[key]}, the windows {ours}",
+                                  key=f"protocols.{name}.{key}")
+        protocols[name] = record
+    eval_params = {"protocols": protocols, "cv_sigma_deg": p["cv_sigma_deg"],
+                   "plot_samples": p["plot_samples"], "seed": int(cfg.seed)}
+    if p["pretrained"]:
+        weights = Path(str(p["pretrained"]).format(benchmark=bid))
+        weights = weights if weights.is_absolute() else PROJECT_ROOT / weights
+        if not weights.is_file():
+            raise ConfigError(f"no file {weights}", key="prediction.pretrained")
+        model_stage = Stage(f"pretrained/{bid}", run_pretrained, files=(weights,), tags=tags)
+    else:
+        model_stage = Stage(f"train/{bid}", run_train, params=train_params,
+                            inputs={"windows": f"windows/{bid}"}, code=("crowdkit.prediction",),
+                            tags=tags)
     return [
         Stage(f"windows/{bid}", run_windows, params=win,
               files=files, code=("crowdkit.prediction.windows", "crowdkit.io"), tags=tags),
-        Stage(f"train/{bid}", run_train, params=train_params, inputs={"windows": f"windows/{bid}"},
-              code=("crowdkit.prediction",), tags=tags),
+        model_stage,
         Stage(f"evaluate/{bid}", run_evaluate, params=eval_params,
-              inputs={"windows": f"windows/{bid}", "model": f"train/{bid}"},
+              inputs={"windows": f"windows/{bid}", "model": model_stage.name},
               code=("crowdkit.prediction", "crowdkit.metrics"), tags=tags),
     ]
 
@@ -128,10 +154,45 @@ def run_train(ctx: StageContext) -> dict[str, float]:
             **{f"last_{k}": float(v) for k, v in last.items() if k.startswith(("loss", "val"))}}
 
 
-def _rows(method: str, reduce: str, err) -> list[dict]:
-    rows = [{"method": method, "reduce": reduce, "scene": "all", "ade": err.ade, "fde": err.fde}]
-    rows += [{"method": method, "reduce": reduce, "scene": s, "ade": a, "fde": f}
+def run_pretrained(ctx: StageContext) -> dict[str, float]:
+    """A shipped state_dict file as this benchmark's model (checked by loading it)."""
+    import shutil
+
+    from crowdkit.prediction.train import load_model
+
+    load_model(ctx.files[0])
+    shutil.copyfile(ctx.files[0], ctx.out_dir / BEST)
+    return {}
+
+
+def _rows(protocol: str, method: str, reduce: str, err) -> list[dict]:
+    base = {"protocol": protocol, "method": method, "reduce": reduce}
+    rows = [{**base, "scene": "all", "ade": err.ade, "fde": err.fde, "agents": len(err.ade_per_agent)}]
+    rows += [{**base, "scene": s, "ade": a, "fde": f, "agents": None}
              for s, (a, f) in sorted(err.per_scene.items())]
+    return rows
+
+
+def evaluate_protocol(name: str, record: dict, test, samples: np.ndarray, *, sigma_deg: float,
+                      seed: int) -> list[dict]:
+    """ADE/FDE rows of every method under one protocol record (conf/protocol/)."""
+    _, inverse, size = np.unique(test.group, return_inverse=True, return_counts=True)
+    keep = size[inverse] >= record["min_agents"]
+    sub = test.subset(keep)
+    k, n_pred = record["k"], sub.fut.shape[1]
+    best = "best_of_k" if record["min_over"] == "agent" else "best_of_k_window"
+    predictions = {
+        "socialways": samples[:k, keep],
+        "cv": constant_velocity(sub.obs, n_pred=n_pred, lag=record["cv_lag"]),
+        "cv_k": constant_velocity_samples(sub.obs, n_pred=n_pred, k=k, sigma_deg=sigma_deg,
+                                          seed=seed),
+        "linear": linear_fit(sub.obs, n_pred=n_pred),
+    }
+    rows = []
+    for method, pred in predictions.items():
+        for reduce in (best, "mean_of_k") if np.ndim(pred) == 4 else ("best_of_k",):
+            err = ade_fde(pred, sub.fut, reduce=reduce, scene=sub.scene, group=sub.group)
+            rows += _rows(name, method, reduce, err)
     return rows
 
 
@@ -141,26 +202,19 @@ def run_evaluate(ctx: StageContext) -> dict[str, float]:
     p = ctx.params
     bench = Benchmark.from_npz(ctx.input("windows") / BENCHMARK)
     test = bench.test
-    n_pred = test.fut.shape[1]
     model = load_model(ctx.input("model") / BEST)
-    samples = predict(model, test, k=p["k"], seed=p["seed"])
-    predictions = {
-        "socialways": samples,
-        "cv": constant_velocity(test.obs, n_pred=n_pred),
-        "cv_k": constant_velocity_samples(test.obs, n_pred=n_pred, k=p["k"],
-                                          sigma_deg=p["cv_sigma_deg"], seed=p["seed"]),
-        "linear": linear_fit(test.obs, n_pred=n_pred),
-    }
+    k = max(r["k"] for r in p["protocols"].values())
+    samples = predict(model, test, k=k, seed=p["seed"])
     rows = []
-    for method, pred in predictions.items():
-        reductions = ("best_of_k", "mean_of_k") if np.ndim(pred) == 4 else ("best_of_k",)
-        for reduce in reductions:
-            rows += _rows(method, reduce, ade_fde(pred, test.fut, reduce=reduce, scene=test.scene))
+    for name, record in p["protocols"].items():
+        rows += evaluate_protocol(name, record, test, samples, sigma_deg=p["cv_sigma_deg"],
+                                  seed=p["seed"])
     table = pd.DataFrame(rows)
     table.to_csv(ctx.out_dir / RESULTS, index=False, float_format="%.6g")
-    _plot_example(ctx, model, test, predictions["cv"], p)
+    ctx.save_json(p["protocols"], PROTOCOLS)
+    _plot_example(ctx, model, test, constant_velocity(test.obs, n_pred=test.fut.shape[1]), p)
     overall = table[table["scene"] == "all"]
-    return {f"{r.method}.{r.reduce}.{m}": float(getattr(r, m))
+    return {f"{r.protocol}.{r.method}.{r.reduce}.{m}": float(getattr(r, m))
             for r in overall.itertuples() for m in ("ade", "fde")} | {"test_agents": float(len(test))}
 
 

@@ -1,0 +1,8 @@
+# @package _global_
+# The shipped Social-Ways weights (models/socialways/, trained by eth_socialways; see its README)
+# evaluated without training, under the sgan and socialways protocols. All five:
+#   python -m pipelines.run -m +experiment=eth_socialways_pretrained prediction.benchmark=eth,hotel,univ,zara1,zara2
+experiment_name: eth_socialways_pretrained
+pipeline: [prediction]
+prediction:
+  pretrained: models/socialways/{benchmark}.pt
