@@ -26,6 +26,7 @@ import pandas as pd
 from crowdkit.errors import ConfigError
 from crowdkit.io import eth_obsmat, hermes_txt, petrack_txt, sgan_txt, ucy_vsp
 from crowdkit.io._common import sha256_file
+from crowdkit.io.export import individual_speed, to_pedpy, write_jupedsim_sqlite
 from crowdkit.io.parquet import read_parquet, write_parquet
 
 FORMATS: dict[str, Callable[..., pd.DataFrame]] = {
@@ -36,7 +37,8 @@ FORMATS: dict[str, Callable[..., pd.DataFrame]] = {
     petrack_txt.FORMAT: petrack_txt.read,
 }
 
-__all__ = ["FORMATS", "read_trajectories", "read_parquet", "write_parquet", "sha256_file"]
+__all__ = ["FORMATS", "read_trajectories", "read_parquet", "write_parquet", "sha256_file",
+           "individual_speed", "to_pedpy", "write_jupedsim_sqlite"]
 
 
 def read_trajectories(
