@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from matplotlib.colors import LogNorm
 from matplotlib.figure import Figure
 
 from crowdkit.errors import InputError
@@ -79,8 +80,8 @@ def plot_imputation_frames(frames: Sequence[ImputationFrame]) -> Figure:
     """Figure 24: per frame, q(x) over the blind spots, true crowd, detections, imputed agents."""
     if len(frames) == 0:
         raise InputError("plot_imputation_frames needs at least one frame")
-    fig = Figure(figsize=(5.0, 2.6 * len(frames)), layout="constrained")
-    axes = fig.subplots(len(frames), 1, squeeze=False)[:, 0]
+    fig = Figure(figsize=(3.6 * len(frames), 6.0), layout="constrained")
+    axes = fig.subplots(1, len(frames), squeeze=False)[0]
     for ax, f in zip(axes, frames):
         if np.shape(f.blind) != f.grid.shape or np.shape(f.q) != f.grid.shape:
             raise InputError(f"frame {f.title!r}: blind and q must have the grid's shape {f.grid.shape}")
@@ -88,9 +89,12 @@ def plot_imputation_frames(frames: Sequence[ImputationFrame]) -> Figure:
         ax.imshow(np.where(f.blind, 0.85, 1.0), origin="lower", extent=ext, cmap="gray",
                   vmin=0, vmax=1, interpolation="nearest")
         qm = np.ma.masked_where(~np.asarray(f.blind) | (np.asarray(f.q) <= 0), f.q)
+        positive = np.asarray(f.q)[np.asarray(f.blind) & (np.asarray(f.q) > 0)]
+        norm = (LogNorm(vmin=positive.min(), vmax=positive.max())  # q spans decades
+                if positive.size and positive.max() > 100 * positive.min() else None)
         im = ax.imshow(qm, origin="lower", extent=ext, cmap="viridis", alpha=0.8,
-                       interpolation="nearest")
-        fig.colorbar(im, ax=ax, label="q(x)", shrink=0.8)
+                       interpolation="nearest", norm=norm)
+        fig.colorbar(im, ax=ax, label="q(x)", shrink=0.6)
         for xy, style in ((f.truth_xy, dict(s=60, facecolors="none", edgecolors="k", label="true")),
                           (f.detected_xy, dict(s=18, color="tab:blue", label="detected")),
                           (f.imputed_xy, dict(s=30, marker="x", color="tab:red", label="imputed"))):
@@ -101,6 +105,7 @@ def plot_imputation_frames(frames: Sequence[ImputationFrame]) -> Figure:
         ax.set_xlim(ext[0], ext[1])
         ax.set_ylim(ext[2], ext[3])
         ax.set_aspect("equal")
-        ax.set_title(f.title)
-        ax.legend(fontsize=7, loc="upper right", ncols=4)
+        ax.set_title(f.title, fontsize=8)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=4, fontsize=8)
     return fig

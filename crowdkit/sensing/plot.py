@@ -67,7 +67,8 @@ def plot_occlusion_severity(summary: pd.DataFrame, *, by: str = "dataset",
         ax = fig.add_subplot()
         x = np.arange(len(groups))
         _stack(ax, x, s, width=0.7, legend=True)
-        ax.set_xticks(x, [f"{g}\n(n={int(n)})" for g, n in zip(groups, s["n_in_range"])])
+        ax.set_xticks(x, [f"{g}\n(n={int(n)})" for g, n in zip(groups, s["n_in_range"])],
+                      rotation=20, ha="right", fontsize=8)
         ax.set_title("Occlusion severity")
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
         return fig
