@@ -12,16 +12,18 @@ import hydra
 from omegaconf import DictConfig, OmegaConf
 
 from crowdkit.errors import CrowdkitError
-from pipelines.config import PROJECT_ROOT, plain, require, selected_datasets
 from pipelines import report
+from pipelines.config import PROJECT_ROOT, plain, require, selected_datasets
 from pipelines.dag import Runner, Stage, StageResult
-from pipelines.stages import builder
+from pipelines.stages import module
+from pipelines.sweep import record_failure, sweep_parent_run
+from pipelines.tracking import Tracker, flatten, resolve_tracking_uri, run_tags
 
 
 def build_stages(cfg: DictConfig) -> list[Stage]:
     stages: list[Stage] = []
     for kind in require(cfg, "pipeline"):
-        stages.extend(builder(str(kind))(cfg))
+        stages.extend(module(str(kind)).build(cfg))
     return stages
 
 
@@ -33,12 +35,10 @@ def print_plan(runner: Runner, stages: list[Stage]) -> None:
 
 def dataset_names(cfg: DictConfig) -> list[str]:
     """Datasets an invocation touches, for the run's tags (a stage module may say its own)."""
-    import importlib
-
     names: list[str] = []
     for kind in cfg.pipeline:
-        module = importlib.import_module(f"pipelines.stages.{kind}")
-        more = (module.dataset_names(cfg) if hasattr(module, "dataset_names")
+        mod = module(str(kind))
+        more = (mod.dataset_names(cfg) if hasattr(mod, "dataset_names")
                 else [str(d.name) for d in selected_datasets(cfg)])
         names += [n for n in more if n not in names]
     return names
@@ -46,19 +46,15 @@ def dataset_names(cfg: DictConfig) -> list[str]:
 
 def headline_metrics(cfg: DictConfig, results: dict[str, StageResult]) -> dict[str, float]:
     """Parent-run metrics: each stage module may define ``summarize(cfg, results)``."""
-    import importlib
-
     out: dict[str, float] = {}
     for kind in cfg.pipeline:
-        module = importlib.import_module(f"pipelines.stages.{kind}")
-        if hasattr(module, "summarize"):
-            out.update(module.summarize(cfg, results))
+        mod = module(str(kind))
+        if hasattr(mod, "summarize"):
+            out.update(mod.summarize(cfg, results))
     return out
 
 
 def run(cfg: DictConfig) -> dict[str, StageResult]:
-    from pipelines.tracking import Tracker, resolve_tracking_uri, run_tags
-
     stages = build_stages(cfg)
     runner = Runner(Path(require(cfg, "paths.cache_dir")), force=bool(cfg.force))
     if bool(OmegaConf.select(cfg, "dag.dry_run", default=False)):
@@ -73,21 +69,15 @@ def run(cfg: DictConfig) -> dict[str, StageResult]:
         artifact_dir=Path(require(cfg, "paths.artifact_dir")),
     )
     runner.tracker = tracker
-    datasets = dataset_names(cfg)
-    tags = run_tags(experiment=str(cfg.experiment_name), datasets=datasets, root=PROJECT_ROOT,
-                    seed=int(cfg.seed))
+    tags = run_tags(experiment=str(cfg.experiment_name), datasets=dataset_names(cfg),
+                    root=PROJECT_ROOT, seed=int(cfg.seed))
     if cfg.get("debug"):
         tags["debug"] = str(cfg.debug)
-    from pipelines.tracking import flatten
-
-    config_yaml = OmegaConf.to_yaml(cfg, resolve=True)
-    from pipelines.sweep import sweep_parent_run
-
     sweep_run = sweep_parent_run()
     if sweep_run:
         tags["mlflow.parentRunId"] = sweep_run
-    with tracker.parent(run_name=str(cfg.experiment_name), tags=tags,
-                        params=flatten(plain(cfg)), config_yaml=config_yaml):
+    with tracker.parent(run_name=str(cfg.experiment_name), tags=tags, params=flatten(plain(cfg)),
+                        config_yaml=OmegaConf.to_yaml(cfg, resolve=True)):
         results = runner.run(stages)
         tracker.log_parent_metrics(headline_metrics(cfg, results))
         reports_dir = Path(require(cfg, "paths.reports_dir"))
@@ -107,8 +97,6 @@ def run(cfg: DictConfig) -> dict[str, StageResult]:
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="config")
 def main(cfg: DictConfig) -> None:
-    from pipelines.sweep import record_failure
-
     try:
         run(cfg)
     except CrowdkitError as exc:

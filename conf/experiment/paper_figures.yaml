@@ -2,7 +2,7 @@
 # Regenerates every D4.3 figure the data can reproduce into reports/figures/ and writes
 # reports/index.html, from cached stage outputs (computing what is missing). `quick` (this
 # default) runs in minutes on 2 CPU cores; the documented full budget is
-#   impute.every_s=0.0625 impute.hypotheses=20 occlusion.robots=all prediction.epochs=100 prediction.device=cuda
+#   impute.every_s=0.0625 impute.hypotheses=20 prediction.pretrained=null prediction.epochs=100 prediction.device=cuda
 defaults:
   - /dataset@datasets.eth_univ: eth_univ
   - /dataset@datasets.eth_hotel: eth_hotel
@@ -19,6 +19,8 @@ occlusion:
   datasets: [eth_univ, zara01, zara02, hermes_uo_300_300_300, hermes_bo_360_090_090]
 impute:
   datasets: [hermes_bo_360_090_090, eth_univ]
+prediction:
+  pretrained: models/socialways/{benchmark}.pt   # the shipped weights; prediction.pretrained=null trains
 sim:
   compare_policies: [Dutra, Karamouzas, Moussaid, ORCA, PLEdestrians, PowerLaw, RVO, SocialForces]
 report:

@@ -10,10 +10,11 @@ import importlib
 
 from crowdkit.errors import ConfigError
 
-KINDS = ("ingest", "occlusion", "ties", "impute", "prediction", "simulate")
+KINDS = ("ingest", "occlusion", "ties", "impute", "prediction", "simulate", "toy")
 
 
-def builder(kind: str):
+def module(kind: str):
+    """The module of a stage kind: ``build(cfg)``, optional ``summarize`` and ``dataset_names``."""
     if kind not in KINDS:
         raise ConfigError(f"unknown stage kind '{kind}'; known: {list(KINDS)}", key="pipeline")
-    return importlib.import_module(f"pipelines.stages.{kind}").build
+    return importlib.import_module(f"pipelines.stages.{kind}")
