@@ -1,0 +1,380 @@
+"""CrowdBot-challenge scenarios (D4.3 §3.5): a robot crosses a simulated crowd from start to goal.
+
+A scenario is one point of a grid: crowd density rho (persons/m²), flow type, layout, crowd policy
+(any simulator policy, by name) and seed. The default episode is small: a 12 × 8 m area,
+Δt = 0.1 s, at most 60 s.
+
+Layouts
+-------
+- ``open``: a toric 12 × 8 m plane (the crowd wraps around, so the density stays rho all along);
+  the robot goes from (−5, 0) to (5, 0).
+- ``pillars``: ``open`` plus static obstacles near the robot's line: two square pillars, a short
+  wall and two standing people.
+- ``s_corridor``: the updated challenge's S-shaped corridor (D4.3 §3.5.3, Figures 37-38): three
+  lanes of 12 × 2.67 m joined by 2 m turns, walls as segments, one pillar per lane and two
+  standing people. The robot follows the corridor's centre line (waypoints) from the bottom-left
+  to the top-right. The crowd walks in streams along each lane and leaves at the lane's end
+  (``remove_at_goal``), where the bend hides it from the robot; new people enter at the other
+  end at the rate rho · width · v(rho) (Weidmann's fundamental diagram) that keeps the density (D4.3: "so that disappearing agents can
+  disappear without the robot noticing").
+
+Flows, relative to the robot's direction of travel (in the corridor: of its current lane)
+----------------------------------------------------------------------------------------
+``facing`` (towards the robot), ``same`` (with it), ``crossing`` (perpendicular, +y, on the plane)
+and ``random`` (uniform heading on the plane; either direction along the lane in the corridor).
+Walls forbid perpendicular walking in the corridor (a stream pushed into a wall went through it
+in the simulator), so there ``crossing`` is two counter-flowing half-lanes per lane, which the
+robot must cut across.
+
+Choices (D4.3 and the reference code give no numbers; see ../shared/reference/umans.md §4):
+people are disks of radius 0.24 m (UMANS default) with preferred speed N(1.3, 0.15) clipped to
+[0.9, 1.7] m/s; they are placed on a jittered lattice of spacing 1/sqrt(rho), keeping 1 m clear
+around the robot's start; on the torus their goal is 1 km away along their heading (the simulator
+steers towards g − x, so the heading stays constant while they wrap). The default crowd policy is
+``SocialForces`` because it also avoids walls (UMANS's ORCA ignores obstacles). The robot is a
+holonomic disk of radius 0.35 m, max speed 1.0 m/s, max acceleration 1.0 m/s², that succeeds within
+0.5 m of its goal (CrowdBotSim's ``reachedDist``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import itertools
+import tempfile
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+import crowdkit.sim as sim
+from crowdkit.errors import InputError
+from crowdkit.sim import AgentSpec, Policy, Scenario, World
+
+LAYOUTS = ("open", "pillars", "s_corridor")
+FLOWS = ("facing", "same", "crossing", "random")
+PERSON_RADIUS_M = 0.24
+FAR_M = 1000.0  # distance of a wrapping person's goal along its heading
+WIDTH_M, HEIGHT_M = 12.0, 8.0
+_POLICY_DIR = Path(sim.__file__).resolve().parent / "scenarios" / "policies"
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """The robot: a holonomic disk with speed and acceleration limits (SI units)."""
+
+    radius_m: float = 0.35
+    max_speed_mps: float = 1.0
+    max_accel_mps2: float = 1.0
+    goal_tolerance_m: float = 0.5
+    waypoint_radius_m: float = 0.6  # switch to the next waypoint within this distance
+
+    def __post_init__(self):
+        for k in ("radius_m", "max_speed_mps", "max_accel_mps2", "goal_tolerance_m",
+                  "waypoint_radius_m"):
+            v = getattr(self, k)
+            if not (np.isfinite(v) and v > 0):
+                raise InputError(f"RobotSpec.{k} must be a positive number, got {v!r}")
+
+
+@dataclass(frozen=True)
+class EpisodeSpec:
+    """One scenario of the grid (hashable, picklable); :func:`build_scenario` makes it concrete."""
+
+    layout: str = "open"
+    flow: str = "facing"
+    density_ppm2: float = 0.5
+    seed: int = 0
+    policy: str = "SocialForces"
+    crowd_reacts: bool = True  # the crowd sees the robot as an agent
+    time_limit_s: float = 60.0
+    dt_s: float = 0.1
+    robot: RobotSpec = RobotSpec()
+
+    def __post_init__(self):
+        if self.layout not in LAYOUTS:
+            raise InputError(f"layout must be one of {LAYOUTS}, got {self.layout!r}")
+        if self.flow not in FLOWS:
+            raise InputError(f"flow must be one of {FLOWS}, got {self.flow!r}")
+        if not (np.isfinite(self.density_ppm2) and 0 <= self.density_ppm2 <= 3.0):
+            raise InputError(f"density_ppm2 must be in [0, 3] persons/m², got {self.density_ppm2!r}")
+        if not (self.dt_s > 0 and self.time_limit_s >= self.dt_s):
+            raise InputError(f"need dt_s > 0 and time_limit_s ≥ dt_s, got {self.dt_s}, {self.time_limit_s}")
+        policy_file(self.policy)
+
+    @property
+    def id(self) -> str:
+        """Stable scenario id, e.g. ``open-facing-d0.50-SocialForces-r1-s0``."""
+        return (f"{self.layout}-{self.flow}-d{self.density_ppm2:.2f}-{self.policy}"
+                f"-r{int(self.crowd_reacts)}-s{self.seed}")
+
+
+@dataclass(frozen=True)
+class ChallengeGrid:
+    """Densities × flows × layouts × seeds (one crowd policy); :meth:`episodes` lists them.
+
+    The default is the small grid (16 scenarios, minutes on 2 cores); :meth:`full` is the
+    160-scenario grid of D4.3 §3.5.2 (4 densities × 4 flows × 2 layouts × 5 seeds).
+    """
+
+    densities: tuple[float, ...] = (0.2, 0.5, 1.0, 1.5)
+    flows: tuple[str, ...] = ("facing", "crossing")
+    layouts: tuple[str, ...] = ("open", "s_corridor")
+    seeds: tuple[int, ...] = (0,)
+    policy: str = "SocialForces"
+    crowd_reacts: bool = True
+    time_limit_s: float = 60.0
+    dt_s: float = 0.1
+    robot: RobotSpec = RobotSpec()
+
+    def __post_init__(self):
+        # accept lists and a robot mapping (as a config gives them); keep the record hashable
+        for k in ("densities", "flows", "layouts", "seeds"):
+            v = getattr(self, k)
+            object.__setattr__(self, k, tuple(v) if not isinstance(v, (str, bytes)) else (v,))
+        if isinstance(self.robot, Mapping):
+            object.__setattr__(self, "robot", RobotSpec(**self.robot))
+        if not isinstance(self.robot, RobotSpec):
+            raise InputError(f"robot must be a RobotSpec or a mapping, got {self.robot!r}")
+
+    @staticmethod
+    def full(**kw) -> "ChallengeGrid":
+        return ChallengeGrid(**{"flows": FLOWS, "seeds": (0, 1, 2, 3, 4), **kw})
+
+    def episodes(self) -> tuple[EpisodeSpec, ...]:
+        """Every scenario, sorted by id (the order of run_grid's results)."""
+        if not (self.densities and self.flows and self.layouts and self.seeds):
+            raise InputError("ChallengeGrid needs at least one density, flow, layout and seed")
+        specs = [EpisodeSpec(layout=l, flow=f, density_ppm2=float(d), seed=int(s), policy=self.policy,
+                             crowd_reacts=self.crowd_reacts, time_limit_s=self.time_limit_s,
+                             dt_s=self.dt_s, robot=self.robot)
+                 for d, f, l, s in itertools.product(self.densities, self.flows, self.layouts,
+                                                     self.seeds)]
+        ids = [s.id for s in specs]
+        if len(set(ids)) != len(ids):
+            raise InputError("ChallengeGrid has duplicate entries")
+        return tuple(sorted(specs, key=lambda s: s.id))
+
+
+@dataclass(frozen=True, eq=False)
+class ChallengeScenario:
+    """A concrete episode setting: the crowd as a simulator :class:`Scenario` plus the robot task.
+
+    ``waypoints`` end with the goal; ``reference_length_m`` is the shortest path to the success
+    disk (the straight line, or the corridor's centre line, minus the goal tolerance).
+    """
+
+    id: str
+    crowd: Scenario
+    robot: RobotSpec
+    start: tuple[float, float]
+    waypoints: tuple[tuple[float, float], ...]
+    crowd_reacts: bool = True
+    time_limit_s: float = 60.0
+
+    @property
+    def goal(self) -> tuple[float, float]:
+        return self.waypoints[-1]
+
+    @property
+    def dt_s(self) -> float:
+        return float(self.crowd.dt_s)
+
+    @property
+    def reference_length_m(self) -> float:
+        pts = np.array((self.start,) + self.waypoints)
+        return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum()) - self.robot.goal_tolerance_m
+
+    @property
+    def torus(self) -> tuple[float, float] | None:
+        w = self.crowd.world
+        return (float(w.width_m), float(w.height_m)) if w.is_toric else None
+
+
+# -- policies -------------------------------------------------------------------------------
+def policy_file(name: str) -> Path:
+    """The shipped simulator policy file ``crowdkit/sim/scenarios/policies/<name>.xml``."""
+    p = _POLICY_DIR / f"{name}.xml"
+    if not p.is_file():
+        known = sorted(q.stem for q in _POLICY_DIR.glob("*.xml"))
+        raise InputError(f"unknown crowd policy {name!r}; known: {known}")
+    return p
+
+
+@functools.lru_cache(maxsize=None)
+def crowd_policy(name: str) -> Policy:
+    """Load the shipped policy ``name`` (e.g. "ORCA", "SocialForces") through the XML reader."""
+    path = policy_file(name)
+    with tempfile.TemporaryDirectory() as d:
+        f = Path(d) / "policy_only.xml"
+        f.write_text('<Simulation delta_time="0.1"><World type="Infinite"/>'
+                     f'<Policies file="{path.as_posix()}"/></Simulation>')
+        spec = sim.load_scenario_spec(f)
+    return spec.policies[min(spec.policies)]
+
+
+# -- crowd placement --------------------------------------------------------------------------
+def _lattice(rng, *, rect, density, keep_out=(), clear_m=0.0) -> np.ndarray:
+    """round(rho · area) points on a jittered lattice of spacing 1/sqrt(rho) inside ``rect``,
+    none within ``clear_m`` (or a keep-out's own radius) of ``keep_out`` points (x, y, r)."""
+    x0, x1, y0, y1 = rect
+    area = (x1 - x0) * (y1 - y0)
+    n = int(round(density * area))
+    if n == 0:
+        return np.zeros((0, 2))
+    for shrink in (1.0, 0.95, 0.9, 0.85, 0.8):  # a finer lattice when keep-outs took cells
+        s = shrink / np.sqrt(density)
+        nx, ny = max(1, int(round((x1 - x0) / s))), max(1, int(round((y1 - y0) / s)))
+        cw, ch = (x1 - x0) / nx, (y1 - y0) / ny
+        cx, cy = np.meshgrid(x0 + (np.arange(nx) + 0.5) * cw, y0 + (np.arange(ny) + 0.5) * ch)
+        pts = np.column_stack([cx.ravel(), cy.ravel()])
+        jit = max(0.0, (min(cw, ch) - 2 * PERSON_RADIUS_M - 0.02) / 2)
+        pts = pts + rng.uniform(-jit, jit, size=pts.shape)
+        ok = np.ones(len(pts), dtype=bool)
+        for kx, ky, kr in keep_out:
+            ok &= np.hypot(pts[:, 0] - kx, pts[:, 1] - ky) > max(kr, clear_m)
+        pts = pts[ok]
+        if len(pts) >= n:
+            break
+    return pts[rng.permutation(len(pts))[:n]]
+
+
+def weidmann_speed(density_ppm2: float, *, v0_mps: float = 1.3) -> float:
+    """Weidmann's fundamental diagram v(rho) = v0 (1 − exp(−1.913 (1/rho − 1/5.4))) (m/s): the
+    corridor's inflow rho · width · v(rho) matches what a lane at density rho carries."""
+    if density_ppm2 <= 0:
+        return v0_mps
+    return float(v0_mps * max(0.0, 1 - np.exp(-1.913 * (1 / density_ppm2 - 1 / 5.4))))
+
+
+def _pref_speeds(rng, n: int) -> np.ndarray:
+    return np.clip(rng.normal(1.3, 0.15, size=n), 0.9, 1.7)
+
+
+def _square(cx: float, cy: float, half: float) -> np.ndarray:
+    return np.array([[cx - half, cy - half], [cx + half, cy - half], [cx + half, cy + half],
+                     [cx - half, cy + half]])
+
+
+def _person(pos, goal, v, *, remove=False, start_time=0.0) -> dict:
+    return dict(position=(float(pos[0]), float(pos[1])),
+                goal=None if goal is None else (float(goal[0]), float(goal[1])),
+                pref_speed=float(v), max_speed=2.0, radius_m=PERSON_RADIUS_M,
+                remove_at_goal=remove, start_time_s=float(start_time))
+
+
+def _torus_crowd(spec: EpisodeSpec, rng, keep_out) -> list[dict]:
+    w, h = WIDTH_M, HEIGHT_M
+    pts = _lattice(rng, rect=(-w / 2, w / 2, -h / 2, h / 2), density=spec.density_ppm2,
+                   keep_out=keep_out, clear_m=0.6)
+    n = len(pts)
+    if spec.flow == "random":
+        a = rng.uniform(-np.pi, np.pi, size=n)
+    else:
+        a = np.full(n, {"facing": np.pi, "same": 0.0, "crossing": np.pi / 2}[spec.flow])
+    d = np.column_stack([np.cos(a), np.sin(a)])
+    v = _pref_speeds(rng, n)
+    return [_person(p, p + FAR_M * u, s) for p, u, s in zip(pts, d, v)]
+
+
+def _stream(rng, *, rect, axis: int, sign, density, horizon_s) -> list[dict]:
+    """People walking across ``rect`` along ``axis`` (0: x, 1: y) in direction ``sign`` (±1, or
+    an array per person), removed at the far edge; newcomers enter at rate rho · edge · v̄."""
+    x0, x1, y0, y1 = rect
+    lo, hi = (x0, x1) if axis == 0 else (y0, y1)
+    clo, chi = (y0, y1) if axis == 0 else (x0, x1)
+    pts = _lattice(rng, rect=rect, density=density)
+    people = []
+
+    def signs(n):
+        return rng.choice([-1.0, 1.0], size=n) if sign == "random" else np.full(n, float(sign))
+
+    for p, sg, v in zip(pts, signs(len(pts)), _pref_speeds(rng, len(pts))):
+        g = p.copy()
+        g[axis] = hi if sg > 0 else lo
+        people.append(_person(p, g, v, remove=True))
+    rate = density * (chi - clo) * weidmann_speed(density)
+    if rate > 0:
+        n_new = int(rate * horizon_s)
+        times = (np.arange(n_new) + rng.uniform(0, 1, n_new)) / rate
+        across = rng.uniform(clo + PERSON_RADIUS_M, chi - PERSON_RADIUS_M, n_new)
+        for t, c, sg, v in zip(times, across, signs(n_new), _pref_speeds(rng, n_new)):
+            p = np.empty(2)
+            p[axis] = lo if sg > 0 else hi
+            p[1 - axis] = c
+            g = p.copy()
+            g[axis] = hi if sg > 0 else lo
+            people.append(_person(p, g, v, remove=True, start_time=t))
+    return people
+
+
+def _corridor_geometry():
+    """Walls (segments), pillars, standing people, lanes and the robot's waypoints."""
+    w, h = WIDTH_M / 2, HEIGHT_M / 2
+    lane_h = HEIGHT_M / 3
+    ys = (-lane_h, 0.0, lane_h)  # lane centres
+    gap = 2.0
+    walls = [np.array([[-w, -h], [w, -h]]), np.array([[w, -h], [w, h]]),
+             np.array([[w, h], [-w, h]]), np.array([[-w, h], [-w, -h]]),
+             np.array([[-w, -lane_h / 2], [w - gap, -lane_h / 2]]),
+             np.array([[-w + gap, lane_h / 2], [w, lane_h / 2]])]
+    pillars = [_square(-1.0, ys[0] + 0.5, 0.25), _square(1.5, ys[1] - 0.5, 0.25),
+               _square(-0.5, ys[2] + 0.5, 0.25)]
+    standing = [(2.5, ys[0] - 0.6), (-2.5, ys[1] + 0.6)]
+    # people walk between points 0.8 m from the walls they head to (closer, the walls' repulsion
+    # keeps them from ever reaching their goal and leaving) and 0.35 m from the side walls
+    lanes = [(y, s) for y, s in zip(ys, (1.0, -1.0, 1.0))]
+    start = (-w + 1.0, ys[0])
+    wps = ((w - gap / 2, ys[0]), (w - gap / 2, ys[1]), (-w + gap / 2, ys[1]),
+           (-w + gap / 2, ys[2]), (w - 1.0, ys[2]))
+    return walls, pillars, standing, lanes, start, wps
+
+
+def build_scenario(spec: EpisodeSpec) -> ChallengeScenario:
+    """The concrete crowd (simulator :class:`Scenario`) and robot task of ``spec``; same seed →
+    same scenario."""
+    rng = np.random.default_rng([spec.seed, LAYOUTS.index(spec.layout), FLOWS.index(spec.flow),
+                                 int(round(spec.density_ppm2 * 1000))])
+    pol = dataclasses.replace(crowd_policy(spec.policy), id=0)
+    obstacles: list[np.ndarray] = []
+    standing: list[tuple[float, float]] = []
+    if spec.layout in ("open", "pillars"):
+        world = World("toric", WIDTH_M, HEIGHT_M)
+        start, wps = (-5.0, 0.0), ((5.0, 0.0),)
+        if spec.layout == "pillars":
+            obstacles = [_square(-2.0, 0.4, 0.3), _square(2.0, -0.5, 0.3),
+                         np.array([[-0.5, 1.2], [0.5, 1.2]])]
+            standing = [(0.0, -0.6), (3.5, 0.8)]
+        keep = [(start[0], start[1], 1.0)] + [(float(o[:, 0].mean()), float(o[:, 1].mean()), 0.9)
+                                              for o in obstacles] + [(x, y, 0.6) for x, y in standing]
+        people = _torus_crowd(spec, rng, keep)
+    else:
+        world = World()
+        walls, pillars, standing, lanes, start, wps = _corridor_geometry()
+        obstacles = walls + pillars
+        people = []
+        lane_h = HEIGHT_M / 3
+        for y, lane_dir in lanes:
+            x0, x1 = -WIDTH_M / 2 + 0.8, WIDTH_M / 2 - 0.8
+            lo, hi = y - lane_h / 2 + 0.35, y + lane_h / 2 - 0.35
+            if spec.flow == "crossing":  # two counter-flowing half-lanes the robot must cut across
+                parts = [((x0, x1, (lo + hi) / 2, hi), 1.0), ((x0, x1, lo, (lo + hi) / 2), -1.0)]
+            else:
+                sign = {"facing": -lane_dir, "same": lane_dir, "random": "random"}[spec.flow]
+                parts = [((x0, x1, lo, hi), sign)]
+            for rect, sign in parts:
+                people += _stream(rng, rect=rect, axis=0, sign=sign, density=spec.density_ppm2,
+                                  horizon_s=spec.time_limit_s)
+        # nobody starts on a pillar, a standing person or the robot
+        keep = [(float(o[:, 0].mean()), float(o[:, 1].mean()), 0.65) for o in pillars] + \
+               [(x, y, 0.55) for x, y in standing] + [(start[0], start[1], 1.0)]
+        people = [p for p in people if p["start_time_s"] > 0 or all(
+            np.hypot(p["position"][0] - x, p["position"][1] - y) > r for x, y, r in keep)]
+    people += [_person(s, None, 0.0) for s in standing]
+    agents = tuple(AgentSpec(id=k + 1, policy_id=0, **p) for k, p in enumerate(people))
+    crowd = Scenario(name=spec.id, dt_s=spec.dt_s, end_time_s=spec.time_limit_s, world=world,
+                     policies={0: pol}, agents=agents, obstacles=tuple(obstacles),
+                     source=f"crowdkit.challenge:{spec.id}")
+    return ChallengeScenario(id=spec.id, crowd=crowd, robot=spec.robot, start=start, waypoints=wps,
+                             crowd_reacts=spec.crowd_reacts, time_limit_s=spec.time_limit_s)
