@@ -8,6 +8,7 @@ defaults:
   - impute: default
   - prediction: default
   - sim: default
+  - challenge: default
   - toy: default
   - protocol@protocols.sgan: sgan
   - protocol@protocols.socialways: socialways

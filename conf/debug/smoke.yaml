@@ -13,3 +13,9 @@ prediction:
   plot_samples: 8
 sim:
   max_steps: 20
+challenge:
+  densities: [0.2]
+  flows: [facing]
+  layouts: [open]
+  controllers: [straight, dwa]
+  time_limit_s: 5.0

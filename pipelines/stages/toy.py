@@ -3,10 +3,11 @@
 Per (variant, seed): the GAN variant (crowdkit.prediction.toy) trained for ``iterations``
 generator updates on the Figure 9 toy set; every ``eval_every`` iterations |S_g| = ``n_fake``
 samples per condition are scored against |S_r| = ``n_real`` real ones (1-NN accuracy and EMD
-per condition and averaged), each logged to MLflow with ``ctx.log_step`` (EMD under its ground
-metric's name, e.g. ``emd_mean_euclidean_m``). Outputs: ``curves.csv`` (one row per evaluation,
-per-condition columns too), ``samples.npz`` (the samples of the Figure 12 iterations) and
-``final.json``.
+per condition and averaged), each logged to MLflow with ``ctx.log_step`` as ``curve.nn_acc``,
+``curve.nn_acc_real``, ``curve.nn_acc_fake`` and ``curve.emd_<ground metric>`` (e.g.
+``curve.emd_mean_euclidean_m``); the stage's final metrics drop the ``curve.`` prefix.
+Outputs: ``curves.csv`` (one row per evaluation, per-condition columns too), ``samples.npz``
+(the samples of the Figure 12 iterations) and ``final.json``.
 
 Summary: Figure 9 (the toy set), Figure 12 (samples of each variant at ``snapshots``
 iterations, first seed), Figure 13 (1-NN and EMD curves: mean and spread over seeds) and
@@ -87,7 +88,7 @@ def build(cfg: DictConfig) -> list[Stage]:
 def _real_set(toy: T.ToySet, p) -> tuple[np.ndarray, np.ndarray]:
     if p["real_set"] == "train":
         return toy.real_set(n_per_condition=int(p["n_real"]))
-    fresh = T.generate_toy(params=T.ToyParams(**{**p["data"], "seed": int(p["data"]["seed"]) + 1}))
+    fresh = T.generate_toy(params=T.toy_params_from_dict({**p["data"], "seed": int(p["data"]["seed"]) + 1}))
     return fresh.real_set(n_per_condition=int(p["n_real"]))
 
 
@@ -105,7 +106,7 @@ def run(ctx: StageContext) -> dict[str, float]:
         emd_key = f"emd_{ev.metric}"
         for name, value in (("nn_acc", ev.nn_acc), ("nn_acc_real", ev.nn_acc_real),
                             ("nn_acc_fake", ev.nn_acc_fake), (emd_key, ev.emd)):
-            ctx.log_step(name, value, ev.iteration)
+            ctx.log_step(f"curve.{name}", value, ev.iteration)
 
     threads = torch.get_num_threads()
     torch.set_num_threads(int(p["torch_threads"]))  # small models: more threads only add overhead
@@ -164,8 +165,9 @@ def run_summary(ctx: StageContext) -> dict[str, float]:
     by = table.set_index("variant")
     if {"infogan", "vanilla_gan"} <= set(by.index):
         # D4.3: InfoGAN's 1-NN accuracy is closer to 50 % and its EMD lower than Vanilla-GAN's.
-        out["infogan_minus_vanilla.nn_acc"] = float(by.at["infogan", "nn_acc_mean"] - by.at["vanilla_gan", "nn_acc_mean"])
-        out[f"infogan_minus_vanilla.{emd_key}"] = float(by.at["infogan", "emd_mean"] - by.at["vanilla_gan", "emd_mean"])
+        diff = by.loc["infogan", ["nn_acc_mean", "emd_mean"]] - by.loc["vanilla_gan", ["nn_acc_mean", "emd_mean"]]
+        out["infogan_minus_vanilla.nn_acc"] = float(diff["nn_acc_mean"])
+        out[f"infogan_minus_vanilla.{emd_key}"] = float(diff["emd_mean"])
     ctx.save_json({"emd_metric": emd_key[4:], "table": table.to_dict(orient="records"), **out}, "summary.json")
     return out
 
