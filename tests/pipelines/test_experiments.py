@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import pandas as pd
@@ -67,3 +68,13 @@ def test_hermes_is_more_occluded_than_eth(compose, shared_out):
     hermes = res["occlusion/hermes_bo_360_090_090"].metrics
     assert hermes["fraction_fully_occluded"] > 2 * eth["fraction_fully_occluded"]
     assert hermes["detected_fraction"] < eth["detected_fraction"]
+
+
+def test_hermes_impute_runs_on_any_hermes_file(compose, data_dir, tmp_path):
+    src = tmp_path / "my-corridor-run.txt"
+    shutil.copyfile(data_dir / "hermes/corridor_bidirectional/bo-360-050-050.txt", src)
+    cfg = compose(["+experiment=hermes_impute", "+debug=smoke", f"dataset.path={src}",
+                   "dataset.format=hermes_txt", "dataset.name=my_run"])
+    res = run(cfg)["impute/my_run"]
+    assert res.metrics["robot_frames"] > 0
+    assert res.metrics["mse_vanilla_mot"] > 0
