@@ -30,8 +30,9 @@ def test_experiment_runs_in_smoke_mode(name, compose, shared_out, mlflow_uri):
     assert results, f"{name} ran no stage"
     client = MlflowClient(mlflow_uri)
     exp = client.get_experiment_by_name(cfg.experiment_name)
-    parent = client.search_runs([exp.experiment_id], "tags.debug = 'smoke'",
-                                order_by=["attributes.start_time DESC"], max_results=1)[0]
+    runs = client.search_runs([exp.experiment_id], "tags.debug = 'smoke'",
+                              order_by=["attributes.start_time DESC"])
+    parent = [r for r in runs if "stage" not in r.data.tags][0]  # stage runs carry a stage tag
     assert parent.info.status == "FINISHED"
     assert parent.data.tags["experiment"] == cfg.experiment_name
     assert "config.yaml" in [a.path for a in client.list_artifacts(parent.info.run_id)]
