@@ -19,3 +19,7 @@ challenge:
   layouts: [open]
   controllers: [straight, dwa]
   time_limit_s: 5.0
+toy:
+  iterations: 4
+  eval_every: 2
+  seeds: [0]

@@ -2,7 +2,9 @@
 # Regenerates every D4.3 figure the data can reproduce into reports/figures/ and writes
 # reports/index.html, from cached stage outputs (computing what is missing). `quick` (this
 # default) runs in minutes on 2 CPU cores; the documented full budget is
-#   impute.every_s=0.0625 impute.hypotheses=20 prediction.pretrained=null prediction.epochs=100 prediction.device=cuda
+#   impute.every_s=0.0625 impute.hypotheses=20 prediction.pretrained=null prediction.epochs=100
+#   prediction.device=cuda toy.seeds=[0,1,2] toy.iterations=3000 challenge.flows=[facing,same,crossing,random]
+#   challenge.seeds=[0,1,2,3,4]
 defaults:
   - /dataset@datasets.eth_univ: eth_univ
   - /dataset@datasets.eth_hotel: eth_hotel
@@ -14,7 +16,7 @@ defaults:
   - /dataset@datasets.hermes_uo_180_180_070: hermes_uo_180_180_070
 
 experiment_name: paper_figures
-pipeline: [ingest, occlusion, ties, impute, prediction, simulate]
+pipeline: [ingest, occlusion, ties, impute, prediction, simulate, toy, challenge]
 occlusion:
   datasets: [eth_univ, zara01, zara02, hermes_uo_300_300_300, hermes_bo_360_090_090]
 impute:
@@ -23,5 +25,7 @@ prediction:
   pretrained: models/socialways/{benchmark}.pt   # the shipped weights; prediction.pretrained=null trains
 sim:
   compare_policies: [Dutra, Karamouzas, Moussaid, ORCA, PLEdestrians, PowerLaw, RVO, SocialForces]
+toy:
+  seeds: [0, 1]           # quick; the full budget: toy.seeds=[0,1,2] toy.iterations=3000
 report:
   index: true

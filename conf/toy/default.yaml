@@ -29,7 +29,3 @@ data:                     # crowdkit.prediction.toy.ToyParams (reference create_
   start_angle_deg: 0.0
   dt_s: 1.0
   seed: 30
-smoke:                    # applied under +debug=smoke, over the keys above (override toy.smoke.* to change it)
-  iterations: 4
-  eval_every: 2
-  seeds: [0]

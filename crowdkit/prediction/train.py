@@ -211,7 +211,9 @@ def train(
     n_batches = len(batch_indices(train_ws, batch_size=model_cfg.batch_size, rng=None))
     if epochs is None:
         epochs = math.ceil(iterations / n_batches)
-    max_iter = iterations if iterations is not None else epochs * n_batches
+    # Batches pack whole windows, so a shuffled epoch may hold a few more batches than the
+    # unshuffled count: with ``epochs`` only, epochs bound the loop, not a batch count.
+    max_iter = iterations if iterations is not None else math.inf
 
     epoch, batch_pos, step = 0, 0, 0
     history: list[dict] = []

@@ -13,7 +13,7 @@ Summary: Figure 9 (the toy set), Figure 12 (samples of each variant at ``snapsho
 iterations, first seed), Figure 13 (1-NN and EMD curves: mean and spread over seeds) and
 ``final_table.csv`` (variant -> mean and sd over seeds of the last 1-NN and EMD).
 
-``debug=smoke`` applies the ``toy.smoke`` block (a few iterations, one seed).
+``+debug=smoke`` shrinks it to a few iterations and one seed (conf/debug/smoke.yaml).
 """
 
 from __future__ import annotations
@@ -42,14 +42,10 @@ def stage_name(variant: str, seed: int) -> str:
 
 
 def toy_config(cfg: DictConfig) -> dict:
-    """The ``toy`` config as plain values, with ``toy.smoke`` applied under ``debug=smoke``."""
+    """The ``toy`` config as plain values."""
     if OmegaConf.select(cfg, "toy") is None:
         raise ConfigError("missing; add `- toy: default` to the defaults or +toy=default", key="toy")
-    p = plain(cfg.toy)
-    smoke = p.pop("smoke", None) or {}
-    if cfg.get("debug") == "smoke":
-        p.update(smoke)
-    return p
+    return plain(cfg.toy)
 
 
 def _check(p: dict) -> None:

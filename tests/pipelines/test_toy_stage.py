@@ -11,7 +11,7 @@ from crowdkit.errors import ConfigError
 from pipelines.run import run
 
 OVERRIDES = ["+experiment=toy_modes", "+debug=smoke", "toy.variants=[vanilla_gan,infogan]",
-             "toy.smoke.seeds=[0,1]",  # under +debug=smoke the toy.smoke block wins over toy.*
+             "toy.seeds=[0,1]",
              "experiment_name=test_toy"]
 
 
@@ -27,7 +27,7 @@ def one_thread():
 
 def test_toy_stages_log_curves_and_write_summary(compose, tmp_path, mlflow_uri, one_thread):
     cfg = compose(OVERRIDES)
-    assert cfg.toy.iterations == 800  # the default budget; +debug=smoke applies toy.smoke in the stage
+    assert cfg.toy.iterations == 4  # +debug=smoke
     results = run(cfg)
     names = {f"toy/{v}-seed{s}" for v in ("vanilla_gan", "infogan") for s in (0, 1)}
     assert set(results) == names | {"toy/summary"}
