@@ -3,7 +3,9 @@ jupedsim (measured in the same run).
 
 Scenario (as the notes): 500 agents r 0.3 m, v_pref 1.3, v_max 1.6, random non-overlapping start
 in a 40 × 40 m square, half heading +x and half +y to far goals, Δt 0.1 s, 200 steps.
-Time = the step loop only (numba kernels compiled by a warm-up run first).
+Time = the step loop only, as UMANS's "Computation time" (``metrics["wall_time_s"]``; building
+the output table is not counted); numba kernels are compiled by a warm-up run first.
+``--threads 2`` runs the prange-parallel kernels on both cores (1 = serial kernels).
 
     python benchmarks/bench_sim.py [--steps 200] [--threads 1] [--policies ORCA PowerLaw]
                                    [--scaling 500 1000 2000 5000 10000] [--no-jupedsim]
@@ -51,9 +53,7 @@ def policy(name: str):
 def time_ours(pol, n, side, steps, threads) -> float:
     Simulation(scenario(pol, 20, 8.0), threads=threads).run(n_steps=3)  # compile / warm up
     sim = Simulation(scenario(pol, n, side), threads=threads)
-    t0 = time.perf_counter()
-    sim.run(n_steps=steps)
-    return time.perf_counter() - t0
+    return sim.run(n_steps=steps).metrics["wall_time_s"]
 
 
 def time_jupedsim(model_name: str, n: int, side: float, steps: int) -> float:

@@ -49,6 +49,9 @@ PUBLISHED = {
     "occlusion": "D4.3: HERMES sequences show severe occlusion, ETH and Zara do not.",
     "ties": "D4.3: strong ties are more structured (lower entropy) than absent ties.",
     "impute": "D4.3: ours improves on Vanilla-MOT and PCF on HERMES, not on ETH.",
+    "toy": "D4.3: InfoGAN keeps the modes (1-NN accuracy nearer 50 %, lower EMD) better than "
+           "Vanilla-GAN and the other baselines.",
+    "challenge": "D4.3 Figures 35, 36: profiles per controller (no numbers in the text).",
     "policies": "UMANS C++ single thread (agent-steps/s, 500 agents): PowerLaw 719k, ORCA 563k, "
                 "SocialForces 455k, Dutra 412k, Moussaid 56k, PLEdestrians 33k, "
                 "Karamouzas 22k, RVO 21k.",

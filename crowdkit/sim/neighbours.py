@@ -16,6 +16,9 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from crowdkit.sim._jit import kernel
+
+
 
 @njit(cache=True)
 def _cells(pos, radius, toric, width, height):
@@ -49,12 +52,17 @@ def _cells(pos, radius, toric, width, height):
             cx = min(max(cx, 0), ncx - 1)
             cy = min(max(cy, 0), ncy - 1)
         cell[i] = cy * ncx + cx
-    order = np.argsort(cell, kind="mergesort")
     start = np.zeros(ncx * ncy + 1, dtype=np.int64)
     for i in range(n):
         start[cell[i] + 1] += 1
     for c in range(ncx * ncy):
         start[c + 1] += start[c]
+    # counting sort by cell, stable (ascending index within a cell), as a mergesort would give
+    fill = start[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        order[fill[cell[i]]] = i
+        fill[cell[i]] += 1
     return cell, order, start, ncx, ncy
 
 
@@ -66,16 +74,23 @@ def _offsets(nc, toric):
     return np.array([-1, 0, 1])
 
 
-@njit(cache=True, parallel=True)
+@kernel
 def _search(pos, radius, toric, width, height, cell, order, start, ncx, ncy, fill, indptr,
             nbr, rel, counts):
     r2 = radius * radius
     offx = _offsets(ncx, toric)
     offy = _offsets(ncy, toric)
     n = pos.shape[0]
+    # positions in cell order, so each cell's agents are read from contiguous memory
+    spos = np.empty((n, 2))
+    for q in range(n):
+        spos[q, 0] = pos[order[q], 0]
+        spos[q, 1] = pos[order[q], 1]
     for i in prange(n):
         cx = cell[i] % ncx
         cy = cell[i] // ncx
+        xi = pos[i, 0]
+        yi = pos[i, 1]
         cnt = 0
         w = indptr[i] if fill else 0
         for oy in offy:
@@ -91,23 +106,80 @@ def _search(pos, radius, toric, width, height, cell, order, start, ncx, ncy, fil
                 elif xx < 0 or xx >= ncx:
                     continue
                 c = yy * ncx + xx
-                for q in range(start[c], start[c + 1]):
-                    j = order[q]
-                    if j == i:
-                        continue
-                    dx = pos[j, 0] - pos[i, 0]
-                    dy = pos[j, 1] - pos[i, 1]
-                    if toric:
+                if toric:
+                    for q in range(start[c], start[c + 1]):
+                        j = order[q]
+                        if j == i:
+                            continue
+                        dx = spos[q, 0] - xi
+                        dy = spos[q, 1] - yi
                         dx -= width * np.round(dx / width)
                         dy -= height * np.round(dy / height)
-                    if dx * dx + dy * dy <= r2:
-                        if fill:
-                            nbr[w] = j
-                            rel[w, 0] = dx
-                            rel[w, 1] = dy
-                            w += 1
-                        cnt += 1
+                        if dx * dx + dy * dy <= r2:
+                            if fill:
+                                nbr[w] = j
+                                rel[w, 0] = dx
+                                rel[w, 1] = dy
+                                w += 1
+                            cnt += 1
+                else:
+                    for q in range(start[c], start[c + 1]):
+                        dx = spos[q, 0] - xi
+                        dy = spos[q, 1] - yi
+                        if dx * dx + dy * dy <= r2:
+                            j = order[q]
+                            if j == i:
+                                continue
+                            if fill:
+                                nbr[w] = j
+                                rel[w, 0] = dx
+                                rel[w, 1] = dy
+                                w += 1
+                            cnt += 1
         counts[i] = cnt
+
+
+@njit(cache=True)
+def _upper_counts(cell, start, ncx, ncy, toric, counts):
+    """Agents in each agent's 3 × 3 block of cells: an upper bound of its neighbour count."""
+    offx = _offsets(ncx, toric)
+    offy = _offsets(ncy, toric)
+    for i in range(cell.shape[0]):
+        cx = cell[i] % ncx
+        cy = cell[i] // ncx
+        cnt = 0
+        for oy in offy:
+            yy = oy if (toric and ncy < 3) else cy + oy
+            if toric:
+                yy %= ncy
+            elif yy < 0 or yy >= ncy:
+                continue
+            for ox in offx:
+                xx = ox if (toric and ncx < 3) else cx + ox
+                if toric:
+                    xx %= ncx
+                elif xx < 0 or xx >= ncx:
+                    continue
+                c = yy * ncx + xx
+                cnt += start[c + 1] - start[c]
+        counts[i] = cnt
+
+
+@njit(cache=True)
+def _compact(upper, counts, nbr, rel):
+    """Close the gaps between the agents' slots in place (slots only move left); → indptr."""
+    n = counts.shape[0]
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        indptr[i + 1] = indptr[i] + counts[i]
+        src = upper[i]
+        dst = indptr[i]
+        if src != dst:
+            for k in range(counts[i]):
+                nbr[dst + k] = nbr[src + k]
+                rel[dst + k, 0] = rel[src + k, 0]
+                rel[dst + k, 1] = rel[src + k, 1]
+    return indptr
 
 
 def neighbour_csr(pos: np.ndarray, radius_m: float, *, toric: bool = False,
@@ -118,15 +190,15 @@ def neighbour_csr(pos: np.ndarray, radius_m: float, *, toric: bool = False,
     if n < 2 or radius_m <= 0:
         return np.zeros(n + 1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 2))
     cell, order, start, ncx, ncy = _cells(pos, float(radius_m), toric, float(width_m), float(height_m))
-    counts = np.zeros(n, dtype=np.int64)
-    indptr = np.zeros(n + 1, dtype=np.int64)
-    dummy_n = np.zeros(0, dtype=np.int64)
-    dummy_r = np.zeros((0, 2))
+    # one distance pass: write into slots sized by the 3 × 3 cell populations, then compact
+    counts = np.empty(n, dtype=np.int64)
+    _upper_counts(cell, start, ncx, ncy, toric, counts)
+    upper = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(counts, out=upper[1:])
+    nbr_u = np.empty(upper[-1], dtype=np.int64)
+    rel_u = np.empty((upper[-1], 2))
     _search(pos, float(radius_m), toric, float(width_m), float(height_m), cell, order, start,
-            ncx, ncy, False, indptr, dummy_n, dummy_r, counts)
-    np.cumsum(counts, out=indptr[1:])
-    nbr = np.empty(indptr[-1], dtype=np.int64)
-    rel = np.empty((indptr[-1], 2))
-    _search(pos, float(radius_m), toric, float(width_m), float(height_m), cell, order, start,
-            ncx, ncy, True, indptr, nbr, rel, counts)
-    return indptr, nbr, rel
+            ncx, ncy, True, upper, nbr_u, rel_u, counts)
+    indptr = _compact(upper, counts, nbr_u, rel_u)
+    m = indptr[-1]
+    return indptr, nbr_u[:m], rel_u[:m]

@@ -15,9 +15,11 @@ preferred direction, then to +x; UMANS would collapse all samples onto the base.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from crowdkit.sim.context import StepContext
 from crowdkit.sim.costs import CostFunction
@@ -98,10 +100,48 @@ class SamplingParameters:
             ang = np.broadcast_to(grid[:, 1], (ns, grid.shape[0]))
             length = grid[None, :, 0] * rad[:, None]
         th = theta0[:, None] + ang
-        out = np.empty((ns, th.shape[1], 2))
-        out[..., 0] = base[:, None, 0] + length * np.cos(th)
-        out[..., 1] = base[:, None, 1] + length * np.sin(th)
-        return out
+        return _polar_to_candidates(base, np.ascontiguousarray(length), np.cos(th), np.sin(th))
+
+
+@njit(cache=True)
+def _polar_to_candidates(base, length, cos_th, sin_th):
+    """(ns, S, 2) candidates base + length·(cos θ, sin θ), written in one pass."""
+    ns, m = length.shape
+    out = np.empty((ns, m, 2))
+    for i in range(ns):
+        for k in range(m):
+            out[i, k, 0] = base[i, 0] + length[i, k] * cos_th[i, k]
+            out[i, k, 1] = base[i, 1] + length[i, k] * sin_th[i, k]
+    return out
+
+
+@njit(cache=True)
+def _new_velocity(acc, vel, vpref, max_acc, max_speed, sel, dt):
+    """clamp(v_c + clamp(a, a_max) Δt, v_max), 0 where v_p = 0 (as two :func:`clamp_norm`)."""
+    out = np.empty((sel.shape[0], 2))
+    for ii in range(sel.shape[0]):
+        i = sel[ii]
+        if vpref[i, 0] == 0.0 and vpref[i, 1] == 0.0:
+            out[ii, 0] = 0.0
+            out[ii, 1] = 0.0
+            continue
+        ax = acc[ii, 0]
+        ay = acc[ii, 1]
+        n = math.sqrt(ax * ax + ay * ay)
+        if n > max_acc[i]:
+            f = max_acc[i] / max(n, 1e-300)
+            ax *= f
+            ay *= f
+        vx = vel[i, 0] + ax * dt
+        vy = vel[i, 1] + ay * dt
+        n = math.sqrt(vx * vx + vy * vy)
+        if n > max_speed[i]:
+            f = max_speed[i] / max(n, 1e-300)
+            vx *= f
+            vy *= f
+        out[ii, 0] = vx
+        out[ii, 1] = vy
+    return out
 
 
 def _unit_or(d: np.ndarray, fallback: np.ndarray) -> np.ndarray:
@@ -168,8 +208,5 @@ class Policy:
 
     def new_velocity(self, ctx: StepContext, sel: np.ndarray) -> np.ndarray:
         """v_new = clamp(v_c + clamp(a*, a_max) Δt, v_max); 0 for agents at their goal."""
-        a = clamp_norm(self.acceleration(ctx, sel), ctx.max_acc[sel])
-        v = clamp_norm(ctx.vel[sel] + a * ctx.dt, ctx.max_speed[sel])
-        at_goal = ~np.any(ctx.vpref[sel] != 0.0, axis=1)
-        v[at_goal] = 0.0
-        return v
+        return _new_velocity(np.ascontiguousarray(self.acceleration(ctx, sel)), ctx.vel, ctx.vpref,
+                             ctx.max_acc, ctx.max_speed, sel, ctx.dt)

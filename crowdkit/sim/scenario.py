@@ -337,16 +337,18 @@ def load_scenario_spec(path: str | Path, *, umans_bugs: bool = False) -> Scenari
                     agents=tuple(agents), obstacles=tuple(obstacles), source=str(path))
 
 
-def load_scenario(path: str | Path, *, seed: int = 0, threads: int = 1, umans_bugs: bool = False):
+def load_scenario(path: str | Path, *, seed: int = 0, threads: int = 1, umans_bugs: bool = False,
+                  prevent_overlaps: bool = False):
     """Read a UMANS scenario file and return a ready :class:`~crowdkit.sim.simulation.Simulation`.
 
-    ``umans_bugs=True`` reproduces UMANS's known bugs in the cost functions (see each module).
+    ``umans_bugs=True`` reproduces UMANS's known bugs in the cost functions (see each module);
+    ``prevent_overlaps=True`` adds the engine's non-penetration projection (see ``simulation``).
     """
     from crowdkit.sim.simulation import Simulation
 
     spec = load_scenario_spec(path, umans_bugs=umans_bugs)
     try:
-        return Simulation(spec, seed=seed, threads=threads)
+        return Simulation(spec, seed=seed, threads=threads, prevent_overlaps=prevent_overlaps)
     except InputError as exc:
         raise ScenarioError(str(exc), path=spec.source or path) from exc
 

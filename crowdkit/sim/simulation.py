@@ -16,6 +16,14 @@ neighbour within 2·r_max even when a policy's range is smaller; randomness (ran
 RandomFunction) comes from one ``numpy`` generator seeded by ``seed`` (UMANS seeds one engine
 per agent id), so the same seed gives the same trajectories; obstacles are not wrapped in toric
 worlds; in a toric world the goal direction is the plain difference g − x.
+
+Option ``prevent_overlaps`` (not in UMANS, off by default): after step 6's velocity update, a
+non-penetration projection (``_project_overlap_free``) limits every pair's closing speed along
+its centre line to gap/Δt, so no new overlap can arise during the step; tangential motion is
+kept. UMANS has no such step: its agents overlap whenever the policy's velocity (clamped to
+a_max) runs into a neighbour, even with ORCA — e.g. Circle25/50 with UMANS's ORCA settings
+overlap by up to 10–11 cm here and by 7–9 cm in RVO2 itself (no a_max clamp), because the
+infeasible-case linear program only minimises the largest half-plane violation.
 """
 
 from __future__ import annotations
@@ -31,6 +39,8 @@ from numba import njit, prange
 
 from crowdkit import schema as S
 from crowdkit.errors import InputError
+from crowdkit.sim import _jit
+from crowdkit.sim._jit import kernel
 from crowdkit.sim._geometry import nearest_on_segment
 from crowdkit.sim.context import StepContext
 from crowdkit.sim.model import Scenario, polygon_edges
@@ -40,21 +50,34 @@ CONTACT_MASS_KG = 80.0
 OVERLAP_TOLERANCE_M = 0.01
 
 
-@njit(cache=True, parallel=True)
-def _contact_forces(pos, rad, scale, indptr, nbr, rel, segs):
+@kernel
+def _contact_forces(pos, rad, scale, indptr, nbr, rel, segs, tol):
+    """Contact forces Σ scale·overlap·n̂ (step 5), and the overlap statistics of the pairs i < j
+    (largest overlap, pairs overlapping more than ``tol``) from the same pass."""
     n = pos.shape[0]
     out = np.zeros((n, 2))
+    worst_i = np.full(n, -np.inf)
+    events_i = np.zeros(n, dtype=np.int64)
     for i in prange(n):
-        if scale[i] <= 0.0:
-            continue
         fx = 0.0
         fy = 0.0
+        worst = -np.inf
+        events = 0
         for k in range(indptr[i], indptr[i + 1]):
             d = math.sqrt(rel[k, 0] ** 2 + rel[k, 1] ** 2)
             ov = rad[i] + rad[nbr[k]] - d
-            if ov > 0.0 and d > 1e-12:
+            if nbr[k] > i:
+                if ov > worst:
+                    worst = ov
+                if ov > tol:
+                    events += 1
+            if scale[i] > 0.0 and ov > 0.0 and d > 1e-12:
                 fx -= rel[k, 0] / d * scale[i] * ov
                 fy -= rel[k, 1] / d * scale[i] * ov
+        worst_i[i] = worst
+        events_i[i] = events
+        if scale[i] <= 0.0:
+            continue
         for s in range(segs.shape[0]):
             cx, cy = nearest_on_segment(pos[i, 0], pos[i, 1], segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
             dx = pos[i, 0] - cx
@@ -66,7 +89,114 @@ def _contact_forces(pos, rad, scale, indptr, nbr, rel, segs):
                 fy += dy / d * scale[i] * ov
         out[i, 0] = fx
         out[i, 1] = fy
-    return out
+    worst = -np.inf
+    events = 0
+    for i in range(n):
+        worst = max(worst, worst_i[i])
+        events += events_i[i]
+    return out, worst, events
+
+
+@njit(cache=True)
+def _project_overlap_free(vel, rad, indptr, nbr, rel, dt, max_sweeps):
+    """Velocities (in place) under which no pair closes more than its gap within the step.
+
+    For a pair with gap g = ‖x_j − x_i‖ − R (0 when already touching) and unit normal n̂ from i
+    to j, moving with (v_i − v_j)·n̂ ≤ g/Δt keeps the distance ≥ R through the whole step, since
+    ‖p − Δ‖ ≥ (p − Δ)·n̂. A violating pair gets equal and opposite normal corrections (its
+    tangential motion is kept); Gauss–Seidel sweeps repeat until no pair violates (at most
+    ``max_sweeps``). The corrections may lift a speed slightly above v_max.
+    """
+    for _ in range(max_sweeps):
+        worst = 0.0
+        for i in range(vel.shape[0]):
+            for k in range(indptr[i], indptr[i + 1]):
+                j = nbr[k]
+                if j <= i:
+                    continue
+                px = rel[k, 0]
+                py = rel[k, 1]
+                d = math.sqrt(px * px + py * py)
+                if d < 1e-12:
+                    continue
+                nx = px / d
+                ny = py / d
+                gap = max(d - rad[i] - rad[j], 0.0)
+                excess = (vel[i, 0] - vel[j, 0]) * nx + (vel[i, 1] - vel[j, 1]) * ny - gap / dt
+                if excess > 0.0:
+                    vel[i, 0] -= 0.5 * excess * nx
+                    vel[i, 1] -= 0.5 * excess * ny
+                    vel[j, 0] += 0.5 * excess * nx
+                    vel[j, 1] += 0.5 * excess * ny
+                    worst = max(worst, excess)
+        if worst <= 1e-9:
+            break
+
+
+@njit(cache=True)
+def _overlaps(rad, indptr, nbr, rel, tol):
+    """(largest overlap r_i + r_j − d over pairs i < j, number of pairs overlapping > tol)."""
+    worst = -np.inf
+    events = 0
+    for i in range(indptr.shape[0] - 1):
+        for k in range(indptr[i], indptr[i + 1]):
+            j = nbr[k]
+            if j <= i:
+                continue
+            ov = rad[i] + rad[j] - math.sqrt(rel[k, 0] ** 2 + rel[k, 1] ** 2)
+            if ov > worst:
+                worst = ov
+            if ov > tol:
+                events += 1
+    return worst, events
+
+
+@njit(cache=True)
+def _preferred_velocity(pos, goal, rad, pref_speed):
+    """v_p = v_pref (g − x)/‖g − x‖, or 0 within one radius of the goal (step 3)."""
+    n = pos.shape[0]
+    vpref = np.zeros((n, 2))
+    for i in range(n):
+        dx = goal[i, 0] - pos[i, 0]
+        dy = goal[i, 1] - pos[i, 1]
+        dn = math.sqrt(dx * dx + dy * dy)
+        if dn > rad[i]:
+            vpref[i, 0] = dx / dn * pref_speed[i]
+            vpref[i, 1] = dy / dn * pref_speed[i]
+    return vpref
+
+
+@njit(cache=True)
+def _integrate(new_v, fc, vpref, view, pos, goal, rad, dt, toric, width, height, prevent,
+               indptr, nbr, rel):
+    """Steps 6–7 in one pass: v, viewing direction, x (wrapped), and who is at the goal."""
+    n = pos.shape[0]
+    v = np.empty((n, 2))
+    for i in range(n):
+        v[i, 0] = new_v[i, 0] + fc[i, 0] / CONTACT_MASS_KG * dt
+        v[i, 1] = new_v[i, 1] + fc[i, 1] / CONTACT_MASS_KG * dt
+    if prevent:
+        _project_overlap_free(v, rad, indptr, nbr, rel, dt, 200)
+    p = np.empty((n, 2))
+    reached = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        vx = (2 * v[i, 0] + vpref[i, 0]) / 3
+        vy = (2 * v[i, 1] + vpref[i, 1]) / 3
+        if vx * vx + vy * vy > 0.01:
+            nv = math.sqrt(vx * vx + vy * vy)
+            view[i, 0] = vx / nv
+            view[i, 1] = vy / nv
+        px = pos[i, 0] + v[i, 0] * dt
+        py = pos[i, 1] + v[i, 1] * dt
+        if toric:
+            px = (px + width / 2) % width - width / 2
+            py = (py + height / 2) % height - height / 2
+        p[i, 0] = px
+        p[i, 1] = py
+        gx = goal[i, 0] - px
+        gy = goal[i, 1] - py
+        reached[i] = math.sqrt(gx * gx + gy * gy) <= rad[i]
+    return v, p, reached
 
 
 @dataclass(frozen=True)
@@ -78,9 +208,15 @@ class SimulationResult:
 
 
 class Simulation:
-    """A running scenario: call :meth:`step` or :meth:`run`; read :meth:`trajectories`."""
+    """A running scenario: call :meth:`step` or :meth:`run`; read :meth:`trajectories`.
 
-    def __init__(self, scenario: Scenario, *, seed: int = 0, threads: int = 1):
+    ``threads`` > 1 runs the prange-parallel kernels (same results; only faster when the cores
+    are otherwise idle, see ``crowdkit.sim._jit``); ``prevent_overlaps`` adds the
+    non-penetration projection described in the module docstring.
+    """
+
+    def __init__(self, scenario: Scenario, *, seed: int = 0, threads: int = 1,
+                 prevent_overlaps: bool = False):
         if threads < 1:
             raise InputError(f"threads must be ≥ 1, got {threads}")
         self.scenario = scenario
@@ -117,7 +253,11 @@ class Simulation:
         self.reach_time = np.full(n, np.nan)
         self.segs = polygon_edges(scenario.obstacles)
         rmax = float(self.rad.max()) if n else 0.0
-        self.search_radius = max([p.interaction_range for p in self.policies] + [2 * rmax])
+        self.prevent_overlaps = bool(prevent_overlaps)
+        reach = 2 * rmax
+        if self.prevent_overlaps and n:  # pairs that can meet within one step
+            reach += 2 * float(self.max_speed.max()) * self.dt * 1.5 + 1e-6
+        self.search_radius = max([p.interaction_range for p in self.policies] + [reach])
         self.time = 0.0
         self.steps_done = 0
         self.agent_steps = 0
@@ -131,68 +271,83 @@ class Simulation:
         return neighbour_csr(p, self.search_radius, toric=w.is_toric,
                              width_m=w.width_m or 0.0, height_m=w.height_m or 0.0)
 
-    def _count_overlaps(self, act, indptr, nbr, rel):
-        if nbr.size == 0:
-            return
-        i = np.repeat(np.arange(act.size), np.diff(indptr))
-        keep = i < nbr
-        ov = self.rad[act][i[keep]] + self.rad[act][nbr[keep]] - np.linalg.norm(rel[keep], axis=1)
-        if ov.size:
-            self.max_overlap_m = max(self.max_overlap_m, float(ov.max()))
-            self.overlap_events += int(np.count_nonzero(ov > OVERLAP_TOLERANCE_M))
+    def _count_overlaps(self, rad, indptr, nbr, rel):
+        if nbr.size:
+            self._add_overlaps(*_overlaps(rad, indptr, nbr, rel, OVERLAP_TOLERANCE_M))
+
+    def _add_overlaps(self, worst: float, events: int) -> None:
+        if np.isfinite(worst):
+            self.max_overlap_m = max(self.max_overlap_m, float(worst))
+        self.overlap_events += int(events)
 
     # -- the loop ------------------------------------------------------------------------
     def step(self) -> None:
         """Advance the simulation by one Δt."""
         numba.set_num_threads(self.threads)
+        _jit.set_parallel(self.threads > 1)
         dt = self.dt
         self.started |= self.start <= self.time + 1e-9
         act = np.flatnonzero(self.started & ~self.removed)
+        everyone = act.size == self.pos.shape[0]
+        # gather the active agents (plain references when all are active: no copies)
+        pick = (lambda a: a) if everyone else (lambda a: a[act])
+        reached = None
         if act.size:
-            p = self.pos[act]
-            v = self.vel[act]
+            p = pick(self.pos)
+            v = pick(self.vel)
+            rad = pick(self.rad)
+            goal = pick(self.goal)
             indptr, nbr, rel = self._neighbours(p)
-            self._count_overlaps(act, indptr, nbr, rel)
-            d = self.goal[act] - p
-            dn = np.linalg.norm(d, axis=1)
-            at_goal = dn <= self.rad[act]
-            vpref = d / np.maximum(dn, 1e-300)[:, None] * self.pref_speed[act][:, None]
-            vpref[at_goal] = 0.0
-            ctx = StepContext(pos=p, vel=v, vpref=vpref, goal=self.goal[act], view=self.view[act],
-                              rad=self.rad[act], pref_speed=self.pref_speed[act],
-                              max_speed=self.max_speed[act], max_acc=self.max_acc[act],
+            vpref = _preferred_velocity(p, goal, rad, pick(self.pref_speed))
+            view = self.view.copy() if everyone else self.view[act]
+            ctx = StepContext(pos=p, vel=v, vpref=vpref, goal=goal, view=view,
+                              rad=rad, pref_speed=pick(self.pref_speed),
+                              max_speed=pick(self.max_speed), max_acc=pick(self.max_acc),
                               indptr=indptr, nbr=nbr, rel=rel, segs=self.segs, dt=dt, rng=self.rng)
-            new_v = np.zeros_like(v)
-            pidx = self.pidx[act]
-            for k, pol in enumerate(self.policies):
-                sel = np.flatnonzero(pidx == k)
-                if sel.size:
-                    new_v[sel] = pol.new_velocity(ctx, sel)
-            fc = _contact_forces(p, self.rad[act], self.scale[act], indptr, nbr, rel, self.segs)
-            v = new_v + fc / CONTACT_MASS_KG * dt
-            vd = (2 * v + vpref) / 3
-            ok = np.einsum("ij,ij->i", vd, vd) > 0.01
-            view = self.view[act]
-            view[ok] = vd[ok] / np.linalg.norm(vd[ok], axis=1)[:, None]
-            p = p + v * dt
-            if self.world.is_toric:
-                size = np.array([self.world.width_m, self.world.height_m])
-                p = (p + size / 2) % size - size / 2
-            self.pos[act] = p
-            self.vel[act] = v
-            self.view[act] = view
+            if len(self.policies) == 1:
+                new_v = self.policies[0].new_velocity(ctx, np.arange(act.size))
+            else:
+                new_v = np.zeros_like(v)
+                pidx = pick(self.pidx)
+                for k, pol in enumerate(self.policies):
+                    sel = np.flatnonzero(pidx == k)
+                    if sel.size:
+                        new_v[sel] = pol.new_velocity(ctx, sel)
+            # the overlaps at the start of the step are counted in the contact pass
+            fc, worst, events = _contact_forces(p, rad, pick(self.scale), indptr, nbr, rel,
+                                                self.segs, OVERLAP_TOLERANCE_M)
+            self._add_overlaps(worst, events)
+            w = self.world
+            v, p, reached = _integrate(new_v, fc, vpref, view, p, goal, rad, dt, w.is_toric,
+                                       float(w.width_m or 0.0), float(w.height_m or 0.0),
+                                       self.prevent_overlaps, indptr, nbr, rel)
+            if everyone:
+                self.pos, self.vel, self.view = p, v, view
+            else:  # fresh arrays too: earlier rows may hold references to the old ones
+                self.pos = self.pos.copy()
+                self.vel = self.vel.copy()
+                self.view = self.view.copy()
+                self.pos[act] = p
+                self.vel[act] = v
+                self.view[act] = view
             self.agent_steps += act.size
         self.time = (self.steps_done + 1) * dt
         self.steps_done += 1
         if act.size:
-            reached = np.linalg.norm(self.goal[act] - self.pos[act], axis=1) <= self.rad[act]
             first = reached & np.isnan(self.reach_time[act])
             self.reach_time[act[first]] = self.time
             gone = reached & self.remove_at_goal[act]
-            self.removed[act[gone]] = True
-            keep = act[~gone]
-            self._rows.append((self.steps_done, self.time, self.ids[keep], self.pos[keep].copy(),
-                               self.vel[keep].copy(), self.view[keep].copy()))
+            if gone.any():
+                self.removed[act[gone]] = True
+                keep = act[~gone]
+                self._rows.append((self.steps_done, self.time, self.ids[keep], self.pos[keep],
+                                   self.vel[keep], self.view[keep]))
+            elif everyone:  # pos/vel/view are fresh arrays each step: keep references
+                self._rows.append((self.steps_done, self.time, self.ids, self.pos, self.vel,
+                                   self.view))
+            else:
+                self._rows.append((self.steps_done, self.time, self.ids[act], self.pos[act],
+                                   self.vel[act], self.view[act]))
 
     def run(self, *, n_steps: int | None = None) -> SimulationResult:
         """Run ``n_steps`` (default ceil(end_time/Δt)) and return the table and metrics."""
@@ -206,7 +361,7 @@ class Simulation:
         act = np.flatnonzero(self.started & ~self.removed)
         if act.size:
             indptr, nbr, rel = self._neighbours(self.pos[act])
-            self._count_overlaps(act, indptr, nbr, rel)
+            self._count_overlaps(self.rad[act], indptr, nbr, rel)
         return SimulationResult(trajectories=self.trajectories(), metrics=self._metrics(wall))
 
     def _metrics(self, wall_s: float) -> dict[str, float]:

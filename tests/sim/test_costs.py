@@ -102,6 +102,14 @@ def test_karamouzas_cost_and_angle_rule():
     assert max_deviation_angle(7.0, 8.0, True) == pytest.approx(D_MIN + D_MID - 0.5)
 
 
+def test_karamouzas_zero_candidate_pays_alpha():
+    # a neighbour 1.5 m ahead at rest: TTC(v_p) = 0.9/1.3 < tc_min, every speed admissible
+    ctx = make_ctx([[0, 0], [1.5, 0]], [[0, 0], [0, 0]], [[1.3, 0], [0, 0]])
+    c = REGISTRY["Karamouzas"]().cost(ctx, SEL0, cand([0, 0]))
+    # α(1 − 0/2) + β·0 + γ·1.3/3.2 + δ·0 (TTC(0) = ∞)
+    assert c[0, 0] == pytest.approx(5.0 + 1.3 / 3.2)
+
+
 def test_moussaid_cost():
     ctx = make_ctx([0, 0], [0, 0], [1.3, 0], tau=0.5)
     c = REGISTRY["Moussaid"]().cost(ctx, SEL0, cand([1.3, 0], [0.65, 0], [0, 1.3]))

@@ -52,10 +52,47 @@ def test_circle10_policies_reach_goals(policy, max_events, max_overlap):
     spec = load_scenario_spec(SCEN / f"Circle10-{policy}.xml")
     sc = dataclasses.replace(spec, end_time_s=40.0)
     m = Simulation(sc).run().metrics
-    if policy != "ORCA":  # ORCA deadlocks in the symmetric Circle10 centre (measured)
+    if policy != "ORCA":  # UMANS's ORCA (range 5 m) closes into a ring standstill, as RVO2 does
         assert m["reached_goal"] == 10
     assert m["overlap_events"] <= max_events
     assert m["max_overlap_m"] <= max_overlap
+
+
+def test_orca_default_overlaps_and_deadlocks_like_umans():
+    # UMANS's settings: the infeasible-case LP only minimises the largest violation, then a_max
+    # clips the result; the dense centre of Circle25 overlaps by several cm (RVO2 too, ≈ 7 cm),
+    # and with range 5 m the ten agents of Circle10 close into a ring and stop (RVO2 too)
+    m = Simulation(load_scenario_spec(SCEN / "Circle25-ORCA.xml")).run().metrics
+    assert m["reached_goal"] == 25
+    assert m["max_overlap_m"] > 0.03
+    m10 = Simulation(load_scenario_spec(SCEN / "Circle10-ORCA.xml")).run().metrics
+    assert m10["reached_goal"] == 0 and m10["max_overlap_m"] <= 0.01
+
+
+@pytest.mark.parametrize("n", [10, 25, 50])
+def test_orca_circles_reach_goals_without_overlap_with_options(n):
+    # the documented options: ORCA with a 2 m range, and the engine's non-penetration step
+    m = load_scenario(SCEN / f"Circle{n}-ORCA-ShortRange.xml", prevent_overlaps=True).run().metrics
+    assert m["reached_goal"] == n
+    assert m["max_overlap_m"] <= 0.01 and m["overlap_events"] == 0
+
+
+def test_prevent_overlaps_projection_head_on():
+    from crowdkit.sim.simulation import _project_overlap_free
+
+    # gap 0.1 m, closing at 2 m/s > gap/Δt = 1 m/s: each loses 0.5 m/s along the centre line,
+    # the tangential 0.3 m/s of agent 0 is kept
+    vel = np.array([[1.0, 0.3], [-1.0, 0.0]])
+    indptr, nbr, rel = neighbour_csr(np.array([[0.0, 0.0], [0.7, 0.0]]), 2.0)
+    _project_overlap_free(vel, np.array([0.3, 0.3]), indptr, nbr, rel, 0.1, 10)
+    np.testing.assert_allclose(vel, [[0.5, 0.3], [-0.5, 0.0]])
+    sim = load_scenario(SCEN / "1to1-180Degrees-SocialForces.xml", prevent_overlaps=True)
+    assert sim.run(n_steps=50).metrics["max_overlap_m"] == 0.0
+
+
+def test_karamouzas_circle25_reaches_goals():
+    m = load_scenario(SCEN / "Circle25-Karamouzas.xml").run().metrics
+    assert m["reached_goal"] == 25  # the zero candidate no longer looks aligned with v_p
 
 
 def test_orca_crossing_flows_without_overlap():

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from crowdkit.sim._jit import kernel
 from crowdkit.sim.costs._base import CostFunction
 
 _MIN_DISTANCE = 0.1
@@ -37,7 +38,7 @@ def importance(ttc):
     return min(max(10.0 - 2.0 * ttc, 0.1), 10.0)
 
 
-@njit(cache=True, parallel=True)
+@kernel
 def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr, rel, segs,
           range2):
     out = np.zeros((sel.shape[0], cand.shape[1]))

@@ -13,7 +13,9 @@ d_mid π/6, d_max π/2 rad; speed margin 0.05 m/s):
 - tc_min ≤ tc < tc_mid: angle ≤ d_mid;
 - tc_mid ≤ tc < tc_max: angle decreasing linearly from d_mid to d_min;
   the last two use speeds within v_pref ± (|v_max − v_pref| + 0.05).
-TTCs ignore neighbours already touching. Defaults (UMANS): alpha 5, beta 0.5, gamma 1, delta 1,
+TTCs ignore neighbours already touching. The zero candidate (``IncludeBaseAsSample`` with base
+zero) has cos∠ = 0, as UMANS's ``cosAngle``; taking it as 1 ("no deviation") made standing
+still as cheap as walking on, and the Circle25 crowd froze in the centre (1 of 25 at the goal). Defaults (UMANS): alpha 5, beta 0.5, gamma 1, delta 1,
 t_max 8, range 5.
 
 UMANS bugs, reproduced with ``umans_bugs=True``: tc_max is fixed at 8 s when the function is
@@ -30,7 +32,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from crowdkit.sim._geometry import angle_between, cos_between, ttc_first
+from crowdkit.sim._jit import kernel
+from crowdkit.sim._geometry import angle_below, ttc_fast, ttc_prepare
 from crowdkit.sim.costs._base import CostFunction
 
 TC_MIN = 2.5
@@ -66,28 +69,43 @@ def speed_interval(tc, tc_max, pref, vmax):
     return pref - dv - _SPEED_EPS, pref + dv + _SPEED_EPS
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
+def _cos_or_zero(ax, ay, bx, by):
+    """cos∠(a, b), and 0 when either vector is zero (UMANS's ``cosAngle``): a standing candidate
+    pays α, the cost of a 90° deviation, instead of looking perfectly aligned."""
+    na = math.sqrt(ax * ax + ay * ay)
+    nb = math.sqrt(bx * bx + by * by)
+    if na * nb == 0.0:
+        return 0.0
+    return (ax * bx + ay * by) / (na * nb)
+
+
+@kernel
 def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr, rel, segs,
           range2, alpha, beta, gamma, delta, t_max, tc_max, umans):
     out = np.empty((sel.shape[0], cand.shape[1]))
     for ii in prange(sel.shape[0]):
         i = sel[ii]
+        prep = np.empty((indptr[i + 1] - indptr[i], 6))
+        n_prep, touching, vnb = ttc_prepare(i, rad, vel, indptr, nbr, rel, range2, True, prep)
         px = pos[i, 0]
         py = pos[i, 1]
-        tc = ttc_first(i, vpref[i, 0], vpref[i, 1], px, py, rad, vel, indptr, nbr, rel, segs,
-                       range2, True)
+        tc = ttc_fast(i, vpref[i, 0], vpref[i, 1], px, py, rad, prep, n_prep, touching, segs,
+                      range2, True, vnb)
         amax = max_deviation_angle(tc, tc_max, umans)
         lo, hi = speed_interval(tc, tc_max, pspeed[i], vmax[i])
+        amax_up = np.nextafter(amax, 4.0)  # angle > amax ⇔ not angle < nextafter(amax)
+        cos_up = math.cos(amax_up)
         sc = math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2)
         for s in range(cand.shape[1]):
             vx = cand[ii, s, 0]
             vy = cand[ii, s, 1]
             sp = math.sqrt(vx * vx + vy * vy)
-            if angle_between(vx, vy, vpref[i, 0], vpref[i, 1]) > amax or sp < lo or sp > hi:
+            if sp < lo or sp > hi or not angle_below(vx, vy, vpref[i, 0], vpref[i, 1], amax_up, cos_up):
                 out[ii, s] = np.inf
                 continue
-            t = ttc_first(i, vx, vy, px, py, rad, vel, indptr, nbr, rel, segs, range2, True)
-            c = alpha * (1.0 - cos_between(vx, vy, vpref[i, 0], vpref[i, 1]) / 2.0)
+            t = ttc_fast(i, vx, vy, px, py, rad, prep, n_prep, touching, segs, range2, True, vnb)
+            c = alpha * (1.0 - _cos_or_zero(vx, vy, vpref[i, 0], vpref[i, 1]) / 2.0)
             c += beta * abs(sp - sc) / vmax[i]
             c += gamma * math.sqrt((vx - vpref[i, 0]) ** 2 + (vy - vpref[i, 1]) ** 2) / (2.0 * vmax[i])
             c += delta * max(0.0, t_max - t) / t_max

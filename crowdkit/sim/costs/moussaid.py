@@ -19,19 +19,28 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
-from crowdkit.sim._geometry import cos_between, ttc_first
+from crowdkit.sim._jit import kernel
+from crowdkit.sim._geometry import cos_between, ttc_fast, ttc_prepare
 from crowdkit.sim.costs._base import CostFunction
 
 
-@njit(cache=True, parallel=True)
+@kernel
 def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr, rel, segs,
           range2, d_max, tau):
     out = np.empty((sel.shape[0], cand.shape[1]))
     for ii in prange(sel.shape[0]):
         i = sel[ii]
+        prep = np.empty((indptr[i + 1] - indptr[i], 6))
+        n_prep, touching, vnb = ttc_prepare(i, rad, vel, indptr, nbr, rel, range2, False, prep)
         ps = pspeed[i]
+        # candidates of one sampling direction share e and so DC: reuse it when e is bit-equal
+        seen_x = np.empty(cand.shape[1])
+        seen_y = np.empty(cand.shape[1])
+        seen_k = np.empty(cand.shape[1])
+        seen_dc = np.empty(cand.shape[1])
+        n_seen = 0
         for s in range(cand.shape[1]):
             vx = cand[ii, s, 0]
             vy = cand[ii, s, 1]
@@ -43,10 +52,24 @@ def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr
                 pn = math.sqrt(vpref[i, 0] ** 2 + vpref[i, 1] ** 2)
                 ex = vpref[i, 0] / pn if pn > 0.0 else 1.0
                 ey = vpref[i, 1] / pn if pn > 0.0 else 0.0
-            t = ttc_first(i, ex * ps, ey * ps, pos[i, 0], pos[i, 1], rad, vel, indptr, nbr, rel,
-                          segs, range2, False)
-            dc = d_max if t == np.inf else min(d_max, t * ps)
-            k = d_max * d_max + dc * dc - 2.0 * d_max * dc * cos_between(ex, ey, vpref[i, 0], vpref[i, 1]) + 1.0
+            hit = -1
+            for q in range(n_seen):
+                if seen_x[q] == ex and seen_y[q] == ey:
+                    hit = q
+                    break
+            if hit >= 0:
+                dc = seen_dc[hit]
+                k = seen_k[hit]
+            else:
+                t = ttc_fast(i, ex * ps, ey * ps, pos[i, 0], pos[i, 1], rad, prep, n_prep,
+                             touching, segs, range2, False, vnb)
+                dc = d_max if t == np.inf else min(d_max, t * ps)
+                k = d_max * d_max + dc * dc - 2.0 * d_max * dc * cos_between(ex, ey, vpref[i, 0], vpref[i, 1]) + 1.0
+                seen_x[n_seen] = ex
+                seen_y[n_seen] = ey
+                seen_dc[n_seen] = dc
+                seen_k[n_seen] = k
+                n_seen += 1
             sopt = ps if tau <= 0.0 else min(ps, dc / tau)
             sopt = max(sopt, 1e-6)
             out[ii, s] = k * (1.0 + ((sopt - sp) / sopt) ** 2)

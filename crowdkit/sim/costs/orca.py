@@ -11,6 +11,15 @@ ORCA_ij = {v : (v − (v_c + u/2)) · n ≥ 0}. The new velocity solves the line
 from the paper's construction. ``global`` optimisation returns v*; as a cost for sampling or
 gradients, C(v) = ‖v − v_p‖ inside all half-planes and (max violation + 2 v_max) outside (UMANS).
 Obstacles are ignored, as in UMANS.
+
+Behaviour in dense crowds (measured on our Circle scenarios, default settings = UMANS's): the LP
+is infeasible for most agents in the crowded centre, and RVO2's fallback only minimises the
+largest violation over all half-planes, so disks do overlap (Circle25: ≈ 7 cm in RVO2 itself,
+10 cm here where UMANS's a_max clamp and contact forces come on top); with ``range`` 5 m every
+agent of Circle10 reacts to all others from the start, and the ring closes into a standstill
+(RVO2 deadlocks there too). Overlap-free runs: the simulation's ``prevent_overlaps`` option, and
+a shorter ``range`` (2 m) against the Circle10 ring deadlock (``policies/ORCA-ShortRange.xml``,
+``Circle{10,25,50}-ORCA-ShortRange.xml``).
 """
 
 from __future__ import annotations
@@ -21,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from crowdkit.sim._jit import kernel
 from crowdkit.sim.costs._base import CostFunction
 
 _EPS = 1e-5
@@ -32,11 +42,12 @@ def _det(ax, ay, bx, by):
 
 
 @njit(cache=True)
-def _orca_lines(i, vel, rad, indptr, nbr, rel, range2, time_horizon, dt):
-    """Half-planes (point_x, point_y, dir_x, dir_y); feasible side is left of dir."""
-    n = indptr[i + 1] - indptr[i]
-    lines = np.empty((n, 4))
-    cnt = 0
+def _orca_lines(i, vel, rad, indptr, nbr, rel, range2, time_horizon, dt, lines, cnt):
+    """Append the half-planes of agent i (horizon ``time_horizon``) to ``lines`` from row ``cnt``.
+
+    A row is (point_x, point_y, dir_x, dir_y); the feasible side is left of dir. Returns the new
+    row count. Overlapping pairs use the step Δt as horizon (they must separate within one step).
+    """
     inv_th = 1.0 / time_horizon
     for k in range(indptr[i], indptr[i + 1]):
         px = rel[k, 0]
@@ -55,6 +66,7 @@ def _orca_lines(i, vel, rad, indptr, nbr, rel, range2, time_horizon, dt):
             wl2 = wx * wx + wy * wy
             dot1 = wx * px + wy * py
             if dot1 < 0.0 and dot1 * dot1 > r2 * wl2:
+                # the cut-off disk of radius R/τ is the nearest part of the velocity obstacle
                 wl = math.sqrt(wl2)
                 ux_ = wx / wl
                 uy_ = wy / wl
@@ -91,7 +103,7 @@ def _orca_lines(i, vel, rad, indptr, nbr, rel, range2, time_horizon, dt):
         lines[cnt, 2] = dx
         lines[cnt, 3] = dy
         cnt += 1
-    return lines[:cnt]
+    return cnt
 
 
 @njit(cache=True)
@@ -152,17 +164,23 @@ def _lp2(lines, radius, ox, oy, dir_opt):
 
 
 @njit(cache=True)
-def _lp3(lines, begin, radius, rx, ry):
+def _lp3(lines, n_hard, begin, radius, rx, ry, proj):
+    """Minimise the largest violation of the soft lines ``n_hard:`` over the disk ‖v‖ ≤ radius,
+    keeping the first ``n_hard`` lines hard (RVO2's linearProgram3; ``proj`` is scratch)."""
     distance = 0.0
     for i in range(begin, lines.shape[0]):
         if _det(lines[i, 2], lines[i, 3], lines[i, 0] - rx, lines[i, 1] - ry) > distance:
-            proj = np.empty((i, 4))
-            cnt = 0
-            for j in range(i):
+            for j in range(n_hard):
+                proj[j, 0] = lines[j, 0]
+                proj[j, 1] = lines[j, 1]
+                proj[j, 2] = lines[j, 2]
+                proj[j, 3] = lines[j, 3]
+            cnt = n_hard
+            for j in range(n_hard, i):
                 det = _det(lines[i, 2], lines[i, 3], lines[j, 2], lines[j, 3])
                 if abs(det) <= _EPS:
                     if lines[i, 2] * lines[j, 2] + lines[i, 3] * lines[j, 3] > 0.0:
-                        continue
+                        continue  # parallel and same direction: line j is never the binding one
                     qx = 0.5 * (lines[i, 0] + lines[j, 0])
                     qy = 0.5 * (lines[i, 1] + lines[j, 1])
                 else:
@@ -187,37 +205,45 @@ def _lp3(lines, begin, radius, rx, ry):
 
 
 @njit(cache=True)
-def solve_orca(lines, vmax, ox, oy):
-    """v* of the ORCA linear program for half-planes ``lines`` and preferred velocity (ox, oy)."""
+def solve_orca(lines, vmax, ox, oy, proj):
+    """v* of the ORCA linear program: the point of the disk ‖v‖ ≤ v_max closest to the preferred
+    velocity (ox, oy) left of every line; when there is none, RVO2's 3D fallback, the velocity
+    that minimises the largest violation (``proj`` is scratch of at least len(lines) rows)."""
     fail, rx, ry = _lp2(lines, vmax, ox, oy, False)
     if fail < lines.shape[0]:
-        rx, ry = _lp3(lines, fail, vmax, rx, ry)
+        rx, ry = _lp3(lines, 0, fail, vmax, rx, ry, proj)
     return rx, ry
 
 
-@njit(cache=True, parallel=True)
+@kernel
 def _global(sel, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt):
     out = np.zeros((sel.shape[0], 2))
+    # one scratch table for all agents: agent i owns rows indptr[i]:indptr[i+1] (thread-safe)
+    lines_all = np.empty((indptr[-1], 4))
+    proj_all = np.empty((indptr[-1], 4))
     for ii in prange(sel.shape[0]):
         i = sel[ii]
-        lines = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt)
-        rx, ry = solve_orca(lines, vmax[i], vpref[i, 0], vpref[i, 1])
+        lines = lines_all[indptr[i]:indptr[i + 1]]
+        proj = proj_all[indptr[i]:indptr[i + 1]]
+        cnt = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt, lines, 0)
+        rx, ry = solve_orca(lines[:cnt], vmax[i], vpref[i, 0], vpref[i, 1], proj)
         out[ii, 0] = rx
         out[ii, 1] = ry
     return out
 
 
-@njit(cache=True, parallel=True)
+@kernel
 def _cost(sel, cand, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt):
     out = np.empty((sel.shape[0], cand.shape[1]))
     for ii in prange(sel.shape[0]):
         i = sel[ii]
-        lines = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt)
+        lines = np.empty((indptr[i + 1] - indptr[i], 4))
+        n = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt, lines, 0)
         for s in range(cand.shape[1]):
             vx = cand[ii, s, 0]
             vy = cand[ii, s, 1]
             worst = -np.inf
-            for q in range(lines.shape[0]):
+            for q in range(n):
                 worst = max(worst, _det(lines[q, 2], lines[q, 3], lines[q, 0] - vx, lines[q, 1] - vy))
             if worst <= 0.0:
                 out[ii, s] = math.sqrt((vx - vpref[i, 0]) ** 2 + (vy - vpref[i, 1]) ** 2)

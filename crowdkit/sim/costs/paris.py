@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from crowdkit.sim._jit import kernel
 from crowdkit.sim._geometry import cos_between, ttc_disks
 from crowdkit.sim.costs._base import CostFunction
 
@@ -73,7 +74,7 @@ def _avoidance(i, j, ex, ey, pos, vel, rad, t_max):
     return t1, t2, s1, s2
 
 
-@njit(cache=True, parallel=True)
+@kernel
 def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr, rel, segs,
           range2, w_a, w_b, t_max):
     out = np.empty((sel.shape[0], cand.shape[1]))

@@ -14,27 +14,30 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
-from crowdkit.sim._geometry import ttc_first
+from crowdkit.sim._jit import kernel
+from crowdkit.sim._geometry import collides_before, ttc_prepare
 from crowdkit.sim.costs._base import CostFunction
 
 
-@njit(cache=True, parallel=True)
+@kernel
 def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr, rel, segs,
           range2, w_a, w_b, t_min, t_max):
     out = np.empty((sel.shape[0], cand.shape[1]))
     k = 2.0 * math.sqrt(w_a * w_b)
     for ii in prange(sel.shape[0]):
         i = sel[ii]
+        prep = np.empty((indptr[i + 1] - indptr[i], 6))
+        n_prep, touching, vnb = ttc_prepare(i, rad, vel, indptr, nbr, rel, range2, True, prep)
         gx = goal[i, 0] - pos[i, 0]
         gy = goal[i, 1] - pos[i, 1]
         for s in range(cand.shape[1]):
             vx = cand[ii, s, 0]
             vy = cand[ii, s, 1]
-            t = ttc_first(i, vx, vy, pos[i, 0], pos[i, 1], rad, vel, indptr, nbr, rel, segs,
-                          range2, True)
-            if t < t_min:
+            # only "TTC < t_min" matters: stop at the first neighbour that is hit that early
+            if collides_before(i, vx, vy, pos[i, 0], pos[i, 1], rad, prep, n_prep, touching, segs,
+                               range2, True, t_min, vnb):
                 out[ii, s] = np.inf
             else:
                 out[ii, s] = (t_max * (w_a + w_b * (vx * vx + vy * vy))

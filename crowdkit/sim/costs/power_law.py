@@ -17,12 +17,13 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
+from crowdkit.sim._jit import kernel
 from crowdkit.sim.costs._base import ForceBasedFunction
 
 
-@njit(cache=True, parallel=True)
+@kernel
 def _forces(sel, vel, rad, indptr, nbr, rel, range2, k_, tau0):
     out = np.zeros((sel.shape[0], 2))
     for ii in prange(sel.shape[0]):

@@ -14,26 +14,29 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
-from crowdkit.sim._geometry import ttc_first
+from crowdkit.sim._jit import kernel
+from crowdkit.sim._geometry import ttc_fast, ttc_prepare
 from crowdkit.sim.costs._base import CostFunction
 
 
-@njit(cache=True, parallel=True)
+@kernel
 def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr, rel, segs,
           range2, w):
     out = np.empty((sel.shape[0], cand.shape[1]))
     for ii in prange(sel.shape[0]):
         i = sel[ii]
+        prep = np.empty((indptr[i + 1] - indptr[i], 6))
+        n_prep, touching, vnb = ttc_prepare(i, rad, vel, indptr, nbr, rel, range2, True, prep)
         for s in range(cand.shape[1]):
             vx = cand[ii, s, 0]
             vy = cand[ii, s, 1]
             if vx * vx + vy * vy > vmax[i] * vmax[i]:
                 out[ii, s] = np.inf
                 continue
-            t = ttc_first(i, 2.0 * vx - vel[i, 0], 2.0 * vy - vel[i, 1], pos[i, 0], pos[i, 1],
-                          rad, vel, indptr, nbr, rel, segs, range2, True)
+            t = ttc_fast(i, 2.0 * vx - vel[i, 0], 2.0 * vy - vel[i, 1], pos[i, 0], pos[i, 1],
+                         rad, prep, n_prep, touching, segs, range2, True, vnb)
             out[ii, s] = w / t + math.sqrt((vpref[i, 0] - vx) ** 2 + (vpref[i, 1] - vy) ** 2)
     return out
 

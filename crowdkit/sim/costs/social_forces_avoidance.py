@@ -24,19 +24,31 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
-from crowdkit.sim._geometry import angle_between, nearest_on_segment
+from crowdkit.sim._jit import kernel
+from crowdkit.sim._geometry import angle_below, nearest_on_segment
 from crowdkit.sim.costs._base import ForceBasedFunction
 
 _VIEW_HALF = 100.0 * math.pi / 180.0
 _OUTSIDE_VIEW = 0.5
+_COS_VIEW_HALF = math.cos(_VIEW_HALF)
 
 
-@njit(cache=True, parallel=True)
+@kernel
 def _forces(sel, pos, vel, vpref, rad, indptr, nbr, rel, segs, range2,
             dtb, v0, sigma, u0, rr, umans):
     out = np.zeros((sel.shape[0], 2))
+    # per-neighbour quantities (speed v_b and preferred direction e_b), computed once per agent
+    n = vel.shape[0]
+    speed = np.empty(n)
+    e_b = np.zeros((n, 2))
+    for j in range(n):
+        speed[j] = math.sqrt(vel[j, 0] ** 2 + vel[j, 1] ** 2)
+        pn = math.sqrt(vpref[j, 0] ** 2 + vpref[j, 1] ** 2)
+        if pn > 0.0:
+            e_b[j, 0] = vpref[j, 0] / pn
+            e_b[j, 1] = vpref[j, 1] / pn
     for ii in prange(sel.shape[0]):
         i = sel[ii]
         fx = 0.0
@@ -50,10 +62,9 @@ def _forces(sel, pos, vel, vpref, rad, indptr, nbr, rel, segs, range2,
             j = nbr[k]
             if m1 <= rad[i] + rad[j]:
                 continue
-            vb = math.sqrt(vel[j, 0] ** 2 + vel[j, 1] ** 2)
-            pn = math.sqrt(vpref[j, 0] ** 2 + vpref[j, 1] ** 2)
-            ex = vpref[j, 0] / pn if pn > 0.0 else 0.0
-            ey = vpref[j, 1] / pn if pn > 0.0 else 0.0
+            vb = speed[j]
+            ex = e_b[j, 0]
+            ey = e_b[j, 1]
             yx = vb * dtb * ex
             yy = vb * dtb * ey
             r2x = rx - yx
@@ -77,7 +88,7 @@ def _forces(sel, pos, vel, vpref, rad, indptr, nbr, rel, segs, range2,
                 s = dvdb * (m1 + m2) / (4.0 * b)
                 gx = s * (rx / m1 + r2x / m2)
                 gy = s * (ry / m1 + r2y / m2)
-            scale = 1.0 if angle_between(vel[i, 0], vel[i, 1], -rx, -ry) < _VIEW_HALF else _OUTSIDE_VIEW
+            scale = 1.0 if angle_below(vel[i, 0], vel[i, 1], -rx, -ry, _VIEW_HALF, _COS_VIEW_HALF) else _OUTSIDE_VIEW
             fx += scale * gx
             fy += scale * gy
         px = pos[i, 0]

@@ -26,45 +26,51 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
-from crowdkit.sim._geometry import angle_between
+from crowdkit.sim._jit import kernel
+from crowdkit.sim._geometry import angle_below, angle_between
 from crowdkit.sim.costs._base import CostFunction
 
 VIEW_HALF = math.pi / 2.0
+# angle ≤ π/2 ⇔ angle < nextafter(π/2): lets angle_below decide "> VIEW_HALF" exactly
+VIEW_HALF_UP = float(np.nextafter(VIEW_HALF, 4.0))
+COS_VIEW_HALF_UP = math.cos(VIEW_HALF_UP)
 
 
-@njit(cache=True, parallel=True)
+@kernel
 def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr, rel, segs,
           range2, s_ttca, s_dca, s_angle, s_speed, umans):
-    out = np.empty((sel.shape[0], cand.shape[1]))
+    ns = cand.shape[1]
+    out = np.empty((sel.shape[0], ns))
+    num_all = np.zeros((sel.shape[0], ns))
+    den_all = np.zeros((sel.shape[0], ns))
     for ii in prange(sel.shape[0]):
         i = sel[ii]
-        for s in range(cand.shape[1]):
-            vx = cand[ii, s, 0]
-            vy = cand[ii, s, 1]
-            alpha = angle_between(vx, vy, vpref[i, 0], vpref[i, 1])
-            ds = math.sqrt(vx * vx + vy * vy) - pspeed[i]
-            cm = 1.0 - (math.exp(-0.5 * (alpha / s_angle) ** 2) + math.exp(-0.5 * (ds / s_speed) ** 2)) / 2.0
-            num = 0.0
-            den = 0.0
-            for k in range(indptr[i], indptr[i + 1]):
-                cx = rel[k, 0]
-                cy = rel[k, 1]
-                d2 = cx * cx + cy * cy
-                if d2 >= range2:
-                    continue
-                if angle_between(cx, cy, vel[i, 0], vel[i, 1]) > VIEW_HALF:
-                    continue
-                j = nbr[k]
-                dm = math.sqrt(d2)
-                gap = dm - rad[i] - rad[j]
-                if dm < 1e-12:
-                    continue
-                px = cx / dm * gap
-                py = cy / dm * gap
-                ux = vel[j, 0] - vx
-                uy = vel[j, 1] - vy
+        # neighbours outer, candidates inner: the view test is done once per neighbour; each
+        # candidate still sums its neighbours in the same order
+        num = num_all[ii]
+        den = den_all[ii]
+        for k in range(indptr[i], indptr[i + 1]):
+            cx = rel[k, 0]
+            cy = rel[k, 1]
+            d2 = cx * cx + cy * cy
+            if d2 >= range2:
+                continue
+            if not angle_below(cx, cy, vel[i, 0], vel[i, 1], VIEW_HALF_UP, COS_VIEW_HALF_UP):
+                continue  # outside ±90°: angle > VIEW_HALF
+            j = nbr[k]
+            dm = math.sqrt(d2)
+            gap = dm - rad[i] - rad[j]
+            if dm < 1e-12:
+                continue
+            px = cx / dm * gap
+            py = cy / dm * gap
+            g = gap if abs(gap) > 1e-6 else 1e-6
+            w = 1.0 / (g * g)
+            for s in range(ns):
+                ux = vel[j, 0] - cand[ii, s, 0]
+                uy = vel[j, 1] - cand[ii, s, 1]
                 if umans:
                     nx = -cy
                     ny = cx
@@ -76,11 +82,15 @@ def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr
                 if ttca < 0.0:
                     ttca = 0.0
                 dca = math.sqrt((px + ux * ttca) ** 2 + (py + uy * ttca) ** 2)
-                g = gap if abs(gap) > 1e-6 else 1e-6
-                w = 1.0 / (g * g)
-                num += w * math.exp(-0.5 * ((ttca / s_ttca) ** 2 + (dca / s_dca) ** 2))
-                den += w
-            out[ii, s] = cm + (num / den if den > 0.0 else 0.0)
+                num[s] += w * math.exp(-0.5 * ((ttca / s_ttca) ** 2 + (dca / s_dca) ** 2))
+                den[s] += w
+        for s in range(ns):
+            vx = cand[ii, s, 0]
+            vy = cand[ii, s, 1]
+            alpha = angle_between(vx, vy, vpref[i, 0], vpref[i, 1])
+            ds = math.sqrt(vx * vx + vy * vy) - pspeed[i]
+            cm = 1.0 - (math.exp(-0.5 * (alpha / s_angle) ** 2) + math.exp(-0.5 * (ds / s_speed) ** 2)) / 2.0
+            out[ii, s] = cm + (num[s] / den[s] if den[s] > 0.0 else 0.0)
     return out
 
 

@@ -14,13 +14,14 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
+from crowdkit.sim._jit import kernel
 from crowdkit.sim._geometry import angle_between, ttc_first
 from crowdkit.sim.costs._base import CostFunction
 
 
-@njit(cache=True, parallel=True)
+@kernel
 def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr, rel, segs,
           range2, d_max):
     out = np.empty((sel.shape[0], cand.shape[1]))

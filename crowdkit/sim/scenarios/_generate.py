@@ -27,6 +27,10 @@ POLICIES = {
                 '\t\t<costfunction range="5" name="Moussaid" />',
     "ORCA": '<Policy id="0" OptimizationMethod="global" RelaxationTime="0">\n'
             '\t\t<costfunction range="5" name="ORCA" timeHorizon="5" />',
+    # not a UMANS preset: ORCA reacting to neighbours within 2 m only, which avoids the ring
+    # standstill of Circle10; with ``--prevent-overlaps`` the circles run without overlaps
+    "ORCA-ShortRange": '<Policy id="0" OptimizationMethod="global" RelaxationTime="0">\n'
+                       '\t\t<costfunction range="2" name="ORCA" timeHorizon="5" />',
     "PLEdestrians": '<Policy id="0" OptimizationMethod="sampling" SamplingType="regular" SamplingBase="zero" '
                     'SamplingBaseDirection="unit" SamplingAngle="360" SpeedSamples="4" AngleSamples="36" '
                     'SamplingRadius="maximum speed" RelaxationTime="0.5">\n'
@@ -148,6 +152,8 @@ def main() -> None:
     for scen, (agents, end) in scenarios.items():
         for pol in EIGHT:
             (HERE / f"{scen}-{pol}.xml").write_text(_simulation(agents, pol, end))
+    for n, end in ((10, 30), (25, 40), (50, 60)):
+        (HERE / f"Circle{n}-ORCA-ShortRange.xml").write_text(_simulation(f"Circle{n}", "ORCA-ShortRange", end))
     for pol in ("FOEAvoidance", "Paris", "VanToll"):
         (HERE / f"Circle25-{pol}.xml").write_text(_simulation("Circle25", pol, 40))
     corridor_world = ('<World type="Infinite">\n\t\t<Obstacles file="obstacles/Corridor.xml" />\n\t</World>')
