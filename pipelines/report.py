@@ -91,7 +91,7 @@ def _metrics_html(metrics: dict[str, float], limit: int = 14) -> str:
 def write_index(results: dict[str, StageResult], *, reports_dir: Path, title: str,
                 ui_url: str, experiment_id: str | None) -> Path:
     """reports/index.html: every published figure with caption, numbers and run links."""
-    blocks = []
+    blocks = []  # (D4.3 figure number, stage, html)
     for res in sorted(results.values(), key=lambda r: r.name):
         src = reports_dir / FIGURES / res.name
         kind = res.name.split("/")[0]
@@ -101,14 +101,14 @@ def write_index(results: dict[str, StageResult], *, reports_dir: Path, title: st
             link = (f'<a href="{ui_url}/#/experiments/{experiment_id}/runs/{run_id}">MLflow run '
                     f"{run_id[:8]}</a>" if run_id and experiment_id else "")
             published = PUBLISHED.get(kind, "")
-            blocks.append(
+            blocks.append((int(fig.name[3:5]) if fig.name[3:5].isdigit() else 99, res.name,
                 f'<section><h2>{html.escape(d43)} &middot; {html.escape(res.name)}</h2>'
                 f'<img src="{FIGURES}/{html.escape(res.name)}/{fig.name}" alt="{fig.name}">'
                 f"<p>{html.escape(caption)}</p>"
                 f'<div class="nums"><b>ours</b><br>{_metrics_html(dict(res.metrics))}</div>'
                 + (f'<div class="nums"><b>published</b><br>{html.escape(published)}</div>'
                    if published else "")
-                + f"<p>{link} &middot; cache key <code>{res.key}</code></p></section>")
+                + f"<p>{link} &middot; cache key <code>{res.key}</code></p></section>"))
     page = f"""<!doctype html>
 <html><head><meta charset="utf-8"><title>{html.escape(title)}</title>
 <style>body{{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}}
@@ -119,7 +119,7 @@ section{{border-top:1px solid #ccc;padding:.5em 0}} img{{max-width:100%}}
 provenance (MLflow run, stage parameters, cache key) is in the <code>.json</code> beside it.
 Run links open the MLflow UI started with
 <code>mlflow ui --backend-store-uri sqlite:///outputs/mlflow.db</code>.</p>
-{''.join(blocks)}
+{''.join(b for *_, b in sorted(blocks))}
 </body></html>
 """
     path = reports_dir / "index.html"

@@ -101,20 +101,7 @@ def ttc_first(i, ux, uy, px, py, rad, vel, indptr, nbr, rel, segs, range2, ignor
             continue
         if t < best:
             best = t
-    for s in range(segs.shape[0]):
-        ax = segs[s, 0]
-        ay = segs[s, 1]
-        bx = segs[s, 2]
-        by = segs[s, 3]
-        cx, cy = nearest_on_segment(px, py, ax, ay, bx, by)
-        if (px - cx) ** 2 + (py - cy) ** 2 > range2:
-            continue
-        t = ttc_segment(px, py, ux, uy, ri, ax, ay, bx, by)
-        if ignore_current and t == 0.0:
-            continue
-        if t < best:
-            best = t
-    return best
+    return min(best, ttc_obstacles(px, py, ux, uy, ri, segs, range2, ignore_current))
 
 
 @njit(cache=True)
