@@ -18,7 +18,6 @@ kde_sigma_m: 0.5
 pdf_style: d43            # d43: mean-1 densities | reference: its smoothing, tanh, 4th root, clip 1.05
 stop_rule: eps_s          # eps_s (D4.3) | n_tries (reference: a fixed number of draws) | expected_count
 n_tries: 12
-count_density: training   # expected_count: rho from the training split | visible: from the detections
 rejection: none           # none (D4.3) | distance (reference: nearest agent < 0.7 m or > 5 m)
 draw_region: r_nav        # r_nav | grid (reference)
 territory_rule: knn       # knn (D4.3) | kernel (reference: argmax of summed Gaussian kernels)

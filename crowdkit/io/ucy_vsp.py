@@ -79,7 +79,7 @@ def _parse(p: Path, data: bytes) -> pd.DataFrame:
     fields = [_fields(ln) for ln in lines]
     try:
         n_splines = _count(fields[0])
-        pos, ids, starts, counts = 1, [], [], []
+        pos, starts, counts = 1, [], []
         for sid in range(1, n_splines + 1):
             while not fields[pos]:  # blank lines between sections
                 pos += 1

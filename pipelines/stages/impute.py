@@ -10,7 +10,7 @@ replaces it and follows its track; once every ``every_s`` seconds of the track i
 3. imputes H hypotheses (crowdkit.imputation, Algorithm 1) with the tie histograms of the
    ``ties`` stage (learned on the first 70 % of frames), and the PCF baseline, whose target is
    learned on the same frames;
-   Two calibrations make the result a probability map on the walkable floor (our choices; the
+   Three calibrations make the result a probability map on the walkable floor (our choices; the
    reference code uses neither and D4.3 does not say):
    - walkable floor: cells farther than ``walkable_margin_m`` from every position of the
      training split count as not walkable (the corridor walls of HERMES, the buildings of ETH);
@@ -46,6 +46,7 @@ from crowdkit import schema as S
 from crowdkit.grid import Grid
 from crowdkit.imputation.baselines import PCFParams, impute_pcf, learn_pcf_prior
 from crowdkit.imputation.evaluation import local_density, occupancy_map, occupancy_mse
+from crowdkit.imputation.likelihood import StyledLookup
 from crowdkit.imputation.plot import ImputationFrame, plot_imputation_frames, plot_mse_vs_density
 from crowdkit.imputation.sampling import ImputationParams, impute_crowd
 from crowdkit.imputation.territory import TerritoryParams
@@ -67,8 +68,8 @@ METHODS = ("ours", "pcf", "vanilla_mot")
 def build(cfg: DictConfig) -> list[Stage]:
     stages = []
     for ds in selected_datasets(cfg, "impute"):
-        params = {**stage_params(cfg, "impute"), "sensor": stage_params(cfg, "occlusion"), "ties": stage_params(cfg, "ties"),
-                  "dataset": str(ds.name), "seed": int(cfg.seed)}
+        params = {**stage_params(cfg, "impute"), "sensor": stage_params(cfg, "occlusion"),
+                  "ties": stage_params(cfg, "ties"), "dataset": str(ds.name), "seed": int(cfg.seed)}
         stages.append(Stage(
             name=f"impute/{ds.name}", run=run, params=params,
             inputs={"traj": ingest.stage_name(ds.name), "ties": ties_stage.stage_name(ds.name)},
@@ -85,17 +86,6 @@ def imputation_params(p: dict, p0: float) -> ImputationParams:
         else p["stop_rule"], n_tries=p["n_tries"],
         rejection=p["rejection"], draw_region=p["draw_region"],
         min_separation_m=p["min_separation_m"])
-
-
-class StyledHistograms:
-    """The tie histograms seen through one pdf normalisation (crowdkit.ties ``style``)."""
-
-    def __init__(self, histograms, style: str):
-        self.histograms, self.style = histograms, style
-        self.rho_edges = histograms.rho_edges
-
-    def lookup(self, kind, dx, dy):
-        return self.histograms.lookup(kind, dx, dy, style=self.style)
 
 
 def _window(origin: np.ndarray, half_m: float, box: tuple[float, float, float, float],
@@ -175,7 +165,7 @@ def run(ctx: StageContext) -> dict[str, float]:
     p = ctx.params
     sensor = p["sensor"]
     traj = ingest.load(ctx.input("traj"))
-    hist = StyledHistograms(ties_stage.load_histograms(ctx.input("ties")), p["pdf_style"])
+    hist = StyledLookup(ties_stage.load_histograms(ctx.input("ties")), {"style": p["pdf_style"]})
     dt = 1.0 / S.frame_rate(traj)
     step = max(1, int(round(p["every_s"] / dt)))
     box = (traj[S.X].min() - 0.5, traj[S.Y].min() - 0.5, traj[S.X].max() + 0.5,
@@ -244,8 +234,7 @@ def _robot_frame(*, f, rid, at, scan, detected, strong, hist, params, pcf_prior,
     labels = find_communities(agent_ids=graph_ids, strong_pairs=pairs)
     seed = _seed(p["seed"], rid, f)
     if p["stop_rule"] == "expected_count":
-        params = _expected_count_params(params, p, grid, blind, robot_xy, n_det=int(det.sum()),
-                                        scan=scan, floor=floor)
+        params = _expected_count_params(params, p, grid, blind, robot_xy)
     hyps = impute_crowd(grid=grid, blind=blind, robot_xy=robot_xy, robot_v=robot_v,
                         agents_xy=xy[det], agents_v=v[det], community=labels[1:],
                         histograms=hist, params=params, seed=seed, robot_community=int(labels[0]))
@@ -283,21 +272,15 @@ def _robot_frame(*, f, rid, at, scan, detected, strong, hist, params, pcf_prior,
 
 
 def _expected_count_params(params: ImputationParams, p: dict, grid: Grid, blind: np.ndarray,
-                           robot_xy: np.ndarray, *, n_det: int, scan, floor) -> ImputationParams:
-    """Stop after N = round(rho_hat * A) agents, A = blind walkable area within r_nav."""
+                           robot_xy: np.ndarray) -> ImputationParams:
+    """``stop_rule: expected_count``: stop after N = round(rho_bar * A) agents, A the blind
+    walkable area within r_nav of the robot and rho_bar the training split's density."""
     from dataclasses import replace
 
     cx, cy = grid.centers()
     near = np.hypot(cx - robot_xy[0], cy - robot_xy[1]) <= p["r_nav_m"]
-    cell_area = grid.cell_m ** 2
-    a_blind = float((blind & near).sum()) * cell_area
-    if p["count_density"] == "visible":
-        walk = _slice_to(grid, *floor)
-        a_vis = float((~blind & walk & near).sum()) * cell_area
-        rho = n_det / a_vis if a_vis > 0 else 0.0
-    else:
-        rho = p["_rho_bar"]
-    return replace(params, stop_rule="n_tries", n_tries=int(round(rho * a_blind)))
+    area = float((blind & near).sum()) * grid.cell_m ** 2
+    return replace(params, stop_rule="n_tries", n_tries=int(round(p["_rho_bar"] * area)))
 
 
 def _save_examples(ctx: StageContext, examples, p: dict) -> None:
