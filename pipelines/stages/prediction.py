@@ -219,12 +219,15 @@ def run_evaluate(ctx: StageContext) -> dict[str, float]:
 
 
 def _plot_example(ctx: StageContext, model, test, cv: np.ndarray, p: dict) -> None:
-    """Figure 8-like: the test agent whose future turns most, with 128 samples."""
+    """Figure 8-like: among walking test agents, the one whose path turns most; 128 samples."""
     from crowdkit.prediction.train import predict
 
-    heading_change = np.abs(np.arctan2(*(test.fut[:, -1] - test.fut[:, 0]).T[::-1])
-                            - np.arctan2(*(test.obs[:, -1] - test.obs[:, 0]).T[::-1]))
-    i = int(np.argmax(np.minimum(heading_change, 2 * np.pi - heading_change)))
+    d_obs = test.obs[:, -1] - test.obs[:, 0]
+    d_fut = test.fut[:, -1] - test.fut[:, 0]
+    turn = np.abs(np.angle(np.exp(1j * (np.arctan2(d_fut[:, 1], d_fut[:, 0])
+                                        - np.arctan2(d_obs[:, 1], d_obs[:, 0])))))
+    walking = (np.hypot(*d_obs.T) > 1.0) & (np.hypot(*d_fut.T) > 2.0)
+    i = int(np.argmax(np.where(walking, turn, -1.0)))
     window = test.subset(test.group == test.group[i])
     j = int(np.flatnonzero(window.agent_id == test.agent_id[i])[0])
     many = predict(model, window, k=p["plot_samples"], seed=p["seed"])[:, j]
