@@ -18,19 +18,20 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import shutil
-import signal
-import socket
 import subprocess
 import sys
 import tempfile
-import time
 import urllib.parse
 import urllib.request
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:  # runnable from a checkout without `pip install -e .`
+    sys.path.insert(0, str(ROOT))
+
+from pipelines.mlflow_server import start_server, stop_server  # noqa: E402
+
 MIN_COLOURS = 8
 CHROMIUM_FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
                   "--no-first-run", "--disable-background-networking",
@@ -62,67 +63,6 @@ def smoke_run(out: Path, experiment: str | None) -> str:
     print("$ python", " ".join(cmd[1:]), flush=True)
     subprocess.run(cmd, cwd=ROOT, check=True, timeout=600)
     return uri
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _healthy(url: str) -> bool:
-    opener = urllib.request.build_opener(urllib.request.ProxyHandler({}))
-    try:
-        with opener.open(f"{url}/health", timeout=2) as resp:
-            return resp.status == 200
-    except OSError:
-        return False
-
-
-def start_server(uri: str, folder: Path, timeout_s: float = 90.0) -> tuple[subprocess.Popen, str]:
-    port = _free_port()
-    env = {k: v for k, v in os.environ.items() if k != "MLFLOW_TRACKING_URI"}
-    env["MLFLOW_SERVER_ENABLE_JOB_EXECUTION"] = "false"  # a dozen idle huey workers otherwise
-    with open(folder / "server.log", "w") as log:
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "mlflow", "server", "--host", "127.0.0.1", "--port",
-             str(port), "--workers", "1", "--backend-store-uri", uri],
-            cwd=folder, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + timeout_s
-    while not _healthy(url):
-        if proc.poll() is not None or time.monotonic() > deadline:
-            stop_server(proc)
-            raise RuntimeError("mlflow server did not start:\n"
-                               + (folder / "server.log").read_text()[-3000:])
-        time.sleep(0.3)
-    return proc, url
-
-
-def _group_alive(pgid: int) -> bool:
-    """Whether any non-zombie process is left in the process group (Linux /proc)."""
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[2]) == pgid and fields[0] != "Z":
-            return True
-    return False
-
-
-def stop_server(proc: subprocess.Popen) -> None:
-    """SIGTERM to the server's process group (CLI and uvicorn worker), SIGKILL if it lingers."""
-    for sig, wait_s in ((signal.SIGTERM, 15.0), (signal.SIGKILL, 5.0)):
-        try:
-            os.killpg(proc.pid, sig)
-        except ProcessLookupError:
-            pass
-        deadline = time.monotonic() + wait_s
-        while time.monotonic() < deadline:
-            if proc.poll() is not None and not _group_alive(proc.pid):
-                return
-            time.sleep(0.1)
 
 
 def mlflow_pages(uri: str, url: str) -> list[tuple[str, str, str]]:
@@ -197,7 +137,7 @@ def main(argv=None) -> int:
         else:
             print(f"skipped: {args.reports} does not exist (yet)")
         uri = smoke_run(tmp / "out", args.experiment)
-        proc, url = start_server(uri, tmp)
+        proc, url = start_server(backend_uri=uri, folder=tmp)
         try:
             pages += mlflow_pages(uri, url)
             for name, page, window in pages:

@@ -1,20 +1,12 @@
-"""A real ``mlflow server`` (SQLite backend, proxied artifacts) as the pipeline's store.
-
-The server runs in its own process group so that stopping it also stops the uvicorn worker it
-spawns. Its job-execution runner (a dozen huey consumers, unused here) is switched off with
-MLFLOW_SERVER_ENABLE_JOB_EXECUTION=false: it doubles the start-up time.
-"""
+"""A real ``mlflow server`` (SQLite backend, proxied artifacts) as the pipeline's store
+(started and stopped by pipelines.mlflow_server)."""
 
 from __future__ import annotations
 
 import os
 import shutil
-import signal
-import socket
 import subprocess
 import sys
-import time
-import urllib.request
 from pathlib import Path
 
 import mlflow
@@ -22,85 +14,26 @@ import pytest
 from mlflow.tracking import MlflowClient
 
 from pipelines.compare import PRESETS, compare_table
+from pipelines.mlflow_server import group_alive, start_server, stop_server
 from pipelines.run import run
 
 HERMES = "hermes/corridor_unidirectional"
 START_TIMEOUT_S = 60.0
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _healthy(url: str) -> bool:
-    opener = urllib.request.build_opener(urllib.request.ProxyHandler({}))  # never via a proxy
-    try:
-        with opener.open(f"{url}/health", timeout=2) as resp:
-            return resp.status == 200
-    except OSError:
-        return False
-
-
-def _group_alive(pgid: int) -> bool:
-    """Whether any non-zombie process is left in the process group."""
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[2]) == pgid and fields[0] != "Z":
-            return True
-    return False
-
-
-def _stop(proc: subprocess.Popen) -> None:
-    for sig, wait_s in ((signal.SIGTERM, 15.0), (signal.SIGKILL, 5.0)):
-        try:
-            os.killpg(proc.pid, sig)
-        except ProcessLookupError:
-            pass
-        deadline = time.monotonic() + wait_s
-        while time.monotonic() < deadline:
-            proc.poll()
-            if proc.returncode is not None and not _group_alive(proc.pid):
-                return
-            time.sleep(0.1)
-
-
-def _start_server(tmp: Path, port: int) -> subprocess.Popen:
-    env = {k: v for k, v in os.environ.items() if k != "MLFLOW_TRACKING_URI"}
-    env["MLFLOW_SERVER_ENABLE_JOB_EXECUTION"] = "false"
-    cmd = [sys.executable, "-m", "mlflow", "server", "--host", "127.0.0.1", "--port", str(port),
-           "--workers", "1", "--backend-store-uri", f"sqlite:///{tmp / 'db.sqlite'}",
-           "--artifacts-destination", str(tmp / "artifacts")]
-    log = open(tmp / "server.log", "w")
-    try:
-        return subprocess.Popen(cmd, cwd=tmp, env=env, stdout=log, stderr=subprocess.STDOUT,
-                                start_new_session=True)
-    finally:
-        log.close()  # the child holds its own copy
-
-
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
     """A running ``mlflow server``: (url, its folder); stopped, with its workers, afterwards."""
     server_dir = tmp_path_factory.mktemp("server")
-    port = _free_port()
-    url = f"http://127.0.0.1:{port}"
-    proc = _start_server(server_dir, port)
+    proc, url = start_server(backend_uri=f"sqlite:///{server_dir / 'db.sqlite'}",
+                             folder=server_dir, artifacts=server_dir / "artifacts",
+                             timeout_s=START_TIMEOUT_S)
     try:
-        deadline = time.monotonic() + START_TIMEOUT_S
-        while not _healthy(url):
-            assert proc.poll() is None, (server_dir / "server.log").read_text()[-3000:]
-            assert time.monotonic() < deadline, "mlflow server did not answer /health in time"
-            time.sleep(0.3)
         yield url, server_dir
     finally:
-        _stop(proc)
+        stop_server(proc)
         mlflow.set_tracking_uri(None)
-    assert proc.returncode is not None and not _group_alive(proc.pid)
+    assert proc.returncode is not None and not group_alive(proc.pid)
 
 
 @pytest.fixture
