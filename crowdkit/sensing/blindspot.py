@@ -25,13 +25,22 @@ from crowdkit.grid import Grid
 from crowdkit.sensing.lidar import Scan
 
 
+@nb.njit(cache=True)
+def _axis_step(i, g0, d):
+    """Amanatides-Woo along one axis from cell i: (step, t of the first boundary, t per cell)."""
+    if d > 0.0:
+        return 1, (i + 1 - g0) / d, 1.0 / d
+    if d < 0.0:
+        return -1, (i - g0) / d, -1.0 / d
+    return 0, np.inf, np.inf
+
+
 @nb.njit(cache=True, nogil=True)
 def _mark_seen(gx0, gy0, ux, uy, t_end, nx, ny, seen):
     """Set seen[iy, ix] for every cell crossed by the segments gx0 + t u, 0 <= t < t_end[k].
 
     Coordinates are in cell units (x - x_min) * cells_per_m; ``u`` are unit directions.
     """
-    inf = np.inf
     for k in range(ux.shape[0]):
         dx = ux[k]
         dy = uy[k]
@@ -65,30 +74,8 @@ def _mark_seen(gx0, gy0, ux, uy, t_end, nx, ny, seen):
         iy = int(np.floor(py)) if dy >= 0.0 else int(np.ceil(py)) - 1
         ix = min(max(ix, 0), nx - 1)
         iy = min(max(iy, 0), ny - 1)
-        if dx > 0.0:
-            sx = 1
-            tx = (ix + 1 - gx0) / dx
-            ddx = 1.0 / dx
-        elif dx < 0.0:
-            sx = -1
-            tx = (ix - gx0) / dx
-            ddx = -1.0 / dx
-        else:
-            sx = 0
-            tx = inf
-            ddx = inf
-        if dy > 0.0:
-            sy = 1
-            ty = (iy + 1 - gy0) / dy
-            ddy = 1.0 / dy
-        elif dy < 0.0:
-            sy = -1
-            ty = (iy - gy0) / dy
-            ddy = -1.0 / dy
-        else:
-            sy = 0
-            ty = inf
-            ddy = inf
+        sx, tx, ddx = _axis_step(ix, gx0, dx)
+        sy, ty, ddy = _axis_step(iy, gy0, dy)
         while True:
             seen[iy, ix] = True
             if tx < ty:

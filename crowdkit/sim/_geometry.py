@@ -150,6 +150,21 @@ def ttc_prepare(i, rad, vel, indptr, nbr, rel, range2, ignore_current, out):
 
 
 @njit(cache=True)
+def _prepared_disk_ttc(q, vx, vy, prep):
+    """TTC with prepared neighbour q at velocity (vx, vy) (ttc_disks on a ``prep`` row); INF if none."""
+    ux = vx - prep[q, 3]
+    uy = vy - prep[q, 4]
+    a = ux * ux + uy * uy
+    b = prep[q, 0] * ux + prep[q, 1] * uy
+    if a <= 1e-12 or b >= 0.0:
+        return INF
+    d = b * b - a * prep[q, 2]
+    if d <= 0.0:
+        return INF
+    return (-b - math.sqrt(d)) / a
+
+
+@njit(cache=True)
 def ttc_prepared(vx, vy, prep, cnt, skip_zero, vnb):
     """min over the prepared neighbours of the disk TTC at velocity (vx, vy) (as ttc_disks);
     ``skip_zero`` drops a TTC that rounds to 0, as ttc_first's ``ignore_current`` does.
@@ -162,18 +177,9 @@ def ttc_prepared(vx, vy, prep, cnt, skip_zero, vnb):
     for q in range(cnt):
         if prep[q, 5] > reach * best:
             break
-        ux = vx - prep[q, 3]
-        uy = vy - prep[q, 4]
-        a = ux * ux + uy * uy
-        px = prep[q, 0]
-        py = prep[q, 1]
-        b = px * ux + py * uy
-        if a <= 1e-12 or b >= 0.0:
+        t = _prepared_disk_ttc(q, vx, vy, prep)
+        if t == INF:
             continue
-        d = b * b - a * prep[q, 2]
-        if d <= 0.0:
-            continue
-        t = (-b - math.sqrt(d)) / a
         if skip_zero and t == 0.0:
             continue
         if t < best:
@@ -192,18 +198,9 @@ def collides_before(i, vx, vy, px, py, rad, prep, cnt, touching, segs, range2, i
     for q in range(cnt):
         if prep[q, 5] > reach:
             break
-        ux = vx - prep[q, 3]
-        uy = vy - prep[q, 4]
-        a = ux * ux + uy * uy
-        bx = prep[q, 0]
-        by = prep[q, 1]
-        b = bx * ux + by * uy
-        if a <= 1e-12 or b >= 0.0:
+        t = _prepared_disk_ttc(q, vx, vy, prep)
+        if t == INF:
             continue
-        d = b * b - a * prep[q, 2]
-        if d <= 0.0:
-            continue
-        t = (-b - math.sqrt(d)) / a
         if ignore_current and t == 0.0:
             continue
         if t < limit:
