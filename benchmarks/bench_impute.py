@@ -2,10 +2,11 @@
 
 Scene: real HERMES bi-directional frames (bo-360-160-160, test part = last 30 % of frames): a
 pedestrian is replaced by the robot, the others are ray-cast with crowdkit.sensing (720 rays,
-8 m), the blind-spot map is computed on the 16 m x 16 m window around the robot at 8 cells/m and
-kept inside the recording's bounding box (the walkable corridor; the reference code's grid is that
-box; without it the blind space behind the absent walls would be filled too), tie histograms
-are learned on the first 70 % of frames and communities come from the strong ties.
+8 m), the blind-spot map is computed on the window of the impute stage (crowdkit.imputation.
+protocol: 8.5 m around the robot at 8 cells/m, clipped to the recording's bounding box) and kept
+on its walkable floor (cells within 0.5 m of a training-split position; without it the blind
+space behind the absent walls would be filled too), tie histograms are learned on the first
+70 % of frames and communities come from the strong ties.
 Only the imputation itself is timed (territories + q(x) + sampling); inputs are prepared first.
 
 Baseline, the reference design, written here: a full-grid Gaussian kernel per agent for the
@@ -35,6 +36,7 @@ from scipy.ndimage import map_coordinates  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from crowdkit.imputation.protocol import ProtocolParams, calibrate  # noqa: E402
 from crowdkit.imputation.sampling import ImputationParams, impute_crowd  # noqa: E402
 from crowdkit.io import read_trajectories  # noqa: E402
 from crowdkit.sensing.blindspot import blind_spot_grid, window_grid  # noqa: E402
@@ -51,7 +53,8 @@ def prepare(n_robot_frames: int):
     frames = np.sort(df["frame"].unique())
     n_train = int(round(0.7 * frames.size))
     hist = learn_histograms(df[df["frame"].isin(frames[:n_train])], train_fraction=1.0)
-    box = (df["x"].min(), df["x"].max(), df["y"].min(), df["y"].max())
+    protocol = ProtocolParams()
+    calib = calibrate(df, frames[:n_train], protocol=protocol, body_radius_m=0.25)
     test_ids = np.sort(df["agent_id"].unique())
     test_ids = test_ids[int(0.7 * test_ids.size):]
     picks = frames[n_train:][::16][:max(1, n_robot_frames // 2)]
@@ -67,11 +70,11 @@ def prepare(n_robot_frames: int):
             scan = lidar_scan(origin=xy[r], heading=float(np.arctan2(v[r, 1], v[r, 0])),
                               centers=xy[others])
             seen = np.bincount(scan.hit_kind[scan.hit_kind >= 0], minlength=others.size) > 0
-            grid = window_grid(origin=xy[r])
-            X, Y = grid.centers()
-            walkable = (X > box[0]) & (X < box[1]) & (Y > box[2]) & (Y < box[3])
+            grid = window_grid(origin=xy[r], half_size_m=protocol.window_half_m,
+                               cells_per_m=protocol.cells_per_m, clip_to=calib.scene)
             det = others[seen]
-            cases.append(dict(grid=grid, blind=blind_spot_grid(scan=scan, grid=grid) & walkable,
+            blind = blind_spot_grid(scan=scan, grid=grid) & calib.floor.on(grid)
+            cases.append(dict(grid=grid, blind=blind,
                               robot_xy=xy[r], robot_v=v[r], agents_xy=xy[det], agents_v=v[det],
                               community=com[det], robot_community=int(com[r])))
     return hist, cases[:n_robot_frames]

@@ -3,6 +3,7 @@ defaults:
   - paths: default
   - mlflow: default
   - dataset: hermes_bo_360_090_090
+  - sensor: default
   - occlusion: default
   - ties: default
   - impute: default

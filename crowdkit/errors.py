@@ -45,4 +45,12 @@ class ConfigError(CrowdkitError):
 
 
 class InputError(CrowdkitError):
-    """Arguments to a library function that are invalid (NaN, unknown id, empty input)."""
+    """Arguments to a library function that are invalid (NaN, unknown id, empty input).
+
+    ``argument`` names the offending argument or dataclass field (e.g. ``"device"``,
+    ``"n_hypotheses"``); the orchestration layer maps it to the config key it came from.
+    """
+
+    def __init__(self, message: str, *, argument: str | None = None):
+        self.argument = argument
+        super().__init__(message)

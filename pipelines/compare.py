@@ -15,7 +15,7 @@ Which runs count (``--all-runs`` switches this off):
 Several kept runs on one row (e.g. seeds 0 and 1 of one dataset) are averaged and the
 ``runs`` column says how many; ``--by dataset,seed`` gives one row each. A ``--by`` key is
 looked up in the stage run's tags, then its parent's tags, then the stage's params, then the
-parent's params (flattened config, e.g. ``impute.hypotheses``). Metrics are each run's latest
+parent's params (flattened config, e.g. ``impute.algorithm.n_hypotheses``). Metrics are each run's latest
 value (stage results are logged once, at step 0).
 
 ``--all-runs`` lists every stage run of every parent (any status), one row each, with its run

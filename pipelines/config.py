@@ -1,14 +1,27 @@
-"""Config helpers: the ``project_root`` resolver, required keys, dataset selection."""
+"""Config helpers: the ``project_root`` resolver, required keys, stage params, dataset selection.
+
+One way to read a stage's parameters: :func:`stage_params` (the resolved config group as plain
+Python), and :func:`params_of` to build a library dataclass from it (conf names are the
+dataclass's field names). The library raises :class:`~crowdkit.errors.InputError` naming the
+offending argument; :func:`params_of` and :func:`config_keys` turn it into a ConfigError naming
+the config key the value came from.
+"""
 
 from __future__ import annotations
 
+import dataclasses
+import typing
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
 
-from crowdkit.errors import ConfigError
+from crowdkit.errors import ConfigError, InputError
+
+T = TypeVar("T")
 
 PROJECT_ROOT = Path(__file__).resolve().parents[1]
 CONF_DIR = PROJECT_ROOT / "conf"
@@ -46,6 +59,49 @@ def stage_params(cfg: DictConfig, kind: str) -> dict:
     params = plain(require(cfg, kind))
     params.pop("datasets", None)
     return params
+
+
+@contextmanager
+def config_keys(prefix: str, names: Mapping[str, str] | None = None) -> Iterator[None]:
+    """Re-raise the library's InputError(argument=a) as ConfigError(key=f"{prefix}.{a}")
+    (``names`` maps an argument to its config name where the two differ)."""
+    try:
+        yield
+    except InputError as exc:
+        if exc.argument is None:
+            raise
+        name = (names or {}).get(exc.argument, exc.argument)
+        raise ConfigError(str(exc), key=f"{prefix}.{name}" if prefix else name) from exc
+
+
+def params_of(cls: type[T], values: Mapping[str, Any], key: str, *,
+              ignore: tuple[str, ...] = ()) -> T:
+    """``cls(**values)`` for a library dataclass whose field names are the config's names.
+
+    A field whose type is a dataclass is built from its sub-mapping (key ``<key>.<field>``);
+    keys in ``ignore`` are left out. Unknown keys and invalid values raise ConfigError naming
+    the config key.
+    """
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(values) - set(fields) - set(ignore))
+    if unknown:
+        raise ConfigError(f"unknown keys {unknown}; {cls.__name__} has {sorted(fields)}",
+                          key=f"{key}.{unknown[0]}")
+    hints = typing.get_type_hints(cls)
+    kwargs = {}
+    for name, value in values.items():
+        if name in ignore:
+            continue
+        sub = hints.get(name)
+        if dataclasses.is_dataclass(sub) and isinstance(value, Mapping):
+            value = params_of(sub, value, f"{key}.{name}")
+        kwargs[name] = value
+    try:
+        return cls(**kwargs)
+    except InputError as exc:  # every value here came from the config
+        raise ConfigError(str(exc), key=f"{key}.{exc.argument}" if exc.argument else key) from exc
+    except TypeError as exc:  # e.g. a sub-mapping where a dataclass has a scalar
+        raise ConfigError(str(exc), key=key) from exc
 
 
 def selected_datasets(cfg: DictConfig, kind: str | None = None) -> list[DictConfig]:

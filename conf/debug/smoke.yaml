@@ -1,5 +1,5 @@
 # @package _global_
-# Shrinks any experiment to seconds: few robots, few frames, one hypothesis.
+# Shrinks any experiment to seconds: few robots, few frames, two hypotheses.
 debug: smoke
 occlusion:
   max_robots: 2
@@ -7,7 +7,7 @@ occlusion:
 impute:
   max_robots: 1
   max_frames_per_robot: 2
-  hypotheses: 2
+  algorithm: {n_hypotheses: 2}
 prediction:
   iterations: 3
   plot_samples: 8

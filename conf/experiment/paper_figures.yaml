@@ -2,7 +2,7 @@
 # Regenerates every D4.3 figure the data can reproduce into reports/figures/ and writes
 # reports/index.html, from cached stage outputs (computing what is missing). `quick` (this
 # default) runs in minutes on 2 CPU cores; the documented full budget is
-#   impute.every_s=0.0625 impute.hypotheses=20 prediction.pretrained=null prediction.epochs=100
+#   impute.every_s=0.0625 impute.algorithm.n_hypotheses=20 prediction.pretrained=null prediction.epochs=100
 #   prediction.device=cuda toy.seeds=[0,1,2] toy.iterations=3000 challenge.flows=[facing,same,crossing,random]
 #   challenge.seeds=[0,1,2,3,4]
 defaults:

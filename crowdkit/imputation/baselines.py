@@ -125,8 +125,11 @@ class PCFParams:
     double_count_detections: bool = False
 
     def __post_init__(self) -> None:
-        if self.region not in ("blind", "bbox") or self.tolerance < 0 or self.max_tries < 0:
-            raise InputError(f"invalid PCFParams: {self}")
+        bad = [k for k, ok in (("region", self.region in ("blind", "bbox")),
+                               ("tolerance", self.tolerance >= 0),
+                               ("max_tries", self.max_tries >= 0)) if not ok]
+        if bad:
+            raise InputError(f"invalid PCFParams {bad}: {self}", argument=bad[0])
 
 
 def impute_pcf(*, grid: Grid, blind, known_xy, prior: PCFPrior, params: PCFParams = PCFParams(),

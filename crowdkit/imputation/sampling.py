@@ -102,7 +102,7 @@ class ImputationParams:
         }
         bad = [k for k, ok in checks.items() if not ok]
         if bad:
-            raise InputError(f"invalid ImputationParams {bad}: {self}")
+            raise InputError(f"invalid ImputationParams {bad}: {self}", argument=bad[0])
 
 
 @dataclass(frozen=True, eq=False)   # holds arrays: compare fields, not records

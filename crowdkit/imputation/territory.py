@@ -48,11 +48,13 @@ class TerritoryParams:
 
     def __post_init__(self) -> None:
         if not (self.alpha >= 0 and self.beta > 0):
-            raise InputError(f"territory needs alpha >= 0 and beta > 0, got {self}")
+            raise InputError(f"territory needs alpha >= 0 and beta > 0, got {self}",
+                             argument="alpha" if not self.alpha >= 0 else "beta")
         if self.k < 1:
-            raise InputError(f"territory k must be >= 1, got {self.k}")
+            raise InputError(f"territory k must be >= 1, got {self.k}", argument="k")
         if self.rule not in ("knn", "kernel"):
-            raise InputError(f"territory rule must be 'knn' or 'kernel', got {self.rule!r}")
+            raise InputError(f"territory rule must be 'knn' or 'kernel', got {self.rule!r}",
+                             argument="rule")
 
 
 @dataclass(frozen=True, eq=False)   # holds arrays: compare fields, not records

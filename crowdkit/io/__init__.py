@@ -27,7 +27,7 @@ from crowdkit.errors import ConfigError
 from crowdkit.io import eth_obsmat, hermes_txt, petrack_txt, sgan_txt, ucy_vsp
 from crowdkit.io._common import sha256_file
 from crowdkit.io.export import individual_speed, to_pedpy, write_jupedsim_sqlite
-from crowdkit.io.parquet import read_parquet, write_parquet
+from crowdkit.io.parquet import TRAJECTORIES, read_parquet, write_parquet
 
 FORMATS: dict[str, Callable[..., pd.DataFrame]] = {
     eth_obsmat.FORMAT: eth_obsmat.read,
@@ -37,7 +37,7 @@ FORMATS: dict[str, Callable[..., pd.DataFrame]] = {
     petrack_txt.FORMAT: petrack_txt.read,
 }
 
-__all__ = ["FORMATS", "read_trajectories", "read_parquet", "write_parquet", "sha256_file",
+__all__ = ["FORMATS", "TRAJECTORIES", "read_trajectories", "read_parquet", "write_parquet", "sha256_file",
            "individual_speed", "to_pedpy", "write_jupedsim_sqlite"]
 
 

@@ -20,6 +20,7 @@ from crowdkit import schema
 from crowdkit.errors import InputError, TrajectoryFormatError
 
 META_PREFIX = "crowdkit."
+TRAJECTORIES = "trajectories.parquet"  # the file name of a stage's canonical table
 
 
 def write_parquet(df: pd.DataFrame, path: str | Path) -> Path:

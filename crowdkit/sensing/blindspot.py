@@ -116,22 +116,29 @@ def blind_spot_grid(*, scan: Scan, grid: Grid) -> np.ndarray:
 
 
 def window_grid(*, origin, half_size_m: float = 8.0, cells_per_m: float = 8.0,
-                aligned: bool = True) -> Grid:
+                aligned: bool = True, clip_to: Grid | None = None) -> Grid:
     """A square window [origin ± half_size_m] around the robot.
 
     With ``aligned`` the window snaps outwards to the global lattice of spacing 1/cells_per_m
-    (cell edges at integer multiples), so windows of successive frames share cells.
+    (cell edges at integer multiples), so windows of successive frames share cells. With
+    ``clip_to`` (e.g. the :func:`scene_grid` of the recording) the window is first cut to that
+    grid's box; it keeps at least one cell when the robot stands outside the box.
     """
     o = np.asarray(origin, dtype=float)
     if o.shape != (2,) or not np.isfinite(o).all():
-        raise InputError(f"origin must be a finite (x, y) pair, got {origin!r}")
+        raise InputError(f"origin must be a finite (x, y) pair, got {origin!r}", argument="origin")
     if not (np.isfinite(half_size_m) and half_size_m > 0):
-        raise InputError(f"half_size_m must be > 0, got {half_size_m!r}")
+        raise InputError(f"half_size_m must be > 0, got {half_size_m!r}", argument="half_size_m")
     lo = o - half_size_m
     hi = o + half_size_m
-    if aligned:
-        lo = np.floor(lo * cells_per_m) / cells_per_m
-        hi = np.ceil(hi * cells_per_m) / cells_per_m
+    if clip_to is not None:
+        box = clip_to.extent
+        lo = np.maximum(lo, (box[0], box[2]))
+        hi = np.minimum(hi, (box[1], box[3]))
+    if aligned:  # (a clipped edge already on the lattice stays there despite rounding)
+        lo = np.floor(lo * cells_per_m + 1e-9) / cells_per_m
+        hi = np.ceil(hi * cells_per_m - 1e-9) / cells_per_m
+    hi = np.maximum(hi, lo + 1.0 / cells_per_m)
     return Grid.around(x_min_m=lo[0], y_min_m=lo[1], x_max_m=hi[0], y_max_m=hi[1],
                        cells_per_m=cells_per_m)
 

@@ -210,13 +210,14 @@ def _cast_frames(origins, headings, cos0, sin0, start, step, circ_off, cx, cy, c
 def check_sensor(*, n_rays: int, fov_deg: float, range_min: float, range_max: float) -> None:
     """Raise InputError unless the sensor parameters make sense."""
     if isinstance(n_rays, bool) or not isinstance(n_rays, (int, np.integer)) or n_rays < 1:
-        raise InputError(f"n_rays must be a positive integer, got {n_rays!r}")
+        raise InputError(f"n_rays must be a positive integer, got {n_rays!r}", argument="n_rays")
     if not (np.isfinite(fov_deg) and 0.0 < fov_deg <= 360.0):
-        raise InputError(f"fov_deg must be in (0, 360], got {fov_deg!r}")
+        raise InputError(f"fov_deg must be in (0, 360], got {fov_deg!r}", argument="fov_deg")
     if not (np.isfinite(range_min) and np.isfinite(range_max) and 0.0 <= range_min < range_max):
         raise InputError(
             f"need 0 <= range_min < range_max (finite), got range_min={range_min!r}, "
-            f"range_max={range_max!r}")
+            f"range_max={range_max!r}",
+            argument="range_max" if np.isfinite(range_min) and range_min >= 0 else "range_min")
 
 
 def as_segments(segments) -> np.ndarray:

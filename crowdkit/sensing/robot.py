@@ -55,6 +55,77 @@ class RobotReplacement:
     others: pd.DataFrame
 
 
+@dataclass(frozen=True)
+class LidarSensor:
+    """The robot's 2D LiDAR and the pedestrians' bodies (D4.3 2.2.6, SICK TiM571-like).
+
+    ``body``: "circle" (radius ``body_radius_m``) or "legs"; a pedestrian is detected when at
+    least ``min_hits`` rays hit it. conf/sensor names these fields alike.
+    """
+
+    body: str = "circle"
+    body_radius_m: float = lidar.BODY_RADIUS_M
+    n_rays: int = 720
+    fov_deg: float = 360.0
+    range_min_m: float = 0.05
+    range_max_m: float = 8.0
+    min_hits: int = 1
+
+    def __post_init__(self) -> None:
+        if self.body not in BODY_MODELS:
+            raise InputError(f"body must be one of {BODY_MODELS}, got {self.body!r}",
+                             argument="body")
+        if not (np.isfinite(self.body_radius_m) and self.body_radius_m > 0):
+            raise InputError(f"body_radius_m must be > 0, got {self.body_radius_m!r}",
+                             argument="body_radius_m")
+        if isinstance(self.min_hits, bool) or not isinstance(self.min_hits, (int, np.integer)) \
+                or self.min_hits < 1:
+            raise InputError(f"min_hits must be an integer >= 1, got {self.min_hits!r}",
+                             argument="min_hits")
+        try:
+            lidar.check_sensor(n_rays=self.n_rays, fov_deg=self.fov_deg,
+                               range_min=self.range_min_m, range_max=self.range_max_m)
+        except InputError as exc:  # name this class's field
+            arg = {"range_min": "range_min_m", "range_max": "range_max_m"}.get(exc.argument,
+                                                                              exc.argument)
+            raise InputError(str(exc), argument=arg) from None
+
+    def sense_kwargs(self) -> dict:
+        """The keyword arguments of :func:`sense_crowd` / :func:`sense_crowd_each`."""
+        return {"body": self.body, "radius_m": self.body_radius_m, "n_rays": self.n_rays,
+                "fov_deg": self.fov_deg, "range_min": self.range_min_m,
+                "range_max": self.range_max_m, "min_hits": self.min_hits}
+
+
+def choose_robots(traj: pd.DataFrame, *, robots: str | int = "all", max_robots: int | None = None,
+                  seed: int = 0, test_fraction: float = 0.3) -> np.ndarray:
+    """Agents the robot replaces, in order of first appearance.
+
+    ``robots``: "all"; "test", the last ``test_fraction`` of agents by first appearance (the
+    held-out part of a 70/30 split); or an integer n, a seeded sample of n agents (sorted by id).
+    At most ``max_robots`` (the first ones in that order; None: no cap).
+    """
+    if not 0.0 < test_fraction <= 1.0:
+        raise InputError(f"test_fraction must be in (0, 1], got {test_fraction!r}",
+                         argument="test_fraction")
+    if max_robots is not None and (isinstance(max_robots, bool) or int(max_robots) < 0):
+        raise InputError(f"max_robots must be None or >= 0, got {max_robots!r}",
+                         argument="max_robots")
+    first_seen = traj.groupby(schema.AGENT_ID)[schema.FRAME].min().sort_values(kind="stable")
+    ids = first_seen.index.to_numpy(np.int64)
+    if robots == "all":
+        chosen = ids
+    elif robots == "test":
+        chosen = ids[int(np.floor((1.0 - test_fraction) * ids.size)):]
+    elif isinstance(robots, (int, np.integer)) and not isinstance(robots, bool) and robots > 0:
+        rng = np.random.default_rng(seed)
+        chosen = np.sort(rng.choice(ids, size=min(int(robots), ids.size), replace=False))
+    else:
+        raise InputError(f"robots must be 'all', 'test' or a positive integer, got {robots!r}",
+                         argument="robots")
+    return chosen if max_robots is None else chosen[: int(max_robots)]
+
+
 # --------------------------------------------------------------------------- table helpers
 
 

@@ -78,3 +78,16 @@ def strong_pairs(ties: pd.DataFrame, *, frame: int) -> np.ndarray:
     at = ties[ties["frame"].to_numpy() == frame]
     m = at["tie"].astype(str).to_numpy() == "strong"
     return np.column_stack([at["i"].to_numpy(np.int64)[m], at["j"].to_numpy(np.int64)[m]])
+
+
+def strong_pairs_by_frame(ties: pd.DataFrame) -> dict[int, np.ndarray]:
+    """frame -> (n, 2) agent ids (i, j) of the strong ties of ``ties`` (from compute_ties).
+
+    A pair's class depends only on the two agents' histories, so the ties among any subset of
+    the agents of a frame (e.g. those a robot detects) are a subset of these."""
+    missing = [c for c in ("frame", "i", "j", "tie") if c not in ties.columns]
+    if missing:
+        raise InputError(f"ties table lacks columns {missing}; make it with compute_ties",
+                         argument="ties")
+    strong = ties[ties["tie"].astype(str) == "strong"]
+    return {int(f): g[["i", "j"]].to_numpy(np.int64) for f, g in strong.groupby("frame")}

@@ -45,6 +45,7 @@ from crowdkit.ties.ties import TieParams, compute_ties
 KINDS = ("strong", "absent")
 STYLES = ("d43", "reference")
 NPZ_FORMAT_VERSION = 1
+HISTOGRAMS_NPZ = "histograms.npz"  # the file name under which a pipeline stores them
 
 RHO_EDGES_M = np.linspace(0.0, 5.0, 21)
 THETA_EDGES_RAD = np.deg2rad(np.linspace(-180.0, 180.0, 37))

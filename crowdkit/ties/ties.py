@@ -90,14 +90,18 @@ class TieParams:
             v = getattr(self, name)
             if not (isinstance(v, numbers.Real) and not isinstance(v, bool)
                     and math.isfinite(v) and v > 0):
-                raise InputError(f"TieParams.{name} must be a finite number > 0, got {v!r}")
+                raise InputError(f"TieParams.{name} must be a finite number > 0, got {v!r}",
+                                 argument=name)
         if self.bearing_tol_deg is not None and not (
                 math.isfinite(self.bearing_tol_deg) and self.bearing_tol_deg > 0):
-            raise InputError(f"TieParams.bearing_tol_deg must be None or > 0, got {self.bearing_tol_deg!r}")
+            raise InputError(f"TieParams.bearing_tol_deg must be None or > 0, got {self.bearing_tol_deg!r}",
+                             argument="bearing_tol_deg")
         if self.window not in ("tc", "fps_half", "fps_quarter"):
-            raise InputError(f"TieParams.window must be 'tc', 'fps_half' or 'fps_quarter', got {self.window!r}")
+            raise InputError(f"TieParams.window must be 'tc', 'fps_half' or 'fps_quarter', got {self.window!r}",
+                             argument="window")
         if not (math.isfinite(self.min_speed_mps) and self.min_speed_mps >= 0):
-            raise InputError(f"TieParams.min_speed_mps must be >= 0, got {self.min_speed_mps!r}")
+            raise InputError(f"TieParams.min_speed_mps must be >= 0, got {self.min_speed_mps!r}",
+                             argument="min_speed_mps")
 
     @classmethod
     def reference(cls) -> "TieParams":

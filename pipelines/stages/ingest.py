@@ -15,11 +15,10 @@ import pandas as pd
 from omegaconf import DictConfig
 
 from crowdkit import io, schema as S
+from crowdkit.io.plot import plot_scene
 from crowdkit.errors import ConfigError
 from pipelines.config import plain, selected_datasets
 from pipelines.dag import Stage, StageContext
-
-TRAJECTORIES = "trajectories.parquet"
 
 
 def stage_name(dataset_name: str) -> str:
@@ -54,7 +53,7 @@ def run(ctx: StageContext) -> dict[str, float]:
                                   dataset=p["name"], scene=f.stem if len(ctx.files) > 1 else None)
              for f in ctx.files]
     traj = parts[0] if len(parts) == 1 else _concat(parts)
-    io.write_parquet(traj, ctx.out_dir / TRAJECTORIES)
+    io.write_parquet(traj, ctx.out_dir / io.TRAJECTORIES)
     ctx.save_figure(plot_scene(traj, title=p["name"]), "trajectories.png")
     return statistics(traj)
 
@@ -85,27 +84,3 @@ def statistics(traj: pd.DataFrame) -> dict[str, float]:
         "agents_per_frame_max": float(per_frame.max()),
         "global_density_mean_per_m2": float(per_frame.mean() / area),
     }
-
-
-def plot_scene(traj: pd.DataFrame, *, title: str, max_agents: int = 400):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 6))
-    for i, (_, g) in enumerate(traj.groupby([S.SCENE, S.AGENT_ID], sort=True)):
-        if i >= max_agents:
-            break
-        ax.plot(g[S.X].to_numpy(), g[S.Y].to_numpy(), lw=0.6, alpha=0.7)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_title(f"{title}: {traj[S.AGENT_ID].nunique()} agents")
-    fig.tight_layout()
-    return fig
-
-
-def load(stage_dir: Path) -> pd.DataFrame:
-    """The canonical table an ingest stage produced (for downstream stages)."""
-    return io.read_parquet(stage_dir / TRAJECTORIES)

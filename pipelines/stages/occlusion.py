@@ -13,13 +13,13 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
-from crowdkit import schema as S
-from crowdkit.errors import ConfigError
+from crowdkit import io, schema as S
 from crowdkit.sensing.occlusion import CATEGORIES, summarize_occlusion
 from crowdkit.sensing.plot import plot_occlusion_severity
-from crowdkit.sensing.robot import sense_crowd
-from pipelines.config import selected_datasets, stage_params
+from crowdkit.sensing.robot import LidarSensor, choose_robots, sense_crowd
+from pipelines.config import config_keys, params_of, selected_datasets, stage_params
 from pipelines.dag import Stage, StageContext
+from pipelines.progress import progress
 from pipelines.stages import ingest
 
 OCCLUSION = "occlusion.parquet"
@@ -27,7 +27,8 @@ SUMMARY = "summary.csv"
 
 
 def build(cfg: DictConfig) -> list[Stage]:
-    params = stage_params(cfg, "occlusion")
+    params = {**stage_params(cfg, "occlusion"), "sensor": stage_params(cfg, "sensor")}
+    params_of(LidarSensor, params["sensor"], "sensor")  # refuse bad values before anything runs
     stages, names = [], []
     for ds in selected_datasets(cfg, "occlusion"):
         names.append(str(ds.name))
@@ -41,24 +42,6 @@ def build(cfg: DictConfig) -> list[Stage]:
     return stages
 
 
-def robot_ids(traj: pd.DataFrame, *, robots, max_robots, seed: int, test_fraction: float = 0.3):
-    """Agents the robot replaces: ``all``, ``test`` (last 30 % by first appearance) or a
-    seeded sample of n; at most ``max_robots`` (the first ones in that order)."""
-    first_seen = traj.groupby(S.AGENT_ID)[S.FRAME].min().sort_values(kind="stable")
-    ids = first_seen.index.to_numpy(np.int64)
-    if robots == "all":
-        chosen = ids
-    elif robots == "test":
-        chosen = ids[int(np.floor((1.0 - test_fraction) * ids.size)):]
-    elif isinstance(robots, int) and robots > 0:
-        rng = np.random.default_rng(seed)
-        chosen = np.sort(rng.choice(ids, size=min(robots, ids.size), replace=False))
-    else:
-        raise ConfigError(f"expected 'all', 'test' or a positive integer, got {robots!r}",
-                          key="occlusion.robots")
-    return chosen if max_robots is None else chosen[: int(max_robots)]
-
-
 def _robot_frames(traj: pd.DataFrame, robot_id: int, stride: int) -> np.ndarray:
     frames = np.sort(traj.loc[traj[S.AGENT_ID] == robot_id, S.FRAME].to_numpy())
     return frames[::stride]
@@ -66,16 +49,20 @@ def _robot_frames(traj: pd.DataFrame, robot_id: int, stride: int) -> np.ndarray:
 
 def run(ctx: StageContext) -> dict[str, float]:
     p = ctx.params
-    traj = ingest.load(ctx.input("traj"))
+    sensor = params_of(LidarSensor, p["sensor"], "sensor")
+    traj = io.read_parquet(ctx.input("traj") / io.TRAJECTORIES)
+    with config_keys("occlusion"):
+        robots = choose_robots(traj, robots=p["robots"], max_robots=p["max_robots"],
+                               seed=p["seed"])
     tables = []
-    for rid in robot_ids(traj, robots=p["robots"], max_robots=p["max_robots"], seed=p["seed"]):
-        frames = _robot_frames(traj, int(rid), int(p["frame_stride"]))
-        if frames.size < 2:
-            continue  # a single-sample track has no heading: the robot cannot replace it
-        tables.append(sense_crowd(
-            traj, robot_id=int(rid), body=p["body"], radius_m=p["body_radius_m"],
-            n_rays=p["n_rays"], fov_deg=p["fov_deg"], range_min=p["range_min_m"],
-            range_max=p["range_max_m"], min_hits=p["min_hits"], frames=frames))
+    with progress(total=len(robots), desc=ctx.name, unit="robot") as bar:
+        for rid in robots:
+            bar.update(1)
+            frames = _robot_frames(traj, int(rid), int(p["frame_stride"]))
+            if frames.size < 2:
+                continue  # a single-sample track has no heading: the robot cannot replace it
+            tables.append(sense_crowd(traj, robot_id=int(rid), frames=frames,
+                                      **sensor.sense_kwargs()))
     table = pd.concat(tables, ignore_index=True) if tables else pd.DataFrame()
     table.to_parquet(ctx.out_dir / OCCLUSION, index=False)
     if table.empty:

@@ -17,13 +17,12 @@ from omegaconf import DictConfig
 
 from crowdkit import io, schema as S
 from crowdkit.errors import ConfigError
+from crowdkit.io.plot import plot_scene
 from crowdkit.sim import load_scenario, plot_policy_comparison, write_umans_csv
 from pipelines.config import PROJECT_ROOT, plain
 from pipelines.dag import Stage, StageContext
-from pipelines.stages.ingest import plot_scene
 
 SCENARIOS = PROJECT_ROOT / "crowdkit" / "sim" / "scenarios"
-TRAJECTORIES = "trajectories.parquet"
 
 
 def scenario_path(value: str) -> Path:
@@ -71,7 +70,7 @@ def run_simulate(ctx: StageContext) -> dict[str, float]:
     result = sim.run(n_steps=p["max_steps"])
     traj = result.trajectories
     traj.attrs[S.META_SHA256] = io.sha256_file(ctx.files[0])
-    io.write_parquet(traj, ctx.out_dir / TRAJECTORIES)
+    io.write_parquet(traj, ctx.out_dir / io.TRAJECTORIES)
     if p["write_csv"]:
         write_umans_csv(traj, out_dir=ctx.out_dir / "csv")
     ctx.save_figure(plot_scene(traj, title=ctx.files[0].stem), "trajectories.png")

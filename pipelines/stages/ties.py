@@ -13,15 +13,15 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
-from crowdkit import schema as S
+from crowdkit import io, schema as S
 from crowdkit.ties import plot as tie_plot
-from crowdkit.ties.histogram import TieHistograms, learn_histograms, training_frames
+from crowdkit.ties.histogram import (HISTOGRAMS_NPZ as HISTOGRAMS, TieHistograms, learn_histograms,
+                                     training_frames)
 from crowdkit.ties.ties import TieParams, compute_ties
-from pipelines.config import selected_datasets, stage_params
+from pipelines.config import params_of, selected_datasets, stage_params
 from pipelines.dag import Stage, StageContext
 from pipelines.stages import ingest
 
-HISTOGRAMS = "histograms.npz"
 SUMMARY = "ties_summary.json"
 ENTROPIES = "entropies.csv"
 
@@ -31,10 +31,8 @@ def stage_name(dataset_name: str) -> str:
 
 
 def tie_params(p: dict) -> TieParams:
-    """TieParams from the ``ties`` config group (D4.3 names -> crowdkit.ties names)."""
-    return TieParams(r_max_m=p["r_max_m"], t_c_s=p["t_c_s"], eps_l_m=p["distance_tol_m"],
-                     eps_theta_deg=p["orientation_tol_deg"],
-                     bearing_tol_deg=p["bearing_tol_deg"], window=p["window"])
+    """TieParams from the ``ties`` config group (its names are TieParams' fields)."""
+    return params_of(TieParams, p, "ties", ignore=("train_fraction", "dataset"))
 
 
 def build(cfg: DictConfig) -> list[Stage]:
@@ -54,7 +52,7 @@ def build(cfg: DictConfig) -> list[Stage]:
 
 
 def run(ctx: StageContext) -> dict[str, float]:
-    traj = ingest.load(ctx.input("traj"))
+    traj = io.read_parquet(ctx.input("traj") / io.TRAJECTORIES)
     p = ctx.params
     ties = compute_ties(traj, params=tie_params(p))
     train = training_frames(traj[S.FRAME].to_numpy(), train_fraction=p["train_fraction"])
@@ -110,7 +108,3 @@ def run_summary(ctx: StageContext) -> dict[str, float]:
 def summarize(cfg: DictConfig, results) -> dict[str, float]:
     res = results.get("ties/summary")
     return dict(res.metrics) if res is not None else {}
-
-
-def load_histograms(stage_dir) -> TieHistograms:
-    return TieHistograms.from_npz(stage_dir / HISTOGRAMS)
