@@ -15,16 +15,18 @@ from crowdkit.errors import CrowdkitError
 from pipelines import report
 from pipelines.config import PROJECT_ROOT, plain, require, selected_datasets
 from pipelines.dag import Runner, Stage, StageResult
+from pipelines.headline import Table, metrics_table, result_block
 from pipelines.stages import module
 from pipelines.sweep import record_failure, sweep_parent_run
 from pipelines.tracking import Tracker, flatten, resolve_tracking_uri, run_tags
 
 
+def stages_by_kind(cfg: DictConfig) -> dict[str, list[Stage]]:
+    return {str(kind): module(str(kind)).build(cfg) for kind in require(cfg, "pipeline")}
+
+
 def build_stages(cfg: DictConfig) -> list[Stage]:
-    stages: list[Stage] = []
-    for kind in require(cfg, "pipeline"):
-        stages.extend(module(str(kind)).build(cfg))
-    return stages
+    return [s for stages in stages_by_kind(cfg).values() for s in stages]
 
 
 def print_plan(runner: Runner, stages: list[Stage]) -> None:
@@ -54,8 +56,27 @@ def headline_metrics(cfg: DictConfig, results: dict[str, StageResult]) -> dict[s
     return out
 
 
+def headline_tables(cfg: DictConfig, results: dict[str, StageResult],
+                    by_kind: dict[str, list[Stage]]) -> list[Table]:
+    """Each stage kind's ``headline`` tables, else its ``summarize`` metrics, else its stages'."""
+    tables: list[Table] = []
+    for kind, stages in by_kind.items():
+        mod = module(kind)
+        if hasattr(mod, "headline"):
+            tables += mod.headline(cfg, results)
+            continue
+        summary = mod.summarize(cfg, results) if hasattr(mod, "summarize") else {}
+        if summary:
+            tables.append(metrics_table(kind, summary))
+        else:
+            tables += [metrics_table(s.name, results[s.name].metrics) for s in stages
+                       if s.name in results and results[s.name].metrics]
+    return tables
+
+
 def run(cfg: DictConfig) -> dict[str, StageResult]:
-    stages = build_stages(cfg)
+    by_kind = stages_by_kind(cfg)
+    stages = [s for group in by_kind.values() for s in group]
     runner = Runner(Path(require(cfg, "paths.cache_dir")), force=bool(cfg.force))
     if bool(OmegaConf.select(cfg, "dag.dry_run", default=False)):
         print_plan(runner, stages)
@@ -81,9 +102,10 @@ def run(cfg: DictConfig) -> dict[str, StageResult]:
         results = runner.run(stages)
         tracker.log_parent_metrics(headline_metrics(cfg, results))
         reports_dir = Path(require(cfg, "paths.reports_dir"))
-        report.publish_figures(results, {s.name: s for s in stages}, reports_dir=reports_dir,
-                               experiment_id=tracker.experiment_id,
-                               git_revision=tags["git_revision"])
+        figures = report.publish_figures(results, {s.name: s for s in stages},
+                                         reports_dir=reports_dir,
+                                         experiment_id=tracker.experiment_id,
+                                         git_revision=tags["git_revision"])
         if OmegaConf.select(cfg, "report.index", default=False):
             index = report.write_index(results, reports_dir=reports_dir,
                                        title=f"crowdkit: {cfg.experiment_name}",
@@ -91,7 +113,12 @@ def run(cfg: DictConfig) -> dict[str, StageResult]:
                                        experiment_id=tracker.experiment_id)
             tracker.log_parent_artifact(index)
     n_cached = sum(r.cached for r in results.values())
-    print(f"done: {len(results)} stages, {n_cached} cached; MLflow: {tracker.tracking_uri}")
+    print(f"done: {len(results)} stages, {n_cached} cached\n")
+    print(result_block(headline_tables(cfg, results, by_kind),
+                       figure_dirs=sorted({f.parent for f in figures}),
+                       tracking_uri=tracker.tracking_uri,
+                       ui_url=str(OmegaConf.select(cfg, "report.ui_url")),
+                       experiment=str(cfg.experiment_name)))
     return results
 
 

@@ -24,10 +24,13 @@ def shared_out(tmp_path_factory) -> Path:
 
 
 @pytest.mark.parametrize("name", EXPERIMENTS)
-def test_experiment_runs_in_smoke_mode(name, compose, shared_out, mlflow_uri):
+def test_experiment_runs_in_smoke_mode(name, compose, shared_out, mlflow_uri, capsys):
     cfg = compose([f"+experiment={name}", "+debug=smoke"], out=shared_out)
     results = run(cfg)
     assert results, f"{name} ran no stage"
+    printed = capsys.readouterr().out.rstrip().splitlines()
+    assert printed[-2].startswith("runs:") and any(set(line) == {"-"} for line in printed), \
+        f"{name} printed no headline table"
     client = MlflowClient(mlflow_uri)
     exp = client.get_experiment_by_name(cfg.experiment_name)
     runs = client.search_runs([exp.experiment_id], "tags.debug = 'smoke'",
@@ -79,3 +82,23 @@ def test_hermes_impute_runs_on_any_hermes_file(compose, data_dir, tmp_path):
     res = run(cfg)["impute/my_run"]
     assert res.metrics["robot_frames"] > 0
     assert res.metrics["mse_vanilla_mot"] > 0
+
+
+def test_main_job_ends_with_its_mse_table(compose, shared_out, capsys, mlflow_uri):
+    cfg = compose(["+experiment=hermes_impute", "+debug=smoke"], out=shared_out)
+    res = run(cfg)["impute/hermes_bo_360_090_090"].metrics
+    lines = capsys.readouterr().out.rstrip().splitlines()
+    runs = next(i for i, line in enumerate(lines) if line.startswith("runs:"))
+    assert lines[runs].endswith(f"mlflow ui --backend-store-uri {mlflow_uri}")
+    assert lines[runs + 1].startswith("         then open http://")
+    figures = next(i for i, line in enumerate(lines) if line.startswith("figures:"))
+    assert str(shared_out / "reports" / "figures" / "impute" / "hermes_bo_360_090_090") in \
+        "\n".join(lines[figures:runs])
+    table = lines[:runs]
+    title = max(i for i, line in enumerate(table) if line.startswith("impute/hermes_bo_360_090_090"))
+    assert f"{int(res['robots'])} robots, {int(res['robot_frames'])} robot-frames" in table[title]
+    rows = {line.split()[0]: line.split()[1:] for line in table[title + 3:title + 6]}
+    assert sorted(rows) == ["PCF", "Vanilla-MOT", "ours"]
+    assert float(rows["ours"][0]) == pytest.approx(res["mse_ours"], rel=1e-3)
+    assert float(rows["Vanilla-MOT"][0]) == pytest.approx(res["mse_vanilla_mot"], rel=1e-3)
+    assert float(rows["PCF"][1]) == pytest.approx(100 * res["improvement_pcf_over_vanilla"], abs=0.06)
