@@ -104,6 +104,38 @@ def params_of(cls: type[T], values: Mapping[str, Any], key: str, *,
         raise ConfigError(str(exc), key=key) from exc
 
 
+def _file_stem(pattern: str) -> str:
+    """The stem of a file, or of a glob's folder (``runs/*.txt`` -> ``runs``)."""
+    import glob
+
+    path = Path(pattern)
+    if glob.has_magic(pattern):
+        fixed = [p for p in path.parts if not glob.has_magic(p)]
+        return Path(*fixed).name if fixed else "dataset"
+    return path.stem
+
+
+def name_datasets_after_their_files(cfg: DictConfig) -> DictConfig:
+    """A dataset whose ``path`` is not the file of the shipped dataset it is named after is
+    renamed after its file's stem (``dataset.path=x/myrun.txt`` -> ``myrun``), so a shipped
+    name is never given to another file. Names set to anything else are kept. Returns ``cfg``.
+    """
+    many = OmegaConf.select(cfg, "datasets")
+    nodes = ([f"datasets.{k}" for k in many] if many else
+             ["dataset"] if OmegaConf.select(cfg, "dataset") is not None else [])
+    for prefix in nodes:
+        name = OmegaConf.select(cfg, f"{prefix}.name", default=None)
+        path = OmegaConf.select(cfg, f"{prefix}.path", default=None)
+        shipped = CONF_DIR / "dataset" / f"{name}.yaml"
+        if name is None or path is None or not shipped.is_file():
+            continue
+        ref = OmegaConf.merge({"paths": OmegaConf.select(cfg, "paths")},
+                              {"shipped": OmegaConf.load(shipped)})
+        if Path(str(path)).resolve() != Path(str(ref.shipped.path)).resolve():
+            OmegaConf.update(cfg, f"{prefix}.name", _file_stem(str(path)), force_add=True)
+    return cfg
+
+
 def selected_datasets(cfg: DictConfig, kind: str | None = None) -> list[DictConfig]:
     """The datasets an experiment runs on: ``datasets`` (a mapping) if set, else ``dataset``.
 

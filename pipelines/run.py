@@ -13,7 +13,8 @@ from omegaconf import DictConfig, OmegaConf
 
 from crowdkit.errors import CrowdkitError
 from pipelines import report
-from pipelines.config import PROJECT_ROOT, plain, require, selected_datasets
+from pipelines.config import (PROJECT_ROOT, name_datasets_after_their_files, plain, require,
+                              selected_datasets)
 from pipelines.dag import Runner, Stage, StageResult
 from pipelines.headline import Table, metrics_table, result_block
 from pipelines.stages import module
@@ -75,6 +76,7 @@ def headline_tables(cfg: DictConfig, results: dict[str, StageResult],
 
 
 def run(cfg: DictConfig) -> dict[str, StageResult]:
+    name_datasets_after_their_files(cfg)
     by_kind = stages_by_kind(cfg)
     stages = [s for group in by_kind.values() for s in group]
     runner = Runner(Path(require(cfg, "paths.cache_dir")), force=bool(cfg.force))

@@ -1,6 +1,9 @@
 """Stage ``ingest/<dataset>``: raw recording(s) -> canonical ``trajectories.parquet``.
 
-``dataset.path`` is a file or a glob; each matching file becomes one scene (its stem).
+``dataset.path`` is a file or a glob; each matching file becomes one scene (its stem). A path
+that is not the shipped file of the dataset it is named after renames the dataset after the
+file's stem (pipelines.config.name_datasets_after_their_files); the stage's MLflow run carries
+the dataset name and ``dataset_sha256``, a hash of the files' contents.
 Metrics: rows, agents, frames, duration, mean and 95th-percentile speed, agents per frame and
 the global density (agents per m^2 of the scene's bounding box).
 """
@@ -18,7 +21,7 @@ from crowdkit import io, schema as S
 from crowdkit.io.plot import plot_scene
 from crowdkit.errors import ConfigError
 from pipelines.config import plain, selected_datasets
-from pipelines.dag import Stage, StageContext
+from pipelines.dag import Stage, StageContext, sha256_bytes, sha256_file
 
 
 def stage_name(dataset_name: str) -> str:
@@ -40,9 +43,12 @@ def build(cfg: DictConfig) -> list[Stage]:
             raise ConfigError(f"unknown format '{ds.format}'; known: {sorted(io.FORMATS)}",
                               key="dataset.format")
         params = {k: plain(ds.get(k)) for k in ("name", "format", "fps", "unit")}
-        stages.append(Stage(name=stage_name(ds.name), run=run, params=params,
-                            files=dataset_files(ds), code=("crowdkit.io", "crowdkit.schema"),
-                            tags={"dataset": str(ds.name)}))
+        files = dataset_files(ds)
+        # the content tag tells apart two files given one name (same stem in two folders)
+        content = sha256_bytes("".join(sha256_file(f) for f in files).encode())[:16]
+        stages.append(Stage(name=stage_name(ds.name), run=run, params=params, files=files,
+                            code=("crowdkit.io", "crowdkit.schema"),
+                            tags={"dataset": str(ds.name), "dataset_sha256": content}))
     return stages
 
 

@@ -46,6 +46,41 @@ def test_any_file_ingests_through_dataset_path(compose, tmp_path, data_dir, mlfl
     assert child[0].data.tags["dataset"] == "mine"
 
 
+def test_dataset_path_without_name_is_named_after_the_file(compose, tmp_path, data_dir, mlflow_uri):
+    (tmp_path / "x").mkdir()
+    (tmp_path / "y").mkdir()
+    a, b = tmp_path / "x" / "myrun.txt", tmp_path / "y" / "myrun.txt"
+    shutil.copyfile(data_dir / HERMES, a)
+    shutil.copyfile(data_dir / "hermes/corridor_unidirectional/uo-065-240-240.txt", b)
+    first = run(compose([f"dataset.path={a}", "dataset.format=hermes_txt",
+                         "experiment_name=test_stem"]))
+    second = run(compose([f"dataset.path={b}", "dataset.format=hermes_txt",
+                          "experiment_name=test_stem"]))
+    assert list(first) == ["ingest/myrun"] and list(second) == ["ingest/myrun"]
+    assert first["ingest/myrun"].out_dir != second["ingest/myrun"].out_dir  # two cache entries
+    client = MlflowClient(mlflow_uri)
+    exp = client.get_experiment_by_name("test_stem")
+    runs = client.search_runs([exp.experiment_id])
+    stage_runs = [r for r in runs if "mlflow.parentRunId" in r.data.tags]
+    parents = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
+    assert {r.data.tags["dataset"] for r in stage_runs} == {"myrun"}
+    assert {r.data.tags["datasets"] for r in parents} == {"myrun"}
+    assert {r.data.params["dataset.name"] for r in parents} == {"myrun"}
+    assert len({r.data.tags["dataset_sha256"] for r in stage_runs}) == 2
+
+
+def test_shipped_dataset_and_explicit_names_are_kept(compose, tmp_path, data_dir):
+    from pipelines.config import name_datasets_after_their_files
+
+    cfg = name_datasets_after_their_files(compose(["dataset=eth_univ"]))
+    assert cfg.dataset.name == "eth_univ"
+    moved = name_datasets_after_their_files(compose([f"dataset.path={tmp_path}/runs/*.txt"]))
+    assert moved.dataset.name == "runs"
+    mine = name_datasets_after_their_files(compose([f"dataset.path={tmp_path}/a.txt",
+                                                    "dataset.name=mine"]))
+    assert mine.dataset.name == "mine"
+
+
 def test_second_run_is_cached_and_one_changed_file_reruns_only_it(compose, tmp_path, data_dir):
     a, b, override = _two_datasets(tmp_path, data_dir)
     cfg = compose(["experiment_name=test_cache", *override])
