@@ -63,12 +63,15 @@ def stage_params(cfg: DictConfig, kind: str) -> dict:
 
 @contextmanager
 def config_keys(prefix: str, names: Mapping[str, str] | None = None) -> Iterator[None]:
-    """Re-raise the library's InputError(argument=a) as ConfigError(key=f"{prefix}.{a}")
-    (``names`` maps an argument to its config name where the two differ)."""
+    """Re-raise the library's InputError(argument=a) as ConfigError(key=f"{prefix}.{a}").
+
+    ``names`` (argument -> config name), when given, limits the translation to those
+    arguments: an error about any other argument is not a config error and passes unchanged.
+    """
     try:
         yield
     except InputError as exc:
-        if exc.argument is None:
+        if exc.argument is None or (names is not None and exc.argument not in names):
             raise
         name = (names or {}).get(exc.argument, exc.argument)
         raise ConfigError(str(exc), key=f"{prefix}.{name}" if prefix else name) from exc
@@ -136,8 +139,9 @@ def name_datasets_after_their_files(cfg: DictConfig) -> DictConfig:
     return cfg
 
 
-def selected_datasets(cfg: DictConfig, kind: str | None = None) -> list[DictConfig]:
-    """The datasets an experiment runs on: ``datasets`` (a mapping) if set, else ``dataset``.
+def dataset_nodes(cfg: DictConfig, kind: str | None = None) -> list[tuple[str, DictConfig]]:
+    """(config key, dataset config) of the datasets an experiment runs on: each entry of
+    ``datasets`` (a mapping, keys ``datasets.<id>``) if set, else ``dataset``.
 
     A stage kind may narrow the mapping with ``<kind>.datasets: [name, ...]`` (e.g. imputation
     on two of the datasets whose ties are learned).
@@ -154,4 +158,9 @@ def selected_datasets(cfg: DictConfig, kind: str | None = None) -> list[DictConf
     for prefix, node in nodes:
         for key in ("name", "format", "path"):
             require(cfg, f"{prefix}.{key}")
-    return [node for _, node in nodes]
+    return nodes
+
+
+def selected_datasets(cfg: DictConfig, kind: str | None = None) -> list[DictConfig]:
+    """The dataset configs of :func:`dataset_nodes`."""
+    return [node for _, node in dataset_nodes(cfg, kind)]

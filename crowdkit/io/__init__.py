@@ -23,7 +23,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from crowdkit.errors import ConfigError
+from crowdkit.errors import InputError
 from crowdkit.io import eth_obsmat, hermes_txt, petrack_txt, sgan_txt, ucy_vsp
 from crowdkit.io._common import sha256_file
 from crowdkit.io.export import individual_speed, to_pedpy, write_jupedsim_sqlite
@@ -62,8 +62,8 @@ def read_trajectories(
     try:
         reader = FORMATS[format]
     except (KeyError, TypeError):
-        raise ConfigError(
+        raise InputError(
             f"unknown trajectory format {format!r}; known formats: {', '.join(sorted(FORMATS))}",
-            key="dataset.format",
+            argument="format",
         ) from None
     return reader(path, fps=fps, unit=unit, dataset=dataset, scene=scene, **options)

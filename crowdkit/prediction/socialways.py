@@ -56,7 +56,7 @@ from dataclasses import asdict, dataclass, fields, replace
 import torch
 from torch import nn
 
-from crowdkit.errors import ConfigError
+from crowdkit.errors import InputError
 
 ADVERSARIAL_LOSSES = ("bce", "lsgan")
 NOISE_KINDS = ("normal", "uniform01")
@@ -112,7 +112,7 @@ class SocialWaysConfig:
         }
         for key, ok in checks.items():
             if not ok:
-                raise ConfigError(f"invalid value {getattr(self, key)!r}", key=f"model.{key}")
+                raise InputError(f"invalid value {getattr(self, key)!r}", argument=key)
         # Hydra/JSON give lists; keep the dataclass hashable and comparable.
         object.__setattr__(self, "decoder_fc", tuple(int(x) for x in self.decoder_fc))
         object.__setattr__(self, "betas", tuple(float(x) for x in self.betas))
@@ -138,7 +138,7 @@ class SocialWaysConfig:
         known = {f.name for f in fields(cls)}
         unknown = set(d) - known
         if unknown:
-            raise ConfigError(f"unknown keys {sorted(unknown)}", key="model")
+            raise InputError(f"unknown keys {sorted(unknown)}", argument=sorted(unknown)[0])
         return cls(**d)
 
     def with_(self, **changes) -> SocialWaysConfig:

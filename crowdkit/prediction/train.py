@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from crowdkit.errors import ConfigError, InputError
+from crowdkit.errors import InputError
 from crowdkit.metrics import ade_fde
 from crowdkit.prediction.socialways import SocialWays, SocialWaysConfig, discriminator_loss, generator_loss
 from crowdkit.prediction.windows import WindowSet, neighbour_index
@@ -57,9 +57,9 @@ def resolve_device(device: str) -> torch.device:
     if device == "auto":
         return torch.device("cuda" if torch.cuda.is_available() else "cpu")
     if device not in ("cpu", "cuda"):
-        raise ConfigError(f"device {device!r} is not 'cpu', 'cuda' or 'auto'", key="train.device")
+        raise InputError(f"device {device!r} is not 'cpu', 'cuda' or 'auto'", argument="device")
     if device == "cuda" and not torch.cuda.is_available():
-        raise ConfigError("device 'cuda' requested but CUDA is not available", key="train.device")
+        raise InputError("device 'cuda' requested but CUDA is not available", argument="device")
     return torch.device(device)
 
 
@@ -225,7 +225,8 @@ def train(
             # On the CPU: RNG states must stay CPU byte tensors; load_state_dict moves weights to dev.
             st = torch.load(ckpt / LAST, map_location="cpu", weights_only=True)
             if st["config"] != model_cfg.to_dict() or st["seed"] != seed:
-                raise ConfigError(f"{ckpt / LAST} was written with another config or seed", key="train.checkpoint_dir")
+                raise InputError(f"{ckpt / LAST} was written with another config or seed",
+                                 argument="checkpoint_dir")
             model.load_state_dict(st["model"])
             opt_g.load_state_dict(st["opt_g"])
             opt_d.load_state_dict(st["opt_d"])

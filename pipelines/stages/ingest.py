@@ -20,7 +20,7 @@ from omegaconf import DictConfig
 from crowdkit import io, schema as S
 from crowdkit.io.plot import plot_scene
 from crowdkit.errors import ConfigError
-from pipelines.config import plain, selected_datasets
+from pipelines.config import dataset_nodes, plain
 from pipelines.dag import Stage, StageContext, sha256_bytes, sha256_file
 
 
@@ -28,22 +28,22 @@ def stage_name(dataset_name: str) -> str:
     return f"ingest/{dataset_name}"
 
 
-def dataset_files(ds: DictConfig) -> tuple[Path, ...]:
+def dataset_files(ds: DictConfig, key: str = "dataset") -> tuple[Path, ...]:
     pattern = str(ds.path)
     files = sorted(Path(p) for p in glob.glob(pattern)) if glob.has_magic(pattern) else [Path(pattern)]
     if not files:
-        raise ConfigError(f"no file matches '{pattern}'", key="dataset.path")
+        raise ConfigError(f"no file matches '{pattern}'", key=f"{key}.path")
     return tuple(files)
 
 
 def build(cfg: DictConfig) -> list[Stage]:
     stages = []
-    for ds in selected_datasets(cfg):
+    for key, ds in dataset_nodes(cfg):
         if str(ds.format) not in io.FORMATS:
             raise ConfigError(f"unknown format '{ds.format}'; known: {sorted(io.FORMATS)}",
-                              key="dataset.format")
+                              key=f"{key}.format")
         params = {k: plain(ds.get(k)) for k in ("name", "format", "fps", "unit")}
-        files = dataset_files(ds)
+        files = dataset_files(ds, key)
         # the content tag tells apart two files given one name (same stem in two folders)
         content = sha256_bytes("".join(sha256_file(f) for f in files).encode())[:16]
         stages.append(Stage(name=stage_name(ds.name), run=run, params=params, files=files,

@@ -38,7 +38,7 @@ from crowdkit.prediction import (
     linear_fit,
 )
 from crowdkit.prediction.plot import plot_predictions
-from pipelines.config import PROJECT_ROOT, plain
+from pipelines.config import PROJECT_ROOT, config_keys, plain
 from pipelines.dag import Stage, StageContext
 
 BENCHMARK = "benchmark.npz"
@@ -64,6 +64,8 @@ def build(cfg: DictConfig) -> list[Stage]:
     if p["split"] == "leave_one_out" and p["benchmark"] not in BENCHMARKS:
         raise ConfigError(f"unknown benchmark {p['benchmark']!r}; known: {sorted(BENCHMARKS)}",
                           key="prediction.benchmark")
+    with config_keys("prediction.model_overrides"):
+        model_config(p)  # refuse bad values before anything runs
     bid = benchmark_id(p)
     data = Path(cfg.paths.data_dir) / "eth_ucy_sgan"
     files = tuple(sorted(data.rglob("*.txt")))
@@ -142,9 +144,10 @@ def run_train(ctx: StageContext) -> dict[str, float]:
         for name, value in metrics.items():
             ctx.log_step(name, float(value), int(epoch))
 
-    result = train(cfg, bench, epochs=p["epochs"], iterations=p["iterations"], seed=p["seed"],
-                   checkpoint_dir=ctx.work_dir, device=p["device"], on_epoch=on_epoch,
-                   progress=True)
+    with config_keys("prediction", {"device": "device"}):
+        result = train(cfg, bench, epochs=p["epochs"], iterations=p["iterations"],
+                       seed=p["seed"], checkpoint_dir=ctx.work_dir, device=p["device"],
+                       on_epoch=on_epoch, progress=True)
     torch.save({"config": cfg.to_dict(), "model": result.model.state_dict(),
                 "epoch": result.best_epoch}, ctx.out_dir / BEST)
     ctx.save_json(result.history, HISTORY)

@@ -24,7 +24,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from crowdkit.errors import ConfigError
 from crowdkit.prediction import toy as T
-from pipelines.config import plain
+from pipelines.config import config_keys, plain
 from pipelines.dag import Stage, StageContext
 
 CURVES = "curves.csv"
@@ -50,7 +50,8 @@ def toy_config(cfg: DictConfig) -> dict:
 
 def _check(p: dict) -> None:
     for v in p["variants"]:
-        T.variant_config(v, base=p["base"], **(p.get("model") or {}))  # refuses unknown names/fields
+        with config_keys("toy.model"):  # refuses unknown names/fields
+            T.variant_config(v, base=p["base"], **(p.get("model") or {}))
     if p["real_set"] not in REAL_SETS:
         raise ConfigError(f"{p['real_set']!r} is not one of {REAL_SETS}", key="toy.real_set")
     if not p["variants"] or not p["seeds"]:
@@ -107,10 +108,11 @@ def run(ctx: StageContext) -> dict[str, float]:
     threads = torch.get_num_threads()
     torch.set_num_threads(int(p["torch_threads"]))  # small models: more threads only add overhead
     try:
-        res = T.train_toy(model_cfg, toy, iterations=int(p["iterations"]), eval_every=int(p["eval_every"]),
-                          seed=int(p["seed"]), real=_real_set(toy, p), n_fake=int(p["n_fake"]),
-                          eval_seed=int(p["eval_seed"]), metric=p["metric"], scale=float(p["scale"]),
-                          device=p["device"], on_eval=log)
+        with config_keys("toy", {"device": "device"}):
+            res = T.train_toy(model_cfg, toy, iterations=int(p["iterations"]), eval_every=int(p["eval_every"]),
+                              seed=int(p["seed"]), real=_real_set(toy, p), n_fake=int(p["n_fake"]),
+                              eval_seed=int(p["eval_seed"]), metric=p["metric"],
+                              scale=float(p["scale"]), device=p["device"], on_eval=log)
     finally:
         torch.set_num_threads(threads)
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from crowdkit.errors import ConfigError, TrajectoryFormatError, UnitError
+from crowdkit.errors import InputError, TrajectoryFormatError, UnitError
 from crowdkit.io import FORMATS, read_trajectories
 
 from .conftest import DATA, write
@@ -139,9 +139,9 @@ def test_missing_file(tmp_path, fmt):
 
 
 def test_unknown_format():
-    with pytest.raises(ConfigError) as info:
+    with pytest.raises(InputError) as info:  # the library names its argument, not a config key
         read_trajectories(DATA / "eth" / "seq_eth" / "obsmat.txt", format="obsmat")
-    assert info.value.key == "dataset.format"
+    assert info.value.argument == "format"
     for name in FORMATS:
         assert name in str(info.value)
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import torch
 
-from crowdkit.errors import ConfigError
+from crowdkit.errors import InputError
 from crowdkit.prediction.socialways import (
     SocialWays,
     SocialWaysConfig,
@@ -131,5 +131,6 @@ def test_d43_sizes_and_reference_preset():
 @pytest.mark.parametrize("bad", [dict(adversarial_loss="hinge"), dict(variety_k=1), dict(noise="cauchy"),
                                  dict(code_size=40, code_from_noise=True, noise_size=32)])
 def test_bad_config_is_config_error(bad):
-    with pytest.raises(ConfigError):
+    with pytest.raises(InputError) as err:  # names the field; pipelines maps it to its config key
         SocialWaysConfig(**bad)
+    assert err.value.argument in bad

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import torch
 
-from crowdkit.errors import ConfigError, InputError
+from crowdkit.errors import InputError
 from crowdkit.prediction.socialways import SocialWaysConfig
 from crowdkit.prediction.train import LAST, batch_indices, load_model, predict, train
 
@@ -84,7 +84,7 @@ def test_resume_mid_epoch_by_iterations(data, tmp_path):
 
 def test_checkpoint_of_another_config_is_refused(data, tmp_path):
     train(SMALL, data, iterations=1, seed=0, checkpoint_dir=tmp_path, progress=False, val_k=2)
-    with pytest.raises(ConfigError):
+    with pytest.raises(InputError, match="another config or seed"):
         train(SMALL.with_(lr_g=5e-4), data, iterations=2, seed=0, checkpoint_dir=tmp_path, progress=False)
 
 
@@ -93,8 +93,9 @@ def test_bad_arguments(data):
         train(SMALL, data, seed=0, progress=False)
     with pytest.raises(InputError):
         train(SMALL.with_(n_pred=8), data, iterations=1, progress=False)
-    with pytest.raises(ConfigError):
+    with pytest.raises(InputError) as err:
         train(SMALL, data, iterations=1, device="tpu", progress=False)
+    assert err.value.argument == "device"
 
 
 def test_toy_usage_without_neighbours():
