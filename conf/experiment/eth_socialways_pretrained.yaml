@@ -5,4 +5,4 @@
 experiment_name: eth_socialways_pretrained
 pipeline: [prediction]
 prediction:
-  pretrained: models/socialways/{benchmark}.pt
+  pretrained: ${paths.models_dir}/socialways/{benchmark}.pt

@@ -22,7 +22,7 @@ occlusion:
 impute:
   datasets: [hermes_bo_360_090_090, eth_univ]
 prediction:
-  pretrained: models/socialways/{benchmark}.pt   # the shipped weights; prediction.pretrained=null trains
+  pretrained: ${paths.models_dir}/socialways/{benchmark}.pt   # the shipped weights; prediction.pretrained=null trains
 sim:
   compare_policies: [Dutra, Karamouzas, Moussaid, ORCA, PLEdestrians, PowerLaw, RVO, SocialForces]
 toy:

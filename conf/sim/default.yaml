@@ -1,7 +1,7 @@
 # The UMANS-style simulator (crowdkit.sim). Scenario files follow UMANS's XML format.
-scenario: crowdkit/sim/scenarios/Circle25-ORCA.xml   # a path, absolute or relative to the project root
+scenario: ${paths.scenarios_dir}/Circle25-ORCA.xml   # a path (a relative one: to the working directory)
 max_steps: null           # null: the scenario's end_time / delta_time
 write_csv: true           # also write UMANS's output_<id>.csv files
 threads: 1
-compare_base: Circle25    # Figure 27: <compare_base>-<Policy>.xml of crowdkit/sim/scenarios/
+compare_base: Circle25    # Figure 27: <compare_base>-<Policy>.xml of paths.scenarios_dir
 compare_policies: []      # e.g. [Dutra, Karamouzas, Moussaid, ORCA, PLEdestrians, PowerLaw, RVO, SocialForces]

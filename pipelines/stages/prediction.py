@@ -38,7 +38,7 @@ from crowdkit.prediction import (
     linear_fit,
 )
 from crowdkit.prediction.plot import plot_predictions
-from pipelines.config import PROJECT_ROOT, config_keys, plain
+from pipelines.config import config_keys, plain, stage_params
 from pipelines.dag import Stage, StageContext
 
 BENCHMARK = "benchmark.npz"
@@ -53,11 +53,11 @@ def benchmark_id(p: dict) -> str:
 
 
 def dataset_names(cfg: DictConfig) -> list[str]:
-    return [f"eth_ucy:{benchmark_id(plain(cfg.prediction))}"]
+    return [f"eth_ucy:{benchmark_id(stage_params(cfg, 'prediction'))}"]
 
 
 def build(cfg: DictConfig) -> list[Stage]:
-    p = plain(cfg.prediction)
+    p = stage_params(cfg, "prediction")
     if p["split"] not in ("leave_one_out", "temporal"):
         raise ConfigError(f"expected leave_one_out or temporal, got {p['split']!r}",
                           key="prediction.split")
@@ -90,7 +90,6 @@ def build(cfg: DictConfig) -> list[Stage]:
                    "plot_samples": p["plot_samples"], "seed": int(cfg.seed)}
     if p["pretrained"]:
         weights = Path(str(p["pretrained"]).format(benchmark=bid))
-        weights = weights if weights.is_absolute() else PROJECT_ROOT / weights
         if not weights.is_file():
             raise ConfigError(f"no file {weights}", key="prediction.pretrained")
         model_stage = Stage(f"pretrained/{bid}", run_pretrained, files=(weights,), tags=tags)

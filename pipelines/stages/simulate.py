@@ -1,7 +1,7 @@
 """Stages ``simulate/<scenario>`` and ``policies/<base>``: the UMANS-style simulator (D4.3 3.3).
 
-simulate: runs one UMANS XML scenario (``sim.scenario``: a path, absolute or relative to the
-project root) with the run's seed; writes the canonical ``trajectories.parquet`` (dataset
+simulate: runs one UMANS XML scenario (``sim.scenario``: a path; the shipped ones are under
+``paths.scenarios_dir``) with the run's seed; writes the canonical ``trajectories.parquet`` (dataset
 "umans", so every downstream stage accepts it), the UMANS CSV files under ``csv/`` when
 ``sim.write_csv``, a trajectory plot, and logs agents, steps, overlaps, mean speed, time to goal,
 wall time and agent-steps per second.
@@ -19,15 +19,11 @@ from crowdkit import io, schema as S
 from crowdkit.errors import ConfigError
 from crowdkit.io.plot import plot_scene
 from crowdkit.sim import load_scenario, plot_policy_comparison, write_umans_csv
-from pipelines.config import PROJECT_ROOT, plain
+from pipelines.config import require, stage_params
 from pipelines.dag import Stage, StageContext
-
-SCENARIOS = PROJECT_ROOT / "crowdkit" / "sim" / "scenarios"
-
 
 def scenario_path(value: str) -> Path:
     path = Path(value)
-    path = path if path.is_absolute() else PROJECT_ROOT / path
     if not path.is_file():
         raise ConfigError(f"no scenario file '{path}'", key="sim.scenario")
     return path
@@ -43,7 +39,8 @@ def dataset_names(cfg: DictConfig) -> list[str]:
 
 
 def build(cfg: DictConfig) -> list[Stage]:
-    p = plain(cfg.sim)
+    p = stage_params(cfg, "sim")
+    scenarios = Path(require(cfg, "paths.scenarios_dir"))
     path = scenario_path(p["scenario"])
     params = {"scenario": path.name, "seed": int(cfg.seed), "max_steps": p["max_steps"],
               "write_csv": p["write_csv"], "threads": p["threads"]}
@@ -51,7 +48,7 @@ def build(cfg: DictConfig) -> list[Stage]:
                     files=(path, *[f for f in _xml_files(path.parent) if f != path]),
                     code=("crowdkit.sim",), tags={"dataset": f"umans:{path.stem}"})]
     if p["compare_policies"]:
-        files = tuple(SCENARIOS / f"{p['compare_base']}-{pol}.xml" for pol in p["compare_policies"])
+        files = tuple(scenarios / f"{p['compare_base']}-{pol}.xml" for pol in p["compare_policies"])
         for f in files:
             if not f.is_file():
                 raise ConfigError(f"no shipped scenario '{f.name}'", key="sim.compare_policies")
@@ -59,7 +56,7 @@ def build(cfg: DictConfig) -> list[Stage]:
             f"policies/{p['compare_base']}", run_policies,
             params={"base": p["compare_base"], "policies": list(p["compare_policies"]),
                     "seed": int(cfg.seed), "max_steps": p["max_steps"]},
-            files=files + _xml_files(SCENARIOS / "policies"), code=("crowdkit.sim",),
+            files=files + _xml_files(scenarios / "policies"), code=("crowdkit.sim",),
             tags={"dataset": f"umans:{p['compare_base']}"}))
     return stages
 

@@ -24,7 +24,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from crowdkit.errors import ConfigError
 from crowdkit.prediction import toy as T
-from pipelines.config import config_keys, plain
+from pipelines.config import config_keys, stage_params
 from pipelines.dag import Stage, StageContext
 
 CURVES = "curves.csv"
@@ -45,7 +45,7 @@ def toy_config(cfg: DictConfig) -> dict:
     """The ``toy`` config as plain values."""
     if OmegaConf.select(cfg, "toy") is None:
         raise ConfigError("missing; add `- toy: default` to the defaults or +toy=default", key="toy")
-    return plain(cfg.toy)
+    return stage_params(cfg, "toy")
 
 
 def _check(p: dict) -> None:
