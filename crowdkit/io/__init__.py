@@ -12,7 +12,9 @@ hermes_txt      HERMES ``id frame x y z`` (cm, 16 fps)                        he
 petrack_txt     Jülich/PeTrack files with ``#`` headers (fps, units)          petrack_txt
 ==============  ============================================================  ==========
 
-Every reader returns rows sorted by (agent_id, frame) with the dtypes of
+The four columnar formats are rows of ``crowdkit.io._common.LAYOUTS`` read by one skeleton,
+``read_columns``; each module adds only its frame-rate and unit rule. Every reader returns rows
+sorted by (agent_id, frame) with the dtypes of
 ``crowdkit.schema.DTYPES`` and sets ``attrs`` fps, dt_s, source, sha256, reader_version.
 """
 

@@ -1,6 +1,9 @@
 """Shared machinery of the trajectory readers: bytes in, canonical table out.
 
-Every reader follows the same path, so that each rule is written once:
+Every reader follows the same path, so that each rule is written once. The columnar formats
+share one skeleton, ``read_columns``: a format is a row of ``LAYOUTS`` (which column holds the
+frame, the id, x, y, and optionally the file's velocities and z) plus its rule for the frame
+rate and unit; ucy_vsp (splines, not rows) parses its own way and joins at step 3.
 
 1. ``load_bytes``: read the whole file once (a missing file is a TrajectoryFormatError naming it);
    the same bytes are hashed (sha256) and parsed, so the file is read a single time.
@@ -33,7 +36,8 @@ from __future__ import annotations
 
 import hashlib
 import io
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -549,3 +553,80 @@ def resolve_fps_unit(
             path=path, line=1,
         )
     return float(fps_out), unit_out
+
+
+# --------------------------------------------------------------------------- columnar formats
+
+@dataclass(frozen=True)
+class ColumnLayout:
+    """Where a whitespace-separated format keeps each quantity (0-based column indices).
+
+    ``ncols``: the row width (or the allowed widths); ``vx``/``vy``: the file's own velocities,
+    if any; ``z``: a height column kept as ``z`` in metres when the row has it; ``what`` names the
+    columns in error messages.
+    """
+
+    ncols: int | tuple[int, ...]
+    frame: int
+    agent_id: int
+    x: int
+    y: int
+    vx: int | None = None
+    vy: int | None = None
+    z: int | None = None
+    what: str = "columns"
+
+
+LAYOUTS: dict[str, ColumnLayout] = {
+    "eth_obsmat": ColumnLayout(8, frame=0, agent_id=1, x=2, y=4, vx=5, vy=7,
+                               what="columns (frame id x z y vx vz vy)"),
+    "sgan_txt": ColumnLayout(4, frame=0, agent_id=1, x=2, y=3, what="columns (frame id x y)"),
+    "hermes_txt": ColumnLayout(5, frame=1, agent_id=0, x=2, y=3, z=4,
+                               what="columns (id frame x y z)"),
+    "petrack_txt": ColumnLayout((5, 4), frame=1, agent_id=0, x=2, y=3, z=4,
+                                what="columns (id frame x y [z])"),
+}
+
+# (path, bytes) -> (fps, unit); fps None: fps = nominal frame step x ``fps_per_step``
+RateRule = Callable[[Path, bytes], tuple[float | None, str]]
+
+
+def read_columns(
+    path: str | Path,
+    *,
+    format: str,
+    rate: RateRule,
+    dataset: str,
+    scene: str | None,
+    reader_version: str,
+    check_units: bool = True,
+    file_velocities: bool = True,
+    fps_per_step: float | None = None,
+) -> pd.DataFrame:
+    """The columnar reader: load, the format's fps/unit rule, parse by ``LAYOUTS[format]``,
+    metres, then ``build_table`` (sort, duplicates, t, velocities, unit check, attrs)."""
+    layout = LAYOUTS[format]
+    p, data = load_bytes(path)
+    fps, unit = rate(p, data)
+    k = unit_factor(unit, path=p)
+    a = parse_numeric_table(data, path=p, ncols=layout.ncols, what=layout.what)
+    frame = as_int_column(a[:, layout.frame], name="frame", path=p, data=data)
+    agent_id = as_int_column(a[:, layout.agent_id], name="id", path=p, data=data)
+    step = None
+    if fps is None:
+        if fps_per_step is None:
+            raise InputError(f"{format}: no frame rate rule for {p}")
+        order = sort_order(agent_id, frame)
+        f, i = (frame, agent_id) if order is None else (frame[order], agent_id[order])
+        step = nominal_step(i, f)
+        fps = step * fps_per_step
+    has_v = file_velocities and layout.vx is not None and layout.vy is not None
+    has_z = layout.z is not None and a.shape[1] > layout.z
+    return build_table(
+        path=p, data=data, frame=frame, agent_id=agent_id,
+        x_m=a[:, layout.x] * k, y_m=a[:, layout.y] * k,
+        vx=a[:, layout.vx] * k if has_v else None, vy=a[:, layout.vy] * k if has_v else None,
+        extra={schema.Z: a[:, layout.z] * k} if has_z else None,
+        fps=fps, step=step, unit=unit, dataset=dataset, scene=scene or default_scene(p),
+        reader_version=reader_version, check_units=check_units,
+    )

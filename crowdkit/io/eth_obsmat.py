@@ -48,38 +48,17 @@ def read(
     check_units: bool = True,
 ) -> pd.DataFrame:
     """Read an obsmat file into the canonical table; fps inferred as frame step x annotation_hz."""
-    p, data = c.load_bytes(path)
-    if velocities not in VELOCITY_SOURCES:
-        raise InputError(f"velocities={velocities!r} for {p} is not one of {VELOCITY_SOURCES}")
-    unit_eff = unit or DEFAULT_UNIT
-    k = c.unit_factor(unit_eff, path=p)
-    a = c.parse_numeric_table(
-        data, path=p, ncols=8, what="columns (frame id x z y vx vz vy)"
-    )
-    frame = c.as_int_column(a[:, 0], name="frame", path=p, data=data)
-    agent_id = c.as_int_column(a[:, 1], name="id", path=p, data=data)
-    if fps is None:
-        order = c.sort_order(agent_id, frame)
-        f, i = (frame, agent_id) if order is None else (frame[order], agent_id[order])
-        step = c.nominal_step(i, f)
-        fps_eff = step * c.check_positive(annotation_hz, name="annotation_hz", path=p)
-    else:
-        fps_eff = c.check_positive(fps, name="fps", path=p)
-        step = None
-    return c.build_table(
-        path=p,
-        data=data,
-        frame=frame,
-        agent_id=agent_id,
-        x_m=a[:, 2] * k,
-        y_m=a[:, 4] * k,
-        vx=a[:, 5] * k if velocities == "file" else None,
-        vy=a[:, 7] * k if velocities == "file" else None,
-        fps=fps_eff,
-        step=step,
-        unit=unit_eff,
-        dataset=dataset or DEFAULT_DATASET,
-        scene=scene or c.default_scene(p),
-        reader_version=READER_VERSION,
-        check_units=check_units,
-    )
+
+    def rate(p: Path, data: bytes) -> tuple[float | None, str]:
+        if velocities not in VELOCITY_SOURCES:
+            raise InputError(f"velocities={velocities!r} for {p} is not one of {VELOCITY_SOURCES}",
+                             argument="velocities")
+        return (None if fps is None else c.check_positive(fps, name="fps", path=p),
+                unit or DEFAULT_UNIT)
+
+    return c.read_columns(
+        path, format=FORMAT, rate=rate, dataset=dataset or DEFAULT_DATASET, scene=scene,
+        reader_version=READER_VERSION, check_units=check_units,
+        file_velocities=velocities == "file",
+        fps_per_step=None if fps is not None else c.check_positive(
+            annotation_hz, name="annotation_hz", path=Path(path)))

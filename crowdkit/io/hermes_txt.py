@@ -21,7 +21,6 @@ from pathlib import Path
 
 import pandas as pd
 
-from crowdkit import schema
 from crowdkit.io import _common as c
 
 FORMAT = "hermes_txt"
@@ -41,28 +40,15 @@ def read(
     check_units: bool = True,
 ) -> pd.DataFrame:
     """Read a HERMES ``id frame x y z`` file into the canonical table (metres, t = frame / fps)."""
-    p, data = c.load_bytes(path)
-    facts = c.parse_hash_header(data)
-    fps_eff, unit_eff = c.resolve_fps_unit(
-        facts,
-        fps=DEFAULT_FPS if fps is None and facts.fps is None else fps,
-        unit=DEFAULT_UNIT if unit is None and facts.unit is None else unit,
-        path=p,
-    )
-    k = c.unit_factor(unit_eff, path=p)
-    a = c.parse_numeric_table(data, path=p, ncols=5, what="columns (id frame x y z)")
-    return c.build_table(
-        path=p,
-        data=data,
-        frame=c.as_int_column(a[:, 1], name="frame", path=p, data=data),
-        agent_id=c.as_int_column(a[:, 0], name="id", path=p, data=data),
-        x_m=a[:, 2] * k,
-        y_m=a[:, 3] * k,
-        extra={schema.Z: a[:, 4] * k},
-        fps=fps_eff,
-        unit=unit_eff,
-        dataset=dataset or DEFAULT_DATASET,
-        scene=scene or c.default_scene(p),
-        reader_version=READER_VERSION,
-        check_units=check_units,
-    )
+
+    def rate(p: Path, data: bytes) -> tuple[float, str]:
+        facts = c.parse_hash_header(data)
+        return c.resolve_fps_unit(
+            facts,
+            fps=DEFAULT_FPS if fps is None and facts.fps is None else fps,
+            unit=DEFAULT_UNIT if unit is None and facts.unit is None else unit,
+            path=p,
+        )
+
+    return c.read_columns(path, format=FORMAT, rate=rate, dataset=dataset or DEFAULT_DATASET,
+                          scene=scene, reader_version=READER_VERSION, check_units=check_units)

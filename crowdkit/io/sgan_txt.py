@@ -52,29 +52,17 @@ def read(
     check_units: bool = True,
 ) -> pd.DataFrame:
     """Read a Social-GAN ``frame id x y`` file into the canonical table (t = frame / fps)."""
-    p, data = c.load_bytes(path)
-    if time not in TIME_CONVENTIONS:
-        raise InputError(f"time={time!r} for {p} is not one of {TIME_CONVENTIONS}")
-    if fps is not None and time == "physical":
-        raise InputError(f"give either fps= or time='physical' for {p}, not both")
-    if fps is not None:
-        fps_eff = c.check_positive(fps, name="fps", path=p)
-    else:
-        fps_eff = physical_fps(p) if time == "physical" else NOMINAL_FPS
-    unit_eff = unit or DEFAULT_UNIT
-    k = c.unit_factor(unit_eff, path=p)
-    a = c.parse_numeric_table(data, path=p, ncols=4, what="columns (frame id x y)")
-    return c.build_table(
-        path=p,
-        data=data,
-        frame=c.as_int_column(a[:, 0], name="frame", path=p, data=data),
-        agent_id=c.as_int_column(a[:, 1], name="id", path=p, data=data),
-        x_m=a[:, 2] * k,
-        y_m=a[:, 3] * k,
-        fps=fps_eff,
-        unit=unit_eff,
-        dataset=dataset or DEFAULT_DATASET,
-        scene=scene or c.default_scene(p),
-        reader_version=READER_VERSION,
-        check_units=check_units,
-    )
+
+    def rate(p: Path, data: bytes) -> tuple[float, str]:
+        if time not in TIME_CONVENTIONS:
+            raise InputError(f"time={time!r} for {p} is not one of {TIME_CONVENTIONS}",
+                             argument="time")
+        if fps is not None and time == "physical":
+            raise InputError(f"give either fps= or time='physical' for {p}, not both",
+                             argument="fps")
+        if fps is not None:
+            return c.check_positive(fps, name="fps", path=p), unit or DEFAULT_UNIT
+        return (physical_fps(p) if time == "physical" else NOMINAL_FPS), unit or DEFAULT_UNIT
+
+    return c.read_columns(path, format=FORMAT, rate=rate, dataset=dataset or DEFAULT_DATASET,
+                          scene=scene, reader_version=READER_VERSION, check_units=check_units)
