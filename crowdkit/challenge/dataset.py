@@ -188,8 +188,12 @@ def _by_frame(df: pd.DataFrame, radii: dict[int, float], n_frames: int):
     return [(xy[a:b], v[a:b], r[a:b]) for a, b in zip(cut[:-1], cut[1:])]
 
 
-def _lidar(traj: pd.DataFrame, segs: np.ndarray, every: int, torus) -> dict[str, np.ndarray]:
+def _lidar(traj: pd.DataFrame, segs: np.ndarray, every: int, torus,
+           sensor=None) -> dict[str, np.ndarray]:
     from crowdkit.sensing.lidar import lidar_scan
+    from crowdkit.sensing.robot import LidarSensor
+
+    sensor = sensor or LidarSensor()  # its rays and range; pedestrians are circles of its radius
 
     rob = traj[traj[S.IS_ROBOT]].sort_values(S.FRAME)
     ppl = traj[~traj[S.IS_ROBOT]]
@@ -204,7 +208,10 @@ def _lidar(traj: pd.DataFrame, segs: np.ndarray, every: int, torus) -> dict[str,
             size = np.asarray(torus)
             c = o + (c - o) - size * np.round((c - o) / size)
         scan = lidar_scan(origin=o, heading=float(np.arctan2(row["dir_y"], row["dir_x"])),
-                          centers=c, segments=segs if len(segs) else None)
+                          centers=c, segments=segs if len(segs) else None,
+                          radii=sensor.body_radius_m, n_rays=sensor.n_rays,
+                          fov_deg=sensor.fov_deg, range_min=sensor.range_min_m,
+                          range_max=sensor.range_max_m)
         frames.append(f)
         ranges.append(scan.ranges.astype(np.float32))
         kinds.append(scan.hit_kind.astype(np.int32))
@@ -213,11 +220,11 @@ def _lidar(traj: pd.DataFrame, segs: np.ndarray, every: int, torus) -> dict[str,
 
 
 def run_scenario(sc: ChallengeScenario, controller: Controller, *, seed: int = 0,
-                 lidar_every: int = 0) -> Episode:
+                 lidar_every: int = 0, sensor=None) -> Episode:
     """Run ``controller`` in the concrete scenario ``sc`` (see the module docstring).
 
-    ``lidar_every`` > 0 adds a robot LiDAR scan (crowdkit.sensing, 720 rays, 8 m) every that
-    many frames.
+    ``lidar_every`` > 0 adds a robot LiDAR scan every that many frames, with ``sensor`` (a
+    crowdkit.sensing.LidarSensor; default 720 rays, 8 m, 0.25 m circles).
     """
     if not isinstance(controller, Controller):
         raise InputError(f"controller must be a crowdkit.challenge Controller, got {controller!r}")
@@ -267,19 +274,20 @@ def run_scenario(sc: ChallengeScenario, controller: Controller, *, seed: int = 0
                         segments=segs, torus=sc.torus, baseline=base_tab)
     m["n_people"] = float(len(radii))
     m["n_frames"] = float(n + 1)
-    scans = _lidar(traj, segs, lidar_every, sc.torus) if lidar_every > 0 else None
+    scans = _lidar(traj, segs, lidar_every, sc.torus, sensor) if lidar_every > 0 else None
     return Episode(scenario_id=sc.id, controller=controller.name, seed=seed, trajectories=traj,
                    metrics=m, scans=scans)
 
 
 def run_episode(spec: EpisodeSpec, controller: Controller, *, seed: int | None = None,
-                lidar_every: int = 0) -> Episode:
+                lidar_every: int = 0, sensor=None) -> Episode:
     """Build ``spec`` (with ``seed``, default ``spec.seed``) and run ``controller`` in it."""
     if not isinstance(spec, EpisodeSpec):
         raise InputError(f"spec must be an EpisodeSpec, got {type(spec).__name__}")
     if seed is not None:
         spec = dataclasses.replace(spec, seed=int(seed))
-    return run_scenario(build_scenario(spec), controller, seed=spec.seed, lidar_every=lidar_every)
+    return run_scenario(build_scenario(spec), controller, seed=spec.seed, lidar_every=lidar_every,
+                        sensor=sensor)
 
 
 def episode_id(spec: EpisodeSpec, controller: Controller) -> str:
@@ -287,11 +295,11 @@ def episode_id(spec: EpisodeSpec, controller: Controller) -> str:
 
 
 def _run_one(spec: EpisodeSpec, controller: Controller, out_dir: str | None,
-             lidar_every: int) -> dict:
+             lidar_every: int, sensor=None) -> dict:
     from crowdkit.io import write_parquet
 
     t0 = time.perf_counter()
-    ep = run_episode(spec, controller, lidar_every=lidar_every)
+    ep = run_episode(spec, controller, lidar_every=lidar_every, sensor=sensor)
     eid = episode_id(spec, controller)
     if out_dir is not None:
         out = Path(out_dir)
@@ -308,11 +316,13 @@ def _run_one(spec: EpisodeSpec, controller: Controller, out_dir: str | None,
 
 def run_grid(grid: ChallengeGrid | Sequence[EpisodeSpec], controllers: Sequence[Controller] |
              Mapping[str, Controller], *, workers: int = 1, out_dir: str | Path | None = None,
-             lidar_every: int = 0, mp_context: str = "spawn") -> pd.DataFrame:
+             lidar_every: int = 0, mp_context: str = "spawn", sensor=None,
+             on_episode=None) -> pd.DataFrame:
     """Every scenario × controller; one row of metrics per episode, sorted by episode id.
 
     ``out_dir``: one canonical Parquet per episode (``<scenario>__<controller>.parquet``, plus
-    ``.lidar.npz`` with ``lidar_every``). ``workers`` > 1 runs episodes in a process pool
+    ``.lidar.npz`` with ``lidar_every``, scanned with ``sensor``); ``on_episode()`` is called
+    after each episode (a progress bar). ``workers`` > 1 runs episodes in a process pool
     (``mp_context`` "spawn" or "forkserver"; fork is unsafe with OpenMP); results depend only on each episode's seed, not on
     ``workers``. ``wall_time_s`` is the only column that varies between runs.
     """
@@ -332,13 +342,20 @@ def run_grid(grid: ChallengeGrid | Sequence[EpisodeSpec], controllers: Sequence[
         out_dir = str(out_dir)
     jobs = [(s, c) for s in specs for c in ctrls]
     if workers == 1:
-        rows = [_run_one(s, c, out_dir, lidar_every) for s, c in jobs]
+        rows = []
+        for s, c in jobs:
+            rows.append(_run_one(s, c, out_dir, lidar_every, sensor))
+            if on_episode is not None:
+                on_episode()
     else:
         # no "fork": the simulator's numba kernels run on GNU OpenMP, which aborts a forked child
         if mp_context not in ("spawn", "forkserver"):
             raise InputError(f"mp_context must be 'spawn' or 'forkserver', got {mp_context!r}")
         with cf.ProcessPoolExecutor(max_workers=workers,
                                     mp_context=mp.get_context(mp_context)) as pool:
-            futs = [pool.submit(_run_one, s, c, out_dir, lidar_every) for s, c in jobs]
+            futs = [pool.submit(_run_one, s, c, out_dir, lidar_every, sensor) for s, c in jobs]
+            for _ in cf.as_completed(futs):
+                if on_episode is not None:
+                    on_episode()
             rows = [f.result() for f in futs]
     return pd.DataFrame(rows).sort_values("episode", kind="stable").reset_index(drop=True)

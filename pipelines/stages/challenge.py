@@ -13,8 +13,10 @@ from omegaconf import DictConfig
 
 from crowdkit.challenge import (ChallengeGrid, make_controller, plot_energetic_profile,
                                 plot_general_profile, profile_table, run_grid)
-from pipelines.config import stage_params
+from crowdkit.sensing.robot import LidarSensor
+from pipelines.config import params_of, stage_params
 from pipelines.dag import Stage, StageContext
+from pipelines.progress import progress
 
 METRICS = "metrics.csv"
 PROFILES = "profiles.csv"
@@ -38,6 +40,9 @@ def _grid(p: dict) -> ChallengeGrid:
 
 def build(cfg: DictConfig) -> list[Stage]:
     p = stage_params(cfg, "challenge")
+    if p["lidar_every"]:  # the robot's LiDAR is the shared `sensor` group
+        p["sensor"] = stage_params(cfg, "sensor")
+        params_of(LidarSensor, p["sensor"], "sensor")
     _grid(p)  # refuse bad values before anything runs
     for name in p["controllers"]:
         make_controller(name)
@@ -49,8 +54,13 @@ def build(cfg: DictConfig) -> list[Stage]:
 def run(ctx: StageContext) -> dict[str, float]:
     p = ctx.params
     controllers = [make_controller(name) for name in p["controllers"]]
-    table = run_grid(_grid(p), controllers, workers=p["workers"],
-                     out_dir=ctx.out_dir / "episodes", lidar_every=p["lidar_every"])
+    sensor = params_of(LidarSensor, p["sensor"], "sensor") if "sensor" in p else None
+    grid = _grid(p)
+    with progress(total=len(grid.episodes()) * len(controllers), desc=ctx.name,
+                  unit="episode") as bar:
+        table = run_grid(grid, controllers, workers=p["workers"],
+                         out_dir=ctx.out_dir / "episodes", lidar_every=p["lidar_every"],
+                         sensor=sensor, on_episode=lambda: bar.update(1))
     # wall_time_s is the one column that differs between identical runs: keep outputs exact
     table.drop(columns=["wall_time_s"], errors="ignore").to_csv(ctx.out_dir / METRICS,
                                                                 index=False, float_format="%.6g")

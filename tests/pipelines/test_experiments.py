@@ -6,6 +6,7 @@ import json
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 from mlflow.tracking import MlflowClient
@@ -102,3 +103,14 @@ def test_main_job_ends_with_its_mse_table(compose, shared_out, capsys, mlflow_ur
     assert float(rows["ours"][0]) == pytest.approx(res["mse_ours"], rel=1e-3)
     assert float(rows["Vanilla-MOT"][0]) == pytest.approx(res["mse_vanilla_mot"], rel=1e-3)
     assert float(rows["PCF"][1]) == pytest.approx(100 * res["improvement_pcf_over_vanilla"], abs=0.06)
+
+
+def test_challenge_lidar_uses_the_shared_sensor_group(compose, shared_out):
+    cfg = compose(["+experiment=umans_challenge", "+debug=smoke", "challenge.lidar_every=10",
+                   "challenge.controllers=[straight]", "sensor.n_rays=90", "sensor.range_max_m=5.0"],
+                  out=shared_out)
+    res = next(r for n, r in run(cfg).items() if n.startswith("challenge/"))
+    scans = sorted((res.out_dir / "episodes").glob("*.lidar.npz"))
+    assert scans
+    with np.load(scans[0]) as z:
+        assert z["ranges"].shape[1] == 90 and z["ranges"].max() <= 5.0 + 1e-6
