@@ -60,3 +60,22 @@ def test_communities_from_ties_two_groups():
     np.testing.assert_allclose(vk, [[1, 0], [-1, 0]], atol=1e-9)
     with pytest.raises(InputError, match="lacks columns"):
         strong_pairs(pd.DataFrame({"frame": [1]}), frame=1)
+
+
+def test_strong_pairs_by_frame_matches_strong_pairs_of_each_frame(data_dir):
+    from crowdkit.io import read_trajectories
+    from crowdkit.ties import strong_pairs_by_frame
+
+    traj = read_trajectories(data_dir / "hermes" / "corridor_bidirectional" / "bo-360-050-050.txt",
+                             format="hermes_txt")
+    traj = traj[traj["frame"] < traj["frame"].min() + 80]
+    ties = compute_ties(traj)
+    by_frame = strong_pairs_by_frame(ties)
+    assert by_frame and all(p.shape[1] == 2 and p.dtype == np.int64 for p in by_frame.values())
+    for f in ties["frame"].unique():
+        want = strong_pairs(ties, frame=int(f))
+        got = by_frame.get(int(f), np.empty((0, 2), np.int64))
+        assert sorted(map(tuple, got)) == sorted(map(tuple, want))
+    with pytest.raises(InputError) as err:
+        strong_pairs_by_frame(pd.DataFrame({"frame": [0]}))
+    assert err.value.argument == "ties"
