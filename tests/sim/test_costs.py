@@ -64,7 +64,7 @@ def test_power_law_head_on():
 
 def test_orca_half_plane_solution_and_cost():
     ctx = make_ctx([[0, 0], [2, 0]], [[1, 0], [-1, 0]], [[1, 0], [-1, 0]], rad=0.25)
-    f = REGISTRY["ORCA"]()
+    f = REGISTRY["ORCA"](perturbation=0.0)
     # right leg d = (-0.96825, 0.25); u = (-0.125, -0.48412); point = v + u/2; v_p lies on the
     # wrong side by exactly 0.25 and projects onto the point itself
     leg = math.sqrt(4 - 0.25)
@@ -76,6 +76,35 @@ def test_orca_half_plane_solution_and_cost():
     np.testing.assert_allclose(c, [[0.25 + 2 * 1.6, 0.25]], atol=1e-6)
     alone = make_ctx([[0, 0], [20, 0]], [[1, 0], [0, 0]], [[3, 0], [0, 0]], radius=30)
     np.testing.assert_allclose(f.global_minimum(alone, SEL0), [[1.6, 0.0]])  # clamped to v_max
+    # the default symmetry-breaking draw: within ε of v*, and none for an agent alone
+    d = REGISTRY["ORCA"]()
+    assert d.perturbation_mps == 0.01 and REGISTRY["ORCA"](umans_bugs=True).perturbation_mps == 0.0
+    shift = np.linalg.norm(d.global_minimum(ctx, SEL0) - [[0.9375, -0.2420615]])
+    assert 0.0 < shift <= 0.01
+    np.testing.assert_allclose(d.global_minimum(alone, SEL0), [[1.6, 0.0]])
+
+
+def test_orca_lines_in_distance_order_and_umans_overlap_arithmetic():
+    from crowdkit.sim.costs.orca import _orca_lines
+
+    # three neighbours listed far, near, middle: the half-planes come nearest first
+    ctx = make_ctx([[0, 0], [4, 0], [0, 1], [-2, 0]], np.zeros((4, 2)), np.zeros((4, 2)))
+    lines = np.empty((3, 4))
+    n = _orca_lines(0, ctx.vel, ctx.rad, ctx.indptr, ctx.nbr, ctx.rel, 25.0, 5.0, 0.1, lines, 0, False)
+    assert n == 3
+    # at rest each line is perpendicular to the neighbour direction; (d_y, −d_x) points at the
+    # neighbour (the forbidden side)
+    normals = np.stack([lines[:, 3], -lines[:, 2]], axis=1)
+    np.testing.assert_allclose(normals, [[0, 1], [-1, 0], [1, 0]], atol=1e-12)
+    # overlapping pair at rest 0.5 m apart (R = 0.6): w = −p/Δt = (−5, 0)
+    ov = make_ctx([[0, 0], [0.5, 0]], np.zeros((2, 2)), np.zeros((2, 2)))
+    rvo2, umans = np.empty((1, 4)), np.empty((1, 4))
+    _orca_lines(0, ov.vel, ov.rad, ov.indptr, ov.nbr, ov.rel, 25.0, 5.0, 0.1, rvo2, 0, False)
+    _orca_lines(0, ov.vel, ov.rad, ov.indptr, ov.nbr, ov.rel, 25.0, 5.0, 0.1, umans, 0, True)
+    # RVO2: u = (R/Δt − |w|) ŵ = (6 − 5)(−1, 0), point u/2, unit direction (0, 1)
+    np.testing.assert_allclose(rvo2, [[-0.5, 0.0, 0.0, 1.0]], atol=1e-12)
+    # UMANS: |w|² = 25 for |w|: u = (6 − 25) w/25 = (3.8, 0), direction (0, 1/5)
+    np.testing.assert_allclose(umans, [[1.9, 0.0, 0.0, 0.2]], atol=1e-12)
 
 
 def test_rvo_cost():

@@ -52,21 +52,35 @@ def test_circle10_policies_reach_goals(policy, max_events, max_overlap):
     spec = load_scenario_spec(SCEN / f"Circle10-{policy}.xml")
     sc = dataclasses.replace(spec, end_time_s=40.0)
     m = Simulation(sc).run().metrics
-    if policy != "ORCA":  # UMANS's ORCA (range 5 m) closes into a ring standstill, as RVO2 does
-        assert m["reached_goal"] == 10
+    assert m["reached_goal"] == 10
     assert m["overlap_events"] <= max_events
     assert m["max_overlap_m"] <= max_overlap
 
 
-def test_orca_default_overlaps_and_deadlocks_like_umans():
-    # UMANS's settings: the infeasible-case LP only minimises the largest violation, then a_max
-    # clips the result; the dense centre of Circle25 overlaps by several cm (RVO2 too, ≈ 7 cm),
-    # and with range 5 m the ten agents of Circle10 close into a ring and stop (RVO2 too)
-    m = Simulation(load_scenario_spec(SCEN / "Circle25-ORCA.xml")).run().metrics
-    assert m["reached_goal"] == 25
-    assert m["max_overlap_m"] > 0.03
-    m10 = Simulation(load_scenario_spec(SCEN / "Circle10-ORCA.xml")).run().metrics
-    assert m10["reached_goal"] == 0 and m10["max_overlap_m"] <= 0.01
+@pytest.mark.parametrize("n", [10, 25, 50])
+def test_orca_circles_reach_goals_within_umans_end_time(n):
+    # UMANS's policy (range 5 m, τ 5 s, global) run to UMANS's end_time of 100 s
+    spec = dataclasses.replace(load_scenario_spec(SCEN / f"Circle{n}-ORCA.xml"), end_time_s=100.0)
+    sim = Simulation(spec)
+    m = sim.run().metrics
+    assert m["reached_goal"] == n
+    assert np.nanmax(sim.reach_time) < 60.0
+    # the infeasible-case LP only minimises the largest violation, then a_max clips the result:
+    # the dense centre of the larger circles overlaps by several cm (RVO2 too, ≈ 7 cm)
+    assert m["max_overlap_m"] < (0.01 if n == 10 else 0.25)
+
+
+def test_orca_without_perturbation_keeps_the_circle10_ring():
+    # RVO2's arithmetic alone (ε = 0): the ten agents close into a ring around the centre and
+    # stay there, which is why the default adds the symmetry-breaking draw
+    spec = load_scenario_spec(SCEN / "Circle10-ORCA.xml")
+    pol = spec.policies[0]
+    pol = dataclasses.replace(pol, costs=(dataclasses.replace(pol.costs[0], perturbation=0.0),))
+    sim = Simulation(dataclasses.replace(spec, policies={0: pol}, end_time_s=60.0))
+    m = sim.run().metrics
+    assert m["reached_goal"] == 0
+    r = np.linalg.norm(sim.pos, axis=1)
+    assert np.all((r > 0.9) & (r < 1.05)) and np.abs(sim.vel).max() < 1e-3
 
 
 @pytest.mark.parametrize("n", [10, 25, 50])

@@ -7,19 +7,34 @@ ORCA_ij = {v : (v − (v_c + u/2)) · n ≥ 0}. The new velocity solves the line
 
     v* = argmin_{v ∈ ∩_j ORCA_ij, ‖v‖ ≤ v_max} ‖v − v_p‖
 
-(incremental 2D LP; when infeasible, the 3D LP minimises the largest violation), written here
-from the paper's construction. ``global`` optimisation returns v*; as a cost for sampling or
-gradients, C(v) = ‖v − v_p‖ inside all half-planes and (max violation + 2 v_max) outside (UMANS).
-Obstacles are ignored, as in UMANS.
+as RVO2 (and UMANS's copy of it) solve it: the half-planes in order of increasing neighbour
+distance, the incremental 2D LP (linearProgram1/2), and when it is infeasible the 3D LP
+(linearProgram3) that minimises the largest violation from the line where the 2D LP failed.
+``global`` optimisation returns v*; as a cost for sampling or gradients, C(v) = ‖v − v_p‖ inside
+all half-planes and (max violation + 2 v_max) outside (UMANS). Obstacles are ignored, as in UMANS.
 
-Behaviour in dense crowds (measured on our Circle scenarios, default settings = UMANS's): the LP
-is infeasible for most agents in the crowded centre, and RVO2's fallback only minimises the
-largest violation over all half-planes, so disks do overlap (Circle25: ≈ 7 cm in RVO2 itself,
-10 cm here where UMANS's a_max clamp and contact forces come on top); with ``range`` 5 m every
-agent of Circle10 reacts to all others from the start, and the ring closes into a standstill
-(RVO2 deadlocks there too). Overlap-free runs: the simulation's ``prevent_overlaps`` option, and
-a shorter ``range`` (2 m) against the Circle10 ring deadlock (``policies/ORCA-ShortRange.xml``,
-``Circle{10,25,50}-ORCA-ShortRange.xml``).
+Symmetry breaking (``perturbation`` ε, default 0.01 m/s; not in RVO2's or UMANS's solver): every
+agent with at least one neighbour in range adds a seeded draw, uniform in the disk of radius ε,
+to v*. Reason, measured on Circle10 (range 5 m, τ 5 s, our jitter of 1–2 cm): the ten agents
+slow down together and close into a touching ring around the centre, where each v* sits on a
+vertex of its half-planes at ≈ 0 — RVO2's arithmetic (ours without ε) stays there for the whole
+100 s. Perturbing v_p, RVO2's own remedy in its Blocks example, changes nothing (v* stays on the
+vertex, tried up to 0.1 m/s and fixed 10° offsets); perturbing the velocity the neighbours
+see breaks the tie of which side each pair passes on: with ε = 0.01 m/s every agent of
+Circle10/25/50 reaches its goal (last at 10–14, 17–21, 33–41 s over seeds 0–3). UMANS itself
+gets out of the ring late (last arrival ≈ 88 s) through single-precision rounding and its
+overlap arithmetic below, which a double-precision engine cannot reproduce bit for bit.
+
+UMANS difference, reproduced with ``umans_bugs=True`` (then ε defaults to 0): for an already
+overlapping pair UMANS uses the squared length |w|² where RVO2 uses |w| (w = v_i − v_j − p/Δt),
+so the line's direction is not a unit vector and its point moves by ½(R/Δt − |w|²) w/|w|²:
+overlapping neighbours constrain far less than in RVO2.
+
+Dense crowds (measured on our Circle scenarios): the LP is infeasible for many agents in the
+crowded centre, and the fallback only minimises the largest violation, so disks do overlap
+(Circle25: ≈ 7 cm in RVO2 itself, up to ≈ 10 cm here where UMANS's a_max clamp and contact forces
+come on top). Overlap-free runs: the simulation's ``prevent_overlaps`` option; a shorter
+``range`` (2 m, ``policies/ORCA-ShortRange.xml``) also avoids the ring without ε.
 """
 
 from __future__ import annotations
@@ -34,6 +49,7 @@ from crowdkit.sim._jit import kernel
 from crowdkit.sim.costs._base import CostFunction
 
 _EPS = 1e-5
+PERTURBATION_MPS = 0.01
 
 
 @njit(cache=True)
@@ -42,19 +58,37 @@ def _det(ax, ay, bx, by):
 
 
 @njit(cache=True)
-def _orca_lines(i, vel, rad, indptr, nbr, rel, range2, time_horizon, dt, lines, cnt):
+def _orca_lines(i, vel, rad, indptr, nbr, rel, range2, time_horizon, dt, lines, cnt, umans):
     """Append the half-planes of agent i (horizon ``time_horizon``) to ``lines`` from row ``cnt``.
 
-    A row is (point_x, point_y, dir_x, dir_y); the feasible side is left of dir. Returns the new
-    row count. Overlapping pairs use the step Δt as horizon (they must separate within one step).
+    A row is (point_x, point_y, dir_x, dir_y); the feasible side is left of dir. Rows come in
+    order of increasing distance (RVO2's sorted neighbour list, UMANS's sorted k-d tree query),
+    the order in which the incremental LP meets them. Returns the new row count. Overlapping
+    pairs use the step Δt as horizon (they must separate within one step); with ``umans``,
+    UMANS's arithmetic there (|w|² where RVO2 has |w|, see the module docstring).
     """
     inv_th = 1.0 / time_horizon
+    m = indptr[i + 1] - indptr[i]
+    order = np.empty(m, dtype=np.int64)
+    key = np.empty(m)
+    c = 0
     for k in range(indptr[i], indptr[i + 1]):
+        d2 = rel[k, 0] * rel[k, 0] + rel[k, 1] * rel[k, 1]
+        if d2 > range2:
+            continue
+        q = c  # insertion sort by distance, stable for ties (few neighbours)
+        while q > 0 and key[q - 1] > d2:
+            key[q] = key[q - 1]
+            order[q] = order[q - 1]
+            q -= 1
+        key[q] = d2
+        order[q] = k
+        c += 1
+    for q in range(c):
+        k = order[q]
         px = rel[k, 0]
         py = rel[k, 1]
-        dist2 = px * px + py * py
-        if dist2 > range2:
-            continue
+        dist2 = key[q]
         j = nbr[k]
         vx = vel[i, 0] - vel[j, 0]
         vy = vel[i, 1] - vel[j, 1]
@@ -92,6 +126,8 @@ def _orca_lines(i, vel, rad, indptr, nbr, rel, range2, time_horizon, dt, lines, 
             wl = math.sqrt(wx * wx + wy * wy)
             if wl < 1e-12:
                 continue
+            if umans:  # UMANS takes the squared length |w|² for |w| here
+                wl = wl * wl
             ux_ = wx / wl
             uy_ = wy / wl
             dx = uy_
@@ -216,8 +252,10 @@ def solve_orca(lines, vmax, ox, oy, proj):
 
 
 @kernel
-def _global(sel, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt):
+def _global(sel, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, umans):
+    """v* of agents ``sel`` and their number of half-planes (neighbours within range)."""
     out = np.zeros((sel.shape[0], 2))
+    count = np.zeros(sel.shape[0], dtype=np.int64)
     # one scratch table for all agents: agent i owns rows indptr[i]:indptr[i+1] (thread-safe)
     lines_all = np.empty((indptr[-1], 4))
     proj_all = np.empty((indptr[-1], 4))
@@ -225,20 +263,21 @@ def _global(sel, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt):
         i = sel[ii]
         lines = lines_all[indptr[i]:indptr[i + 1]]
         proj = proj_all[indptr[i]:indptr[i + 1]]
-        cnt = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt, lines, 0)
+        cnt = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt, lines, 0, umans)
         rx, ry = solve_orca(lines[:cnt], vmax[i], vpref[i, 0], vpref[i, 1], proj)
         out[ii, 0] = rx
         out[ii, 1] = ry
-    return out
+        count[ii] = cnt
+    return out, count
 
 
 @kernel
-def _cost(sel, cand, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt):
+def _cost(sel, cand, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, umans):
     out = np.empty((sel.shape[0], cand.shape[1]))
     for ii in prange(sel.shape[0]):
         i = sel[ii]
         lines = np.empty((indptr[i + 1] - indptr[i], 4))
-        n = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt, lines, 0)
+        n = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt, lines, 0, umans)
         for s in range(cand.shape[1]):
             vx = cand[ii, s, 0]
             vy = cand[ii, s, 1]
@@ -255,13 +294,30 @@ def _cost(sel, cand, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt):
 @dataclass(frozen=True)
 class ORCA(CostFunction):
     timeHorizon: float = 5.0
+    perturbation: float = -1.0  # ε in m/s; < 0: PERTURBATION_MPS, or 0 with umans_bugs
     name = "ORCA"
 
     def cost(self, ctx, sel, cand):
         return _cost(sel, np.ascontiguousarray(cand, dtype=np.float64), ctx.vel, ctx.vpref,
                      ctx.rad, ctx.max_speed, ctx.indptr, ctx.nbr, ctx.rel, self.range ** 2,
-                     self.timeHorizon, ctx.dt)
+                     self.timeHorizon, ctx.dt, self.umans_bugs)
+
+    @property
+    def perturbation_mps(self) -> float:
+        """The symmetry-breaking ε (m/s) in effect."""
+        if self.perturbation >= 0.0:
+            return self.perturbation
+        return 0.0 if self.umans_bugs else PERTURBATION_MPS
 
     def global_minimum(self, ctx, sel):
-        return _global(sel, ctx.vel, ctx.vpref, ctx.rad, ctx.max_speed, ctx.indptr, ctx.nbr,
-                       ctx.rel, self.range ** 2, self.timeHorizon, ctx.dt)
+        v, count = _global(sel, ctx.vel, ctx.vpref, ctx.rad, ctx.max_speed, ctx.indptr, ctx.nbr,
+                           ctx.rel, self.range ** 2, self.timeHorizon, ctx.dt, self.umans_bugs)
+        eps = self.perturbation_mps
+        if eps > 0.0 and sel.size:
+            # uniform in the disk of radius ε, drawn for every agent (a fixed stream per step)
+            ang = ctx.rng.uniform(0.0, 2.0 * math.pi, sel.size)
+            mag = eps * np.sqrt(ctx.rng.uniform(0.0, 1.0, sel.size))
+            on = (count > 0) & np.any(ctx.vpref[sel] != 0.0, axis=1)
+            v[on, 0] += mag[on] * np.cos(ang[on])
+            v[on, 1] += mag[on] * np.sin(ang[on])
+        return v
