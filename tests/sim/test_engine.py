@@ -155,3 +155,18 @@ def test_grid_neighbours_match_brute_force(toric):
         got = nbr[indptr[i]:indptr[i + 1]]
         assert sorted(got) == list(np.flatnonzero(close[i]))
         np.testing.assert_allclose(rel[indptr[i]:indptr[i + 1]], d[i, got])
+
+
+def test_dutra_exact_head_on_both_reach_their_goals():
+    # the shipped 1to1-180Degrees-Dutra: exactly head-on on y = 0; the sideways central
+    # difference is 0 by symmetry, the ridge rule turns the agents counterclockwise (UMANS's
+    # run: both at their goals at 8.8 s)
+    sim = load_scenario(SCEN / "1to1-180Degrees-Dutra.xml")
+    res = sim.run()
+    assert res.metrics["reached_goal"] == 2 and np.all(sim.reach_time < 12.0)
+    assert res.metrics["max_overlap_m"] <= 0.0
+    df = res.trajectories
+    a0, a1 = (df[df[S.AGENT_ID] == k] for k in (0, 1))
+    assert a0[S.X].min() > -5.0 and a1[S.X].max() < 5.0  # never walks away from its goal
+    np.testing.assert_allclose(a0[S.Y].to_numpy(), -a1[S.Y].to_numpy(), atol=1e-9)  # point symmetry
+    assert a0[S.Y].abs().max() > 0.3  # they pass each other sideways

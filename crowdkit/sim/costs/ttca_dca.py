@@ -12,7 +12,13 @@ p = (x_j − x_i)·(1 − (r_i + r_j)/‖x_j − x_i‖) (gap between the disks)
 
 The weight w_j stands in for the number of pixels neighbour j covers in the original rendering.
 Gradient: the default central difference of this cost (UMANS's analytic (angle, speed) gradient is
-documented there as not the paper's, so it is not used). No obstacles (as UMANS).
+documented there as not the paper's, so it is not used), except on the ridge of the angle term:
+when v is exactly opposite to v_p (α = π, e.g. after the symmetric head-on of
+1to1-180Degrees, where both agents back away from each other), the central difference across
+the ridge is 0 sideways and the agent would walk away from its goal for ever; there the lateral
+component is the one-sided difference towards turning counterclockwise (UMANS's signed-angle
+convention, whose analytic gradient is not 0 there either), so the agent turns back. No
+obstacles (as UMANS).
 Defaults (UMANS names): sigmaTtca 1, sigmaDca 0.3, sigmaAngle_goal 2, sigmaSpeed_goal 2, range 5.
 
 UMANS difference, reproduced with ``umans_bugs=True``: UMANS also adds
@@ -30,7 +36,7 @@ from numba import prange
 
 from crowdkit.sim._jit import kernel
 from crowdkit.sim._geometry import angle_below, angle_between
-from crowdkit.sim.costs._base import CostFunction
+from crowdkit.sim.costs._base import FD_DELTA, CostFunction
 
 VIEW_HALF = math.pi / 2.0
 # angle ≤ π/2 ⇔ angle < nextafter(π/2): lets angle_below decide "> VIEW_HALF" exactly
@@ -106,3 +112,18 @@ class TtcaDca(CostFunction):
         return _cost(sel, np.ascontiguousarray(cand, dtype=np.float64), *ctx.kernel_args(),
                      self.range ** 2, self.sigmaTtca, self.sigmaDca, self.sigmaAngle_goal,
                      self.sigmaSpeed_goal, self.umans_bugs)
+
+    def gradient(self, ctx, sel):
+        g = super().gradient(ctx, sel)
+        v = ctx.vel[sel]
+        vp = ctx.vpref[sel]
+        nv = np.linalg.norm(v, axis=1)
+        cross = v[:, 0] * vp[:, 1] - v[:, 1] * vp[:, 0]
+        dot = np.einsum("nk,nk->n", v, vp)
+        ridge = np.flatnonzero((nv > 0) & (dot < 0) & (np.abs(cross) <= 1e-12 * nv * np.abs(dot)))
+        if ridge.size:  # α = π: one-sided difference towards a counterclockwise turn
+            n = np.stack([-v[ridge, 1], v[ridge, 0]], axis=1) / nv[ridge, None]
+            c = self.cost(ctx, sel[ridge], np.stack([v[ridge], v[ridge] + FD_DELTA * n], axis=1))
+            gn = (c[:, 1] - c[:, 0]) / FD_DELTA
+            g[ridge] += (gn - np.einsum("nk,nk->n", g[ridge], n))[:, None] * n
+        return g
