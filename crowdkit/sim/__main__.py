@@ -5,10 +5,11 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+import warnings
 
 from crowdkit.errors import CrowdkitError
 from crowdkit.sim.output import write_parquet, write_umans_csv
-from crowdkit.sim.scenario import load_scenario
+from crowdkit.sim.scenario import UmansFileWarning, load_scenario
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -23,6 +24,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--prevent-overlaps", action="store_true",
                     help="project velocities so no new agent overlap arises (not in UMANS)")
     ns = ap.parse_args(argv)
+    with warnings.catch_warnings():  # e.g. a UMANS file that is not well-formed XML
+        warnings.simplefilter("always", UmansFileWarning)
+        warnings.showwarning = lambda message, *_a, **_k: print(f"warning: {message}", file=sys.stderr)
+        return _run(ns)
+
+
+def _run(ns: argparse.Namespace) -> int:
     try:
         t0 = time.perf_counter()
         sim = load_scenario(ns.input, seed=ns.seed, threads=ns.threads, umans_bugs=ns.umans_bugs,

@@ -8,23 +8,35 @@
     </Simulation>
 
 or a file holding only ``<configPath path=".."/>``. ``file=`` and ``path=`` are relative to the
-including file. Parsing goes through ``defusedxml``'s SAX parser (entity declarations and external
-references are refused: no billion laughs, no XXE) with a locator, so every error names the file,
-element and line. Unlike UMANS, which warns and goes on, an unknown element, attribute, cost
-function or parameter, a bad value or a missing include is a :class:`ScenarioError`.
+including file. Parsing goes through ``defusedxml``'s SAX parser (document type declarations,
+entities and external references are refused: no billion laughs, no XXE) with a locator, so every
+error names the file, element and line. Unlike UMANS, which warns and goes on, an unknown element,
+attribute, cost function or parameter, a bad value or a missing include is a :class:`ScenarioError`.
+
+UMANS reads its files with TinyXML-2, which also takes two kinds of files that are not
+well-formed XML, and real UMANS files have both: several top-level elements (e.g. a self-closed
+``<Simulation .../>`` before ``<Agents>``; TinyXML's ``FirstChildElement("Agents")`` takes the
+first element of the wanted name) and comments holding ``--`` (``<!------------>``; TinyXML ends a
+comment at the first ``-->``). When the strict parse fails, a pre-pass rewrites exactly these two
+things (the comment's dashes become spaces; the top-level elements get a common parent; line
+numbers are kept), emits a :class:`UmansFileWarning` naming the file and line, and parses again
+with the same defused parser; anything else stays an error.
 Accepted extras: ``mass`` and ``<color r g b/>`` on agents (MIT snapshot; ignored by the engine).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import io
+import re
+import warnings
 import xml.sax
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import defusedxml.sax
 import numpy as np
 from defusedxml import DefusedXmlException
+from defusedxml.expatreader import DefusedExpatParser
 
 from crowdkit.errors import InputError, ScenarioError
 from crowdkit.sim.costs import REGISTRY
@@ -67,29 +79,103 @@ class _Builder(xml.sax.ContentHandler):
         self.stack.pop()
 
 
-def _parse(path: Path) -> _Node:
+class UmansFileWarning(UserWarning):
+    """A file that is not well-formed XML but that UMANS reads, read as UMANS reads it."""
+
+
+_WRAPPER = "crowdkit-umans-top-level"
+_COMMENT = re.compile(rb"<!--(.*?)-->", re.S)
+_DECLARATION = re.compile(rb"\A(\xef\xbb\xbf)?\s*<\?xml[^>]*\?>")
+
+
+def _line_of(data: bytes, offset: int) -> int:
+    return data.count(b"\n", 0, offset) + 1
+
+
+def _umans_tolerant(data: bytes, path: Path) -> tuple[bytes, list[str]]:
+    """The two TinyXML tolerances (module docstring) as a rewrite of the bytes, with the notes
+    to warn about; the bytes come back unchanged when neither applies."""
+    notes: list[str] = []
+
+    def fix_comment(m: re.Match) -> bytes:
+        body = m.group(1)
+        if b"--" not in body and not body.endswith(b"-"):
+            return m.group(0)
+        notes.append(f"{path}:{_line_of(data, m.start())}: comment with '--' inside, not allowed "
+                     "in XML; read as a comment, as UMANS (TinyXML) does")
+        return b"<!--" + body.replace(b"-", b" ") + b"-->"
+
+    out = _COMMENT.sub(fix_comment, data)
+    tops = _top_level_elements(out)
+    if len(tops) > 1 and b"<!DOCTYPE" not in _COMMENT.sub(b"", out):
+        decl = _DECLARATION.match(out)
+        cut = decl.end() if decl else 0
+        out = out[:cut] + f"<{_WRAPPER}>".encode() + out[cut:] + f"</{_WRAPPER}>".encode()
+        listed = ", ".join(f"<{t}> (line {ln})" for t, ln in tops)
+        notes.append(f"{path}:{tops[1][1]}: {len(tops)} top-level elements, XML allows one: "
+                     f"{listed}; UMANS (TinyXML) takes the first of the name it looks for")
+    return out, notes
+
+
+def _top_level_elements(data: bytes) -> list[tuple[str, int]]:
+    """(tag, line) of the elements at depth 0, by a plain scan (comments already well-formed)."""
+    tops, depth, k = [], 0, 0
+    tag = re.compile(rb"<(/?)([A-Za-z_][\w.:-]*)[^>]*?(/?)>|<!--.*?-->|<\?.*?\?>|<!\[CDATA\[.*?\]\]>", re.S)
+    for m in tag.finditer(data, k):
+        if m.group(2) is None:
+            continue
+        closing, name, empty = m.group(1), m.group(2).decode("utf-8", "replace"), m.group(3)
+        if closing:
+            depth -= 1
+            continue
+        if depth == 0:
+            tops.append((name, _line_of(data, m.start())))
+        if not empty:
+            depth += 1
+    return tops
+
+
+def _sax(data: bytes, path: Path) -> _Builder:
+    builder = _Builder(path)
+    parser = DefusedExpatParser(forbid_dtd=True, forbid_entities=True, forbid_external=True)
+    parser.setFeature(xml.sax.handler.feature_external_ges, False)
+    parser.setFeature(xml.sax.handler.feature_external_pes, False)
+    parser.setContentHandler(builder)
+    parser.parse(io.BytesIO(data))
+    return builder
+
+
+def _parse(path: Path, want: tuple[str, ...] = ()) -> _Node:
+    """The root element of ``path``; for a file with several top-level elements (UMANS
+    tolerance), the first whose tag is in ``want``, else the first."""
     try:
         data = path.read_bytes()
     except OSError as exc:
         raise ScenarioError(f"cannot read file: {exc.strerror or exc}", path=path) from exc
-    builder = _Builder(path)
-    parser = defusedxml.sax.make_parser()
-    parser.setFeature(xml.sax.handler.feature_external_ges, False)
-    parser.setFeature(xml.sax.handler.feature_external_pes, False)
-    parser.setContentHandler(builder)
     try:
-        import io
-
-        parser.parse(io.BytesIO(data))
+        try:
+            builder = _sax(data, path)
+        except xml.sax.SAXParseException:
+            fixed, notes = _umans_tolerant(data, path)
+            if fixed == data:
+                raise
+            builder = _sax(fixed, path)  # what is still wrong is reported with its line
+            for note in notes:
+                warnings.warn(note, UmansFileWarning, stacklevel=2)
     except DefusedXmlException as exc:
         raise ScenarioError(f"refused hostile XML ({type(exc).__name__}: {exc})", path=path,
                             line=getattr(exc, "lineno", None)) from exc
     except xml.sax.SAXParseException as exc:
         raise ScenarioError(f"not well-formed XML: {exc.getMessage()}", path=path,
                             line=exc.getLineNumber()) from exc
-    if builder.root is None:
+    root = builder.root
+    if root is None:
         raise ScenarioError("empty XML document", path=path)
-    return builder.root
+    if root.tag == _WRAPPER:
+        if not root.children:
+            raise ScenarioError("empty XML document", path=path)
+        root = next((c for c in root.children if c.tag in want), root.children[0])
+    return root
 
 
 # -- attribute helpers -----------------------------------------------------------------------
@@ -165,7 +251,7 @@ def _block(node: _Node, tag: str, depth: int) -> _Node:
         raise node.error(f"included file not found: {node.attrib['file']} (resolved to {inc})")
     if depth > _MAX_INCLUDE_DEPTH:
         raise node.error("too many nested includes")
-    root = _parse(inc)
+    root = _parse(inc, (tag,))
     if root.tag != tag:
         raise root.error(f"included file must have root <{tag}>")
     return _block(root, tag, depth + 1)
@@ -269,7 +355,7 @@ def _obstacle(node: _Node) -> np.ndarray:
 def load_scenario_spec(path: str | Path, *, umans_bugs: bool = False) -> Scenario:
     """Parse a UMANS scenario file into a :class:`Scenario` (no simulation state)."""
     path = Path(path).resolve()
-    root = _parse(path)
+    root = _parse(path, ("Simulation", "configPath"))
     for _ in range(_MAX_INCLUDE_DEPTH):
         if root.tag != "configPath":
             break
@@ -279,7 +365,7 @@ def load_scenario_spec(path: str | Path, *, umans_bugs: bool = False) -> Scenari
         target = (root.path.parent / root.attrib["path"]).resolve()
         if not target.is_file():
             raise root.error(f"configPath target not found: {root.attrib['path']} (resolved to {target})")
-        root = _parse(target)
+        root = _parse(target, ("Simulation", "configPath"))
     if root.tag != "Simulation":
         raise root.error("root element must be <Simulation> or <configPath>")
     _check_attrs(root, ("delta_time", "end_time"))

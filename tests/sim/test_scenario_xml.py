@@ -120,3 +120,59 @@ def test_policy_comparison_figure():
     visible = [ax for ax in fig.axes if ax.get_visible()]
     assert [ax.get_title() for ax in visible] == names
     assert all(len(ax.lines) == 4 for ax in visible)  # 2 agents × (path + end dot)
+
+
+AGENTS_UMANS_STYLE = """<?xml version="1.0" encoding="utf-8"?>
+<!------------------------------------->
+<Simulation delta_time="0.1" end_time="1"/>
+<Agents>
+  <!-- two agents --->
+  <Agent rad="0.3"><pos x="0" y="0"/><goal x="5" y="0"/><Policy id="0"/></Agent>
+  <Agent rad="0.3"><pos x="0" y="2"/><goal x="5" y="2"/><Policy id="0"/></Agent>
+</Agents>
+"""
+
+
+def test_umans_tolerances_load_with_warnings_naming_file_and_line(tmp_path, capsys):
+    # what TinyXML reads and XML does not: dash-run comments and several top-level elements
+    agents = _write(tmp_path, AGENTS_UMANS_STYLE, "agents.xml")
+    scen = _write(tmp_path, GOOD.replace(GOOD[GOOD.index("  <Agents>"):GOOD.index("</Simulation>")],
+                                         '  <Agents file="agents.xml"/>\n'))
+    with pytest.warns(UserWarning) as rec:
+        sc = load_scenario_spec(scen)
+    assert len(sc.agents) == 2 and sc.agents[1].position == (0.0, 2.0)
+    msgs = sorted(str(w.message) for w in rec)
+    assert len(msgs) == 3
+    assert msgs[0].startswith(f"{agents}:2: comment with '--'")
+    assert msgs[1].startswith(f"{agents}:4: 2 top-level elements")
+    assert "<Simulation> (line 3), <Agents> (line 4)" in msgs[1]
+    assert msgs[2].startswith(f"{agents}:5: comment with '--'")
+    # the main file itself may have the same tolerances; the CLI runs it
+    main_text = "<!---- UMANS scenario ---->\n" + GOOD.replace("<?xml version=\"1.0\"?>\n", "") + "<Extra/>\n"
+    scen2 = _write(tmp_path, main_text, "main.xml")
+    capsys.readouterr()
+    assert main(["-i", str(scen2), "-o", str(tmp_path / "out")]) == 0
+    assert (tmp_path / "out" / "output_0.csv").read_text().count("\n") == 10
+    err = capsys.readouterr().err.splitlines()
+    assert err[0] == f"warning: {scen2}:1: comment with '--' inside, not allowed in XML; read as a " \
+                     "comment, as UMANS (TinyXML) does"
+    assert err[1].startswith(f"warning: {scen2}:13: 2 top-level elements")
+
+
+@pytest.mark.parametrize("text, what", [
+    ('<?xml version="1.0"?>\n<!DOCTYPE Agents>\n<!-------->\n<Agents/>\n<Simulation/>', "DTDForbidden"),
+    ('<?xml version="1.0"?>\n<!------>\n<!DOCTYPE a [<!ENTITY e "x">]>\n<Agents>&e;</Agents>', "DTDForbidden"),
+    ('<!DOCTYPE Simulation>\n<Simulation delta_time="0.1"/>', "DTDForbidden"),
+])
+def test_tolerant_pass_still_refuses_dtds_and_entities(tmp_path, text, what):
+    with pytest.raises(ScenarioError, match=f"hostile XML \\({what}"):
+        load_scenario_spec(_write(tmp_path, text))
+
+
+def test_tolerant_pass_keeps_other_errors_with_their_line(tmp_path):
+    # a dash-run comment is forgiven, the unclosed element after it is not (and no warning:
+    # nothing is loaded)
+    text = '<Simulation delta_time="0.1">\n<!----->\n<World>\n</Simulation>'
+    with pytest.raises(ScenarioError, match="well-formed") as e:
+        load_scenario_spec(_write(tmp_path, text))
+    assert e.value.line == 4
