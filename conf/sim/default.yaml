@@ -3,5 +3,6 @@ scenario: crowdkit/sim/scenarios/Circle25-ORCA.xml   # a path, absolute or relat
 max_steps: null           # null: the scenario's end_time / delta_time
 write_csv: true           # also write UMANS's output_<id>.csv files
 threads: 1
-compare_base: Circle25    # Figure 27: <compare_base>-<Policy>.xml of crowdkit/sim/scenarios/
+compare_base: Circle25    # Figure 27: <compare_base>-<Policy>.xml of crowdkit/sim/scenarios/ (a name or a list)
+compare_end_time_s: 100.0 # the comparison's run length: UMANS's end_time for its examples; null: each file's
 compare_policies: []      # e.g. [Dutra, Karamouzas, Moussaid, ORCA, PLEdestrians, PowerLaw, RVO, SocialForces]

@@ -10,11 +10,11 @@ Console: ``python -m crowdkit.sim -i scenario.xml -o outdir [--format csv|parque
 from crowdkit.sim.costs import REGISTRY as COST_FUNCTIONS
 from crowdkit.sim.model import AgentSpec, Scenario, World
 from crowdkit.sim.output import write_parquet, write_umans_csv
-from crowdkit.sim.plot import plot_policy_comparison
+from crowdkit.sim.plot import behaviour_table, plot_policy_comparison
 from crowdkit.sim.policy import Policy, SamplingParameters
 from crowdkit.sim.scenario import load_scenario, load_scenario_spec, with_policy
 from crowdkit.sim.simulation import Simulation, SimulationResult
 
-__all__ = ["COST_FUNCTIONS", "AgentSpec", "Policy", "SamplingParameters", "Scenario", "Simulation",
+__all__ = ["COST_FUNCTIONS", "AgentSpec", "behaviour_table", "Policy", "SamplingParameters", "Scenario", "Simulation",
            "SimulationResult", "World", "load_scenario", "load_scenario_spec",
            "plot_policy_comparison", "with_policy", "write_parquet", "write_umans_csv"]

@@ -263,6 +263,8 @@ class Simulation:
         self.agent_steps = 0
         self.overlap_events = 0
         self.max_overlap_m = 0.0
+        self.min_clearance_m = math.inf  # min over steps and pairs of d − r_i − r_j
+        self._travel = [0.0, 0]  # Σ speed and count over agent-steps up to each one's arrival
         self._rows: list[tuple] = []
 
     # -- neighbours and overlaps ---------------------------------------------------------
@@ -278,6 +280,7 @@ class Simulation:
     def _add_overlaps(self, worst: float, events: int) -> None:
         if np.isfinite(worst):
             self.max_overlap_m = max(self.max_overlap_m, float(worst))
+            self.min_clearance_m = min(self.min_clearance_m, -float(worst))
         self.overlap_events += int(events)
 
     # -- the loop ------------------------------------------------------------------------
@@ -334,7 +337,10 @@ class Simulation:
         self.time = (self.steps_done + 1) * dt
         self.steps_done += 1
         if act.size:
-            first = reached & np.isnan(self.reach_time[act])
+            on_way = np.isnan(self.reach_time[act])
+            self._travel[0] += float(np.linalg.norm(v[on_way], axis=1).sum())
+            self._travel[1] += int(on_way.sum())
+            first = reached & on_way
             self.reach_time[act[first]] = self.time
             gone = reached & self.remove_at_goal[act]
             if gone.any():
@@ -365,6 +371,13 @@ class Simulation:
         return SimulationResult(trajectories=self.trajectories(), metrics=self._metrics(wall))
 
     def _metrics(self, wall_s: float) -> dict[str, float]:
+        """Summary of the run. Overlaps and clearances are over pairs within the neighbour
+        search radius at the start of each step and at the end: ``overlap_events`` counts pair-
+        steps overlapping by more than 1 cm, ``max_overlap_m`` the largest r_i + r_j − d (≥ 0),
+        ``min_clearance_m`` the smallest d − r_i − r_j (< 0: overlap); ``reached_goal`` agents
+        that came within one radius of their goal, ``last_arrival_s`` the latest such arrival;
+        ``mean_speed_mps`` over all rows, ``travel_speed_mps`` over each agent's steps up to its
+        arrival (all steps if it never arrives)."""
         speeds = np.concatenate([np.linalg.norm(r[4], axis=1) for r in self._rows]) \
             if self._rows else np.zeros(0)
         ok = ~np.isnan(self.reach_time)
@@ -379,8 +392,12 @@ class Simulation:
             "overlap_events": float(self.overlap_events),
             "max_overlap_m": self.max_overlap_m,
             "mean_speed_mps": float(speeds.mean()) if speeds.size else float("nan"),
+            "travel_speed_mps": self._travel[0] / self._travel[1] if self._travel[1] else float("nan"),
             "reached_goal": float(ok.sum()),
             "mean_time_to_goal_s": float(ttg.mean()) if ttg.size else float("nan"),
+            "last_arrival_s": float(self.reach_time[ok].max()) if ok.any() else float("nan"),
+            # NaN when no pair ever came within the neighbour search radius
+            "min_clearance_m": self.min_clearance_m if np.isfinite(self.min_clearance_m) else float("nan"),
         }
 
     def trajectories(self) -> pd.DataFrame:

@@ -5,8 +5,12 @@ project root) with the run's seed; writes the canonical ``trajectories.parquet``
 "umans", so every downstream stage accepts it), the UMANS CSV files under ``csv/`` when
 ``sim.write_csv``, a trajectory plot, and logs agents, steps, overlaps, mean speed, time to goal,
 wall time and agent-steps per second.
-policies: the Figure 27-like comparison: the shipped scenario ``<base>-<Policy>.xml`` for each
-policy of ``sim.compare_policies``, one panel per policy, with the same metrics per policy.
+policies: the Figure 27-like comparison, one stage per base scenario of ``sim.compare_base`` (a
+name or a list): the shipped ``<base>-<Policy>.xml`` for each policy of ``sim.compare_policies``,
+run to ``sim.compare_end_time_s`` (UMANS's end_time of its shipped examples, 100 s; null: each
+file's own; at most ``sim.max_steps`` steps when set); whole trajectories, one panel per policy, and the behaviour table (agents at goal,
+last arrival, mean speed, minimum clearance, overlap count) as ``<policy>.<column>`` metrics and
+``figures/fig27_policy_comparison.csv`` beside the figure (logged to MLflow with it).
 """
 
 from __future__ import annotations
@@ -17,9 +21,9 @@ from omegaconf import DictConfig
 
 from crowdkit import io, schema as S
 from crowdkit.errors import ConfigError
-from crowdkit.sim import load_scenario, plot_policy_comparison, write_umans_csv
+from crowdkit.sim import behaviour_table, load_scenario, plot_policy_comparison, write_umans_csv
 from pipelines.config import PROJECT_ROOT, plain
-from pipelines.dag import Stage, StageContext
+from pipelines.dag import FIGURES, Stage, StageContext
 from pipelines.stages.ingest import plot_scene
 
 SCENARIOS = PROJECT_ROOT / "crowdkit" / "sim" / "scenarios"
@@ -51,17 +55,19 @@ def build(cfg: DictConfig) -> list[Stage]:
     stages = [Stage(f"simulate/{path.stem}", run_simulate, params=params,
                     files=(path, *[f for f in _xml_files(path.parent) if f != path]),
                     code=("crowdkit.sim",), tags={"dataset": f"umans:{path.stem}"})]
-    if p["compare_policies"]:
-        files = tuple(SCENARIOS / f"{p['compare_base']}-{pol}.xml" for pol in p["compare_policies"])
+    bases = p["compare_base"] if isinstance(p["compare_base"], list) else [p["compare_base"]]
+    for base in bases if p["compare_policies"] else []:
+        files = tuple(SCENARIOS / f"{base}-{pol}.xml" for pol in p["compare_policies"])
         for f in files:
             if not f.is_file():
                 raise ConfigError(f"no shipped scenario '{f.name}'", key="sim.compare_policies")
         stages.append(Stage(
-            f"policies/{p['compare_base']}", run_policies,
-            params={"base": p["compare_base"], "policies": list(p["compare_policies"]),
-                    "seed": int(cfg.seed), "max_steps": p["max_steps"]},
-            files=files + _xml_files(SCENARIOS / "policies"), code=("crowdkit.sim",),
-            tags={"dataset": f"umans:{p['compare_base']}"}))
+            f"policies/{base}", run_policies,
+            params={"base": base, "policies": list(p["compare_policies"]),
+                    "seed": int(cfg.seed), "end_time_s": p["compare_end_time_s"],
+                    "max_steps": p["max_steps"]},
+            files=files + _xml_files(SCENARIOS / "policies") + _xml_files(SCENARIOS / "agents"),
+            code=("crowdkit.sim",), tags={"dataset": f"umans:{base}"}))
     return stages
 
 
@@ -80,11 +86,22 @@ def run_simulate(ctx: StageContext) -> dict[str, float]:
 
 def run_policies(ctx: StageContext) -> dict[str, float]:
     p = ctx.params
-    trajectories, metrics = {}, {}
+    results, trajectories = {}, {}
     for policy, path in zip(p["policies"], ctx.files):
-        result = load_scenario(path, seed=p["seed"]).run(n_steps=p["max_steps"])
-        trajectories[policy] = result.trajectories
-        metrics.update({f"{policy}.{k}": float(v) for k, v in result.metrics.items()})
-    ctx.save_figure(plot_policy_comparison(trajectories=trajectories, title=p["base"]),
+        sim = load_scenario(path, seed=p["seed"])
+        steps = sim.scenario.n_steps() if p["end_time_s"] is None else int(round(p["end_time_s"] / sim.dt))
+        if p["max_steps"] is not None:  # sim.max_steps caps every run (e.g. +debug=smoke)
+            steps = min(steps, int(p["max_steps"]))
+        results[policy] = sim.run(n_steps=steps)
+        trajectories[policy] = results[policy].trajectories
+    spec = sim.scenario
+    table = behaviour_table(results)
+    (ctx.out_dir / FIGURES).mkdir(parents=True, exist_ok=True)
+    table.to_csv(ctx.out_dir / FIGURES / "fig27_policy_comparison.csv", float_format="%.4g")
+    goals = {int(i): tuple(a.goal or a.position) for i, a in zip(sim.ids, spec.agents)}
+    radii = {int(i): a.radius_m for i, a in zip(sim.ids, spec.agents)}
+    ctx.save_figure(plot_policy_comparison(trajectories=trajectories, obstacles=spec.obstacles,
+                                           goals=goals, radii=radii, table=table,
+                                           title=f"{p['base']}, {sim.time:g} s"),
                     "fig27_policy_comparison.png")
-    return metrics
+    return {f"{policy}.{k}": float(v) for policy, r in results.items() for k, v in r.metrics.items()}

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from crowdkit.errors import ScenarioError
-from crowdkit.sim import load_scenario_spec, plot_policy_comparison
+from crowdkit.sim import behaviour_table, load_scenario_spec, plot_policy_comparison
 from crowdkit.sim.__main__ import main
 from crowdkit.sim.plot import compare_policies
 
@@ -116,10 +116,16 @@ def test_policy_comparison_figure():
     names = ["Dutra", "Karamouzas", "Moussaid", "ORCA", "PLEdestrians", "PowerLaw", "RVO", "SocialForces"]
     pols = {n: load_scenario_spec(SCEN / f"1to1-90Degrees-{n}.xml").policies[0] for n in names}
     res = compare_policies(scenario=base, policies=pols, n_steps=30)
-    fig = plot_policy_comparison(trajectories={k: r.trajectories for k, r in res.items()})
+    goals = {0: (5.0, 0.0), 1: (0.0, 5.0)}
+    table = behaviour_table(res)
+    fig = plot_policy_comparison(trajectories={k: r.trajectories for k, r in res.items()},
+                                 goals=goals, table=table)
     visible = [ax for ax in fig.axes if ax.get_visible()]
-    assert [ax.get_title() for ax in visible] == names
-    assert all(len(ax.lines) == 4 for ax in visible)  # 2 agents × (path + end dot)
+    assert [ax.get_title().split("\n")[0] for ax in visible] == names
+    assert visible[3].get_title() == "ORCA\n0/2 at goal, 0 overlaps"  # 3 s: nobody there yet
+    assert all(len(ax.lines) == 4 for ax in visible)  # 2 agents × (path + goal cross)
+    # end disks outlined: not at the goal
+    assert all(len(ax.patches) == 2 and ax.patches[0].get_edgecolor()[:3] == (0, 0, 0) for ax in visible)
 
 
 AGENTS_UMANS_STYLE = """<?xml version="1.0" encoding="utf-8"?>
