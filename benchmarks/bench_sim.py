@@ -1,5 +1,6 @@
 """Throughput of crowdkit.sim per policy vs UMANS (C++, 1 thread, from the reference notes) and
-jupedsim (measured in the same run).
+jupedsim (measured in the same run); ``ours/UMANS`` is the throughput ratio (≥ 1: at least as
+fast as UMANS's single thread; the UMANS numbers come from a quiet machine, ours from this one).
 
 Scenario (as the notes): 500 agents r 0.3 m, v_pref 1.3, v_max 1.6, random non-overlapping start
 in a 40 × 40 m square, half heading +x and half +y to far goals, Δt 0.1 s, 200 steps.
@@ -101,11 +102,13 @@ def main() -> None:
     print(f"machine: {platform.platform()} | {platform.processor() or platform.machine()} | "
           f"CPUs: {os.cpu_count()} | threads: {a.threads}")
     print(f"{a.agents} agents in 40 x 40 m, dt 0.1 s, {a.steps} steps")
-    print(f"{'simulator / policy':40s} {'s':>8s} {'k agent-steps/s':>16s} {'UMANS C++ k/s':>14s}")
+    print(f"{'simulator / policy':40s} {'s':>8s} {'k agent-steps/s':>16s} {'UMANS C++ k/s':>14s} "
+          f"{'ours/UMANS':>10s}")
     for name in a.policies:
         s = time_ours(policy(name), a.agents, 40.0, a.steps, a.threads)
-        print(f"{'crowdkit.sim ' + name:40s} {s:8.3f} {a.agents * a.steps / s / 1e3:16.1f} "
-              f"{UMANS_KSTEPS[name]:14d}")
+        k = a.agents * a.steps / s / 1e3
+        print(f"{'crowdkit.sim ' + name:40s} {s:8.3f} {k:16.1f} {UMANS_KSTEPS[name]:14d} "
+              f"{k / UMANS_KSTEPS[name]:9.2f}x")
     if not a.no_jupedsim:
         for m in ("CollisionFreeSpeedModel", "CollisionFreeSpeedModelV2", "SocialForceModel",
                   "AnticipationVelocityModel", "GeneralizedCentrifugalForceModel"):

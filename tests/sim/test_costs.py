@@ -84,23 +84,25 @@ def test_orca_half_plane_solution_and_cost():
     np.testing.assert_allclose(d.global_minimum(alone, SEL0), [[1.6, 0.0]])
 
 
-def test_orca_lines_in_distance_order_and_umans_overlap_arithmetic():
-    from crowdkit.sim.costs.orca import _orca_lines
+def test_orca_lines_sorted_by_distance_for_the_fallback_and_umans_overlap_arithmetic():
+    from crowdkit.sim.costs.orca import _orca_lines, _sort_by_distance
 
-    # three neighbours listed far, near, middle: the half-planes come nearest first
+    # three neighbours listed far, near, middle (CSR order); the fallback sees them nearest first
     ctx = make_ctx([[0, 0], [4, 0], [0, 1], [-2, 0]], np.zeros((4, 2)), np.zeros((4, 2)))
-    lines = np.empty((3, 4))
-    n = _orca_lines(0, ctx.vel, ctx.rad, ctx.indptr, ctx.nbr, ctx.rel, 25.0, 5.0, 0.1, lines, 0, False)
+    lines, keys = np.empty((3, 4)), np.empty(3)
+    n = _orca_lines(0, ctx.vel, ctx.rad, ctx.indptr, ctx.nbr, ctx.rel, 25.0, 5.0, 0.1, lines, keys, False)
     assert n == 3
+    _sort_by_distance(lines, keys)
+    np.testing.assert_allclose(keys, [1.0, 4.0, 16.0])
     # at rest each line is perpendicular to the neighbour direction; (d_y, −d_x) points at the
     # neighbour (the forbidden side)
     normals = np.stack([lines[:, 3], -lines[:, 2]], axis=1)
     np.testing.assert_allclose(normals, [[0, 1], [-1, 0], [1, 0]], atol=1e-12)
     # overlapping pair at rest 0.5 m apart (R = 0.6): w = −p/Δt = (−5, 0)
     ov = make_ctx([[0, 0], [0.5, 0]], np.zeros((2, 2)), np.zeros((2, 2)))
-    rvo2, umans = np.empty((1, 4)), np.empty((1, 4))
-    _orca_lines(0, ov.vel, ov.rad, ov.indptr, ov.nbr, ov.rel, 25.0, 5.0, 0.1, rvo2, 0, False)
-    _orca_lines(0, ov.vel, ov.rad, ov.indptr, ov.nbr, ov.rel, 25.0, 5.0, 0.1, umans, 0, True)
+    rvo2, umans, k = np.empty((1, 4)), np.empty((1, 4)), np.empty(1)
+    _orca_lines(0, ov.vel, ov.rad, ov.indptr, ov.nbr, ov.rel, 25.0, 5.0, 0.1, rvo2, k, False)
+    _orca_lines(0, ov.vel, ov.rad, ov.indptr, ov.nbr, ov.rel, 25.0, 5.0, 0.1, umans, k, True)
     # RVO2: u = (R/Δt − |w|) ŵ = (6 − 5)(−1, 0), point u/2, unit direction (0, 1)
     np.testing.assert_allclose(rvo2, [[-0.5, 0.0, 0.0, 1.0]], atol=1e-12)
     # UMANS: |w|² = 25 for |w|: u = (6 − 25) w/25 = (3.8, 0), direction (0, 1/5)

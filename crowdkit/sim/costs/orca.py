@@ -7,9 +7,10 @@ ORCA_ij = {v : (v − (v_c + u/2)) · n ≥ 0}. The new velocity solves the line
 
     v* = argmin_{v ∈ ∩_j ORCA_ij, ‖v‖ ≤ v_max} ‖v − v_p‖
 
-as RVO2 (and UMANS's copy of it) solve it: the half-planes in order of increasing neighbour
-distance, the incremental 2D LP (linearProgram1/2), and when it is infeasible the 3D LP
-(linearProgram3) that minimises the largest violation from the line where the 2D LP failed.
+as RVO2 (and UMANS's copy of it) solve it: the incremental 2D LP (linearProgram1/2) and, when it
+is infeasible, the 3D LP (linearProgram3) that minimises the largest violation from the line
+where the 2D LP failed, with the half-planes in order of increasing neighbour distance (RVO2's
+sorted neighbour list, UMANS's sorted k-d tree query; see ``solve_orca``).
 ``global`` optimisation returns v*; as a cost for sampling or gradients, C(v) = ‖v − v_p‖ inside
 all half-planes and (max violation + 2 v_max) outside (UMANS). Obstacles are ignored, as in UMANS.
 
@@ -58,37 +59,23 @@ def _det(ax, ay, bx, by):
 
 
 @njit(cache=True)
-def _orca_lines(i, vel, rad, indptr, nbr, rel, range2, time_horizon, dt, lines, cnt, umans):
-    """Append the half-planes of agent i (horizon ``time_horizon``) to ``lines`` from row ``cnt``.
+def _orca_lines(i, vel, rad, indptr, nbr, rel, range2, time_horizon, dt, lines, keys, umans):
+    """The half-planes of agent i (horizon ``time_horizon``) in ``lines``, their squared
+    neighbour distances in ``keys``; returns their count.
 
-    A row is (point_x, point_y, dir_x, dir_y); the feasible side is left of dir. Rows come in
-    order of increasing distance (RVO2's sorted neighbour list, UMANS's sorted k-d tree query),
-    the order in which the incremental LP meets them. Returns the new row count. Overlapping
+    A row is (point_x, point_y, dir_x, dir_y); the feasible side is left of dir. Overlapping
     pairs use the step Δt as horizon (they must separate within one step); with ``umans``,
     UMANS's arithmetic there (|w|² where RVO2 has |w|, see the module docstring).
     """
     inv_th = 1.0 / time_horizon
-    m = indptr[i + 1] - indptr[i]
-    order = np.empty(m, dtype=np.int64)
-    key = np.empty(m)
-    c = 0
+    cnt = 0
     for k in range(indptr[i], indptr[i + 1]):
-        d2 = rel[k, 0] * rel[k, 0] + rel[k, 1] * rel[k, 1]
-        if d2 > range2:
-            continue
-        q = c  # insertion sort by distance, stable for ties (few neighbours)
-        while q > 0 and key[q - 1] > d2:
-            key[q] = key[q - 1]
-            order[q] = order[q - 1]
-            q -= 1
-        key[q] = d2
-        order[q] = k
-        c += 1
-    for q in range(c):
-        k = order[q]
         px = rel[k, 0]
         py = rel[k, 1]
-        dist2 = key[q]
+        dist2 = px * px + py * py
+        if dist2 > range2:
+            continue
+        keys[cnt] = dist2
         j = nbr[k]
         vx = vel[i, 0] - vel[j, 0]
         vy = vel[i, 1] - vel[j, 1]
@@ -140,6 +127,27 @@ def _orca_lines(i, vel, rad, indptr, nbr, rel, range2, time_horizon, dt, lines, 
         lines[cnt, 3] = dy
         cnt += 1
     return cnt
+
+
+@njit(cache=True)
+def _sort_by_distance(lines, keys):
+    """Rows of ``lines`` in order of increasing ``keys`` (stable insertion sort, in place)."""
+    for a in range(1, lines.shape[0]):
+        kk = keys[a]
+        r0, r1, r2, r3 = lines[a, 0], lines[a, 1], lines[a, 2], lines[a, 3]
+        b = a
+        while b > 0 and keys[b - 1] > kk:
+            keys[b] = keys[b - 1]
+            lines[b, 0] = lines[b - 1, 0]
+            lines[b, 1] = lines[b - 1, 1]
+            lines[b, 2] = lines[b - 1, 2]
+            lines[b, 3] = lines[b - 1, 3]
+            b -= 1
+        keys[b] = kk
+        lines[b, 0] = r0
+        lines[b, 1] = r1
+        lines[b, 2] = r2
+        lines[b, 3] = r3
 
 
 @njit(cache=True)
@@ -241,12 +249,20 @@ def _lp3(lines, n_hard, begin, radius, rx, ry, proj):
 
 
 @njit(cache=True)
-def solve_orca(lines, vmax, ox, oy, proj):
+def solve_orca(lines, keys, vmax, ox, oy, proj):
     """v* of the ORCA linear program: the point of the disk ‖v‖ ≤ v_max closest to the preferred
     velocity (ox, oy) left of every line; when there is none, RVO2's 3D fallback, the velocity
-    that minimises the largest violation (``proj`` is scratch of at least len(lines) rows)."""
+    that minimises the largest violation (``proj`` is scratch of at least len(lines) rows).
+
+    A feasible program has one optimum whatever the order of the lines, so the rows are sorted
+    by neighbour distance ``keys`` (RVO2's and UMANS's order) only when the fallback is needed,
+    where the order matters: the 2D LP is rerun in that order and the 3D LP starts where it
+    failed. ``lines`` and ``keys`` may be reordered.
+    """
     fail, rx, ry = _lp2(lines, vmax, ox, oy, False)
     if fail < lines.shape[0]:
+        _sort_by_distance(lines, keys)
+        fail, rx, ry = _lp2(lines, vmax, ox, oy, False)
         rx, ry = _lp3(lines, 0, fail, vmax, rx, ry, proj)
     return rx, ry
 
@@ -259,12 +275,14 @@ def _global(sel, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, umans)
     # one scratch table for all agents: agent i owns rows indptr[i]:indptr[i+1] (thread-safe)
     lines_all = np.empty((indptr[-1], 4))
     proj_all = np.empty((indptr[-1], 4))
+    keys_all = np.empty(indptr[-1])
     for ii in prange(sel.shape[0]):
         i = sel[ii]
         lines = lines_all[indptr[i]:indptr[i + 1]]
         proj = proj_all[indptr[i]:indptr[i + 1]]
-        cnt = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt, lines, 0, umans)
-        rx, ry = solve_orca(lines[:cnt], vmax[i], vpref[i, 0], vpref[i, 1], proj)
+        keys = keys_all[indptr[i]:indptr[i + 1]]
+        cnt = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt, lines, keys, umans)
+        rx, ry = solve_orca(lines[:cnt], keys[:cnt], vmax[i], vpref[i, 0], vpref[i, 1], proj)
         out[ii, 0] = rx
         out[ii, 1] = ry
         count[ii] = cnt
@@ -277,7 +295,8 @@ def _cost(sel, cand, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, um
     for ii in prange(sel.shape[0]):
         i = sel[ii]
         lines = np.empty((indptr[i + 1] - indptr[i], 4))
-        n = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt, lines, 0, umans)
+        keys = np.empty(indptr[i + 1] - indptr[i])
+        n = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt, lines, keys, umans)
         for s in range(cand.shape[1]):
             vx = cand[ii, s, 0]
             vy = cand[ii, s, 1]
