@@ -48,7 +48,10 @@ class AgentSpec:
 
 @dataclass(frozen=True)
 class Scenario:
-    """A whole simulation: Δt, end time, world, policies by id, agents, obstacle polygons."""
+    """A whole simulation: Δt, end time, world, policies by id, agents, obstacle polygons.
+
+    ``umans_bugs``: the engine reproduces UMANS's arithmetic too (see ``simulation``); the cost
+    functions carry their own flag, set by the same loader option."""
 
     name: str
     dt_s: float
@@ -58,6 +61,7 @@ class Scenario:
     agents: tuple[AgentSpec, ...]
     obstacles: tuple[np.ndarray, ...] = field(default=())  # each (k, 2) polygon vertices
     source: str | None = None
+    umans_bugs: bool = False
 
     def n_steps(self) -> int:
         """UMANS runs ceil(end_time / Δt) steps."""

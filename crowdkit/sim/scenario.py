@@ -420,14 +420,16 @@ def load_scenario_spec(path: str | Path, *, umans_bugs: bool = False) -> Scenari
                 seen[a.id] = an
             agents.append(a)
     return Scenario(name=path.stem, dt_s=dt, end_time_s=end, world=world, policies=policies,
-                    agents=tuple(agents), obstacles=tuple(obstacles), source=str(path))
+                    agents=tuple(agents), obstacles=tuple(obstacles), source=str(path),
+                    umans_bugs=umans_bugs)
 
 
 def load_scenario(path: str | Path, *, seed: int = 0, threads: int = 1, umans_bugs: bool = False,
                   prevent_overlaps: bool = False):
     """Read a UMANS scenario file and return a ready :class:`~crowdkit.sim.simulation.Simulation`.
 
-    ``umans_bugs=True`` reproduces UMANS's known bugs in the cost functions (see each module);
+    ``umans_bugs=True`` reproduces UMANS's known bugs in the cost functions (see each module) and
+    its single-precision state (see ``simulation``);
     ``prevent_overlaps=True`` adds the engine's non-penetration projection (see ``simulation``).
     """
     from crowdkit.sim.simulation import Simulation

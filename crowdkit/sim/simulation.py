@@ -17,6 +17,13 @@ RandomFunction) comes from one ``numpy`` generator seeded by ``seed`` (UMANS see
 per agent id), so the same seed gives the same trajectories; obstacles are not wrapped in toric
 worlds; in a toric world the goal direction is the plain difference g − x.
 
+UMANS arithmetic (``Scenario.umans_bugs``, CLI ``--umans-bugs``): UMANS keeps positions and
+velocities in single precision; the engine then rounds them to float32 after every step (the
+arithmetic within a step stays double). This is what lets UMANS's ORCA leave the Circle10 ring
+(with ORCA's UMANS overlap arithmetic: every agent home, the last at 90.0 s, UMANS ≈ 88–89 s);
+bit-for-bit equality with UMANS is out of reach (its whole step is single precision, its
+neighbour sums run in k-d tree order).
+
 Option ``prevent_overlaps`` (not in UMANS, off by default): after step 6's velocity update, a
 non-penetration projection (``_project_overlap_free``) limits every pair's closing speed along
 its centre line to gap/Δt, so no new overlap can arise during the step; tangential motion is
@@ -324,6 +331,9 @@ class Simulation:
             v, p, reached = _integrate(new_v, fc, vpref, view, p, goal, rad, dt, w.is_toric,
                                        float(w.width_m or 0.0), float(w.height_m or 0.0),
                                        self.prevent_overlaps, indptr, nbr, rel)
+            if self.scenario.umans_bugs:  # UMANS's single-precision state
+                p = p.astype(np.float32).astype(np.float64)
+                v = v.astype(np.float32).astype(np.float64)
             if everyone:
                 self.pos, self.vel, self.view = p, v, view
             else:  # fresh arrays too: earlier rows may hold references to the old ones

@@ -170,3 +170,16 @@ def test_dutra_exact_head_on_both_reach_their_goals():
     assert a0[S.X].min() > -5.0 and a1[S.X].max() < 5.0  # never walks away from its goal
     np.testing.assert_allclose(a0[S.Y].to_numpy(), -a1[S.Y].to_numpy(), atol=1e-9)  # point symmetry
     assert a0[S.Y].abs().max() > 0.3  # they pass each other sideways
+
+
+def test_umans_bugs_orca_leaves_the_circle10_ring_late_as_umans():
+    # UMANS's single-precision state and overlap arithmetic, no symmetry-breaking draw: the
+    # ring forms and dissolves late (UMANS's own run: every agent home, the last at ≈ 88-89 s)
+    spec = dataclasses.replace(load_scenario_spec(SCEN / "Circle10-ORCA.xml", umans_bugs=True),
+                               end_time_s=100.0)
+    assert spec.umans_bugs and spec.policies[0].costs[0].perturbation_mps == 0.0
+    sim = Simulation(spec)
+    m = sim.run().metrics
+    assert m["reached_goal"] == 10
+    assert 60.0 < m["last_arrival_s"] < 100.0
+    np.testing.assert_array_equal(sim.pos, sim.pos.astype(np.float32))
