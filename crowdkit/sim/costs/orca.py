@@ -23,8 +23,8 @@ vertex of its half-planes at ≈ 0 — RVO2's arithmetic (ours without ε) stays
 vertex, tried up to 0.1 m/s and fixed 10° offsets); perturbing the velocity the neighbours
 see breaks the tie of which side each pair passes on: with ε = 0.01 m/s every agent of
 Circle10/25/50 reaches its goal (last at 10–14, 17–21, 33–41 s over seeds 0–3). UMANS itself
-gets out of the ring late (last arrival ≈ 88 s) through single-precision rounding and its
-overlap arithmetic below, which a double-precision engine cannot reproduce bit for bit.
+gets out of the ring late (last arrival ≈ 88–89 s) through its single-precision state and its
+overlap arithmetic below; ``umans_bugs`` reproduces both (last arrival 90.0 s).
 
 UMANS difference, reproduced with ``umans_bugs=True`` (then ε defaults to 0): for an already
 overlapping pair UMANS uses the squared length |w|² where RVO2 uses |w| (w = v_i − v_j − p/Δt),
