@@ -178,3 +178,18 @@ def test_random_function_is_seeded():
     b = REGISTRY["RandomFunction"]().cost(make_ctx([0, 0], [0, 0], [1, 0], seed=3), SEL0, cand(*[[0, 0]] * 5))
     np.testing.assert_array_equal(a, b)
     assert np.all(np.abs(a) <= 1) and np.unique(a).size == 5
+
+
+def test_ttca_dca_umans_polar_gradient_turns_towards_the_goal():
+    # alone, v = (1, 0), v_p = (0, 1.3): α = +π/2 (v_p counterclockwise of v), Δs = −0.3
+    ctx = make_ctx([0, 0], [1, 0], [0, 1.3])
+    f = REGISTRY["TtcaDca"](umans_bugs=True)
+    g_th = (math.pi / 2) / 8 * math.exp(-0.5 * (math.pi / 4) ** 2)
+    g_s = -0.3 / 8 * math.exp(-0.5 * 0.15 ** 2)
+    a, b = math.sin(g_th), 1 - math.cos(g_th) + g_s
+    np.testing.assert_allclose(f.gradient(ctx, SEL0), [[b, -a]], rtol=1e-12)
+    # exactly opposite (the head-on ridge): α = +π, a counterclockwise turn, as UMANS's signed angle
+    back = make_ctx([0, 0], [-1, 0], [1.3, 0])
+    assert f.gradient(back, SEL0)[0, 1] > 0  # −∇ points to −y: v = (−1, 0) turns counterclockwise
+    d = REGISTRY["TtcaDca"]().gradient(back, SEL0)
+    assert d[0, 1] > 0  # the default's ridge rule turns the same way
