@@ -193,3 +193,20 @@ def test_ttca_dca_umans_polar_gradient_turns_towards_the_goal():
     assert f.gradient(back, SEL0)[0, 1] > 0  # −∇ points to −y: v = (−1, 0) turns counterclockwise
     d = REGISTRY["TtcaDca"]().gradient(back, SEL0)
     assert d[0, 1] > 0  # the default's ridge rule turns the same way
+
+
+def test_foe_umans_polar_gradient_one_neighbour():
+    # v = (1, 0); a neighbour 3 m ahead, 0.2 m to the left (frame: lateral = right-hand, forward)
+    ctx = make_ctx([[0, 0], [3, 0.2]], [[1, 0], [-1, 0]], [[1.3, 0], [-1.3, 0]])
+    p_lat, p_fwd, u_lat, u_fwd = -0.2, 3.0, 0.0, -2.0
+    xf, xg = u_lat / u_fwd, p_lat / p_fwd
+    sigma = (0.6 / p_fwd) / math.log(10)
+    ttc = -p_fwd / u_fwd  # 1.5 s: importance 10 − 3 = 7
+    e = 7.0 * math.exp(-abs(xg - xf) / sigma) * np.sign(xg - xf) / sigma
+    g_th = float(np.clip(e * (xf ** 2 - xg ** 2 - 1.0 / -u_fwd), -0.1, 0.1))
+    g_s = e * (-xf / -u_fwd)
+    a, b = math.sin(g_th), 1 - math.cos(g_th) + g_s
+    expect = [[-(a * 0 + b * 1), -(a * -1 + b * 0)]]  # −R(a, b), R = [(d_y, −d_x), d], d = (1, 0)
+    got = REGISTRY["FOEAvoidance"](umans_bugs=True).gradient(ctx, SEL0)
+    np.testing.assert_allclose(got, expect, rtol=1e-12)
+    assert ttc == 1.5 and g_th == 0.1  # clamped

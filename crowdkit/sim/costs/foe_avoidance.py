@@ -10,9 +10,12 @@ x_f = U_x/U_y. Neighbours nearer than 0.1 m ahead or not approaching (U_y > −0
     σ_j = ((r_i + r_j)/P_y) / ln 10,   I(t) = clamp(10 − 2t, 0.1, 10) for 0 ≤ t ≤ 10, else 0;
     C(0) = 0.
 
-Gradient: central difference of this cost (UMANS has a hand-derived gradient in the polar
-(angle, speed) frame with a clamped angular part; we use the cost's own derivative). No obstacles.
-No parameters besides coeff and range (default 5).
+Gradient: central difference of this cost. UMANS difference, reproduced with ``umans_bugs=True``:
+UMANS's hand-derived polar gradient (``_umans_gradient``): with x_f = U_x/U_y, x_g = P_x/P_y in the
+frame (lateral, forward) of v and e_j = I(ttc_j) e^{−|x_g−x_f|/σ_j} sgn(x_g − x_f)/σ_j,
+g_θ = clamp(Σ_j e_j (x_f² − x_g² − ‖v‖/(−U_y)), ±0.1), g_s = Σ_j e_j (−x_f/(−U_y)), and
+∇ = −R(‖v‖(sin g_θ, 1 − cos g_θ) + (0, g_s)), R = [(d_y, −d_x), d], d = v/‖v‖ (0 when v = 0).
+No obstacles. No parameters besides coeff and range (default 5).
 """
 
 from __future__ import annotations
@@ -77,6 +80,54 @@ def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr
     return out
 
 
+@kernel
+def _umans_gradient(sel, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr, rel, segs,
+                    range2):
+    """UMANS's polar gradient of FOEAvoidance at the current velocity (module docstring)."""
+    out = np.zeros((sel.shape[0], 2))
+    for ii in prange(sel.shape[0]):
+        i = sel[ii]
+        vx = vel[i, 0]
+        vy = vel[i, 1]
+        sp = math.sqrt(vx * vx + vy * vy)
+        if sp == 0.0:
+            continue
+        fx = vx / sp
+        fy = vy / sp
+        lx = fy
+        ly = -fx
+        g_th = 0.0
+        g_s = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            qx = rel[k, 0]
+            qy = rel[k, 1]
+            if qx * qx + qy * qy > range2:
+                continue
+            j = nbr[k]
+            wx = vel[j, 0] - vx
+            wy = vel[j, 1] - vy
+            p_lat = qx * lx + qy * ly
+            p_fwd = qx * fx + qy * fy
+            u_lat = wx * lx + wy * ly
+            u_fwd = wx * fx + wy * fy
+            if p_fwd < _MIN_DISTANCE or u_fwd > -_MIN_VELOCITY:
+                continue
+            xf = u_lat / u_fwd
+            xg = p_lat / p_fwd
+            dx = xg - xf
+            sigma = ((rad[i] + rad[j]) / p_fwd) / _LN10
+            sgn = 1.0 if dx > 0.0 else (-1.0 if dx < 0.0 else 0.0)
+            e = importance(-p_fwd / u_fwd) * math.exp(-abs(dx) / sigma) * sgn / sigma
+            g_th += e * (xf * xf - xg * xg - sp / (-u_fwd))
+            g_s += e * (-xf / (-u_fwd))
+        g_th = min(max(g_th, -0.1), 0.1)
+        a = sp * math.sin(g_th)
+        b = sp * (1.0 - math.cos(g_th)) + g_s
+        out[ii, 0] = -(a * lx + b * fx)
+        out[ii, 1] = -(a * ly + b * fy)
+    return out
+
+
 @dataclass(frozen=True)
 class FOEAvoidance(CostFunction):
     name = "FOEAvoidance"
@@ -84,3 +135,9 @@ class FOEAvoidance(CostFunction):
     def cost(self, ctx, sel, cand):
         return _cost(sel, np.ascontiguousarray(cand, dtype=np.float64), *ctx.kernel_args(),
                      self.range ** 2)
+
+    def gradient(self, ctx, sel):
+        if self.umans_bugs:
+            return _umans_gradient(sel, *ctx.kernel_args(), self.range ** 2)
+        return super().gradient(ctx, sel)
+
