@@ -41,6 +41,27 @@ def importance(ttc):
     return min(max(10.0 - 2.0 * ttc, 0.1), 10.0)
 
 
+@njit(cache=True)
+def _seen(i, k, nbr, rel, vel, rad, vx, vy, fx, fy, range2):
+    """Neighbour row k as agent i moving with v = (vx, vy), forward unit (fx, fy), sees it:
+    (in view, x_f = U_lat/U_fwd, x_g = P_lat/P_fwd, ttc = −P_fwd/U_fwd, σ = ((r_i + r_j)/P_fwd)/ln 10)."""
+    qx = rel[k, 0]
+    qy = rel[k, 1]
+    if qx * qx + qy * qy > range2:
+        return False, 0.0, 0.0, 0.0, 1.0
+    j = nbr[k]
+    wx = vel[j, 0] - vx
+    wy = vel[j, 1] - vy
+    p_fwd = qx * fx + qy * fy
+    u_fwd = wx * fx + wy * fy
+    if p_fwd < _MIN_DISTANCE or u_fwd > -_MIN_VELOCITY:
+        return False, 0.0, 0.0, 0.0, 1.0
+    # lateral axis (right-hand) = (f_y, −f_x)
+    xf = (wx * fy - wy * fx) / u_fwd
+    xg = (qx * fy - qy * fx) / p_fwd
+    return True, xf, xg, -p_fwd / u_fwd, ((rad[i] + rad[j]) / p_fwd) / _LN10
+
+
 @kernel
 def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr, rel, segs,
           range2):
@@ -55,27 +76,11 @@ def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr
                 continue
             fx = vx / sp  # forward
             fy = vy / sp
-            lx = fy  # lateral (right-hand)
-            ly = -fx
             c = 0.0
             for k in range(indptr[i], indptr[i + 1]):
-                qx = rel[k, 0]
-                qy = rel[k, 1]
-                if qx * qx + qy * qy > range2:
-                    continue
-                j = nbr[k]
-                wx = vel[j, 0] - vx
-                wy = vel[j, 1] - vy
-                p_lat = qx * lx + qy * ly
-                p_fwd = qx * fx + qy * fy
-                u_lat = wx * lx + wy * ly
-                u_fwd = wx * fx + wy * fy
-                if p_fwd < _MIN_DISTANCE or u_fwd > -_MIN_VELOCITY:
-                    continue
-                dx = p_lat / p_fwd - u_lat / u_fwd
-                ttc = -p_fwd / u_fwd
-                sigma = ((rad[i] + rad[j]) / p_fwd) / _LN10
-                c += importance(ttc) * math.exp(-abs(dx) / sigma)
+                ok, xf, xg, ttc, sigma = _seen(i, k, nbr, rel, vel, rad, vx, vy, fx, fy, range2)
+                if ok:
+                    c += importance(ttc) * math.exp(-abs(xg - xf) / sigma)
             out[ii, s] = c
     return out
 
@@ -99,27 +104,15 @@ def _umans_gradient(sel, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr,
         g_th = 0.0
         g_s = 0.0
         for k in range(indptr[i], indptr[i + 1]):
-            qx = rel[k, 0]
-            qy = rel[k, 1]
-            if qx * qx + qy * qy > range2:
+            ok, xf, xg, ttc, sigma = _seen(i, k, nbr, rel, vel, rad, vx, vy, fx, fy, range2)
+            if not ok:
                 continue
-            j = nbr[k]
-            wx = vel[j, 0] - vx
-            wy = vel[j, 1] - vy
-            p_lat = qx * lx + qy * ly
-            p_fwd = qx * fx + qy * fy
-            u_lat = wx * lx + wy * ly
-            u_fwd = wx * fx + wy * fy
-            if p_fwd < _MIN_DISTANCE or u_fwd > -_MIN_VELOCITY:
-                continue
-            xf = u_lat / u_fwd
-            xg = p_lat / p_fwd
             dx = xg - xf
-            sigma = ((rad[i] + rad[j]) / p_fwd) / _LN10
             sgn = 1.0 if dx > 0.0 else (-1.0 if dx < 0.0 else 0.0)
-            e = importance(-p_fwd / u_fwd) * math.exp(-abs(dx) / sigma) * sgn / sigma
-            g_th += e * (xf * xf - xg * xg - sp / (-u_fwd))
-            g_s += e * (-xf / (-u_fwd))
+            e = importance(ttc) * math.exp(-abs(dx) / sigma) * sgn / sigma
+            inv = ttc / (rel[k, 0] * fx + rel[k, 1] * fy)  # 1/(−U_fwd) = ttc/P_fwd
+            g_th += e * (xf * xf - xg * xg - sp * inv)
+            g_s += e * (-xf * inv)
         g_th = min(max(g_th, -0.1), 0.1)
         a = sp * math.sin(g_th)
         b = sp * (1.0 - math.cos(g_th)) + g_s
