@@ -271,7 +271,6 @@ class Simulation:
         self.overlap_events = 0
         self.max_overlap_m = 0.0
         self.min_clearance_m = math.inf  # min over steps and pairs of d − r_i − r_j
-        self._travel = [0.0, 0]  # Σ speed and count over agent-steps up to each one's arrival
         self._rows: list[tuple] = []
 
     # -- neighbours and overlaps ---------------------------------------------------------
@@ -347,10 +346,7 @@ class Simulation:
         self.time = (self.steps_done + 1) * dt
         self.steps_done += 1
         if act.size:
-            on_way = np.isnan(self.reach_time[act])
-            self._travel[0] += float(np.linalg.norm(v[on_way], axis=1).sum())
-            self._travel[1] += int(on_way.sum())
-            first = reached & on_way
+            first = reached & np.isnan(self.reach_time[act])
             self.reach_time[act[first]] = self.time
             gone = reached & self.remove_at_goal[act]
             if gone.any():
@@ -388,8 +384,16 @@ class Simulation:
         that came within one radius of their goal, ``last_arrival_s`` the latest such arrival;
         ``mean_speed_mps`` over all rows, ``travel_speed_mps`` over each agent's steps up to its
         arrival (all steps if it never arrives)."""
-        speeds = np.concatenate([np.linalg.norm(r[4], axis=1) for r in self._rows]) \
-            if self._rows else np.zeros(0)
+        if self._rows:
+            speeds = np.concatenate([np.linalg.norm(r[4], axis=1) for r in self._rows])
+            ts = np.concatenate([np.full(len(r[2]), r[1]) for r in self._rows])
+            order = np.argsort(self.ids)
+            who = order[np.searchsorted(self.ids, np.concatenate([r[2] for r in self._rows]),
+                                        sorter=order)]
+            on_way = ~(ts > self.reach_time[who] + 1e-9)  # rows up to the arrival (NaN: all)
+        else:
+            speeds = np.zeros(0)
+            on_way = np.zeros(0, dtype=bool)
         ok = ~np.isnan(self.reach_time)
         ttg = self.reach_time[ok] - self.start[ok]
         return {
@@ -402,7 +406,7 @@ class Simulation:
             "overlap_events": float(self.overlap_events),
             "max_overlap_m": self.max_overlap_m,
             "mean_speed_mps": float(speeds.mean()) if speeds.size else float("nan"),
-            "travel_speed_mps": self._travel[0] / self._travel[1] if self._travel[1] else float("nan"),
+            "travel_speed_mps": float(speeds[on_way].mean()) if on_way.any() else float("nan"),
             "reached_goal": float(ok.sum()),
             "mean_time_to_goal_s": float(ttg.mean()) if ttg.size else float("nan"),
             "last_arrival_s": float(self.reach_time[ok].max()) if ok.any() else float("nan"),
