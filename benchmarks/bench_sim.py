@@ -10,6 +10,10 @@ the output table is not counted); numba kernels are compiled by a warm-up run fi
 
     python benchmarks/bench_sim.py [--steps 200] [--threads 1] [--policies ORCA PowerLaw]
                                    [--scaling 500 1000 2000 5000 10000] [--no-jupedsim]
+
+The last table times, on the same mid-run state (500 agents, step 100), what the behaviour
+fixes add: ORCA's symmetry-breaking draw (ε = 0.01 vs 0 m/s) and TtcaDca's ridge rule (vs the
+plain central difference); min of 40 interleaved calls.
 """
 
 from __future__ import annotations
@@ -89,6 +93,42 @@ def time_jupedsim(model_name: str, n: int, side: float, steps: int) -> float:
     return time.perf_counter() - t0
 
 
+def fix_costs(agents: int) -> None:
+    import dataclasses
+
+    from crowdkit.sim.context import StepContext
+    from crowdkit.sim.costs import REGISTRY
+    from crowdkit.sim.costs._base import CostFunction
+    from crowdkit.sim.simulation import _preferred_velocity
+
+    sim = Simulation(scenario(policy("ORCA"), agents, 40.0))
+    sim.run(n_steps=100)
+    indptr, nbr, rel = sim._neighbours(sim.pos)
+    ctx = StepContext(pos=sim.pos, vel=sim.vel, goal=sim.goal, view=sim.view, rad=sim.rad,
+                      vpref=_preferred_velocity(sim.pos, sim.goal, sim.rad, sim.pref_speed),
+                      pref_speed=sim.pref_speed, max_speed=sim.max_speed, max_acc=sim.max_acc,
+                      indptr=indptr, nbr=nbr, rel=rel, segs=sim.segs, dt=sim.dt,
+                      rng=np.random.default_rng(0))
+    sel = np.arange(agents)
+    orca = REGISTRY["ORCA"]()
+    dutra = REGISTRY["TtcaDca"](coeff=20.0)
+    calls = {"ORCA v*, eps 0.01 m/s (default)": lambda: orca.global_minimum(ctx, sel),
+             "ORCA v*, eps 0": lambda: dataclasses.replace(orca, perturbation=0.0).global_minimum(ctx, sel),
+             "TtcaDca gradient, ridge rule (default)": lambda: dutra.gradient(ctx, sel),
+             "TtcaDca gradient, plain central difference": lambda: CostFunction.gradient(dutra, ctx, sel)}
+    best = {k: np.inf for k in calls}
+    for f in calls.values():
+        f()
+    for _ in range(40):
+        for k, f in calls.items():
+            t0 = time.perf_counter()
+            f()
+            best[k] = min(best[k], time.perf_counter() - t0)
+    print(f"fix costs ({agents} agents, one call, min of 40):")
+    for k, t in best.items():
+        print(f"  {k:44s} {t * 1e3:8.3f} ms")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--steps", type=int, default=200)
@@ -123,6 +163,9 @@ def main() -> None:
             side = 40.0 * np.sqrt(n / 500)
             s = time_ours(policy(name), n, side, 50, a.threads)
             print(f"  {name:12s} n={n:6d} {s:8.3f} s {n * 50 / s / 1e3:10.1f} k agent-steps/s")
+
+
+    fix_costs(a.agents)
 
 
 if __name__ == "__main__":

@@ -22,7 +22,7 @@ vertex of its half-planes at ≈ 0 — RVO2's arithmetic (ours without ε) stays
 100 s. Perturbing v_p, RVO2's own remedy in its Blocks example, changes nothing (v* stays on the
 vertex, tried up to 0.1 m/s and fixed 10° offsets); perturbing the velocity the neighbours
 see breaks the tie of which side each pair passes on: with ε = 0.01 m/s every agent of
-Circle10/25/50 reaches its goal (last at 10–14, 17–21, 33–41 s over seeds 0–3). UMANS itself
+Circle10/25/50 reaches its goal (last at 10–12, 18–19, 31–41 s over seeds 0–3). UMANS itself
 gets out of the ring late (last arrival ≈ 88–89 s) through its single-precision state and its
 overlap arithmetic below; ``umans_bugs`` reproduces both (last arrival 90.0 s).
 
@@ -268,10 +268,10 @@ def solve_orca(lines, keys, vmax, ox, oy, proj):
 
 
 @kernel
-def _global(sel, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, umans):
-    """v* of agents ``sel`` and their number of half-planes (neighbours within range)."""
+def _global(sel, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, umans, eps, uniform):
+    """v* of agents ``sel``, plus ε·√u₁(cos 2πu₀, sin 2πu₀) from ``uniform`` (ns, 2) for each
+    agent with a neighbour in range and a goal to reach (ε = 0: none)."""
     out = np.zeros((sel.shape[0], 2))
-    count = np.zeros(sel.shape[0], dtype=np.int64)
     # one scratch table for all agents: agent i owns rows indptr[i]:indptr[i+1] (thread-safe)
     lines_all = np.empty((indptr[-1], 4))
     proj_all = np.empty((indptr[-1], 4))
@@ -283,10 +283,13 @@ def _global(sel, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, umans)
         keys = keys_all[indptr[i]:indptr[i + 1]]
         cnt = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt, lines, keys, umans)
         rx, ry = solve_orca(lines[:cnt], keys[:cnt], vmax[i], vpref[i, 0], vpref[i, 1], proj)
+        if eps > 0.0 and cnt > 0 and (vpref[i, 0] != 0.0 or vpref[i, 1] != 0.0):
+            m = eps * math.sqrt(uniform[ii, 1])
+            rx += m * math.cos(2.0 * math.pi * uniform[ii, 0])
+            ry += m * math.sin(2.0 * math.pi * uniform[ii, 0])
         out[ii, 0] = rx
         out[ii, 1] = ry
-        count[ii] = cnt
-    return out, count
+    return out
 
 
 @kernel
@@ -329,14 +332,9 @@ class ORCA(CostFunction):
         return 0.0 if self.umans_bugs else PERTURBATION_MPS
 
     def global_minimum(self, ctx, sel):
-        v, count = _global(sel, ctx.vel, ctx.vpref, ctx.rad, ctx.max_speed, ctx.indptr, ctx.nbr,
-                           ctx.rel, self.range ** 2, self.timeHorizon, ctx.dt, self.umans_bugs)
         eps = self.perturbation_mps
-        if eps > 0.0 and sel.size:
-            # uniform in the disk of radius ε, drawn for every agent (a fixed stream per step)
-            ang = ctx.rng.uniform(0.0, 2.0 * math.pi, sel.size)
-            mag = eps * np.sqrt(ctx.rng.uniform(0.0, 1.0, sel.size))
-            on = (count > 0) & np.any(ctx.vpref[sel] != 0.0, axis=1)
-            v[on, 0] += mag[on] * np.cos(ang[on])
-            v[on, 1] += mag[on] * np.sin(ang[on])
-        return v
+        # a fixed stream per step: one draw pair per agent, used or not
+        uniform = ctx.rng.random((sel.size, 2)) if eps > 0.0 else np.zeros((sel.size, 2))
+        return _global(sel, ctx.vel, ctx.vpref, ctx.rad, ctx.max_speed, ctx.indptr, ctx.nbr,
+                       ctx.rel, self.range ** 2, self.timeHorizon, ctx.dt, self.umans_bugs, eps,
+                       uniform)
