@@ -59,8 +59,9 @@ def test_circle10_policies_reach_goals(policy, max_events, max_overlap):
 
 @pytest.mark.parametrize("n", [10, 25, 50])
 def test_orca_circles_reach_goals_within_umans_end_time(n):
-    # UMANS's policy (range 5 m, τ 5 s, global) run to UMANS's end_time of 100 s
-    spec = dataclasses.replace(load_scenario_spec(SCEN / f"Circle{n}-ORCA.xml"), end_time_s=100.0)
+    # UMANS's policy (range 5 m, τ 5 s, global), the shipped file run to its (UMANS's) 100 s
+    spec = load_scenario_spec(SCEN / f"Circle{n}-ORCA.xml")
+    assert spec.end_time_s == 100.0
     sim = Simulation(spec)
     m = sim.run().metrics
     assert m["reached_goal"] == n
@@ -175,8 +176,7 @@ def test_dutra_exact_head_on_both_reach_their_goals():
 def test_umans_bugs_orca_leaves_the_circle10_ring_late_as_umans():
     # UMANS's single-precision state and overlap arithmetic, no symmetry-breaking draw: the
     # ring forms and dissolves late (UMANS's own run: every agent home, the last at ≈ 88-89 s)
-    spec = dataclasses.replace(load_scenario_spec(SCEN / "Circle10-ORCA.xml", umans_bugs=True),
-                               end_time_s=100.0)
+    spec = load_scenario_spec(SCEN / "Circle10-ORCA.xml", umans_bugs=True)
     assert spec.umans_bugs and spec.policies[0].costs[0].perturbation_mps == 0.0
     sim = Simulation(spec)
     m = sim.run().metrics

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="utf-8"?>
-<Simulation delta_time="0.1" end_time="30">
+<Simulation delta_time="0.1" end_time="100">
 	<World type="Infinite" />
 	<Policies file="policies/Moussaid.xml" />
 	<Agents file="agents/Circle10.xml" />

@@ -145,17 +145,17 @@ def main() -> None:
     (HERE / "obstacles" / "Corridor.xml").write_text(walls)
     scenarios = {
         "1to1-90Degrees": ("1to1-90Degrees", 20), "1to1-135Degrees": ("1to1-135Degrees", 20),
-        "1to1-180Degrees": ("1to1-180Degrees", 100), "Circle10": ("Circle10", 30),
-        "Circle25": ("Circle25", 40), "Circle50": ("Circle50", 60),
+        "1to1-180Degrees": ("1to1-180Degrees", 100), "Circle10": ("Circle10", 100),
+        "Circle25": ("Circle25", 100), "Circle50": ("Circle50", 100),
         "25to25-90Degrees": ("25to25-90Degrees", 40), "OneWayFlow40": ("OneWayFlow40", 40),
     }
     for scen, (agents, end) in scenarios.items():
         for pol in EIGHT:
             (HERE / f"{scen}-{pol}.xml").write_text(_simulation(agents, pol, end))
-    for n, end in ((10, 30), (25, 40), (50, 60)):
-        (HERE / f"Circle{n}-ORCA-ShortRange.xml").write_text(_simulation(f"Circle{n}", "ORCA-ShortRange", end))
+    for n in (10, 25, 50):  # circles run to UMANS's end_time of 100 s
+        (HERE / f"Circle{n}-ORCA-ShortRange.xml").write_text(_simulation(f"Circle{n}", "ORCA-ShortRange", 100))
     for pol in ("FOEAvoidance", "Paris", "VanToll"):
-        (HERE / f"Circle25-{pol}.xml").write_text(_simulation("Circle25", pol, 40))
+        (HERE / f"Circle25-{pol}.xml").write_text(_simulation("Circle25", pol, 100))
     corridor_world = ('<World type="Infinite">\n\t\t<Obstacles file="obstacles/Corridor.xml" />\n\t</World>')
     for pol in EIGHT:
         (HERE / f"Corridor-{pol}.xml").write_text(_simulation("Corridor18", pol, 40, corridor_world))
