@@ -36,7 +36,10 @@ CATALOG = {
     "fig24": ("Figure 24", "Imputation frames: true crowd, detections, blind spots, q(x) and "
                            "imputed agents."),
     "fig27": ("Figure 27", "One algorithm, eight crowd simulators: the shipped policies on the "
-                           "same scenario."),
+                           "same scenario for 100 s; whole trajectories, goals as crosses, final "
+                           "positions as disks (outlined: not at the goal). Table: agents at "
+                           "goal, last arrival (s), mean speed on the way (m/s), minimum "
+                           "clearance (m, < 0: overlap), pair-steps overlapping > 1 cm."),
     "fig35": ("Figure 35", "General profiles of the robot controllers in the challenge scenarios."),
     "fig36": ("Figure 36", "Energetic profiles of the robot controllers."),
 }
