@@ -10,9 +10,12 @@ x_f = U_x/U_y. Neighbours nearer than 0.1 m ahead or not approaching (U_y > −0
     σ_j = ((r_i + r_j)/P_y) / ln 10,   I(t) = clamp(10 − 2t, 0.1, 10) for 0 ≤ t ≤ 10, else 0;
     C(0) = 0.
 
-Gradient: central difference of this cost (UMANS has a hand-derived gradient in the polar
-(angle, speed) frame with a clamped angular part; we use the cost's own derivative). No obstacles.
-No parameters besides coeff and range (default 5).
+Gradient: central difference of this cost. UMANS difference, reproduced with ``umans_bugs=True``:
+UMANS's hand-derived polar gradient (``_umans_gradient``): with x_f = U_x/U_y, x_g = P_x/P_y in the
+frame (lateral, forward) of v and e_j = I(ttc_j) e^{−|x_g−x_f|/σ_j} sgn(x_g − x_f)/σ_j,
+g_θ = clamp(Σ_j e_j (x_f² − x_g² − ‖v‖/(−U_y)), ±0.1), g_s = Σ_j e_j (−x_f/(−U_y)), and
+∇ = −R(‖v‖(sin g_θ, 1 − cos g_θ) + (0, g_s)), R = [(d_y, −d_x), d], d = v/‖v‖ (0 when v = 0).
+No obstacles. No parameters besides coeff and range (default 5).
 """
 
 from __future__ import annotations
@@ -38,6 +41,27 @@ def importance(ttc):
     return min(max(10.0 - 2.0 * ttc, 0.1), 10.0)
 
 
+@njit(cache=True)
+def _seen(i, k, nbr, rel, vel, rad, vx, vy, fx, fy, range2):
+    """Neighbour row k as agent i moving with v = (vx, vy), forward unit (fx, fy), sees it:
+    (in view, x_f = U_lat/U_fwd, x_g = P_lat/P_fwd, ttc = −P_fwd/U_fwd, σ = ((r_i + r_j)/P_fwd)/ln 10)."""
+    qx = rel[k, 0]
+    qy = rel[k, 1]
+    if qx * qx + qy * qy > range2:
+        return False, 0.0, 0.0, 0.0, 1.0
+    j = nbr[k]
+    wx = vel[j, 0] - vx
+    wy = vel[j, 1] - vy
+    p_fwd = qx * fx + qy * fy
+    u_fwd = wx * fx + wy * fy
+    if p_fwd < _MIN_DISTANCE or u_fwd > -_MIN_VELOCITY:
+        return False, 0.0, 0.0, 0.0, 1.0
+    # lateral axis (right-hand) = (f_y, −f_x)
+    xf = (wx * fy - wy * fx) / u_fwd
+    xg = (qx * fy - qy * fx) / p_fwd
+    return True, xf, xg, -p_fwd / u_fwd, ((rad[i] + rad[j]) / p_fwd) / _LN10
+
+
 @kernel
 def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr, rel, segs,
           range2):
@@ -52,28 +76,48 @@ def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr
                 continue
             fx = vx / sp  # forward
             fy = vy / sp
-            lx = fy  # lateral (right-hand)
-            ly = -fx
             c = 0.0
             for k in range(indptr[i], indptr[i + 1]):
-                qx = rel[k, 0]
-                qy = rel[k, 1]
-                if qx * qx + qy * qy > range2:
-                    continue
-                j = nbr[k]
-                wx = vel[j, 0] - vx
-                wy = vel[j, 1] - vy
-                p_lat = qx * lx + qy * ly
-                p_fwd = qx * fx + qy * fy
-                u_lat = wx * lx + wy * ly
-                u_fwd = wx * fx + wy * fy
-                if p_fwd < _MIN_DISTANCE or u_fwd > -_MIN_VELOCITY:
-                    continue
-                dx = p_lat / p_fwd - u_lat / u_fwd
-                ttc = -p_fwd / u_fwd
-                sigma = ((rad[i] + rad[j]) / p_fwd) / _LN10
-                c += importance(ttc) * math.exp(-abs(dx) / sigma)
+                ok, xf, xg, ttc, sigma = _seen(i, k, nbr, rel, vel, rad, vx, vy, fx, fy, range2)
+                if ok:
+                    c += importance(ttc) * math.exp(-abs(xg - xf) / sigma)
             out[ii, s] = c
+    return out
+
+
+@kernel
+def _umans_gradient(sel, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr, rel, segs,
+                    range2):
+    """UMANS's polar gradient of FOEAvoidance at the current velocity (module docstring)."""
+    out = np.zeros((sel.shape[0], 2))
+    for ii in prange(sel.shape[0]):
+        i = sel[ii]
+        vx = vel[i, 0]
+        vy = vel[i, 1]
+        sp = math.sqrt(vx * vx + vy * vy)
+        if sp == 0.0:
+            continue
+        fx = vx / sp
+        fy = vy / sp
+        lx = fy
+        ly = -fx
+        g_th = 0.0
+        g_s = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            ok, xf, xg, ttc, sigma = _seen(i, k, nbr, rel, vel, rad, vx, vy, fx, fy, range2)
+            if not ok:
+                continue
+            dx = xg - xf
+            sgn = 1.0 if dx > 0.0 else (-1.0 if dx < 0.0 else 0.0)
+            e = importance(ttc) * math.exp(-abs(dx) / sigma) * sgn / sigma
+            inv = ttc / (rel[k, 0] * fx + rel[k, 1] * fy)  # 1/(−U_fwd) = ttc/P_fwd
+            g_th += e * (xf * xf - xg * xg - sp * inv)
+            g_s += e * (-xf * inv)
+        g_th = min(max(g_th, -0.1), 0.1)
+        a = sp * math.sin(g_th)
+        b = sp * (1.0 - math.cos(g_th)) + g_s
+        out[ii, 0] = -(a * lx + b * fx)
+        out[ii, 1] = -(a * ly + b * fy)
     return out
 
 
@@ -84,3 +128,9 @@ class FOEAvoidance(CostFunction):
     def cost(self, ctx, sel, cand):
         return _cost(sel, np.ascontiguousarray(cand, dtype=np.float64), *ctx.kernel_args(),
                      self.range ** 2)
+
+    def gradient(self, ctx, sel):
+        if self.umans_bugs:
+            return _umans_gradient(sel, *ctx.kernel_args(), self.range ** 2)
+        return super().gradient(ctx, sel)
+
