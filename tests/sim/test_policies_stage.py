@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 
 from pipelines.dag import FIGURES, StageContext
 from pipelines.report import _table_html
-from pipelines.stages.simulate import SCENARIOS, run_policies
+from pipelines.stages.simulate import run_policies
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "crowdkit" / "sim" / "scenarios"
 
 POLICIES = ["Dutra", "ORCA", "SocialForces"]
 
