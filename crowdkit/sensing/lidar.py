@@ -28,6 +28,14 @@ no wall) under the same rules: ``Scan.alone_hits``, the denominator of the occlu
 only visits the rays inside each body's angular interval ``phi ± asin(r/d)``, so a scan costs
 O(bodies + rays actually covered + rays x walls), not O(rays x bodies).
 
+Scan realism (options, off by default so that the exact scan stays the default):
+``range_noise_m`` adds Gaussian noise N(0, sigma^2) (sigma in m) to every return, clipped to
+``[range_min, range_max]``; ``dropout`` is the probability that a return is lost, which the
+scan reports as a miss (range ``range_max``, hit code ``-1``), as a real LiDAR reports no echo.
+Both act on the returns only: ``alone_hits`` stays the noise-free count of rays that could hit
+a body, so occlusion = 1 - h_i / a_i includes the dropped returns. Draws come from
+``numpy.random.default_rng(seed)`` (per robot: ``SeedSequence([seed, robot_id])``).
+
 Body models
 -----------
 - ``circle`` (D4.3, default): one circle of radius 0.25 m per pedestrian.
@@ -42,7 +50,7 @@ Body models
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numba as nb
 import numpy as np
@@ -235,6 +243,39 @@ def as_segments(segments) -> np.ndarray:
     return np.ascontiguousarray(s)
 
 
+def check_realism(*, range_noise_m: float, dropout: float) -> None:
+    """Raise InputError unless sigma >= 0 (m) and the dropout probability is in [0, 1)."""
+    if not (np.isfinite(range_noise_m) and range_noise_m >= 0.0):
+        raise InputError(f"range_noise_m must be a finite sigma >= 0 in m, got {range_noise_m!r}")
+    if not (np.isfinite(dropout) and 0.0 <= dropout < 1.0):
+        raise InputError(f"dropout must be a probability in [0, 1), got {dropout!r}")
+
+
+def degrade_returns(ranges: np.ndarray, kinds: np.ndarray, *, range_noise_m: float,
+                    dropout: float, range_min: float, range_max: float,
+                    rng: np.random.Generator) -> None:
+    """In place: Gaussian range noise (sigma ``range_noise_m``, m) and dropped returns on the
+    rays that returned (kinds != -1); a dropped return becomes a miss (range_max, -1)."""
+    ret = kinds != NO_HIT
+    if range_noise_m > 0.0:
+        noisy = ranges[ret] + rng.normal(0.0, range_noise_m, size=int(ret.sum()))
+        ranges[ret] = np.clip(noisy, range_min, range_max)
+    if dropout > 0.0:
+        lost = ret & (rng.random(ranges.shape) < dropout)
+        ranges[lost] = range_max
+        kinds[lost] = NO_HIT
+
+
+def degrade_scan(scan: Scan, *, range_noise_m: float = 0.0, dropout: float = 0.0,
+                 rng: np.random.Generator) -> Scan:
+    """A copy of ``scan`` with range noise and dropped returns (:func:`degrade_returns`)."""
+    check_realism(range_noise_m=range_noise_m, dropout=dropout)
+    ranges, kinds = scan.ranges.copy(), scan.hit_kind.copy()
+    degrade_returns(ranges, kinds, range_noise_m=float(range_noise_m), dropout=float(dropout),
+                    range_min=scan.range_min, range_max=scan.range_max, rng=rng)
+    return replace(scan, ranges=ranges, hit_kind=kinds)
+
+
 def ray_offsets(*, n_rays: int, fov_deg: float) -> tuple[np.ndarray, float]:
     """Ray angles relative to the heading, start + k*step with start = -fov/2, and the step."""
     fov = np.deg2rad(fov_deg)
@@ -269,14 +310,17 @@ def cast(*, origins, headings, circ_off, centers, radii, owners, n_bodies, segme
 
 def lidar_scan(*, origin, heading: float, centers, radii=BODY_RADIUS_M, owners=None,
                n_rays: int = 720, fov_deg: float = 360.0, range_min: float = 0.05,
-               range_max: float = 8.0, segments=None, exit_in_range: bool = False) -> Scan:
+               range_max: float = 8.0, segments=None, exit_in_range: bool = False,
+               range_noise_m: float = 0.0, dropout: float = 0.0, seed: int = 0) -> Scan:
     """Cast ``n_rays`` rays from ``origin`` (m) turned by ``heading`` (rad) against circles and walls.
 
     ``centers`` (m, 2) and ``radii`` (scalar or (m,)) in metres are the circles; ``owners``
     (m,) maps each circle to a body index in [0, n_bodies) (default: circle i is body i).
-    ``segments`` are walls [x0, y0, x1, y1]. Returns a :class:`Scan`.
+    ``segments`` are walls [x0, y0, x1, y1]. ``range_noise_m``/``dropout``/``seed``: scan
+    realism (module docstring). Returns a :class:`Scan`.
     """
     check_sensor(n_rays=n_rays, fov_deg=fov_deg, range_min=range_min, range_max=range_max)
+    check_realism(range_noise_m=range_noise_m, dropout=dropout)
     o = np.asarray(origin, dtype=float)
     if o.shape != (2,) or not np.isfinite(o).all():
         raise InputError(f"origin must be a finite (x, y) pair, got {origin!r}")
@@ -304,6 +348,10 @@ def lidar_scan(*, origin, heading: float, centers, radii=BODY_RADIUS_M, owners=N
         circ_off=np.array([0, c.shape[0]]), centers=c, radii=r, owners=own, n_bodies=n_bodies,
         segments=as_segments(segments), n_rays=n_rays, fov_deg=fov_deg, range_min=range_min,
         range_max=range_max, exit_in_range=exit_in_range, store=True)
+    if range_noise_m > 0.0 or dropout > 0.0:
+        degrade_returns(ranges, kinds, range_noise_m=float(range_noise_m), dropout=float(dropout),
+                        range_min=float(range_min), range_max=float(range_max),
+                        rng=np.random.default_rng(seed))
     return Scan(origin=o.copy(), heading=float(heading), angles=float(heading) + rel,
                 ranges=ranges[0], hit_kind=kinds[0], alone_hits=alone,
                 range_min=float(range_min), range_max=float(range_max))

@@ -206,3 +206,30 @@ def test_bad_input_is_an_input_error(kwargs, word):
     args = dict(origin=(0.0, 0.0), heading=0.0, centers=[(1.0, 0.0)]) | kwargs
     with pytest.raises(InputError, match=word):
         lidar_scan(**args)
+
+
+def test_range_noise_and_dropped_returns_are_seeded_and_bounded():
+    centers = np.array([[3.0, 0.0], [0.0, 5.0]])
+    exact = lidar_scan(origin=(0.0, 0.0), heading=0.0, centers=centers)
+    noisy = lidar_scan(origin=(0.0, 0.0), heading=0.0, centers=centers, range_noise_m=0.02,
+                       dropout=0.2, seed=3)
+    again = lidar_scan(origin=(0.0, 0.0), heading=0.0, centers=centers, range_noise_m=0.02,
+                       dropout=0.2, seed=3)
+    np.testing.assert_array_equal(noisy.ranges, again.ranges)
+    ret = exact.hit_kind >= 0
+    kept = ret & (noisy.hit_kind >= 0)
+    lost = ret & (noisy.hit_kind == NO_HIT)
+    assert 0 < lost.sum() < ret.sum()                      # some returns dropped, not all
+    np.testing.assert_array_equal(noisy.ranges[lost], 8.0)  # a dropped return reads as a miss
+    err = noisy.ranges[kept] - exact.ranges[kept]
+    assert 0.01 < err.std() < 0.03 and abs(err.mean()) < 0.01
+    np.testing.assert_array_equal(noisy.ranges[~ret], exact.ranges[~ret])
+    np.testing.assert_array_equal(noisy.alone_hits, exact.alone_hits)  # denominators stay exact
+
+
+@pytest.mark.parametrize("kw, match", [({"range_noise_m": -0.01}, "range_noise_m"),
+                                       ({"dropout": 1.0}, "dropout"),
+                                       ({"dropout": float("nan")}, "dropout")])
+def test_bad_realism_values_name_the_argument(kw, match):
+    with pytest.raises(InputError, match=match):
+        lidar_scan(origin=(0.0, 0.0), heading=0.0, centers=[[3.0, 0.0]], **kw)
