@@ -1,0 +1,25 @@
+"""What the robot perceives: a leg detector on the 2D scan, a multi-target tracker, MOT metrics.
+
+D4.3 (2.2.6.1) runs crowd imputation on the output of a perception chain, a person detector on
+the range scan (DR-SPAAM) and a constant-acceleration Kalman tracker.
+
+- :mod:`~crowdkit.perception.detect`: ``detect_persons``, a classical geometric leg detector
+  (jump segmentation, leg-sized segments, leg pairing); a stand-in for DR-SPAAM, not DR-SPAAM.
+- :mod:`~crowdkit.perception.track`: ``Tracker`` / ``track_sequence``, constant-acceleration
+  Kalman filters with gating, Hungarian association, birth after n hits, death after m misses.
+- :mod:`~crowdkit.perception.evaluation`: detector precision/recall/centre error by distance,
+  CLEAR-MOT and IDF1 counted by ``motmetrics``.
+- :mod:`~crowdkit.perception.chain`: scan -> realism -> detector -> tracker for one robot.
+- :mod:`~crowdkit.perception.plot`: the detector and tracker figures (needs matplotlib).
+"""
+
+from crowdkit.perception.chain import PerceptionParams, RobotPerception, perceive_robot
+from crowdkit.perception.detect import DetectorParams, Detections, detect_persons
+from crowdkit.perception.evaluation import clear_mot, match_points, summarize_detections
+from crowdkit.perception.track import Tracker, TrackerParams, TrackFrame, track_sequence
+
+__all__ = [
+    "PerceptionParams", "RobotPerception", "perceive_robot", "DetectorParams", "Detections",
+    "detect_persons", "clear_mot", "match_points", "summarize_detections", "Tracker",
+    "TrackerParams", "TrackFrame", "track_sequence",
+]

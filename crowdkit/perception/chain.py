@@ -1,0 +1,138 @@
+"""The perception chain of one robot: scan -> realism -> leg detector -> tracker, with ground truth.
+
+The robot replaces a recorded pedestrian (crowdkit.sensing.robot) and scans the others at each
+of its frames; each scan gets range noise and dropped returns (crowdkit.sensing.lidar), the
+leg detector (:mod:`~crowdkit.perception.detect`) finds persons in it, and the tracker
+(:mod:`~crowdkit.perception.track`) follows them. The tracker sees detections only; ground
+truth is joined afterwards, for evaluation. Draws are seeded by (seed, robot id).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from crowdkit import schema as S
+from crowdkit.errors import InputError
+from crowdkit.imputation.evaluation import local_density
+from crowdkit.perception.detect import DetectorParams, detect_persons
+from crowdkit.perception.evaluation import distances, match_points
+from crowdkit.perception.track import TrackerParams, track_sequence
+from crowdkit.sensing.lidar import check_realism, degrade_scan
+from crowdkit.sensing.robot import sense_crowd
+
+EVAL_GT = ("visible", "in_range")
+
+
+@dataclass(frozen=True)
+class PerceptionParams:
+    """Scan realism (sigma in m, dropout probability), detector, tracker, evaluation radius (m)."""
+
+    range_noise_m: float = 0.0
+    dropout: float = 0.0
+    detector: DetectorParams = field(default_factory=DetectorParams)
+    tracker: TrackerParams = field(default_factory=TrackerParams)
+    match_m: float = 0.5
+    eval_gt: str = "visible"
+
+    def __post_init__(self) -> None:
+        check_realism(range_noise_m=self.range_noise_m, dropout=self.dropout)
+        if not (np.isfinite(self.match_m) and self.match_m > 0):
+            raise InputError(f"match_m must be a distance > 0 in m, got {self.match_m!r}")
+        if self.eval_gt not in EVAL_GT:
+            raise InputError(f"eval_gt must be one of {EVAL_GT}, got {self.eval_gt!r}")
+
+
+@dataclass(frozen=True, eq=False)
+class RobotPerception:
+    """Per robot: ``frames`` (frame, t, density), ``detections``, ``tracks`` (the tracker's
+    output, its history), ``truth`` (every person in range per frame, with its evaluation)."""
+
+    robot_id: int
+    frames: pd.DataFrame
+    detections: pd.DataFrame
+    tracks: pd.DataFrame
+    truth: pd.DataFrame
+
+
+def perceive_robot(traj: pd.DataFrame, *, robot_id: int, frames, sensor: dict,
+                   params: PerceptionParams = PerceptionParams(), seed: int = 0
+                   ) -> RobotPerception:
+    """Run the chain for robot ``robot_id`` at ``frames`` (sorted); ``sensor`` = keyword arguments
+    of :func:`~crowdkit.sensing.robot.sense_crowd` (body, n_rays, range_min, ...)."""
+    frames = np.asarray(frames, dtype=np.int64)
+    if frames.size == 0 or (np.diff(frames) <= 0).any():
+        raise InputError("frames must be a non-empty increasing sequence")
+    table, scans = sense_crowd(traj, robot_id=int(robot_id), frames=frames, return_scans=True,
+                               **sensor)
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), int(robot_id) & (2**62 - 1)]))
+    at = traj[traj[S.FRAME].isin(frames)]
+    t_of = at.drop_duplicates(S.FRAME).set_index(S.FRAME)[S.T]
+    frames = np.array([f for f in frames if f in scans], dtype=np.int64)
+    times = t_of.loc[frames].to_numpy(float)
+    dets = [detect_persons(degrade_scan(scans[int(f)], range_noise_m=params.range_noise_m,
+                                        dropout=params.dropout, rng=rng), params.detector)
+            for f in frames]
+    tracks = track_sequence(frames, times, [d.xy for d in dets], params.tracker)
+    tracks.insert(0, "robot_id", np.int64(robot_id))
+
+    # ground truth, joined after the fact
+    pos = at[[S.FRAME, S.AGENT_ID, S.X, S.Y]]
+    truth = table[table["in_range"]].merge(pos, on=[S.FRAME, S.AGENT_ID], how="left")
+    truth["visible"] = truth["hits"] > 0
+    robot = at[at[S.AGENT_ID] == robot_id].set_index(S.FRAME)
+    det_rows, err = [], np.full(len(truth), np.nan)
+    by_frame = {int(f): np.asarray(g) for f, g in truth.groupby(S.FRAME).indices.items()}
+    density = np.zeros(frames.size)
+    txy = truth[[S.X, S.Y]].to_numpy(float)
+    tid = truth[S.AGENT_ID].to_numpy(np.int64)
+    others_by = {int(f): g[[S.X, S.Y]].to_numpy(float)
+                 for f, g in at[at[S.AGENT_ID] != robot_id].groupby(S.FRAME)}
+    for k, f in enumerate(frames):
+        rows = by_frame.get(int(f), np.zeros(0, np.int64))
+        gxy = txy[rows]
+        d = dets[k]
+        i, j, dist = match_points(d.xy, gxy, match_m=params.match_m)
+        err[rows[j]] = dist
+        o = robot.loc[int(f), [S.X, S.Y]].to_numpy(float)
+        matched = np.zeros(len(d), bool)
+        matched[i] = True
+        gt_id = np.full(len(d), -1, np.int64)
+        gt_id[i] = tid[rows[j]]
+        det_rows.append(pd.DataFrame({
+            "robot_id": np.int64(robot_id), S.FRAME: np.int64(f), S.T: times[k],
+            S.X: d.xy[:, 0], S.Y: d.xy[:, 1], "confidence": d.confidence, "kind": d.kind,
+            "distance_m": distances(d.xy, o[None])[:, 0], "matched": matched, "gt_agent": gt_id}))
+        density[k] = float(local_density(at_xy=o, agents_xy=others_by.get(int(f), np.zeros((0, 2)))))
+    truth["matched"] = np.isfinite(err)
+    truth["error_m"] = err
+    cols = ["robot_id", S.FRAME, S.AGENT_ID, S.X, S.Y, "distance_m", "hits", "alone_hits",
+            "visible", "matched", "error_m"]
+    return RobotPerception(
+        robot_id=int(robot_id),
+        frames=pd.DataFrame({"robot_id": np.int64(robot_id), S.FRAME: frames, S.T: times,
+                             "density": density}),
+        detections=pd.concat(det_rows, ignore_index=True),
+        tracks=tracks, truth=truth[cols].reset_index(drop=True))
+
+
+def mot_sequences(p: RobotPerception, *, eval_gt: str, frames_mask=None):
+    """Per frame (ground-truth ids, positions, track ids, positions) for motmetrics; with
+    ``frames_mask`` (bool per row of ``p.frames``) only those frames."""
+    truth = p.truth if eval_gt == "in_range" else p.truth[p.truth["visible"]]
+    tg = dict(tuple(truth.groupby(S.FRAME)))
+    hg = dict(tuple(p.tracks.groupby(S.FRAME)))
+    empty = pd.DataFrame({S.AGENT_ID: [], "track_id": [], S.X: [], S.Y: []})
+    fr = p.frames[S.FRAME].to_numpy()
+    if frames_mask is not None:
+        fr = fr[np.asarray(frames_mask, bool)]
+    out = ([], [], [], [])
+    for f in fr:
+        g, h = tg.get(f, empty), hg.get(f, empty)
+        out[0].append(g[S.AGENT_ID].to_numpy(np.int64))
+        out[1].append(g[[S.X, S.Y]].to_numpy(float))
+        out[2].append(h["track_id"].to_numpy(np.int64))
+        out[3].append(h[[S.X, S.Y]].to_numpy(float))
+    return out

@@ -1,0 +1,123 @@
+"""Detector and tracker evaluation against ground truth.
+
+Detector (per frame, then per distance bin): detections and ground-truth persons are matched
+one-to-one by the Hungarian assignment on centre distance, a pair counting only within
+``match_m`` (0.5 m, the usual LiDAR person-detection radius). Precision = TP / detections,
+recall = TP / persons in range, ``recall_visible`` = TP / persons with at least one noise-free
+ray on them; centre error = mean distance of the matched pairs (m). A person is binned by its
+distance to the robot, a detection by its own.
+
+Tracker: CLEAR-MOT (Bernardin & Stiefelhagen 2008) and the identity measures of Ristani et al.
+2016, counted by ``motmetrics``. Per sequence (one robot's run) a ``MOTAccumulator`` receives
+per frame the ground-truth ids, the confirmed track ids and their Euclidean distances, NaN
+beyond ``match_m`` (motmetrics' ``max_d`` convention); motmetrics counts matches, misses, false
+positives, ID switches, fragmentations and the IDF1 assignment. Sequences are pooled by summing
+those counts, and the pooled scores use motmetrics' formulas:
+MOTA = 1 - (FN + FP + IDSW) / GT, MOTP = sum of matched distances / matches (m; lower is
+better, as motmetrics reports it), IDF1 = 2 IDTP / (2 IDTP + IDFP + IDFN).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import linear_sum_assignment
+
+from crowdkit.errors import InputError
+
+COUNTS = ("num_frames", "num_objects", "num_predictions", "num_matches", "num_misses",
+          "num_false_positives", "num_switches", "num_fragmentations", "idtp", "idfp", "idfn",
+          "mostly_tracked", "mostly_lost", "num_unique_objects")
+
+
+def distances(a, b) -> np.ndarray:
+    """(len(a), len(b)) Euclidean distances between point sets (n, 2), (m, 2)."""
+    a = np.asarray(a, float).reshape(-1, 2)
+    b = np.asarray(b, float).reshape(-1, 2)
+    return np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1])
+
+
+def match_points(a, b, *, match_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One-to-one matching of a (n, 2) and b (m, 2) within ``match_m``: (i, j, distance)."""
+    d = distances(a, b)
+    if d.size == 0:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
+    i, j = linear_sum_assignment(np.where(d <= match_m, d, 1e9))
+    ok = d[i, j] <= match_m
+    return i[ok], j[ok], d[i[ok], j[ok]]
+
+
+def summarize_detections(gt: pd.DataFrame, det: pd.DataFrame, *, distance_bin_m: float,
+                         range_max_m: float) -> pd.DataFrame:
+    """Per distance bin and overall: precision, recall, recall_visible, centre_error_m.
+
+    ``gt``: one row per person in range with columns distance_m, visible (bool), matched
+    (bool), error_m (NaN when unmatched); ``det``: one row per detection with distance_m and
+    matched (bool).
+    """
+    if not (np.isfinite(distance_bin_m) and distance_bin_m > 0):
+        raise InputError(f"distance_bin_m must be > 0, got {distance_bin_m!r}")
+    edges = np.arange(0.0, range_max_m + distance_bin_m, distance_bin_m)
+    rows = []
+
+    def _row(name, lo, g, d):
+        tp = int(g["matched"].sum())
+        vis = int(g["visible"].sum())
+        rows.append({"bin": name, "lo_m": lo[0], "hi_m": lo[1], "n_persons": len(g),
+                     "n_visible": vis, "n_detections": len(d), "tp": tp,
+                     "precision": d["matched"].mean() if len(d) else np.nan,
+                     "recall": tp / len(g) if len(g) else np.nan,
+                     "recall_visible": g.loc[g["visible"], "matched"].mean() if vis else np.nan,
+                     "centre_error_m": g["error_m"].mean() if tp else np.nan})
+
+    gb = np.digitize(gt["distance_m"].to_numpy(), edges) - 1
+    db = np.digitize(det["distance_m"].to_numpy(), edges) - 1
+    for k in range(edges.size - 1):
+        _row(f"{edges[k]:g}-{edges[k + 1]:g}", (edges[k], edges[k + 1]), gt[gb == k], det[db == k])
+    _row("overall", (0.0, range_max_m), gt, det)
+    return pd.DataFrame(rows)
+
+
+def mot_accumulator(gt_ids, gt_xy, hyp_ids, hyp_xy, *, match_m: float):
+    """A motmetrics accumulator of one sequence: lists per frame of ids (k,) and positions (k, 2)."""
+    import motmetrics as mm
+
+    acc = mm.MOTAccumulator(auto_id=False)
+    for f, (go, gx, ho, hx) in enumerate(zip(gt_ids, gt_xy, hyp_ids, hyp_xy)):
+        d = distances(gx, hx)
+        acc.update(list(np.asarray(go).tolist()), list(np.asarray(ho).tolist()),
+                   np.where(d <= match_m, d, np.nan), frameid=f)
+    return acc
+
+
+def mot_counts(acc) -> dict[str, float]:
+    """motmetrics' counts of one accumulator (``COUNTS``) and the sum of matched distances."""
+    import motmetrics as mm
+
+    mh = mm.metrics.create()
+    s = mh.compute(acc, metrics=list(COUNTS) + ["motp"], name="seq").iloc[0]
+    out = {k: float(s[k]) for k in COUNTS}
+    out["sum_distance_m"] = float(s["motp"]) * out["num_matches"] if out["num_matches"] else 0.0
+    return out
+
+
+def clear_mot(counts: list[dict[str, float]] | dict[str, float]) -> dict[str, float]:
+    """MOTA, MOTP (m), IDF1, IDSW, fragmentations of pooled counts (module docstring)."""
+    parts = [counts] if isinstance(counts, dict) else list(counts)
+    tot = {k: float(sum(c[k] for c in parts)) for k in (*COUNTS, "sum_distance_m")}
+    gt = tot["num_objects"]
+    id_den = 2 * tot["idtp"] + tot["idfp"] + tot["idfn"]
+    return {
+        "mota": 1.0 - (tot["num_misses"] + tot["num_false_positives"] + tot["num_switches"]) / gt
+        if gt else float("nan"),
+        "motp_m": tot["sum_distance_m"] / tot["num_matches"] if tot["num_matches"] else float("nan"),
+        "idf1": 2 * tot["idtp"] / id_den if id_den else float("nan"),
+        "id_switches": tot["num_switches"],
+        "fragmentations": tot["num_fragmentations"],
+        "recall": tot["num_matches"] / gt if gt else float("nan"),
+        "precision": tot["num_matches"] / tot["num_predictions"] if tot["num_predictions"]
+        else float("nan"),
+        "gt_objects": gt, "misses": tot["num_misses"], "false_positives": tot["num_false_positives"],
+        "mostly_tracked": tot["mostly_tracked"], "mostly_lost": tot["mostly_lost"],
+        "unique_objects": tot["num_unique_objects"],
+    }

@@ -1,0 +1,100 @@
+"""CLEAR-MOT through motmetrics on hand-counted sequences, and the chain on a real HERMES run."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from crowdkit import schema as S
+from crowdkit.errors import InputError
+from crowdkit.io import read_trajectories
+from crowdkit.perception.chain import PerceptionParams, mot_sequences, perceive_robot
+from crowdkit.perception.evaluation import (
+    clear_mot, match_points, mot_accumulator, mot_counts, summarize_detections)
+
+DATA = Path(__file__).resolve().parents[2] / "datasets"
+
+
+def _walkers(n_frames=20):
+    t = np.arange(n_frames)
+    return [np.array([[0.1 * k, 0.0], [0.1 * k, 2.0]]) for k in t]
+
+
+def test_a_perfect_tracker_scores_mota_1():
+    xy = _walkers()
+    ids = [np.array([7, 9])] * len(xy)
+    res = clear_mot(mot_counts(mot_accumulator(ids, xy, [np.array([0, 1])] * len(xy), xy,
+                                               match_m=0.5)))
+    assert res["mota"] == 1.0 and res["idf1"] == 1.0 and res["motp_m"] == 0.0
+    assert res["id_switches"] == 0 and res["fragmentations"] == 0
+
+
+def test_hand_counted_switch_miss_and_false_positive():
+    xy = _walkers(10)
+    gt_ids = [np.array([7, 9])] * 10
+    hyp_ids, hyp_xy = [], []
+    for k, p in enumerate(xy):
+        h = np.array([0, 1]) if k < 5 else np.array([2, 1])   # track of 7 replaced at frame 5
+        q = p + [0.1, 0.0]
+        if k == 3:                                             # frame 3: 9 missed, a ghost far away
+            h, q = np.array([0, 5]), np.vstack([q[0], [10.0, 10.0]])
+        hyp_ids.append(h)
+        hyp_xy.append(q)
+    res = clear_mot(mot_counts(mot_accumulator(gt_ids, xy, hyp_ids, hyp_xy, match_m=0.5)))
+    assert (res["misses"], res["false_positives"], res["id_switches"]) == (1, 1, 1)
+    assert res["mota"] == pytest.approx(1 - 3 / 20)
+    assert res["motp_m"] == pytest.approx(0.1)
+    # IDF1: 7 is best identified with track 0 (5 frames) or 2 (5 frames), 9 with 1 (9 frames)
+    assert res["idf1"] == pytest.approx(2 * 14 / (2 * 14 + 6 + 6))
+
+
+def test_pooled_counts_equal_one_long_sequence():
+    xy = _walkers(8)
+    ids = [np.array([1, 2])] * 8
+    a = mot_counts(mot_accumulator(ids[:4], xy[:4], [np.array([0])] * 4,
+                                   [p[:1] for p in xy[:4]], match_m=0.5))
+    b = mot_counts(mot_accumulator(ids[4:], xy[4:], [np.array([0, 1])] * 4, xy[4:], match_m=0.5))
+    res = clear_mot([a, b])
+    assert res["gt_objects"] == 16 and res["misses"] == 4
+    assert res["mota"] == pytest.approx(1 - 4 / 16)
+
+
+def test_match_points_respects_the_radius():
+    i, j, d = match_points([[0, 0], [5, 5]], [[0.3, 0], [5, 5.6]], match_m=0.5)
+    assert i.tolist() == [0] and j.tolist() == [0] and d[0] == pytest.approx(0.3)
+
+
+@pytest.fixture(scope="module")
+def hermes():
+    return read_trajectories(DATA / "hermes" / "corridor_bidirectional" / "bo-360-090-090.txt",
+                             format="hermes_txt")
+
+
+def test_chain_on_a_real_hermes_robot(hermes):
+    rid = int(hermes[S.AGENT_ID].value_counts().idxmax())
+    frames = np.sort(hermes.loc[hermes[S.AGENT_ID] == rid, S.FRAME].to_numpy())[:64]
+    params = PerceptionParams(range_noise_m=0.02, dropout=0.01)
+    p = perceive_robot(hermes, robot_id=rid, frames=frames, sensor={"body": "legs"},
+                       params=params, seed=0)
+    again = perceive_robot(hermes, robot_id=rid, frames=frames, sensor={"body": "legs"},
+                           params=params, seed=0)
+    assert p.tracks.equals(again.tracks)                          # seeded
+    table = summarize_detections(p.truth, p.detections, distance_bin_m=2.0, range_max_m=8.0)
+    overall = table.set_index("bin").loc["overall"]
+    assert overall["recall_visible"] > 0.9 and overall["precision"] > 0.9
+    assert overall["centre_error_m"] < 0.15
+    near = table.set_index("bin").loc["0-2"]
+    assert near["recall"] > overall["recall"]                     # occlusion grows with distance
+    res = clear_mot(mot_counts(mot_accumulator(*mot_sequences(p, eval_gt="in_range"), match_m=0.5)))
+    assert 0.3 < res["mota"] < 1.0 and res["idf1"] > 0.5
+    assert set(p.tracks.columns) >= {"robot_id", "frame", "track_id", "x", "y", "vx", "vy"}
+    assert not set(p.tracks["track_id"]) & {-1}
+
+
+def test_bad_chain_parameters_name_the_key():
+    with pytest.raises(InputError, match="dropout"):
+        PerceptionParams(dropout=-0.1)
+    with pytest.raises(InputError, match="eval_gt"):
+        PerceptionParams(eval_gt="everyone")

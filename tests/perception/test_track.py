@@ -1,0 +1,72 @@
+"""The constant-acceleration tracker: occlusion, crossing, birth/death, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from crowdkit.errors import InputError
+from crowdkit.perception.track import Tracker, TrackerParams, track_sequence
+
+DT = 1.0 / 16.0  # HERMES frame rate
+
+
+def test_one_identity_through_a_1_s_occlusion_of_a_straight_walker():
+    rng = np.random.default_rng(1)
+    t = np.arange(0.0, 6.0, DT)
+    walker = np.column_stack((-4.0 + 1.3 * t, 1.0 + 0.0 * t))
+    hidden = (t >= 2.5) & (t < 3.5)                       # 16 frames without a detection
+    dets = [np.zeros((0, 2)) if h else (p + rng.normal(0, 0.05, 2))[None] for p, h in zip(walker, hidden)]
+    tracks = track_sequence(np.arange(t.size), t, dets, TrackerParams())
+    assert tracks["track_id"].nunique() == 1
+    after = tracks[tracks["t"] >= 3.5]
+    assert after["frame"].nunique() == (t >= 3.5).sum()   # still reported after the occlusion
+    coast = tracks[(tracks["t"] >= 2.5) & (tracks["t"] < 3.5)]
+    assert len(coast) == hidden.sum() and not coast["matched"].any()
+    gap = np.hypot(coast["x"] - walker[hidden, 0], coast["y"] - walker[hidden, 1])
+    assert gap.max() < 0.5                                # the prediction follows the walker
+    v = tracks[tracks["t"] > 5.0][["vx", "vy"]].to_numpy()
+    np.testing.assert_allclose(v.mean(axis=0), [1.3, 0.0], atol=0.15)
+
+
+def test_two_crossing_walkers_keep_their_identities():
+    t = np.arange(0.0, 5.0, DT)
+    a = np.column_stack((-3.0 + 1.2 * t, -3.0 + 1.2 * t))
+    b = np.column_stack((-3.0 + 1.2 * t, 3.0 - 1.2 * t))
+    tracks = track_sequence(np.arange(t.size), t, [np.vstack([p, q]) for p, q in zip(a, b)])
+    assert tracks["track_id"].nunique() == 2
+    for tid, g in tracks.groupby("track_id"):
+        start = g.iloc[0][["x", "y"]].to_numpy(float)
+        end = g.iloc[-1][["x", "y"]].to_numpy(float)
+        # a starts low and ends high; b the other way round: nobody swapped at the crossing
+        assert np.sign(start[1]) == -np.sign(end[1])
+
+
+def test_birth_after_n_hits_and_death_after_m_misses():
+    p = TrackerParams(birth_hits=3, death_misses=4)
+    tr = Tracker(p)
+    seen = [len(tr.step([[1.0, 2.0]], dt=DT).ids) for _ in range(3)]
+    assert seen == [0, 0, 1]
+    alive = [len(tr.step(np.zeros((0, 2)), dt=DT).ids) for _ in range(5)]
+    assert alive == [1, 1, 1, 0, 0]
+    # a single false alarm never becomes a track
+    tr = Tracker(p)
+    out = [len(tr.step(z, dt=DT).ids) for z in ([[5.0, 5.0]], [], [], [])]
+    assert out == [0, 0, 0, 0] and len(tr) == 0
+
+
+@pytest.mark.parametrize("kw, key", [({"birth_hits": 0}, "birth_hits"), ({"death_misses": 1.5}, "death_misses"),
+                                     ({"gate_chi2": -1.0}, "gate_chi2"),
+                                     ({"measurement_sigma_m": 0.0}, "measurement_sigma_m")])
+def test_bad_parameters_name_the_key(kw, key):
+    with pytest.raises(InputError, match=key):
+        TrackerParams(**kw)
+
+
+def test_bad_input_is_refused():
+    with pytest.raises(InputError, match="dt"):
+        Tracker().step([[0.0, 0.0]], dt=0.0)
+    with pytest.raises(InputError, match="NaN"):
+        Tracker().step([[np.nan, 0.0]], dt=DT)
+    with pytest.raises(InputError, match="increase"):
+        track_sequence([0, 1], [0.0, 0.0], [np.zeros((0, 2))] * 2)
