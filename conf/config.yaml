@@ -4,6 +4,7 @@ defaults:
   - mlflow: default
   - dataset: hermes_bo_360_090_090
   - occlusion: default
+  - perception: default
   - ties: default
   - impute: default
   - prediction: default

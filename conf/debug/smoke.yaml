@@ -4,6 +4,8 @@ debug: smoke
 occlusion:
   max_robots: 2
   frame_stride: 16
+perception:
+  max_s_per_robot: 2.0
 impute:
   max_robots: 1
   max_frames_per_robot: 2

@@ -81,58 +81,63 @@ def perceive_robot(traj: pd.DataFrame, *, robot_id: int, frames, sensor: dict,
     # ground truth, joined after the fact
     pos = at[[S.FRAME, S.AGENT_ID, S.X, S.Y]]
     truth = table[table["in_range"]].merge(pos, on=[S.FRAME, S.AGENT_ID], how="left")
+    truth = truth.sort_values([S.FRAME, S.AGENT_ID], kind="stable").reset_index(drop=True)
     truth["visible"] = truth["hits"] > 0
-    robot = at[at[S.AGENT_ID] == robot_id].set_index(S.FRAME)
-    det_rows, err = [], np.full(len(truth), np.nan)
-    by_frame = {int(f): np.asarray(g) for f, g in truth.groupby(S.FRAME).indices.items()}
-    density = np.zeros(frames.size)
     txy = truth[[S.X, S.Y]].to_numpy(float)
     tid = truth[S.AGENT_ID].to_numpy(np.int64)
-    others_by = {int(f): g[[S.X, S.Y]].to_numpy(float)
-                 for f, g in at[at[S.AGENT_ID] != robot_id].groupby(S.FRAME)}
+    t_lo, t_hi = _slices(truth[S.FRAME].to_numpy(), frames)
+    others = at[at[S.AGENT_ID] != robot_id].sort_values(S.FRAME, kind="stable")
+    oxy = others[[S.X, S.Y]].to_numpy(float)
+    o_lo, o_hi = _slices(others[S.FRAME].to_numpy(), frames)
+    err = np.full(len(truth), np.nan)
+    density = np.zeros(frames.size)
+    cols = {k: [] for k in ("frame", "t", "x", "y", "confidence", "kind", "distance_m",
+                            "matched", "gt_agent")}
     for k, f in enumerate(frames):
-        rows = by_frame.get(int(f), np.zeros(0, np.int64))
-        gxy = txy[rows]
+        rows = np.arange(t_lo[k], t_hi[k])
         d = dets[k]
-        i, j, dist = match_points(d.xy, gxy, match_m=params.match_m)
+        i, j, dist = match_points(d.xy, txy[rows], match_m=params.match_m)
         err[rows[j]] = dist
-        o = robot.loc[int(f), [S.X, S.Y]].to_numpy(float)
+        o = scans[int(f)].origin
         matched = np.zeros(len(d), bool)
         matched[i] = True
         gt_id = np.full(len(d), -1, np.int64)
         gt_id[i] = tid[rows[j]]
-        det_rows.append(pd.DataFrame({
-            "robot_id": np.int64(robot_id), S.FRAME: np.int64(f), S.T: times[k],
-            S.X: d.xy[:, 0], S.Y: d.xy[:, 1], "confidence": d.confidence, "kind": d.kind,
-            "distance_m": distances(d.xy, o[None])[:, 0], "matched": matched, "gt_agent": gt_id}))
-        density[k] = float(local_density(at_xy=o, agents_xy=others_by.get(int(f), np.zeros((0, 2)))))
+        for name, v in (("frame", np.full(len(d), f, np.int64)), ("t", np.full(len(d), times[k])),
+                        ("x", d.xy[:, 0]), ("y", d.xy[:, 1]), ("confidence", d.confidence),
+                        ("kind", d.kind), ("distance_m", distances(d.xy, o[None])[:, 0]),
+                        ("matched", matched), ("gt_agent", gt_id)):
+            cols[name].append(v)
+        density[k] = float(local_density(at_xy=o, agents_xy=oxy[o_lo[k]:o_hi[k]]))
     truth["matched"] = np.isfinite(err)
     truth["error_m"] = err
-    cols = ["robot_id", S.FRAME, S.AGENT_ID, S.X, S.Y, "distance_m", "hits", "alone_hits",
+    keep = ["robot_id", S.FRAME, S.AGENT_ID, S.X, S.Y, "distance_m", "hits", "alone_hits",
             "visible", "matched", "error_m"]
+    detections = pd.DataFrame({k: np.concatenate(v) for k, v in cols.items()})
+    detections.insert(0, "robot_id", np.int64(robot_id))
     return RobotPerception(
         robot_id=int(robot_id),
         frames=pd.DataFrame({"robot_id": np.int64(robot_id), S.FRAME: frames, S.T: times,
                              "density": density}),
-        detections=pd.concat(det_rows, ignore_index=True),
-        tracks=tracks, truth=truth[cols].reset_index(drop=True))
+        detections=detections, tracks=tracks, truth=truth[keep])
+
+
+def _slices(sorted_frames: np.ndarray, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Row ranges [lo, hi) of each of ``frames`` in an array of frame numbers sorted ascending."""
+    return (np.searchsorted(sorted_frames, frames, side="left"),
+            np.searchsorted(sorted_frames, frames, side="right"))
 
 
 def mot_sequences(p: RobotPerception, *, eval_gt: str, frames_mask=None):
     """Per frame (ground-truth ids, positions, track ids, positions) for motmetrics; with
     ``frames_mask`` (bool per row of ``p.frames``) only those frames."""
     truth = p.truth if eval_gt == "in_range" else p.truth[p.truth["visible"]]
-    tg = dict(tuple(truth.groupby(S.FRAME)))
-    hg = dict(tuple(p.tracks.groupby(S.FRAME)))
-    empty = pd.DataFrame({S.AGENT_ID: [], "track_id": [], S.X: [], S.Y: []})
     fr = p.frames[S.FRAME].to_numpy()
     if frames_mask is not None:
         fr = fr[np.asarray(frames_mask, bool)]
-    out = ([], [], [], [])
-    for f in fr:
-        g, h = tg.get(f, empty), hg.get(f, empty)
-        out[0].append(g[S.AGENT_ID].to_numpy(np.int64))
-        out[1].append(g[[S.X, S.Y]].to_numpy(float))
-        out[2].append(h["track_id"].to_numpy(np.int64))
-        out[3].append(h[[S.X, S.Y]].to_numpy(float))
-    return out
+    g_lo, g_hi = _slices(truth[S.FRAME].to_numpy(), fr)
+    h_lo, h_hi = _slices(p.tracks[S.FRAME].to_numpy(), fr)
+    gid, gxy = truth[S.AGENT_ID].to_numpy(np.int64), truth[[S.X, S.Y]].to_numpy(float)
+    hid, hxy = p.tracks["track_id"].to_numpy(np.int64), p.tracks[[S.X, S.Y]].to_numpy(float)
+    return ([gid[a:b] for a, b in zip(g_lo, g_hi)], [gxy[a:b] for a, b in zip(g_lo, g_hi)],
+            [hid[a:b] for a, b in zip(h_lo, h_hi)], [hxy[a:b] for a, b in zip(h_lo, h_hi)])

@@ -11,7 +11,8 @@ Tracker: CLEAR-MOT (Bernardin & Stiefelhagen 2008) and the identity measures of 
 2016, counted by ``motmetrics``. Per sequence (one robot's run) a ``MOTAccumulator`` receives
 per frame the ground-truth ids, the confirmed track ids and their Euclidean distances, NaN
 beyond ``match_m`` (motmetrics' ``max_d`` convention); motmetrics counts matches, misses, false
-positives, ID switches, fragmentations and the IDF1 assignment. Sequences are pooled by summing
+positives, ID switches and the IDF1 assignment; fragmentations are motmetrics' definition
+applied to its event table by :func:`fragmentations` (its own loop costs 2 ms per frame). Sequences are pooled by summing
 those counts, and the pooled scores use motmetrics' formulas:
 MOTA = 1 - (FN + FP + IDSW) / GT, MOTP = sum of matched distances / matches (m; lower is
 better, as motmetrics reports it), IDF1 = 2 IDTP / (2 IDTP + IDFP + IDFN).
@@ -90,13 +91,40 @@ def mot_accumulator(gt_ids, gt_xy, hyp_ids, hyp_xy, *, match_m: float):
     return acc
 
 
+def fragmentations(events: pd.DataFrame) -> int:
+    """motmetrics' ``num_fragmentations`` on an accumulator's ``mot_events``, vectorised.
+
+    Per ground-truth object, within the span from its first to its last non-MISS event, the
+    number of changes from a non-MISS event to a MISS event (motmetrics loops over objects).
+    """
+    ev = events[events["Type"].isin(["MATCH", "SWITCH", "MISS"])]
+    oid = ev["OId"].to_numpy()
+    order = np.argsort(oid, kind="stable")                   # event order kept within an object
+    oid = oid[order]
+    miss = (ev["Type"].to_numpy() == "MISS")[order]
+    if oid.size == 0:
+        return 0
+    new = np.r_[True, oid[1:] != oid[:-1]]
+    grp = np.cumsum(new) - 1
+    pos = np.arange(oid.size)
+    hit = np.where(~miss, pos, -1)
+    last = np.maximum.reduceat(hit, np.flatnonzero(new))[grp]
+    first_hit = np.where(~miss, pos, oid.size)
+    first = np.minimum.reduceat(first_hit, np.flatnonzero(new))[grp]
+    inside = (pos > first) & (pos <= last)
+    prev_miss = np.r_[False, miss[:-1]]
+    return int((inside & miss & ~prev_miss).sum())
+
+
 def mot_counts(acc) -> dict[str, float]:
     """motmetrics' counts of one accumulator (``COUNTS``) and the sum of matched distances."""
     import motmetrics as mm
 
     mh = mm.metrics.create()
-    s = mh.compute(acc, metrics=list(COUNTS) + ["motp"], name="seq").iloc[0]
-    out = {k: float(s[k]) for k in COUNTS}
+    names = [c for c in COUNTS if c != "num_fragmentations"]
+    s = mh.compute(acc, metrics=names + ["motp"], name="seq").iloc[0]
+    out = {k: float(s[k]) for k in names}
+    out["num_fragmentations"] = float(fragmentations(acc.mot_events))
     out["sum_distance_m"] = float(s["motp"]) * out["num_matches"] if out["num_matches"] else 0.0
     return out
 

@@ -10,7 +10,7 @@ import importlib
 
 from crowdkit.errors import ConfigError
 
-KINDS = ("ingest", "occlusion", "ties", "impute", "prediction", "simulate", "toy", "challenge")
+KINDS = ("ingest", "occlusion", "perception", "ties", "impute", "prediction", "simulate", "toy", "challenge")
 
 
 def module(kind: str):

@@ -98,3 +98,23 @@ def test_bad_chain_parameters_name_the_key():
         PerceptionParams(dropout=-0.1)
     with pytest.raises(InputError, match="eval_gt"):
         PerceptionParams(eval_gt="everyone")
+
+
+def test_vectorised_fragmentations_equal_motmetrics():
+    import motmetrics as mm
+
+    from crowdkit.perception.evaluation import fragmentations
+
+    rng = np.random.default_rng(4)
+    n = 60
+    gt = [np.array([1, 2, 3])] * n
+    xy = [np.array([[0.0, 0.0], [3.0, 0.0], [6.0, 0.0]]) + 0.01 * k for k in range(n)]
+    hid, hxy = [], []
+    for k in range(n):
+        keep = rng.random(3) > 0.3                      # tracks drop out and come back
+        ids = np.array([10, 20, 30 + (k > 30)])[keep]   # and one identity changes
+        hid.append(ids)
+        hxy.append(xy[k][keep])
+    acc = mot_accumulator(gt, xy, hid, hxy, match_m=0.5)
+    ref = mm.metrics.create().compute(acc, metrics=["num_fragmentations"]).iloc[0, 0]
+    assert ref > 5 and fragmentations(acc.mot_events) == ref
