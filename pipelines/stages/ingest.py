@@ -1,6 +1,9 @@
 """Stage ``ingest/<dataset>``: raw recording(s) -> canonical ``trajectories.parquet``.
 
-``dataset.path`` is a file or a glob; each matching file becomes one scene (its stem).
+``dataset.path`` is a file or a glob; each matching file becomes one scene (its stem). A path
+that is not the shipped file of the dataset it is named after renames the dataset after the
+file's stem (pipelines.config.name_datasets_after_their_files); the stage's MLflow run carries
+the dataset name and ``dataset_sha256``, a hash of the files' contents.
 Metrics: rows, agents, frames, duration, mean and 95th-percentile speed, agents per frame and
 the global density (agents per m^2 of the scene's bounding box).
 """
@@ -15,11 +18,10 @@ import pandas as pd
 from omegaconf import DictConfig
 
 from crowdkit import io, schema as S
+from crowdkit.io.plot import plot_scene
 from crowdkit.errors import ConfigError
 from pipelines.config import plain, selected_datasets
-from pipelines.dag import Stage, StageContext
-
-TRAJECTORIES = "trajectories.parquet"
+from pipelines.dag import Stage, StageContext, sha256_bytes, sha256_file
 
 
 def stage_name(dataset_name: str) -> str:
@@ -41,9 +43,12 @@ def build(cfg: DictConfig) -> list[Stage]:
             raise ConfigError(f"unknown format '{ds.format}'; known: {sorted(io.FORMATS)}",
                               key="dataset.format")
         params = {k: plain(ds.get(k)) for k in ("name", "format", "fps", "unit")}
-        stages.append(Stage(name=stage_name(ds.name), run=run, params=params,
-                            files=dataset_files(ds), code=("crowdkit.io", "crowdkit.schema"),
-                            tags={"dataset": str(ds.name)}))
+        files = dataset_files(ds)
+        # the content tag tells apart two files given one name (same stem in two folders)
+        content = sha256_bytes("".join(sha256_file(f) for f in files).encode())[:16]
+        stages.append(Stage(name=stage_name(ds.name), run=run, params=params, files=files,
+                            code=("crowdkit.io", "crowdkit.schema"),
+                            tags={"dataset": str(ds.name), "dataset_sha256": content}))
     return stages
 
 
@@ -54,7 +59,7 @@ def run(ctx: StageContext) -> dict[str, float]:
                                   dataset=p["name"], scene=f.stem if len(ctx.files) > 1 else None)
              for f in ctx.files]
     traj = parts[0] if len(parts) == 1 else _concat(parts)
-    io.write_parquet(traj, ctx.out_dir / TRAJECTORIES)
+    io.write_parquet(traj, ctx.out_dir / io.TRAJECTORIES)
     ctx.save_figure(plot_scene(traj, title=p["name"]), "trajectories.png")
     return statistics(traj)
 
@@ -85,27 +90,3 @@ def statistics(traj: pd.DataFrame) -> dict[str, float]:
         "agents_per_frame_max": float(per_frame.max()),
         "global_density_mean_per_m2": float(per_frame.mean() / area),
     }
-
-
-def plot_scene(traj: pd.DataFrame, *, title: str, max_agents: int = 400):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 6))
-    for i, (_, g) in enumerate(traj.groupby([S.SCENE, S.AGENT_ID], sort=True)):
-        if i >= max_agents:
-            break
-        ax.plot(g[S.X].to_numpy(), g[S.Y].to_numpy(), lw=0.6, alpha=0.7)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_title(f"{title}: {traj[S.AGENT_ID].nunique()} agents")
-    fig.tight_layout()
-    return fig
-
-
-def load(stage_dir: Path) -> pd.DataFrame:
-    """The canonical table an ingest stage produced (for downstream stages)."""
-    return io.read_parquet(stage_dir / TRAJECTORIES)
