@@ -139,7 +139,7 @@ class LoopTracker:
         F, Q = _transition(dt)
         for t in self.tracks:
             t["s"] = F @ t["s"]
-            t["P"] = F @ t["P"] @ F.T + p.jerk_psd * Q
+            t["P"] = F @ t["P"] @ F.T + p.jerk_psd_m2_s5 * Q
         n, m = len(self.tracks), len(z)
         cost = np.full((n, m), _NO_MATCH)
         cache = {}
@@ -171,7 +171,7 @@ class LoopTracker:
                 t["misses"] += 1
             t["confirmed"] |= t["hits"] >= p.birth_hits
         keep = [(t, j) for t, j in zip(self.tracks, det_of)
-                if (t["misses"] < p.death_misses if t["confirmed"] else t["misses"] == 0)]
+                if (t["misses"] < p.death_misses(dt) if t["confirmed"] else t["misses"] == 0)]
         self.tracks = [t for t, _ in keep]
         taken = {j for _, j in keep if j >= 0}
         for j in range(m):

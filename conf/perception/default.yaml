@@ -1,17 +1,19 @@
-# What the robot perceives (D4.3 2.2.6.1): the LiDAR scan of legs at 40 cm height, a geometric
-# leg detector (a classical stand-in for DR-SPAAM), a constant-acceleration Kalman tracker,
-# scored by CLEAR-MOT (motmetrics). Sensor lattice and range: the occlusion group.
+# What the robot perceives (D4.3 2.2.6.1): the `sensor` group's LiDAR scanning legs at 40 cm, a
+# geometric leg detector (a classical stand-in for DR-SPAAM), a constant-acceleration Kalman
+# tracker, scored by CLEAR-MOT (motmetrics). range_noise_m ... tracker are the fields of
+# crowdkit.perception.PerceptionParams (detector: DetectorParams, tracker: TrackerParams).
 datasets: null            # restrict this stage to some of `datasets` (names); null: all
 robots: test              # all | test (last test_fraction of agents) | n: a seeded sample
 test_fraction: ${impute.test_fraction}   # the impute stage's robots
 max_robots: ${impute.max_robots}
 max_s_per_robot: null     # s; cut each robot's track after this long (null: whole track)
 frame_stride: 1           # scan every k-th frame (HERMES 16 Hz ~ a TiM571's 15 Hz scan rate)
-scan:
-  body: legs              # legs: two 6 cm leg circles per person (the scan at 40 cm) | circle
-  legs: {leg_radius_m: 0.06, leg_spacing_m: 0.25, stride_m: 1.4, swing_m: 0.15}
-  range_noise_m: 0.02     # Gaussian range noise sigma, m (TiM571 statistical error: 20 mm)
-  dropout: 0.01           # probability that a return is lost (reads as a miss)
+body: legs                # legs: two 6 cm leg circles per person (the scan at 40 cm) | circle
+legs: {leg_radius_m: 0.06, leg_spacing_m: 0.25, stride_m: 1.4, swing_m: 0.15}
+range_noise_m: 0.02       # Gaussian range noise sigma, m (TiM571 statistical error: 20 mm)
+dropout: 0.01             # probability that a return is lost (it reads as a miss)
+match_m: 0.5              # m; a detection or track matches a person within this distance
+eval_gt: visible          # visible: persons hit by >= 1 noise-free ray | in_range: all within range
 detector:
   jump_m: 0.1             # m; consecutive returns farther apart start a new segment
   max_gap_rays: 1         # rays without a return that do not split a segment
@@ -29,11 +31,8 @@ tracker:
   init_speed_sigma_mps: 1.5
   init_accel_sigma_mps2: 1.0
   gate_chi2: 9.21         # Mahalanobis gate, chi-square 2 dof (99 %)
-  birth_hits: 3           # a tentative track is confirmed after n hits
+  birth_hits: 3           # n: a tentative track is confirmed after n hits
   death_after_s: 1.25     # s; a confirmed track dies after m = ceil(death_after_s / dt) misses
   birth_separation_m: 0.4 # m; no new track this close to a confirmed one
-evaluation:
-  gt: visible             # visible: persons hit by >= 1 noise-free ray | in_range: all within range
-  match_m: 0.5            # m; a detection/track matches a person within this distance
-  distance_bin_m: 1.0
-  density_edges_per_m2: [0.0, 0.25, 0.5, 0.75, 1.0, 4.0]   # 1/m^2, local density at the robot
+distance_bin_m: 1.0       # m; detector table bins
+density_edges_per_m2: [0.0, 0.25, 0.5, 0.75, 1.0, 4.0]   # 1/m^2, local density at the robot

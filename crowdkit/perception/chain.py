@@ -4,7 +4,8 @@ The robot replaces a recorded pedestrian (crowdkit.sensing.robot) and scans the 
 of its frames; each scan gets range noise and dropped returns (crowdkit.sensing.lidar), the
 leg detector (:mod:`~crowdkit.perception.detect`) finds persons in it, and the tracker
 (:mod:`~crowdkit.perception.track`) follows them. The tracker sees detections only; ground
-truth is joined afterwards, for evaluation. Draws are seeded by (seed, robot id).
+truth is joined afterwards, for evaluation. The realism draws of a scan are seeded by
+(seed, robot id, frame) (:func:`perceived_scan`), so any stage can rebuild the scan the chain saw.
 """
 
 from __future__ import annotations
@@ -18,12 +19,55 @@ from crowdkit import schema as S
 from crowdkit.errors import InputError
 from crowdkit.imputation.evaluation import local_density
 from crowdkit.perception.detect import DetectorParams, detect_persons
-from crowdkit.perception.evaluation import distances, match_points
+from crowdkit.perception.evaluation import (clear_mot, distances, match_points, mot_accumulator,
+                                            mot_counts)
 from crowdkit.perception.track import TrackerParams, track_sequence
 from crowdkit.sensing.lidar import check_realism, degrade_scan
-from crowdkit.sensing.robot import sense_crowd
+from crowdkit.sensing.robot import LidarSensor, choose_robots, sense_crowd
 
 EVAL_GT = ("visible", "in_range")
+LEG_KEYS = ("leg_radius_m", "leg_spacing_m", "stride_m", "swing_m")
+
+
+def scan_kwargs(sensor: LidarSensor, *, body: str = "legs", legs: dict | None = None) -> dict:
+    """Keyword arguments of :func:`~crowdkit.sensing.robot.sense_crowd` for the perception scan:
+    the LiDAR of ``sensor`` on the body model ``body`` (default: two legs, the scan at 40 cm),
+    ``legs`` = keyword arguments of :func:`~crowdkit.sensing.lidar.leg_bodies` (m)."""
+    legs = dict(legs or {})
+    bad = sorted(set(legs) - set(LEG_KEYS))
+    if bad:
+        raise InputError(f"unknown leg parameters {bad}; known: {list(LEG_KEYS)}", argument="legs")
+    for k, v in legs.items():
+        if isinstance(v, bool) or not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
+            raise InputError(f"legs.{k} must be a length > 0 in m, got {v!r}", argument="legs")
+    LidarSensor(body=body)  # validates the body model
+    return {**sensor.sense_kwargs(), "body": body, "legs": legs}
+
+
+def perception_schedule(traj: pd.DataFrame, *, robots="test", test_fraction: float = 0.3,
+                        max_robots: int | None = None, seed: int = 0,
+                        max_s_per_robot: float | None = None,
+                        frame_stride: int = 1) -> list[tuple[int, np.ndarray]]:
+    """(robot_id, frames) per robot (crowdkit.sensing.choose_robots): every ``frame_stride``-th
+    frame of its track, the first ``max_s_per_robot`` seconds of it (None: all); tracks with
+    fewer than two such frames are left out (no heading)."""
+    if isinstance(frame_stride, bool) or not isinstance(frame_stride, (int, np.integer)) \
+            or frame_stride < 1:
+        raise InputError(f"frame_stride must be an integer >= 1, got {frame_stride!r}",
+                         argument="frame_stride")
+    if max_s_per_robot is not None and not (np.isfinite(max_s_per_robot) and max_s_per_robot > 0):
+        raise InputError(f"max_s_per_robot must be None or > 0 s, got {max_s_per_robot!r}",
+                         argument="max_s_per_robot")
+    out = []
+    for rid in choose_robots(traj, robots=robots, max_robots=max_robots, seed=seed,
+                             test_fraction=test_fraction):
+        own = traj.loc[traj[S.AGENT_ID] == rid, [S.FRAME, S.T]].sort_values(S.FRAME)
+        if max_s_per_robot is not None:
+            own = own[own[S.T] <= own[S.T].iloc[0] + float(max_s_per_robot)]
+        frames = own[S.FRAME].to_numpy(np.int64)[::frame_stride]
+        if frames.size >= 2:
+            out.append((int(rid), frames))
+    return out
 
 
 @dataclass(frozen=True)
@@ -40,9 +84,11 @@ class PerceptionParams:
     def __post_init__(self) -> None:
         check_realism(range_noise_m=self.range_noise_m, dropout=self.dropout)
         if not (np.isfinite(self.match_m) and self.match_m > 0):
-            raise InputError(f"match_m must be a distance > 0 in m, got {self.match_m!r}")
+            raise InputError(f"match_m must be a distance > 0 in m, got {self.match_m!r}",
+                             argument="match_m")
         if self.eval_gt not in EVAL_GT:
-            raise InputError(f"eval_gt must be one of {EVAL_GT}, got {self.eval_gt!r}")
+            raise InputError(f"eval_gt must be one of {EVAL_GT}, got {self.eval_gt!r}",
+                             argument="eval_gt")
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,6 +103,14 @@ class RobotPerception:
     truth: pd.DataFrame
 
 
+def perceived_scan(scan, params: PerceptionParams, *, seed: int, robot_id: int, frame: int):
+    """``scan`` with the range noise and dropped returns of ``params``, drawn from the stream of
+    (seed, robot id, frame)."""
+    rng = np.random.default_rng(np.random.SeedSequence(
+        [int(seed), int(robot_id) & (2**62 - 1), int(frame) & (2**62 - 1)]))
+    return degrade_scan(scan, range_noise_m=params.range_noise_m, dropout=params.dropout, rng=rng)
+
+
 def perceive_robot(traj: pd.DataFrame, *, robot_id: int, frames, sensor: dict,
                    params: PerceptionParams = PerceptionParams(), seed: int = 0
                    ) -> RobotPerception:
@@ -64,17 +118,15 @@ def perceive_robot(traj: pd.DataFrame, *, robot_id: int, frames, sensor: dict,
     of :func:`~crowdkit.sensing.robot.sense_crowd` (body, n_rays, range_min, ...)."""
     frames = np.asarray(frames, dtype=np.int64)
     if frames.size == 0 or (np.diff(frames) <= 0).any():
-        raise InputError("frames must be a non-empty increasing sequence")
+        raise InputError("frames must be a non-empty increasing sequence", argument="frames")
     table, scans = sense_crowd(traj, robot_id=int(robot_id), frames=frames, return_scans=True,
                                **sensor)
-    rng = np.random.default_rng(np.random.SeedSequence([int(seed), int(robot_id) & (2**62 - 1)]))
     at = traj[traj[S.FRAME].isin(frames)]
     t_of = at.drop_duplicates(S.FRAME).set_index(S.FRAME)[S.T]
     frames = np.array([f for f in frames if f in scans], dtype=np.int64)
     times = t_of.loc[frames].to_numpy(float)
-    dets = [detect_persons(degrade_scan(scans[int(f)], range_noise_m=params.range_noise_m,
-                                        dropout=params.dropout, rng=rng), params.detector)
-            for f in frames]
+    dets = [detect_persons(perceived_scan(scans[int(f)], params, seed=seed, robot_id=robot_id,
+                                          frame=int(f)), params.detector) for f in frames]
     tracks = track_sequence(frames, times, [d.xy for d in dets], params.tracker)
     tracks.insert(0, "robot_id", np.int64(robot_id))
 
@@ -141,3 +193,26 @@ def mot_sequences(p: RobotPerception, *, eval_gt: str, frames_mask=None):
     hid, hxy = p.tracks["track_id"].to_numpy(np.int64), p.tracks[[S.X, S.Y]].to_numpy(float)
     return ([gid[a:b] for a, b in zip(g_lo, g_hi)], [gxy[a:b] for a, b in zip(g_lo, g_hi)],
             [hid[a:b] for a, b in zip(h_lo, h_hi)], [hxy[a:b] for a, b in zip(h_lo, h_hi)])
+
+
+def mot_by_density(runs: list[RobotPerception], *, edges, params: PerceptionParams) -> pd.DataFrame:
+    """CLEAR-MOT overall and per local-density bin [edges[k], edges[k+1]) (1/m^2), pooled over
+    the robots' sequences; a bin's frames of one robot form that bin's sequence."""
+    e = np.asarray(edges, dtype=float)
+    if e.ndim != 1 or e.size < 2 or not (np.diff(e) > 0).all():
+        raise InputError(f"density edges must increase, got {list(np.ravel(edges))!r}",
+                         argument="density_edges_per_m2")
+    overall, per_bin = [], {k: [] for k in range(e.size - 1)}
+    for r in runs:
+        overall.append(mot_counts(mot_accumulator(*mot_sequences(r, eval_gt=params.eval_gt),
+                                                  match_m=params.match_m)))
+        b = np.digitize(r.frames["density"].to_numpy(), e) - 1
+        for k in per_bin:
+            if (b == k).any():
+                per_bin[k].append(mot_counts(mot_accumulator(
+                    *mot_sequences(r, eval_gt=params.eval_gt, frames_mask=b == k),
+                    match_m=params.match_m)))
+    rows = [{"scope": "overall", "lo": e[0], "hi": e[-1], **clear_mot(overall)}] if overall else []
+    rows += [{"scope": f"{e[k]:g}-{e[k + 1]:g}", "lo": e[k], "hi": e[k + 1], **clear_mot(parts)}
+             for k, parts in per_bin.items() if parts]
+    return pd.DataFrame(rows)

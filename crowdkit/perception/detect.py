@@ -60,17 +60,19 @@ class DetectorParams:
                      "max_leg_pair_m"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
-                raise InputError(f"{name} must be a distance > 0 in m, got {v!r}")
+                raise InputError(f"{name} must be a distance > 0 in m, got {v!r}", argument=name)
         if (isinstance(self.max_gap_rays, bool) or not isinstance(self.max_gap_rays, (int, np.integer))
                 or self.max_gap_rays < 0):
-            raise InputError(f"max_gap_rays must be an integer >= 0, got {self.max_gap_rays!r}")
+            raise InputError(f"max_gap_rays must be an integer >= 0, got {self.max_gap_rays!r}",
+                             argument="max_gap_rays")
         if self.max_person_width_m < self.max_leg_width_m:
             raise InputError("max_person_width_m must be >= max_leg_width_m, got "
-                             f"{self.max_person_width_m!r} < {self.max_leg_width_m!r}")
+                             f"{self.max_person_width_m!r} < {self.max_leg_width_m!r}",
+                             argument="max_person_width_m")
         for name in ("single_leg_weight", "wide_segment_weight", "min_confidence"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and 0.0 <= v <= 1.0):
-                raise InputError(f"{name} must be in [0, 1], got {v!r}")
+                raise InputError(f"{name} must be in [0, 1], got {v!r}", argument=name)
 
 
 @dataclass(frozen=True, eq=False)
@@ -133,7 +135,7 @@ def detect_persons(scan, params: DetectorParams = DetectorParams()) -> Detection
     """Persons in a :class:`~crowdkit.sensing.lidar.Scan` (module docstring); world-frame centres."""
     ang = np.asarray(scan.angles, dtype=float)
     if ang.size < 2:
-        raise InputError("a scan needs at least two rays")
+        raise InputError("a scan needs at least two rays", argument="scan")
     step = float(ang[1] - ang[0])
     wrap = abs(step * ang.size - 2.0 * np.pi) < 1e-9
     pts, a, r, seg = segment_scan(scan.ranges, ang, origin=scan.origin, range_min=scan.range_min,

@@ -57,7 +57,8 @@ def summarize_detections(gt: pd.DataFrame, det: pd.DataFrame, *, distance_bin_m:
     matched (bool).
     """
     if not (np.isfinite(distance_bin_m) and distance_bin_m > 0):
-        raise InputError(f"distance_bin_m must be > 0, got {distance_bin_m!r}")
+        raise InputError(f"distance_bin_m must be > 0, got {distance_bin_m!r}",
+                         argument="distance_bin_m")
     edges = np.arange(0.0, range_max_m + distance_bin_m, distance_bin_m)
     rows = []
 

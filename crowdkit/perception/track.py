@@ -5,7 +5,7 @@ Per step of dt seconds (all tracks at once, as stacked arrays):
 
 - predict: s <- F s, P <- F P F^T + Q, with per axis F = [[1, dt, dt^2/2], [0, 1, dt], [0, 0, 1]]
   and the white-jerk process noise Q = q [[dt^5/20, dt^4/8, dt^3/6], [dt^4/8, dt^3/3, dt^2/2],
-  [dt^3/6, dt^2/2, dt]] (q = ``jerk_psd``, m^2/s^5);
+  [dt^3/6, dt^2/2, dt]] (q = ``jerk_psd_m2_s5``);
 - gating: innovation y = z - H s, S = H P H^T + R (R = sigma_z^2 I, sigma_z =
   ``measurement_sigma_m``); a pair (track, detection) is admissible when y^T S^-1 y <=
   ``gate_chi2`` (chi-square, 2 degrees of freedom; 9.21 is the 99 % gate);
@@ -15,10 +15,11 @@ Per step of dt seconds (all tracks at once, as stacked arrays):
   (coasting) track does not take a detection from a well-localised one;
 - birth: every unmatched detection farther than ``birth_separation_m`` from every confirmed
   track starts a tentative track at z with zero velocity and acceleration (standard deviations
-  ``init_speed_sigma_mps``, ``init_accel_sigma_mps2``); a tentative track is confirmed after
+  ``init_speed_sigma_mps``, ``init_accel_sigma_mps2``); a tentative track is confirmed after n =
   ``birth_hits`` hits and deleted at its first miss;
-- death: a confirmed track is deleted after ``death_misses`` consecutive misses; until then it
-  coasts on its prediction and is still reported.
+- death: a confirmed track is deleted after m consecutive misses, m = ceil(death_after_s / dt)
+  for the step's dt (a duration, so that one setting serves a 2.5 Hz and a 16 Hz recording);
+  until then it coasts on its prediction and is still reported.
 
 :meth:`Tracker.step` returns the confirmed tracks after the step: their own ids, estimated
 positions and velocities; :func:`track_sequence` runs a whole sequence into a table, which is
@@ -42,27 +43,32 @@ _NO_MATCH = 1e12
 class TrackerParams:
     """Kalman and track-management parameters (module docstring), SI units."""
 
-    jerk_psd: float = 0.2
+    jerk_psd_m2_s5: float = 0.2
     measurement_sigma_m: float = 0.15
     init_speed_sigma_mps: float = 1.5
     init_accel_sigma_mps2: float = 1.0
     gate_chi2: float = 9.21
     birth_hits: int = 3
-    death_misses: int = 20
+    death_after_s: float = 1.25
     birth_separation_m: float = 0.4
 
     def __post_init__(self) -> None:
-        for name in ("jerk_psd", "measurement_sigma_m", "init_speed_sigma_mps",
-                     "init_accel_sigma_mps2", "gate_chi2"):
+        for name in ("jerk_psd_m2_s5", "measurement_sigma_m", "init_speed_sigma_mps",
+                     "init_accel_sigma_mps2", "gate_chi2", "death_after_s"):
             v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
-                raise InputError(f"{name} must be finite and > 0, got {v!r}")
-        if not (isinstance(self.birth_separation_m, (int, float)) and self.birth_separation_m >= 0):
-            raise InputError(f"birth_separation_m must be >= 0 m, got {self.birth_separation_m!r}")
-        for name in ("birth_hits", "death_misses"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise InputError(f"{name} must be an integer >= 1, got {v!r}")
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
+                raise InputError(f"{name} must be finite and > 0, got {v!r}", argument=name)
+        v = self.birth_separation_m
+        if isinstance(v, bool) or not (isinstance(v, (int, float)) and v >= 0):
+            raise InputError(f"birth_separation_m must be >= 0 m, got {v!r}",
+                             argument="birth_separation_m")
+        v = self.birth_hits
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+            raise InputError(f"birth_hits must be an integer >= 1, got {v!r}", argument="birth_hits")
+
+    def death_misses(self, dt: float) -> int:
+        """m: consecutive misses after which a confirmed track dies, at a step of dt seconds."""
+        return max(1, int(np.ceil(self.death_after_s / dt - 1e-9)))
 
 
 @dataclass(frozen=True, eq=False)
@@ -110,7 +116,7 @@ class Tracker:
     def _predict(self, dt: float) -> None:
         F, Q = _transition(dt)
         self.s = self.s @ F.T
-        self.P = F @ self.P @ F.T + self.params.jerk_psd * Q
+        self.P = F @ self.P @ F.T + self.params.jerk_psd_m2_s5 * Q
 
     def _innovation(self, z: np.ndarray):
         """Innovations (N, M, 2), inverse innovation covariances (N, 2, 2), squared distances."""
@@ -126,9 +132,9 @@ class Tracker:
         """Predict by ``dt`` s, associate the detections (m, 2) in m, update, birth and death."""
         z = np.asarray(detections_xy, dtype=float).reshape(-1, 2)
         if not np.isfinite(z).all():
-            raise InputError("detections contain NaN or inf")
+            raise InputError("detections contain NaN or inf", argument="detections_xy")
         if not (np.isfinite(dt) and dt > 0):
-            raise InputError(f"dt must be > 0 s, got {dt!r}")
+            raise InputError(f"dt must be > 0 s, got {dt!r}", argument="dt")
         p = self.params
         n, m = len(self), z.shape[0]
         det_of = np.full(n, -1, np.int64)
@@ -154,7 +160,7 @@ class Tracker:
         self.misses[hit] = 0
         self.misses[~hit] += 1
         self.confirmed |= self.hits >= p.birth_hits
-        alive = np.where(self.confirmed, self.misses < p.death_misses, self.misses == 0)
+        alive = np.where(self.confirmed, self.misses < p.death_misses(dt), self.misses == 0)
         self._keep(alive)
         det_of = det_of[alive]
         new = np.setdiff1d(np.arange(m), det_of)
@@ -200,9 +206,10 @@ def track_sequence(frames, times, detections, params: TrackerParams = TrackerPar
     """
     t = np.asarray(times, dtype=float)
     if len(frames) != t.size or len(detections) != t.size:
-        raise InputError("frames, times and detections must have the same length")
+        raise InputError("frames, times and detections must have the same length",
+                         argument="detections")
     if t.size > 1 and not (np.diff(t) > 0).all():
-        raise InputError("times must increase strictly")
+        raise InputError("times must increase strictly", argument="times")
     dt0 = float(np.median(np.diff(t))) if t.size > 1 else 1.0
     tracker = Tracker(params)
     cols: dict[str, list] = {c: [] for c in TRACK_COLUMNS}

@@ -247,9 +247,11 @@ def as_segments(segments) -> np.ndarray:
 def check_realism(*, range_noise_m: float, dropout: float) -> None:
     """Raise InputError unless sigma >= 0 (m) and the dropout probability is in [0, 1)."""
     if not (np.isfinite(range_noise_m) and range_noise_m >= 0.0):
-        raise InputError(f"range_noise_m must be a finite sigma >= 0 in m, got {range_noise_m!r}")
+        raise InputError(f"range_noise_m must be a finite sigma >= 0 in m, got {range_noise_m!r}",
+                         argument="range_noise_m")
     if not (np.isfinite(dropout) and 0.0 <= dropout < 1.0):
-        raise InputError(f"dropout must be a probability in [0, 1), got {dropout!r}")
+        raise InputError(f"dropout must be a probability in [0, 1), got {dropout!r}",
+                         argument="dropout")
 
 
 def degrade_returns(ranges: np.ndarray, kinds: np.ndarray, *, range_noise_m: float,

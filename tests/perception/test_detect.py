@@ -66,5 +66,6 @@ def test_empty_scan_gives_no_detection():
                                      ({"max_person_width_m": 0.1}, "max_person_width_m"),
                                      ({"min_confidence": 2.0}, "min_confidence")])
 def test_bad_thresholds_name_the_parameter(kw, key):
-    with pytest.raises(InputError, match=key):
+    with pytest.raises(InputError, match=key) as exc:
         DetectorParams(**kw)
+    assert exc.value.argument == key

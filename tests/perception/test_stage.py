@@ -29,13 +29,16 @@ def test_perception_stage_runs_and_is_cached(compose):
 
 
 @pytest.mark.parametrize("override, key", [
-    ("perception.scan.range_noise_m=-0.1", "perception.scan.range_noise_m"),
-    ("perception.scan.dropout=1.5", "perception.scan.dropout"),
+    ("perception.range_noise_m=-0.1", "perception.range_noise_m"),
+    ("perception.dropout=1.5", "perception.dropout"),
     ("perception.detector.jump_m=0", "perception.detector.jump_m"),
     ("perception.tracker.birth_hits=0", "perception.tracker.birth_hits"),
     ("perception.tracker.death_after_s=-1", "perception.tracker.death_after_s"),
-    ("perception.evaluation.gt=all", "perception.evaluation.gt"),
+    ("perception.eval_gt=all", "perception.eval_gt"),
     ("+perception.detector.jump_cm=10", "perception.detector.jump_cm"),
+    ("perception.legs.swing_m=-0.1", "perception.legs"),
+    ("perception.body=blob", "perception.body"),
+    ("perception.distance_bin_m=0", "perception.distance_bin_m"),
 ])
 def test_a_wrong_value_names_its_key(compose, override, key):
     with pytest.raises(ConfigError) as exc:

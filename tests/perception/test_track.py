@@ -42,8 +42,13 @@ def test_two_crossing_walkers_keep_their_identities():
         assert np.sign(start[1]) == -np.sign(end[1])
 
 
+def test_death_after_s_is_m_misses_at_the_step():
+    p = TrackerParams(death_after_s=1.25)
+    assert p.death_misses(1 / 16) == 20 and p.death_misses(0.4) == 4 and p.death_misses(2.0) == 1
+
+
 def test_birth_after_n_hits_and_death_after_m_misses():
-    p = TrackerParams(birth_hits=3, death_misses=4)
+    p = TrackerParams(birth_hits=3, death_after_s=4 * DT)     # m = 4 misses at 16 Hz
     tr = Tracker(p)
     seen = [len(tr.step([[1.0, 2.0]], dt=DT).ids) for _ in range(3)]
     assert seen == [0, 0, 1]
@@ -55,12 +60,13 @@ def test_birth_after_n_hits_and_death_after_m_misses():
     assert out == [0, 0, 0, 0] and len(tr) == 0
 
 
-@pytest.mark.parametrize("kw, key", [({"birth_hits": 0}, "birth_hits"), ({"death_misses": 1.5}, "death_misses"),
+@pytest.mark.parametrize("kw, key", [({"birth_hits": 0}, "birth_hits"), ({"death_after_s": 0.0}, "death_after_s"),
                                      ({"gate_chi2": -1.0}, "gate_chi2"),
                                      ({"measurement_sigma_m": 0.0}, "measurement_sigma_m")])
 def test_bad_parameters_name_the_key(kw, key):
-    with pytest.raises(InputError, match=key):
+    with pytest.raises(InputError, match=key) as exc:
         TrackerParams(**kw)
+    assert exc.value.argument == key
 
 
 def test_bad_input_is_refused():
