@@ -16,9 +16,11 @@ defaults:
   - /dataset@datasets.hermes_uo_180_180_070: hermes_uo_180_180_070
 
 experiment_name: paper_figures
-pipeline: [ingest, occlusion, ties, impute, prediction, simulate, toy, challenge]
+pipeline: [ingest, occlusion, perception, ties, impute, prediction, simulate, toy, challenge]
 occlusion:
   datasets: [eth_univ, zara01, zara02, hermes_uo_300_300_300, hermes_bo_360_090_090]
+perception:
+  datasets: [hermes_bo_360_090_090, eth_univ]
 impute:
   datasets: [hermes_bo_360_090_090, eth_univ]
 prediction:

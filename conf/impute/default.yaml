@@ -16,6 +16,9 @@ min_separation_m: density # density: RSA jamming spacing at the crowd's density 
 # Options that reproduce the reference code (crowdkit.imputation documents each):
 pdf_style: d43            # d43: mean-1 densities | reference: its smoothing, tanh, 4th root, clip 1.05
 stop_rule: eps_s          # eps_s (D4.3) | n_tries (reference: a fixed number of draws) | expected_count
+perception: tracked       # tracked (D4.3): known agents = the perception stage's tracks, perceived scan
+                          # | ground_truth: agents hit by the sensor's rays, with true positions and histories
+compare_perception: true  # also score the other setting on the same robot-frames (results side by side)
 algorithm:
   n_hypotheses: 5         # H
   eps_s: 0.5

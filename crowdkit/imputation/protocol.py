@@ -27,6 +27,16 @@ walkable floor (our choices; the reference code uses neither and D4.3 does not s
   crowd: on bo-360-090-090 (24 robot-frames) d = 0.5 m imputes 56 agents per frame and raises
   the MSE 3.5-fold over Vanilla-MOT, d = 1.14 m imputes 10 and lowers it by 44 %.
 
+Perception (D4.3 2.2.6.1; ``perception``): with ``"tracked"`` (D4.3's setting, the default) the
+robot knows only what its perception chain reports (:func:`tracked_robot_frames`): the scan is
+the perceived one (crowdkit.perception: legs at 40 cm, range noise, dropped returns), the known
+agents are the tracker's confirmed tracks at their estimated positions and velocities, their
+ties and communities come from the track histories, and Vanilla-MOT is the tracker's output.
+With ``"ground_truth"`` (:func:`robot_frames`) a pedestrian hit by ``min_hits`` rays of the
+``sensor`` scan counts as detected and brings its true position, velocity and history (the
+reference code's track override). ``compare_perception`` asks the stage to score the other
+setting too, on the same robot-frames with the same seeds.
+
 ``stop_rule="expected_count"`` (our option, :func:`expected_count`) stops after
 N = round(rho_bar A) agents, A the blind walkable area within r_nav of the robot.
 Velocities undefined in the data (a track's first sample) count as 0 m/s.
@@ -54,14 +64,19 @@ from crowdkit.imputation.sampling import ImputationParams, impute_crowd
 from crowdkit.sensing.blindspot import blind_spot_grid, scene_grid, window_grid
 from crowdkit.sensing.lidar import Scan
 from crowdkit.sensing.robot import LidarSensor, choose_robots, sense_crowd
-from crowdkit.ties.communities import find_communities
+from crowdkit.perception.chain import PerceptionParams, perceived_scan
+from crowdkit.ties.communities import find_communities, strong_pairs_by_frame
+from crowdkit.ties.ties import TieParams, compute_ties
 
 __all__ = ["METHODS", "RSA_JAMMING_COVERAGE", "ProtocolParams", "WalkableFloor", "Calibration",
            "RobotFrame", "FrameResult", "walkable_floor", "mean_density", "prior_occupancy",
            "rsa_separation_m", "expected_count", "calibrate", "frame_params", "robot_schedule",
-           "robot_frames", "evaluate_robot_frame", "frame_seed"]
+           "robot_frames", "evaluate_robot_frame", "frame_seed", "PERCEPTION", "PerceivedAgents",
+           "tracked_robot_frames", "settings"]
 
 METHODS = ("ours", "pcf", "vanilla_mot")
+PERCEPTION = ("tracked", "ground_truth")
+TRACK_ID_OFFSET = 1_000_000_000  # agent id of track k in tie tables: offset + k (never an agent's)
 RSA_JAMMING_COVERAGE = 0.547  # random sequential adsorption of disks in the plane
 
 
@@ -87,6 +102,8 @@ class ProtocolParams:
     min_separation_m: float | Literal["density"] = "density"
     stop_rule: Literal["eps_s", "n_tries", "expected_count"] = "eps_s"
     pdf_style: Literal["d43", "reference"] = "d43"
+    perception: Literal["tracked", "ground_truth"] = "tracked"
+    compare_perception: bool = True
 
     def __post_init__(self) -> None:
         positive = ("every_s", "window_half_m", "cells_per_m", "kde_sigma_m", "density_radius_m")
@@ -97,7 +114,8 @@ class ProtocolParams:
             if not getattr(self, name) >= 0:
                 raise InputError(f"{name} must be >= 0, got {getattr(self, name)!r}", argument=name)
         choices = {"prior_occupancy": ("density", "none"), "pdf_style": ("d43", "reference"),
-                   "stop_rule": ("eps_s", "n_tries", "expected_count")}
+                   "stop_rule": ("eps_s", "n_tries", "expected_count"),
+                   "perception": PERCEPTION, "compare_perception": (True, False)}
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
                 raise InputError(f"{name} must be one of {allowed}, got {getattr(self, name)!r}",
@@ -259,10 +277,29 @@ def robot_schedule(traj: pd.DataFrame, *, protocol: ProtocolParams,
     return out
 
 
+def settings(protocol: ProtocolParams) -> tuple[str, ...]:
+    """The perception settings a run scores: the chosen one first, then the other if compared."""
+    other = [s for s in PERCEPTION if s != protocol.perception]
+    return (protocol.perception, *other) if protocol.compare_perception else (protocol.perception,)
+
+
+@dataclass(frozen=True, eq=False)
+class PerceivedAgents:
+    """What the tracker reports at one frame: ids (track id + TRACK_ID_OFFSET), positions (n, 2)
+    m and velocities (n, 2) m/s, all estimated."""
+
+    ids: np.ndarray
+    xy: np.ndarray
+    v: np.ndarray
+
+
 @dataclass(frozen=True, eq=False)
 class RobotFrame:
     """One frame seen by the robot: everyone present (ids, positions m, velocities m/s, the robot
-    included), who the LiDAR detected, its scan, and the frame's strong-tie pairs (n, 2)."""
+    included), who the LiDAR detected, its scan, and the frame's strong-tie pairs (n, 2).
+
+    With ``perceived`` (the tracked setting) the known agents are those tracks, ``detected`` is
+    unused and ``strong_pairs`` are pairs of track ids (and the robot's id)."""
 
     robot_id: int
     frame: int
@@ -272,6 +309,7 @@ class RobotFrame:
     detected: np.ndarray        # bool per row of ids (never the robot)
     scan: Scan
     strong_pairs: np.ndarray
+    perceived: PerceivedAgents | None = None
 
     @property
     def is_robot(self) -> np.ndarray:
@@ -300,6 +338,73 @@ def robot_frames(traj: pd.DataFrame, *, robot_id: int, frames, sensor: LidarSens
                          scan=scans[f], strong_pairs=(strong_pairs or {}).get(f, none))
 
 
+def _truth_by_frame(traj: pd.DataFrame, frames) -> dict[int, pd.DataFrame]:
+    rows = traj[traj[S.FRAME].isin(np.asarray(frames))]
+    return {int(f): g for f, g in rows.groupby(S.FRAME, sort=True)}
+
+
+def track_ties(traj: pd.DataFrame, *, robot_id: int, tracks: pd.DataFrame, frames,
+               tie_params: TieParams) -> dict[int, np.ndarray]:
+    """Strong ties at ``frames`` among the robot (its own recorded trajectory) and the tracks
+    (their estimated histories, agent id = TRACK_ID_OFFSET + track_id), from compute_ties on
+    the tracker's frames (sample period: their median time step)."""
+    rob = traj[traj[S.AGENT_ID] == robot_id]
+    rob = rob[rob[S.FRAME].isin(tracks[S.FRAME].unique())]
+    part = pd.DataFrame({
+        S.FRAME: tracks[S.FRAME].to_numpy(np.int64), S.T: tracks[S.T].to_numpy(float),
+        S.AGENT_ID: TRACK_ID_OFFSET + tracks["track_id"].to_numpy(np.int64),
+        S.X: tracks[S.X].to_numpy(float), S.Y: tracks[S.Y].to_numpy(float),
+        S.VX: tracks[S.VX].to_numpy(float), S.VY: tracks[S.VY].to_numpy(float)})
+    table = pd.concat([rob[list(part.columns)], part], ignore_index=True)
+    if table.empty:
+        return {}
+    table.insert(0, S.SCENE, pd.array(["tracks"] * len(table), dtype="string"))
+    table.insert(0, S.DATASET, pd.array(["tracks"] * len(table), dtype="string"))
+    t = np.unique(table[S.T].to_numpy())
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 1.0 / S.frame_rate(traj)
+    table.attrs[S.META_DT] = dt
+    ties = compute_ties(table, params=tie_params, frames=frames, rate_hz=1.0 / dt)
+    return strong_pairs_by_frame(ties)
+
+
+def tracked_robot_frames(traj: pd.DataFrame, *, robot_id: int, frames, tracks: pd.DataFrame,
+                         perceived_frames, scan: dict, perception: PerceptionParams,
+                         tie_params: TieParams, seed: int = 0) -> Iterator[RobotFrame]:
+    """The robot-frames of the tracked setting: the perceived scan (``scan`` = sense_crowd
+    keyword arguments of the perception scan, realism of ``perception`` drawn as the perception
+    chain drew it), the confirmed tracks of this robot at each frame (``tracks``: its rows of
+    the perception stage's tracks table, run on ``perceived_frames``) and their ties; ids/xy/v
+    stay the ground truth, for scoring only."""
+    frames = np.asarray(frames, dtype=np.int64)
+    bad = np.setdiff1d(frames, np.asarray(perceived_frames, dtype=np.int64))
+    if bad.size:
+        raise InputError(f"robot {robot_id}: frames {bad[:3].tolist()} were not perceived (the "
+                         "perception stage's frames must include the imputation frames)",
+                         argument="frames")
+    tracks = tracks.sort_values([S.FRAME, "track_id"], kind="stable")
+    _, scans = sense_crowd(traj, robot_id=int(robot_id), frames=frames, return_scans=True, **scan)
+    strong = track_ties(traj, robot_id=robot_id, tracks=tracks, frames=frames,
+                        tie_params=tie_params)
+    truth = _truth_by_frame(traj, frames)
+    tf = tracks[S.FRAME].to_numpy()
+    lo, hi = np.searchsorted(tf, frames, "left"), np.searchsorted(tf, frames, "right")
+    ids = TRACK_ID_OFFSET + tracks["track_id"].to_numpy(np.int64)
+    xy = tracks[[S.X, S.Y]].to_numpy(float)
+    v = tracks[[S.VX, S.VY]].to_numpy(float)
+    none = np.empty((0, 2), np.int64)
+    for k, f in enumerate(frames):
+        f = int(f)
+        at = truth[f]
+        a, b = lo[k], hi[k]
+        yield RobotFrame(
+            robot_id=int(robot_id), frame=f, ids=at[S.AGENT_ID].to_numpy(np.int64),
+            xy=at[[S.X, S.Y]].to_numpy(float), v=np.nan_to_num(at[[S.VX, S.VY]].to_numpy(float)),
+            detected=np.zeros(len(at), bool),
+            scan=perceived_scan(scans[f], perception, seed=seed, robot_id=robot_id, frame=f),
+            strong_pairs=strong.get(f, none),
+            perceived=PerceivedAgents(ids=ids[a:b], xy=xy[a:b], v=v[a:b]))
+
+
 @dataclass(frozen=True, eq=False)
 class FrameResult:
     """The scores of one robot-frame (``rows``: one dict per method and hypothesis) and the
@@ -319,12 +424,16 @@ def evaluate_robot_frame(rf: RobotFrame, *, calibration: Calibration, protocol: 
         raise InputError(f"robot {rf.robot_id} is not present once in frame {rf.frame}",
                          argument="rf")
     robot_xy, robot_v = rf.xy[is_robot][0], rf.v[is_robot][0]
-    det = rf.detected & ~is_robot
+    if rf.perceived is None:
+        det = rf.detected & ~is_robot
+        known_ids, known_xy, known_v = rf.ids[det], rf.xy[det], rf.v[det]
+    else:
+        known_ids, known_xy, known_v = rf.perceived.ids, rf.perceived.xy, rf.perceived.v
     grid = window_grid(origin=robot_xy, half_size_m=protocol.window_half_m,
                        cells_per_m=protocol.cells_per_m, clip_to=calibration.scene)
     blind = blind_spot_grid(scan=rf.scan, grid=grid) & calibration.floor.on(grid)
 
-    graph_ids = np.concatenate([[rf.robot_id], rf.ids[det]])
+    graph_ids = np.concatenate([[rf.robot_id], known_ids])
     sp = rf.strong_pairs
     pairs = sp[np.isin(sp[:, 0], graph_ids) & np.isin(sp[:, 1], graph_ids)]
     labels = find_communities(agent_ids=graph_ids, strong_pairs=pairs)
@@ -332,10 +441,10 @@ def evaluate_robot_frame(rf: RobotFrame, *, calibration: Calibration, protocol: 
     params = frame_params(algorithm, protocol=protocol, calibration=calibration, grid=grid,
                           blind=blind, robot_xy=robot_xy)
     hyps = impute_crowd(grid=grid, blind=blind, robot_xy=robot_xy, robot_v=robot_v,
-                        agents_xy=rf.xy[det], agents_v=rf.v[det], community=labels[1:],
+                        agents_xy=known_xy, agents_v=known_v, community=labels[1:],
                         histograms=histograms, params=params, seed=s,
                         robot_community=int(labels[0]))
-    known = np.vstack([robot_xy[None], rf.xy[det]])
+    known = np.vstack([robot_xy[None], known_xy])
     pcf_xy = impute_pcf(grid=grid, blind=blind, known_xy=known, prior=pcf_prior, params=pcf,
                         seed=s)
 
@@ -350,7 +459,7 @@ def evaluate_robot_frame(rf: RobotFrame, *, calibration: Calibration, protocol: 
     inside = grid.cell_of(rf.xy)[2]
     common = {"robot_id": rf.robot_id, "frame": rf.frame,
               "density": float(local_density(at_xy=robot_xy, agents_xy=rf.xy[~is_robot])),
-              "n_true": int(inside.sum()), "n_detected": int(det.sum()),
+              "n_true": int(inside.sum()), "n_detected": int(len(known_ids)),
               "n_blind_cells": int(blind.sum()), "n_cells": int(blind.size)}
     rows = [{**common, "method": "vanilla_mot", "hypothesis": 0, "n_imputed": 0,
              "mse": occupancy_mse(truth=truth, predicted=known_map)},
@@ -358,9 +467,9 @@ def evaluate_robot_frame(rf: RobotFrame, *, calibration: Calibration, protocol: 
              "mse": mse(pcf_xy)}]
     rows += [{**common, "method": "ours", "hypothesis": h, "n_imputed": len(hyp.positions),
               "mse": mse(hyp.positions)} for h, hyp in enumerate(hyps)]
-    occluded = int(inside.sum()) - 1 - int(det.sum())
+    occluded = int(inside.sum()) - 1 - int(len(known_ids))
     example = ImputationFrame(
-        grid=grid, robot_xy=robot_xy, truth_xy=rf.xy[~is_robot], detected_xy=rf.xy[det],
+        grid=grid, robot_xy=robot_xy, truth_xy=rf.xy[~is_robot], detected_xy=known_xy,
         blind=blind, q=np.asarray(hyps[0].q), imputed_xy=hyps[0].positions,
         title=f"robot {rf.robot_id}, frame {rf.frame}: {occluded} occluded, "
               f"{len(hyps[0].positions)} imputed")

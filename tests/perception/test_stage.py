@@ -44,3 +44,32 @@ def test_a_wrong_value_names_its_key(compose, override, key):
     with pytest.raises(ConfigError) as exc:
         build_stages(compose([*SMOKE, override]))
     assert exc.value.key == key
+
+
+def test_impute_scores_both_settings_on_the_same_robot_frames(compose):
+    both = run(compose(["+experiment=hermes_impute", "+debug=smoke"]))
+    res = both["impute/hermes_bo_360_090_090"]
+    table = pd.read_parquet(res.out_dir / "results.parquet")
+    assert set(table["perception"]) == {"tracked", "ground_truth"}
+    frames = {s: set(map(tuple, g[["robot_id", "frame"]].to_numpy()))
+              for s, g in table.groupby("perception")}
+    assert frames["tracked"] == frames["ground_truth"]
+    assert res.metrics["mse_ours"] == res.metrics["tracked.mse_ours"]      # tracked by default
+    assert "ground_truth.mse_vanilla_mot" in res.metrics
+    # ground_truth alone gives the same numbers as beside the tracked setting
+    alone = run(compose(["+experiment=hermes_impute", "+debug=smoke",
+                         "impute.perception=ground_truth", "impute.compare_perception=false"]))
+    solo = pd.read_parquet(alone["impute/hermes_bo_360_090_090"].out_dir / "results.parquet")
+    pd.testing.assert_frame_equal(
+        solo.reset_index(drop=True),
+        table[table["perception"] == "ground_truth"].reset_index(drop=True))
+
+
+def test_tracked_imputation_needs_the_perception_stage(compose):
+    with pytest.raises(ConfigError) as exc:
+        build_stages(compose(["pipeline=[ingest,ties,impute]", "+debug=smoke"]))
+    assert exc.value.key == "pipeline"
+    stages = build_stages(compose(["pipeline=[ingest,ties,impute]", "+debug=smoke",
+                                   "impute.perception=ground_truth",
+                                   "impute.compare_perception=false"]))
+    assert not any(s.name.startswith("perception/") for s in stages)
