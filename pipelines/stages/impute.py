@@ -128,6 +128,7 @@ def run(ctx: StageContext) -> dict[str, float]:
                                     seed=p["seed"])
 
     schedule = robot_schedule(traj, protocol=protocol, seed=p["seed"])
+    by = "ground_truth" if "ground_truth" in sets else sets[0]  # occlusion by the sensor's rays
     rows, examples = [], {}
     with progress(total=len(sets) * sum(len(f) for _, f in schedule), desc=ctx.name,
                   unit="robot-frame") as bar:
@@ -141,13 +142,13 @@ def run(ctx: StageContext) -> dict[str, float]:
                         rows.extend({"perception": setting, **r} for r in res.rows)
                         examples.setdefault((rid, rf.frame), {})[setting] = res
                         bar.update(1)
-            # keep the robot-frames most occluded in the chosen setting, for Figure 24
-            keep = sorted(examples, key=lambda k: -examples[k][sets[0]].n_occluded)[:N_EXAMPLES]
+            # keep the robot-frames where the LiDAR misses most pedestrians, for Figure 24
+            keep = sorted(examples, key=lambda k: -examples[k][by].n_occluded)[:N_EXAMPLES]
             examples = {k: examples[k] for k in keep}
     results = pd.DataFrame(rows)
     results.insert(0, "dataset", p["dataset"])
     results.to_parquet(ctx.out_dir / RESULTS, index=False)
-    chosen = sorted(examples.values(), key=lambda e: -e[sets[0]].n_occluded)
+    chosen = sorted(examples.values(), key=lambda e: -e[by].n_occluded)
     _save_examples(ctx, [_titled(e[s].example, s) for e in chosen for s in sets])
     if not results.empty:
         ctx.save_figure(plot_mse_vs_density(_by_setting(results)), "fig23_mse_vs_density.png")
