@@ -12,7 +12,9 @@ hermes_txt      HERMES ``id frame x y z`` (cm, 16 fps)                        he
 petrack_txt     Jülich/PeTrack files with ``#`` headers (fps, units)          petrack_txt
 ==============  ============================================================  ==========
 
-Every reader returns rows sorted by (agent_id, frame) with the dtypes of
+The four columnar formats are rows of ``crowdkit.io._common.LAYOUTS`` read by one skeleton,
+``read_columns``; each module adds only its frame-rate and unit rule. Every reader returns rows
+sorted by (agent_id, frame) with the dtypes of
 ``crowdkit.schema.DTYPES`` and sets ``attrs`` fps, dt_s, source, sha256, reader_version.
 """
 
@@ -23,7 +25,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from crowdkit.errors import ConfigError
+from crowdkit.errors import InputError
 from crowdkit.io import eth_obsmat, hermes_txt, petrack_txt, sgan_txt, ucy_vsp
 from crowdkit.io._common import sha256_file
 from crowdkit.io.export import individual_speed, to_pedpy, write_jupedsim_sqlite
@@ -62,8 +64,8 @@ def read_trajectories(
     try:
         reader = FORMATS[format]
     except (KeyError, TypeError):
-        raise ConfigError(
+        raise InputError(
             f"unknown trajectory format {format!r}; known formats: {', '.join(sorted(FORMATS))}",
-            key="dataset.format",
+            argument="format",
         ) from None
     return reader(path, fps=fps, unit=unit, dataset=dataset, scene=scene, **options)

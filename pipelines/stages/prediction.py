@@ -38,7 +38,7 @@ from crowdkit.prediction import (
     linear_fit,
 )
 from crowdkit.prediction.plot import plot_predictions
-from pipelines.config import PROJECT_ROOT, plain
+from pipelines.config import config_keys, plain, stage_params
 from pipelines.dag import Stage, StageContext
 
 BENCHMARK = "benchmark.npz"
@@ -53,17 +53,19 @@ def benchmark_id(p: dict) -> str:
 
 
 def dataset_names(cfg: DictConfig) -> list[str]:
-    return [f"eth_ucy:{benchmark_id(plain(cfg.prediction))}"]
+    return [f"eth_ucy:{benchmark_id(stage_params(cfg, 'prediction'))}"]
 
 
 def build(cfg: DictConfig) -> list[Stage]:
-    p = plain(cfg.prediction)
+    p = stage_params(cfg, "prediction")
     if p["split"] not in ("leave_one_out", "temporal"):
         raise ConfigError(f"expected leave_one_out or temporal, got {p['split']!r}",
                           key="prediction.split")
     if p["split"] == "leave_one_out" and p["benchmark"] not in BENCHMARKS:
         raise ConfigError(f"unknown benchmark {p['benchmark']!r}; known: {sorted(BENCHMARKS)}",
                           key="prediction.benchmark")
+    with config_keys("prediction.model_overrides"):
+        model_config(p)  # refuse bad values before anything runs
     bid = benchmark_id(p)
     data = Path(cfg.paths.data_dir) / "eth_ucy_sgan"
     files = tuple(sorted(data.rglob("*.txt")))
@@ -88,7 +90,6 @@ def build(cfg: DictConfig) -> list[Stage]:
                    "plot_samples": p["plot_samples"], "seed": int(cfg.seed)}
     if p["pretrained"]:
         weights = Path(str(p["pretrained"]).format(benchmark=bid))
-        weights = weights if weights.is_absolute() else PROJECT_ROOT / weights
         if not weights.is_file():
             raise ConfigError(f"no file {weights}", key="prediction.pretrained")
         model_stage = Stage(f"pretrained/{bid}", run_pretrained, files=(weights,), tags=tags)
@@ -142,9 +143,10 @@ def run_train(ctx: StageContext) -> dict[str, float]:
         for name, value in metrics.items():
             ctx.log_step(name, float(value), int(epoch))
 
-    result = train(cfg, bench, epochs=p["epochs"], iterations=p["iterations"], seed=p["seed"],
-                   checkpoint_dir=ctx.work_dir, device=p["device"], on_epoch=on_epoch,
-                   progress=True)
+    with config_keys("prediction", {"device": "device"}):
+        result = train(cfg, bench, epochs=p["epochs"], iterations=p["iterations"],
+                       seed=p["seed"], checkpoint_dir=ctx.work_dir, device=p["device"],
+                       on_epoch=on_epoch, progress=True)
     torch.save({"config": cfg.to_dict(), "model": result.model.state_dict(),
                 "epoch": result.best_epoch}, ctx.out_dir / BEST)
     ctx.save_json(result.history, HISTORY)
