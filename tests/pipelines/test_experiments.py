@@ -51,7 +51,9 @@ def test_hermes_impute_smoke_compares_three_methods(compose, shared_out):
     # Vanilla-MOT imputes nothing; ours has one row per hypothesis.
     assert table.loc[table["method"] == "vanilla_mot", "n_imputed"].eq(0).all()
     n_frames = len(table[["robot_id", "frame"]].drop_duplicates())
-    assert (table["method"] == "ours").sum() == n_frames * cfg.impute.algorithm.n_hypotheses
+    # both perception settings (tracked, ground_truth) on the same robot-frames
+    assert table["perception"].value_counts().nunique() == 1 and table["perception"].nunique() == 2
+    assert (table["method"] == "ours").sum() == 2 * n_frames * cfg.impute.algorithm.n_hypotheses
     assert res.metrics["robot_frames"] == n_frames
     for fig in ("fig23_mse_vs_density.png", "fig24_imputation_frames.png"):
         assert (res.out_dir / "figures" / fig).is_file()
