@@ -5,6 +5,7 @@ defaults:
   - dataset: hermes_bo_360_090_090
   - sensor: default
   - occlusion: default
+  - perception: default
   - ties: default
   - impute: default
   - prediction: default

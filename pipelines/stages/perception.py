@@ -1,0 +1,164 @@
+"""Stages ``perception/<dataset>`` and ``perception/summary``: what the robot can perceive (D4.3 2.2.6.1).
+
+Per dataset, a robot replaces each selected pedestrian (the impute stage's test robots by
+default) and runs the chain of crowdkit.perception at every ``frame_stride``-th frame of its
+track: the ``sensor`` group's 0.5 deg / [0.05, 8] m LiDAR scanning legs at 40 cm height
+(``perception.body``), with range noise and dropped returns, the geometric leg detector, the
+constant-acceleration Kalman tracker. The ``perception`` group's names are the fields of
+crowdkit.perception.PerceptionParams (``detector``, ``tracker``: DetectorParams,
+TrackerParams) plus the stage's own (robots, body, legs, evaluation bins). Outputs:
+
+- ``tracks.parquet``: the tracker's output per robot and frame (robot_id, frame, t, track_id,
+  x, y, vx, vy, matched), each track's own history; ``detections.parquet``, ``truth.parquet``
+  (persons in range with their evaluation), ``frames.parquet`` (local density at the robot);
+- ``detector.csv``: precision, recall, recall of visible persons, centre error per distance bin;
+- ``mot.csv``: CLEAR-MOT (motmetrics) overall and per local-density bin;
+- figures: detector by distance, MOTA/IDF1 by density.
+
+A density bin's MOT scores count the frames of that bin as their own sequences (an identity
+switch across a bin boundary is not counted).
+"""
+
+from __future__ import annotations
+
+import time
+
+import pandas as pd
+from omegaconf import DictConfig
+
+from crowdkit import io, schema as S
+from crowdkit.errors import ConfigError
+from crowdkit.perception.chain import (PerceptionParams, mot_by_density, perceive_robot,
+                                       perception_schedule, scan_kwargs)
+from crowdkit.perception.evaluation import summarize_detections
+from crowdkit.perception.plot import plot_detector_by_distance, plot_mot_by_density
+from crowdkit.sensing.robot import LidarSensor
+from pipelines.config import config_keys, params_of, selected_datasets, stage_params
+from pipelines.dag import Stage, StageContext
+from pipelines.progress import progress
+from pipelines.stages import ingest
+
+TRACKS = "tracks.parquet"
+DETECTIONS = "detections.parquet"
+TRUTH = "truth.parquet"
+FRAMES = "frames.parquet"
+DETECTOR = "detector.csv"
+MOT = "mot.csv"
+STAGE_KEYS = ("robots", "test_fraction", "max_robots", "max_s_per_robot", "frame_stride", "body",
+              "legs", "distance_bin_m", "density_edges_per_m2", "sensor", "seed", "dataset")
+
+
+def stage_name(dataset_name: str) -> str:
+    return f"perception/{dataset_name}"
+
+
+def build(cfg: DictConfig) -> list[Stage]:
+    params = {**stage_params(cfg, "perception"), "sensor": stage_params(cfg, "sensor")}
+    parse(params)  # refuse bad values before anything runs
+    stages, names = [], []
+    for ds in selected_datasets(cfg, "perception"):
+        names.append(str(ds.name))
+        stages.append(Stage(name=stage_name(ds.name), run=run,
+                            params={**params, "dataset": str(ds.name), "seed": int(cfg.seed)},
+                            inputs={"traj": ingest.stage_name(ds.name)},
+                            code=("crowdkit.perception", "crowdkit.sensing"),
+                            tags={"dataset": str(ds.name)}))
+    if len(names) > 1:
+        stages.append(Stage(name="perception/summary", run=run_summary, params={"datasets": names},
+                            inputs={n: stage_name(n) for n in names}, code=("crowdkit.perception",)))
+    return stages
+
+
+def parse(p: dict) -> tuple[PerceptionParams, dict]:
+    """The chain's parameters and the scan's sense_crowd keyword arguments; errors name the key."""
+    chain = params_of(PerceptionParams, p, "perception", ignore=STAGE_KEYS)
+    sensor = params_of(LidarSensor, p["sensor"], "sensor")
+    with config_keys("perception"):
+        scan = scan_kwargs(sensor, body=p["body"], legs=p["legs"])
+    if isinstance(p["distance_bin_m"], bool) or not (
+            isinstance(p["distance_bin_m"], (int, float)) and p["distance_bin_m"] > 0):
+        raise ConfigError(f"must be a width > 0 in m, got {p['distance_bin_m']!r}",
+                          key="perception.distance_bin_m")
+    return chain, scan
+
+
+def run(ctx: StageContext) -> dict[str, float]:
+    p = ctx.params
+    params, scan = parse(dict(p))
+    traj = io.read_parquet(ctx.input("traj") / io.TRAJECTORIES)
+    with config_keys("perception"):
+        schedule = perception_schedule(
+            traj, robots=p["robots"], test_fraction=p["test_fraction"], max_robots=p["max_robots"],
+            seed=p["seed"], max_s_per_robot=p["max_s_per_robot"], frame_stride=p["frame_stride"])
+    runs, start = [], time.perf_counter()
+    with progress(total=len(schedule), desc=ctx.name, unit="robot") as bar:
+        for rid, frames in schedule:
+            runs.append(perceive_robot(traj, robot_id=rid, frames=frames, sensor=scan,
+                                       params=params, seed=p["seed"]))
+            bar.update(1)
+    seconds = time.perf_counter() - start
+    n_frames = sum(len(r.frames) for r in runs)
+    tables = {name: pd.concat([getattr(r, name) for r in runs], ignore_index=True)
+              if runs else pd.DataFrame() for name in ("tracks", "detections", "truth", "frames")}
+    for name, fn in (("tracks", TRACKS), ("detections", DETECTIONS), ("truth", TRUTH),
+                     ("frames", FRAMES)):
+        tables[name].to_parquet(ctx.out_dir / fn, index=False)
+    if not runs:
+        return {"robots": 0.0, "robot_frames": 0.0}
+    det = summarize_detections(tables["truth"], tables["detections"],
+                               distance_bin_m=p["distance_bin_m"],
+                               range_max_m=p["sensor"]["range_max_m"])
+    det.insert(0, "dataset", p["dataset"])
+    det.to_csv(ctx.out_dir / DETECTOR, index=False, float_format="%.6g")
+    with config_keys("perception"):
+        mot = mot_by_density(runs, edges=p["density_edges_per_m2"], params=params)
+    mot.insert(0, "dataset", p["dataset"])
+    mot.to_csv(ctx.out_dir / MOT, index=False, float_format="%.6g")
+    ctx.save_figure(plot_detector_by_distance({p["dataset"]: det}), "detector_by_distance.png")
+    ctx.save_figure(plot_mot_by_density({p["dataset"]: mot}), "mot_by_density.png")
+    return metrics_of(det, mot) | {
+        "robots": float(len(runs)), "robot_frames": float(n_frames),
+        "death_misses": float(params.tracker.death_misses(
+            p["frame_stride"] / S.frame_rate(traj))),
+        "ms_per_robot_frame": 1e3 * seconds / n_frames}
+
+
+def metrics_of(det: pd.DataFrame, mot: pd.DataFrame) -> dict[str, float]:
+    o = mot[mot["scope"] == "overall"].iloc[0]
+    d = det[det["bin"] == "overall"].iloc[0]
+    out = {k: float(o[k]) for k in ("mota", "motp_m", "idf1", "id_switches", "fragmentations",
+                                     "recall", "precision")}
+    out.update({f"detector_{k}": float(d[k]) for k in ("precision", "recall", "recall_visible",
+                                                       "centre_error_m")})
+    for _, r in mot[mot["scope"] != "overall"].iterrows():
+        out[f"mota.density_{r['scope']}"] = float(r["mota"])
+        out[f"idf1.density_{r['scope']}"] = float(r["idf1"])
+    return out
+
+
+def run_summary(ctx: StageContext) -> dict[str, float]:
+    names = ctx.params["datasets"]
+    det = {n: pd.read_csv(ctx.input(n) / DETECTOR) for n in names
+           if (ctx.input(n) / DETECTOR).is_file()}
+    mot = {n: pd.read_csv(ctx.input(n) / MOT) for n in names if (ctx.input(n) / MOT).is_file()}
+    if det:
+        pd.concat(det.values(), ignore_index=True).to_csv(ctx.out_dir / DETECTOR, index=False,
+                                                          float_format="%.6g")
+        pd.concat(mot.values(), ignore_index=True).to_csv(ctx.out_dir / MOT, index=False,
+                                                          float_format="%.6g")
+        ctx.save_figure(plot_detector_by_distance(det), "detector_by_distance.png")
+        ctx.save_figure(plot_mot_by_density(mot), "mot_by_density.png")
+    out = {}
+    for n, t in mot.items():
+        o = t[t["scope"] == "overall"].iloc[0]
+        out.update({f"{n}.mota": float(o["mota"]), f"{n}.idf1": float(o["idf1"])})
+    return out
+
+
+def summarize(cfg: DictConfig, results) -> dict[str, float]:
+    res = results.get("perception/summary")
+    if res is not None:
+        return dict(res.metrics)
+    return {f"perception.{k}": v for name, r in results.items()
+            if name.startswith("perception/") for k, v in r.metrics.items()
+            if k in ("mota", "idf1", "motp_m", "id_switches", "detector_recall_visible")}
