@@ -1,10 +1,16 @@
-"""Benchmark: Social-Ways training throughput and inference latency, CPU (and CUDA when present).
+"""Benchmark: Social-Ways training throughput (new engine vs the previous loop) and inference latency.
 
 - training: agent-windows per second through full iterations (D step(s) + G step) on the eth
-  leave-one-out training set, for the D4.3 configuration and the reference-code configuration;
+  leave-one-out training set, at the D4.3 sizes and at the reference-code sizes, each with the
+  D4.3 pure-GAN objective and with the default recipe (variety loss, K = 8, heading frame).
+  "engine" is ``crowdkit.prediction.train.train_step`` (one generator pass: observation encoded
+  once, K samples decoded together, the first reused as the D step's fake; D scores real and
+  fake in one call). "previous loop" is the loop of revision ``LEGACY_REV`` (its model code read
+  from git): a no-grad generator pass for D, separate D calls, then K generator passes with the
+  observation re-encoded per sample. Both run the same batches in the same process.
 - inference: latency of 20 samples for one frame of 50 agents (one window, so attention runs over
   49 neighbours), against the constant-velocity K=20 baseline measured in the same run.
-Run: python benchmarks/bench_socialways.py [--iterations N]
+Run: python benchmarks/bench_socialways.py [--iterations N] [--threads T]
 """
 
 from __future__ import annotations
@@ -12,8 +18,10 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import subprocess
 import sys
 import time
+import types
 from pathlib import Path
 
 import numpy as np
@@ -25,8 +33,42 @@ if str(ROOT) not in sys.path:  # runnable from a checkout without `pip install -
 
 from crowdkit.prediction.baselines import constant_velocity_samples  # noqa: E402
 from crowdkit.prediction.socialways import SocialWays, SocialWaysConfig  # noqa: E402
-from crowdkit.prediction.train import _to_tensors, _train_step, batch_indices  # noqa: E402
+from crowdkit.prediction.train import FrameTensors, batch_indices, train_step  # noqa: E402
 from crowdkit.prediction.windows import build_benchmark, neighbour_index  # noqa: E402
+
+LEGACY_REV = "530b1e8"  # the last revision with the previous training loop
+
+
+def _legacy_module():
+    """The previous revision's socialways module (from git), or None outside a git checkout."""
+    try:
+        src = subprocess.run(["git", "show", f"{LEGACY_REV}:crowdkit/prediction/socialways.py"], cwd=ROOT,
+                             capture_output=True, text=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    mod = types.ModuleType("legacy_socialways")
+    sys.modules[mod.__name__] = mod  # dataclasses look their module up
+    exec(compile(src, f"{LEGACY_REV}:socialways.py", "exec"), mod.__dict__)  # noqa: S102 (our own history)
+    return mod
+
+
+def _legacy_step(mod, model, opt_g, opt_d, obs, fut, nbr, gen) -> None:
+    """The previous loop (``_train_step`` of LEGACY_REV), without unrolling."""
+    cfg = model.cfg
+    with torch.no_grad():
+        fake0, c0 = model.sample(obs, nbr, k=1, generator=gen, return_codes=True)
+    opt_d.zero_grad(set_to_none=True)
+    ld = mod.discriminator_loss(model, obs, fut, fake0[0], c0[0], generator=gen)
+    ld["loss_d"].backward()
+    opt_d.step()
+    {key: v.detach().item() for key, v in ld.items()}
+    opt_g.zero_grad(set_to_none=True)
+    samples, codes = model.sample(obs, nbr, k=max(cfg.variety_k, 1), generator=gen, return_codes=True)
+    lg = mod.generator_loss(model, obs, fut, samples[0], codes[0], generator=gen,
+                            samples=samples if cfg.variety_k else None)
+    lg["loss_g"].backward()
+    opt_g.step()
+    {key: v.detach().item() for key, v in lg.items()}
 
 
 def _sync(dev: torch.device) -> None:
@@ -34,22 +76,39 @@ def _sync(dev: torch.device) -> None:
         torch.cuda.synchronize()
 
 
-def bench_training(cfg: SocialWaysConfig, ws, dev: torch.device, iterations: int) -> float:
+def bench_training(cfg: SocialWaysConfig, ws, dev: torch.device, iterations: int, legacy=None) -> float:
+    """Training samples/s of the engine (``legacy=None``) or of the previous loop."""
     torch.manual_seed(0)
-    model = SocialWays(cfg).to(dev)
+    if legacy is None:
+        model = SocialWays(cfg).to(dev)
+    else:
+        lcfg = legacy.SocialWaysConfig(**{k: v for k, v in cfg.to_dict().items()
+                                          if k in legacy.SocialWaysConfig.__dataclass_fields__})
+        model = legacy.SocialWays(lcfg).to(dev)
     opt_g = torch.optim.Adam(model.generator.parameters(), lr=cfg.lr_g, betas=cfg.betas)
     opt_d = torch.optim.Adam(model.discriminator.parameters(), lr=cfg.lr_d, betas=cfg.betas)
     gen = torch.Generator().manual_seed(0)
-    batches = batch_indices(ws, batch_size=cfg.batch_size, rng=np.random.default_rng(0))
-    tensors = [_to_tensors(ws, b, dev) for b in batches[: iterations + 2]]
-    for obs, fut, nbr in tensors[:2]:  # warm-up
-        _train_step(model, opt_g, opt_d, obs, fut, nbr, gen)
+    frames = FrameTensors(ws, dev)
+    batches = batch_indices(ws, batch_size=cfg.batch_size, rng=np.random.default_rng(0))[: iterations + 2]
+
+    def step(idx):
+        if legacy is None:
+            obs, fut, nbr, _ = frames.batch(idx)
+            train_step(model, opt_g, opt_d, obs, fut, nbr, gen)
+        else:  # the previous per-batch conversion from numpy
+            g = ws.group[idx]
+            local = np.concatenate([[0], np.cumsum(g[1:] != g[:-1])])
+            nbr = torch.as_tensor(neighbour_index(local), device=dev)
+            obs = torch.as_tensor(ws.obs[idx], dtype=torch.float32, device=dev)
+            fut = torch.as_tensor(ws.fut[idx], dtype=torch.float32, device=dev)
+            _legacy_step(legacy, model, opt_g, opt_d, obs, fut, nbr, gen)
+        return len(idx)
+
+    for idx in batches[:2]:  # warm-up
+        step(idx)
     _sync(dev)
     t0 = time.perf_counter()
-    n = 0
-    for obs, fut, nbr in tensors[2:]:
-        _train_step(model, opt_g, opt_d, obs, fut, nbr, gen)
-        n += obs.shape[0]
+    n = sum(step(idx) for idx in batches[2:])
     _sync(dev)
     return n / (time.perf_counter() - t0)
 
@@ -84,24 +143,34 @@ def main() -> None:
     g, counts = np.unique(univ.group, return_counts=True)
     frame_obs = univ.obs[univ.group == g[counts.argmax()]][:50]
     devices = [torch.device("cpu")] + ([torch.device("cuda")] if torch.cuda.is_available() else [])
-    configs = {"D4.3 (128, attention)": SocialWaysConfig(), "reference code (64, no attention)": SocialWaysConfig.reference()}
+    recipe = dict(variety_k=8, frame="heading", residual=True)
+    configs = {
+        "D4.3 (128, attention), pure GAN": SocialWaysConfig(),
+        "D4.3 (128, attention), recipe K=8": SocialWaysConfig(**recipe),
+        "reference (64, no attention), GAN": SocialWaysConfig.reference(unroll_steps=0),
+    }
+    legacy = _legacy_module()
 
     print(f"machine: {platform.platform()} | {platform.processor() or platform.machine()} | {os.cpu_count()} CPUs | "
-          f"torch {torch.__version__} ({torch.get_num_threads()} threads)"
+          f"torch {torch.__version__} ({torch.get_num_threads()} threads) | load average {os.getloadavg()[0]:.1f}"
           + (f" | GPU {torch.cuda.get_device_name(0)}" if torch.cuda.is_available() else " | no CUDA"))
-    print(f"training set: eth leave-one-out train, {len(bench.train)} agent-windows; {args.iterations} timed iterations")
-    print(f"{'device':<6} {'configuration':<36} {'train (samples/s)':>18} {'20 samples, 50 agents (ms)':>27}")
+    print(f"training set: eth leave-one-out train, {len(bench.train)} agent-windows; {args.iterations} timed "
+          f"iterations; previous loop = revision {LEGACY_REV}" + ("" if legacy else " (unavailable: no git)"))
+    print(f"{'device':<6} {'configuration':<36} {'engine (samples/s)':>19} {'previous (samples/s)':>21} "
+          f"{'ratio':>6} {'20 samples, 50 agents (ms)':>27}")
     for dev in devices:
         for name, cfg in configs.items():
-            sps = bench_training(cfg, bench.train, dev, args.iterations)
+            new = bench_training(cfg, bench.train, dev, args.iterations)
+            old = bench_training(cfg, bench.train, dev, args.iterations, legacy) if legacy else float("nan")
             lat = bench_inference(cfg, frame_obs, dev)
-            print(f"{dev.type:<6} {name:<36} {sps:>18.0f} {1e3 * lat:>27.2f}")
+            print(f"{dev.type:<6} {name:<36} {new:>19.0f} {old:>21.0f} {new / old:>6.2f} {1e3 * lat:>27.2f}")
     t = []
     for _ in range(20):
         t0 = time.perf_counter()
         constant_velocity_samples(frame_obs, k=20, seed=0)
         t.append(time.perf_counter() - t0)
-    print(f"{'cpu':<6} {'baseline: constant velocity K=20':<36} {'-':>18} {1e3 * float(np.median(t)):>27.2f}")
+    print(f"{'cpu':<6} {'baseline: constant velocity K=20':<36} {'-':>19} {'-':>21} {'-':>6} "
+          f"{1e3 * float(np.median(t)):>27.2f}")
 
 
 if __name__ == "__main__":

@@ -1,8 +1,13 @@
 # @package _global_
 # The shipped Social-Ways weights (models/socialways/, trained by eth_socialways; see its README)
-# evaluated without training, under the sgan and socialways protocols. All five:
+# evaluated without training, under the sgan and socialways protocols. All five (in parallel):
 #   python -m pipelines.run -m +experiment=eth_socialways_pretrained prediction.benchmark=eth,hotel,univ,zara1,zara2
+defaults:
+  - override /hydra/launcher: joblib
 experiment_name: eth_socialways_pretrained
 pipeline: [prediction]
 prediction:
   pretrained: models/socialways/{benchmark}.pt
+hydra:
+  launcher:
+    n_jobs: -1

@@ -7,11 +7,27 @@ step_s: 0.4
 time: published           # published: biwi_eth at 0.4 s as the published tables | physical: 0.667 s
 min_agents: 1             # windows with at least this many fully tracked agents (Social-GAN's loader: 2)
 model: d43                # d43 (D4.3 sizes and losses) | reference (the reference code's)
-model_overrides: {}       # any SocialWaysConfig field, e.g. {loss: l2, unrolled_steps: 5}
-epochs: 3                 # CPU default; the published budget is >= 100 epochs (see README)
+recipe: variety           # the training recipe (below); prediction.recipe=gan is D4.3's pure-GAN objective
+recipes:
+  variety:                # default: GAN + info terms + variety loss (best of K per agent), inputs in each
+    model:                # agent's heading frame, a residual on constant velocity, augmented windows
+      variety_k: 8
+      variety_weight: 1.0
+      info_weight: 0.5
+      frame: heading
+      residual: true
+    augment: true         # each training window turned by U(0, 2 pi) and mirrored with probability 1/2
+  gan:                    # D4.3 2.1.3 as written: BCE + InfoGAN term only, world-aligned inputs, no augmentation
+    model: {variety_k: 0, frame: world, residual: false}
+    augment: false
+model_overrides: {}       # any SocialWaysConfig field, after the recipe, e.g.
+                          # prediction.model_overrides={l2_weight:0.5,unroll_steps:5}
+epochs: 3                 # passes over the training windows; the best epoch on validation is kept
 iterations: null          # a cap on generator updates (null: epochs decide)
 device: auto              # cpu | cuda | auto (CUDA when present)
+torch_threads: 1          # torch CPU threads per process (a multirun runs benchmarks in parallel processes)
 protocols: [sgan, socialways]   # evaluation protocols (conf/protocol/), all on the same checkpoint
 pretrained: null          # a state_dict file (e.g. models/socialways/{benchmark}.pt): evaluate it, no training
-cv_sigma_deg: 25.0        # heading noise of the K-sample constant-velocity baseline
+cv_sigma_deg: 25.0        # heading noise of the K-sample constant-velocity baseline (CV-K20)
+anchor_bins: 6            # speed bins of the anchors_k<K> baseline (k-means on the training split)
 plot_samples: 128

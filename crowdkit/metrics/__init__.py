@@ -1,6 +1,7 @@
-"""Prediction metrics: ADE/FDE (m), the leave-one-out 1-NN two-sample test and EMD (POT)."""
+"""Prediction metrics: ADE/FDE (m), KDE-NLL, the leave-one-out 1-NN two-sample test and EMD (POT)."""
 
 from crowdkit.metrics.displacement import REDUCTIONS, DisplacementErrors, ade_fde
+from crowdkit.metrics.likelihood import KdeNll, kde_log_pdf, kde_nll
 from crowdkit.metrics.two_sample import (
     METRICS,
     EMDResult,
@@ -13,7 +14,7 @@ from crowdkit.metrics.two_sample import (
 )
 
 __all__ = [
-    "REDUCTIONS", "DisplacementErrors", "ade_fde",
+    "REDUCTIONS", "DisplacementErrors", "ade_fde", "KdeNll", "kde_log_pdf", "kde_nll",
     "METRICS", "EMDResult", "NNAccuracy", "OptimalTransportError", "by_condition", "emd",
     "nn_two_sample_accuracy", "pairwise_distances",
 ]

@@ -4,7 +4,13 @@ torch is imported only by ``socialways`` and ``train``; import them explicitly
 (``from crowdkit.prediction.train import train, predict``).
 """
 
-from crowdkit.prediction.baselines import constant_velocity, constant_velocity_samples, linear_fit
+from crowdkit.prediction.baselines import (
+    ResidualAnchors,
+    constant_velocity,
+    constant_velocity_samples,
+    fit_anchors,
+    linear_fit,
+)
 from crowdkit.prediction.windows import (
     BENCHMARKS,
     SEQUENCES,
@@ -22,7 +28,7 @@ from crowdkit.prediction.windows import (
 )
 
 __all__ = [
-    "constant_velocity", "constant_velocity_samples", "linear_fit",
+    "ResidualAnchors", "constant_velocity", "constant_velocity_samples", "fit_anchors", "linear_fit",
     "BENCHMARKS", "SEQUENCES", "Benchmark", "WindowSet", "WindowSpec", "build_benchmark",
     "build_temporal_benchmark", "build_windows", "concat_windows", "neighbour_index", "observed_states",
     "temporal_split", "windows_from_arrays",

@@ -9,9 +9,18 @@ All take observed positions obs (N, n_obs, 2) in metres and return world positio
   theta ~ N(0, sigma^2), sigma = 25 deg by default (the CVM "OUR-S" variant), seeded.
 - ``linear_fit``: least-squares straight line p(t) = a + b t over the whole observation,
   extrapolated from the fitted position at the last observed time.
+- ``fit_anchors`` / ``ResidualAnchors`` (``anchors_k20``): a non-learned set of K residual
+  futures. In each agent's heading frame (origin at p_0, +x along p_0 - p_{-1}) the future minus
+  the constant-velocity one is a (n_pred x 2) residual; the training windows (and their mirror
+  images y -> -y) are split into ``n_bins`` speed bins at the quantiles of |p_0 - p_{-1}|, and
+  k-means (K centres, seeded) in each bin gives the anchors. A test agent gets constant velocity
+  plus the K anchors of its speed bin, turned back to the world. Fitted on the training split
+  only, it measures how far a well-spread guess goes under best-of-K.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -61,3 +70,64 @@ def linear_fit(obs: np.ndarray, *, n_pred: int = 12) -> np.ndarray:
     a, b = coef.reshape(2, obs.shape[0], 2)
     tf = np.arange(1, n_pred + 1, dtype=np.float64)
     return a[:, None] + b[:, None] * tf[None, :, None]
+
+
+def heading_frame(obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(origin (N, 2), rot (N, 2, 2)) with local = (p - origin) @ rot: origin p_0, +x along
+    p_0 - p_{-1} (identity for a standing agent)."""
+    d = obs[:, -1] - obs[:, -2]
+    theta = np.arctan2(d[:, 1], d[:, 0])
+    cos, sin = np.cos(theta), np.sin(theta)
+    return obs[:, -1], np.stack([np.stack([cos, -sin], -1), np.stack([sin, cos], -1)], -2)
+
+
+def _residuals(obs: np.ndarray, fut: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    origin, rot = heading_frame(obs)
+    local = (fut - origin[:, None]) @ rot
+    speed = np.linalg.norm(obs[:, -1] - obs[:, -2], axis=-1)
+    cv = speed[:, None, None] * np.stack([np.arange(1, fut.shape[1] + 1), np.zeros(fut.shape[1])], -1)
+    return local - cv, speed
+
+
+@dataclass(frozen=True, eq=False)
+class ResidualAnchors:
+    """K residual futures per speed bin: ``edges`` (n_bins - 1,) in m per step, ``anchors``
+    (n_bins, K, n_pred, 2) in m (heading frame)."""
+
+    edges: np.ndarray
+    anchors: np.ndarray
+
+    def predict(self, obs: np.ndarray) -> np.ndarray:
+        """(K, N, n_pred, 2) world positions: constant velocity plus each anchor of the bin."""
+        n_pred = self.anchors.shape[2]
+        obs = _check_obs(obs, n_pred, 2)
+        origin, rot = heading_frame(obs)
+        speed = np.linalg.norm(obs[:, -1] - obs[:, -2], axis=-1)
+        cv = speed[:, None, None] * np.stack([np.arange(1, n_pred + 1), np.zeros(n_pred)], -1)
+        local = cv[None] + np.swapaxes(self.anchors[np.searchsorted(self.edges, speed)], 0, 1)
+        return local @ np.swapaxes(rot, -1, -2) + origin[None, :, None]
+
+
+def fit_anchors(obs: np.ndarray, fut: np.ndarray, *, k: int = 20, n_bins: int = 6, seed: int = 0) -> ResidualAnchors:
+    """The ``anchors_k20`` baseline (module docstring), fitted on training windows obs/fut."""
+    from sklearn.cluster import KMeans
+
+    obs = _check_obs(obs, 1, 2)
+    fut = np.asarray(fut, dtype=np.float64)
+    if fut.ndim != 3 or fut.shape[0] != obs.shape[0] or not np.isfinite(fut).all():
+        raise InputError(f"fut must be finite with shape ({obs.shape[0]}, n_pred, 2), got {fut.shape}")
+    if k < 1 or n_bins < 1:
+        raise InputError(f"need k >= 1 and n_bins >= 1, got k={k}, n_bins={n_bins}")
+    res, speed = _residuals(obs, fut)
+    res = np.concatenate([res, res * np.array([1.0, -1.0])])  # and the mirror images
+    speed = np.concatenate([speed, speed])
+    edges = np.quantile(speed, np.arange(1, n_bins) / n_bins)
+    which = np.searchsorted(edges, speed)
+    anchors = []
+    for b in range(n_bins):
+        x = res[which == b].reshape(int((which == b).sum()), -1)
+        if len(x) < k:
+            raise InputError(f"speed bin {b} has {len(x)} training windows, fewer than k={k}")
+        km = KMeans(n_clusters=k, n_init=3, random_state=seed).fit(x)
+        anchors.append(km.cluster_centers_.reshape(k, *fut.shape[1:]))
+    return ResidualAnchors(edges=edges, anchors=np.stack(anchors))

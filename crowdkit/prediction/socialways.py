@@ -61,6 +61,7 @@ from crowdkit.errors import ConfigError
 ADVERSARIAL_LOSSES = ("bce", "lsgan")
 NOISE_KINDS = ("normal", "uniform01")
 BEARINGS = ("angle", "cos_reference")
+FRAMES = ("world", "heading")
 _EPS = 1e-6
 
 
@@ -85,6 +86,8 @@ class SocialWaysConfig:
     disc_fc: int = 64
     leaky_slope: float = 0.1
     use_social: bool = True
+    frame: str = "world"
+    residual: bool = False
     bearing: str = "angle"
     dca_future_only: bool = True
     adversarial_loss: str = "bce"
@@ -103,7 +106,7 @@ class SocialWaysConfig:
         checks = {
             "adversarial_loss": self.adversarial_loss in ADVERSARIAL_LOSSES,
             "noise": self.noise in NOISE_KINDS,
-            "bearing": self.bearing in BEARINGS,
+            "bearing": self.bearing in BEARINGS, "frame": self.frame in FRAMES,
             "n_obs": self.n_obs >= 2, "n_pred": self.n_pred >= 1, "dt_s": self.dt_s > 0,
             "code_size": self.code_size >= 0 and (not self.code_from_noise or self.code_size <= self.noise_size),
             "variety_k": self.variety_k == 0 or self.variety_k >= 2,
@@ -119,12 +122,14 @@ class SocialWaysConfig:
 
     @classmethod
     def reference(cls, **overrides) -> SocialWaysConfig:
-        """The ``crowdbotp/socialways`` HEAD values (least squares, sizes 64, no attention)."""
+        """The ``crowdbotp/socialways`` HEAD values (least squares, sizes 64, no attention; its
+        argparse defaults lr G 1e-4, lr D 1e-3, one unrolled D step)."""
         base = dict(
             embed_size=64, encoder_size=64, decoder_size=64, decoder_fc=(80, 40), noise_size=32,
             code_from_noise=True, noise="uniform01", disc_size=64, disc_fc=32, leaky_slope=0.2,
             use_social=False, bearing="cos_reference", dca_future_only=False,
             adversarial_loss="lsgan", soft_labels=True, info_weight=0.5, batch_size=256,
+            lr_g=1e-4, lr_d=1e-3, unroll_steps=1,
         )
         base.update(overrides)
         return cls(**base)
@@ -224,8 +229,42 @@ class AttentionPooling(nn.Module):
         return (alpha[..., None] * wh_j).sum(1)
 
 
+def agent_frame(obs: torch.Tensor, *, heading: bool) -> tuple[torch.Tensor, torch.Tensor]:
+    """(origin (N, 2), rot (N, 2, 2)) of each agent's input frame: local = (p - origin) @ rot.
+
+    The origin is the last observed position; with ``heading`` the axes are turned so that the
+    last observed displacement p_0 - p_{-1} points along +x (identity for a standing agent).
+    """
+    origin = obs[:, -1]
+    if not heading:
+        return origin, torch.eye(2, dtype=obs.dtype, device=obs.device).expand(obs.shape[0], 2, 2)
+    d = obs[:, -1] - obs[:, -2]
+    theta = torch.atan2(d[:, 1], d[:, 0])
+    cos, sin = torch.cos(theta), torch.sin(theta)
+    rot = torch.stack([torch.stack([cos, -sin], -1), torch.stack([sin, cos], -1)], -2)
+    return origin, rot
+
+
+@dataclass(frozen=True, eq=False)
+class Encoded:
+    """What the generator computes once per agent, before any noise: the LSTM-E state after the
+    observation, the pooled vector s, the agent frame, and the constant-velocity step (local, m)."""
+
+    h: torch.Tensor
+    cell: torch.Tensor
+    s: torch.Tensor
+    origin: torch.Tensor
+    rot: torch.Tensor
+    cv_step: torch.Tensor
+
+
 class Generator(nn.Module):
-    """G(x_obs, neighbours, z, c) -> predicted world positions (N, n_pred, 2)."""
+    """G(x_obs, neighbours, z, c) -> predicted world positions (N, n_pred, 2) or (K, N, n_pred, 2).
+
+    ``encode`` runs once per agent (the observation does not depend on the noise), ``decode``
+    rolls out K samples at once; with ``residual`` the decoded dp is added to the agent's last
+    observed displacement (a residual on constant velocity), in the ``frame`` of the inputs.
+    """
 
     def __init__(self, cfg: SocialWaysConfig):
         super().__init__()
@@ -237,36 +276,78 @@ class Generator(nn.Module):
         self.decoder = nn.LSTMCell(cfg.encoder_size + cfg.pool_size + latent, cfg.decoder_size)
         self.head = _mlp([cfg.decoder_size, *cfg.decoder_fc, 2], cfg.leaky_slope, last_act=False)
 
-    def forward(self, obs: torch.Tensor, nbr: torch.Tensor, z: torch.Tensor, c: torch.Tensor) -> torch.Tensor:
+    def _folded_encoder(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """LSTM-E's input weights with the embedding mu folded in: W_ih (W_e x + b_e) + b_ih =
+        W x + b, one (4H x 4) product per step instead of two (same function, fewer operations)."""
+        e, enc = self.embed, self.encoder
+        return enc.weight_ih @ e.weight, enc.weight_ih @ e.bias + enc.bias_ih
+
+    def encode(self, obs: torch.Tensor, nbr: torch.Tensor) -> Encoded:
         cfg = self.cfg
-        origin = obs[:, -1]
-        rel = obs - origin[:, None]
+        origin, rot = agent_frame(obs, heading=cfg.frame == "heading")
+        rel = (obs - origin[:, None]) @ rot
         states = states_from_positions(rel, dt_s=cfg.dt_s)
         n = obs.shape[0]
-        h = obs.new_zeros(n, cfg.encoder_size)
-        cell = obs.new_zeros(n, cfg.encoder_size)
-        for t in range(states.shape[1]):
-            h, cell = self.encoder(self.embed(states[:, t]), (h, cell))
+        zero = obs.new_zeros(1, n, cfg.encoder_size)
+        w, b = self._folded_encoder()
+        # The whole observation in one call (LSTM-E's weights, mu folded in).
+        _, h, cell = torch.lstm(states, (zero, zero), [w, self.encoder.weight_hh, b, self.encoder.bias_hh],
+                                True, 1, 0.0, self.training, False, True)
+        h, cell = h[0], cell[0]
         if self.pool is not None:
-            s = self.pool(h, obs[:, -1], states[:, -1, 2:], nbr)
+            s = self.pool(h, obs[:, -1], (obs[:, -1] - obs[:, -2]) / cfg.dt_s, nbr)
         else:
             s = obs.new_zeros(n, cfg.pool_size)
-        latent = z if cfg.code_from_noise else torch.cat([z, c], dim=-1)
-        hd = obs.new_zeros(n, cfg.decoder_size)
-        cd = obs.new_zeros(n, cfg.decoder_size)
-        p = rel[:, -1]
+        return Encoded(h, cell, s, origin, rot, rel[:, -1] - rel[:, -2])
+
+    def decode(self, enc: Encoded, z: torch.Tensor, c: torch.Tensor) -> torch.Tensor:
+        """K samples (K, N, n_pred, 2) in world coordinates from z (K, N, dz) and c (K, N, dc).
+
+        LSTM-D's input is [h_t, s, z, c]; the part of its gates from the constant [s, z, c] is
+        computed once per sample, not at every step.
+        """
+        cfg = self.cfg
+        k, n = z.shape[:2]
+        hs = cfg.encoder_size
+        h, cell = enc.h.repeat(k, 1), enc.cell.repeat(k, 1)
+        latent = z.reshape(k * n, -1) if cfg.code_from_noise else torch.cat([z, c], -1).reshape(k * n, -1)
+        dec = self.decoder
+        const = torch.addmm(dec.bias_ih + dec.bias_hh, torch.cat([enc.s.repeat(k, 1), latent], dim=-1),
+                            dec.weight_ih[:, hs:].T)
+        w_h, w_hh = dec.weight_ih[:, :hs].T, dec.weight_hh.T
+        w_e, b_e = self._folded_encoder()
+        cv = enc.cv_step.repeat(k, 1) if cfg.residual else None
+        hd = h.new_zeros(k * n, cfg.decoder_size)
+        cd = h.new_zeros(k * n, cfg.decoder_size)
+        p = h.new_zeros(k * n, 2)  # the last observed position is the local origin
+        d = cfg.decoder_size
         out = []
-        for _ in range(cfg.n_pred):
-            hd, cd = self.decoder(torch.cat([h, s, latent], dim=-1), (hd, cd))
-            dp = self.head(hd)
+        for t in range(cfg.n_pred):
+            gates = torch.addmm(torch.addmm(const, h, w_h), hd, w_hh)  # LSTM-D, gate order i, f, g, o
+            i_f = torch.sigmoid(gates[:, : 2 * d])
+            cd = i_f[:, d:] * cd + i_f[:, :d] * torch.tanh(gates[:, 2 * d: 3 * d])
+            hd = torch.sigmoid(gates[:, 3 * d:]) * torch.tanh(cd)
+            dp = self.head(hd) if cv is None else self.head(hd) + cv
             p = p + dp
             out.append(p)
-            h, cell = self.encoder(self.embed(torch.cat([p, dp / cfg.dt_s], dim=-1)), (h, cell))
-        return torch.stack(out, dim=1) + origin[:, None]
+            if t + 1 < cfg.n_pred:  # the state after the last step feeds nothing
+                h, cell = torch.lstm_cell(torch.cat([p, dp / cfg.dt_s], dim=-1), (h, cell), w_e,
+                                          self.encoder.weight_hh, b_e, self.encoder.bias_hh)
+        local = torch.stack(out, dim=1).reshape(k, n, cfg.n_pred, 2)
+        return local @ enc.rot.transpose(-1, -2) + enc.origin[:, None]
+
+    def forward(self, obs: torch.Tensor, nbr: torch.Tensor, z: torch.Tensor, c: torch.Tensor) -> torch.Tensor:
+        one = z.ndim == 2
+        out = self.decode(self.encode(obs, nbr), z[None] if one else z, c[None] if one else c)
+        return out[0] if one else out
 
 
 class Discriminator(nn.Module):
-    """D(x_obs, y) -> (real/fake logit (N,), latent-code estimate Q (N, code_size))."""
+    """D(x_obs, y) -> (real/fake logit, latent-code estimate Q), in the generator's input frame.
+
+    ``fut`` is (N, T, 2) -> logit (N,), Q (N, code_size); or R futures per agent (R, N, T, 2) ->
+    (R, N), (R, N, code_size), the observation encoded once.
+    """
 
     def __init__(self, cfg: SocialWaysConfig):
         super().__init__()
@@ -280,15 +361,19 @@ class Discriminator(nn.Module):
         self.q_head = _mlp([2 * cfg.disc_fc, cfg.disc_fc, max(cfg.code_size, 1)], s, last_act=False)
 
     def forward(self, obs: torch.Tensor, fut: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        origin = obs[:, -1]
-        rel_obs = obs - origin[:, None]
-        rel_fut = fut - origin[:, None]
+        one = fut.ndim == 3
+        futs = fut[None] if one else fut
+        r, n, t = futs.shape[:3]
+        origin, rot = agent_frame(obs, heading=self.cfg.frame == "heading")
+        rel_obs = (obs - origin[:, None]) @ rot
+        rel_fut = ((futs - origin[:, None]) @ rot).reshape(r * n, t, 2)
         so = states_from_positions(rel_obs, dt_s=self.cfg.dt_s)
-        sf = states_from_positions(rel_fut, dt_s=self.cfg.dt_s, prev=rel_obs[:, -1])
+        sf = states_from_positions(rel_fut, dt_s=self.cfg.dt_s, prev=rel_obs[:, -1].repeat(r, 1))
         _, (ho, _) = self.obs_lstm(so)
         _, (hf, _) = self.fut_lstm(sf)
-        code = torch.cat([self.obs_fc(ho[-1]), self.fut_fc(hf[-1])], dim=-1)
-        return self.d_head(code)[:, 0], self.q_head(code)
+        code = torch.cat([self.obs_fc(ho[-1]).repeat(r, 1), self.fut_fc(hf[-1])], dim=-1)
+        logit, q = self.d_head(code)[:, 0].reshape(r, n), self.q_head(code).reshape(r, n, -1)
+        return (logit[0], q[0]) if one else (logit, q)
 
 
 class SocialWays(nn.Module):
@@ -316,17 +401,15 @@ class SocialWays(nn.Module):
 
     def sample(self, obs: torch.Tensor, nbr: torch.Tensor, *, k: int, generator: torch.Generator,
                return_codes: bool = False):
-        """K samples (K, N, n_pred, 2), each with its own (z, c); neighbours stay within a sample.
+        """K samples (K, N, n_pred, 2), each with its own (z, c); the observation is encoded once.
 
         With ``return_codes`` also the codes c (K, N, code_size).
         """
         n = obs.shape[0]
-        obs_k = obs.repeat(k, 1, 1)
-        offs = (torch.arange(k, device=nbr.device) * n).repeat_interleave(n)[:, None]
-        nbr_k = torch.where(nbr.repeat(k, 1) >= 0, nbr.repeat(k, 1) + offs, nbr.repeat(k, 1))
         z, c = self.sample_latent(k * n, generator=generator)
-        out = self.generator(obs_k, nbr_k, z, c).reshape(k, n, self.cfg.n_pred, 2)
-        return (out, c.reshape(k, n, -1)) if return_codes else out
+        z, c = z.reshape(k, n, -1), c.reshape(k, n, -1)
+        out = self.generator.decode(self.generator.encode(obs, nbr), z, c)
+        return (out, c) if return_codes else out
 
 
 # --------------------------------------------------------------------------- losses
@@ -350,8 +433,8 @@ def discriminator_loss(model: SocialWays, obs, fut, fake, c, *, generator: torch
     """L_D = adv(D(x, y), 1) + adv(D(x, y_hat), 0) + info_weight * MSE(Q(x, y_hat), c)."""
     cfg = model.cfg
     n = obs.shape[0]
-    logit_r, _ = model.discriminator(obs, fut)
-    logit_f, q_f = model.discriminator(obs, fake)
+    logits, q = model.discriminator(obs, torch.stack([fut, fake]))  # one call: x encoded once
+    logit_r, logit_f, q_f = logits[0], logits[1], q[1]
     adv = adversarial_loss(logit_r, _labels(n, True, cfg, generator, obs.device), cfg) + adversarial_loss(
         logit_f, _labels(n, False, cfg, generator, obs.device), cfg)
     info = nn.functional.mse_loss(q_f[:, : cfg.code_size], c) if cfg.info_weight > 0 else adv.new_zeros(())

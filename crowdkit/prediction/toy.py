@@ -364,7 +364,7 @@ def train_toy(model_cfg, toy: ToySet, *, iterations: int, eval_every: int, seed:
     import torch
 
     from crowdkit.prediction.socialways import SocialWays
-    from crowdkit.prediction.train import _train_step, _to_tensors, batch_indices, resolve_device
+    from crowdkit.prediction.train import FrameTensors, batch_indices, make_optimizers, resolve_device, train_step
 
     if not (math.isfinite(scale) and scale > 0):
         raise InputError(f"scale={scale} must be a positive number")
@@ -380,8 +380,7 @@ def train_toy(model_cfg, toy: ToySet, *, iterations: int, eval_every: int, seed:
     t0 = time.perf_counter()
     torch.manual_seed(seed)  # weight initialisation, as train()
     model = SocialWays(model_cfg).to(dev)
-    opt_g = torch.optim.Adam(model.generator.parameters(), lr=model_cfg.lr_g, betas=model_cfg.betas)
-    opt_d = torch.optim.Adam(model.discriminator.parameters(), lr=model_cfg.lr_d, betas=model_cfg.betas)
+    opt_g, opt_d = make_optimizers(model)
     gen = torch.Generator().manual_seed(int(seed))
     evals, samples, losses = [], {}, []
 
@@ -393,13 +392,14 @@ def train_toy(model_cfg, toy: ToySet, *, iterations: int, eval_every: int, seed:
         if on_eval is not None:
             on_eval(ev)
 
+    frames = FrameTensors(ws, dev)
     step, epoch = 0, 0
     evaluate(0)
     model.train()
     while step < iterations:
         for idx in batch_indices(ws, batch_size=model_cfg.batch_size, rng=np.random.default_rng([seed, epoch])):
-            obs, fut, nbr = _to_tensors(ws, idx, dev)
-            logs = _train_step(model, opt_g, opt_d, obs, fut, nbr, gen)
+            obs, fut, nbr, _ = frames.batch(idx)
+            logs = train_step(model, opt_g, opt_d, obs, fut, nbr, gen)
             step += 1
             if not all(math.isfinite(v) for v in logs.values()):
                 raise InputError(f"non-finite loss at iteration {step}: {logs}")

@@ -87,14 +87,36 @@ def batch_indices(ws: WindowSet, *, batch_size: int, rng: np.random.Generator | 
     return batches
 
 
-def _to_tensors(ws: WindowSet, idx: np.ndarray, device: torch.device):
-    # Local window labels in batch order keep the agents of a window contiguous and sorted.
-    g = ws.group[idx]
-    local = np.concatenate([[0], np.cumsum(g[1:] != g[:-1])]) if g.size else g
-    nbr = torch.as_tensor(neighbour_index(local), device=device)
-    obs = torch.as_tensor(ws.obs[idx], dtype=torch.float32, device=device)
-    fut = torch.as_tensor(ws.fut[idx], dtype=torch.float32, device=device)
-    return obs, fut, nbr
+class FrameTensors:
+    """A WindowSet as device tensors, converted once; ``batch(idx)`` gives the agents ``idx``
+    (whole windows = frames) with their padded neighbour index (-1 = padding, the mask) and
+    their window label within the batch."""
+
+    def __init__(self, ws: WindowSet, device: torch.device):
+        self.group = ws.group
+        self.device = device
+        self.obs = torch.as_tensor(ws.obs, dtype=torch.float32, device=device)
+        self.fut = torch.as_tensor(ws.fut, dtype=torch.float32, device=device)
+
+    def batch(self, idx: np.ndarray):
+        g = self.group[idx]
+        local = np.concatenate([[0], np.cumsum(g[1:] != g[:-1])]) if g.size else g
+        nbr = torch.as_tensor(neighbour_index(local), device=self.device)
+        ii = torch.as_tensor(idx, device=self.device)
+        return self.obs[ii], self.fut[ii], nbr, torch.as_tensor(local, device=self.device)
+
+
+def augment(obs: torch.Tensor, fut: torch.Tensor, window: torch.Tensor, gen: torch.Generator):
+    """Each window turned by theta ~ U(0, 2 pi) and mirrored (y -> -y before the turn) with
+    probability 1/2, the same for all agents of the window (relative geometry is kept)."""
+    n_w = int(window.max()) + 1 if window.numel() else 0
+    theta = 2.0 * math.pi * torch.rand(n_w, generator=gen)
+    sign = torch.where(torch.rand(n_w, generator=gen) < 0.5, -1.0, 1.0)
+    cos, sin = torch.cos(theta), torch.sin(theta)
+    # p' = R(theta) diag(1, sign) p, as row vectors p' = p @ M.
+    m = torch.stack([torch.stack([cos, sin], -1), torch.stack([-sign * sin, sign * cos], -1)], -2)
+    m = m.to(obs.device)[window]
+    return obs @ m, fut @ m
 
 
 def _check_data(cfg: SocialWaysConfig, ws: WindowSet, what: str) -> None:
@@ -119,8 +141,9 @@ def predict(model: SocialWays, batch: WindowSet, *, k: int = 20, seed: int = 0,
     model.eval()
     gen = torch.Generator().manual_seed(int(seed))
     out = np.empty((k, len(batch), model.cfg.n_pred, 2))
+    data = FrameTensors(batch, device)
     for idx in batch_indices(batch, batch_size=max(1, max_agents_per_chunk // k), rng=None):
-        obs, _, nbr = _to_tensors(batch, idx, device)
+        obs, _, nbr, _ = data.batch(idx)
         out[:, idx] = model.sample(obs, nbr, k=k, generator=gen).cpu().numpy()
     model.train(was_training)
     return out
@@ -142,33 +165,64 @@ def _unpack_data(data) -> tuple[WindowSet, WindowSet | None]:
     raise InputError("data must be a Benchmark, a (train, val) pair of WindowSets or a WindowSet")
 
 
-def _train_step(model, opt_g, opt_d, obs, fut, nbr, gen) -> dict[str, float]:
+def make_optimizers(model: SocialWays) -> tuple[torch.optim.Adam, torch.optim.Adam]:
+    """Adam for G (attention, embedding, encoder, decoder) and for D (with its Q head), as the
+    reference's parameter groups; ``fused`` kernels (one op per step, not one per tensor)."""
     cfg = model.cfg
-    k = max(cfg.variety_k, 1)
-    with torch.no_grad():
-        fake0, c0 = model.sample(obs, nbr, k=1, generator=gen, return_codes=True)
+    return (torch.optim.Adam(model.generator.parameters(), lr=cfg.lr_g, betas=cfg.betas, fused=True),
+            torch.optim.Adam(model.discriminator.parameters(), lr=cfg.lr_d, betas=cfg.betas, fused=True))
+
+
+def train_step(model: SocialWays, opt_g, opt_d, obs, fut, nbr, gen: torch.Generator) -> dict[str, float]:
+    """One iteration: 1 + ``unroll_steps`` D updates, then one G update (module docstring).
+
+    The observation is encoded once; K = max(variety_k, 1) samples are decoded together; the
+    first (detached) is the fake of the D step(s); the G loss (adversarial + info on that sample,
+    variety = the best of the K per agent) is then backpropagated through that one pass.
+    """
+    cfg = model.cfg
+    n, k = obs.shape[0], max(cfg.variety_k, 1)
+    z, c = model.sample_latent(k * n, generator=gen)
+    z, c = z.reshape(k, n, -1), c.reshape(k, n, -1)
+    enc = model.generator.encode(obs, nbr)
+    if cfg.variety_k:
+        # min_k of the variety loss: its gradient is the best sample's, so the K rollouts run
+        # without a graph and only sample 0 (adversarial/info) and each agent's best are redone.
+        with torch.no_grad():
+            err = ((model.generator.decode(enc, z, c) - fut[None]) ** 2).sum(-1).mean(-1)  # (K, N)
+        best = err.argmin(dim=0)
+        rows = torch.arange(n, device=obs.device)
+        z, c = torch.stack([z[0], z[best, rows]]), torch.stack([c[0], c[best, rows]])
+    samples = model.generator.decode(enc, z, c)  # (1 or 2, N, T, 2), with gradients
+    fake = samples[0].detach()
     logs: dict[str, float] = {}
     backup = None
     for u in range(1 + cfg.unroll_steps):
         opt_d.zero_grad(set_to_none=True)
-        ld = discriminator_loss(model, obs, fut, fake0[0], c0[0], generator=gen)
+        ld = discriminator_loss(model, obs, fut, fake, c[0], generator=gen)
         ld["loss_d"].backward()
         opt_d.step()
         if u == 0:
-            logs.update({key: v.detach().item() for key, v in ld.items()})
+            logs.update({key: v.detach() for key, v in ld.items()})
             if cfg.unroll_steps:
                 backup = (copy.deepcopy(model.discriminator.state_dict()), copy.deepcopy(opt_d.state_dict()))
     opt_g.zero_grad(set_to_none=True)
-    samples, codes = model.sample(obs, nbr, k=k, generator=gen, return_codes=True)
-    lg = generator_loss(model, obs, fut, samples[0], codes[0], generator=gen,
-                        samples=samples if cfg.variety_k else None)
-    lg["loss_g"].backward()
+    d_params = list(model.discriminator.parameters())
+    for q in d_params:  # G's step needs no D gradients (and skips D's observation branch)
+        q.requires_grad_(False)
+    try:
+        lg = generator_loss(model, obs, fut, samples[0], c[0], generator=gen,
+                            samples=samples[1:] if cfg.variety_k else None)
+        lg["loss_g"].backward()
+    finally:
+        for q in d_params:
+            q.requires_grad_(True)
     opt_g.step()
     if backup is not None:
         model.discriminator.load_state_dict(backup[0])
         opt_d.load_state_dict(backup[1])
-    logs.update({key: v.detach().item() for key, v in lg.items()})
-    return logs
+    logs.update({key: v.detach() for key, v in lg.items()})
+    return {key: float(v) for key, v in logs.items()}
 
 
 def train(
@@ -184,6 +238,7 @@ def train(
     progress: bool = True,
     val_k: int = 20,
     val_seed: int = 12345,
+    augment_windows: bool = False,
 ) -> TrainResult:
     """Train Social Ways on ``data`` (a Benchmark or (train, val) WindowSets).
 
@@ -191,6 +246,7 @@ def train(
     Each epoch ends with best-of-``val_k`` ADE/FDE (m) on the validation set (fixed ``val_seed``
     noise, so epochs are comparable); ``on_epoch(epoch, metrics)`` is then called. With
     ``checkpoint_dir``, an existing ``last.pt`` of the same config is resumed.
+    ``augment_windows``: every training window randomly turned and mirrored (``augment``).
     """
     if epochs is None and iterations is None:
         raise InputError("give epochs= or iterations=")
@@ -205,8 +261,7 @@ def train(
     dev = resolve_device(device)
     torch.manual_seed(seed)  # weight initialisation
     model = SocialWays(model_cfg).to(dev)
-    opt_g = torch.optim.Adam(model.generator.parameters(), lr=model_cfg.lr_g, betas=model_cfg.betas)
-    opt_d = torch.optim.Adam(model.discriminator.parameters(), lr=model_cfg.lr_d, betas=model_cfg.betas)
+    opt_g, opt_d = make_optimizers(model)
     gen = torch.Generator().manual_seed(int(seed))
     n_batches = len(batch_indices(train_ws, batch_size=model_cfg.batch_size, rng=None))
     if epochs is None:
@@ -224,7 +279,8 @@ def train(
         if (ckpt / LAST).exists():
             # On the CPU: RNG states must stay CPU byte tensors; load_state_dict moves weights to dev.
             st = torch.load(ckpt / LAST, map_location="cpu", weights_only=True)
-            if st["config"] != model_cfg.to_dict() or st["seed"] != seed:
+            if (st["config"] != model_cfg.to_dict() or st["seed"] != seed
+                    or bool(st.get("augment", False)) != augment_windows):
                 raise ConfigError(f"{ckpt / LAST} was written with another config or seed", key="train.checkpoint_dir")
             model.load_state_dict(st["model"])
             opt_g.load_state_dict(st["opt_g"])
@@ -243,10 +299,11 @@ def train(
         _atomic_save({
             "config": model_cfg.to_dict(), "seed": seed, "model": model.state_dict(),
             "opt_g": opt_g.state_dict(), "opt_d": opt_d.state_dict(), "noise_rng": gen.get_state(),
-            "torch_rng": torch.get_rng_state(), "epoch": epoch, "batch_pos": batch_pos, "step": step,
+            "torch_rng": torch.get_rng_state(), "augment": augment_windows, "epoch": epoch, "batch_pos": batch_pos, "step": step,
             "history": history, "best_val_ade": best_ade, "best_epoch": best_epoch,
         }, ckpt / LAST)
 
+    frames = FrameTensors(train_ws, dev)
     model.train()
     while epoch < epochs and step < max_iter:
         batches = batch_indices(train_ws, batch_size=model_cfg.batch_size, rng=np.random.default_rng([seed, epoch]))
@@ -256,8 +313,10 @@ def train(
         for b in range(batch_pos, len(batches)):
             if step >= max_iter:
                 break
-            obs, fut, nbr = _to_tensors(train_ws, batches[b], dev)
-            logs = _train_step(model, opt_g, opt_d, obs, fut, nbr, gen)
+            obs, fut, nbr, window = frames.batch(batches[b])
+            if augment_windows:
+                obs, fut = augment(obs, fut, window, gen)
+            logs = train_step(model, opt_g, opt_d, obs, fut, nbr, gen)
             for key, v in logs.items():
                 sums[key] = sums.get(key, 0.0) + v
             n_done += 1

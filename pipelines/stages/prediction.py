@@ -3,11 +3,15 @@
 windows: the observation/prediction windows (8 + 12 steps at 0.4 s) of one ETH/UCY benchmark,
 built from the Social-GAN files (leave-one-out by default, the reference code's within-scene
 temporal split as ``prediction.split=temporal``), saved as ``benchmark.npz``.
-train: Social-Ways (crowdkit.prediction.socialways) trained with its seed; per-epoch losses and
-validation ADE/FDE go to MLflow; checkpoints live in the stage's work folder, so a killed
-training resumes; the model kept is the best on validation (``best.pt``, a state_dict file).
-evaluate: best-of-K and mean-of-K ADE/FDE (m) of Social-Ways and of the baselines (constant
-velocity, deterministic and K samples with heading noise; linear fit), per scene and averaged,
+train: Social-Ways (crowdkit.prediction.socialways) trained with its seed and the
+``prediction.recipe`` (SocialWaysConfig fields and window augmentation, then
+``model_overrides``), on ``torch_threads`` threads; per-epoch losses and validation ADE/FDE go
+to MLflow; checkpoints live in the stage's work folder, so a killed training resumes; the model
+kept is the best on validation (``best.pt``, a state_dict file).
+evaluate: best-of-K and mean-of-K ADE/FDE (m) and the KDE-NLL (crowdkit.metrics.kde_nll) of
+Social-Ways and of the baselines (constant velocity; CV-K20 = K samples with heading noise,
+``cv_k``; the anchors_k<K> residual set fitted on the training split; linear fit), per scene and
+averaged,
 under each evaluation protocol of ``prediction.protocols`` (conf/protocol/: which windows count,
 best of K per agent or per window, the constant-velocity lag), all on the same checkpoint and
 the same samples (``results.csv`` with a protocol column, the records in ``protocols.json``),
@@ -26,7 +30,7 @@ import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
 from crowdkit.errors import ConfigError
-from crowdkit.metrics import ade_fde
+from crowdkit.metrics import ade_fde, kde_nll
 from crowdkit.prediction import (
     BENCHMARKS,
     Benchmark,
@@ -35,6 +39,7 @@ from crowdkit.prediction import (
     build_temporal_benchmark,
     constant_velocity,
     constant_velocity_samples,
+    fit_anchors,
     linear_fit,
 )
 from crowdkit.prediction.plot import plot_predictions
@@ -70,9 +75,14 @@ def build(cfg: DictConfig) -> list[Stage]:
     win = {k: p[k] for k in ("benchmark", "split", "obs_s", "pred_s", "step_s", "time",
                              "min_agents")}
     tags = {"dataset": f"eth_ucy:{bid}", "benchmark": bid}
-    train_params = {"model": p["model"], "model_overrides": p["model_overrides"],
-                    "epochs": p["epochs"], "iterations": p["iterations"], "device": p["device"],
-                    "seed": int(cfg.seed)}
+    if p["recipe"] not in p["recipes"]:
+        raise ConfigError(f"unknown recipe {p['recipe']!r}; known: {sorted(p['recipes'])}",
+                          key="prediction.recipe")
+    train_params = {"model": p["model"], "recipe": p["recipes"][p["recipe"]],
+                    "model_overrides": p["model_overrides"], "epochs": p["epochs"],
+                    "iterations": p["iterations"], "device": p["device"],
+                    "torch_threads": int(p["torch_threads"]), "seed": int(cfg.seed)}
+    model_config(train_params)  # refuses unknown fields before any stage runs
     protocols = {}
     for name in p["protocols"]:
         record = plain(OmegaConf.select(cfg, f"protocols.{name}"))
@@ -85,6 +95,7 @@ def build(cfg: DictConfig) -> list[Stage]:
                                   key=f"protocols.{name}.{key}")
         protocols[name] = record
     eval_params = {"protocols": protocols, "cv_sigma_deg": p["cv_sigma_deg"],
+                   "anchor_bins": int(p["anchor_bins"]), "torch_threads": int(p["torch_threads"]),
                    "plot_samples": p["plot_samples"], "seed": int(cfg.seed)}
     if p["pretrained"]:
         weights = Path(str(p["pretrained"]).format(benchmark=bid))
@@ -123,10 +134,18 @@ def run_windows(ctx: StageContext) -> dict[str, float]:
 
 
 def model_config(p: dict):
+    """SocialWaysConfig of ``model`` (d43 | reference), then the recipe's fields, then overrides."""
     from crowdkit.prediction.socialways import SocialWaysConfig
 
+    if p["model"] not in ("d43", "reference"):
+        raise ConfigError(f"expected d43 or reference, got {p['model']!r}", key="prediction.model")
     cfg = SocialWaysConfig() if p["model"] == "d43" else SocialWaysConfig.reference()
-    return cfg.with_(**(p["model_overrides"] or {}))
+    for key, changes in (("recipes", (p.get("recipe") or {}).get("model")), ("model_overrides", p["model_overrides"])):
+        try:
+            cfg = cfg.with_(**(changes or {}))
+        except TypeError as exc:  # an unknown field name
+            raise ConfigError(f"{exc}; fields: {sorted(cfg.to_dict())}", key=f"prediction.{key}") from None
+    return cfg
 
 
 def run_train(ctx: StageContext) -> dict[str, float]:
@@ -135,6 +154,7 @@ def run_train(ctx: StageContext) -> dict[str, float]:
     from crowdkit.prediction.train import train
 
     p = ctx.params
+    torch.set_num_threads(p["torch_threads"])
     bench = Benchmark.from_npz(ctx.input("windows") / BENCHMARK)
     cfg = model_config(p)
 
@@ -144,7 +164,7 @@ def run_train(ctx: StageContext) -> dict[str, float]:
 
     result = train(cfg, bench, epochs=p["epochs"], iterations=p["iterations"], seed=p["seed"],
                    checkpoint_dir=ctx.work_dir, device=p["device"], on_epoch=on_epoch,
-                   progress=True)
+                   progress=True, augment_windows=bool(p["recipe"].get("augment", False)))
     torch.save({"config": cfg.to_dict(), "model": result.model.state_dict(),
                 "epoch": result.best_epoch}, ctx.out_dir / BEST)
     ctx.save_json(result.history, HISTORY)
@@ -174,8 +194,9 @@ def _rows(protocol: str, method: str, reduce: str, err) -> list[dict]:
 
 
 def evaluate_protocol(name: str, record: dict, test, samples: np.ndarray, *, sigma_deg: float,
-                      seed: int) -> list[dict]:
-    """ADE/FDE rows of every method under one protocol record (conf/protocol/)."""
+                      seed: int, anchors=None) -> list[dict]:
+    """ADE/FDE rows (and KDE-NLL rows for sampled methods) of every method under one protocol
+    record (conf/protocol/); ``anchors``: a fitted ResidualAnchors (the anchors_k<K> method)."""
     _, inverse, size = np.unique(test.group, return_inverse=True, return_counts=True)
     keep = size[inverse] >= record["min_agents"]
     sub = test.subset(keep)
@@ -188,34 +209,49 @@ def evaluate_protocol(name: str, record: dict, test, samples: np.ndarray, *, sig
                                           seed=seed),
         "linear": linear_fit(sub.obs, n_pred=n_pred),
     }
+    if anchors is not None and anchors.anchors.shape[1] == k:
+        predictions[f"anchors_k{k}"] = anchors.predict(sub.obs)
     rows = []
     for method, pred in predictions.items():
         for reduce in (best, "mean_of_k") if np.ndim(pred) == 4 else ("best_of_k",):
             err = ade_fde(pred, sub.fut, reduce=reduce, scene=sub.scene, group=sub.group)
             rows += _rows(name, method, reduce, err)
+        if np.ndim(pred) == 4 and pred.shape[0] >= 2:
+            nll = kde_nll(pred, sub.fut, scene=sub.scene)
+            base = {"protocol": name, "method": method, "reduce": "kde_nll", "fde": np.nan}
+            rows.append({**base, "scene": "all", "ade": np.nan, "nll": nll.value, "agents": len(sub)})
+            rows += [{**base, "scene": sc, "ade": np.nan, "nll": v, "agents": None}
+                     for sc, v in sorted(nll.per_scene.items())]
     return rows
 
 
 def run_evaluate(ctx: StageContext) -> dict[str, float]:
     from crowdkit.prediction.train import load_model, predict
 
+    import torch
+
     p = ctx.params
+    torch.set_num_threads(p["torch_threads"])
     bench = Benchmark.from_npz(ctx.input("windows") / BENCHMARK)
     test = bench.test
     model = load_model(ctx.input("model") / BEST)
     k = max(r["k"] for r in p["protocols"].values())
     samples = predict(model, test, k=k, seed=p["seed"])
+    anchors = {kk: fit_anchors(bench.train.obs, bench.train.fut, k=kk, n_bins=p["anchor_bins"], seed=p["seed"])
+               for kk in sorted({r["k"] for r in p["protocols"].values()})}
     rows = []
     for name, record in p["protocols"].items():
         rows += evaluate_protocol(name, record, test, samples, sigma_deg=p["cv_sigma_deg"],
-                                  seed=p["seed"])
+                                  seed=p["seed"], anchors=anchors[record["k"]])
     table = pd.DataFrame(rows)
     table.to_csv(ctx.out_dir / RESULTS, index=False, float_format="%.6g")
     ctx.save_json(p["protocols"], PROTOCOLS)
     _plot_example(ctx, model, test, constant_velocity(test.obs, n_pred=test.fut.shape[1]), p)
     overall = table[table["scene"] == "all"]
-    return {f"{r.protocol}.{r.method}.{r.reduce}.{m}": float(getattr(r, m))
-            for r in overall.itertuples() for m in ("ade", "fde")} | {"test_agents": float(len(test))}
+    out = {f"{r.protocol}.{r.method}.{r.reduce}.{m}": float(getattr(r, m))
+           for r in overall.itertuples() if r.reduce != "kde_nll" for m in ("ade", "fde")}
+    out |= {f"{r.protocol}.{r.method}.kde_nll": float(r.nll) for r in overall.itertuples() if r.reduce == "kde_nll"}
+    return out | {"test_agents": float(len(test))}
 
 
 def _plot_example(ctx: StageContext, model, test, cv: np.ndarray, p: dict) -> None:

@@ -50,3 +50,32 @@ def test_plot_returns_agg_figure():
     fig.canvas.draw()
     with pytest.raises(InputError):
         plot_predictions(obs=OBS, truth=truth, samples=samples[0])
+
+
+def test_anchors_are_fitted_in_the_heading_frame_and_reproduce_a_turn():
+    from crowdkit.prediction import fit_anchors
+
+    # Training: agents at 1 m/step along random headings; half turn left by a fixed offset, half right.
+    rng = np.random.default_rng(0)
+    n = 400
+    theta = rng.uniform(0, 2 * np.pi, n)
+    d = np.stack([np.cos(theta), np.sin(theta)], -1)
+    left = np.stack([-d[:, 1], d[:, 0]], -1) * np.where(rng.random(n) < 0.5, 1.0, -1.0)[:, None]
+    obs = d[:, None] * np.arange(-7, 1)[None, :, None]
+    fut = d[:, None] * np.arange(1, 13)[None, :, None] + 0.1 * left[:, None] * np.arange(1, 13)[None, :, None]
+    anchors = fit_anchors(obs, fut, k=2, n_bins=1, seed=0)
+    # A new heading: the two anchors are the left and right turns, rotated to that heading.
+    test_obs = np.array([[[0.0, -7.0 + i] for i in range(8)]])  # walking +y, last at (0, 0)
+    pred = anchors.predict(test_obs)  # (2, 1, 12, 2)
+    x_end = np.sort(pred[:, 0, -1, 0])
+    np.testing.assert_allclose(x_end, [-1.2, 1.2], atol=1e-6)
+    np.testing.assert_allclose(pred[:, 0, -1, 1], [12.0, 12.0], atol=1e-6)
+
+
+def test_anchors_reject_too_few_windows():
+    from crowdkit.prediction import fit_anchors
+
+    obs = np.zeros((5, 8, 2))  # 10 with the mirror images
+    obs[:, :, 0] = np.arange(8)
+    with pytest.raises(InputError, match="fewer than k"):
+        fit_anchors(obs, np.zeros((5, 12, 2)), k=20, n_bins=1)
