@@ -68,8 +68,10 @@ def test_baselines_use_the_past_only(windows, baseline):
     assert_past_only(baseline, windows.obs, windows.fut)
 
 
-def test_social_ways_inputs_and_samples_use_the_past_only(windows):
-    """Every model input (states, neighbours, social features) through the generator's output."""
+@pytest.mark.parametrize("changes", [{}, {"frame": "heading", "residual": True, "variety_k": 8}])
+def test_social_ways_inputs_and_samples_use_the_past_only(windows, changes):
+    """Every model input (states, heading frame, neighbours, social features) through the
+    generator's output, for the D4.3 world-frame inputs and the default recipe's heading frame."""
     import dataclasses
 
     from crowdkit.prediction.socialways import SocialWays, SocialWaysConfig
@@ -78,12 +80,19 @@ def test_social_ways_inputs_and_samples_use_the_past_only(windows):
     import torch
 
     torch.manual_seed(0)
-    model = SocialWays(SocialWaysConfig())
+    model = SocialWays(SocialWaysConfig(**changes))
 
     def samples(obs, fut):
         return predict(model, dataclasses.replace(windows, obs=obs, fut=fut), k=3, seed=1)
 
     assert_past_only(samples, windows.obs, windows.fut)
+
+
+def test_anchor_predictions_use_the_past_only(windows):
+    from crowdkit.prediction import fit_anchors
+
+    anchors = fit_anchors(windows.obs, windows.fut, k=5, n_bins=2, seed=0)  # fitted once, on "training"
+    assert_past_only(lambda o, f: anchors.predict(o), windows.obs, windows.fut)
 
 
 def _cut(table: pd.DataFrame, t_cut: float, *, perturb: bool) -> pd.DataFrame:

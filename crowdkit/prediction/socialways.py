@@ -342,6 +342,19 @@ class Generator(nn.Module):
         return out[0] if one else out
 
 
+def _last_hidden(lstm: nn.LSTM, x: torch.Tensor) -> torch.Tensor:
+    """The last hidden state of a one-layer ``lstm`` over x (N, T, d): for short sequences
+    (T <= 4, the toy's) step by step with the fused cell, on the CPU about twice as fast as the
+    sequence kernel with its backward (measured); else the sequence kernel."""
+    if x.shape[1] > 4:
+        return lstm(x)[1][0][-1]
+    h = c = x.new_zeros(x.shape[0], lstm.hidden_size)
+    w = (lstm.weight_ih_l0, lstm.weight_hh_l0, lstm.bias_ih_l0, lstm.bias_hh_l0)
+    for t in range(x.shape[1]):
+        h, c = torch.lstm_cell(x[:, t], (h, c), *w)
+    return h
+
+
 class Discriminator(nn.Module):
     """D(x_obs, y) -> (real/fake logit, latent-code estimate Q), in the generator's input frame.
 
@@ -369,9 +382,8 @@ class Discriminator(nn.Module):
         rel_fut = ((futs - origin[:, None]) @ rot).reshape(r * n, t, 2)
         so = states_from_positions(rel_obs, dt_s=self.cfg.dt_s)
         sf = states_from_positions(rel_fut, dt_s=self.cfg.dt_s, prev=rel_obs[:, -1].repeat(r, 1))
-        _, (ho, _) = self.obs_lstm(so)
-        _, (hf, _) = self.fut_lstm(sf)
-        code = torch.cat([self.obs_fc(ho[-1]).repeat(r, 1), self.fut_fc(hf[-1])], dim=-1)
+        code = torch.cat([self.obs_fc(_last_hidden(self.obs_lstm, so)).repeat(r, 1),
+                          self.fut_fc(_last_hidden(self.fut_lstm, sf))], dim=-1)
         logit, q = self.d_head(code)[:, 0].reshape(r, n), self.q_head(code).reshape(r, n, -1)
         return (logit[0], q[0]) if one else (logit, q)
 

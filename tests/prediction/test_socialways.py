@@ -125,10 +125,77 @@ def test_d43_sizes_and_reference_preset():
     ref = SocialWaysConfig.reference()
     assert ref.adversarial_loss == "lsgan" and not ref.use_social and ref.noise_size == 32
     assert SocialWays(ref).generator.pool is None
+    # The reference repository's HEAD (argparse defaults): G 1e-4, D 1e-3, one unrolled D step.
+    assert (ref.lr_g, ref.lr_d, ref.unroll_steps) == (1e-4, 1e-3, 1)
     assert SocialWaysConfig.from_dict(cfg.to_dict()) == cfg
 
 
+def test_generator_matches_a_plain_lstm_cell_rollout():
+    """The engine's folded embedding and precomputed decoder input give the D4.3 rollout:
+    h <- LSTM-E(mu(state)), then per step LSTM-D([h, s, z, c]), dp = FC(h_d), state fed back."""
+    torch.manual_seed(0)
+    g = SocialWays(SMALL).generator
+    obs, nbr = _batch([0, 0, 1])
+    z, c = SocialWays(SMALL).sample_latent(3, generator=torch.Generator().manual_seed(4))
+    rel = obs - obs[:, -1:]
+    st = states_from_positions(rel, dt_s=0.4)
+    h = cell = torch.zeros(3, 16)
+    for t in range(8):
+        h, cell = g.encoder(g.embed(st[:, t]), (h, cell))
+    s = g.pool(h, obs[:, -1], st[:, -1, 2:], nbr)
+    hd = cd = torch.zeros(3, 16)
+    p, out = rel[:, -1], []
+    for _ in range(12):
+        hd, cd = g.decoder(torch.cat([h, s, z, c], -1), (hd, cd))
+        dp = g.head(hd)
+        p = p + dp
+        out.append(p)
+        h, cell = g.encoder(g.embed(torch.cat([p, dp / 0.4], -1)), (h, cell))
+    torch.testing.assert_close(g(obs, nbr, z, c), torch.stack(out, 1) + obs[:, -1:], rtol=1e-4, atol=1e-5)
+
+
+def test_heading_frame_predictions_turn_with_the_scene():
+    """frame="heading": a turned scene gives the turned predictions (same noise), in the world
+    frame not. A mirror image is not an invariance of either (hence the mirror augmentation)."""
+    obs, nbr = _batch([0, 0, 0, 1])
+    z, c = SocialWays(SMALL).sample_latent(4, generator=torch.Generator().manual_seed(3))
+    a = 0.7
+    rot = torch.tensor([[math.cos(a), math.sin(a)], [-math.sin(a), math.cos(a)]])  # row-vector turn
+    mirror = torch.tensor([[1.0, 0.0], [0.0, -1.0]])
+    for frame, invariant in (("heading", True), ("world", False)):
+        torch.manual_seed(0)
+        g = SocialWays(SMALL.with_(frame=frame, residual=True)).generator
+        base = g(obs, nbr, z, c)
+        assert torch.allclose(g(obs @ rot, nbr, z, c), base @ rot, atol=1e-4) is invariant
+        assert not torch.allclose(g(obs @ mirror, nbr, z, c), base @ mirror, atol=1e-4)
+
+
+def test_residual_on_constant_velocity_with_a_zero_head():
+    torch.manual_seed(0)
+    g = SocialWays(SMALL.with_(frame="heading", residual=True)).generator
+    for q in g.head[-1].parameters():
+        torch.nn.init.zeros_(q)
+    obs, nbr = _batch([0, 1])
+    z, c = SocialWays(SMALL).sample_latent(2, generator=torch.Generator().manual_seed(0))
+    step = obs[:, -1] - obs[:, -2]
+    cv = obs[:, -1:] + step[:, None] * torch.arange(1, 13)[None, :, None]
+    torch.testing.assert_close(g(obs, nbr, z, c), cv, rtol=1e-5, atol=1e-5)
+
+
+def test_discriminator_scores_several_futures_at_once():
+    torch.manual_seed(0)
+    d = SocialWays(SMALL.with_(frame="heading")).discriminator
+    obs, _ = _batch([0, 0, 1])
+    futs = torch.randn(2, 3, 12, 2)
+    logit, q = d(obs, futs)
+    assert logit.shape == (2, 3) and q.shape == (2, 3, 2)
+    one, q1 = d(obs, futs[1])
+    torch.testing.assert_close(logit[1], one)
+    torch.testing.assert_close(q[1], q1)
+
+
 @pytest.mark.parametrize("bad", [dict(adversarial_loss="hinge"), dict(variety_k=1), dict(noise="cauchy"),
+                                 dict(frame="polar"),
                                  dict(code_size=40, code_from_noise=True, noise_size=32)])
 def test_bad_config_is_config_error(bad):
     with pytest.raises(ConfigError):

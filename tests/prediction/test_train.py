@@ -111,3 +111,50 @@ def test_toy_usage_without_neighbours():
     r = train(cfg, (ws, ws), iterations=3, seed=0, progress=False, val_k=4)
     assert r.iterations == 3 and len(r.history) == 3
     assert predict(r.model, ws, k=20, seed=0).shape == (20, 36, 2, 2)
+
+
+def test_engine_step_equals_the_plain_step(data):
+    """train_step (one generator pass, K rollouts without a graph, the best redone) updates the
+    weights exactly as the plain step: K samples with gradients, min over K, sample 0 as fake."""
+    import copy
+
+    from crowdkit.prediction.socialways import SocialWays, discriminator_loss, generator_loss
+    from crowdkit.prediction.train import FrameTensors, make_optimizers, train_step
+
+    cfg = SMALL.with_(variety_k=4, frame="heading", residual=True)
+    obs, fut, nbr, _ = FrameTensors(data[0], torch.device("cpu")).batch(np.arange(40))
+    torch.manual_seed(0)
+    a = SocialWays(cfg)
+    b = copy.deepcopy(a)
+    opt_a, opt_b = make_optimizers(a), make_optimizers(b)
+    train_step(a, *opt_a, obs, fut, nbr, torch.Generator().manual_seed(5))
+    gen = torch.Generator().manual_seed(5)
+    z, c = b.sample_latent(4 * 40, generator=gen)
+    z, c = z.reshape(4, 40, -1), c.reshape(4, 40, -1)
+    samples = b.generator(obs, nbr, z, c)
+    opt_b[1].zero_grad()
+    discriminator_loss(b, obs, fut, samples[0].detach(), c[0], generator=gen)["loss_d"].backward()
+    opt_b[1].step()
+    opt_b[0].zero_grad()
+    generator_loss(b, obs, fut, samples[0], c[0], generator=gen, samples=samples)["loss_g"].backward()
+    opt_b[0].step()
+    torch.testing.assert_close(_params(a), _params(b), rtol=1e-5, atol=1e-6)
+
+
+def test_augmentation_turns_and_mirrors_whole_windows(data):
+    from crowdkit.prediction.train import FrameTensors, augment
+
+    obs, fut, _, window = FrameTensors(data[0], torch.device("cpu")).batch(np.arange(60))
+    a_obs, a_fut = augment(obs, fut, window, torch.Generator().manual_seed(0))
+    b_obs, _ = augment(obs, fut, window, torch.Generator().manual_seed(0))
+    assert torch.equal(a_obs, b_obs)
+    # Distances within a window (and speeds) are kept; the windows turn differently.
+    for w in torch.unique(window)[:5]:
+        m = window == w
+        before = torch.cdist(obs[m, -1], obs[m, -1])
+        torch.testing.assert_close(torch.cdist(a_obs[m, -1], a_obs[m, -1]), before, rtol=1e-4, atol=1e-4)
+    torch.testing.assert_close((a_fut - a_obs[:, -1:]).norm(dim=-1), (fut - obs[:, -1:]).norm(dim=-1),
+                               rtol=1e-4, atol=1e-4)
+    heading = lambda o: torch.atan2(*(o[:, -1] - o[:, -2]).T.flip(0))  # noqa: E731
+    turn = torch.remainder(heading(a_obs) - heading(obs), 2 * np.pi)
+    assert turn.std() > 0.5  # not one common rotation
