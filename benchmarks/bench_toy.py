@@ -2,8 +2,9 @@
 
     python benchmarks/bench_toy.py [iterations]
 
-Baseline: Vanilla-GAN, measured in the same run. The last column extrapolates the default
-toy_modes budget (conf/toy/default.yaml: iterations x seeds) for the variant.
+Baseline: Vanilla-GAN, measured in the same run. The last column extrapolates the
+paper_figures toy budget (conf/experiment/paper_figures.yaml: 10,000 iterations x 1 seed) for
+the variant.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ import torch  # noqa: E402
 
 from crowdkit.prediction.toy import TOY_VARIANTS, evaluate_toy, generate_toy, train_toy, variant_config  # noqa: E402
 
-DEFAULT_ITERATIONS, DEFAULT_SEEDS = 800, 3
+DEFAULT_ITERATIONS, DEFAULT_SEEDS = 10_000, 1
 
 
 def main(iterations: int = 40) -> None:
@@ -28,7 +29,7 @@ def main(iterations: int = 40) -> None:
     toy = generate_toy()
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} CPUs, torch {torch.__version__}, 1 thread")
-    print(f"{'variant':18s} {'ms/iter':>8s} {'x vanilla':>9s} {'default budget (s)':>19s}")
+    print(f"{'variant':18s} {'ms/iter':>8s} {'x vanilla':>9s} {'paper budget (s)':>19s}")
     train_toy(variant_config("vanilla_gan"), toy, iterations=5, eval_every=5, seed=0)  # warm-up: imports, allocator
     rows = {}
     for v in TOY_VARIANTS:
@@ -40,7 +41,7 @@ def main(iterations: int = 40) -> None:
     for v, ms in rows.items():
         print(f"{v:18s} {ms:8.1f} {ms / base:9.2f} {ms * DEFAULT_ITERATIONS * DEFAULT_SEEDS / 1e3:19.0f}")
     total = sum(rows.values()) * DEFAULT_ITERATIONS * DEFAULT_SEEDS / 1e3
-    print(f"default toy_modes training, all variants: {total:.0f} s")
+    print(f"paper_figures toy training, all variants: {total:.0f} s")
     run = train_toy(variant_config("infogan"), toy, iterations=1, eval_every=1, seed=0)
     t0 = time.perf_counter()
     for _ in range(10):

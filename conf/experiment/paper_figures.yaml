@@ -1,9 +1,9 @@
 # @package _global_
 # Regenerates every D4.3 figure the data can reproduce into reports/figures/ and writes
-# reports/index.html, from cached stage outputs (computing what is missing). `quick` (this
-# default) runs in minutes on 2 CPU cores; the documented full budget is
+# reports/index.html, from cached stage outputs (computing what is missing). This default runs in
+# minutes on 2 CPU cores except the toy study (10,000 iterations per variant); the documented full budget is
 #   impute.every_s=0.0625 impute.hypotheses=20 prediction.pretrained=null prediction.epochs=100
-#   prediction.device=cuda toy.seeds=[0,1,2] toy.iterations=3000 challenge.flows=[facing,same,crossing,random]
+#   prediction.device=cuda toy.seeds=[0,1,2] challenge.flows=[facing,same,crossing,random]
 #   challenge.seeds=[0,1,2,3,4]
 defaults:
   - /dataset@datasets.eth_univ: eth_univ
@@ -25,7 +25,9 @@ prediction:
   pretrained: models/socialways/{benchmark}.pt   # the shipped weights; prediction.pretrained=null trains
 sim:
   compare_policies: [Dutra, Karamouzas, Moussaid, ORCA, PLEdestrians, PowerLaw, RVO, SocialForces]
-toy:
-  seeds: [0, 1]           # quick; the full budget: toy.seeds=[0,1,2] toy.iterations=3000
+toy:                      # D4.3's toy study needs long runs (the reference trains up to 1e5 iterations)
+  seeds: [0]              # one seed per variant; the full budget: toy.seeds=[0,1,2]
+  iterations: 10000       # generator updates per variant (cold: tens of CPU-minutes, see benchmarks/bench_toy.py)
+  eval_every: 200
 report:
   index: true

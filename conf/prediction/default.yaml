@@ -21,7 +21,7 @@ recipes:
     model: {variety_k: 0, frame: world, residual: false}
     augment: false
 model_overrides: {}       # any SocialWaysConfig field, after the recipe, e.g.
-                          # prediction.model_overrides={l2_weight:0.5,unroll_steps:5}
+                          # ++prediction.model_overrides={l2_weight:0.5,unroll_steps:5}
 epochs: 3                 # passes over the training windows; the best epoch on validation is kept
 iterations: null          # a cap on generator updates (null: epochs decide)
 device: auto              # cpu | cuda | auto (CUDA when present)

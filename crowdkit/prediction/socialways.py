@@ -4,6 +4,10 @@ Generator (D4.3 defaults, ``SocialWaysConfig()``):
 
 - input states [x, y, vx, vy] per observed step: positions relative to the agent's last observed
   position (m), velocities by backward differences within the observation (m/s, v_0 := v_1);
+  with ``frame="heading"`` the axes are also turned so that the last observed displacement
+  points along +x (each agent's heading frame; predictions are turned back), and with
+  ``residual=True`` each decoded dp is added to that last displacement (a residual on constant
+  velocity). Both are off in D4.3 and on in the default training recipe (conf/prediction);
 - embedding mu: FC 4 -> 128, then LSTM-E (128 units) over the n_obs = 8 observed states;
 - social features delta_ij in R^3 between agent i and each neighbour j of its window, from the
   last observed positions/velocities: distance ||p_j - p_i||, bearing angle of j seen from i
@@ -16,7 +20,8 @@ Generator (D4.3 defaults, ``SocialWaysConfig()``):
   state [p_{t+1}, dp/dt] is fed back through the *same* embedding and LSTM-E (D4.3: "weights are
   shared among LSTM layers with the same function"), which updates the encoder part of the input.
 
-Discriminator: LSTM-OE and LSTM-PE (128 units) over the observed and the future 4-d states, each
+Discriminator: LSTM-OE and LSTM-PE (128 units) over the observed and the future 4-d states (in
+the generator's input frame), each
 followed by two FC 64 layers; the concatenation feeds a real/fake head (logit, 1) and a latent-code
 head Q (2). All internal FC layers use LeakyReLU(0.1).
 
@@ -37,6 +42,7 @@ adversarial loss            BCE, hard labels            least squares on soft la
                                                         (0 ~ U(0, .1), 1 ~ U(.9, 1))
 info weight                 0.5 (D4.3 gives none)       0.5
 batch                       64                          256
+lr G / lr D, unrolled D     1e-3 / 1e-4, 0              1e-4 / 1e-3, 1 (argparse at HEAD)
 social attention            on                          off (``use_social=False``)
 bearing feature             signed angle (rad), i->j    cos of angle to j->i
 DCA                         future only (t_ca >= 0)     t_ca unclamped
@@ -46,6 +52,10 @@ Not reproduced from the reference code (the D4.3 architecture is kept in both mo
 decoder without LSTM-D, its MLP prediction encoder in D, and its whole-file min/max normalisation
 (which reads test-set extents and does not transfer across leave-one-out scenes). Its broken
 variety loss (one noise for all K samples) is replaced by a correct one.
+
+Computation (the same function as the step-by-step description above): the observation is
+encoded once per agent and shared by its K samples, in one LSTM call with mu folded into LSTM-E's
+input weights; LSTM-D's gates from the constant [s, z, c] are computed once per sample.
 """
 
 from __future__ import annotations
