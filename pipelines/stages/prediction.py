@@ -69,8 +69,6 @@ def build(cfg: DictConfig) -> list[Stage]:
     if p["split"] == "leave_one_out" and p["benchmark"] not in BENCHMARKS:
         raise ConfigError(f"unknown benchmark {p['benchmark']!r}; known: {sorted(BENCHMARKS)}",
                           key="prediction.benchmark")
-    with config_keys("prediction.model_overrides"):
-        model_config(p)  # refuse bad values before anything runs
     bid = benchmark_id(p)
     data = Path(cfg.paths.data_dir) / "eth_ucy_sgan"
     files = tuple(sorted(data.rglob("*.txt")))
@@ -84,7 +82,8 @@ def build(cfg: DictConfig) -> list[Stage]:
                     "model_overrides": p["model_overrides"], "epochs": p["epochs"],
                     "iterations": p["iterations"], "device": p["device"],
                     "torch_threads": int(p["torch_threads"]), "seed": int(cfg.seed)}
-    model_config(train_params)  # refuses unknown fields before any stage runs
+    with config_keys("prediction.model_overrides"):
+        model_config(train_params)  # refuses unknown fields and bad values before any stage runs
     protocols = {}
     for name in p["protocols"]:
         record = plain(OmegaConf.select(cfg, f"protocols.{name}"))
