@@ -66,7 +66,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from crowdkit.errors import ConfigError, InputError
+from crowdkit.errors import InputError
 from crowdkit.metrics import by_condition, emd, nn_two_sample_accuracy
 from crowdkit.prediction.windows import WindowSet, windows_from_arrays
 
@@ -136,7 +136,7 @@ class ToyParams:
         }
         for key, ok in checks.items():
             if not ok:
-                raise ConfigError(f"invalid value {getattr(self, key)!r}", key=f"toy.data.{key}")
+                raise InputError(f"invalid value {getattr(self, key)!r}", argument=key)
 
     @property
     def n_pred(self) -> int:
@@ -217,7 +217,7 @@ def toy_params_from_dict(d: Mapping) -> ToyParams:
     known = set(ToyParams.__dataclass_fields__)
     unknown = set(d) - known
     if unknown:
-        raise ConfigError(f"unknown keys {sorted(unknown)}", key="toy.data")
+        raise InputError(f"unknown keys {sorted(unknown)}; known: {sorted(known)}", argument=sorted(unknown)[0])
     return ToyParams(**dict(d))
 
 
@@ -233,20 +233,20 @@ def variant_config(name: str, *, base: str = "d43", n_obs: int = 2, n_pred: int 
     from crowdkit.prediction.socialways import SocialWaysConfig
 
     if name not in _OBJECTIVES:
-        raise ConfigError(f"unknown toy variant {name!r}; known: {list(TOY_VARIANTS)}", key="toy.variants")
+        raise InputError(f"unknown toy variant {name!r}; known: {list(TOY_VARIANTS)}", argument="name")
     if base not in BASES:
-        raise ConfigError(f"base {base!r} is not one of {BASES}", key="toy.base")
+        raise InputError(f"base {base!r} is not one of {BASES}", argument="base")
     objective = _OBJECTIVES[name]
     clash = sorted(set(overrides) & set(objective))
     if clash:
-        raise ConfigError(f"{clash} define the variants and cannot be overridden", key="toy.model")
+        raise InputError(f"{clash} define the variants and cannot be overridden", argument=clash[0])
     fields = {**TOY_SIZES, **TOY_TRAINING, "n_obs": n_obs, "n_pred": n_pred, "dt_s": dt_s, **overrides, **objective}
-    try:
-        if base == "reference":
-            return SocialWaysConfig.reference(**fields)
-        return SocialWaysConfig(**fields)
-    except TypeError as exc:  # an unknown field name in overrides
-        raise ConfigError(str(exc), key="toy.model") from None
+    unknown = sorted(set(overrides) - set(SocialWaysConfig.__dataclass_fields__))
+    if unknown:
+        raise InputError(f"unknown SocialWaysConfig fields {unknown}", argument=unknown[0])
+    if base == "reference":
+        return SocialWaysConfig.reference(**fields)
+    return SocialWaysConfig(**fields)
 
 
 # --------------------------------------------------------------------------- evaluation

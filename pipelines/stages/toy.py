@@ -50,8 +50,9 @@ def toy_config(cfg: DictConfig) -> dict:
 
 def _check(p: dict) -> None:
     for v in p["variants"]:
-        with config_keys("toy.model"):  # refuses unknown names/fields
-            T.variant_config(v, base=p["base"], **(p.get("model") or {}))
+        with config_keys("toy", {"name": "variants", "base": "base"}):
+            with config_keys("toy.model"):  # an overridden field: toy.model.<field>
+                T.variant_config(v, base=p["base"], **(p.get("model") or {}))
     if p["real_set"] not in REAL_SETS:
         raise ConfigError(f"{p['real_set']!r} is not one of {REAL_SETS}", key="toy.real_set")
     if not p["variants"] or not p["seeds"]:
@@ -59,7 +60,8 @@ def _check(p: dict) -> None:
     if len(set(p["variants"])) != len(p["variants"]) or len(set(p["seeds"])) != len(p["seeds"]):
         raise ConfigError("variants and seeds must not repeat", key="toy.variants")
     T.eval_iterations(int(p["iterations"]), int(p["eval_every"]))
-    T.toy_params_from_dict(p["data"])
+    with config_keys("toy.data"):
+        T.toy_params_from_dict(p["data"])
 
 
 def build(cfg: DictConfig) -> list[Stage]:

@@ -33,6 +33,7 @@ CASES = [  # (overrides, the key the error must name)
      "prediction.model_overrides.batch_size"),
     (["+experiment=toy_modes", "+toy.model.batch_size=0", DRY], "toy.model.batch_size"),
     (["+experiment=toy_modes", "+debug=smoke", "toy.device=tpu"], "toy.device"),
+    (["+experiment=toy_modes", "toy.data.noise_deg=[2.0]", DRY], "toy.data.noise_deg"),
     (["+experiment=eth_socialways", "+debug=smoke", "prediction.device=tpu"], "prediction.device"),
     (["pipeline=[ingest,occlusion]", "+debug=smoke", "occlusion.robots=some"], "occlusion.robots"),
 ]

@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from crowdkit.errors import ConfigError, InputError
+from crowdkit.errors import InputError
 from crowdkit.prediction.toy import (
     TOY_VARIANTS,
     ToyParams,
@@ -94,10 +94,12 @@ def test_toy_params_are_configurable_and_checked():
     _, a = _polar(t.fut)
     theta = t.condition * 45.0
     np.testing.assert_allclose(_wrap(a[:, 1] - theta), np.where(t.mode == 0, -10.0, 10.0), atol=1e-9)
-    with pytest.raises(ConfigError, match="noise_deg"):
+    with pytest.raises(InputError, match="invalid value") as bad:
         ToyParams(noise_deg=(2.0,))
-    with pytest.raises(ConfigError, match="unknown keys"):
+    assert bad.value.argument == "noise_deg"
+    with pytest.raises(InputError, match="unknown keys") as unknown:
         toy_params_from_dict({"n_condition": 6})
+    assert unknown.value.argument == "n_condition"
 
 
 def test_variant_configs_differ_as_named():
@@ -117,10 +119,15 @@ def test_variant_configs_differ_as_named():
     assert not any(c.use_social for c in cfgs.values())
     assert variant_config("infogan", base="reference").adversarial_loss == "lsgan"
     assert variant_config("infogan", encoder_size=16).encoder_size == 16
-    with pytest.raises(ConfigError, match="cannot be overridden"):
+    with pytest.raises(InputError, match="cannot be overridden") as clash:
         variant_config("vanilla_gan", unroll_steps=3)
-    with pytest.raises(ConfigError, match="unknown toy variant"):
+    assert clash.value.argument == "unroll_steps"
+    with pytest.raises(InputError, match="unknown toy variant") as unknown:
         variant_config("wgan")
+    assert unknown.value.argument == "name"
+    with pytest.raises(InputError, match="unknown SocialWaysConfig fields") as field:
+        variant_config("infogan", encoder_sise=16)
+    assert field.value.argument == "encoder_sise"
 
 
 def test_scores_of_copies_and_of_a_wrong_condition(toy):
