@@ -1,27 +1,44 @@
-"""Robot controllers: ``act(observation) -> velocity`` (D4.3 §3.5.2's three navigation techniques).
+"""Robot controllers: ``act(observation) -> velocity`` (D4.3 §3.5.2's navigation techniques and
+the field's standard baselines).
 
 The robot is holonomic: its command is a velocity v (m/s, 2-vector). Kinematic limits are
 ‖v‖ ≤ v_max and ‖v − v_c‖ ≤ a_max Δt per step (the episode runner enforces both with
-:func:`limit_velocity` whatever a controller returns, as the robot's drive would).
+:func:`limit_velocity` whatever a controller returns, as the robot's drive would); a_max = inf is
+CrowdNav's holonomic robot, which takes any velocity of the disk at once.
+
+Candidate velocities (DWA, RVO): the dynamic window, velocities reachable within one step (a disk
+of radius a_max Δt around v_c, clipped to ‖v‖ ≤ v_max); when that disk covers the whole speed
+disk (a_max Δt ≥ 2 v_max), polar samples of the disk ‖v‖ ≤ v_max itself.
 
 - :class:`StraightToGoal`, the baseline: v_max towards the current waypoint, ignoring the crowd.
-- :class:`DynamicWindow` (DWA, Fox et al. 1997, holonomic form): candidates in the dynamic window
-  (velocities reachable within one step); the crowd is a set of *static* disks at their current
-  positions; each candidate's direction is cast as a ray of the robot's disk to find its free
-  distance d (capped at d_cap = 3 m) and it is scored G(v) = α·heading + β·clearance + γ·velocity,
-  heading = 1 − |angle(goal − x, v)|/π, clearance = d/d_cap, velocity = v·v̂_pref/v_max, each on a
-  fixed scale (min-max normalisation over the window froze the robot in front of obstacles);
-  admissible: the robot can still stop before the first collision, ‖v‖ ≤ sqrt(2 a_max d).
-  No admissible candidate → brake. A person already in contact only blocks motion towards them.
-- :class:`ReciprocalVelocityObstacle` (RVO, van den Berg et al. 2008, sampling form): the crowd is
-  predicted at constant velocity; the admissible candidates v' (the dynamic window, as in the
-  RVO paper's AV_i) are scored
-  penalty(v') = w / tc(v') + ‖v' − v_pref‖ where tc is the time to the first collision of the
-  robot moving with 2v' − v_c (reciprocal: each side takes half) against a person moving with
-  v_j (a person slower than 0.1 m/s is a static obstacle);
-  ``reciprocal=False`` is the plain velocity obstacle (robot moving with v'). Walls and
-  pillars are static velocity obstacles (own weight and horizon). Collisions beyond the horizon
-  are ignored.
+- :class:`DynamicWindow` (DWA, Fox et al. 1997, holonomic form): each candidate is rolled out for
+  ``horizon_s`` with the people predicted at **constant velocity** (``predict=False``: static
+  disks, the original DWA); its time to the first contact t_hit (an obstacle already closer than
+  the margin only counts when the motion gets closer still, so the robot can back out) gives
+  the clearance min(t_hit, H)/H; scored G(v) = α·heading + β·clearance + γ·velocity with
+  heading = 1 − |angle(goal − x, v)|/π, velocity = v·v̂_pref/v_max, each on a fixed scale.
+  Admissible: no contact within the next step and the robot can stop before the contact
+  (moving with v for one step, then braking: ‖v‖ ≤ 2 a_max (t_free − Δt), t_free the last free
+  sample). Without an admissible candidate it takes the one that touches latest.
+- :class:`ReciprocalVelocityObstacle` (RVO, van den Berg et al. 2008, sampling form): the crowd
+  is predicted at constant velocity; candidates v' are polar samples of the speed disk plus 0,
+  v_c and v_pref (the runner's acceleration limit steers towards the choice, as UMANS clamps a
+  policy's velocity; a one-step window only offers velocities that all still hit an obstacle
+  ahead, so the robot would brake to a halt instead of turning), scored penalty(v') = w / tc(v') + ‖v' − v_pref‖ where tc is the time to the first
+  collision of the robot moving with 2v' − v_c (reciprocal: each side takes half) against a
+  person moving with v_j (a person slower than 0.1 m/s is a static obstacle), ignored beyond the
+  horizon; ``reciprocal=False`` is the plain velocity obstacle. Walls and pillars are static
+  velocity obstacles (own weight and horizon) sampled from t = 0, counting only motion towards
+  them. When every candidate has an infinite penalty (the robot already touches someone and
+  every candidate closes in), it takes the candidate that closes in slowest.
+- :class:`OptimalReciprocal` (ORCA, van den Berg et al. 2011): the linear program of
+  ``crowdkit.sim``'s ORCA over the robot's neighbours (CrowdNav's settings: neighbour distance
+  10 m, at most 10 neighbours, time horizon 5 s, every radius + 0.01 m); walls are ignored, as in
+  CrowdNav and UMANS.
+- :class:`SocialForce` (Helbing & Molnár 1995, radius-aware exponential form of Helbing, Farkas
+  & Vicsek 2000): dv/dt = (v_pref − v)/τ + Σ_j A exp(−g_ij/B) n̂_ij w(φ) + Σ_walls A_w
+  exp(−g/B_w) n̂, with g the gap between the bodies and w(φ) = λ + (1 − λ)(1 + cos φ)/2 the
+  anisotropy.
 
 Every controller is a small frozen dataclass without state, so an episode is a pure function of
 its seed, and controllers travel to worker processes.
@@ -34,7 +51,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from crowdkit.challenge.geometry import seg_dist, time_to_collision
 from crowdkit.errors import InputError
+from crowdkit.sim.costs.orca import _orca_lines as orca_lines, solve_orca
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,29 +126,22 @@ class StraightToGoal(Controller):
 
 
 def _window(obs: Observation, n_speed: int, n_angle: int) -> np.ndarray:
-    """Velocities reachable in one step: a disk of radius a_max Δt around v_c (plus v_c),
-    clipped to ‖v‖ ≤ v_max."""
-    r = obs.max_accel_mps2 * obs.dt_s
-    rad = r * np.arange(1, n_speed + 1) / n_speed
+    """The candidate velocities of the module docstring (the first row is v_c, or 0)."""
     ang = np.arange(n_angle) * (2 * np.pi / n_angle)
-    c = obs.velocity + np.column_stack([np.outer(rad, np.cos(ang)).ravel(),
-                                        np.outer(rad, np.sin(ang)).ravel()])
-    c = np.vstack([obs.velocity, c])
+    r = obs.max_accel_mps2 * obs.dt_s
+    if r >= 2 * obs.max_speed_mps:  # the whole speed disk is reachable at once
+        rad = obs.max_speed_mps * np.arange(1, n_speed + 1) / n_speed
+        centre = np.zeros(2)
+    else:
+        rad = r * np.arange(1, n_speed + 1) / n_speed
+        centre = obs.velocity
+    c = centre + np.column_stack([np.outer(rad, np.cos(ang)).ravel(),
+                                  np.outer(rad, np.sin(ang)).ravel()])
+    c = np.vstack([centre, c])
     s = np.hypot(c[:, 0], c[:, 1])
     over = s > obs.max_speed_mps
     c[over] *= (obs.max_speed_mps / s[over])[:, None]
     return c
-
-
-def _seg_dist(p: np.ndarray, segs: np.ndarray) -> np.ndarray:
-    """Distance from points p (..., 2) to segments (k, 4) → (..., k)."""
-    a, b = segs[:, :2], segs[:, 2:]
-    ab = b - a
-    L2 = np.maximum(np.einsum("kd,kd->k", ab, ab), 1e-12)
-    ap = p[..., None, :] - a
-    s = np.clip(np.einsum("...kd,kd->...k", ap, ab) / L2, 0.0, 1.0)
-    q = a + s[..., None] * ab
-    return np.hypot(p[..., None, 0] - q[..., 0], p[..., None, 1] - q[..., 1])
 
 
 def _nearby(obs: Observation, range_m: float):
@@ -140,80 +152,69 @@ def _nearby(obs: Observation, range_m: float):
 
 @dataclass(frozen=True, eq=False)
 class DynamicWindow(Controller):
-    """DWA with the crowd as static obstacles at their current positions (see module doc)."""
+    """DWA with constant-velocity prediction of the crowd (see module doc)."""
 
     name: str = "dwa"
     heading_weight: float = 1.0
-    clearance_weight: float = 0.5
+    clearance_weight: float = 1.0
     velocity_weight: float = 1.0
-    clearance_cap_m: float = 3.0
-    ray_step_m: float = 0.1
+    horizon_s: float = 3.0
+    step_s: float = 0.1
     margin_m: float = 0.05
-    range_m: float = 4.0  # only people within d_cap + radii can block a ray
-    n_speed: int = 3
-    n_angle: int = 16
+    range_m: float = 6.0
+    predict: bool = True
+    n_speed: int = 4
+    n_angle: int = 24
 
     def act(self, obs: Observation) -> np.ndarray:
         cand = _window(obs, self.n_speed, self.n_angle)  # (C, 2)
         speed = np.hypot(cand[:, 0], cand[:, 1])
-        vpref = preferred_velocity(obs)
-        fallback = vpref if np.hypot(*vpref) > 1e-9 else np.array([1.0, 0.0])
-        u = np.where(speed[:, None] > 1e-6, cand / np.maximum(speed, 1e-300)[:, None],
-                     fallback / np.hypot(*fallback))
-        # free distance along each candidate's direction: the first blocked point of the ray
-        steps = np.arange(1, int(round(self.clearance_cap_m / self.ray_step_m)) + 1) * self.ray_step_m
-        path = obs.position + u[:, None, :] * steps[None, :, None]  # (C, K, 2)
-        xy, _, pr = _nearby(obs, self.range_m)
+        ts = np.arange(1, int(round(self.horizon_s / self.step_s)) + 1) * self.step_s  # (K,)
+        path = obs.position + cand[:, None, :] * ts[None, :, None]  # (C, K, 2)
+        xy, pv, pr = _nearby(obs, self.range_m)
         hit = np.zeros(path.shape[:2], dtype=bool)
-        parts = []
         if len(xy):
-            d = np.hypot(path[:, :, None, 0] - xy[:, 0], path[:, :, None, 1] - xy[:, 1]) \
-                - (pr + obs.radius_m)
-            parts.append((d, np.hypot(*(xy - obs.position).T) - pr - obs.radius_m))
-        if len(obs.segments):
-            parts.append((_seg_dist(path, obs.segments) - obs.radius_m,
-                          _seg_dist(obs.position, obs.segments) - obs.radius_m))
-        for d, d0 in parts:
-            # an obstacle already closer than the margin only blocks motion that gets closer still,
-            # so the robot can back out of a contact instead of freezing
+            fut = xy[None] + (pv[None] if self.predict else 0.0) * ts[:, None, None]  # (K, n, 2)
+            d = np.hypot(path[:, :, None, 0] - fut[None, :, :, 0],
+                         path[:, :, None, 1] - fut[None, :, :, 1]) - (pr + obs.radius_m)
+            d0 = np.hypot(*(xy - obs.position).T) - pr - obs.radius_m
+            # an obstacle already closer than the margin only blocks motion that gets closer still
             hit |= ((d < self.margin_m) & (d < d0 - 1e-9)).any(axis=2)
-        first = np.where(hit.any(axis=1), hit.argmax(axis=1), len(steps))
-        free = np.concatenate([[0.0], steps])[first]  # last free distance, ≤ cap
-        # admissible: the robot can still stop within the free distance
-        ok = speed <= np.sqrt(2 * obs.max_accel_mps2 * free) + 1e-9
+        if len(obs.segments):
+            d = seg_dist(path, obs.segments) - obs.radius_m
+            d0 = seg_dist(obs.position, obs.segments) - obs.radius_m
+            hit |= ((d < self.margin_m) & (d < d0 - 1e-9)).any(axis=2)
+        t_hit = np.where(hit.any(axis=1), ts[hit.argmax(axis=1)], np.inf)
+        t_free = t_hit - self.step_s  # the last sampled time still free
+        # it moves with v for one step, then brakes: v Δt + v²/(2 a_max) ≤ v t_free
+        stop_ok = speed <= 2 * obs.max_accel_mps2 * np.maximum(t_free - obs.dt_s, 0.0) + 1e-9
+        ok = (t_hit > obs.dt_s + 1e-9) & stop_ok
         if not ok.any():
-            return np.zeros(2)  # brake: the runner applies the deceleration limit
+            return cand[int(np.argmax(t_hit - 1e-3 * speed))]  # touches latest
+        vpref = preferred_velocity(obs)
         to_goal = obs.goal - obs.position
+        u = np.where(speed[:, None] > 1e-6, cand / np.maximum(speed, 1e-300)[:, None],
+                     to_goal / max(np.hypot(*to_goal), 1e-9))
         err = np.abs((np.arctan2(u[:, 1], u[:, 0]) - np.arctan2(to_goal[1], to_goal[0]) + np.pi)
                      % (2 * np.pi) - np.pi)
-        heading = 1.0 - err / np.pi
+        heading = np.where(speed > 1e-6, 1.0 - err / np.pi, 0.5)
         velocity = cand @ (vpref / max(np.hypot(*vpref), 1e-9))
-        # each term on a fixed scale (not min-max over the window, which would magnify the
-        # tiny differences between the slow candidates of a stopped robot)
-        g = (self.heading_weight * heading + self.clearance_weight * free / self.clearance_cap_m
+        clearance = np.minimum(t_hit, self.horizon_s) / self.horizon_s
+        g = (self.heading_weight * heading + self.clearance_weight * clearance
              + self.velocity_weight * velocity / obs.max_speed_mps)[ok]
         return cand[ok][int(np.argmax(g))]
 
 
-def _time_to_collision(p, w, r) -> np.ndarray:
-    """Earliest t ≥ 0 with ‖p + w t‖ < r (relative position p, relative velocity w, radius r),
-    broadcast over leading axes; +inf if never; 0 if overlapping and not separating."""
-    a = np.einsum("...d,...d->...", w, w)
-    b = np.einsum("...d,...d->...", p, w)
-    c = np.einsum("...d,...d->...", p, p) - r * r
-    disc = b * b - a * c
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t = (-b - np.sqrt(np.maximum(disc, 0.0))) / np.maximum(a, 1e-12)
-    t = np.where((disc > 0) & (t >= 0) & (a > 1e-12), t, np.inf)
-    return np.where(c < 0, np.where(b < 0, 0.0, np.inf), t)
-
-
 def _time_to_segments(pos, v, radius, segs, ts) -> np.ndarray:
-    """Earliest sampled time of ``ts`` at which the disk moving with v (C, 2) touches a segment."""
+    """Earliest sampled time of ``ts`` (from 0) at which the disk moving with v (C, 2) is within
+    ``radius`` of a segment it is approaching (motion along or away from a wall already touched
+    does not count) → (C,), +inf if never."""
     if len(segs) == 0:
         return np.full(len(v), np.inf)
+    d0 = seg_dist(pos, segs)  # (k,)
     path = pos + v[:, None, :] * ts[None, :, None]
-    hit = _seg_dist(path, segs).min(axis=-1) < radius
+    d = seg_dist(path, segs)  # (C, K, k)
+    hit = ((d < radius) & (d < d0 - 1e-9)).any(axis=-1)
     return np.where(hit.any(axis=1), ts[hit.argmax(axis=1)], np.inf)
 
 
@@ -223,53 +224,132 @@ class ReciprocalVelocityObstacle(Controller):
 
     name: str = "rvo"
     reciprocal: bool = True
-    horizon_s: float = 2.0
-    collision_weight: float = 0.2  # w (m/s · s): trades 1/tc against ‖v' − v_pref‖
+    horizon_s: float = 5.0
+    collision_weight: float = 1.0  # w (m/s · s): trades 1/tc against ‖v' − v_pref‖
     moving_mps: float = 0.1
     obstacle_horizon_s: float = 3.0
     obstacle_weight: float = 1.0  # static obstacles: no reciprocity, so more caution is cheap
     margin_m: float = 0.05
-    range_m: float = 3.0
-    n_speed: int = 3
-    n_angle: int = 16
+    range_m: float = 6.0
+    n_speed: int = 5
+    n_angle: int = 36
 
     def act(self, obs: Observation) -> np.ndarray:
         vpref = preferred_velocity(obs)
-        # admissible velocities: the dynamic window, plus v_pref brought into it
-        cand = np.vstack([_window(obs, self.n_speed, self.n_angle),
-                          limit_velocity(vpref, v_current=obs.velocity,
-                                         max_speed_mps=obs.max_speed_mps,
-                                         max_accel_mps2=obs.max_accel_mps2, dt_s=obs.dt_s)])
+        # candidates: the speed disk, v_c and v_pref (the runner steers towards the choice)
+        rad = obs.max_speed_mps * np.arange(1, self.n_speed + 1) / self.n_speed
+        ang = np.arange(self.n_angle) * (2 * np.pi / self.n_angle)
+        cand = np.vstack([np.zeros(2), obs.velocity, vpref,
+                          np.column_stack([np.outer(rad, np.cos(ang)).ravel(),
+                                           np.outer(rad, np.sin(ang)).ravel()])])
         xy, pv, pr = _nearby(obs, self.range_m)
         tc = np.full(len(cand), np.inf)  # moving people
         ts_static = np.full(len(cand), np.inf)  # standing people: static obstacles
+        closing = np.zeros(len(cand))  # fastest approach to someone already touched (m/s)
         if len(xy):
             rel_p = xy - obs.position  # (n, 2)
             moving = np.hypot(pv[:, 0], pv[:, 1]) > self.moving_mps
             # reciprocity only with people who move: a standing person will not take half
             vr = 2 * cand - obs.velocity if self.reciprocal else cand
             vr = np.where(moving[None, :, None], vr[:, None, :], cand[:, None, :])  # (C, n, 2)
-            t = _time_to_collision(-rel_p[None], vr - pv[None],
-                                   pr[None] + obs.radius_m + self.margin_m)
+            R = pr + obs.radius_m + self.margin_m
+            t = time_to_collision(-rel_p[None], vr - pv[None], R[None])
             if moving.any():
                 tc = t[:, moving].min(axis=1)
             if (~moving).any():
                 ts_static = t[:, ~moving].min(axis=1)
-        ts = np.arange(1, int(round(self.obstacle_horizon_s / 0.1)) + 1) * 0.1
+            dist = np.hypot(rel_p[:, 0], rel_p[:, 1])
+            touch = dist < R
+            if touch.any():
+                n_hat = rel_p[touch] / np.maximum(dist[touch], 1e-12)[:, None]
+                closing = ((cand[:, None, :] - pv[touch][None]) * n_hat[None]).sum(-1).max(axis=1)
+        ts = np.arange(0, int(round(self.obstacle_horizon_s / 0.1)) + 1) * 0.1
         to = np.minimum(ts_static, _time_to_segments(obs.position, cand, obs.radius_m + self.margin_m,
                                                      obs.segments, ts))
         with np.errstate(divide="ignore"):
             pen = np.where(tc <= self.horizon_s, self.collision_weight / tc, 0.0)
             pen = pen + np.where(to <= self.obstacle_horizon_s, self.obstacle_weight / to, 0.0)
         pen = pen + np.hypot(*(cand - vpref).T)
+        if not np.isfinite(pen).any():  # every candidate closes in on a contact: the least bad
+            return cand[int(np.argmin(closing))]
         return cand[int(np.argmin(pen))]
 
 
-CONTROLLERS = {"straight": StraightToGoal, "dwa": DynamicWindow, "rvo": ReciprocalVelocityObstacle}
+@dataclass(frozen=True, eq=False)
+class OptimalReciprocal(Controller):
+    """ORCA's linear program (crowdkit.sim's) for the robot, CrowdNav's settings (module doc)."""
+
+    name: str = "orca"
+    neighbor_dist_m: float = 10.0
+    max_neighbors: int = 10
+    time_horizon_s: float = 5.0
+    radius_buffer_m: float = 0.01  # added to every radius (CrowdNav: 0.01 + safety_space 0)
+
+    def act(self, obs: Observation) -> np.ndarray:
+        vpref = preferred_velocity(obs)
+        rel = obs.people_xy - obs.position
+        d = np.hypot(rel[:, 0], rel[:, 1]) if len(rel) else np.zeros(0)
+        keep = np.flatnonzero(d < self.neighbor_dist_m)
+        keep = keep[np.argsort(d[keep], kind="stable")[: self.max_neighbors]]
+        n = len(keep)
+        if n == 0:
+            return vpref
+        vel = np.vstack([obs.velocity, obs.people_v[keep]]).astype(np.float64)
+        rad = np.r_[obs.radius_m, obs.people_radius_m[keep]] + self.radius_buffer_m
+        indptr = np.r_[0, np.full(n + 1, n)].astype(np.int64)
+        nbr = np.arange(1, n + 1, dtype=np.int64)
+        lines = np.empty((n, 4))
+        cnt = orca_lines(0, vel, rad, indptr, nbr, np.ascontiguousarray(rel[keep], np.float64),
+                         self.neighbor_dist_m ** 2, self.time_horizon_s, obs.dt_s, lines, 0)
+        vx, vy = solve_orca(lines[:cnt], obs.max_speed_mps, float(vpref[0]), float(vpref[1]),
+                            np.empty((n, 4)))
+        return np.array([vx, vy])
+
+
+@dataclass(frozen=True, eq=False)
+class SocialForce(Controller):
+    """Radius-aware social force (module doc); the command is v_c + a Δt."""
+
+    name: str = "sf"
+    relaxation_s: float = 0.5  # τ
+    strength_mps2: float = 4.0  # A
+    range_m: float = 0.5  # B
+    anisotropy: float = 0.3  # λ
+    wall_strength_mps2: float = 4.0
+    wall_range_m: float = 0.2
+    cutoff_m: float = 5.0
+
+    def act(self, obs: Observation) -> np.ndarray:
+        a = (preferred_velocity(obs) - obs.velocity) / self.relaxation_s
+        xy, pv, pr = _nearby(obs, self.cutoff_m)
+        if len(xy):
+            rel = obs.position - xy  # from the person to the robot
+            d = np.maximum(np.hypot(rel[:, 0], rel[:, 1]), 1e-9)
+            n_hat = rel / d[:, None]
+            gap = d - pr - obs.radius_m
+            speed = np.hypot(*obs.velocity)
+            cos_phi = (-n_hat @ obs.velocity) / speed if speed > 1e-9 else np.zeros(len(d))
+            w = self.anisotropy + (1 - self.anisotropy) * (1 + cos_phi) / 2
+            a = a + (self.strength_mps2 * np.exp(-gap / self.range_m) * w) @ n_hat
+        if len(obs.segments):
+            a_, b_ = obs.segments[:, :2], obs.segments[:, 2:]
+            ab = b_ - a_
+            s = np.clip(np.einsum("kd,kd->k", obs.position - a_, ab)
+                        / np.maximum(np.einsum("kd,kd->k", ab, ab), 1e-12), 0, 1)
+            rel = obs.position - (a_ + s[:, None] * ab)
+            d = np.maximum(np.hypot(rel[:, 0], rel[:, 1]), 1e-9)
+            near = d < self.cutoff_m
+            gap = d[near] - obs.radius_m
+            a = a + (self.wall_strength_mps2 * np.exp(-gap / self.wall_range_m)) @ (rel[near] / d[near, None])
+        return obs.velocity + a * obs.dt_s
+
+
+CONTROLLERS = {"straight": StraightToGoal, "dwa": DynamicWindow, "rvo": ReciprocalVelocityObstacle,
+               "orca": OptimalReciprocal, "sf": SocialForce}
 
 
 def make_controller(name: str, **params) -> Controller:
-    """A controller by name ("straight", "dwa", "rvo") with its parameters."""
+    """A controller by name (a key of ``CONTROLLERS``) with its parameters."""
     if name not in CONTROLLERS:
         raise InputError(f"unknown controller {name!r}; known: {sorted(CONTROLLERS)}")
     try:

@@ -42,7 +42,8 @@ import pandas as pd
 
 from crowdkit import schema as S
 from crowdkit.challenge.controllers import Controller, Observation, limit_velocity
-from crowdkit.challenge.metrics import episode_metrics
+from crowdkit.challenge.geometry import seg_dist, segment_touch
+from crowdkit.challenge.metrics import WALL_TOUCH_M, episode_metrics, step_clearance
 from crowdkit.challenge.scenarios import (ChallengeGrid, ChallengeScenario, EpisodeSpec,
                                           build_scenario)
 from crowdkit.errors import InputError
@@ -77,7 +78,10 @@ def _polygon_segments(polys) -> np.ndarray:
 
 
 class _Robot:
-    """The robot's state and task: waypoints, limits, the controller, the record of its steps."""
+    """The robot's state and task: waypoints, limits, the controller, the record of its steps.
+
+    The commanded motion is cut at the first touch of a wall or pillar (the robot cannot pass
+    through them): it stops there, touching (clearance 0)."""
 
     def __init__(self, sc: ChallengeScenario, controller: Controller, segments: np.ndarray):
         self.sc, self.ctrl, self.segs = sc, controller, segments
@@ -87,6 +91,10 @@ class _Robot:
         self.k = 0
         self.done = False
         self.rows = [(0, self.pos.copy(), self.vel.copy())]
+
+    @property
+    def waypoint(self) -> np.ndarray:
+        return np.asarray(self.sc.waypoints[self.wp], dtype=np.float64)
 
     def command(self, people_xy, people_v, people_r) -> np.ndarray:
         sc, rb = self.sc, self.sc.robot
@@ -99,13 +107,16 @@ class _Robot:
             rel = people_xy - self.pos
             people_xy = self.pos + rel - size * np.round(rel / size)
         obs = Observation(t_s=self.k * sc.dt_s, dt_s=sc.dt_s, position=self.pos.copy(),
-                          velocity=self.vel.copy(), goal=np.asarray(wps[self.wp], dtype=np.float64),
+                          velocity=self.vel.copy(), goal=self.waypoint,
                           is_final_goal=self.wp == len(wps) - 1, radius_m=rb.radius_m,
                           max_speed_mps=rb.max_speed_mps, max_accel_mps2=rb.max_accel_mps2,
                           people_xy=people_xy, people_v=people_v, people_radius_m=people_r,
                           segments=self.segs)
         v = limit_velocity(self.ctrl.act(obs), v_current=self.vel, max_speed_mps=rb.max_speed_mps,
                            max_accel_mps2=rb.max_accel_mps2, dt_s=sc.dt_s)
+        s_hit = segment_touch(self.pos, v * sc.dt_s, rb.radius_m, self.segs)
+        if s_hit <= 1.0:
+            v = v * s_hit
         # the state after this step (what the engine computes for a rigid commanded agent)
         self.vel = v
         self.pos = self.pos + v * sc.dt_s
@@ -177,17 +188,6 @@ def _robot_rows(robot: _Robot, dt: float) -> pd.DataFrame:
                          "dir_x": head[:, 0], "dir_y": head[:, 1]})
 
 
-def _by_frame(df: pd.DataFrame, radii: dict[int, float], n_frames: int):
-    """Per frame (0..n_frames-1): people xy, v, radius, from a robot-free table."""
-    df = df.sort_values([S.FRAME, S.AGENT_ID], kind="stable")
-    f = df[S.FRAME].to_numpy()
-    cut = np.searchsorted(f, np.arange(n_frames + 1))
-    xy = df[[S.X, S.Y]].to_numpy()
-    v = df[[S.VX, S.VY]].to_numpy()
-    r = df[S.AGENT_ID].map(radii).to_numpy(np.float64)
-    return [(xy[a:b], v[a:b], r[a:b]) for a, b in zip(cut[:-1], cut[1:])]
-
-
 def _lidar(traj: pd.DataFrame, segs: np.ndarray, every: int, torus) -> dict[str, np.ndarray]:
     from crowdkit.sensing.lidar import lidar_scan
 
@@ -212,12 +212,32 @@ def _lidar(traj: pd.DataFrame, segs: np.ndarray, every: int, torus) -> dict[str,
             "hit_kind": np.stack(kinds)}
 
 
+def _active(simu: Simulation) -> np.ndarray:
+    """Agents the next step will move (the simulator's own rule: started and not removed)."""
+    return np.flatnonzero((simu.started | (simu.start <= simu.time + 1e-9)) & ~simu.removed)
+
+
+def robot_free_crowd(sc: ChallengeScenario, *, seed: int = 0, n_steps: int | None = None
+                     ) -> pd.DataFrame:
+    """The crowd of ``sc`` without the robot, frames 0..n_steps (default: the time limit)."""
+    n = int(np.ceil(sc.time_limit_s / sc.dt_s - 1e-9)) if n_steps is None else int(n_steps)
+    base = Simulation(sc.crowd, seed=seed)
+    base.run(n_steps=n)
+    f0 = _frame0(sc)
+    return pd.concat([f0, base.trajectories()[list(f0.columns)]], ignore_index=True)
+
+
 def run_scenario(sc: ChallengeScenario, controller: Controller, *, seed: int = 0,
-                 lidar_every: int = 0) -> Episode:
+                 lidar_every: int = 0, end_on_collision: bool = True,
+                 baseline: pd.DataFrame | None = None) -> Episode:
     """Run ``controller`` in the concrete scenario ``sc`` (see the module docstring).
 
-    ``lidar_every`` > 0 adds a robot LiDAR scan (crowdkit.sensing, 720 rays, 8 m) every that
-    many frames.
+    The episode ends at the goal, at the time limit, or (``end_on_collision``, CrowdNav) at the
+    first contact with a person or an obstacle, found by the swept check of every step
+    (``crowdkit.challenge.metrics``); otherwise it runs on and counts contacts. ``baseline``: the
+    robot-free crowd (:func:`robot_free_crowd`, at least as long as this episode), computed here
+    when not given. ``lidar_every`` > 0 adds a robot LiDAR scan (crowdkit.sensing, 720 rays,
+    8 m) every that many frames.
     """
     if not isinstance(controller, Controller):
         raise InputError(f"controller must be a crowdkit.challenge Controller, got {controller!r}")
@@ -225,96 +245,121 @@ def run_scenario(sc: ChallengeScenario, controller: Controller, *, seed: int = 0
     n_max = int(np.ceil(sc.time_limit_s / dt - 1e-9))
     segs = _polygon_segments(sc.crowd.obstacles)
     radii = {int(a.id): float(a.radius_m) for a in sc.crowd.agents}
-    # the robot-free crowd: baseline for the disturbance, and the crowd itself when it ignores
-    # the robot
-    base_sim = Simulation(sc.crowd, seed=seed)
     robot = _Robot(sc, controller, segs)
     f0 = _frame0(sc)
+    rb = sc.robot
     if sc.crowd_reacts:
-        rb = sc.robot
         pid = max(sc.crowd.policies) + 1
         pol = Policy(id=pid, costs=(_Commanded(range=0.0, robot=robot),), method="global",
                      contact_force_scale=0.0)
-        agent = AgentSpec(position=sc.start, goal=(1e9, 1e9), policy_id=pid, id=ROBOT_ID,
+        # limits are the controller runner's (limit_velocity); the engine moves it as commanded
+        agent = AgentSpec(position=sc.start, goal=sc.waypoints[0], policy_id=pid, id=ROBOT_ID,
                           radius_m=rb.radius_m, pref_speed=rb.max_speed_mps,
-                          max_speed=rb.max_speed_mps * (1 + 1e-9),
-                          max_acceleration=rb.max_accel_mps2 * (1 + 1e-9))
+                          max_speed=1e12, max_acceleration=1e12)
         scen = dataclasses.replace(sc.crowd, policies={**sc.crowd.policies, pid: pol},
                                    agents=(agent,) + tuple(sc.crowd.agents))
-        live = Simulation(scen, seed=seed)
-        while live.steps_done < n_max and not robot.done:
-            live.step()
-        n = live.steps_done
-        crowd_tab = live.trajectories()
-        crowd_tab = crowd_tab[crowd_tab[S.AGENT_ID] != ROBOT_ID]
-        base_sim.run(n_steps=n)
-        base = base_sim.trajectories()
+        simu = Simulation(scen, seed=seed)
+        ri = 0
     else:
-        base_sim.run(n_steps=n_max)
-        full = base_sim.trajectories()
-        states = _by_frame(pd.concat([f0, full[f0.columns]], ignore_index=True), radii, n_max)
-        while robot.k < n_max and not robot.done:
-            robot.command(*states[robot.k])
-        n = robot.k
-        crowd_tab = base = full[full[S.FRAME] <= n]
-    rob = _robot_rows(robot, dt)
+        simu = Simulation(sc.crowd, seed=seed)
+        ri = -1
+    torus = sc.torus
+    while simu.steps_done < n_max and not robot.done:
+        act = _active(simu)
+        if ri >= 0:
+            act = act[act != ri]
+            simu.goal[ri] = robot.waypoint  # the crowd sees where the robot is heading
+        q0 = simu.pos[act].copy()
+        p0 = robot.pos.copy()
+        if ri < 0:
+            robot.command(q0, simu.vel[act], simu.rad[act])
+        simu.step()
+        if end_on_collision:
+            keep = ~simu.removed[act]
+            dq = simu.vel[act[keep]] * dt
+            c = step_clearance(p0, robot.pos - p0, q0[keep], dq, simu.rad[act[keep]] + rb.radius_m,
+                               torus=torus)
+            wall = len(segs) and (seg_dist(robot.pos, segs).min() - rb.radius_m <= WALL_TOUCH_M)
+            if (c < 0).any() or wall:
+                break
+    n = simu.steps_done
+    crowd_tab = simu.trajectories()
+    crowd_tab = crowd_tab[crowd_tab[S.AGENT_ID] != ROBOT_ID]
     cols = list(f0.columns)
+    if not sc.crowd_reacts:
+        baseline = pd.concat([f0, crowd_tab[cols]], ignore_index=True)
+    elif baseline is None:
+        baseline = robot_free_crowd(sc, seed=seed, n_steps=n)
+    base_tab = baseline[baseline[S.FRAME] <= n]
+    rob = _robot_rows(robot, dt)
     traj = _canonical([f0, crowd_tab[cols], rob], sc=sc, controller=controller.name)
-    base_tab = pd.concat([f0, base[cols]], ignore_index=True)
     m = episode_metrics(traj, goal=sc.goal, reference_length_m=sc.reference_length_m,
-                        robot_radius_m=sc.robot.radius_m, max_speed_mps=sc.robot.max_speed_mps,
-                        goal_tolerance_m=sc.robot.goal_tolerance_m, person_radius_m=radii,
-                        segments=segs, torus=sc.torus, baseline=base_tab)
+                        robot_radius_m=rb.radius_m, max_speed_mps=rb.max_speed_mps,
+                        goal_tolerance_m=rb.goal_tolerance_m, person_radius_m=radii,
+                        segments=segs, torus=torus, baseline=base_tab,
+                        time_limit_s=sc.time_limit_s)
     m["n_people"] = float(len(radii))
     m["n_frames"] = float(n + 1)
-    scans = _lidar(traj, segs, lidar_every, sc.torus) if lidar_every > 0 else None
+    scans = _lidar(traj, segs, lidar_every, torus) if lidar_every > 0 else None
     return Episode(scenario_id=sc.id, controller=controller.name, seed=seed, trajectories=traj,
                    metrics=m, scans=scans)
 
 
 def run_episode(spec: EpisodeSpec, controller: Controller, *, seed: int | None = None,
-                lidar_every: int = 0) -> Episode:
+                lidar_every: int = 0, end_on_collision: bool = True) -> Episode:
     """Build ``spec`` (with ``seed``, default ``spec.seed``) and run ``controller`` in it."""
     if not isinstance(spec, EpisodeSpec):
         raise InputError(f"spec must be an EpisodeSpec, got {type(spec).__name__}")
     if seed is not None:
         spec = dataclasses.replace(spec, seed=int(seed))
-    return run_scenario(build_scenario(spec), controller, seed=spec.seed, lidar_every=lidar_every)
+    return run_scenario(build_scenario(spec), controller, seed=spec.seed, lidar_every=lidar_every,
+                        end_on_collision=end_on_collision)
 
 
 def episode_id(spec: EpisodeSpec, controller: Controller) -> str:
     return f"{spec.id}__{controller.name}"
 
 
-def _run_one(spec: EpisodeSpec, controller: Controller, out_dir: str | None,
-             lidar_every: int) -> dict:
+def _run_spec(spec: EpisodeSpec, controllers: Sequence[Controller], out_dir: str | None,
+              lidar_every: int, end_on_collision: bool) -> list[dict]:
+    """Every controller in one scenario; the robot-free baseline is simulated once for all."""
     from crowdkit.io import write_parquet
 
     t0 = time.perf_counter()
-    ep = run_episode(spec, controller, lidar_every=lidar_every)
-    eid = episode_id(spec, controller)
-    if out_dir is not None:
-        out = Path(out_dir)
-        write_parquet(ep.trajectories, out / f"{eid}.parquet")
-        if ep.scans is not None:
-            np.savez_compressed(out / f"{eid}.lidar.npz", **ep.scans)
-    row = {"episode": eid, "scenario": spec.id, "controller": controller.name,
-           "layout": spec.layout, "flow": spec.flow, "density_ppm2": spec.density_ppm2,
-           "seed": spec.seed, "policy": spec.policy, "crowd_reacts": spec.crowd_reacts}
-    row.update(ep.metrics)
-    row["wall_time_s"] = time.perf_counter() - t0
-    return row
+    sc = build_scenario(spec)
+    base = robot_free_crowd(sc, seed=spec.seed) if sc.crowd_reacts else None
+    t_base = time.perf_counter() - t0
+    rows = []
+    for controller in controllers:
+        t0 = time.perf_counter()
+        ep = run_scenario(sc, controller, seed=spec.seed, lidar_every=lidar_every,
+                          end_on_collision=end_on_collision, baseline=base)
+        eid = episode_id(spec, controller)
+        if out_dir is not None:
+            out = Path(out_dir)
+            write_parquet(ep.trajectories, out / f"{eid}.parquet")
+            if ep.scans is not None:
+                np.savez_compressed(out / f"{eid}.lidar.npz", **ep.scans)
+        row = {"episode": eid, "scenario": spec.id, "controller": controller.name,
+               "layout": spec.layout, "flow": spec.flow, "density_ppm2": spec.density_ppm2,
+               "seed": spec.seed, "policy": spec.policy, "crowd_reacts": spec.crowd_reacts}
+        row.update(ep.metrics)
+        row["wall_time_s"] = time.perf_counter() - t0 + t_base / len(controllers)
+        rows.append(row)
+    return rows
 
 
 def run_grid(grid: ChallengeGrid | Sequence[EpisodeSpec], controllers: Sequence[Controller] |
              Mapping[str, Controller], *, workers: int = 1, out_dir: str | Path | None = None,
-             lidar_every: int = 0, mp_context: str = "spawn") -> pd.DataFrame:
+             lidar_every: int = 0, mp_context: str = "spawn", end_on_collision: bool = True
+             ) -> pd.DataFrame:
     """Every scenario × controller; one row of metrics per episode, sorted by episode id.
 
     ``out_dir``: one canonical Parquet per episode (``<scenario>__<controller>.parquet``, plus
-    ``.lidar.npz`` with ``lidar_every``). ``workers`` > 1 runs episodes in a process pool
-    (``mp_context`` "spawn" or "forkserver"; fork is unsafe with OpenMP); results depend only on each episode's seed, not on
-    ``workers``. ``wall_time_s`` is the only column that varies between runs.
+    ``.lidar.npz`` with ``lidar_every``). ``workers`` > 1 runs scenarios in a process pool
+    (``mp_context`` "spawn" or "forkserver"; fork is unsafe with OpenMP); results depend only on
+    each episode's seed, not on ``workers``. ``wall_time_s`` is the only column that varies
+    between runs.
     """
     specs = grid.episodes() if isinstance(grid, ChallengeGrid) else tuple(grid)
     ctrls = list(controllers.values()) if isinstance(controllers, Mapping) else list(controllers)
@@ -330,15 +375,15 @@ def run_grid(grid: ChallengeGrid | Sequence[EpisodeSpec], controllers: Sequence[
     if out_dir is not None:
         Path(out_dir).mkdir(parents=True, exist_ok=True)
         out_dir = str(out_dir)
-    jobs = [(s, c) for s in specs for c in ctrls]
     if workers == 1:
-        rows = [_run_one(s, c, out_dir, lidar_every) for s, c in jobs]
+        rows = [r for s in specs for r in _run_spec(s, ctrls, out_dir, lidar_every, end_on_collision)]
     else:
         # no "fork": the simulator's numba kernels run on GNU OpenMP, which aborts a forked child
         if mp_context not in ("spawn", "forkserver"):
             raise InputError(f"mp_context must be 'spawn' or 'forkserver', got {mp_context!r}")
         with cf.ProcessPoolExecutor(max_workers=workers,
                                     mp_context=mp.get_context(mp_context)) as pool:
-            futs = [pool.submit(_run_one, s, c, out_dir, lidar_every) for s, c in jobs]
-            rows = [f.result() for f in futs]
+            futs = [pool.submit(_run_spec, s, ctrls, out_dir, lidar_every, end_on_collision)
+                    for s in specs]
+            rows = [r for f in futs for r in f.result()]
     return pd.DataFrame(rows).sort_values("episode", kind="stable").reset_index(drop=True)

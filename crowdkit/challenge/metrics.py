@@ -1,23 +1,38 @@
-"""Navigation metrics of one episode, and the "general" / "energetic" profiles per controller.
+"""Navigation metrics of one episode, and the profiles and outcome rates per controller.
 
-Every metric is read from the episode's canonical table (robot rows: ``is_robot``), over the
-frames from 0 to the first frame inside the goal disk (all frames on failure); each frame counts
-Δt = ``dt_s``.
+Every metric is read from the episode's canonical table (robot rows: ``is_robot``). Motion within
+a step is linear (x ← x + vΔt), so contacts are found by a **swept** check: for each step and
+person, the smallest body-to-body clearance over the step (CrowdNav's "closest distance during
+the step") from the two frames' positions. Every frame counts Δt = ``dt_s``.
 
-Robot efficiency
-    ``success`` (1 when within the goal tolerance before the time limit), ``time_to_goal_s`` and
-    ``path_length_m`` up to the exact crossing of the goal circle (linear interpolation inside the
-    last step), ``time_ratio`` = time_to_goal / (L_ref / v_max) and ``path_ratio`` =
-    path_length / L_ref with L_ref the reference path to the goal disk (straight line or corridor
-    centre line, minus the tolerance); NaN on failure. (In the corridor, switching waypoints
+Outcome (CrowdNav, SocNavBench): exactly one per episode, ``outcome`` ∈ {success, collision,
+obstacle_collision, timeout} with 0/1 columns of the same names. ``collision``: the first contact
+(swept clearance < 0) with a person happened at or before the step that entered the goal disk;
+``obstacle_collision``: the same with a wall or pillar (the robot stops touching it: clearance
+≤ 1 µm); ``success``: the goal disk was entered with no contact before; ``timeout``: neither
+before the time limit. Contacts are counted up to the goal (all frames otherwise): ``collisions``
+and ``obstacle_collisions`` count contact onsets (a step in contact after one without) at
+least 1 s after the last counted one (SocNavBench's cooldown); with
+``end_on_collision`` (CrowdNav, the default) the episode stops at the first one.
+
+Robot efficiency (success only, NaN otherwise)
+    ``time_to_goal_s`` and ``path_length_m`` up to the exact crossing of the goal circle (linear
+    interpolation inside the last step), ``time_ratio`` = time_to_goal / (L_ref / v_max) and
+    ``path_ratio`` = path_length / L_ref with L_ref the reference path to the goal disk (straight
+    line or corridor centre line, minus the tolerance). (In the corridor, switching waypoints
     0.6 m early cuts corners, so a path ratio slightly below 1 is possible there.)
+    ``goal_traversal_ratio`` = 1 − d_end/d_start of the distances to the goal (SocNavBench);
+    ``path_irregularity_rad``: mean angle between the robot's motion and the direction to its goal
+    over the steps it moves (SocNavBench).
 Safety and comfort (clearance = centre distance − both radii, i.e. body to body)
-    ``collisions``: contact onsets with people (clearance < 0; a person already touching at the
-    first frame counts once); ``contact_time_s``: time with at least one person touching;
-    ``min_distance_m``: the smallest clearance to a person; ``time_intimate_s`` /
-    ``time_personal_s``: time with some person at a clearance < 0.45 m / < 1.2 m (cumulative:
-    intimate is inside personal; Hall's distances as in HuNavSim/SEAN);
-    ``obstacle_collisions`` / ``obstacle_contact_time_s``: the same against walls and pillars.
+    ``min_distance_m``: the smallest swept clearance to a person; ``discomfort_freq``: the share of
+    steps whose swept clearance to some person is < 0.2 m (CrowdNav's discomfort distance);
+    ``contact_time_s``: steps in contact × Δt; ``min_ttc_s``: the smallest constant-velocity time to
+    collision with a person over the frames (+inf if none); ``first_contact_by_robot``: 1 when the
+    robot caused the first contact with a person (its closing speed along the centre line at the
+    step's start ≥ the person's: the faster closer), 0 when the person did, NaN without contact;
+    ``time_intimate_s`` / ``time_personal_s``: time with some person at a clearance < 0.45 m /
+    < 1.2 m (cumulative; Hall's distances as in HuNavSim/SEAN); ``obstacle_contact_time_s``.
 Smoothness and energy (finite differences of the robot's positions)
     ``jerk_ms`` = mean ‖d³x/dt³‖² (m²/s⁶), ``accel_ms`` = mean ‖d²x/dt²‖² (m²/s⁴),
     ``motion_energy`` = Σ ‖v‖² Δt (m²/s, SocNavBench's motion energy).
@@ -30,10 +45,11 @@ also count the crowd's own congestion)
     people of ½ m (⟨‖v‖²⟩ without − with), m = 80 kg. All over the (frame, person) pairs present
     in both runs. Zero when the crowd does not react to the robot.
 
-Profiles (D4.3 Figures 35-36 show only their captions in our text; the ICRA paper's figures could
-not be read, see umans.md §4): ``GENERAL_PROFILE`` gathers success, efficiency and safety,
-``ENERGETIC_PROFILE`` the robot's smoothness and energy and the crowd's disturbance. Each figure
-has one panel per metric with one bar (mean ± standard deviation over episodes) per controller.
+Rates (:func:`outcome_table`) come with Wilson 95 % score intervals. Profiles (D4.3 Figures 35-36
+show only their captions in our text; the ICRA paper's figures could not be read, see umans.md
+§4): the general profile has the four outcome rates (bars with Wilson intervals) and the
+efficiency and safety metrics, the energetic profile the robot's smoothness and energy and the
+crowd's disturbance; metric bars are means with 95 % intervals of the mean (± 1.96 s/√n).
 """
 
 from __future__ import annotations
@@ -44,20 +60,32 @@ import numpy as np
 import pandas as pd
 
 from crowdkit import schema as S
+from crowdkit.challenge.geometry import (first_touch, seg_dist, swept_distance, time_to_collision,
+                                       wilson_interval)
 from crowdkit.errors import InputError
 
 INTIMATE_M = 0.45
 PERSONAL_M = 1.2
 PERSON_MASS_KG = 80.0
+DISCOMFORT_M = 0.2
+COOLDOWN_S = 1.0
+WALL_TOUCH_M = 1e-6
+OUTCOMES = ("success", "collision", "obstacle_collision", "timeout")
 
-GENERAL_PROFILE = ("success", "time_ratio", "path_ratio", "collisions", "contact_time_s",
-                   "min_distance_m", "time_intimate_s", "time_personal_s")
+RATES = OUTCOMES
+GENERAL_PROFILE = OUTCOMES + ("time_ratio", "path_ratio", "min_distance_m", "discomfort_freq",
+                              "min_ttc_s", "path_irregularity_rad", "goal_traversal_ratio",
+                              "time_personal_s")
 ENERGETIC_PROFILE = ("jerk_ms", "accel_ms", "motion_energy", "crowd_speed_loss_mps",
                      "crowd_extra_path_m", "crowd_energy_loss_j")
 LABELS = {
-    "success": "success rate", "time_ratio": "time / ideal time", "path_ratio": "path / reference",
+    "success": "success rate", "collision": "collision rate",
+    "obstacle_collision": "obstacle collision rate", "timeout": "timeout rate",
+    "time_ratio": "time / ideal time", "path_ratio": "path / reference",
     "collisions": "collisions per episode", "contact_time_s": "contact time (s)",
-    "min_distance_m": "min clearance to people (m)", "time_intimate_s": "time < 0.45 m (s)",
+    "min_distance_m": "min clearance to people (m)", "discomfort_freq": "steps < 0.2 m (share)",
+    "min_ttc_s": "min time to collision (s)", "path_irregularity_rad": "path irregularity (rad)",
+    "goal_traversal_ratio": "goal traversal ratio", "time_intimate_s": "time < 0.45 m (s)",
     "time_personal_s": "time < 1.2 m (s)", "jerk_ms": "mean squared jerk (m²/s⁶)",
     "accel_ms": "mean squared accel. (m²/s⁴)", "motion_energy": "∫‖v‖² dt (m²/s)",
     "crowd_speed_loss_mps": "crowd speed loss (m/s)", "crowd_extra_path_m": "crowd extra path (m)",
@@ -82,21 +110,31 @@ def _goal_crossing(xy: np.ndarray, goal: np.ndarray, tol: float) -> tuple[int | 
     return k, float(np.clip(s, 0.0, 1.0))
 
 
-def _onsets(frame: np.ndarray, agent: np.ndarray, on: np.ndarray) -> int:
-    """Rising edges of ``on`` per agent (rows sorted by agent, frame): the previous row must be
-    the same agent at the previous frame and already on, otherwise an "on" row starts a contact."""
-    prev_same = np.r_[False, (agent[1:] == agent[:-1]) & (frame[1:] == frame[:-1] + 1)]
-    prev_on = np.r_[False, on[:-1]]
-    return int(np.count_nonzero(on & ~(prev_same & prev_on)))
+def _wrap(d: np.ndarray, torus) -> np.ndarray:
+    if torus is None:
+        return d
+    size = np.asarray(torus, dtype=np.float64)
+    return d - size * np.round(d / size)
 
 
-def _seg_clearance(xy: np.ndarray, segs: np.ndarray) -> np.ndarray:
-    a, b = segs[:, :2], segs[:, 2:]
-    ab = b - a
-    L2 = np.maximum(np.einsum("kd,kd->k", ab, ab), 1e-12)
-    s = np.clip(np.einsum("nkd,kd->nk", xy[:, None] - a, ab) / L2, 0, 1)
-    q = a + s[..., None] * ab
-    return np.linalg.norm(xy[:, None] - q, axis=-1).min(axis=1)
+def step_clearance(p0, dp, q0, dq, radius, *, torus=None) -> np.ndarray:
+    """Smallest clearance during one step between the robot (from p0, displacement dp) and
+    people (from q0 (n, 2), displacements dq (n, 2)), summed radii ``radius`` → (n,)."""
+    d, _ = swept_distance(_wrap(np.asarray(q0) - p0, torus), np.asarray(dq) - dp)
+    return d - radius
+
+
+def _onsets_with_cooldown(steps: np.ndarray, cooldown: int) -> np.ndarray:
+    """Counted contacts among the contact steps (sorted, unique): a step starts a contact when
+    the step before it had none, and counts when ≥ ``cooldown`` steps after the last counted one."""
+    steps = np.asarray(steps, dtype=np.int64)
+    starts = steps[np.r_[True, np.diff(steps) > 1]] if len(steps) else steps
+    out, last = [], None
+    for j in starts:
+        if last is None or j - last >= cooldown:
+            out.append(j)
+            last = j
+    return np.asarray(out, dtype=np.int64)
 
 
 def _speed(df: pd.DataFrame) -> np.ndarray:
@@ -107,11 +145,13 @@ def episode_metrics(traj: pd.DataFrame, *, goal, reference_length_m: float, robo
                     max_speed_mps: float, goal_tolerance_m: float,
                     person_radius_m: float | Mapping[int, float] = 0.24, segments=None,
                     torus: tuple[float, float] | None = None,
-                    baseline: pd.DataFrame | None = None) -> dict[str, float]:
+                    baseline: pd.DataFrame | None = None,
+                    time_limit_s: float | None = None) -> dict:
     """The metrics of the module docstring for one episode table (``is_robot`` marks the robot).
 
     ``baseline``: the crowd of the same episode without the robot (canonical table), for the
     disturbance metrics (NaN without it). ``torus``: (width, height) for nearest-image distances.
+    ``time_limit_s`` is only recorded.
     """
     if S.IS_ROBOT not in traj.columns:
         raise InputError("episode table lacks the boolean column 'is_robot'")
@@ -128,63 +168,126 @@ def episode_metrics(traj: pd.DataFrame, *, goal, reference_length_m: float, robo
     if np.any(np.diff(rf) != 1):
         raise InputError("the robot's frames must be consecutive")
     rxy = robot[[S.X, S.Y]].to_numpy(np.float64)
+    rv = robot[[S.VX, S.VY]].to_numpy(np.float64)
     g = np.asarray(goal, dtype=np.float64)
-    k, s = _goal_crossing(rxy, g, goal_tolerance_m)
-    seg = np.hypot(*np.diff(rxy, axis=0).T)
-    out: dict[str, float] = {}
-    if k is None:
-        last = len(rxy) - 1
-        out.update(success=0.0, time_to_goal_s=np.nan, time_ratio=np.nan, path_ratio=np.nan,
-                   path_length_m=float(seg.sum()))
-    else:
-        last = k
-        length = float(seg[:k - 1].sum() + s * seg[k - 1]) if k > 0 else 0.0
-        ttg = float((k - 1 + s) * dt) if k > 0 else 0.0
-        out.update(success=1.0, time_to_goal_s=ttg, path_length_m=length,
-                   time_ratio=ttg / (reference_length_m / max_speed_mps),
-                   path_ratio=length / reference_length_m)
-    frames = rf[:last + 1]
-    out["duration_s"] = float(len(frames) * dt)
+    k_goal, s_goal = _goal_crossing(rxy, g, goal_tolerance_m)
+    nf = len(rxy)
 
-    # people: clearances to the robot, frame by frame
-    people = traj[~is_r & traj[S.FRAME].isin(frames)].sort_values([S.AGENT_ID, S.FRAME])
-    pf = people[S.FRAME].to_numpy(np.int64)
+    # people: one row per (person, step) present at both of its frames, swept clearances
+    people = traj[~is_r].sort_values([S.AGENT_ID, S.FRAME])
+    pf = people[S.FRAME].to_numpy(np.int64) - rf[0]
     pa = people[S.AGENT_ID].to_numpy(np.int64)
-    rel = people[[S.X, S.Y]].to_numpy(np.float64) - rxy[pf - rf[0]]
-    if torus is not None:
-        size = np.asarray(torus, dtype=np.float64)
-        rel -= size * np.round(rel / size)
+    inside = (pf >= 0) & (pf < nf)
+    pf, pa = pf[inside], pa[inside]
+    pxy = people[[S.X, S.Y]].to_numpy(np.float64)[inside]
+    pv = people[[S.VX, S.VY]].to_numpy(np.float64)[inside]
     if isinstance(person_radius_m, Mapping):
         pr = pd.Series(pa).map(person_radius_m).to_numpy(np.float64)
         if np.isnan(pr).any():
             raise InputError("person_radius_m lacks some agent ids of the table")
     else:
         pr = np.full(len(pa), float(person_radius_m))
-    clear = np.hypot(rel[:, 0], rel[:, 1]) - pr - robot_radius_m
-    per_frame = np.full(len(frames), np.inf)
-    np.minimum.at(per_frame, pf - rf[0], clear)
-    out["collisions"] = float(_onsets(pf, pa, clear < 0))
-    out["contact_time_s"] = float(np.count_nonzero(per_frame < 0) * dt)
-    out["min_distance_m"] = float(per_frame.min()) if len(pa) else np.inf
-    out["time_intimate_s"] = float(np.count_nonzero(per_frame < INTIMATE_M) * dt)
-    out["time_personal_s"] = float(np.count_nonzero(per_frame < PERSONAL_M) * dt)
+    R = pr + robot_radius_m
+    rel = _wrap(pxy - rxy[pf], torus)
+    static = np.hypot(rel[:, 0], rel[:, 1]) - R  # clearance at each frame
+    nxt = np.flatnonzero((pa[1:] == pa[:-1]) & (pf[1:] == pf[:-1] + 1))  # row i → row i + 1
+    step = pf[nxt + 1]  # the step j moves frame j − 1 → j
+    a = rel[nxt]
+    b = _wrap(pxy[nxt + 1] - pxy[nxt], torus) - (rxy[step] - rxy[step - 1])
+    swept, _ = swept_distance(a, b)
+    swept = swept - R[nxt]
+    s_touch = first_touch(a, b, R[nxt])
+    contact = swept < 0
+    # frame 0: someone already touching counts as a contact in step 0
+    c_steps = np.unique(np.r_[step[contact], np.zeros(int((static[pf == 0] < 0).any()), np.int64)])
     segs = np.zeros((0, 4)) if segments is None else np.asarray(segments, np.float64).reshape(-1, 4)
     if len(segs):
-        oc = _seg_clearance(rxy[:last + 1], segs) - robot_radius_m < 0
-        out["obstacle_collisions"] = float(np.count_nonzero(oc & ~np.r_[False, oc[:-1]]))
-        out["obstacle_contact_time_s"] = float(np.count_nonzero(oc) * dt)
+        wall_on = seg_dist(rxy, segs).min(axis=1) - robot_radius_m <= WALL_TOUCH_M
+        w_steps = np.flatnonzero(wall_on)
     else:
-        out["obstacle_collisions"] = out["obstacle_contact_time_s"] = 0.0
+        wall_on = np.zeros(nf, dtype=bool)
+        w_steps = np.zeros(0, np.int64)
+    end = k_goal if k_goal is not None else nf - 1
+    first_c = int(c_steps[0]) if len(c_steps) else None
+    first_w = int(w_steps[0]) if len(w_steps) else None
+    if first_c is not None and first_c <= end and (first_w is None or first_c <= first_w):
+        outcome = "collision"
+    elif first_w is not None and first_w <= end:
+        outcome = "obstacle_collision"
+    elif k_goal is not None:
+        outcome = "success"
+    else:
+        outcome = "timeout"
+    out: dict = {"outcome": outcome}
+    for o in OUTCOMES:
+        out[o] = float(outcome == o)
+    seg = np.hypot(*np.diff(rxy, axis=0).T)
+    if outcome == "success":
+        length = float(seg[:k_goal - 1].sum() + s_goal * seg[k_goal - 1]) if k_goal > 0 else 0.0
+        ttg = float((k_goal - 1 + s_goal) * dt) if k_goal > 0 else 0.0
+        out.update(time_to_goal_s=ttg, path_length_m=length,
+                   time_ratio=ttg / (reference_length_m / max_speed_mps),
+                   path_ratio=length / reference_length_m)
+    else:
+        out.update(time_to_goal_s=np.nan, time_ratio=np.nan, path_ratio=np.nan,
+                   path_length_m=float(seg[:end].sum()))
+    out["duration_s"] = float(end * dt)
+    out["time_limit_s"] = np.nan if time_limit_s is None else float(time_limit_s)
+    d_goal = np.hypot(*(rxy - g).T)
+    out["goal_traversal_ratio"] = float(1 - d_goal[end] / d_goal[0]) if d_goal[0] > 0 else 1.0
+    mv = seg[:end] > 1e-6
+    if mv.any():
+        dirs = np.diff(rxy[:end + 1], axis=0)[mv]
+        to_g = (g - rxy[:end])[mv]
+        ang = np.arctan2(dirs[:, 1], dirs[:, 0]) - np.arctan2(to_g[:, 1], to_g[:, 0])
+        out["path_irregularity_rad"] = float(np.abs((ang + np.pi) % (2 * np.pi) - np.pi).mean())
+    else:
+        out["path_irregularity_rad"] = np.nan
+
+    # safety, over steps 1..end (and frame 0)
+    cooldown = max(1, int(round(COOLDOWN_S / dt)))
+    on = _onsets_with_cooldown(c_steps[c_steps <= end], cooldown)
+    out["collisions"] = float(len(on))
+    out["contact_time_s"] = float(np.count_nonzero(c_steps <= end) * dt)
+    per_step = np.full(end + 1, np.inf)
+    in_ep = step <= end
+    np.minimum.at(per_step, step[in_ep], swept[in_ep])
+    f0 = pf == 0
+    if f0.any():
+        per_step[0] = min(per_step[0], static[f0].min())
+    out["min_distance_m"] = float(per_step.min()) if len(pa) else np.inf
+    out["discomfort_freq"] = float(np.count_nonzero(per_step[1:] < DISCOMFORT_M) / end) if end else 0.0
+    per_frame = np.full(end + 1, np.inf)
+    fr = pf <= end
+    np.minimum.at(per_frame, pf[fr], static[fr])
+    out["time_intimate_s"] = float(np.count_nonzero(per_frame < INTIMATE_M) * dt)
+    out["time_personal_s"] = float(np.count_nonzero(per_frame < PERSONAL_M) * dt)
+    if fr.any():
+        ttc = time_to_collision(-rel[fr], rv[pf[fr]] - pv[fr], R[fr])
+        out["min_ttc_s"] = float(ttc.min())
+    else:
+        out["min_ttc_s"] = np.inf
+    out["first_contact_by_robot"] = np.nan
+    if first_c is not None and first_c <= end and first_c > 0:
+        cand = np.flatnonzero(contact & (step == first_c))
+        i = cand[np.argmin(s_touch[cand])]
+        n_hat = a[i] / max(np.hypot(*a[i]), 1e-12)  # robot → person at the step's start
+        v_robot = (rxy[first_c] - rxy[first_c - 1]) / dt
+        v_person = _wrap(pxy[nxt[i] + 1] - pxy[nxt[i]], torus) / dt
+        out["first_contact_by_robot"] = float(v_robot @ n_hat >= -(v_person @ n_hat))
+    w = wall_on[:end + 1]
+    out["obstacle_collisions"] = float(len(_onsets_with_cooldown(np.flatnonzero(w), cooldown)))
+    out["obstacle_contact_time_s"] = float(np.count_nonzero(w) * dt)
 
     # smoothness from the robot's positions
-    p = rxy[:last + 1]
+    p = rxy[:end + 1]
     v = np.diff(p, axis=0) / dt
-    a = np.diff(p, n=2, axis=0) / dt ** 2
+    acc = np.diff(p, n=2, axis=0) / dt ** 2
     j = np.diff(p, n=3, axis=0) / dt ** 3
     out["jerk_ms"] = float(np.mean(np.einsum("ij,ij->i", j, j))) if len(j) else np.nan
-    out["accel_ms"] = float(np.mean(np.einsum("ij,ij->i", a, a))) if len(a) else np.nan
+    out["accel_ms"] = float(np.mean(np.einsum("ij,ij->i", acc, acc))) if len(acc) else np.nan
     out["motion_energy"] = float(np.einsum("ij,ij->", v, v) * dt)
-    out.update(crowd_disturbance(traj[~is_r], baseline=baseline, frames=frames, dt_s=dt))
+    out.update(crowd_disturbance(traj[~is_r], baseline=baseline, frames=rf[:end + 1], dt_s=dt))
     return out
 
 
@@ -212,13 +315,38 @@ def crowd_disturbance(crowd: pd.DataFrame, *, baseline: pd.DataFrame | None, fra
     )
 
 
+def outcome_table(metrics: pd.DataFrame, *, by: str = "controller") -> pd.DataFrame:
+    """Per ``by``: episodes n, each outcome's rate with its Wilson 95 % interval (``<o>_lo``,
+    ``<o>_hi``), and the mean time to goal over successes (s)."""
+    missing = [c for c in (by, *OUTCOMES, "time_to_goal_s") if c not in metrics.columns]
+    if missing:
+        raise InputError(f"metrics table lacks columns {missing}")
+    g = metrics.groupby(by, sort=False)
+    n = g.size()
+    out = pd.DataFrame({"n": n})
+    for o in OUTCOMES:
+        k = g[o].sum()
+        lo, hi = wilson_interval(k, n)
+        out[o] = k / n
+        out[f"{o}_lo"], out[f"{o}_hi"] = lo, hi
+    out["time_to_goal_s"] = g["time_to_goal_s"].mean()
+    return out
+
+
+def _finite(metrics: pd.DataFrame, columns) -> pd.DataFrame:
+    return metrics.assign(**{c: metrics[c].where(np.isfinite(metrics[c].astype(float)))
+                             for c in columns})
+
+
 def profile_table(metrics: pd.DataFrame, *, by: str = "controller",
                   columns=GENERAL_PROFILE + ENERGETIC_PROFILE) -> pd.DataFrame:
-    """Mean, std and count per ``by`` of the profile metrics (NaNs, e.g. failures, skipped)."""
+    """Mean, std and count per ``by`` of the profile metrics (NaNs, e.g. failures, and infinite
+    values, e.g. no time to collision, skipped)."""
     missing = [c for c in (by, *columns) if c not in metrics.columns]
     if missing:
         raise InputError(f"metrics table lacks columns {missing}")
-    return metrics.groupby(by, sort=False)[list(columns)].agg(["mean", "std", "count"])
+    return _finite(metrics, columns).groupby(by, sort=False)[list(columns)].agg(
+        ["mean", "std", "count"])
 
 
 def _plot_profile(metrics: pd.DataFrame, columns, *, by: str, title: str):
@@ -235,20 +363,29 @@ def _plot_profile(metrics: pd.DataFrame, columns, *, by: str, title: str):
     fig = Figure(figsize=(3.2 * ncols, 2.6 * nrows), layout="constrained")
     axes = fig.subplots(nrows, ncols, squeeze=False).ravel()
     colours = [f"C{i}" for i in range(len(groups))]
+    fin = _finite(metrics, columns)
     for ax, col in zip(axes, columns):
-        g = metrics.groupby(by, sort=False)[col]
-        mean, std = g.mean().reindex(groups), g.std().reindex(groups).fillna(0.0)
-        ax.bar(range(len(groups)), mean.to_numpy(), yerr=std.to_numpy(), color=colours, capsize=3)
+        g = fin.groupby(by, sort=False)[col]
+        mean = g.mean().reindex(groups).to_numpy(float)
+        if col in RATES:  # a rate: Wilson interval, inside [0, 1]
+            lo, hi = wilson_interval(g.sum().reindex(groups), g.count().reindex(groups))
+            err = np.vstack([mean - lo, hi - mean])
+            ax.set_ylim(0, 1.05)
+        else:
+            half = 1.96 * (g.std() / np.sqrt(g.count())).reindex(groups).fillna(0.0).to_numpy()
+            err = np.vstack([half, half])
+        ax.bar(range(len(groups)), np.nan_to_num(mean), yerr=np.nan_to_num(err), color=colours,
+               capsize=3)
         ax.set_xticks(range(len(groups)), groups)
         ax.set_title(LABELS.get(col, col), fontsize=9)
     for ax in axes[len(columns):]:
         ax.set_visible(False)
-    fig.suptitle(f"{title} ({len(metrics)} episodes)")
+    fig.suptitle(f"{title} ({len(metrics)} episodes; rates: Wilson 95 %, others: 95 % of the mean)")
     return fig
 
 
 def plot_general_profile(metrics: pd.DataFrame, *, by: str = "controller"):
-    """Figure 35-like: success, efficiency and safety per controller → matplotlib Figure (Agg)."""
+    """Figure 35-like: outcomes, efficiency and safety per controller → matplotlib Figure (Agg)."""
     return _plot_profile(metrics, GENERAL_PROFILE, by=by, title="General profiles")
 
 

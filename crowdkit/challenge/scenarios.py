@@ -2,7 +2,8 @@
 
 A scenario is one point of a grid: crowd density rho (persons/m²), flow type, layout, crowd policy
 (any simulator policy, by name) and seed. The default episode is small: a 12 × 8 m area,
-Δt = 0.1 s, at most 60 s.
+Δt = 0.1 s, a time limit of 3 × the ideal time L_ref / v_max (``time_limit_factor``; a fixed
+``time_limit_s`` overrides it).
 
 Layouts
 -------
@@ -15,8 +16,14 @@ Layouts
   standing people. The robot follows the corridor's centre line (waypoints) from the bottom-left
   to the top-right. The crowd walks in streams along each lane and leaves at the lane's end
   (``remove_at_goal``), where the bend hides it from the robot; new people enter at the other
-  end at the rate rho · width · v(rho) (Weidmann's fundamental diagram) that keeps the density (D4.3: "so that disappearing agents can
-  disappear without the robot noticing").
+  end at the rate rho · width · v(rho) (Weidmann's fundamental diagram) that keeps the density
+  (D4.3: "so that disappearing agents can disappear without the robot noticing").
+- ``circle`` (flow ``opposite``): CrowdNav's circle crossing (Chen et al. 2019), the field's
+  calibration scenario: ``n_people`` (5) people of radius 0.3 m and v_pref 1 m/s start on a 4 m
+  circle (uniform angle, ±0.5 m perturbation per axis, redrawn when closer than
+  r_i + r_j + 0.2 m to anybody's start or goal) and walk to the opposite point; the robot goes
+  from (0, −4) to (0, 4). People are CrowdNav's ORCA humans (the named policy with ORCA's
+  neighbour distance 10 m, no contact forces, no acceleration limit).
 
 Flows, relative to the robot's direction of travel (in the corridor: of its current lane)
 ----------------------------------------------------------------------------------------
@@ -27,13 +34,15 @@ in the simulator), so there ``crossing`` is two counter-flowing half-lanes per l
 robot must cut across.
 
 Choices (D4.3 and the reference code give no numbers; see ../shared/reference/umans.md §4):
-people are disks of radius 0.24 m (UMANS default) with preferred speed N(1.3, 0.15) clipped to
-[0.9, 1.7] m/s; they are placed on a jittered lattice of spacing 1/sqrt(rho), keeping 1 m clear
-around the robot's start; on the torus their goal is 1 km away along their heading (the simulator
-steers towards g − x, so the heading stays constant while they wrap). The default crowd policy is
-``SocialForces`` because it also avoids walls (UMANS's ORCA ignores obstacles). The robot is a
-holonomic disk of radius 0.35 m, max speed 1.0 m/s, max acceleration 1.0 m/s², that succeeds within
-0.5 m of its goal (CrowdBotSim's ``reachedDist``).
+people are disks of radius 0.24 m (UMANS default) with preferred speed N(``crowd_speed_mps``
+= 1.3, 0.15) clipped to ±0.4 m/s; they are placed on a jittered lattice of spacing 1/sqrt(rho)
+(no two overlap), keeping 1 m clear around the robot's start and goal; on the torus their goal
+is 1 km away along their heading (the simulator steers towards g − x, so the heading stays
+constant while they wrap). The grid's crowd policy is ORCA on the open plane (its robot-free crowd
+does not overlap, where SocialForces overlaps by 10-30 cm at 1 p/m²) and SocialForces where there
+are walls (UMANS's ORCA ignores obstacles). The robot is a holonomic disk of radius 0.35 m, max
+speed 1.0 m/s, max acceleration 1.0 m/s², that succeeds within 0.5 m of its goal (CrowdBotSim's
+``reachedDist``).
 """
 
 from __future__ import annotations
@@ -52,8 +61,8 @@ import crowdkit.sim as sim
 from crowdkit.errors import InputError
 from crowdkit.sim import AgentSpec, Policy, Scenario, World
 
-LAYOUTS = ("open", "pillars", "s_corridor")
-FLOWS = ("facing", "same", "crossing", "random")
+LAYOUTS = ("open", "pillars", "s_corridor", "circle")
+FLOWS = ("facing", "same", "crossing", "random", "opposite")
 PERSON_RADIUS_M = 0.24
 FAR_M = 1000.0  # distance of a wrapping person's goal along its heading
 WIDTH_M, HEIGHT_M = 12.0, 8.0
@@ -73,9 +82,10 @@ class RobotSpec:
     def __post_init__(self):
         for k in ("radius_m", "max_speed_mps", "max_accel_mps2", "goal_tolerance_m",
                   "waypoint_radius_m"):
-            v = getattr(self, k)
-            if not (np.isfinite(v) and v > 0):
+            v = float(getattr(self, k))
+            if not (v > 0 and (np.isfinite(v) or k == "max_accel_mps2")):
                 raise InputError(f"RobotSpec.{k} must be a positive number, got {v!r}")
+            object.__setattr__(self, k, v)
 
 
 @dataclass(frozen=True)
@@ -86,53 +96,81 @@ class EpisodeSpec:
     flow: str = "facing"
     density_ppm2: float = 0.5
     seed: int = 0
-    policy: str = "SocialForces"
+    policy: str = "ORCA"
     crowd_reacts: bool = True  # the crowd sees the robot as an agent
-    time_limit_s: float = 60.0
+    time_limit_s: float | None = None  # None: time_limit_factor × the ideal time
+    time_limit_factor: float = 3.0
     dt_s: float = 0.1
     robot: RobotSpec = RobotSpec()
+    crowd_speed_mps: float = 1.3  # mean preferred speed of the people (std 0.15 m/s)
+    n_people: int = 5  # people of the circle layout
 
     def __post_init__(self):
         if self.layout not in LAYOUTS:
             raise InputError(f"layout must be one of {LAYOUTS}, got {self.layout!r}")
         if self.flow not in FLOWS:
             raise InputError(f"flow must be one of {FLOWS}, got {self.flow!r}")
+        if (self.layout == "circle") != (self.flow == "opposite"):
+            raise InputError("the circle layout goes with flow 'opposite' and only with it, got "
+                             f"layout {self.layout!r}, flow {self.flow!r}")
+        if not (self.time_limit_factor > 0 and np.isfinite(self.time_limit_factor)):
+            raise InputError(f"time_limit_factor must be > 0, got {self.time_limit_factor!r}")
+        if not (0 < self.crowd_speed_mps <= 3.0):
+            raise InputError(f"crowd_speed_mps must be in (0, 3] m/s, got {self.crowd_speed_mps!r}")
         if not (np.isfinite(self.density_ppm2) and 0 <= self.density_ppm2 <= 3.0):
             raise InputError(f"density_ppm2 must be in [0, 3] persons/m², got {self.density_ppm2!r}")
-        if not (self.dt_s > 0 and self.time_limit_s >= self.dt_s):
+        if not (self.dt_s > 0 and (self.time_limit_s is None or self.time_limit_s >= self.dt_s)):
             raise InputError(f"need dt_s > 0 and time_limit_s ≥ dt_s, got {self.dt_s}, {self.time_limit_s}")
         policy_file(self.policy)
 
     @property
     def id(self) -> str:
-        """Stable scenario id, e.g. ``open-facing-d0.50-SocialForces-r1-s0``."""
-        return (f"{self.layout}-{self.flow}-d{self.density_ppm2:.2f}-{self.policy}"
-                f"-r{int(self.crowd_reacts)}-s{self.seed}")
+        """Stable scenario id, e.g. ``open-facing-d0.50-ORCA-r1-s0`` (``circle-n5-...``)."""
+        crowd = f"n{self.n_people}" if self.layout == "circle" else \
+            f"{self.flow}-d{self.density_ppm2:.2f}"
+        return f"{self.layout}-{crowd}-{self.policy}-r{int(self.crowd_reacts)}-s{self.seed}"
+
+    def resolved_time_limit_s(self, reference_length_m: float) -> float:
+        """The time limit: ``time_limit_s``, or ``time_limit_factor`` × L_ref / v_max."""
+        if self.time_limit_s is not None:
+            return float(self.time_limit_s)
+        return float(self.time_limit_factor * reference_length_m / self.robot.max_speed_mps)
 
 
 @dataclass(frozen=True)
 class ChallengeGrid:
-    """Densities × flows × layouts × seeds (one crowd policy); :meth:`episodes` lists them.
+    """Densities × flows × layouts × seeds; :meth:`episodes` lists them.
 
-    The default is the small grid (16 scenarios, minutes on 2 cores); :meth:`full` is the
+    The default is the small grid (16 cells × ``n_seeds`` seeds); :meth:`full` is the
     160-scenario grid of D4.3 §3.5.2 (4 densities × 4 flows × 2 layouts × 5 seeds).
+    ``n_seeds`` = N replaces ``seeds`` by 0..N−1. The crowd follows ``policy`` on the open plane
+    and ``wall_policy`` in layouts with walls or pillars (UMANS's ORCA ignores obstacles).
     """
 
     densities: tuple[float, ...] = (0.2, 0.5, 1.0, 1.5)
     flows: tuple[str, ...] = ("facing", "crossing")
     layouts: tuple[str, ...] = ("open", "s_corridor")
     seeds: tuple[int, ...] = (0,)
-    policy: str = "SocialForces"
+    n_seeds: int | None = None
+    policy: str = "ORCA"
+    wall_policy: str = "SocialForces"
     crowd_reacts: bool = True
-    time_limit_s: float = 60.0
+    time_limit_s: float | None = None
+    time_limit_factor: float = 3.0
     dt_s: float = 0.1
     robot: RobotSpec = RobotSpec()
+    crowd_speed_mps: float = 1.3
+    n_people: int = 5
 
     def __post_init__(self):
         # accept lists and a robot mapping (as a config gives them); keep the record hashable
         for k in ("densities", "flows", "layouts", "seeds"):
             v = getattr(self, k)
             object.__setattr__(self, k, tuple(v) if not isinstance(v, (str, bytes)) else (v,))
+        if self.n_seeds is not None:
+            if not (isinstance(self.n_seeds, int) and self.n_seeds >= 1):
+                raise InputError(f"n_seeds must be an integer ≥ 1, got {self.n_seeds!r}")
+            object.__setattr__(self, "seeds", tuple(range(self.n_seeds)))
         if isinstance(self.robot, Mapping):
             object.__setattr__(self, "robot", RobotSpec(**self.robot))
         if not isinstance(self.robot, RobotSpec):
@@ -140,15 +178,18 @@ class ChallengeGrid:
 
     @staticmethod
     def full(**kw) -> "ChallengeGrid":
-        return ChallengeGrid(**{"flows": FLOWS, "seeds": (0, 1, 2, 3, 4), **kw})
+        return ChallengeGrid(**{"flows": FLOWS[:4], "seeds": (0, 1, 2, 3, 4), **kw})
 
     def episodes(self) -> tuple[EpisodeSpec, ...]:
         """Every scenario, sorted by id (the order of run_grid's results)."""
         if not (self.densities and self.flows and self.layouts and self.seeds):
             raise InputError("ChallengeGrid needs at least one density, flow, layout and seed")
-        specs = [EpisodeSpec(layout=l, flow=f, density_ppm2=float(d), seed=int(s), policy=self.policy,
+        specs = [EpisodeSpec(layout=l, flow=f, density_ppm2=float(d), seed=int(s),
+                             policy=self.wall_policy if l in ("pillars", "s_corridor") else self.policy,
                              crowd_reacts=self.crowd_reacts, time_limit_s=self.time_limit_s,
-                             dt_s=self.dt_s, robot=self.robot)
+                             time_limit_factor=self.time_limit_factor, dt_s=self.dt_s,
+                             robot=self.robot, crowd_speed_mps=self.crowd_speed_mps,
+                             n_people=self.n_people)
                  for d, f, l, s in itertools.product(self.densities, self.flows, self.layouts,
                                                      self.seeds)]
         ids = [s.id for s in specs]
@@ -183,8 +224,7 @@ class ChallengeScenario:
 
     @property
     def reference_length_m(self) -> float:
-        pts = np.array((self.start,) + self.waypoints)
-        return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum()) - self.robot.goal_tolerance_m
+        return _reference_length(self.start, self.waypoints, self.robot.goal_tolerance_m)
 
     @property
     def torus(self) -> tuple[float, float] | None:
@@ -248,8 +288,9 @@ def weidmann_speed(density_ppm2: float, *, v0_mps: float = 1.3) -> float:
     return float(v0_mps * max(0.0, 1 - np.exp(-1.913 * (1 / density_ppm2 - 1 / 5.4))))
 
 
-def _pref_speeds(rng, n: int) -> np.ndarray:
-    return np.clip(rng.normal(1.3, 0.15, size=n), 0.9, 1.7)
+def _pref_speeds(rng, n: int, mean_mps: float) -> np.ndarray:
+    """N(mean, 0.15) clipped to mean ± 0.4 m/s (the default mean 1.3 m/s gives [0.9, 1.7])."""
+    return np.clip(rng.normal(mean_mps, 0.15, size=n), mean_mps - 0.4, mean_mps + 0.4)
 
 
 def _square(cx: float, cy: float, half: float) -> np.ndarray:
@@ -274,11 +315,11 @@ def _torus_crowd(spec: EpisodeSpec, rng, keep_out) -> list[dict]:
     else:
         a = np.full(n, {"facing": np.pi, "same": 0.0, "crossing": np.pi / 2}[spec.flow])
     d = np.column_stack([np.cos(a), np.sin(a)])
-    v = _pref_speeds(rng, n)
+    v = _pref_speeds(rng, n, spec.crowd_speed_mps)
     return [_person(p, p + FAR_M * u, s) for p, u, s in zip(pts, d, v)]
 
 
-def _stream(rng, *, rect, axis: int, sign, density, horizon_s) -> list[dict]:
+def _stream(rng, *, rect, axis: int, sign, density, horizon_s, speed_mps) -> list[dict]:
     """People walking across ``rect`` along ``axis`` (0: x, 1: y) in direction ``sign`` (±1, or
     an array per person), removed at the far edge; newcomers enter at rate rho · edge · v̄."""
     x0, x1, y0, y1 = rect
@@ -290,16 +331,16 @@ def _stream(rng, *, rect, axis: int, sign, density, horizon_s) -> list[dict]:
     def signs(n):
         return rng.choice([-1.0, 1.0], size=n) if sign == "random" else np.full(n, float(sign))
 
-    for p, sg, v in zip(pts, signs(len(pts)), _pref_speeds(rng, len(pts))):
+    for p, sg, v in zip(pts, signs(len(pts)), _pref_speeds(rng, len(pts), speed_mps)):
         g = p.copy()
         g[axis] = hi if sg > 0 else lo
         people.append(_person(p, g, v, remove=True))
-    rate = density * (chi - clo) * weidmann_speed(density)
+    rate = density * (chi - clo) * weidmann_speed(density, v0_mps=speed_mps)
     if rate > 0:
         n_new = int(rate * horizon_s)
         times = (np.arange(n_new) + rng.uniform(0, 1, n_new)) / rate
         across = rng.uniform(clo + PERSON_RADIUS_M, chi - PERSON_RADIUS_M, n_new)
-        for t, c, sg, v in zip(times, across, signs(n_new), _pref_speeds(rng, n_new)):
+        for t, c, sg, v in zip(times, across, signs(n_new), _pref_speeds(rng, n_new, speed_mps)):
             p = np.empty(2)
             p[axis] = lo if sg > 0 else hi
             p[1 - axis] = c
@@ -331,6 +372,40 @@ def _corridor_geometry():
     return walls, pillars, standing, lanes, start, wps
 
 
+CIRCLE_RADIUS_M = 4.0
+DISCOMFORT_M = 0.2  # CrowdNav's discomfort distance
+
+
+def _circle_crowd(spec: EpisodeSpec, rng, start, goal) -> list[dict]:
+    """CrowdNav's circle crossing: each person starts on the 4 m circle at a uniform angle plus a
+    uniform perturbation of ±v_pref/2 m per axis and walks to the opposite point −x; a start closer
+    than r_i + r_j + 0.2 m to anybody's start or goal (the robot's included) is drawn again."""
+    r, v = 0.3, 1.0
+    taken = [(np.asarray(start), np.asarray(goal), spec.robot.radius_m)]
+    people = []
+    while len(people) < spec.n_people:
+        a = rng.uniform() * 2 * np.pi
+        noise = (rng.uniform(size=2) - 0.5) * v
+        p = CIRCLE_RADIUS_M * np.array([np.cos(a), np.sin(a)]) + noise
+        if all(np.hypot(*(p - q)) >= r + rq + DISCOMFORT_M and np.hypot(*(p - g)) >= r + rq + DISCOMFORT_M
+               for q, g, rq in taken):
+            taken.append((p, -p, r))
+            people.append(dict(position=(float(p[0]), float(p[1])), goal=(float(-p[0]), float(-p[1])),
+                               pref_speed=v, max_speed=v, max_acceleration=1e6, radius_m=r))
+    return people
+
+
+def _circle_policy(pol: Policy) -> Policy:
+    """CrowdNav's humans: no contact forces, no acceleration limit, ORCA neighbours within 10 m."""
+    costs = tuple(dataclasses.replace(c, range=10.0) if c.name == "ORCA" else c for c in pol.costs)
+    return dataclasses.replace(pol, costs=costs, contact_force_scale=0.0)
+
+
+def _reference_length(start, wps, tol) -> float:
+    pts = np.array((start,) + tuple(wps))
+    return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum()) - tol
+
+
 def build_scenario(spec: EpisodeSpec) -> ChallengeScenario:
     """The concrete crowd (simulator :class:`Scenario`) and robot task of ``spec``; same seed →
     same scenario."""
@@ -339,19 +414,28 @@ def build_scenario(spec: EpisodeSpec) -> ChallengeScenario:
     pol = dataclasses.replace(crowd_policy(spec.policy), id=0)
     obstacles: list[np.ndarray] = []
     standing: list[tuple[float, float]] = []
-    if spec.layout in ("open", "pillars"):
+    if spec.layout == "circle":
+        world = World()
+        start, wps = (0.0, -CIRCLE_RADIUS_M), ((0.0, CIRCLE_RADIUS_M),)
+        limit = spec.resolved_time_limit_s(_reference_length(start, wps, spec.robot.goal_tolerance_m))
+        people = _circle_crowd(spec, rng, start, wps[-1])
+        pol = _circle_policy(pol)
+    elif spec.layout in ("open", "pillars"):
         world = World("toric", WIDTH_M, HEIGHT_M)
         start, wps = (-5.0, 0.0), ((5.0, 0.0),)
+        limit = spec.resolved_time_limit_s(_reference_length(start, wps, spec.robot.goal_tolerance_m))
         if spec.layout == "pillars":
             obstacles = [_square(-2.0, 0.4, 0.3), _square(2.0, -0.5, 0.3),
                          np.array([[-0.5, 1.2], [0.5, 1.2]])]
             standing = [(0.0, -0.6), (3.5, 0.8)]
-        keep = [(start[0], start[1], 1.0)] + [(float(o[:, 0].mean()), float(o[:, 1].mean()), 0.9)
-                                              for o in obstacles] + [(x, y, 0.6) for x, y in standing]
+        keep = [(start[0], start[1], 1.0), (wps[-1][0], wps[-1][1], 1.0)] + \
+            [(float(o[:, 0].mean()), float(o[:, 1].mean()), 0.9) for o in obstacles] + \
+            [(x, y, 0.6) for x, y in standing]
         people = _torus_crowd(spec, rng, keep)
     else:
         world = World()
         walls, pillars, standing, lanes, start, wps = _corridor_geometry()
+        limit = spec.resolved_time_limit_s(_reference_length(start, wps, spec.robot.goal_tolerance_m))
         obstacles = walls + pillars
         people = []
         lane_h = HEIGHT_M / 3
@@ -365,16 +449,17 @@ def build_scenario(spec: EpisodeSpec) -> ChallengeScenario:
                 parts = [((x0, x1, lo, hi), sign)]
             for rect, sign in parts:
                 people += _stream(rng, rect=rect, axis=0, sign=sign, density=spec.density_ppm2,
-                                  horizon_s=spec.time_limit_s)
-        # nobody starts on a pillar, a standing person or the robot
+                                  horizon_s=limit, speed_mps=spec.crowd_speed_mps)
+        # nobody starts on a pillar, a standing person or the robot's start or goal
         keep = [(float(o[:, 0].mean()), float(o[:, 1].mean()), 0.65) for o in pillars] + \
-               [(x, y, 0.55) for x, y in standing] + [(start[0], start[1], 1.0)]
+               [(x, y, 0.55) for x, y in standing] + [(start[0], start[1], 1.0),
+                                                      (wps[-1][0], wps[-1][1], 1.0)]
         people = [p for p in people if p["start_time_s"] > 0 or all(
             np.hypot(p["position"][0] - x, p["position"][1] - y) > r for x, y, r in keep)]
     people += [_person(s, None, 0.0) for s in standing]
     agents = tuple(AgentSpec(id=k + 1, policy_id=0, **p) for k, p in enumerate(people))
-    crowd = Scenario(name=spec.id, dt_s=spec.dt_s, end_time_s=spec.time_limit_s, world=world,
+    crowd = Scenario(name=spec.id, dt_s=spec.dt_s, end_time_s=limit, world=world,
                      policies={0: pol}, agents=agents, obstacles=tuple(obstacles),
                      source=f"crowdkit.challenge:{spec.id}")
     return ChallengeScenario(id=spec.id, crowd=crowd, robot=spec.robot, start=start, waypoints=wps,
-                             crowd_reacts=spec.crowd_reacts, time_limit_s=spec.time_limit_s)
+                             crowd_reacts=spec.crowd_reacts, time_limit_s=limit)

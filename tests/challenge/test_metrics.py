@@ -4,9 +4,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from crowdkit.challenge.metrics import (ENERGETIC_PROFILE, GENERAL_PROFILE, crowd_disturbance,
-                                        episode_metrics, plot_energetic_profile,
-                                        plot_general_profile, profile_table)
+from crowdkit.challenge.geometry import wilson_interval
+from crowdkit.challenge.metrics import (ENERGETIC_PROFILE, GENERAL_PROFILE, OUTCOMES,
+                                        crowd_disturbance, episode_metrics, outcome_table,
+                                        plot_energetic_profile, plot_general_profile,
+                                        profile_table)
 from crowdkit.errors import InputError
 
 DT = 0.1
@@ -19,65 +21,122 @@ def _table(rows):
     return df
 
 
-def _passing_robot():
-    """Robot along y = 0 at 1 m/s from x = −5 (frame 0) to x = 5 (frame 100); people standing at
-    (0, 0.7) and (3, 0.2)."""
+def _passing_robot(people=((1, 0.0, 0.7), (2, 3.0, 0.2)), frames=101):
+    """Robot along y = 0 at 1 m/s from x = −5 (frame 0); people standing at the given points
+    (default (0, 0.7) and (3, 0.2))."""
     rows = []
-    for k in range(101):
+    for k in range(frames):
         x = -5.0 + k * DT
         rows.append((k, 0, x, 0.0, 1.0, 0.0, True))
-        rows.append((k, 1, 0.0, 0.7, 0.0, 0.0, False))
-        rows.append((k, 2, 3.0, 0.2, 0.0, 0.0, False))
+        for pid, px, py in people:
+            rows.append((k, pid, px, py, 0.0, 0.0, False))
     return _table(rows)
 
 
-def test_passing_standing_people_by_hand():
-    m = episode_metrics(_passing_robot(), goal=(5.05, 0.0), reference_length_m=9.55,
-                        robot_radius_m=0.3, max_speed_mps=1.0, goal_tolerance_m=0.5,
-                        person_radius_m=0.25)
+def _m(df, goal=(5.05, 0.0), ref=9.55, **kw):
+    return episode_metrics(df, goal=goal, reference_length_m=ref, robot_radius_m=0.3,
+                           max_speed_mps=1.0, goal_tolerance_m=0.5, person_radius_m=0.25, **kw)
+
+
+def test_passing_a_standing_person_by_hand():
+    m = _m(_passing_robot(people=((1, 0.0, 0.7),)))
     # goal circle (radius 0.5 around x = 5.05) entered at x = 4.55: path 9.55 m in 9.55 s
-    assert m["success"] == 1.0
+    assert m["outcome"] == "success" and m["success"] == 1.0
+    assert m["collision"] == m["obstacle_collision"] == m["timeout"] == 0.0
     assert m["path_length_m"] == pytest.approx(9.55, abs=1e-9)
     assert m["time_to_goal_s"] == pytest.approx(9.55, abs=1e-9)
     assert m["path_ratio"] == pytest.approx(1.0, abs=1e-9)
     assert m["time_ratio"] == pytest.approx(1.0, abs=1e-9)
-    # frames 0..96 (x ≤ 4.6) count. Person 2: clearance sqrt((x−3)² + 0.04) − 0.55 < 0 for
-    # |x − 3| < 0.512: x = 2.5..3.5, 11 frames, one contact
-    assert m["collisions"] == 1.0
-    assert m["contact_time_s"] == pytest.approx(1.1)
-    assert m["min_distance_m"] == pytest.approx(0.2 - 0.55)
-    # intimate (< 0.45): person 1 |x| < 0.714 → 15 frames; person 2 |x − 3| < 0.98 → 19 frames
-    assert m["time_intimate_s"] == pytest.approx(3.4)
-    # personal (< 1.2): person 1 |x| < 1.604 → 33 frames; person 2 x = 1.3..4.6 → 34; overlap 4
-    assert m["time_personal_s"] == pytest.approx(6.3)
+    assert m["collisions"] == 0 and m["contact_time_s"] == 0
+    assert m["min_distance_m"] == pytest.approx(0.7 - 0.55)
+    # steps 1..96 count (frame 96, x = 4.6, is inside the goal disk). Swept clearance < 0.2 m
+    # for |x| < 0.2693: the steps ending at x = −0.2 … 0.3, 6 of 96
+    assert m["discomfort_freq"] == pytest.approx(6 / 96)
+    # intimate (< 0.45): |x| < 0.714 → 15 frames; personal (< 1.2): |x| < 1.604 → 33 frames
+    assert m["time_intimate_s"] == pytest.approx(1.5)
+    assert m["time_personal_s"] == pytest.approx(3.3)
+    assert np.isinf(m["min_ttc_s"])  # passes 0.7 m beside, never on a collision course
+    assert m["path_irregularity_rad"] == pytest.approx(0.0, abs=1e-12)
+    assert m["goal_traversal_ratio"] == pytest.approx(1 - 0.45 / 10.05)
+    assert np.isnan(m["first_contact_by_robot"])
     assert m["jerk_ms"] == pytest.approx(0.0, abs=1e-6)
     assert m["accel_ms"] == pytest.approx(0.0, abs=1e-6)
     assert m["motion_energy"] == pytest.approx(9.6)  # 96 steps of 1 m/s² · 0.1 s
     assert np.isnan(m["crowd_speed_loss_mps"])  # no baseline given
 
 
+def test_success_never_counts_an_episode_with_a_contact():
+    # the robot runs on through person 2 (clearance sqrt((x−3)² + 0.04) − 0.55) and reaches the goal
+    m = _m(_passing_robot())
+    assert m["outcome"] == "collision" and m["success"] == 0.0 and np.isnan(m["time_to_goal_s"])
+    # swept contact from the step ending at x = 2.5 to the one ending at x = 3.6: 12 steps, one onset
+    assert m["collisions"] == 1.0
+    assert m["contact_time_s"] == pytest.approx(1.2)
+    assert m["min_distance_m"] == pytest.approx(0.2 - 0.55)
+    assert m["first_contact_by_robot"] == 1.0  # the person stands: the robot closed in
+    assert m["min_ttc_s"] == 0.0
+    assert sum(m[o] for o in OUTCOMES) == 1.0
+
+
+def test_swept_contact_between_frames():
+    # robot and person swap places within one step: both frames are 1 m apart, the bodies meet
+    rows = [(0, 0, 0.0, 0.0, 0.0, 0.0, True), (0, 1, 1.0, 0.0, 0.0, 0.0, False),
+            (1, 0, 1.0, 0.0, 10.0, 0.0, True), (1, 1, 0.0, 0.0, -10.0, 0.0, False)]
+    m = _m(_table(rows), goal=(9.0, 0.0), ref=8.5)
+    assert m["outcome"] == "collision" and m["collisions"] == 1.0
+    # the person is faster (and the robot too is closing in): the faster closer caused it, a tie
+    # goes to the robot
+    assert m["first_contact_by_robot"] == 1.0
+
+
+def test_obstacle_contact():
+    # the robot stops touching a wall at x = 0.3 (robot radius 0.3): an obstacle collision
+    rows = [(k, 0, min(-1.0 + 0.2 * k, 0.0), 0.0, 0.0, 0.0, True) for k in range(10)]
+    m = _m(_table(rows), goal=(5.0, 0.0), ref=5.5, segments=[[0.3, -1.0, 0.3, 1.0]])
+    assert m["outcome"] == "obstacle_collision" and m["obstacle_collision"] == 1.0
+    assert m["obstacle_collisions"] == 1.0 and m["obstacle_contact_time_s"] == pytest.approx(0.5)
+
+
 def test_failure_keeps_whole_path_and_nan_ratios():
-    m = episode_metrics(_passing_robot(), goal=(9.0, 0.0), reference_length_m=13.5,
-                        robot_radius_m=0.3, max_speed_mps=1.0, goal_tolerance_m=0.5)
+    m = _m(_passing_robot(people=((1, 0.0, 0.7),)), goal=(9.0, 0.0), ref=13.5)
+    assert m["outcome"] == "timeout" and m["timeout"] == 1.0
     assert m["success"] == 0.0 and np.isnan(m["time_to_goal_s"]) and np.isnan(m["path_ratio"])
     assert m["path_length_m"] == pytest.approx(10.0)
-    assert m["duration_s"] == pytest.approx(10.1)
+    assert m["duration_s"] == pytest.approx(10.0)
 
 
-def test_contact_onsets_and_torus_distance():
-    # person 1 touches the (standing) robot at frames 2, 3 and 6: two onsets, 3 frames of contact;
-    # at frame 6 it touches through the torus edge (x = 5.9 vs robot at −5.9, width 12)
+def test_contact_onsets_cooldown_and_torus_distance():
+    # person 1 touches the (standing) robot at frames 2-3 (steps 2-4 swept), at frame 20 through
+    # the torus edge (x = 5.9 vs robot at −5.9, width 12: steps 20-21) and at frame 24 (steps
+    # 24-25), which is within the 1 s cooldown of the contact at 20: two collisions
     rows = []
-    for k in range(8):
+    for k in range(30):
         rows.append((k, 0, -5.9, 0.0, 0.0, 0.0, True))
-        x = {2: -5.5, 3: -5.5, 6: 5.9}.get(k, -3.0)
+        x = {2: -5.5, 3: -5.5, 20: 5.9, 24: -5.5}.get(k, -3.0)
         rows.append((k, 1, x, 0.0, 0.0, 0.0, False))
-    m = episode_metrics(_table(rows), goal=(0.0, 0.0), reference_length_m=5.0, robot_radius_m=0.3,
-                        max_speed_mps=1.0, goal_tolerance_m=0.5, person_radius_m=0.25,
-                        torus=(12.0, 8.0))
+    m = _m(_table(rows), goal=(0.0, 0.0), ref=5.0, torus=(12.0, 8.0))
+    assert m["outcome"] == "collision"
     assert m["collisions"] == 2.0
-    assert m["contact_time_s"] == pytest.approx(0.3)
-    assert m["min_distance_m"] == pytest.approx(0.2 - 0.55)
+    assert m["contact_time_s"] == pytest.approx(0.7)
+    # step 20 sweeps the person from x = −3 across the edge to 5.9, through the robot's centre
+    assert m["min_distance_m"] == pytest.approx(-0.55)
+    assert m["first_contact_by_robot"] == 0.0  # the robot stands still
+
+
+def test_wilson_interval_and_outcome_table():
+    lo, hi = wilson_interval([0, 5, 10], [10, 10, 10])
+    assert lo == pytest.approx([0.0, 0.2366, 0.7225], abs=1e-4)
+    assert hi == pytest.approx([0.2775, 0.7634, 1.0], abs=1e-4)
+    t = pd.DataFrame({"controller": ["a"] * 4 + ["b"] * 2,
+                      "outcome": ["success", "collision", "success", "timeout", "collision",
+                                  "obstacle_collision"],
+                      "time_to_goal_s": [10.0, np.nan, 12.0, np.nan, np.nan, np.nan]})
+    for o in OUTCOMES:
+        t[o] = (t["outcome"] == o).astype(float)
+    tab = outcome_table(t)
+    assert tab.loc["a", "success"] == 0.5 and tab.loc["a", "time_to_goal_s"] == 11.0
+    assert np.allclose(tab[list(OUTCOMES)].sum(axis=1), 1.0)
+    assert ((tab.filter(like="_lo") >= 0).all().all() and (tab.filter(like="_hi") <= 1).all().all())
 
 
 def test_jerk_of_a_cubic():
@@ -116,6 +175,7 @@ def test_profiles_as_figures():
     rng = np.random.default_rng(0)
     cols = GENERAL_PROFILE + ENERGETIC_PROFILE
     t = pd.DataFrame(rng.uniform(size=(6, len(cols))), columns=cols)
+    t[list(OUTCOMES)] = np.eye(4)[[0, 1, 0, 2, 3, 0]]
     t["controller"] = ["straight", "dwa", "rvo"] * 2
     prof = profile_table(t)
     assert list(prof.index) == ["straight", "dwa", "rvo"]

@@ -1,0 +1,91 @@
+"""Disk geometry shared by the controllers, the episode loop and the metrics (SI units).
+
+Motion within a step is linear (the simulator's x ← x + vΔt), so a contact *during* a step is found
+exactly from the two end points: the relative position a + s b, s ∈ [0, 1], of two disks that both
+move linearly. Obstacles are edge segments [x0, y0, x1, y1].
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def seg_dist(p: np.ndarray, segs: np.ndarray) -> np.ndarray:
+    """Distance from points p (..., 2) to segments (k, 4) → (..., k)."""
+    a, b = segs[:, :2], segs[:, 2:]
+    ab = b - a
+    L2 = np.maximum(np.einsum("kd,kd->k", ab, ab), 1e-12)
+    ap = p[..., None, :] - a
+    s = np.clip(np.einsum("...kd,kd->...k", ap, ab) / L2, 0.0, 1.0)
+    q = a + s[..., None] * ab
+    return np.hypot(p[..., None, 0] - q[..., 0], p[..., None, 1] - q[..., 1])
+
+
+def swept_distance(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """min over s ∈ [0, 1] of ‖a + s b‖ (a, b: (..., 2)) and the s where it is reached."""
+    bb = np.einsum("...d,...d->...", b, b)
+    s = np.clip(-np.einsum("...d,...d->...", a, b) / np.maximum(bb, 1e-300), 0.0, 1.0)
+    s = np.where(bb > 0, s, 0.0)
+    q = a + s[..., None] * b
+    return np.hypot(q[..., 0], q[..., 1]), s
+
+
+def first_touch(a: np.ndarray, b: np.ndarray, r) -> np.ndarray:
+    """Smallest s ∈ [0, 1] with ‖a + s b‖ ≤ r (0 when already touching), +inf if none."""
+    qa = np.einsum("...d,...d->...", b, b)
+    qb = np.einsum("...d,...d->...", a, b)
+    qc = np.einsum("...d,...d->...", a, a) - np.asarray(r) ** 2
+    disc = qb * qb - qa * qc
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s = (-qb - np.sqrt(np.maximum(disc, 0.0))) / qa
+    s = np.where((disc >= 0) & (qa > 0) & (s >= 0) & (s <= 1), s, np.inf)
+    return np.where(qc <= 0, 0.0, s)
+
+
+def time_to_collision(p, w, r) -> np.ndarray:
+    """Earliest t ≥ 0 with ‖p + w t‖ < r (relative position p, relative velocity w, radius r),
+    broadcast over leading axes; +inf if never; 0 if overlapping and not separating."""
+    a = np.einsum("...d,...d->...", w, w)
+    b = np.einsum("...d,...d->...", p, w)
+    c = np.einsum("...d,...d->...", p, p) - r * r
+    disc = b * b - a * c
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = (-b - np.sqrt(np.maximum(disc, 0.0))) / np.maximum(a, 1e-12)
+    t = np.where((disc > 0) & (t >= 0) & (a > 1e-12), t, np.inf)
+    return np.where(c < 0, np.where(b < 0, 0.0, np.inf), t)
+
+
+def segment_touch(p0: np.ndarray, d: np.ndarray, r: float, segs: np.ndarray, *,
+                  n_samples: int = 8, n_bisect: int = 20) -> float:
+    """First s ∈ [0, 1] at which a disk of radius r moving from p0 by d touches a segment that
+    it is approaching (+inf if none). A disk already touching may slide along or leave."""
+    if len(segs) == 0:
+        return np.inf
+    d0 = seg_dist(p0, segs)  # (k,)
+    s = np.linspace(0.0, 1.0, n_samples + 1)[1:]
+    dist = seg_dist(p0 + s[:, None] * d, segs)  # (S, k)
+    hit = (dist < r) & (dist < d0 - 1e-12)
+    if not hit.any():
+        return np.inf
+    i = int(np.flatnonzero(hit.any(axis=1))[0])
+    lo, hi = (s[i - 1] if i else 0.0), s[i]
+    for _ in range(n_bisect):
+        m = 0.5 * (lo + hi)
+        dm = seg_dist(p0 + m * d, segs)
+        if ((dm < r) & (dm < d0 - 1e-12)).any():
+            hi = m
+        else:
+            lo = m
+    return lo
+
+
+def wilson_interval(k, n, z: float = 1.959964) -> tuple[np.ndarray, np.ndarray]:
+    """Wilson score 95 % interval of a rate k/n (arrays broadcast); inside [0, 1]."""
+    k = np.asarray(k, dtype=np.float64)
+    n = np.asarray(n, dtype=np.float64)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        p = k / n
+        den = 1 + z * z / n
+        c = (p + z * z / (2 * n)) / den
+        h = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return np.clip(c - h, 0.0, 1.0), np.clip(c + h, 0.0, 1.0)
