@@ -1,0 +1,83 @@
+"""The calibrated protocol: CrowdNav's circle crossing, the robot-free crowd, the RVO fallbacks."""
+
+import numpy as np
+import pytest
+
+from crowdkit.challenge import (ChallengeGrid, EpisodeSpec, Observation, OptimalReciprocal,
+                                ReciprocalVelocityObstacle, RobotSpec, StraightToGoal,
+                                build_scenario, outcome_table, run_grid)
+from crowdkit.sim import Simulation
+
+CROWDNAV_ROBOT = RobotSpec(radius_m=0.3, max_speed_mps=1.0, max_accel_mps2=float("inf"),
+                           goal_tolerance_m=0.3)
+
+
+def _circle(n_seeds, visible):
+    return ChallengeGrid(densities=[0.0], flows=["opposite"], layouts=["circle"], n_seeds=n_seeds,
+                         policy="ORCA", crowd_reacts=visible, time_limit_s=25.0, dt_s=0.25,
+                         robot=CROWDNAV_ROBOT)
+
+
+def test_crowdnav_circle_calibration():
+    # Chen et al. 2019 (CRI, Table I), ORCA robot, invisible robot: success 0.43, collision 0.57,
+    # time 10.86 s. Over seeds 0..119 ours gives 0.44 (0.42 over 500); the band is ±2.4 standard
+    # errors of 120 episodes around 0.43, and the blind straight-to-goal robot (0.02) is far below
+    tab = outcome_table(run_grid(_circle(120, False), [OptimalReciprocal(), StraightToGoal()]))
+    orca, straight = tab.loc["orca"], tab.loc["straight"]
+    assert 0.32 <= orca["success"] <= 0.54
+    assert orca["success"] + orca["collision"] >= 0.98  # almost no timeouts
+    assert 9.5 <= orca["time_to_goal_s"] <= 12.0
+    assert straight["success"] <= 0.1
+    assert np.allclose(tab[["success", "collision", "obstacle_collision", "timeout"]].sum(axis=1), 1)
+
+
+def test_circle_scenario_is_crowdnavs():
+    sc = build_scenario(EpisodeSpec(layout="circle", flow="opposite", density_ppm2=0.0, seed=3,
+                                    robot=CROWDNAV_ROBOT, time_limit_s=25.0, dt_s=0.25))
+    assert sc.start == (0.0, -4.0) and sc.goal == (0.0, 4.0)
+    xy = np.array([a.position for a in sc.crowd.agents])
+    goals = np.array([a.goal for a in sc.crowd.agents])
+    assert len(xy) == 5 and np.allclose(goals, -xy)
+    assert (np.abs(np.hypot(*xy.T) - 4.0) <= np.sqrt(0.5)).all()
+    others = np.vstack([xy, goals, [sc.start, sc.goal]])
+    for p in xy:  # 0.8 m from anybody's start and goal, the robot's included
+        d = np.hypot(*(others - p).T)
+        assert (d[d > 1e-9] >= 0.8 - 1e-9).all() or np.isclose(d, np.hypot(*(2 * p))).any()
+    assert all(a.radius_m == 0.3 and a.pref_speed == 1.0 for a in sc.crowd.agents)
+    assert sc.crowd.policies[0].contact_force_scale == 0.0
+    with pytest.raises(Exception, match="opposite"):
+        EpisodeSpec(layout="circle", flow="facing")
+
+
+@pytest.mark.parametrize("flow", ["facing", "crossing"])
+def test_robot_free_crowd_does_not_collide(flow):
+    # the grid's open-layout crowd at 1 p/m² keeps its overlaps below 1 cm on its own
+    (spec,) = ChallengeGrid(densities=[1.0], flows=[flow], layouts=["open"]).episodes()
+    res = Simulation(build_scenario(spec).crowd, seed=0).run(n_steps=150)
+    assert res.metrics["max_overlap_m"] < 0.01
+
+
+def _obs(**kw):
+    base = dict(t_s=0.0, dt_s=0.1, position=np.zeros(2), velocity=np.zeros(2),
+                goal=np.array([5.0, 0.0]), is_final_goal=True, radius_m=0.35, max_speed_mps=1.0,
+                max_accel_mps2=1.0, people_xy=np.zeros((0, 2)), people_v=np.zeros((0, 2)),
+                people_radius_m=np.zeros(0), segments=np.zeros((0, 4)))
+    base.update(kw)
+    return Observation(**base)
+
+
+def test_rvo_backs_out_when_every_candidate_collides():
+    # a person touching the robot runs into it at 3 m/s: every candidate closes in (infinite
+    # penalty); the robot must not keep its velocity into the person but take the least bad
+    obs = _obs(velocity=np.array([0.5, 0.0]), people_xy=np.array([[0.5, 0.0]]),
+               people_v=np.array([[-3.0, 0.0]]), people_radius_m=np.array([0.24]))
+    v = ReciprocalVelocityObstacle().act(obs)
+    assert v[0] < 0  # backs away from the person
+
+
+def test_rvo_escapes_a_wall_it_touches():
+    # the robot touches a wall (clearance 0.02 m < margin) and its goal lies beyond it
+    obs = _obs(position=np.array([0.0, 0.03]), goal=np.array([3.0, 3.0]),
+               segments=np.array([[-5.0, 0.4, 5.0, 0.4]]))
+    v = ReciprocalVelocityObstacle().act(obs)
+    assert v[1] <= 1e-9 and np.hypot(*v) > 0.5  # slides along the wall instead of into it
