@@ -300,7 +300,7 @@ class OptimalReciprocal(Controller):
         nbr = np.arange(1, n + 1, dtype=np.int64)
         lines = np.empty((n, 4))
         cnt = orca_lines(0, vel, rad, indptr, nbr, np.ascontiguousarray(rel[keep], np.float64),
-                         self.neighbor_dist_m ** 2, self.time_horizon_s, obs.dt_s, lines, 0)
+                         self.neighbor_dist_m ** 2, self.time_horizon_s, obs.dt_s, lines, 0, False)
         vx, vy = solve_orca(lines[:cnt], obs.max_speed_mps, float(vpref[0]), float(vpref[1]),
                             np.empty((n, 4)))
         return np.array([vx, vy])

@@ -23,7 +23,7 @@ Layouts
   circle (uniform angle, ±0.5 m perturbation per axis, redrawn when closer than
   r_i + r_j + 0.2 m to anybody's start or goal) and walk to the opposite point; the robot goes
   from (0, −4) to (0, 4). People are CrowdNav's ORCA humans (the named policy with ORCA's
-  neighbour distance 10 m, no contact forces, no acceleration limit).
+  neighbour distance 10 m, no symmetry-breaking draw, no contact forces, no acceleration limit).
 
 Flows, relative to the robot's direction of travel (in the corridor: of its current lane)
 ----------------------------------------------------------------------------------------
@@ -396,8 +396,10 @@ def _circle_crowd(spec: EpisodeSpec, rng, start, goal) -> list[dict]:
 
 
 def _circle_policy(pol: Policy) -> Policy:
-    """CrowdNav's humans: no contact forces, no acceleration limit, ORCA neighbours within 10 m."""
-    costs = tuple(dataclasses.replace(c, range=10.0) if c.name == "ORCA" else c for c in pol.costs)
+    """CrowdNav's humans: no contact forces, no acceleration limit, ORCA neighbours within 10 m and
+    no symmetry-breaking draw (RVO2 has none)."""
+    costs = tuple(dataclasses.replace(c, range=10.0, perturbation=0.0) if c.name == "ORCA" else c
+                  for c in pol.costs)
     return dataclasses.replace(pol, costs=costs, contact_force_scale=0.0)
 
 
