@@ -146,7 +146,9 @@ def test_same_seed_same_dataset_serial_and_parallel(tmp_path):
         assert (a[S.DATASET] == "challenge").all() and a.attrs["dt_s"] == 0.1
         sa = np.load(tmp_path / "a" / f"{eid}.lidar.npz")
         sb = np.load(tmp_path / "b" / f"{eid}.lidar.npz")
-        assert sa["ranges"].shape == (3, 720) and np.array_equal(sa["ranges"], sb["ranges"])
+        n_frames = a[S.FRAME].nunique()
+        assert sa["ranges"].shape == (-(-n_frames // 20), 720)  # every 20th frame
+        assert np.array_equal(sa["ranges"], sb["ranges"])
     # a rerun of one episode gives the same table
     _frames_equal(run_episode(specs[1], ctrls[0]).trajectories,
                   run_episode(specs[1], ctrls[0]).trajectories)
