@@ -1,16 +1,23 @@
-# Robot-navigation challenge (crowdkit.challenge). The default is the small grid (16 scenarios
-# x 3 controllers, about a minute on 2 cores); the full 160-scenario grid:
+# Robot-navigation challenge (crowdkit.challenge). The default is the small grid (16 cells
+# x 20 seeds x 5 controllers); the full 160-scenario grid (any n_seeds):
 #   python -m pipelines.run -m +experiment=umans_challenge hydra/launcher=joblib \
-#     challenge.flows=[facing],[same],[crossing],[random] challenge.seeds=[0,1,2,3,4]
+#     challenge.flows=[facing],[same],[crossing],[random] challenge.n_seeds=5
+# Outcomes as CrowdNav/SocNavBench count them: success / collision / obstacle_collision / timeout.
 densities: [0.2, 0.5, 1.0, 1.5]   # persons / m^2
-flows: [facing, crossing]         # facing | same | crossing | random
-layouts: [open, s_corridor]       # open (12 x 8 m torus) | pillars | s_corridor (walls, pillars, standing people)
-seeds: [0]
-policy: SocialForces              # any shipped crowd policy (crowdkit/sim/scenarios/policies/)
-crowd_reacts: true                # does the crowd see the robot?
-controllers: [straight, dwa, rvo]
-time_limit_s: 60.0
+flows: [facing, crossing]         # facing | same | crossing | random (| opposite: circle layout)
+layouts: [open, s_corridor]       # open (12 x 8 m torus) | pillars | s_corridor | circle (CrowdNav)
+seeds: [0]                        # used when n_seeds is null
+n_seeds: 20                       # seeds 0..n_seeds-1
+policy: ORCA                      # crowd policy on the open plane (any shipped crowd policy)
+wall_policy: SocialForces         # crowd policy in layouts with walls or pillars
+robot_visible: true               # does the crowd see (and react to) the robot?
+controllers: [straight, dwa, rvo, orca, sf]
+end_on_collision: true            # CrowdNav; false: run on and count contacts (1 s cooldown, SocNavBench)
+time_limit_s: null                # null: time_limit_factor x ideal time (L_ref / v_max)
+time_limit_factor: 3.0
 dt_s: 0.1
-robot: {radius_m: 0.35, max_speed_mps: 1.0, max_accel_mps2: 1.0}
+crowd_speed_mps: 1.3              # mean preferred speed of the people, N(mean, 0.15) clipped to +-0.4
+n_people: 5                       # people of the circle layout
+robot: {radius_m: 0.35, max_speed_mps: 1.0, max_accel_mps2: 1.0, goal_tolerance_m: 0.5}
 workers: 1                        # processes for the episodes of this job
 lidar_every: 0                    # store a simulated LiDAR scan every n steps (0: none)

@@ -19,6 +19,7 @@ challenge:
   layouts: [open]
   controllers: [straight, dwa]
   time_limit_s: 5.0
+  n_seeds: null           # the seeds list ([0])
 toy:
   iterations: 4
   eval_every: 2

@@ -4,7 +4,7 @@
 # default) runs in minutes on 2 CPU cores; the documented full budget is
 #   impute.every_s=0.0625 impute.hypotheses=20 prediction.pretrained=null prediction.epochs=100
 #   prediction.device=cuda toy.seeds=[0,1,2] toy.iterations=3000 challenge.flows=[facing,same,crossing,random]
-#   challenge.seeds=[0,1,2,3,4]
+#   challenge.n_seeds=100
 defaults:
   - /dataset@datasets.eth_univ: eth_univ
   - /dataset@datasets.eth_hotel: eth_hotel

@@ -137,7 +137,8 @@ class _Commanded(CostFunction):
     def _command(self, ctx, sel) -> np.ndarray:
         i = int(sel[0])
         others = np.delete(np.arange(ctx.pos.shape[0]), i)
-        return self.robot.command(ctx.pos[others], ctx.vel[others], ctx.rad[others])
+        return self.robot.command(ctx.pos[others], ctx.vel[others],
+                                  ctx.rad[others] - self.robot.sc.buffer_m)
 
     def global_minimum(self, ctx, sel):
         if sel.shape[0] != 1:
@@ -244,7 +245,8 @@ def run_scenario(sc: ChallengeScenario, controller: Controller, *, seed: int = 0
     dt = sc.dt_s
     n_max = int(np.ceil(sc.time_limit_s / dt - 1e-9))
     segs = _polygon_segments(sc.crowd.obstacles)
-    radii = {int(a.id): float(a.radius_m) for a in sc.crowd.agents}
+    buf = sc.buffer_m
+    radii = {int(a.id): float(a.radius_m) - buf for a in sc.crowd.agents}  # bodies
     robot = _Robot(sc, controller, segs)
     f0 = _frame0(sc)
     rb = sc.robot
@@ -254,7 +256,7 @@ def run_scenario(sc: ChallengeScenario, controller: Controller, *, seed: int = 0
                      contact_force_scale=0.0)
         # limits are the controller runner's (limit_velocity); the engine moves it as commanded
         agent = AgentSpec(position=sc.start, goal=sc.waypoints[0], policy_id=pid, id=ROBOT_ID,
-                          radius_m=rb.radius_m, pref_speed=rb.max_speed_mps,
+                          radius_m=rb.radius_m + buf, pref_speed=rb.max_speed_mps,
                           max_speed=1e12, max_acceleration=1e12)
         scen = dataclasses.replace(sc.crowd, policies={**sc.crowd.policies, pid: pol},
                                    agents=(agent,) + tuple(sc.crowd.agents))
@@ -272,13 +274,13 @@ def run_scenario(sc: ChallengeScenario, controller: Controller, *, seed: int = 0
         q0 = simu.pos[act].copy()
         p0 = robot.pos.copy()
         if ri < 0:
-            robot.command(q0, simu.vel[act], simu.rad[act])
+            robot.command(q0, simu.vel[act], simu.rad[act] - buf)
         simu.step()
         if end_on_collision:
             keep = ~simu.removed[act]
             dq = simu.vel[act[keep]] * dt
-            c = step_clearance(p0, robot.pos - p0, q0[keep], dq, simu.rad[act[keep]] + rb.radius_m,
-                               torus=torus)
+            c = step_clearance(p0, robot.pos - p0, q0[keep], dq,
+                               simu.rad[act[keep]] - buf + rb.radius_m, torus=torus)
             wall = len(segs) and (seg_dist(robot.pos, segs).min() - rb.radius_m <= WALL_TOUCH_M)
             if (c < 0).any() or wall:
                 break

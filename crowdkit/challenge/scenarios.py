@@ -64,6 +64,9 @@ from crowdkit.sim import AgentSpec, Policy, Scenario, World
 LAYOUTS = ("open", "pillars", "s_corridor", "circle")
 FLOWS = ("facing", "same", "crossing", "random", "opposite")
 PERSON_RADIUS_M = 0.24
+# CrowdNav's ORCA adds 0.01 m to every radius: simulated bodies are that much larger than the
+# bodies whose contacts count, so reciprocal avoidance keeps a 2 cm gap instead of grazing
+BUFFER_M = 0.01
 FAR_M = 1000.0  # distance of a wrapping person's goal along its heading
 WIDTH_M, HEIGHT_M = 12.0, 8.0
 _POLICY_DIR = Path(sim.__file__).resolve().parent / "scenarios" / "policies"
@@ -213,6 +216,7 @@ class ChallengeScenario:
     waypoints: tuple[tuple[float, float], ...]
     crowd_reacts: bool = True
     time_limit_s: float = 60.0
+    buffer_m: float = 0.0  # the simulator sees every body this much larger (see BUFFER_M)
 
     @property
     def goal(self) -> tuple[float, float]:
@@ -301,7 +305,7 @@ def _square(cx: float, cy: float, half: float) -> np.ndarray:
 def _person(pos, goal, v, *, remove=False, start_time=0.0) -> dict:
     return dict(position=(float(pos[0]), float(pos[1])),
                 goal=None if goal is None else (float(goal[0]), float(goal[1])),
-                pref_speed=float(v), max_speed=2.0, radius_m=PERSON_RADIUS_M,
+                pref_speed=float(v), max_speed=2.0, radius_m=PERSON_RADIUS_M + BUFFER_M,
                 remove_at_goal=remove, start_time_s=float(start_time))
 
 
@@ -391,7 +395,8 @@ def _circle_crowd(spec: EpisodeSpec, rng, start, goal) -> list[dict]:
                for q, g, rq in taken):
             taken.append((p, -p, r))
             people.append(dict(position=(float(p[0]), float(p[1])), goal=(float(-p[0]), float(-p[1])),
-                               pref_speed=v, max_speed=v, max_acceleration=1e6, radius_m=r))
+                               pref_speed=v, max_speed=v, max_acceleration=1e6,
+                               radius_m=r + BUFFER_M))
     return people
 
 
@@ -464,4 +469,5 @@ def build_scenario(spec: EpisodeSpec) -> ChallengeScenario:
                      policies={0: pol}, agents=agents, obstacles=tuple(obstacles),
                      source=f"crowdkit.challenge:{spec.id}")
     return ChallengeScenario(id=spec.id, crowd=crowd, robot=spec.robot, start=start, waypoints=wps,
-                             crowd_reacts=spec.crowd_reacts, time_limit_s=limit)
+                             crowd_reacts=spec.crowd_reacts, time_limit_s=limit,
+                             buffer_m=BUFFER_M)

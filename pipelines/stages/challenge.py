@@ -1,29 +1,37 @@
 """Stage ``challenge/<grid>``: robot-navigation episodes in simulated crowds (D4.3 3.5).
 
-Every scenario of the ``challenge`` grid (densities x flows x layouts x seeds, crowd policy)
-is run once per robot controller (crowdkit.challenge); each episode is written as canonical
-Parquet (robot marked by ``is_robot``) under ``episodes/``, with ``metrics.csv`` (one row per
-episode), ``profiles.csv`` (mean, std, n per controller) and the general and energetic profiles
-(Figures 35, 36). The full 160-scenario grid runs as a Hydra multirun, one job per sub-grid.
+Every scenario of the ``challenge`` grid (densities x flows x layouts x seeds; ``n_seeds`` = N
+gives seeds 0..N-1) is run once per robot controller (crowdkit.challenge); each episode is
+written as canonical Parquet (robot marked by ``is_robot``) under ``episodes/``, with
+``metrics.csv`` (one row per episode, with its outcome), ``outcomes.csv`` (outcome rates with
+Wilson 95 % intervals and mean time to goal per controller), ``profiles.csv`` (mean, std, n per
+controller) and the general and energetic profiles (Figures 35, 36). Parent-run metrics:
+``<controller>/success_rate``, ``/collision_rate``, ``/obstacle_collision_rate``,
+``/timeout_rate`` and ``/time_to_goal_s`` (mean over successes). The full 160-scenario grid runs
+as a Hydra multirun, one job per sub-grid.
 """
 
 from __future__ import annotations
 
 from omegaconf import DictConfig
 
-from crowdkit.challenge import (ChallengeGrid, make_controller, plot_energetic_profile,
-                                plot_general_profile, profile_table, run_grid)
+from crowdkit.challenge import (OUTCOMES, ChallengeGrid, make_controller, outcome_table,
+                                plot_energetic_profile, plot_general_profile, profile_table,
+                                run_grid)
 from pipelines.config import stage_params
 from pipelines.dag import Stage, StageContext
 
 METRICS = "metrics.csv"
 PROFILES = "profiles.csv"
+OUTCOME_RATES = "outcomes.csv"
 
 
 def grid_id(p: dict) -> str:
-    """A readable name of the sub-grid, e.g. ``open+s_corridor_facing+crossing_s0``."""
-    return (f"{'+'.join(p['layouts'])}_{'+'.join(p['flows'])}_"
-            f"s{'+'.join(str(s) for s in p['seeds'])}")
+    """A readable name of the sub-grid, e.g. ``open+s_corridor_facing+crossing_n20``
+    (``_s0+1`` for a seed list, ``_invisible`` when the crowd does not see the robot)."""
+    seeds = f"n{p['n_seeds']}" if p.get("n_seeds") else f"s{'+'.join(str(s) for s in p['seeds'])}"
+    vis = "" if p["robot_visible"] else "_invisible"
+    return f"{'+'.join(p['layouts'])}_{'+'.join(p['flows'])}_{seeds}{vis}"
 
 
 def dataset_names(cfg: DictConfig) -> list[str]:
@@ -32,13 +40,16 @@ def dataset_names(cfg: DictConfig) -> list[str]:
 
 def _grid(p: dict) -> ChallengeGrid:
     return ChallengeGrid(densities=p["densities"], flows=p["flows"], layouts=p["layouts"],
-                         seeds=p["seeds"], policy=p["policy"], crowd_reacts=p["crowd_reacts"],
-                         time_limit_s=p["time_limit_s"], dt_s=p["dt_s"], robot=p["robot"])
+                         seeds=p["seeds"], n_seeds=p["n_seeds"], policy=p["policy"],
+                         wall_policy=p["wall_policy"], crowd_reacts=p["robot_visible"],
+                         time_limit_s=p["time_limit_s"], time_limit_factor=p["time_limit_factor"],
+                         dt_s=p["dt_s"], robot=p["robot"], crowd_speed_mps=p["crowd_speed_mps"],
+                         n_people=p["n_people"])
 
 
 def build(cfg: DictConfig) -> list[Stage]:
     p = stage_params(cfg, "challenge")
-    _grid(p)  # refuse bad values before anything runs
+    _grid(p).episodes()  # refuse bad values before anything runs
     for name in p["controllers"]:
         make_controller(name)
     gid = grid_id(p)
@@ -50,18 +61,28 @@ def run(ctx: StageContext) -> dict[str, float]:
     p = ctx.params
     controllers = [make_controller(name) for name in p["controllers"]]
     table = run_grid(_grid(p), controllers, workers=p["workers"],
-                     out_dir=ctx.out_dir / "episodes", lidar_every=p["lidar_every"])
+                     out_dir=ctx.out_dir / "episodes", lidar_every=p["lidar_every"],
+                     end_on_collision=p["end_on_collision"])
     # wall_time_s is the one column that differs between identical runs: keep outputs exact
     table.drop(columns=["wall_time_s"], errors="ignore").to_csv(ctx.out_dir / METRICS,
                                                                 index=False, float_format="%.6g")
-    profiles = profile_table(table)
-    profiles.to_csv(ctx.out_dir / PROFILES, float_format="%.6g")
+    rates = outcome_table(table)
+    rates.to_csv(ctx.out_dir / OUTCOME_RATES, float_format="%.6g")
+    profile_table(table).to_csv(ctx.out_dir / PROFILES, float_format="%.6g")
     ctx.save_figure(plot_general_profile(table), "fig35_general_profiles.png")
     ctx.save_figure(plot_energetic_profile(table), "fig36_energetic_profiles.png")
     out = {"episodes": float(len(table))}
-    means = table.groupby("controller").mean(numeric_only=True)
-    for ctrl, row in means.iterrows():
-        for col in ("success", "time_ratio", "path_ratio", "collisions", "min_distance_m"):
-            if col in row:
-                out[f"{ctrl}.{col}"] = float(row[col])
+    for ctrl, row in rates.iterrows():
+        for o in OUTCOMES:
+            out[f"{ctrl}/{o}_rate"] = float(row[o])
+        out[f"{ctrl}/time_to_goal_s"] = float(row["time_to_goal_s"])
+    return out
+
+
+def summarize(cfg: DictConfig, results) -> dict[str, float]:
+    """Parent-run metrics: the outcome rates and time to goal per controller."""
+    out = {}
+    for name, res in results.items():
+        if name.startswith("challenge/"):
+            out.update(res.metrics)
     return out

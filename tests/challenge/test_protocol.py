@@ -43,7 +43,9 @@ def test_circle_scenario_is_crowdnavs():
     for p in xy:  # 0.8 m from anybody's start and goal, the robot's included
         d = np.hypot(*(others - p).T)
         assert (d[d > 1e-9] >= 0.8 - 1e-9).all() or np.isclose(d, np.hypot(*(2 * p))).any()
-    assert all(a.radius_m == 0.3 and a.pref_speed == 1.0 for a in sc.crowd.agents)
+    # bodies of 0.3 m, simulated 0.01 m larger (CrowdNav's ORCA buffer)
+    assert all(a.radius_m == 0.31 and a.pref_speed == 1.0 for a in sc.crowd.agents)
+    assert sc.buffer_m == 0.01
     assert sc.crowd.policies[0].contact_force_scale == 0.0
     with pytest.raises(Exception, match="opposite"):
         EpisodeSpec(layout="circle", flow="facing")
