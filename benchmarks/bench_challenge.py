@@ -1,7 +1,12 @@
-"""Episodes per hour of the default challenge grid (16 scenarios × 3 controllers), serial and
-with a process pool of 2 workers, in one run; then the controllers' profiles over that grid.
+"""Episodes per hour of the default challenge grid, against the previous serial loop, in one run.
 
-    python benchmarks/bench_challenge.py [--scenarios N]
+The baseline is the challenge code of ``--baseline-rev`` (default: the commit before the
+CrowdNav protocol; extracted with ``git archive`` and run in a subprocess, serial, on its own
+default grid: 16 scenarios × straight/DWA/RVO, 60 s episodes). Ours: the same 16 cells and
+controllers (plus ORCA and the social force) under the current protocol, serial and with a
+process pool of 2 workers; then the outcome rates of that run.
+
+    python benchmarks/bench_challenge.py [--seeds N] [--baseline-rev REV]
 """
 
 from __future__ import annotations
@@ -9,52 +14,80 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import subprocess
+import sys
 import tempfile
 import time
-
-import sys
 from pathlib import Path
 
 import pandas as pd
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))  # run from a checkout
 
-from crowdkit.challenge import (  # noqa: E402
-    ChallengeGrid, DynamicWindow, ReciprocalVelocityObstacle,
-    StraightToGoal, profile_table, run_grid)
+from crowdkit.challenge import ChallengeGrid, make_controller, outcome_table, run_grid  # noqa: E402
+
+OLD = """
+import time
+from crowdkit.challenge import ChallengeGrid, StraightToGoal, DynamicWindow, ReciprocalVelocityObstacle, run_grid
+specs = ChallengeGrid().episodes()
+ctrls = [StraightToGoal(), DynamicWindow(), ReciprocalVelocityObstacle()]
+run_grid(specs[:1], ctrls[:1])  # compile the kernels
+t = time.perf_counter()
+tab = run_grid(specs, ctrls)
+print(len(tab), time.perf_counter() - t)
+"""
+
+
+def baseline(rev: str) -> tuple[int, float]:
+    """(episodes, wall seconds) of the previous serial loop at ``rev``."""
+    with tempfile.TemporaryDirectory() as d:
+        tar = subprocess.run(["git", "-C", str(ROOT), "archive", rev, "crowdkit"], check=True,
+                             capture_output=True).stdout
+        subprocess.run(["tar", "-x", "-C", d], input=tar, check=True)
+        env = {**os.environ, "PYTHONPATH": d, "OMP_NUM_THREADS": "1"}
+        out = subprocess.run([sys.executable, "-c", OLD], cwd=d, env=env, check=True,
+                             capture_output=True, text=True).stdout.split()
+    return int(out[-2]), float(out[-1])
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--scenarios", type=int, default=None, help="first N scenarios of the grid")
+    ap.add_argument("--seeds", type=int, default=1, help="seeds per cell of the default grid")
+    ap.add_argument("--baseline-rev", default="530b1e8")
     args = ap.parse_args()
-    specs = ChallengeGrid().episodes()[: args.scenarios]
-    ctrls = [StraightToGoal(), DynamicWindow(), ReciprocalVelocityObstacle()]
-    n = len(specs) * len(ctrls)
+    specs = ChallengeGrid(n_seeds=args.seeds).episodes()
+    names = ["straight", "dwa", "rvo", "orca", "sf"]
+    ctrls = [make_controller(c) for c in names]
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
-          f"{os.cpu_count()} CPUs; python {platform.python_version()}")
-    print(f"grid: {len(specs)} scenarios × {len(ctrls)} controllers = {n} episodes "
-          f"(12 × 8 m, Δt 0.1 s, ≤ 60 s, crowd policy SocialForces, crowd reacts)")
-    rows, tables = [], {}
-    for workers in (1, 2):
-        with tempfile.TemporaryDirectory() as d:
-            t0 = time.perf_counter()
-            tables[workers] = run_grid(specs, ctrls, workers=workers, out_dir=d)
-            wall = time.perf_counter() - t0
-        rows.append({"run": "serial (baseline)" if workers == 1 else "process pool",
-                     "workers": workers, "episodes": n, "wall_s": round(wall, 1),
-                     "episodes_per_h": round(n / wall * 3600), "speed-up": None})
-    rows[1]["speed-up"] = round(rows[0]["wall_s"] / rows[1]["wall_s"], 2)
-    print(pd.DataFrame(rows).to_string(index=False))
-    same = tables[1].drop(columns="wall_time_s").equals(tables[2].drop(columns="wall_time_s"))
+          f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}; "
+          f"python {platform.python_version()}")
+    n_old, wall_old = baseline(args.baseline_rev)
+    run_grid(specs[:1], ctrls[:1])  # compile the kernels
+    rows = [{"run": f"previous serial loop ({args.baseline_rev}, straight/dwa/rvo, 60 s)",
+             "workers": 1, "episodes": n_old, "wall_s": round(wall_old, 1),
+             "episodes_per_h": round(n_old / wall_old * 3600)}]
+    tables = {}
+    for label, cs in (("ours, straight/dwa/rvo", ctrls[:3]), ("ours, all five", ctrls)):
+        for workers in (1, 2):
+            with tempfile.TemporaryDirectory() as d:
+                t0 = time.perf_counter()
+                tables[label, workers] = run_grid(specs, cs, workers=workers, out_dir=d)
+                wall = time.perf_counter() - t0
+            n = len(tables[label, workers])
+            rows.append({"run": label, "workers": workers, "episodes": n, "wall_s": round(wall, 1),
+                         "episodes_per_h": round(n / wall * 3600)})
+    tab = pd.DataFrame(rows)
+    tab["vs previous"] = (tab["episodes_per_h"] / tab["episodes_per_h"].iloc[0]).round(1)
+    print(f"grid: {len(specs)} scenarios (16 cells × {args.seeds} seeds; 12 × 8 m, Δt 0.1 s, "
+          "3 × ideal time, end on collision, crowd ORCA/SocialForces, crowd sees the robot)")
+    print(tab.to_string(index=False))
+    a, b = tables["ours, all five", 1], tables["ours, all five", 2]
+    same = a.drop(columns="wall_time_s").equals(b.drop(columns="wall_time_s"))
     print(f"serial and parallel metrics identical: {same}")
-    t = tables[1]
-    prof = profile_table(t).xs("mean", axis=1, level=1).T
-    print("\nprofiles (mean over episodes; ratios and times over successes only):")
-    with pd.option_context("display.float_format", "{:.3g}".format, "display.width", 120):
-        print(prof)
-        print("\nsuccess by layout:")
-        print(t.pivot_table(index="layout", columns="controller", values="success"))
+    with pd.option_context("display.float_format", "{:.2f}".format, "display.width", 160):
+        print(outcome_table(a)[["n", "success", "success_lo", "success_hi", "collision",
+                                "obstacle_collision", "timeout", "time_to_goal_s"]])
 
 
 if __name__ == "__main__":

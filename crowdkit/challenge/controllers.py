@@ -28,8 +28,9 @@ disk (a_max Δt ≥ 2 v_max), polar samples of the disk ‖v‖ ≤ v_max itself
   collision of the robot moving with 2v' − v_c (reciprocal: each side takes half) against a
   person moving with v_j (a person slower than 0.1 m/s is a static obstacle), ignored beyond the
   horizon; ``reciprocal=False`` is the plain velocity obstacle. Walls and pillars are static
-  velocity obstacles (own weight and horizon) sampled from t = 0, counting only motion towards
-  them. When every candidate has an infinite penalty (the robot already touches someone and
+  velocity obstacles (own weight and horizon, exact time to touch); an edge already within the
+  margin counts (t = 0) only for motion that closes in on it, so the robot can slide along or
+  leave a wall it touches. When every candidate has an infinite penalty (the robot already touches someone and
   every candidate closes in), it takes the candidate that closes in slowest.
 - :class:`OptimalReciprocal` (ORCA, van den Berg et al. 2011): the linear program of
   ``crowdkit.sim``'s ORCA over the robot's neighbours (CrowdNav's settings: neighbour distance
@@ -51,7 +52,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from crowdkit.challenge.geometry import seg_dist, time_to_collision
+from crowdkit.challenge._kernels import dwa_hit_times, rvo_times
 from crowdkit.errors import InputError
 from crowdkit.sim.costs.orca import _orca_lines as orca_lines, solve_orca
 
@@ -170,21 +171,11 @@ class DynamicWindow(Controller):
         cand = _window(obs, self.n_speed, self.n_angle)  # (C, 2)
         speed = np.hypot(cand[:, 0], cand[:, 1])
         ts = np.arange(1, int(round(self.horizon_s / self.step_s)) + 1) * self.step_s  # (K,)
-        path = obs.position + cand[:, None, :] * ts[None, :, None]  # (C, K, 2)
         xy, pv, pr = _nearby(obs, self.range_m)
-        hit = np.zeros(path.shape[:2], dtype=bool)
-        if len(xy):
-            fut = xy[None] + (pv[None] if self.predict else 0.0) * ts[:, None, None]  # (K, n, 2)
-            d = np.hypot(path[:, :, None, 0] - fut[None, :, :, 0],
-                         path[:, :, None, 1] - fut[None, :, :, 1]) - (pr + obs.radius_m)
-            d0 = np.hypot(*(xy - obs.position).T) - pr - obs.radius_m
-            # an obstacle already closer than the margin only blocks motion that gets closer still
-            hit |= ((d < self.margin_m) & (d < d0 - 1e-9)).any(axis=2)
-        if len(obs.segments):
-            d = seg_dist(path, obs.segments) - obs.radius_m
-            d0 = seg_dist(obs.position, obs.segments) - obs.radius_m
-            hit |= ((d < self.margin_m) & (d < d0 - 1e-9)).any(axis=2)
-        t_hit = np.where(hit.any(axis=1), ts[hit.argmax(axis=1)], np.inf)
+        t_hit = dwa_hit_times(np.ascontiguousarray(cand), obs.position, np.ascontiguousarray(xy),
+                              np.ascontiguousarray(pv if self.predict else np.zeros_like(pv)),
+                              np.ascontiguousarray(pr, np.float64), float(obs.radius_m),
+                              _segs(obs), ts, float(self.margin_m))
         t_free = t_hit - self.step_s  # the last sampled time still free
         # it moves with v for one step, then brakes: v Δt + v²/(2 a_max) ≤ v t_free
         stop_ok = speed <= 2 * obs.max_accel_mps2 * np.maximum(t_free - obs.dt_s, 0.0) + 1e-9
@@ -205,17 +196,8 @@ class DynamicWindow(Controller):
         return cand[ok][int(np.argmax(g))]
 
 
-def _time_to_segments(pos, v, radius, segs, ts) -> np.ndarray:
-    """Earliest sampled time of ``ts`` (from 0) at which the disk moving with v (C, 2) is within
-    ``radius`` of a segment it is approaching (motion along or away from a wall already touched
-    does not count) → (C,), +inf if never."""
-    if len(segs) == 0:
-        return np.full(len(v), np.inf)
-    d0 = seg_dist(pos, segs)  # (k,)
-    path = pos + v[:, None, :] * ts[None, :, None]
-    d = seg_dist(path, segs)  # (C, K, k)
-    hit = ((d < radius) & (d < d0 - 1e-9)).any(axis=-1)
-    return np.where(hit.any(axis=1), ts[hit.argmax(axis=1)], np.inf)
+def _segs(obs: Observation) -> np.ndarray:
+    return np.ascontiguousarray(obs.segments, dtype=np.float64).reshape(-1, 4)
 
 
 @dataclass(frozen=True, eq=False)
@@ -243,29 +225,13 @@ class ReciprocalVelocityObstacle(Controller):
                           np.column_stack([np.outer(rad, np.cos(ang)).ravel(),
                                            np.outer(rad, np.sin(ang)).ravel()])])
         xy, pv, pr = _nearby(obs, self.range_m)
-        tc = np.full(len(cand), np.inf)  # moving people
-        ts_static = np.full(len(cand), np.inf)  # standing people: static obstacles
-        closing = np.zeros(len(cand))  # fastest approach to someone already touched (m/s)
-        if len(xy):
-            rel_p = xy - obs.position  # (n, 2)
-            moving = np.hypot(pv[:, 0], pv[:, 1]) > self.moving_mps
-            # reciprocity only with people who move: a standing person will not take half
-            vr = 2 * cand - obs.velocity if self.reciprocal else cand
-            vr = np.where(moving[None, :, None], vr[:, None, :], cand[:, None, :])  # (C, n, 2)
-            R = pr + obs.radius_m + self.margin_m
-            t = time_to_collision(-rel_p[None], vr - pv[None], R[None])
-            if moving.any():
-                tc = t[:, moving].min(axis=1)
-            if (~moving).any():
-                ts_static = t[:, ~moving].min(axis=1)
-            dist = np.hypot(rel_p[:, 0], rel_p[:, 1])
-            touch = dist < R
-            if touch.any():
-                n_hat = rel_p[touch] / np.maximum(dist[touch], 1e-12)[:, None]
-                closing = ((cand[:, None, :] - pv[touch][None]) * n_hat[None]).sum(-1).max(axis=1)
-        ts = np.arange(0, int(round(self.obstacle_horizon_s / 0.1)) + 1) * 0.1
-        to = np.minimum(ts_static, _time_to_segments(obs.position, cand, obs.radius_m + self.margin_m,
-                                                     obs.segments, ts))
+        moving = np.hypot(pv[:, 0], pv[:, 1]) > self.moving_mps
+        # reciprocity only with people who move: a standing person will not take half
+        tc, to, closing = rvo_times(cand, obs.velocity, obs.position,
+                                    np.ascontiguousarray(xy - obs.position), np.ascontiguousarray(pv),
+                                    np.ascontiguousarray(pr + obs.radius_m + self.margin_m, np.float64),
+                                    moving, self.reciprocal, _segs(obs),
+                                    float(obs.radius_m + self.margin_m))
         with np.errstate(divide="ignore"):
             pen = np.where(tc <= self.horizon_s, self.collision_weight / tc, 0.0)
             pen = pen + np.where(to <= self.obstacle_horizon_s, self.obstacle_weight / to, 0.0)

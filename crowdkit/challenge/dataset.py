@@ -218,26 +218,42 @@ def _active(simu: Simulation) -> np.ndarray:
     return np.flatnonzero((simu.started | (simu.start <= simu.time + 1e-9)) & ~simu.removed)
 
 
+class _RobotFree:
+    """The robot-free crowd of a scenario, simulated only as far as asked (and once for all
+    the controllers run in it): ``self(n)`` is its table of frames 0..n."""
+
+    def __init__(self, sc: ChallengeScenario, seed: int):
+        self.sim = Simulation(sc.crowd, seed=seed)
+        self.f0 = _frame0(sc)
+        self.tab: pd.DataFrame | None = None
+
+    def __call__(self, n: int) -> pd.DataFrame:
+        if self.sim.steps_done < n:
+            self.sim.run(n_steps=n - self.sim.steps_done)
+            self.tab = None
+        if self.tab is None:
+            self.tab = pd.concat([self.f0, self.sim.trajectories()[list(self.f0.columns)]],
+                                 ignore_index=True)
+        return self.tab[self.tab[S.FRAME] <= n]
+
+
 def robot_free_crowd(sc: ChallengeScenario, *, seed: int = 0, n_steps: int | None = None
                      ) -> pd.DataFrame:
     """The crowd of ``sc`` without the robot, frames 0..n_steps (default: the time limit)."""
     n = int(np.ceil(sc.time_limit_s / sc.dt_s - 1e-9)) if n_steps is None else int(n_steps)
-    base = Simulation(sc.crowd, seed=seed)
-    base.run(n_steps=n)
-    f0 = _frame0(sc)
-    return pd.concat([f0, base.trajectories()[list(f0.columns)]], ignore_index=True)
+    return _RobotFree(sc, seed)(n)
 
 
 def run_scenario(sc: ChallengeScenario, controller: Controller, *, seed: int = 0,
                  lidar_every: int = 0, end_on_collision: bool = True,
-                 baseline: pd.DataFrame | None = None) -> Episode:
+                 baseline=None) -> Episode:
     """Run ``controller`` in the concrete scenario ``sc`` (see the module docstring).
 
     The episode ends at the goal, at the time limit, or (``end_on_collision``, CrowdNav) at the
     first contact with a person or an obstacle, found by the swept check of every step
     (``crowdkit.challenge.metrics``); otherwise it runs on and counts contacts. ``baseline``: the
-    robot-free crowd (:func:`robot_free_crowd`, at least as long as this episode), computed here
-    when not given. ``lidar_every`` > 0 adds a robot LiDAR scan (crowdkit.sensing, 720 rays,
+    robot-free crowd (:func:`robot_free_crowd`, at least as long as this episode, or a callable
+    n → its frames 0..n), computed here when not given. ``lidar_every`` > 0 adds a robot LiDAR scan (crowdkit.sensing, 720 rays,
     8 m) every that many frames.
     """
     if not isinstance(controller, Controller):
@@ -291,8 +307,8 @@ def run_scenario(sc: ChallengeScenario, controller: Controller, *, seed: int = 0
     if not sc.crowd_reacts:
         baseline = pd.concat([f0, crowd_tab[cols]], ignore_index=True)
     elif baseline is None:
-        baseline = robot_free_crowd(sc, seed=seed, n_steps=n)
-    base_tab = baseline[baseline[S.FRAME] <= n]
+        baseline = _RobotFree(sc, seed)
+    base_tab = baseline(n) if callable(baseline) else baseline[baseline[S.FRAME] <= n]
     rob = _robot_rows(robot, dt)
     traj = _canonical([f0, crowd_tab[cols], rob], sc=sc, controller=controller.name)
     m = episode_metrics(traj, goal=sc.goal, reference_length_m=sc.reference_length_m,
@@ -329,7 +345,7 @@ def _run_spec(spec: EpisodeSpec, controllers: Sequence[Controller], out_dir: str
 
     t0 = time.perf_counter()
     sc = build_scenario(spec)
-    base = robot_free_crowd(sc, seed=spec.seed) if sc.crowd_reacts else None
+    base = _RobotFree(sc, spec.seed) if sc.crowd_reacts else None
     t_base = time.perf_counter() - t0
     rows = []
     for controller in controllers:

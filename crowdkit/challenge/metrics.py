@@ -297,21 +297,31 @@ def crowd_disturbance(crowd: pd.DataFrame, *, baseline: pd.DataFrame | None, fra
     nan = dict(crowd_speed_loss_mps=np.nan, crowd_extra_path_m=np.nan, crowd_energy_loss_j=np.nan)
     if baseline is None:
         return nan
-    cols = [S.FRAME, S.AGENT_ID, S.VX, S.VY]
-    a = crowd.loc[crowd[S.FRAME].isin(frames), cols]
-    b = baseline.loc[baseline[S.FRAME].isin(frames), cols]
-    m = a.merge(b, on=[S.FRAME, S.AGENT_ID], suffixes=("", "_0"))
-    m = m[np.isfinite(m[[S.VX, S.VY, "vx_0", "vy_0"]].to_numpy()).all(axis=1)]
-    if len(m) == 0:
+    frames = np.asarray(frames, dtype=np.int64)
+
+    def keyed(df):
+        f = df[S.FRAME].to_numpy(np.int64)
+        a = df[S.AGENT_ID].to_numpy(np.int64)
+        v = np.hypot(df[S.VX].to_numpy(np.float64), df[S.VY].to_numpy(np.float64))
+        keep = np.isin(f, frames) & np.isfinite(v)
+        return (a[keep] << 32) + f[keep], a[keep], v[keep]
+
+    ka, aa, sa = keyed(crowd)
+    kb, _, sb = keyed(baseline)
+    _, ia, ib = np.intersect1d(ka, kb, assume_unique=True, return_indices=True)
+    if len(ia) == 0:
         return nan
-    m = m.assign(s=np.hypot(m[S.VX], m[S.VY]), s0=np.hypot(m["vx_0"], m["vy_0"]))
-    m = m.assign(s2=m["s"] ** 2, s02=m["s0"] ** 2)
-    per = m.groupby(S.AGENT_ID)[["s", "s0", "s2", "s02"]].agg(["mean", "sum"])
+    agent, s, s0 = aa[ia], sa[ia], sb[ib]
+    ids, inv = np.unique(agent, return_inverse=True)
+    cnt = np.bincount(inv).astype(np.float64)
+
+    def total(x):
+        return np.bincount(inv, weights=x, minlength=len(ids))
+
     return dict(
-        crowd_speed_loss_mps=float((per[("s0", "mean")] - per[("s", "mean")]).mean()),
-        crowd_extra_path_m=float(((per[("s", "sum")] - per[("s0", "sum")]) * dt_s).mean()),
-        crowd_energy_loss_j=float((0.5 * PERSON_MASS_KG
-                                   * (per[("s02", "mean")] - per[("s2", "mean")])).mean()),
+        crowd_speed_loss_mps=float(((total(s0) - total(s)) / cnt).mean()),
+        crowd_extra_path_m=float(((total(s) - total(s0)) * dt_s).mean()),
+        crowd_energy_loss_j=float((0.5 * PERSON_MASS_KG * (total(s0 ** 2) - total(s ** 2)) / cnt).mean()),
     )
 
 
