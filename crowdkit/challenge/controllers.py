@@ -207,7 +207,7 @@ class ReciprocalVelocityObstacle(Controller):
     name: str = "rvo"
     reciprocal: bool = True
     horizon_s: float = 5.0
-    collision_weight: float = 1.0  # w (m/s · s): trades 1/tc against ‖v' − v_pref‖
+    collision_weight: float = 0.3  # w (m/s · s): trades 1/tc against ‖v' − v_pref‖
     moving_mps: float = 0.1
     obstacle_horizon_s: float = 3.0
     obstacle_weight: float = 1.0  # static obstacles: no reciprocity, so more caution is cheap
