@@ -151,6 +151,10 @@ def _nearby(obs: Observation, range_m: float):
     return obs.people_xy[k], obs.people_v[k], obs.people_radius_m[k]
 
 
+def _segs(obs: Observation) -> np.ndarray:
+    return np.ascontiguousarray(obs.segments, dtype=np.float64).reshape(-1, 4)
+
+
 @dataclass(frozen=True, eq=False)
 class DynamicWindow(Controller):
     """DWA with constant-velocity prediction of the crowd (see module doc)."""
@@ -194,10 +198,6 @@ class DynamicWindow(Controller):
         g = (self.heading_weight * heading + self.clearance_weight * clearance
              + self.velocity_weight * velocity / obs.max_speed_mps)[ok]
         return cand[ok][int(np.argmax(g))]
-
-
-def _segs(obs: Observation) -> np.ndarray:
-    return np.ascontiguousarray(obs.segments, dtype=np.float64).reshape(-1, 4)
 
 
 @dataclass(frozen=True, eq=False)

@@ -325,7 +325,8 @@ def _torus_crowd(spec: EpisodeSpec, rng, keep_out) -> list[dict]:
 
 def _stream(rng, *, rect, axis: int, sign, density, horizon_s, speed_mps) -> list[dict]:
     """People walking across ``rect`` along ``axis`` (0: x, 1: y) in direction ``sign`` (±1, or
-    an array per person), removed at the far edge; newcomers enter at rate rho · edge · v̄."""
+    an array per person), removed at the far edge; newcomers enter at rate rho · edge · v̄, each
+    one delayed until the newcomers before it at the same edge have walked clear of its spot."""
     x0, x1, y0, y1 = rect
     lo, hi = (x0, x1) if axis == 0 else (y0, y1)
     clo, chi = (y0, y1) if axis == 0 else (x0, x1)
@@ -344,7 +345,13 @@ def _stream(rng, *, rect, axis: int, sign, density, horizon_s, speed_mps) -> lis
         n_new = int(rate * horizon_s)
         times = (np.arange(n_new) + rng.uniform(0, 1, n_new)) / rate
         across = rng.uniform(clo + PERSON_RADIUS_M, chi - PERSON_RADIUS_M, n_new)
+        gap = 2 * (PERSON_RADIUS_M + BUFFER_M) + 0.02
+        entered: list[tuple[float, float, float, float]] = []
         for t, c, sg, v in zip(times, across, signs(n_new), _pref_speeds(rng, n_new, speed_mps)):
+            # enter once the newcomers before, at the same edge, have walked clear of this spot
+            t = max([t] + [t0 + gap / v0 for t0, c0, s0, v0 in entered
+                           if s0 == sg and abs(c - c0) < gap])
+            entered.append((t, c, sg, v))
             p = np.empty(2)
             p[axis] = lo if sg > 0 else hi
             p[1 - axis] = c

@@ -3,7 +3,8 @@
 Every scenario of the ``challenge`` grid (densities x flows x layouts x seeds; ``n_seeds`` = N
 gives seeds 0..N-1) is run once per robot controller (crowdkit.challenge); each episode is
 written as canonical Parquet (robot marked by ``is_robot``) under ``episodes/``, with
-``metrics.csv`` (one row per episode, with its outcome), ``outcomes.csv`` (outcome rates with
+``metrics.csv`` (one row per episode, with its outcome), ``protocol.json`` (robot and crowd
+speeds, time limit, visibility, seeds), ``outcomes.csv`` (outcome rates with
 Wilson 95 % intervals and mean time to goal per controller), ``profiles.csv`` (mean, std, n per
 controller) and the general and energetic profiles (Figures 35, 36). Parent-run metrics:
 ``<controller>/success_rate``, ``/collision_rate``, ``/obstacle_collision_rate``,
@@ -12,6 +13,9 @@ as a Hydra multirun, one job per sub-grid.
 """
 
 from __future__ import annotations
+
+import dataclasses
+import json
 
 from omegaconf import DictConfig
 
@@ -24,6 +28,7 @@ from pipelines.dag import Stage, StageContext
 METRICS = "metrics.csv"
 PROFILES = "profiles.csv"
 OUTCOME_RATES = "outcomes.csv"
+PROTOCOL = "protocol.json"
 
 
 def grid_id(p: dict) -> str:
@@ -66,6 +71,14 @@ def run(ctx: StageContext) -> dict[str, float]:
     # wall_time_s is the one column that differs between identical runs: keep outputs exact
     table.drop(columns=["wall_time_s"], errors="ignore").to_csv(ctx.out_dir / METRICS,
                                                                 index=False, float_format="%.6g")
+    g = _grid(p)
+    (ctx.out_dir / PROTOCOL).write_text(json.dumps({
+        "robot": dataclasses.asdict(g.robot), "crowd_speed_mps": [g.crowd_speed_mps, 0.15],
+        "crowd_policy": {"open": g.policy, "walls": g.wall_policy},
+        "time_limit": g.time_limit_s if g.time_limit_s is not None
+        else f"{g.time_limit_factor} x ideal time", "dt_s": g.dt_s,
+        "robot_visible": g.crowd_reacts, "end_on_collision": p["end_on_collision"],
+        "seeds": list(g.seeds)}, indent=2, default=str) + "\n")
     rates = outcome_table(table)
     rates.to_csv(ctx.out_dir / OUTCOME_RATES, float_format="%.6g")
     profile_table(table).to_csv(ctx.out_dir / PROFILES, float_format="%.6g")

@@ -83,3 +83,17 @@ def test_rvo_escapes_a_wall_it_touches():
                segments=np.array([[-5.0, 0.4, 5.0, 0.4]]))
     v = ReciprocalVelocityObstacle().act(obs)
     assert v[1] <= 1e-9 and np.hypot(*v) > 0.5  # slides along the wall instead of into it
+
+
+def test_people_spawn_clear_of_each_other_and_the_robot():
+    sc = build_scenario(EpisodeSpec(layout="s_corridor", flow="random", density_ppm2=1.5, seed=1))
+    new = sorted((a for a in sc.crowd.agents if a.start_time_s > 0), key=lambda a: a.start_time_s)
+    for i, a in enumerate(new):  # a newcomer enters once the earlier ones left its spot
+        for b in new[i + 1:]:
+            if a.position[0] == b.position[0] and abs(a.position[1] - b.position[1]) < 0.52:
+                assert (b.start_time_s - a.start_time_s) * a.pref_speed >= 0.52 - 1e-9
+    for spec in (EpisodeSpec(layout="open", density_ppm2=1.5), EpisodeSpec(layout="s_corridor")):
+        sc = build_scenario(spec)
+        xy = np.array([a.position for a in sc.crowd.agents if a.start_time_s == 0])
+        for p in (sc.start, sc.goal):
+            assert (np.hypot(*(xy - p).T) > 1.0).all()
