@@ -34,8 +34,9 @@ disk (a_max Δt ≥ 2 v_max), polar samples of the disk ‖v‖ ≤ v_max itself
   every candidate closes in), it takes the candidate that closes in slowest.
 - :class:`OptimalReciprocal` (ORCA, van den Berg et al. 2011): the linear program of
   ``crowdkit.sim``'s ORCA over the robot's neighbours (CrowdNav's settings: neighbour distance
-  10 m, at most 10 neighbours, time horizon 5 s, every radius + 0.01 m); walls are ignored, as in
-  CrowdNav and UMANS.
+  10 m, at most 10 neighbours, time horizon 5 s, every radius + 0.01 m); walls and pillars, which
+  CrowdNav and UMANS ignore, enter as standing neighbours of radius 0 at each edge's nearest point
+  within ``wall_range_m`` (2 m; 0 ignores them).
 - :class:`SocialForce` (Helbing & Molnár 1995, radius-aware exponential form of Helbing, Farkas
   & Vicsek 2000): dv/dt = (v_pref − v)/τ + Σ_j A exp(−g_ij/B) n̂_ij w(φ) + Σ_walls A_w
   exp(−g/B_w) n̂, with g the gap between the bodies and w(φ) = λ + (1 − λ)(1 + cos φ)/2 the
@@ -251,6 +252,7 @@ class OptimalReciprocal(Controller):
     max_neighbors: int = 10
     time_horizon_s: float = 5.0
     radius_buffer_m: float = 0.01  # added to every radius (CrowdNav: 0.01 + safety_space 0)
+    wall_range_m: float = 2.0  # edges nearer than this are neighbours (0: ignored, as CrowdNav)
 
     def act(self, obs: Observation) -> np.ndarray:
         vpref = preferred_velocity(obs)
@@ -258,15 +260,29 @@ class OptimalReciprocal(Controller):
         d = np.hypot(rel[:, 0], rel[:, 1]) if len(rel) else np.zeros(0)
         keep = np.flatnonzero(d < self.neighbor_dist_m)
         keep = keep[np.argsort(d[keep], kind="stable")[: self.max_neighbors]]
-        n = len(keep)
+        rel, v_n, r_n = rel[keep], obs.people_v[keep], obs.people_radius_m[keep]
+        if self.wall_range_m > 0 and len(obs.segments):
+            # each edge's nearest point within range: a standing neighbour of radius 0
+            a_, b_ = obs.segments[:, :2], obs.segments[:, 2:]
+            ab = b_ - a_
+            s = np.clip(np.einsum("kd,kd->k", obs.position - a_, ab)
+                        / np.maximum(np.einsum("kd,kd->k", ab, ab), 1e-12), 0, 1)
+            q = a_ + s[:, None] * ab - obs.position
+            near = np.hypot(q[:, 0], q[:, 1]) < self.wall_range_m
+            rel = np.vstack([rel, q[near]])
+            v_n = np.vstack([v_n, np.zeros((near.sum(), 2))])
+            r_n = np.r_[r_n, np.zeros(near.sum())]
+        n = len(rel)
         if n == 0:
             return vpref
-        vel = np.vstack([obs.velocity, obs.people_v[keep]]).astype(np.float64)
-        rad = np.r_[obs.radius_m, obs.people_radius_m[keep]] + self.radius_buffer_m
+        order = np.argsort(np.hypot(rel[:, 0], rel[:, 1]), kind="stable")
+        rel, v_n, r_n = rel[order], v_n[order], r_n[order]
+        vel = np.vstack([obs.velocity, v_n]).astype(np.float64)
+        rad = np.r_[obs.radius_m, r_n] + self.radius_buffer_m
         indptr = np.r_[0, np.full(n + 1, n)].astype(np.int64)
         nbr = np.arange(1, n + 1, dtype=np.int64)
         lines = np.empty((n, 4))
-        cnt = orca_lines(0, vel, rad, indptr, nbr, np.ascontiguousarray(rel[keep], np.float64),
+        cnt = orca_lines(0, vel, rad, indptr, nbr, np.ascontiguousarray(rel, np.float64),
                          self.neighbor_dist_m ** 2, self.time_horizon_s, obs.dt_s, lines, 0, False)
         vx, vy = solve_orca(lines[:cnt], obs.max_speed_mps, float(vpref[0]), float(vpref[1]),
                             np.empty((n, 4)))
