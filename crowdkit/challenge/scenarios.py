@@ -453,8 +453,14 @@ def build_scenario(spec: EpisodeSpec) -> ChallengeScenario:
         obstacles = walls + pillars
         people = []
         lane_h = HEIGHT_M / 3
-        for y, lane_dir in lanes:
+        for k, (y, lane_dir) in enumerate(lanes):
             x0, x1 = -WIDTH_M / 2 + 0.8, WIDTH_M / 2 - 0.8
+            # the streams of the first and last lane end 1 m clear of the robot's start and goal
+            # (not where the robot stands: people would walk into it to leave there)
+            if k == 0:
+                x0 = start[0] + spec.robot.radius_m + PERSON_RADIUS_M + 1.0
+            if k == len(lanes) - 1:
+                x1 = wps[-1][0] - spec.robot.radius_m - PERSON_RADIUS_M - 1.0
             lo, hi = y - lane_h / 2 + 0.35, y + lane_h / 2 - 0.35
             if spec.flow == "crossing":  # two counter-flowing half-lanes the robot must cut across
                 parts = [((x0, x1, (lo + hi) / 2, hi), 1.0), ((x0, x1, lo, (lo + hi) / 2), -1.0)]
