@@ -183,8 +183,10 @@ class DynamicWindow(Controller):
                               _segs(obs), ts, float(self.margin_m))
         t_free = t_hit - self.step_s  # the last sampled time still free
         # it moves with v for one step, then brakes: v Δt + v²/(2 a_max) ≤ v t_free
-        stop_ok = np.isinf(obs.max_accel_mps2) | (
-            speed <= 2 * obs.max_accel_mps2 * np.maximum(t_free - obs.dt_s, 0.0) + 1e-9)
+        if np.isinf(obs.max_accel_mps2):
+            stop_ok = np.ones(len(cand), dtype=bool)
+        else:
+            stop_ok = speed <= 2 * obs.max_accel_mps2 * np.maximum(t_free - obs.dt_s, 0.0) + 1e-9
         ok = (t_hit > obs.dt_s + 1e-9) & stop_ok
         if not ok.any():
             return cand[int(np.argmax(t_hit - 1e-3 * speed))]  # touches latest
