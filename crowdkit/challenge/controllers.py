@@ -54,6 +54,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from crowdkit.challenge._kernels import dwa_hit_times, rvo_times
+from crowdkit.challenge.geometry import nearest_on_segments
 from crowdkit.errors import InputError
 from crowdkit.sim.costs.orca import _orca_lines as orca_lines, solve_orca
 
@@ -265,11 +266,7 @@ class OptimalReciprocal(Controller):
         rel, v_n, r_n = rel[keep], obs.people_v[keep], obs.people_radius_m[keep]
         if self.wall_range_m > 0 and len(obs.segments):
             # each edge's nearest point within range: a standing neighbour of radius 0
-            a_, b_ = obs.segments[:, :2], obs.segments[:, 2:]
-            ab = b_ - a_
-            s = np.clip(np.einsum("kd,kd->k", obs.position - a_, ab)
-                        / np.maximum(np.einsum("kd,kd->k", ab, ab), 1e-12), 0, 1)
-            q = a_ + s[:, None] * ab - obs.position
+            q = nearest_on_segments(obs.position, obs.segments) - obs.position
             near = np.hypot(q[:, 0], q[:, 1]) < self.wall_range_m
             rel = np.vstack([rel, q[near]])
             v_n = np.vstack([v_n, np.zeros((near.sum(), 2))])
@@ -317,11 +314,7 @@ class SocialForce(Controller):
             w = self.anisotropy + (1 - self.anisotropy) * (1 + cos_phi) / 2
             a = a + (self.strength_mps2 * np.exp(-gap / self.range_m) * w) @ n_hat
         if len(obs.segments):
-            a_, b_ = obs.segments[:, :2], obs.segments[:, 2:]
-            ab = b_ - a_
-            s = np.clip(np.einsum("kd,kd->k", obs.position - a_, ab)
-                        / np.maximum(np.einsum("kd,kd->k", ab, ab), 1e-12), 0, 1)
-            rel = obs.position - (a_ + s[:, None] * ab)
+            rel = obs.position - nearest_on_segments(obs.position, obs.segments)
             d = np.maximum(np.hypot(rel[:, 0], rel[:, 1]), 1e-9)
             near = d < self.cutoff_m
             gap = d[near] - obs.radius_m

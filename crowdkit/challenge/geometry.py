@@ -10,14 +10,19 @@ from __future__ import annotations
 import numpy as np
 
 
-def seg_dist(p: np.ndarray, segs: np.ndarray) -> np.ndarray:
-    """Distance from points p (..., 2) to segments (k, 4) → (..., k)."""
+def nearest_on_segments(p: np.ndarray, segs: np.ndarray) -> np.ndarray:
+    """The nearest point of each segment (k, 4) to points p (..., 2) → (..., k, 2)."""
     a, b = segs[:, :2], segs[:, 2:]
     ab = b - a
     L2 = np.maximum(np.einsum("kd,kd->k", ab, ab), 1e-12)
     ap = p[..., None, :] - a
     s = np.clip(np.einsum("...kd,kd->...k", ap, ab) / L2, 0.0, 1.0)
-    q = a + s[..., None] * ab
+    return a + s[..., None] * ab
+
+
+def seg_dist(p: np.ndarray, segs: np.ndarray) -> np.ndarray:
+    """Distance from points p (..., 2) to segments (k, 4) → (..., k)."""
+    q = nearest_on_segments(p, segs)
     return np.hypot(p[..., None, 0] - q[..., 0], p[..., None, 1] - q[..., 1])
 
 
