@@ -379,7 +379,7 @@ def _plot_profile(metrics: pd.DataFrame, columns, *, by: str, title: str):
         mean = g.mean().reindex(groups).to_numpy(float)
         if col in RATES:  # a rate: Wilson interval, inside [0, 1]
             lo, hi = wilson_interval(g.sum().reindex(groups), g.count().reindex(groups))
-            err = np.vstack([mean - lo, hi - mean])
+            err = np.clip(np.vstack([mean - lo, hi - mean]), 0.0, None)  # rounding at 0 and 1
             ax.set_ylim(0, 1.05)
         else:
             half = 1.96 * (g.std() / np.sqrt(g.count())).reindex(groups).fillna(0.0).to_numpy()
