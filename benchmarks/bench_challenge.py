@@ -85,9 +85,9 @@ def main() -> None:
     a, b = tables["ours, all five", 1], tables["ours, all five", 2]
     same = a.drop(columns="wall_time_s").equals(b.drop(columns="wall_time_s"))
     print(f"serial and parallel metrics identical: {same}")
-    with pd.option_context("display.float_format", "{:.2f}".format, "display.width", 160):
-        print(outcome_table(a)[["n", "success", "success_lo", "success_hi", "collision",
-                                "obstacle_collision", "timeout", "time_to_goal_s"]])
+    print(outcome_table(a)[["n", "success", "success_lo", "success_hi", "collision",
+                            "obstacle_collision", "timeout", "time_to_goal_s"]].to_string(
+        float_format="{:.2f}".format))
 
 
 if __name__ == "__main__":
