@@ -17,6 +17,13 @@ RandomFunction) comes from one ``numpy`` generator seeded by ``seed`` (UMANS see
 per agent id), so the same seed gives the same trajectories; obstacles are not wrapped in toric
 worlds; in a toric world the goal direction is the plain difference g − x.
 
+UMANS arithmetic (``Scenario.umans_bugs``, CLI ``--umans-bugs``): UMANS keeps positions and
+velocities in single precision; the engine then rounds them to float32 after every step (the
+arithmetic within a step stays double). This is what lets UMANS's ORCA leave the Circle10 ring
+(with ORCA's UMANS overlap arithmetic: every agent home, the last at 90.0 s, UMANS ≈ 88–89 s);
+bit-for-bit equality with UMANS is out of reach (its whole step is single precision, its
+neighbour sums run in k-d tree order).
+
 Option ``prevent_overlaps`` (not in UMANS, off by default): after step 6's velocity update, a
 non-penetration projection (``_project_overlap_free``) limits every pair's closing speed along
 its centre line to gap/Δt, so no new overlap can arise during the step; tangential motion is
@@ -263,6 +270,7 @@ class Simulation:
         self.agent_steps = 0
         self.overlap_events = 0
         self.max_overlap_m = 0.0
+        self.min_clearance_m = math.inf  # min over steps and pairs of d − r_i − r_j
         self._rows: list[tuple] = []
 
     # -- neighbours and overlaps ---------------------------------------------------------
@@ -278,6 +286,7 @@ class Simulation:
     def _add_overlaps(self, worst: float, events: int) -> None:
         if np.isfinite(worst):
             self.max_overlap_m = max(self.max_overlap_m, float(worst))
+            self.min_clearance_m = min(self.min_clearance_m, -float(worst))
         self.overlap_events += int(events)
 
     # -- the loop ------------------------------------------------------------------------
@@ -321,6 +330,9 @@ class Simulation:
             v, p, reached = _integrate(new_v, fc, vpref, view, p, goal, rad, dt, w.is_toric,
                                        float(w.width_m or 0.0), float(w.height_m or 0.0),
                                        self.prevent_overlaps, indptr, nbr, rel)
+            if self.scenario.umans_bugs:  # UMANS's single-precision state
+                p = p.astype(np.float32).astype(np.float64)
+                v = v.astype(np.float32).astype(np.float64)
             if everyone:
                 self.pos, self.vel, self.view = p, v, view
             else:  # fresh arrays too: earlier rows may hold references to the old ones
@@ -365,8 +377,23 @@ class Simulation:
         return SimulationResult(trajectories=self.trajectories(), metrics=self._metrics(wall))
 
     def _metrics(self, wall_s: float) -> dict[str, float]:
-        speeds = np.concatenate([np.linalg.norm(r[4], axis=1) for r in self._rows]) \
-            if self._rows else np.zeros(0)
+        """Summary of the run. Overlaps and clearances are over pairs within the neighbour
+        search radius at the start of each step and at the end: ``overlap_events`` counts pair-
+        steps overlapping by more than 1 cm, ``max_overlap_m`` the largest r_i + r_j − d (≥ 0),
+        ``min_clearance_m`` the smallest d − r_i − r_j (< 0: overlap); ``reached_goal`` agents
+        that came within one radius of their goal, ``last_arrival_s`` the latest such arrival;
+        ``mean_speed_mps`` over all rows, ``travel_speed_mps`` over each agent's steps up to its
+        arrival (all steps if it never arrives)."""
+        if self._rows:
+            speeds = np.concatenate([np.linalg.norm(r[4], axis=1) for r in self._rows])
+            ts = np.concatenate([np.full(len(r[2]), r[1]) for r in self._rows])
+            order = np.argsort(self.ids)
+            who = order[np.searchsorted(self.ids, np.concatenate([r[2] for r in self._rows]),
+                                        sorter=order)]
+            on_way = ~(ts > self.reach_time[who] + 1e-9)  # rows up to the arrival (NaN: all)
+        else:
+            speeds = np.zeros(0)
+            on_way = np.zeros(0, dtype=bool)
         ok = ~np.isnan(self.reach_time)
         ttg = self.reach_time[ok] - self.start[ok]
         return {
@@ -379,8 +406,12 @@ class Simulation:
             "overlap_events": float(self.overlap_events),
             "max_overlap_m": self.max_overlap_m,
             "mean_speed_mps": float(speeds.mean()) if speeds.size else float("nan"),
+            "travel_speed_mps": float(speeds[on_way].mean()) if on_way.any() else float("nan"),
             "reached_goal": float(ok.sum()),
             "mean_time_to_goal_s": float(ttg.mean()) if ttg.size else float("nan"),
+            "last_arrival_s": float(self.reach_time[ok].max()) if ok.any() else float("nan"),
+            # NaN when no pair ever came within the neighbour search radius
+            "min_clearance_m": self.min_clearance_m if np.isfinite(self.min_clearance_m) else float("nan"),
         }
 
     def trajectories(self) -> pd.DataFrame:

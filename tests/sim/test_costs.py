@@ -84,23 +84,25 @@ def test_orca_half_plane_solution_and_cost():
     np.testing.assert_allclose(d.global_minimum(alone, SEL0), [[1.6, 0.0]])
 
 
-def test_orca_lines_in_distance_order_and_umans_overlap_arithmetic():
-    from crowdkit.sim.costs.orca import _orca_lines
+def test_orca_lines_sorted_by_distance_for_the_fallback_and_umans_overlap_arithmetic():
+    from crowdkit.sim.costs.orca import _orca_lines, _sort_by_distance
 
-    # three neighbours listed far, near, middle: the half-planes come nearest first
+    # three neighbours listed far, near, middle (CSR order); the fallback sees them nearest first
     ctx = make_ctx([[0, 0], [4, 0], [0, 1], [-2, 0]], np.zeros((4, 2)), np.zeros((4, 2)))
-    lines = np.empty((3, 4))
-    n = _orca_lines(0, ctx.vel, ctx.rad, ctx.indptr, ctx.nbr, ctx.rel, 25.0, 5.0, 0.1, lines, 0, False)
+    lines, keys = np.empty((3, 4)), np.empty(3)
+    n = _orca_lines(0, ctx.vel, ctx.rad, ctx.indptr, ctx.nbr, ctx.rel, 25.0, 5.0, 0.1, lines, keys, False)
     assert n == 3
+    _sort_by_distance(lines, keys)
+    np.testing.assert_allclose(keys, [1.0, 4.0, 16.0])
     # at rest each line is perpendicular to the neighbour direction; (d_y, −d_x) points at the
     # neighbour (the forbidden side)
     normals = np.stack([lines[:, 3], -lines[:, 2]], axis=1)
     np.testing.assert_allclose(normals, [[0, 1], [-1, 0], [1, 0]], atol=1e-12)
     # overlapping pair at rest 0.5 m apart (R = 0.6): w = −p/Δt = (−5, 0)
     ov = make_ctx([[0, 0], [0.5, 0]], np.zeros((2, 2)), np.zeros((2, 2)))
-    rvo2, umans = np.empty((1, 4)), np.empty((1, 4))
-    _orca_lines(0, ov.vel, ov.rad, ov.indptr, ov.nbr, ov.rel, 25.0, 5.0, 0.1, rvo2, 0, False)
-    _orca_lines(0, ov.vel, ov.rad, ov.indptr, ov.nbr, ov.rel, 25.0, 5.0, 0.1, umans, 0, True)
+    rvo2, umans, k = np.empty((1, 4)), np.empty((1, 4)), np.empty(1)
+    _orca_lines(0, ov.vel, ov.rad, ov.indptr, ov.nbr, ov.rel, 25.0, 5.0, 0.1, rvo2, k, False)
+    _orca_lines(0, ov.vel, ov.rad, ov.indptr, ov.nbr, ov.rel, 25.0, 5.0, 0.1, umans, k, True)
     # RVO2: u = (R/Δt − |w|) ŵ = (6 − 5)(−1, 0), point u/2, unit direction (0, 1)
     np.testing.assert_allclose(rvo2, [[-0.5, 0.0, 0.0, 1.0]], atol=1e-12)
     # UMANS: |w|² = 25 for |w|: u = (6 − 25) w/25 = (3.8, 0), direction (0, 1/5)
@@ -176,3 +178,35 @@ def test_random_function_is_seeded():
     b = REGISTRY["RandomFunction"]().cost(make_ctx([0, 0], [0, 0], [1, 0], seed=3), SEL0, cand(*[[0, 0]] * 5))
     np.testing.assert_array_equal(a, b)
     assert np.all(np.abs(a) <= 1) and np.unique(a).size == 5
+
+
+def test_ttca_dca_umans_polar_gradient_turns_towards_the_goal():
+    # alone, v = (1, 0), v_p = (0, 1.3): α = +π/2 (v_p counterclockwise of v), Δs = −0.3
+    ctx = make_ctx([0, 0], [1, 0], [0, 1.3])
+    f = REGISTRY["TtcaDca"](umans_bugs=True)
+    g_th = (math.pi / 2) / 8 * math.exp(-0.5 * (math.pi / 4) ** 2)
+    g_s = -0.3 / 8 * math.exp(-0.5 * 0.15 ** 2)
+    a, b = math.sin(g_th), 1 - math.cos(g_th) + g_s
+    np.testing.assert_allclose(f.gradient(ctx, SEL0), [[b, -a]], rtol=1e-12)
+    # exactly opposite (the head-on ridge): α = +π, a counterclockwise turn, as UMANS's signed angle
+    back = make_ctx([0, 0], [-1, 0], [1.3, 0])
+    assert f.gradient(back, SEL0)[0, 1] > 0  # −∇ points to −y: v = (−1, 0) turns counterclockwise
+    d = REGISTRY["TtcaDca"]().gradient(back, SEL0)
+    assert d[0, 1] > 0  # the default's ridge rule turns the same way
+
+
+def test_foe_umans_polar_gradient_one_neighbour():
+    # v = (1, 0); a neighbour 3 m ahead, 0.2 m to the left (frame: lateral = right-hand, forward)
+    ctx = make_ctx([[0, 0], [3, 0.2]], [[1, 0], [-1, 0]], [[1.3, 0], [-1.3, 0]])
+    p_lat, p_fwd, u_lat, u_fwd = -0.2, 3.0, 0.0, -2.0
+    xf, xg = u_lat / u_fwd, p_lat / p_fwd
+    sigma = (0.6 / p_fwd) / math.log(10)
+    ttc = -p_fwd / u_fwd  # 1.5 s: importance 10 − 3 = 7
+    e = 7.0 * math.exp(-abs(xg - xf) / sigma) * np.sign(xg - xf) / sigma
+    g_th = float(np.clip(e * (xf ** 2 - xg ** 2 - 1.0 / -u_fwd), -0.1, 0.1))
+    g_s = e * (-xf / -u_fwd)
+    a, b = math.sin(g_th), 1 - math.cos(g_th) + g_s
+    expect = [[-(a * 0 + b * 1), -(a * -1 + b * 0)]]  # −R(a, b), R = [(d_y, −d_x), d], d = (1, 0)
+    got = REGISTRY["FOEAvoidance"](umans_bugs=True).gradient(ctx, SEL0)
+    np.testing.assert_allclose(got, expect, rtol=1e-12)
+    assert ttc == 1.5 and g_th == 0.1  # clamped
