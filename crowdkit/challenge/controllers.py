@@ -280,11 +280,12 @@ class OptimalReciprocal(Controller):
         rad = np.r_[obs.radius_m, r_n] + self.radius_buffer_m
         indptr = np.r_[0, np.full(n + 1, n)].astype(np.int64)
         nbr = np.arange(1, n + 1, dtype=np.int64)
-        lines = np.empty((n, 4))
+        lines, keys = np.empty((n, 4)), np.empty(n)
         cnt = orca_lines(0, vel, rad, indptr, nbr, np.ascontiguousarray(rel, np.float64),
-                         self.neighbor_dist_m ** 2, self.time_horizon_s, obs.dt_s, lines, 0, False)
-        vx, vy = solve_orca(lines[:cnt], obs.max_speed_mps, float(vpref[0]), float(vpref[1]),
-                            np.empty((n, 4)))
+                         self.neighbor_dist_m ** 2, self.time_horizon_s, obs.dt_s, lines, keys,
+                         False)
+        vx, vy = solve_orca(lines[:cnt], keys[:cnt], obs.max_speed_mps, float(vpref[0]),
+                            float(vpref[1]), np.empty((n, 4)))
         return np.array([vx, vy])
 
 
