@@ -20,7 +20,7 @@ def _circle(n_seeds, visible):
 
 def test_crowdnav_circle_calibration():
     # Chen et al. 2019 (CRI, Table I), ORCA robot, invisible robot: success 0.43, collision 0.57,
-    # time 10.86 s. Over seeds 0..119 ours gives 0.40 (0.42 over 500); the band is ±2.4 standard
+    # time 10.86 s. Over seeds 0..119 ours gives 0.46 (0.42 over 500); the band is ±2.4 standard
     # errors of 120 episodes around 0.43, and the blind straight-to-goal robot (0.02) is far below
     tab = outcome_table(run_grid(_circle(120, False), [OptimalReciprocal(), StraightToGoal()]))
     orca, straight = tab.loc["orca"], tab.loc["straight"]
