@@ -4,7 +4,7 @@
 # minutes on 2 CPU cores except the toy study (10,000 iterations per variant); the documented full budget is
 #   impute.every_s=0.0625 impute.algorithm.n_hypotheses=20 prediction.pretrained=null prediction.epochs=100
 #   prediction.device=cuda toy.seeds=[0,1,2] challenge.flows=[facing,same,crossing,random]
-#   challenge.seeds=[0,1,2,3,4]
+#   challenge.n_seeds=100
 defaults:
   - /dataset@datasets.eth_univ: eth_univ
   - /dataset@datasets.eth_hotel: eth_hotel
