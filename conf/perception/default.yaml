@@ -1,15 +1,14 @@
-# What the robot perceives (D4.3 2.2.6.1): the `sensor` group's LiDAR scanning legs at 40 cm, a
-# geometric leg detector (a classical stand-in for DR-SPAAM), a constant-acceleration Kalman
-# tracker, scored by CLEAR-MOT (motmetrics). range_noise_m ... tracker are the fields of
-# crowdkit.perception.PerceptionParams (detector: DetectorParams, tracker: TrackerParams).
+# What the robot perceives (D4.3 2.2.6.1): the `sensor` group's LiDAR and body model (default:
+# legs at 40 cm; the same scan the occlusion and impute stages see), a geometric leg detector (a
+# classical stand-in for DR-SPAAM), a constant-acceleration Kalman tracker, scored by CLEAR-MOT
+# (motmetrics). range_noise_m ... tracker are the fields of crowdkit.perception.PerceptionParams
+# (detector: DetectorParams, tracker: TrackerParams).
 datasets: null            # restrict this stage to some of `datasets` (names); null: all
 robots: test              # all | test (last test_fraction of agents) | n: a seeded sample
 test_fraction: ${impute.test_fraction}   # the impute stage's robots
 max_robots: ${impute.max_robots}
 max_s_per_robot: null     # s; cut each robot's track after this long (null: whole track)
 frame_stride: 1           # scan every k-th frame (HERMES 16 Hz ~ a TiM571's 15 Hz scan rate)
-body: legs                # legs: two 6 cm leg circles per person (the scan at 40 cm) | circle
-legs: {leg_radius_m: 0.06, leg_spacing_m: 0.25, stride_m: 1.4, swing_m: 0.15}
 range_noise_m: 0.02       # Gaussian range noise sigma, m (TiM571 statistical error: 20 mm)
 dropout: 0.01             # probability that a return is lost (it reads as a miss)
 match_m: 0.5              # m; a detection or track matches a person within this distance

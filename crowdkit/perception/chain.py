@@ -23,25 +23,9 @@ from crowdkit.perception.evaluation import (clear_mot, distances, match_points, 
                                             mot_counts)
 from crowdkit.perception.track import TrackerParams, track_sequence
 from crowdkit.sensing.lidar import check_realism, degrade_scan
-from crowdkit.sensing.robot import LidarSensor, choose_robots, sense_crowd
+from crowdkit.sensing.robot import choose_robots, sense_crowd
 
 EVAL_GT = ("visible", "in_range")
-LEG_KEYS = ("leg_radius_m", "leg_spacing_m", "stride_m", "swing_m")
-
-
-def scan_kwargs(sensor: LidarSensor, *, body: str = "legs", legs: dict | None = None) -> dict:
-    """Keyword arguments of :func:`~crowdkit.sensing.robot.sense_crowd` for the perception scan:
-    the LiDAR of ``sensor`` on the body model ``body`` (default: two legs, the scan at 40 cm),
-    ``legs`` = keyword arguments of :func:`~crowdkit.sensing.lidar.leg_bodies` (m)."""
-    legs = dict(legs or {})
-    bad = sorted(set(legs) - set(LEG_KEYS))
-    if bad:
-        raise InputError(f"unknown leg parameters {bad}; known: {list(LEG_KEYS)}", argument="legs")
-    for k, v in legs.items():
-        if isinstance(v, bool) or not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
-            raise InputError(f"legs.{k} must be a length > 0 in m, got {v!r}", argument="legs")
-    LidarSensor(body=body)  # validates the body model
-    return {**sensor.sense_kwargs(), "body": body, "legs": legs}
 
 
 def perception_schedule(traj: pd.DataFrame, *, robots="test", test_fraction: float = 0.3,

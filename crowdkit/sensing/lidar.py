@@ -38,8 +38,10 @@ a body, so occlusion = 1 - h_i / a_i includes the dropped returns. Draws come fr
 
 Body models
 -----------
-- ``circle`` (D4.3, default): one circle of radius 0.25 m per pedestrian.
-- ``legs`` (option): two leg circles of radius 0.06 m, 0.25 m apart across the walking
+- ``circle``: one circle of radius 0.25 m per pedestrian (a body's silhouette; option
+  ``sensor.body=circle``, which reproduces the numbers of the earlier default).
+- ``legs`` (the default of :class:`~crowdkit.sensing.robot.LidarSensor`, D4.3's LiDAR at 40 cm
+  height, as DR-SPAAM sees a person): two leg circles of radius 0.06 m, 0.25 m apart across the walking
   direction, that swing sinusoidally along it in antiphase with amplitude ``swing_m`` and
   period ``stride_m`` of distance walked. The reference drives the legs with CMU motion
   capture (subject 07 trial 01) cut at 40 cm height; we replace the mocap by this sinusoid

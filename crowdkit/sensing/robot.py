@@ -59,12 +59,21 @@ class RobotReplacement:
 class LidarSensor:
     """The robot's 2D LiDAR and the pedestrians' bodies (D4.3 2.2.6, SICK TiM571-like).
 
-    ``body``: "circle" (radius ``body_radius_m``) or "legs"; a pedestrian is detected when at
-    least ``min_hits`` rays hit it. conf/sensor names these fields alike.
+    Default: D4.3's sensor, 720 rays over 360 deg (0.5 deg) with range [0.05, 8] m, at 40 cm
+    height, so a pedestrian is two legs (``body="legs"``: circles of ``leg_radius_m``,
+    ``leg_spacing_m`` apart, swinging ``swing_m`` per ``stride_m`` walked,
+    :func:`~crowdkit.sensing.lidar.leg_bodies`). ``body="circle"``: one disk of
+    ``body_radius_m`` (the earlier default). ``body_radius_m`` is also the body disk of the
+    imputation's prior occupancy under either model. A pedestrian is detected when at least
+    ``min_hits`` rays hit it. conf/sensor names these fields alike.
     """
 
-    body: str = "circle"
+    body: str = "legs"
     body_radius_m: float = lidar.BODY_RADIUS_M
+    leg_radius_m: float = lidar.LEG_RADIUS_M
+    leg_spacing_m: float = lidar.LEG_SPACING_M
+    stride_m: float = 1.4
+    swing_m: float = 0.15
     n_rays: int = 720
     fov_deg: float = 360.0
     range_min_m: float = 0.05
@@ -75,9 +84,14 @@ class LidarSensor:
         if self.body not in BODY_MODELS:
             raise InputError(f"body must be one of {BODY_MODELS}, got {self.body!r}",
                              argument="body")
-        if not (np.isfinite(self.body_radius_m) and self.body_radius_m > 0):
-            raise InputError(f"body_radius_m must be > 0, got {self.body_radius_m!r}",
-                             argument="body_radius_m")
+        for name in ("body_radius_m", "leg_radius_m", "leg_spacing_m", "stride_m"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and np.isfinite(v)
+                                           and v > 0):
+                raise InputError(f"{name} must be a length > 0 in m, got {v!r}", argument=name)
+        v = self.swing_m
+        if isinstance(v, bool) or not (isinstance(v, (int, float)) and np.isfinite(v) and v >= 0):
+            raise InputError(f"swing_m must be a length >= 0 in m, got {v!r}", argument="swing_m")
         if isinstance(self.min_hits, bool) or not isinstance(self.min_hits, (int, np.integer)) \
                 or self.min_hits < 1:
             raise InputError(f"min_hits must be an integer >= 1, got {self.min_hits!r}",
@@ -90,10 +104,16 @@ class LidarSensor:
                                                                               exc.argument)
             raise InputError(str(exc), argument=arg) from None
 
+    @property
+    def legs(self) -> dict:
+        """The keyword arguments of :func:`~crowdkit.sensing.lidar.leg_bodies` (m)."""
+        return {"leg_radius_m": self.leg_radius_m, "leg_spacing_m": self.leg_spacing_m,
+                "stride_m": self.stride_m, "swing_m": self.swing_m}
+
     def sense_kwargs(self) -> dict:
         """The keyword arguments of :func:`sense_crowd` / :func:`sense_crowd_each`."""
-        return {"body": self.body, "radius_m": self.body_radius_m, "n_rays": self.n_rays,
-                "fov_deg": self.fov_deg, "range_min": self.range_min_m,
+        return {"body": self.body, "radius_m": self.body_radius_m, "legs": self.legs,
+                "n_rays": self.n_rays, "fov_deg": self.fov_deg, "range_min": self.range_min_m,
                 "range_max": self.range_max_m, "min_hits": self.min_hits}
 
 

@@ -29,7 +29,7 @@ from crowdkit.imputation.protocol import (METHODS, ProtocolParams, calibrate, ev
                                           PERCEPTION, robot_frames, robot_schedule, settings,
                                           tracked_robot_frames)
 from crowdkit.imputation.sampling import ImputationParams
-from crowdkit.perception.chain import PerceptionParams, scan_kwargs
+from crowdkit.perception.chain import PerceptionParams
 from crowdkit.sensing.robot import LidarSensor
 from crowdkit.ties.communities import strong_pairs_by_frame
 from crowdkit.ties.histogram import HISTOGRAMS_NPZ, TieHistograms, training_frames
@@ -85,14 +85,12 @@ def _parse(p: dict):
 
 
 def _perception(p: dict) -> tuple[PerceptionParams, dict]:
-    """The perception chain's parameters and its scan, from the ``perception`` group."""
+    """The perception chain's parameters (the ``perception`` group) and its scan: the ``sensor``
+    group's, the one the ground-truth setting sees."""
     chain = p["perception_chain"]
     own = {f.name for f in dataclasses.fields(PerceptionParams)}
     params = params_of(PerceptionParams, chain, "perception", ignore=tuple(set(chain) - own))
-    with config_keys("perception"):
-        scan = scan_kwargs(params_of(LidarSensor, p["sensor"], "sensor"), body=chain["body"],
-                           legs=chain["legs"])
-    return params, scan
+    return params, params_of(LidarSensor, p["sensor"], "sensor").sense_kwargs()
 
 
 def run(ctx: StageContext) -> dict[str, float]:

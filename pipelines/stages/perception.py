@@ -2,11 +2,11 @@
 
 Per dataset, a robot replaces each selected pedestrian (the impute stage's test robots by
 default) and runs the chain of crowdkit.perception at every ``frame_stride``-th frame of its
-track: the ``sensor`` group's 0.5 deg / [0.05, 8] m LiDAR scanning legs at 40 cm height
-(``perception.body``), with range noise and dropped returns, the geometric leg detector, the
+track: the ``sensor`` group's LiDAR and body model (default D4.3's 0.5 deg / [0.05, 8] m
+LiDAR scanning legs at 40 cm height, the scan the occlusion and impute stages see), with range noise and dropped returns, the geometric leg detector, the
 constant-acceleration Kalman tracker. The ``perception`` group's names are the fields of
 crowdkit.perception.PerceptionParams (``detector``, ``tracker``: DetectorParams,
-TrackerParams) plus the stage's own (robots, body, legs, evaluation bins). Outputs:
+TrackerParams) plus the stage's own (robots, evaluation bins). Outputs:
 
 - ``tracks.parquet``: the tracker's output per robot and frame (robot_id, frame, t, track_id,
   x, y, vx, vy, matched), each track's own history; ``detections.parquet``, ``truth.parquet``
@@ -29,7 +29,7 @@ from omegaconf import DictConfig
 from crowdkit import io, schema as S
 from crowdkit.errors import ConfigError
 from crowdkit.perception.chain import (PerceptionParams, mot_by_density, perceive_robot,
-                                       perception_schedule, scan_kwargs)
+                                       perception_schedule)
 from crowdkit.perception.evaluation import summarize_detections
 from crowdkit.perception.plot import plot_detector_by_distance, plot_mot_by_density
 from crowdkit.sensing.robot import LidarSensor
@@ -44,8 +44,8 @@ TRUTH = "truth.parquet"
 FRAMES = "frames.parquet"
 DETECTOR = "detector.csv"
 MOT = "mot.csv"
-STAGE_KEYS = ("robots", "test_fraction", "max_robots", "max_s_per_robot", "frame_stride", "body",
-              "legs", "distance_bin_m", "density_edges_per_m2", "sensor", "seed", "dataset")
+STAGE_KEYS = ("robots", "test_fraction", "max_robots", "max_s_per_robot", "frame_stride",
+              "distance_bin_m", "density_edges_per_m2", "sensor", "seed", "dataset")
 
 
 def stage_name(dataset_name: str) -> str:
@@ -72,9 +72,7 @@ def build(cfg: DictConfig) -> list[Stage]:
 def parse(p: dict) -> tuple[PerceptionParams, dict]:
     """The chain's parameters and the scan's sense_crowd keyword arguments; errors name the key."""
     chain = params_of(PerceptionParams, p, "perception", ignore=STAGE_KEYS)
-    sensor = params_of(LidarSensor, p["sensor"], "sensor")
-    with config_keys("perception"):
-        scan = scan_kwargs(sensor, body=p["body"], legs=p["legs"])
+    scan = params_of(LidarSensor, p["sensor"], "sensor").sense_kwargs()
     if isinstance(p["distance_bin_m"], bool) or not (
             isinstance(p["distance_bin_m"], (int, float)) and p["distance_bin_m"] > 0):
         raise ConfigError(f"must be a width > 0 in m, got {p['distance_bin_m']!r}",

@@ -36,8 +36,8 @@ def test_perception_stage_runs_and_is_cached(compose):
     ("perception.tracker.death_after_s=-1", "perception.tracker.death_after_s"),
     ("perception.eval_gt=all", "perception.eval_gt"),
     ("+perception.detector.jump_cm=10", "perception.detector.jump_cm"),
-    ("perception.legs.swing_m=-0.1", "perception.legs"),
-    ("perception.body=blob", "perception.body"),
+    ("sensor.swing_m=-0.1", "sensor.swing_m"),
+    ("sensor.body=blob", "sensor.body"),
     ("perception.distance_bin_m=0", "perception.distance_bin_m"),
 ])
 def test_a_wrong_value_names_its_key(compose, override, key):

@@ -17,7 +17,7 @@ from crowdkit.imputation.protocol import (
     tracked_robot_frames)
 from crowdkit.imputation.sampling import ImputationParams
 from crowdkit.io import read_trajectories
-from crowdkit.perception.chain import PerceptionParams, perceive_robot, scan_kwargs
+from crowdkit.perception.chain import PerceptionParams, perceive_robot
 from crowdkit.sensing.robot import LidarSensor, sense_crowd
 from crowdkit.ties.histogram import learn_histograms, training_frames
 from crowdkit.ties.ties import TieParams
@@ -43,7 +43,8 @@ def test_settings_put_the_chosen_one_first():
 def test_tracked_robot_frames_know_only_the_tracks(hermes):
     protocol = ProtocolParams(max_robots=1, max_frames_per_robot=3)
     (rid, frames), = robot_schedule(hermes, protocol=protocol)
-    scan = scan_kwargs(LidarSensor())
+    scan = LidarSensor().sense_kwargs()                          # the default: legs at 40 cm
+    assert scan["body"] == "legs"
     chain = PerceptionParams(range_noise_m=0.02, dropout=0.01)
     own = np.sort(hermes.loc[hermes[S.AGENT_ID] == rid, S.FRAME].to_numpy())
     perceived = own[own <= frames[-1]]

@@ -109,10 +109,11 @@ def test_legs_body_model_runs_and_sees_thinner_bodies(hermes, robot_id):
     assert (legs["hits"] <= legs["alone_hits"]).all()
 
 
-def test_hermes_is_far_more_occluded_than_eth(hermes):
+@pytest.mark.parametrize("body", ["legs", "circle"])  # D4.3's finding holds for either body model
+def test_hermes_is_far_more_occluded_than_eth(hermes, body):
     eth = read_trajectories(ETH, format="eth_obsmat")
-    tab = pd.concat([sense_crowd_each(hermes).astype({"dataset": "string", "scene": "string"}),
-                     sense_crowd_each(eth).astype({"dataset": "string", "scene": "string"})])
+    tab = pd.concat([sense_crowd_each(t, body=body).astype({"dataset": "string", "scene": "string"})
+                     for t in (hermes, eth)])
     s = summarize_occlusion(tab, by=["scene"])
     ov = s[s["scope"] == "overall"].set_index("scene")
     h, e = ov.loc["bo-360-050-050"], ov.loc[str(eth[schema.SCENE].iloc[0])]

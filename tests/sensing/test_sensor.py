@@ -44,7 +44,8 @@ def test_choose_robots_names_the_bad_argument(eth, kwargs, argument):
 
 @pytest.mark.parametrize("field, value", [
     ("body", "box"), ("body_radius_m", 0.0), ("n_rays", 0), ("fov_deg", 400.0),
-    ("range_min_m", -1.0), ("range_max_m", 0.01), ("min_hits", 0),
+    ("range_min_m", -1.0), ("range_max_m", 0.01), ("min_hits", 0), ("leg_radius_m", 0.0),
+    ("leg_spacing_m", -0.1), ("stride_m", float("nan")), ("swing_m", -0.01),
 ])
 def test_lidar_sensor_names_the_bad_field(field, value):
     with pytest.raises(InputError) as err:
@@ -55,8 +56,13 @@ def test_lidar_sensor_names_the_bad_field(field, value):
 def test_lidar_sensor_drives_sense_crowd(eth):
     rid = int(eth["agent_id"].value_counts().idxmax())
     frames = np.sort(eth.loc[eth["agent_id"] == rid, "frame"].to_numpy())[:3]
-    sensor = LidarSensor(n_rays=90, range_max_m=4.0)
-    got = sense_crowd(eth, robot_id=rid, frames=frames, **sensor.sense_kwargs())
+    legs = LidarSensor(n_rays=90, range_max_m=4.0, swing_m=0.1)  # default body: legs
+    got = sense_crowd(eth, robot_id=rid, frames=frames, **legs.sense_kwargs())
+    want = sense_crowd(eth, robot_id=rid, frames=frames, n_rays=90, range_max=4.0, body="legs",
+                       legs={"swing_m": 0.1})
+    assert got.equals(want)
+    circle = LidarSensor(body="circle", n_rays=90, range_max_m=4.0)
+    got = sense_crowd(eth, robot_id=rid, frames=frames, **circle.sense_kwargs())
     want = sense_crowd(eth, robot_id=rid, frames=frames, n_rays=90, range_max=4.0)
     assert got.equals(want)
     assert not got.loc[got["distance_m"] > 4.0 + 0.25, "in_range"].any()
