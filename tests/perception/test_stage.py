@@ -73,3 +73,18 @@ def test_tracked_imputation_needs_the_perception_stage(compose):
                                    "impute.perception=ground_truth",
                                    "impute.compare_perception=false"]))
     assert not any(s.name.startswith("perception/") for s in stages)
+
+
+@pytest.mark.parametrize("body", ["legs", "circle"])
+def test_occlusion_perception_and_both_impute_settings_share_one_sensor(compose, body):
+    """The `sensor` group is the only LiDAR and body model: every stage that scans gets it."""
+    over = [] if body == "legs" else [f"sensor.body={body}"]           # legs is the default
+    stages = build_stages(compose(["+experiment=hermes_impute", "+debug=smoke",
+                                   "pipeline=[ingest,perception,ties,impute,occlusion]", *over]))
+    sensors = {s.name.split("/")[0]: s.params["sensor"] for s in stages
+               if s.name.split("/")[0] in ("perception", "impute", "occlusion")}
+    assert set(sensors) == {"perception", "impute", "occlusion"}
+    assert all(dict(v) == dict(sensors["impute"]) for v in sensors.values())
+    assert sensors["impute"]["body"] == body
+    perception = next(s for s in stages if s.name.startswith("perception/"))
+    assert "body" not in perception.params and "legs" not in perception.params
