@@ -368,7 +368,9 @@ def sense_crowd(traj: pd.DataFrame, *, robot_id: int, body: str = "circle",
     alone_hits (a_i), occlusion (1 - h_i / a_i; NaN out of range), detected (h_i >= min_hits);
     with ``return_scans`` also a dict frame -> :class:`~crowdkit.sensing.lidar.Scan` whose
     ``body_ids`` are the agent ids. ``body`` is "circle" (radius ``radius_m``) or "legs"
-    (``legs`` = keyword arguments of :func:`~crowdkit.sensing.lidar.leg_bodies`).
+    (``legs`` = keyword arguments of :func:`~crowdkit.sensing.lidar.leg_bodies`). The keyword
+    defaults are the bare circle model; the project's sensor (D4.3's, legs) is
+    ``**LidarSensor().sense_kwargs()``.
     """
     out = sense_crowd_each(
         traj, robot_ids=[robot_id], body=body, radius_m=radius_m, legs=legs, n_rays=n_rays,
