@@ -35,8 +35,12 @@ disk (a_max Δt ≥ 2 v_max), polar samples of the disk ‖v‖ ≤ v_max itself
 - :class:`OptimalReciprocal` (ORCA, van den Berg et al. 2011): the linear program of
   ``crowdkit.sim``'s ORCA over the robot's neighbours (CrowdNav's settings: neighbour distance
   10 m, at most 10 neighbours, time horizon 5 s, every radius + 0.01 m); walls and pillars, which
-  CrowdNav and UMANS ignore, enter as standing neighbours of radius 0 at each edge's nearest point
-  within ``wall_range_m`` (2 m; 0 ignores them).
+  CrowdNav and UMANS ignore, enter as RVO2 treats obstacles: static points (along each edge every
+  ``obstacle_spacing_m`` and its nearest point, within ``wall_range_m``, 2 m; 0 ignores them;
+  the nearest point alone misses a wall approached at a slant) with their own horizon
+  (``obstacle_horizon_s``, RVO2's timeHorizonObst, 2 s), avoided by the robot alone (the line
+  through v_c + u, not v_c + u/2) and hard in the LP's fallback (only people's lines may be
+  violated).
 - :class:`SocialForce` (Helbing & Molnár 1995, radius-aware exponential form of Helbing, Farkas
   & Vicsek 2000): dv/dt = (v_pref − v)/τ + Σ_j A exp(−g_ij/B) n̂_ij w(φ) + Σ_walls A_w
   exp(−g/B_w) n̂, with g the gap between the bodies and w(φ) = λ + (1 − λ)(1 + cos φ)/2 the
@@ -56,7 +60,7 @@ import numpy as np
 from crowdkit.challenge._kernels import dwa_hit_times, rvo_times
 from crowdkit.challenge.geometry import nearest_on_segments
 from crowdkit.errors import InputError
-from crowdkit.sim.costs.orca import _orca_lines as orca_lines, solve_orca
+from crowdkit.sim.costs.orca import _orca_lines as orca_lines, solve_orca_hard
 
 
 @dataclass(frozen=True, eq=False)
@@ -154,7 +158,7 @@ def _nearby(obs: Observation, range_m: float):
 
 
 def _segs(obs: Observation) -> np.ndarray:
-    return np.ascontiguousarray(obs.segments, dtype=np.float64).reshape(-1, 4)
+    return _segs_array(obs.segments)
 
 
 @dataclass(frozen=True, eq=False)
@@ -246,6 +250,22 @@ class ReciprocalVelocityObstacle(Controller):
         return cand[int(np.argmin(pen))]
 
 
+def _edge_points(segs: np.ndarray, spacing_m: float, p: np.ndarray) -> np.ndarray:
+    """Points along each edge [x0, y0, x1, y1] at most ``spacing_m`` apart (ends included),
+    and each edge's point nearest to p."""
+    segs = _segs_array(segs)
+    n = np.maximum(np.ceil(np.hypot(segs[:, 2] - segs[:, 0], segs[:, 3] - segs[:, 1])
+                           / spacing_m).astype(int), 1)
+    t = np.concatenate([np.linspace(0.0, 1.0, k + 1) for k in n])
+    s = np.repeat(segs, n + 1, axis=0)
+    pts = s[:, :2] + t[:, None] * (s[:, 2:] - s[:, :2])
+    return np.vstack([pts, nearest_on_segments(p, segs)])
+
+
+def _segs_array(segs) -> np.ndarray:
+    return np.ascontiguousarray(segs, dtype=np.float64).reshape(-1, 4)
+
+
 @dataclass(frozen=True, eq=False)
 class OptimalReciprocal(Controller):
     """ORCA's linear program (crowdkit.sim's) for the robot, CrowdNav's settings (module doc)."""
@@ -255,7 +275,22 @@ class OptimalReciprocal(Controller):
     max_neighbors: int = 10
     time_horizon_s: float = 5.0
     radius_buffer_m: float = 0.01  # added to every radius (CrowdNav: 0.01 + safety_space 0)
-    wall_range_m: float = 2.0  # edges nearer than this are neighbours (0: ignored, as CrowdNav)
+    wall_range_m: float = 2.0  # edges nearer than this are obstacles (0: ignored, as CrowdNav)
+    obstacle_horizon_s: float = 2.0  # RVO2's timeHorizonObst for walls and pillars
+    obstacle_spacing_m: float = 0.2  # edge points this far apart: a 0.36 m disk sinks ≤ 1.4 cm
+
+    def _lines(self, obs: Observation, rel, v_n, r_n, horizon_s: float):
+        """The ORCA half-planes (rows point, direction) of the robot against neighbours at
+        ``rel`` (relative positions, nearest first), their squared distances as keys."""
+        n = len(rel)
+        vel = np.vstack([obs.velocity, v_n]).astype(np.float64)
+        rad = np.r_[obs.radius_m, r_n] + self.radius_buffer_m
+        indptr = np.r_[0, np.full(n + 1, n)].astype(np.int64)
+        lines, keys = np.empty((n, 4)), np.empty(n)
+        cnt = orca_lines(0, vel, rad, indptr, np.arange(1, n + 1, dtype=np.int64),
+                         np.ascontiguousarray(rel, np.float64), np.inf, horizon_s, obs.dt_s,
+                         lines, keys, False)
+        return lines[:cnt], keys[:cnt]
 
     def act(self, obs: Observation) -> np.ndarray:
         vpref = preferred_velocity(obs)
@@ -263,29 +298,27 @@ class OptimalReciprocal(Controller):
         d = np.hypot(rel[:, 0], rel[:, 1]) if len(rel) else np.zeros(0)
         keep = np.flatnonzero(d < self.neighbor_dist_m)
         keep = keep[np.argsort(d[keep], kind="stable")[: self.max_neighbors]]
-        rel, v_n, r_n = rel[keep], obs.people_v[keep], obs.people_radius_m[keep]
+        lines, keys = self._lines(obs, rel[keep], obs.people_v[keep], obs.people_radius_m[keep],
+                                  self.time_horizon_s)
+        n_hard = 0
         if self.wall_range_m > 0 and len(obs.segments):
-            # each edge's nearest point within range: a standing neighbour of radius 0
-            q = nearest_on_segments(obs.position, obs.segments) - obs.position
-            near = np.hypot(q[:, 0], q[:, 1]) < self.wall_range_m
-            rel = np.vstack([rel, q[near]])
-            v_n = np.vstack([v_n, np.zeros((near.sum(), 2))])
-            r_n = np.r_[r_n, np.zeros(near.sum())]
-        n = len(rel)
-        if n == 0:
+            # static points on the edges within range, avoided by the robot alone
+            q = _edge_points(obs.segments, self.obstacle_spacing_m, obs.position) - obs.position
+            dq = np.hypot(q[:, 0], q[:, 1])
+            near = np.flatnonzero(dq < self.wall_range_m)
+            near = near[np.argsort(dq[near], kind="stable")]
+            o_lines, o_keys = self._lines(obs, q[near], np.zeros((len(near), 2)),
+                                          np.full(len(near), -self.radius_buffer_m),
+                                          self.obstacle_horizon_s)
+            # full responsibility: the line's point is v_c + u, not v_c + u/2
+            o_lines[:, :2] = 2 * o_lines[:, :2] - obs.velocity
+            n_hard = len(o_lines)
+            lines, keys = np.vstack([o_lines, lines]), np.r_[o_keys, keys]
+        if len(lines) == 0:
             return vpref
-        order = np.argsort(np.hypot(rel[:, 0], rel[:, 1]), kind="stable")
-        rel, v_n, r_n = rel[order], v_n[order], r_n[order]
-        vel = np.vstack([obs.velocity, v_n]).astype(np.float64)
-        rad = np.r_[obs.radius_m, r_n] + self.radius_buffer_m
-        indptr = np.r_[0, np.full(n + 1, n)].astype(np.int64)
-        nbr = np.arange(1, n + 1, dtype=np.int64)
-        lines, keys = np.empty((n, 4)), np.empty(n)
-        cnt = orca_lines(0, vel, rad, indptr, nbr, np.ascontiguousarray(rel, np.float64),
-                         self.neighbor_dist_m ** 2, self.time_horizon_s, obs.dt_s, lines, keys,
-                         False)
-        vx, vy = solve_orca(lines[:cnt], keys[:cnt], obs.max_speed_mps, float(vpref[0]),
-                            float(vpref[1]), np.empty((n, 4)))
+        vx, vy = solve_orca_hard(np.ascontiguousarray(lines), np.ascontiguousarray(keys), n_hard,
+                                 obs.max_speed_mps, float(vpref[0]), float(vpref[1]),
+                                 np.empty((len(lines), 4)))
         return np.array([vx, vy])
 
 

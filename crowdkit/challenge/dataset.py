@@ -43,7 +43,7 @@ import pandas as pd
 from crowdkit import schema as S
 from crowdkit.challenge.controllers import Controller, Observation, limit_velocity
 from crowdkit.challenge.geometry import seg_dist, segment_touch
-from crowdkit.challenge.metrics import WALL_TOUCH_M, episode_metrics, step_clearance
+from crowdkit.challenge.metrics import WALL_TOUCH_M, _wrap as _wrap_rel, episode_metrics, step_clearance
 from crowdkit.challenge.scenarios import (ChallengeGrid, ChallengeScenario, EpisodeSpec,
                                           build_scenario)
 from crowdkit.errors import InputError
@@ -220,6 +220,16 @@ def _lidar(traj: pd.DataFrame, segs: np.ndarray, every: int, torus,
             "hit_kind": np.stack(kinds)}
 
 
+def _hold_entrants(simu: Simulation, p: np.ndarray, radius_m: float, ri: int) -> None:
+    """A newcomer whose entry spot the robot's body covers (with 0.2 m to spare) waits one step
+    (as it waits for the newcomers before it): people do not appear on top of the robot."""
+    due = np.flatnonzero(~simu.started & (simu.start <= simu.time + 1e-9) & ~simu.removed)
+    due = due[due != ri]
+    if len(due):
+        near = np.hypot(*(simu.pos[due] - p).T) < simu.rad[due] + radius_m + 0.2
+        simu.start[due[near]] = simu.time + simu.dt
+
+
 def _active(simu: Simulation) -> np.ndarray:
     """Agents the next step will move (the simulator's own rule: started and not removed)."""
     return np.flatnonzero((simu.started | (simu.start <= simu.time + 1e-9)) & ~simu.removed)
@@ -294,14 +304,17 @@ def run_scenario(sc: ChallengeScenario, controller: Controller, *, seed: int = 0
         if ri >= 0:
             act = act[act != ri]
             simu.goal[ri] = robot.waypoint  # the crowd sees where the robot is heading
+        _hold_entrants(simu, robot.pos, rb.radius_m, ri)
         q0 = simu.pos[act].copy()
+        was_on = simu.started[act].copy()  # an entrant's first step is no recorded motion
         p0 = robot.pos.copy()
         if ri < 0:
             robot.command(q0, simu.vel[act], simu.rad[act] - buf)
         simu.step()
         if end_on_collision:
-            keep = ~simu.removed[act]
-            dq = simu.vel[act[keep]] * dt
+            keep = ~simu.removed[act] & was_on  # the steps the metrics sweep, no more
+            # the displacement the trajectories record (contact forces move a person off v Δt)
+            dq = _wrap_rel(simu.pos[act[keep]] - q0[keep], torus)
             c = step_clearance(p0, robot.pos - p0, q0[keep], dq,
                                simu.rad[act[keep]] - buf + rb.radius_m, torus=torus)
             wall = len(segs) and (seg_dist(robot.pos, segs).min() - rb.radius_m <= WALL_TOUCH_M)

@@ -371,9 +371,12 @@ def _corridor_geometry():
              np.array([[w, h], [-w, h]]), np.array([[-w, h], [-w, -h]]),
              np.array([[-w, -lane_h / 2], [w - gap, -lane_h / 2]]),
              np.array([[-w + gap, lane_h / 2], [w, lane_h / 2]])]
-    pillars = [_square(-1.0, ys[0] + 0.5, 0.25), _square(1.5, ys[1] - 0.5, 0.25),
-               _square(-0.5, ys[2] + 0.5, 0.25)]
-    standing = [(2.5, ys[0] - 0.6), (-2.5, ys[1] + 0.6)]
+    # the robot's waypoint path runs on the lane centres and clears the pillars (near edge 0.5 m
+    # off the centre) and the standing people (0.8 m off) by 0.15 m and 0.2 m: a robot that
+    # keeps to its path touches no pillar (0.5 m put the pillars 0.1 m into its path before)
+    pillars = [_square(-1.0, ys[0] + 0.75, 0.25), _square(1.5, ys[1] - 0.75, 0.25),
+               _square(-0.5, ys[2] + 0.75, 0.25)]
+    standing = [(2.5, ys[0] - 0.8), (-2.5, ys[1] + 0.8)]
     # people walk between points 0.8 m from the walls they head to (closer, the walls' repulsion
     # keeps them from ever reaching their goal and leaving) and 0.35 m from the side walls
     lanes = [(y, s) for y, s in zip(ys, (1.0, -1.0, 1.0))]

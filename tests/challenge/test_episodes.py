@@ -8,8 +8,10 @@ import pytest
 
 from crowdkit import schema as S
 from crowdkit.challenge import (ChallengeGrid, ChallengeScenario, DynamicWindow, EpisodeSpec,
+                                OptimalReciprocal, SocialForce,
                                 ReciprocalVelocityObstacle, RobotSpec, StraightToGoal,
-                                build_scenario, limit_velocity, run_episode, run_grid,
+                                build_scenario, limit_velocity, make_controller, run_episode,
+                                run_grid,
                                 run_scenario)
 from crowdkit.challenge.scenarios import crowd_policy
 from crowdkit.errors import InputError
@@ -174,3 +176,27 @@ def test_run_grid_refuses_bad_arguments():
     with pytest.raises(InputError, match="unknown controller"):
         from crowdkit.challenge import make_controller
         make_controller("teleport")
+
+
+
+def test_orca_keeps_off_a_wall_it_approaches_at_a_slant():
+    # the goal lies past the end of a wall the straight line meets at 20°: the edge's nearest
+    # point alone (the old obstacle model) never enters the velocity obstacle until contact
+    wall = np.array([[-5.0, 0.6], [0.5, 0.6]])
+    crowd = Scenario(name="t", dt_s=0.1, end_time_s=30.0, world=World(),
+                     policies={0: crowd_policy("SocialForces")}, agents=(), obstacles=(wall,))
+    sc = ChallengeScenario(id="t", crowd=crowd, robot=RobotSpec(), start=(-4.0, 0.0),
+                           waypoints=((3.0, 2.5),), crowd_reacts=True, time_limit_s=30.0)
+    assert run_scenario(sc, StraightToGoal()).metrics["obstacle_collisions"] >= 1
+    for c in (OptimalReciprocal(), SocialForce()):
+        m = run_scenario(sc, c).metrics
+        assert m["success"] == 1.0 and m["obstacle_collisions"] == 0, (c.name, m["outcome"])
+
+
+def test_s_corridor_path_clears_pillars_and_standing_people():
+    # an empty corridor (only the two standing people): every controller, the blind one too,
+    # follows the waypoints to the goal within the time limit
+    spec = EpisodeSpec(layout="s_corridor", density_ppm2=0.0, policy="SocialForces")
+    for name in ("straight", "orca"):
+        m = run_episode(spec, make_controller(name)).metrics
+        assert m["outcome"] == "success" and m["time_to_goal_s"] < m["time_limit_s"] / 2, name

@@ -267,6 +267,18 @@ def solve_orca(lines, keys, vmax, ox, oy, proj):
     return rx, ry
 
 
+@njit(cache=True)
+def solve_orca_hard(lines, keys, n_hard, vmax, ox, oy, proj):
+    """``solve_orca`` with the first ``n_hard`` lines hard (RVO2's obstacle lines): in the 3D
+    fallback only the other lines may be violated; they alone are sorted by ``keys``."""
+    fail, rx, ry = _lp2(lines, vmax, ox, oy, False)
+    if fail < lines.shape[0]:
+        _sort_by_distance(lines[n_hard:], keys[n_hard:])
+        fail, rx, ry = _lp2(lines, vmax, ox, oy, False)
+        rx, ry = _lp3(lines, n_hard, fail, vmax, rx, ry, proj)
+    return rx, ry
+
+
 @kernel
 def _global(sel, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, umans, eps, uniform):
     """v* of agents ``sel``, plus ε·√u₁(cos 2πu₀, sin 2πu₀) from ``uniform`` (ns, 2) for each
