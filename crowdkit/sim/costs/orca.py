@@ -259,12 +259,7 @@ def solve_orca(lines, keys, vmax, ox, oy, proj):
     where the order matters: the 2D LP is rerun in that order and the 3D LP starts where it
     failed. ``lines`` and ``keys`` may be reordered.
     """
-    fail, rx, ry = _lp2(lines, vmax, ox, oy, False)
-    if fail < lines.shape[0]:
-        _sort_by_distance(lines, keys)
-        fail, rx, ry = _lp2(lines, vmax, ox, oy, False)
-        rx, ry = _lp3(lines, 0, fail, vmax, rx, ry, proj)
-    return rx, ry
+    return solve_orca_hard(lines, keys, 0, vmax, ox, oy, proj)
 
 
 @njit(cache=True)
