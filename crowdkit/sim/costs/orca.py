@@ -259,11 +259,18 @@ def solve_orca(lines, keys, vmax, ox, oy, proj):
     where the order matters: the 2D LP is rerun in that order and the 3D LP starts where it
     failed. ``lines`` and ``keys`` may be reordered.
     """
+    return solve_orca_hard(lines, keys, 0, vmax, ox, oy, proj)
+
+
+@njit(cache=True)
+def solve_orca_hard(lines, keys, n_hard, vmax, ox, oy, proj):
+    """``solve_orca`` with the first ``n_hard`` lines hard (RVO2's obstacle lines): in the 3D
+    fallback only the other lines may be violated; they alone are sorted by ``keys``."""
     fail, rx, ry = _lp2(lines, vmax, ox, oy, False)
     if fail < lines.shape[0]:
-        _sort_by_distance(lines, keys)
+        _sort_by_distance(lines[n_hard:], keys[n_hard:])
         fail, rx, ry = _lp2(lines, vmax, ox, oy, False)
-        rx, ry = _lp3(lines, 0, fail, vmax, rx, ry, proj)
+        rx, ry = _lp3(lines, n_hard, fail, vmax, rx, ry, proj)
     return rx, ry
 
 
