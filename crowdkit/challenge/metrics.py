@@ -137,10 +137,6 @@ def _onsets_with_cooldown(steps: np.ndarray, cooldown: int) -> np.ndarray:
     return np.asarray(out, dtype=np.int64)
 
 
-def _speed(df: pd.DataFrame) -> np.ndarray:
-    return np.hypot(df[S.VX].to_numpy(), df[S.VY].to_numpy())
-
-
 def episode_metrics(traj: pd.DataFrame, *, goal, reference_length_m: float, robot_radius_m: float,
                     max_speed_mps: float, goal_tolerance_m: float,
                     person_radius_m: float | Mapping[int, float] = 0.24, segments=None,
