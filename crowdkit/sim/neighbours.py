@@ -5,7 +5,8 @@ O(n · density · r²) work instead of all pairs. In a toric world the grid cove
 [−w/2, w/2) × [−h/2, h/2) and wraps; relative positions use the minimal image
 (x_j − x_i − w·round((x_j − x_i)/w)), which equals UMANS's displaced queries while the range is
 below half the world size. The result is CSR (indptr, nbr, rel), ordered by cell then index,
-hence deterministic. When the agents' bounding box is huge, cells grow so their number stays
+hence deterministic; with ``by_distance`` each agent's list is ordered by distance (ties by index)
+instead, as UMANS's k-d tree returns it (a sorted radius search), see ``simulation``. When the agents' bounding box is huge, cells grow so their number stays
 ≤ 4n + 16.
 """
 
@@ -182,9 +183,40 @@ def _compact(upper, counts, nbr, rel):
     return indptr
 
 
+@njit(cache=True)
+def _sort_by_distance(indptr, nbr, rel):
+    """Order each agent's slice of (nbr, rel) by ‖rel‖², ties by neighbour index (in place;
+    insertion sort: the slices are short)."""
+    m = nbr.shape[0]
+    key = np.empty(m)
+    for k in range(m):
+        key[k] = rel[k, 0] * rel[k, 0] + rel[k, 1] * rel[k, 1]
+    for i in range(indptr.shape[0] - 1):
+        lo = indptr[i]
+        for k in range(lo + 1, indptr[i + 1]):
+            d = key[k]
+            j = nbr[k]
+            q = k - 1
+            if key[q] < d or (key[q] == d and nbr[q] < j):
+                continue
+            rx = rel[k, 0]
+            ry = rel[k, 1]
+            while q >= lo and (key[q] > d or (key[q] == d and nbr[q] > j)):
+                key[q + 1] = key[q]
+                nbr[q + 1] = nbr[q]
+                rel[q + 1, 0] = rel[q, 0]
+                rel[q + 1, 1] = rel[q, 1]
+                q -= 1
+            key[q + 1] = d
+            nbr[q + 1] = j
+            rel[q + 1, 0] = rx
+            rel[q + 1, 1] = ry
+
+
 def neighbour_csr(pos: np.ndarray, radius_m: float, *, toric: bool = False,
-                  width_m: float = 0.0, height_m: float = 0.0):
-    """CSR neighbours within ``radius_m``: (indptr (n+1,), nbr (m,), rel (m, 2) = x_j − x_i)."""
+                  width_m: float = 0.0, height_m: float = 0.0, by_distance: bool = False):
+    """CSR neighbours within ``radius_m``: (indptr (n+1,), nbr (m,), rel (m, 2) = x_j − x_i);
+    each agent's neighbours in cell order, or nearest first with ``by_distance``."""
     pos = np.ascontiguousarray(pos, dtype=np.float64)
     n = pos.shape[0]
     if n < 2 or radius_m <= 0:
@@ -201,4 +233,7 @@ def neighbour_csr(pos: np.ndarray, radius_m: float, *, toric: bool = False,
             ncx, ncy, True, upper, nbr_u, rel_u, counts)
     indptr = _compact(upper, counts, nbr_u, rel_u)
     m = indptr[-1]
-    return indptr, nbr_u[:m], rel_u[:m]
+    nbr, rel = nbr_u[:m], rel_u[:m]
+    if by_distance:
+        _sort_by_distance(indptr, nbr, rel)
+    return indptr, nbr, rel

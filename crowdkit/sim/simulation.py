@@ -249,6 +249,9 @@ class Simulation:
         self.max_acc = np.array([a.max_acceleration for a in agents], dtype=np.float64)
         self.start = np.array([a.start_time_s for a in agents], dtype=np.float64)
         self.remove_at_goal = np.array([a.remove_at_goal for a in agents], dtype=bool)
+        if scenario.umans_bugs:  # UMANS reads every agent number into a float
+            for name in ("pos", "goal", "rad", "pref_speed", "max_speed", "max_acc"):
+                setattr(self, name, getattr(self, name).astype(np.float32).astype(np.float64))
         self.pidx = np.array([pindex[a.policy_id] for a in agents], dtype=np.int64)
         self.scale = np.array([p.contact_force_scale for p in self.policies])[self.pidx] \
             if n else np.zeros(0)
@@ -277,7 +280,8 @@ class Simulation:
     def _neighbours(self, p: np.ndarray):
         w = self.world
         return neighbour_csr(p, self.search_radius, toric=w.is_toric,
-                             width_m=w.width_m or 0.0, height_m=w.height_m or 0.0)
+                             width_m=w.width_m or 0.0, height_m=w.height_m or 0.0,
+                             by_distance=self.scenario.umans_bugs)
 
     def _count_overlaps(self, rad, indptr, nbr, rel):
         if nbr.size:

@@ -16,18 +16,37 @@ from crowdkit.sim.output import write_umans_csv
 SCEN = Path(__file__).resolve().parents[2] / "crowdkit" / "sim" / "scenarios"
 
 
-def test_head_on_social_forces_standstill_like_umans():
-    res = load_scenario(SCEN / "1to1-180Degrees-SocialForces.xml").run()
+@pytest.mark.parametrize("umans_bugs", [False, True])
+def test_head_on_social_forces_standstill_like_umans(umans_bugs):
+    # UMANS's run of 1to1-180Degrees-SocialForces: both agents stop at x ≈ ±0.27 m and never pass.
+    # At the standstill the goal pull (v_pref/τ)Δt = 0.26 m/s equals the contact push
+    # (5000/80)·overlap·Δt, so overlap = 0.0416 m and |x| = 0.3 − 0.0208 = 0.2792 m.
+    res = load_scenario(SCEN / "1to1-180Degrees-SocialForces.xml", umans_bugs=umans_bugs).run()
     df = res.trajectories
-    a0 = df[df[S.AGENT_ID] == 0]
+    a0, a1 = (df[df[S.AGENT_ID] == k] for k in (0, 1))
     # UMANS's measured first rows: 0.1,-4.974,0 and 0.2,-4.9272,0
     np.testing.assert_allclose(a0[[S.T, S.X, S.Y]].to_numpy()[:2], [[0.1, -4.974, 0], [0.2, -4.9272, 0]],
-                               atol=1e-9)
+                               atol=1e-6 if umans_bugs else 1e-9)
+    assert np.all(a0[S.X].to_numpy() < a1[S.X].to_numpy())  # they never pass each other
     last = df.groupby(S.AGENT_ID).tail(1)
-    assert np.all((np.abs(last[S.X]) > 0.25) & (np.abs(last[S.X]) < 0.30))
+    np.testing.assert_allclose(np.abs(last[S.X]), 0.3 - 0.5 * 1.3 / 0.5 * 0.1 / (5000 / 80 * 0.1),
+                               atol=1e-6)
     np.testing.assert_allclose(last[S.Y], 0.0)
     assert np.all(np.abs(last[S.VX]) < 1e-6)
     assert res.metrics["reached_goal"] == 0
+
+
+@pytest.mark.parametrize("name", ["UmansCircle25-SocialForces", "UmansCircle25-PowerLaw",
+                                  "UmansCircle25-FOEAvoidance", "UmansCircle50-SocialForces"])
+def test_umans_bugs_force_models_stall_in_umans_symmetric_circles(name):
+    # UMANS's own, exactly symmetric circle layouts: UMANS's runs of PowerLaw, SocialForces and
+    # FOEAvoidance stall (0-1 agents at the goal after 100 s, most still moving): its neighbour
+    # sums run in distance order (k-d tree), which keeps the rounding as symmetric as the layout
+    sim = load_scenario(SCEN / f"{name}.xml", umans_bugs=True)
+    m = sim.run().metrics
+    speed = np.linalg.norm(sim.vel, axis=1)
+    assert m["reached_goal"] <= 1
+    assert np.count_nonzero(speed > 0.05) > len(speed) / 2
 
 
 def test_csv_rows_equal_end_time_over_dt(tmp_path):
@@ -141,6 +160,20 @@ def test_remove_at_goal_stops_rows():
     df = load_scenario(SCEN / "OneWayFlow40-ORCA.xml").run().trajectories
     n_rows = df.groupby(S.AGENT_ID).size()
     assert n_rows.max() < 400 and n_rows.nunique() > 1
+
+
+@pytest.mark.parametrize("toric", [False, True])
+def test_distance_ordered_neighbours(toric):
+    p = np.random.default_rng(1).uniform(-5, 5, size=(300, 2))
+    grid = neighbour_csr(p, 1.3, toric=toric, width_m=10.0, height_m=10.0)
+    near = neighbour_csr(p, 1.3, toric=toric, width_m=10.0, height_m=10.0, by_distance=True)
+    np.testing.assert_array_equal(grid[0], near[0])
+    for i in range(300):
+        a, b = slice(grid[0][i], grid[0][i + 1]), slice(near[0][i], near[0][i + 1])
+        d = np.linalg.norm(near[2][b], axis=1)
+        assert np.all(np.diff(d) >= 0) and sorted(grid[1][a]) == sorted(near[1][b])
+        lookup = dict(zip(grid[1][a], map(tuple, grid[2][a])))
+        assert all(lookup[j] == tuple(r) for j, r in zip(near[1][b], near[2][b]))
 
 
 @pytest.mark.parametrize("toric", [False, True])

@@ -86,6 +86,23 @@ def _circle(n, radius):
     return rows
 
 
+def _umans_circle(n, radius, step_deg, number):
+    """UMANS's own circle layout (its examples/agents/Circle<n>.xml): agent k at angle k·step,
+    goal at the antipode, coordinates written as UMANS's files write them (``number``). Circle25
+    and Circle50 (step 360°/n) are exactly symmetric; Circle10's step of 36.05° is not."""
+    def num(v):
+        return "0" if abs(v) < 1e-9 else number(v)
+
+    rows = []
+    for k in range(n):
+        a = math.radians(k * step_deg)
+        x, y = num(radius * math.cos(a)), num(radius * math.sin(a))
+        gx, gy = (num(-float(c)) for c in (x, y))  # the antipode as written
+        rows.append(f'\t<Agent {AGENT}>\n\t\t<pos x="{x}" y="{y}" />\n'
+                    f'\t\t<goal x="{gx}" y="{gy}" />\n\t\t<Policy id="0" />\n\t</Agent>\n')
+    return rows
+
+
 def _crossing(n_side=5, spacing=1.0, dist=10.0):
     rows = []
     off = (n_side - 1) * spacing / 2
@@ -133,6 +150,9 @@ def main() -> None:
         _agents_file(f"1to1-{deg}Degrees", _one_to_one(deg))
     for n, r in ((10, 5.0), (25, 8.0), (50, 12.0)):
         _agents_file(f"Circle{n}", _circle(n, r))
+    _agents_file("UmansCircle10", _umans_circle(10, 5.0, 36.05, lambda v: f"{v:.4f}".rstrip("0").rstrip(".")))
+    for n in (25, 50):
+        _agents_file(f"UmansCircle{n}", _umans_circle(n, 7.5, 360 / n, lambda v: f"{v:.6g}"))
     _agents_file("25to25-90Degrees", _crossing())
     _agents_file("OneWayFlow40", _one_way())
     _agents_file("Corridor18", _corridor())
@@ -156,6 +176,9 @@ def main() -> None:
         (HERE / f"Circle{n}-ORCA-ShortRange.xml").write_text(_simulation(f"Circle{n}", "ORCA-ShortRange", 100))
     for pol in ("FOEAvoidance", "Paris", "VanToll"):
         (HERE / f"Circle25-{pol}.xml").write_text(_simulation("Circle25", pol, 100))
+    for n in (10, 25, 50):  # UMANS's circle layouts, with the policies UMANS runs on them
+        for pol in ("ORCA", "PowerLaw", "SocialForces") + (("FOEAvoidance",) if n > 10 else ()):
+            (HERE / f"UmansCircle{n}-{pol}.xml").write_text(_simulation(f"UmansCircle{n}", pol, 100))
     corridor_world = ('<World type="Infinite">\n\t\t<Obstacles file="obstacles/Corridor.xml" />\n\t</World>')
     for pol in EIGHT:
         (HERE / f"Corridor-{pol}.xml").write_text(_simulation("Corridor18", pol, 40, corridor_world))
