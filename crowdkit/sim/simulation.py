@@ -17,12 +17,17 @@ RandomFunction) comes from one ``numpy`` generator seeded by ``seed`` (UMANS see
 per agent id), so the same seed gives the same trajectories; obstacles are not wrapped in toric
 worlds; in a toric world the goal direction is the plain difference g − x.
 
-UMANS arithmetic (``Scenario.umans_bugs``, CLI ``--umans-bugs``): UMANS keeps positions and
-velocities in single precision; the engine then rounds them to float32 after every step (the
-arithmetic within a step stays double). This is what lets UMANS's ORCA leave the Circle10 ring
-(with ORCA's UMANS overlap arithmetic: every agent home, the last at 90.0 s, UMANS ≈ 88–89 s);
-bit-for-bit equality with UMANS is out of reach (its whole step is single precision, its
-neighbour sums run in k-d tree order).
+UMANS arithmetic (``Scenario.umans_bugs``, CLI ``--umans-bugs``): UMANS reads every agent number
+into a float and keeps positions and velocities in single precision; the engine rounds the
+agents' initial positions, goals, radii, speeds and accelerations, and positions and velocities
+after every step, to float32 (the arithmetic within a step stays double). UMANS's k-d tree returns
+each agent's neighbours nearest first (a sorted radius search), so its sums over neighbours run in
+distance order; the engine orders its neighbour lists the same way (ties by index). Together they
+keep UMANS's symmetric jams as symmetric as UMANS keeps them: ORCA leaves the ring of UMANS's
+circles late (UmansCircle10/25/50: every agent home, the last at 84.8, 90.3, 82.8 s; UMANS
+≈ 88–89 s) and SocialForces, PowerLaw and FOEAvoidance stall in UmansCircle25/50 (0–1 agents at
+the goal after 100 s, as in UMANS's runs). Bit-for-bit equality is out of reach (UMANS's whole
+step is single precision; among equidistant neighbours its order is the k-d tree's).
 
 Option ``prevent_overlaps`` (not in UMANS, off by default): after step 6's velocity update, a
 non-penetration projection (``_project_overlap_free``) limits every pair's closing speed along
