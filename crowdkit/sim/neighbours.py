@@ -5,9 +5,9 @@ O(n · density · r²) work instead of all pairs. In a toric world the grid cove
 [−w/2, w/2) × [−h/2, h/2) and wraps; relative positions use the minimal image
 (x_j − x_i − w·round((x_j − x_i)/w)), which equals UMANS's displaced queries while the range is
 below half the world size. The result is CSR (indptr, nbr, rel), ordered by cell then index,
-hence deterministic; with ``by_distance`` each agent's list is ordered by distance (ties by index)
-instead, as UMANS's k-d tree returns it (a sorted radius search), see ``simulation``. When the agents' bounding box is huge, cells grow so their number stays
-≤ 4n + 16.
+hence deterministic; with ``by_distance`` each agent's list is nearest first instead (ties by
+index), as UMANS's k-d tree returns it (a sorted radius search; see ``simulation``). When the
+agents' bounding box is huge, cells grow so their number stays ≤ 4n + 16.
 """
 
 from __future__ import annotations
