@@ -411,10 +411,9 @@ def _circle_crowd(spec: EpisodeSpec, rng, start, goal) -> list[dict]:
 
 
 def _circle_policy(pol: Policy) -> Policy:
-    """CrowdNav's humans: no contact forces, no acceleration limit, ORCA neighbours within 10 m and
-    no symmetry-breaking draw (RVO2 has none)."""
-    costs = tuple(dataclasses.replace(c, range=10.0, perturbation=0.0) if c.name == "ORCA" else c
-                  for c in pol.costs)
+    """CrowdNav's humans: no contact forces, no acceleration limit, ORCA neighbours within 10 m (and
+    no symmetry-breaking draw, set on the scenario: RVO2 has none)."""
+    costs = tuple(dataclasses.replace(c, range=10.0) if c.name == "ORCA" else c for c in pol.costs)
     return dataclasses.replace(pol, costs=costs, contact_force_scale=0.0)
 
 
@@ -483,7 +482,8 @@ def build_scenario(spec: EpisodeSpec) -> ChallengeScenario:
     agents = tuple(AgentSpec(id=k + 1, policy_id=0, **p) for k, p in enumerate(people))
     crowd = Scenario(name=spec.id, dt_s=spec.dt_s, end_time_s=limit, world=world,
                      policies={0: pol}, agents=agents, obstacles=tuple(obstacles),
-                     source=f"crowdkit.challenge:{spec.id}")
+                     source=f"crowdkit.challenge:{spec.id}",
+                     symmetry_breaking_mps=0.0 if spec.layout == "circle" else None)
     return ChallengeScenario(id=spec.id, crowd=crowd, robot=spec.robot, start=start, waypoints=wps,
                              crowd_reacts=spec.crowd_reacts, time_limit_s=limit,
                              buffer_m=BUFFER_M)

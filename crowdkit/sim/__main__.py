@@ -21,6 +21,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--with-direction", action="store_true", help="CSV columns t,x,y,dir_x,dir_y")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--umans-bugs", action="store_true", help="reproduce UMANS's known bugs")
+    ap.add_argument("--symmetry-breaking", type=float, default=None, metavar="MPS",
+                    help="ε of the symmetry-breaking velocity draw in m/s (default 0.01, "
+                         "0 with --umans-bugs; not in UMANS)")
     ap.add_argument("--prevent-overlaps", action="store_true",
                     help="project velocities so no new agent overlap arises (not in UMANS)")
     ns = ap.parse_args(argv)
@@ -34,7 +37,8 @@ def _run(ns: argparse.Namespace) -> int:
     try:
         t0 = time.perf_counter()
         sim = load_scenario(ns.input, seed=ns.seed, threads=ns.threads, umans_bugs=ns.umans_bugs,
-                            prevent_overlaps=ns.prevent_overlaps)
+                            prevent_overlaps=ns.prevent_overlaps,
+                            symmetry_breaking_mps=ns.symmetry_breaking)
         res = sim.run()
         print(f"Time simulated: {sim.time:g} seconds.")
         print(f"Computation time used: {res.metrics['wall_time_s']:.3f} seconds "

@@ -32,6 +32,7 @@ class StepContext:
     dt: float  # s
     rng: np.random.Generator
     tau: float = 0.0  # relaxation time of the policy being evaluated, s
+    symmetry_breaking_mps: float = 0.0  # ε of the symmetry-breaking draw (see ``policy``), m/s
 
     def kernel_args(self) -> tuple:
         """The arrays in the order every numba cost kernel takes them after (sel, cand)."""

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from crowdkit.errors import InputError
-from crowdkit.sim.policy import Policy
+from crowdkit.sim.policy import SYMMETRY_BREAKING_MPS, Policy
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,9 @@ class Scenario:
     """A whole simulation: Δt, end time, world, policies by id, agents, obstacle polygons.
 
     ``umans_bugs``: the engine reproduces UMANS's arithmetic too (see ``simulation``); the cost
-    functions carry their own flag, set by the same loader option."""
+    functions carry their own flag, set by the same loader option. ``symmetry_breaking_mps``: ε of
+    the symmetry-breaking draw (see ``policy``); None: ``SYMMETRY_BREAKING_MPS``, or 0 with
+    ``umans_bugs``."""
 
     name: str
     dt_s: float
@@ -62,6 +64,19 @@ class Scenario:
     obstacles: tuple[np.ndarray, ...] = field(default=())  # each (k, 2) polygon vertices
     source: str | None = None
     umans_bugs: bool = False
+    symmetry_breaking_mps: float | None = None
+
+    def __post_init__(self):
+        e = self.symmetry_breaking_mps
+        if e is not None and not (np.isfinite(e) and e >= 0):
+            raise InputError(f"symmetry_breaking_mps must be a finite number ≥ 0, got {e}")
+
+    @property
+    def symmetry_breaking_eps(self) -> float:
+        """The ε (m/s) in effect."""
+        if self.symmetry_breaking_mps is not None:
+            return float(self.symmetry_breaking_mps)
+        return 0.0 if self.umans_bugs else SYMMETRY_BREAKING_MPS
 
     def n_steps(self) -> int:
         """UMANS runs ceil(end_time / Δt) steps."""

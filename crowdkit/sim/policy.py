@@ -8,7 +8,18 @@
   11 speeds × 36 angles, base included), as UMANS.
 
 Then a is clamped to a_max and v_new = clamp(v_c + a Δt, v_max); an agent at its goal (v_p = 0)
-stops at once (UMANS). If every candidate costs +∞, v* = 0 (UMANS keeps its initial best (0, 0)).
+stops at once (UMANS).
+
+Symmetry breaking (not in UMANS or RVO2; ε = ``Scenario.symmetry_breaking_mps``, default
+``SYMMETRY_BREAKING_MPS`` = 0.01 m/s, 0 with ``umans_bugs``): every agent with a neighbour within
+its policy's range and a goal to reach gets a seeded draw d, uniform in the disk of radius ε, added
+to the new velocity before the clamps: a ← a + d/Δt (for ``sampling`` and ``global``, v* ← v* +
+d·max(τ, Δt)/Δt, which is v* + d for τ ≤ Δt, e.g. ORCA). One draw pair per agent of the policy
+per step, used or not. Reason: in an exactly symmetric layout (UMANS's Circle25/50, the head-on
+1to1 cases) every policy computes mirror-image velocities, and whether a jam resolves would
+otherwise depend on rounding (the order of the neighbour sums); ORCA's ten agents of Circle10 close
+into a touching ring for 100 s without it (RVO2's arithmetic too; perturbing v_p, RVO2's Blocks
+remedy, does not release it). Measured outcomes: docs/simulator.md. If every candidate costs +∞, v* = 0 (UMANS keeps its initial best (0, 0)).
 A sampling direction that is undefined (zero current/preferred velocity) falls back to the
 preferred direction, then to +x; UMANS would collapse all samples onto the base.
 """
@@ -24,6 +35,7 @@ from numba import njit
 from crowdkit.sim.context import StepContext
 from crowdkit.sim.costs import CostFunction
 
+SYMMETRY_BREAKING_MPS = 0.01  # ε, m/s
 OPTIMISATION_METHODS = ("gradient", "sampling", "global")
 SAMPLING_TYPES = ("regular", "random")
 SAMPLING_BASES = ("zero", "current velocity")
@@ -144,6 +156,27 @@ def _new_velocity(acc, vel, vpref, max_acc, max_speed, sel, dt):
     return out
 
 
+@njit(cache=True)
+def _symmetry_kick(sel, vpref, indptr, rel, range2, eps, uniform):
+    """d = ε√u₁ (cos 2πu₀, sin 2πu₀) from ``uniform`` (ns, 2) for each agent of ``sel`` with a
+    neighbour within √range2 and v_p ≠ 0; 0 for the others."""
+    out = np.zeros((sel.shape[0], 2))
+    for ii in range(sel.shape[0]):
+        i = sel[ii]
+        if vpref[i, 0] == 0.0 and vpref[i, 1] == 0.0:
+            continue
+        near = False
+        for k in range(indptr[i], indptr[i + 1]):
+            if rel[k, 0] * rel[k, 0] + rel[k, 1] * rel[k, 1] <= range2:
+                near = True
+                break
+        if near:
+            m = eps * math.sqrt(uniform[ii, 1])
+            out[ii, 0] = m * math.cos(2.0 * math.pi * uniform[ii, 0])
+            out[ii, 1] = m * math.sin(2.0 * math.pi * uniform[ii, 0])
+    return out
+
+
 def _unit_or(d: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     n = np.linalg.norm(d, axis=1)
     ok = n > 1e-12
@@ -190,23 +223,38 @@ class Policy:
         v[~np.isfinite(total[np.arange(sel.shape[0]), best])] = 0.0
         return v
 
-    def acceleration(self, ctx: StepContext, sel: np.ndarray) -> np.ndarray:
-        """a* (before clamping) for agents ``sel``."""
+    def symmetry_kick(self, ctx: StepContext, sel: np.ndarray) -> np.ndarray | None:
+        """The symmetry-breaking draws d (ns, 2) of agents ``sel`` (module docstring), or None
+        when ε = 0 or the policy has no range (e.g. a commanded robot): no draw is taken then."""
+        eps = ctx.symmetry_breaking_mps
+        if eps <= 0.0 or self.interaction_range <= 0.0:
+            return None
+        uniform = ctx.rng.random((sel.size, 2))
+        return _symmetry_kick(sel, ctx.vpref, ctx.indptr, ctx.rel, self.interaction_range ** 2,
+                              eps, uniform)
+
+    def acceleration(self, ctx: StepContext, sel: np.ndarray,
+                     kick: np.ndarray | None = None) -> np.ndarray:
+        """a* (before clamping) for agents ``sel``, plus kick/Δt (see :meth:`symmetry_kick`)."""
         ctx.tau = self.relaxation_time_s
         if self.method == "gradient":
             g = np.zeros((sel.shape[0], 2))
             for c in self.costs:
                 g += c.coeff * c.gradient(ctx, sel)
-            return -g
+            return -g if kick is None else kick / ctx.dt - g
         best = None
         if self.method == "global" and len(self.costs) == 1:
             best = self.costs[0].global_minimum(ctx, sel)
         if best is None:
             params = self.sampling if self.method == "sampling" else SamplingParameters.approximate_global()
             best = self.best_velocity_sampling(ctx, sel, params)
-        return (best - ctx.vel[sel]) / max(self.relaxation_time_s, ctx.dt)
+        relax = max(self.relaxation_time_s, ctx.dt)
+        if kick is not None:  # the same a ← a + d/Δt, written so that d adds to v* for τ ≤ Δt
+            best = best + kick * (relax / ctx.dt)
+        return (best - ctx.vel[sel]) / relax
 
     def new_velocity(self, ctx: StepContext, sel: np.ndarray) -> np.ndarray:
-        """v_new = clamp(v_c + clamp(a*, a_max) Δt, v_max); 0 for agents at their goal."""
-        return _new_velocity(np.ascontiguousarray(self.acceleration(ctx, sel)), ctx.vel, ctx.vpref,
-                             ctx.max_acc, ctx.max_speed, sel, ctx.dt)
+        """v_new = clamp(v_c + clamp(a* + d/Δt, a_max) Δt, v_max); 0 for agents at their goal."""
+        kick = self.symmetry_kick(ctx, sel)
+        return _new_velocity(np.ascontiguousarray(self.acceleration(ctx, sel, kick)), ctx.vel,
+                             ctx.vpref, ctx.max_acc, ctx.max_speed, sel, ctx.dt)

@@ -21,7 +21,8 @@ comment at the first ``-->``). When the strict parse fails, a pre-pass rewrites 
 things (the comment's dashes become spaces; the top-level elements get a common parent; line
 numbers are kept), emits a :class:`UmansFileWarning` naming the file and line, and parses again
 with the same defused parser; anything else stays an error.
-Accepted extras: ``mass`` and ``<color r g b/>`` on agents (MIT snapshot; ignored by the engine).
+Accepted extras: ``mass`` and ``<color r g b/>`` on agents (MIT snapshot; ignored by the engine);
+``symmetry_breaking`` on ``<Simulation>`` (ours: ε of the engine's symmetry-breaking draw, m/s).
 """
 
 from __future__ import annotations
@@ -352,8 +353,13 @@ def _obstacle(node: _Node) -> np.ndarray:
     return np.array([_xy(p) for p in node.children], dtype=np.float64)
 
 
-def load_scenario_spec(path: str | Path, *, umans_bugs: bool = False) -> Scenario:
-    """Parse a UMANS scenario file into a :class:`Scenario` (no simulation state)."""
+def load_scenario_spec(path: str | Path, *, umans_bugs: bool = False,
+                       symmetry_breaking_mps: float | None = None) -> Scenario:
+    """Parse a UMANS scenario file into a :class:`Scenario` (no simulation state).
+
+    ε of the symmetry-breaking draw (``Scenario.symmetry_breaking_mps``, m/s): the argument when
+    given, else the ``<Simulation symmetry_breaking="...">`` attribute (not UMANS's), else the
+    default (0.01, 0 with ``umans_bugs``)."""
     path = Path(path).resolve()
     root = _parse(path, ("Simulation", "configPath"))
     for _ in range(_MAX_INCLUDE_DEPTH):
@@ -368,10 +374,15 @@ def load_scenario_spec(path: str | Path, *, umans_bugs: bool = False) -> Scenari
         root = _parse(target, ("Simulation", "configPath"))
     if root.tag != "Simulation":
         raise root.error("root element must be <Simulation> or <configPath>")
-    _check_attrs(root, ("delta_time", "end_time"))
+    _check_attrs(root, ("delta_time", "end_time", "symmetry_breaking"))
     _only_children(root, ("World", "Policies", "Agents"))
     dt = _float(root, "delta_time", required=True, positive=True)
     end = _float(root, "end_time", None, positive=True)
+    if symmetry_breaking_mps is None:
+        symmetry_breaking_mps = _float(root, "symmetry_breaking", None)
+        if symmetry_breaking_mps is not None and symmetry_breaking_mps < 0:
+            raise root.error(f"attribute 'symmetry_breaking' = {root.attrib['symmetry_breaking']!r} "
+                             "must be ≥ 0 (m/s)")
     tags = [c.tag for c in root.children]
     for t in set(tags):
         if tags.count(t) > 1:
@@ -421,20 +432,21 @@ def load_scenario_spec(path: str | Path, *, umans_bugs: bool = False) -> Scenari
             agents.append(a)
     return Scenario(name=path.stem, dt_s=dt, end_time_s=end, world=world, policies=policies,
                     agents=tuple(agents), obstacles=tuple(obstacles), source=str(path),
-                    umans_bugs=umans_bugs)
+                    umans_bugs=umans_bugs, symmetry_breaking_mps=symmetry_breaking_mps)
 
 
 def load_scenario(path: str | Path, *, seed: int = 0, threads: int = 1, umans_bugs: bool = False,
-                  prevent_overlaps: bool = False):
+                  prevent_overlaps: bool = False, symmetry_breaking_mps: float | None = None):
     """Read a UMANS scenario file and return a ready :class:`~crowdkit.sim.simulation.Simulation`.
 
     ``umans_bugs=True`` reproduces UMANS's known bugs in the cost functions (see each module) and
     its single-precision state (see ``simulation``);
-    ``prevent_overlaps=True`` adds the engine's non-penetration projection (see ``simulation``).
+    ``prevent_overlaps=True`` adds the engine's non-penetration projection (see ``simulation``);
+    ``symmetry_breaking_mps``: see :func:`load_scenario_spec`.
     """
     from crowdkit.sim.simulation import Simulation
 
-    spec = load_scenario_spec(path, umans_bugs=umans_bugs)
+    spec = load_scenario_spec(path, umans_bugs=umans_bugs, symmetry_breaking_mps=symmetry_breaking_mps)
     try:
         return Simulation(spec, seed=seed, threads=threads, prevent_overlaps=prevent_overlaps)
     except InputError as exc:

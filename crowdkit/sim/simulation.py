@@ -24,10 +24,11 @@ after every step, to float32 (the arithmetic within a step stays double). UMANS'
 each agent's neighbours nearest first (a sorted radius search), so its sums over neighbours run in
 distance order; the engine orders its neighbour lists the same way (ties by index). Together they
 keep UMANS's symmetric jams as symmetric as UMANS keeps them: ORCA leaves the ring of UMANS's
-circles late (UmansCircle10/25/50: every agent home, the last at 84.8, 90.3, 82.8 s; UMANS
-≈ 88–89 s) and SocialForces, PowerLaw and FOEAvoidance stall in UmansCircle25/50 (0–1 agents at
-the goal after 100 s, as in UMANS's runs). Bit-for-bit equality is out of reach (UMANS's whole
-step is single precision; among equidistant neighbours its order is the k-d tree's).
+circles late (Circle10/25/50: every agent home, the last at 88.5, 90.3, 82.8 s; UMANS ≈ 88–89 s)
+and SocialForces, PowerLaw and FOEAvoidance stall in Circle25/50 (0–1 agents at the goal after
+100 s, as in UMANS's runs). The symmetry-breaking draw of the default mode (``policy``) is off.
+Bit-for-bit equality is out of reach (UMANS's whole step is single precision; among equidistant
+neighbours its order is the k-d tree's).
 
 Option ``prevent_overlaps`` (not in UMANS, off by default): after step 6's velocity update, a
 non-penetration projection (``_project_overlap_free``) limits every pair's closing speed along
@@ -321,7 +322,8 @@ class Simulation:
             ctx = StepContext(pos=p, vel=v, vpref=vpref, goal=goal, view=view,
                               rad=rad, pref_speed=pick(self.pref_speed),
                               max_speed=pick(self.max_speed), max_acc=pick(self.max_acc),
-                              indptr=indptr, nbr=nbr, rel=rel, segs=self.segs, dt=dt, rng=self.rng)
+                              indptr=indptr, nbr=nbr, rel=rel, segs=self.segs, dt=dt, rng=self.rng,
+                              symmetry_breaking_mps=self.scenario.symmetry_breaking_eps)
             if len(self.policies) == 1:
                 new_v = self.policies[0].new_velocity(ctx, np.arange(act.size))
             else:

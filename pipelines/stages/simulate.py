@@ -11,6 +11,8 @@ run to ``sim.compare_end_time_s`` (UMANS's end_time of its shipped examples, 100
 file's own; at most ``sim.max_steps`` steps when set); whole trajectories, one panel per policy, and the behaviour table (agents at goal,
 last arrival, mean speed, minimum clearance, overlap count) as ``<policy>.<column>`` metrics and
 ``figures/fig27_policy_comparison.csv`` beside the figure (logged to MLflow with it).
+Both stages run the default mode, or UMANS's bugs and arithmetic with ``sim.umans_bugs``
+(``python -m crowdkit.sim --umans-bugs``; see docs/simulator.md).
 """
 
 from __future__ import annotations
@@ -47,7 +49,7 @@ def build(cfg: DictConfig) -> list[Stage]:
     scenarios = Path(require(cfg, "paths.scenarios_dir"))
     path = scenario_path(p["scenario"])
     params = {"scenario": path.name, "seed": int(cfg.seed), "max_steps": p["max_steps"],
-              "write_csv": p["write_csv"], "threads": p["threads"]}
+              "write_csv": p["write_csv"], "threads": p["threads"], "umans_bugs": bool(p["umans_bugs"])}
     stages = [Stage(f"simulate/{path.stem}", run_simulate, params=params,
                     files=(path, *[f for f in _xml_files(path.parent) if f != path]),
                     code=("crowdkit.sim",), tags={"dataset": f"umans:{path.stem}"})]
@@ -61,7 +63,7 @@ def build(cfg: DictConfig) -> list[Stage]:
             f"policies/{base}", run_policies,
             params={"base": base, "policies": list(p["compare_policies"]),
                     "seed": int(cfg.seed), "end_time_s": p["compare_end_time_s"],
-                    "max_steps": p["max_steps"]},
+                    "max_steps": p["max_steps"], "umans_bugs": bool(p["umans_bugs"])},
             files=files + _xml_files(scenarios / "policies") + _xml_files(scenarios / "agents"),
             code=("crowdkit.sim",), tags={"dataset": f"umans:{base}"}))
     return stages
@@ -69,7 +71,7 @@ def build(cfg: DictConfig) -> list[Stage]:
 
 def run_simulate(ctx: StageContext) -> dict[str, float]:
     p = ctx.params
-    sim = load_scenario(ctx.files[0], seed=p["seed"], threads=p["threads"])
+    sim = load_scenario(ctx.files[0], seed=p["seed"], threads=p["threads"], umans_bugs=p["umans_bugs"])
     result = sim.run(n_steps=p["max_steps"])
     traj = result.trajectories
     traj.attrs[S.META_SHA256] = io.sha256_file(ctx.files[0])
@@ -84,7 +86,7 @@ def run_policies(ctx: StageContext) -> dict[str, float]:
     p = ctx.params
     results, trajectories = {}, {}
     for policy, path in zip(p["policies"], ctx.files):
-        sim = load_scenario(path, seed=p["seed"])
+        sim = load_scenario(path, seed=p["seed"], umans_bugs=p["umans_bugs"])
         steps = sim.scenario.n_steps() if p["end_time_s"] is None else int(round(p["end_time_s"] / sim.dt))
         if p["max_steps"] is not None:  # sim.max_steps caps every run (e.g. +debug=smoke)
             steps = min(steps, int(p["max_steps"]))

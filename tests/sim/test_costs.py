@@ -64,7 +64,7 @@ def test_power_law_head_on():
 
 def test_orca_half_plane_solution_and_cost():
     ctx = make_ctx([[0, 0], [2, 0]], [[1, 0], [-1, 0]], [[1, 0], [-1, 0]], rad=0.25)
-    f = REGISTRY["ORCA"](perturbation=0.0)
+    f = REGISTRY["ORCA"]()
     # right leg d = (-0.96825, 0.25); u = (-0.125, -0.48412); point = v + u/2; v_p lies on the
     # wrong side by exactly 0.25 and projects onto the point itself
     leg = math.sqrt(4 - 0.25)
@@ -76,12 +76,6 @@ def test_orca_half_plane_solution_and_cost():
     np.testing.assert_allclose(c, [[0.25 + 2 * 1.6, 0.25]], atol=1e-6)
     alone = make_ctx([[0, 0], [20, 0]], [[1, 0], [0, 0]], [[3, 0], [0, 0]], radius=30)
     np.testing.assert_allclose(f.global_minimum(alone, SEL0), [[1.6, 0.0]])  # clamped to v_max
-    # the default symmetry-breaking draw: within ε of v*, and none for an agent alone
-    d = REGISTRY["ORCA"]()
-    assert d.perturbation_mps == 0.01 and REGISTRY["ORCA"](umans_bugs=True).perturbation_mps == 0.0
-    shift = np.linalg.norm(d.global_minimum(ctx, SEL0) - [[0.9375, -0.2420615]])
-    assert 0.0 < shift <= 0.01
-    np.testing.assert_allclose(d.global_minimum(alone, SEL0), [[1.6, 0.0]])
 
 
 def test_orca_lines_sorted_by_distance_for_the_fallback_and_umans_overlap_arithmetic():

@@ -10,18 +10,21 @@ import pytest
 
 from crowdkit import schema as S
 from crowdkit.sim import load_scenario, load_scenario_spec, Simulation
+from crowdkit.sim.scenario import with_policy
 from crowdkit.sim.neighbours import neighbour_csr
 from crowdkit.sim.output import write_umans_csv
 
 SCEN = Path(__file__).resolve().parents[2] / "crowdkit" / "sim" / "scenarios"
 
 
-@pytest.mark.parametrize("umans_bugs", [False, True])
-def test_head_on_social_forces_standstill_like_umans(umans_bugs):
+@pytest.mark.parametrize("umans_bugs, eps", [(True, None), (False, 0.0)])
+def test_head_on_social_forces_standstill_like_umans(umans_bugs, eps):
     # UMANS's run of 1to1-180Degrees-SocialForces: both agents stop at x ≈ ±0.27 m and never pass.
     # At the standstill the goal pull (v_pref/τ)Δt = 0.26 m/s equals the contact push
-    # (5000/80)·overlap·Δt, so overlap = 0.0416 m and |x| = 0.3 − 0.0208 = 0.2792 m.
-    res = load_scenario(SCEN / "1to1-180Degrees-SocialForces.xml", umans_bugs=umans_bugs).run()
+    # (5000/80)·overlap·Δt, so overlap = 0.0416 m and |x| = 0.3 − 0.0208 = 0.2792 m. Reproduced
+    # with --umans-bugs (ε = 0) and by the default arithmetic without the symmetry-breaking draw.
+    res = load_scenario(SCEN / "1to1-180Degrees-SocialForces.xml", umans_bugs=umans_bugs,
+                        symmetry_breaking_mps=eps).run()
     df = res.trajectories
     a0, a1 = (df[df[S.AGENT_ID] == k] for k in (0, 1))
     # UMANS's measured first rows: 0.1,-4.974,0 and 0.2,-4.9272,0
@@ -36,17 +39,48 @@ def test_head_on_social_forces_standstill_like_umans(umans_bugs):
     assert res.metrics["reached_goal"] == 0
 
 
-@pytest.mark.parametrize("name", ["UmansCircle25-SocialForces", "UmansCircle25-PowerLaw",
-                                  "UmansCircle25-FOEAvoidance", "UmansCircle50-SocialForces"])
+@pytest.mark.parametrize("seed", [0, 1])
+def test_head_on_social_forces_pass_with_the_symmetry_breaking_draw(seed):
+    # the default mode (ε = 0.01 m/s): the draw moves the pair off the centre line and they pass
+    # (measured, seeds 0-3: both at their goals at 8.9-9.1 s; never closer than 0.07 m overlap)
+    sim = load_scenario(SCEN / "1to1-180Degrees-SocialForces.xml", seed=seed)
+    m = sim.run().metrics
+    assert m["reached_goal"] == 2 and m["last_arrival_s"] < 10.0
+    assert m["max_overlap_m"] < 0.1
+
+
+@pytest.mark.parametrize("name", ["Circle25-SocialForces", "Circle25-PowerLaw",
+                                  "Circle25-FOEAvoidance", "Circle50-SocialForces"])
 def test_umans_bugs_force_models_stall_in_umans_symmetric_circles(name):
-    # UMANS's own, exactly symmetric circle layouts: UMANS's runs of PowerLaw, SocialForces and
+    # UMANS's exactly symmetric Circle25/50: UMANS's runs of PowerLaw, SocialForces and
     # FOEAvoidance stall (0-1 agents at the goal after 100 s, most still moving): its neighbour
-    # sums run in distance order (k-d tree), which keeps the rounding as symmetric as the layout
+    # sums run in distance order (k-d tree), which keeps the rounding as symmetric as the layout.
+    # Measured with --umans-bugs: 0/25 (21 moving), 1/25 (24), 1/25 (24), 0/50 (42)
     sim = load_scenario(SCEN / f"{name}.xml", umans_bugs=True)
     m = sim.run().metrics
     speed = np.linalg.norm(sim.vel, axis=1)
     assert m["reached_goal"] <= 1
     assert np.count_nonzero(speed > 0.05) > len(speed) / 2
+
+
+# every policy gets every agent home in UMANS's circles in the default mode (seeds 0-3), except
+# Dutra in Circle25/50 (24-25/25, 42-47/50) and FOEAvoidance in Circle50 (46-48/50), which also
+# fail without the draw; seed 0, last arrivals (s): Circle10 ORCA 10.4, PowerLaw 12.5,
+# SocialForces 18.3, FOEAvoidance 11.2, Dutra 11.3, Karamouzas 10.8, Moussaid 8.3, PLEdestrians
+# 19.0, RVO 9.0; Circle25 20.0, 21.2, 24.1, 23.5, -, 33.2, 23.1, 26.8, 16.4; Circle50 31.4, 26.9,
+# 28.1, -, -, 42.1, 24.3, 41.0, 19.3 (benchmarks/umans_circles.py)
+HOME_IN_CIRCLES = [(n, p) for n in (10, 25, 50) for p in (
+    "ORCA", "PowerLaw", "SocialForces", "FOEAvoidance", "Dutra", "Karamouzas", "Moussaid",
+    "PLEdestrians", "RVO") if not (n > 10 and p == "Dutra") and not (n == 50 and p == "FOEAvoidance")]
+
+
+@pytest.mark.parametrize("n, policy", HOME_IN_CIRCLES)
+def test_default_mode_policies_get_home_in_umans_circles(n, policy):
+    spec = load_scenario_spec(SCEN / f"Circle{n}-ORCA.xml")
+    pol = load_scenario_spec(SCEN / f"Circle25-{policy}.xml").policies[0]
+    m = Simulation(with_policy(spec, pol)).run().metrics
+    assert spec.end_time_s == 100.0
+    assert m["reached_goal"] == n and m["last_arrival_s"] < 50.0
 
 
 def test_csv_rows_equal_end_time_over_dt(tmp_path):
@@ -78,29 +112,29 @@ def test_circle10_policies_reach_goals(policy, max_events, max_overlap):
 
 @pytest.mark.parametrize("n", [10, 25, 50])
 def test_orca_circles_reach_goals_within_umans_end_time(n):
-    # UMANS's policy (range 5 m, τ 5 s, global), the shipped file run to its (UMANS's) 100 s
+    # UMANS's policy (range 5 m, τ 5 s, global) on UMANS's circles, the shipped file run to its
+    # (UMANS's) 100 s in the default mode: every agent home, the last at 10.4 / 20.0 / 31.4 s
+    # (seed 0; 10.4-12.0, 15.6-20.0, 29.2-44.5 s over seeds 0-3)
     spec = load_scenario_spec(SCEN / f"Circle{n}-ORCA.xml")
     assert spec.end_time_s == 100.0
     sim = Simulation(spec)
     m = sim.run().metrics
     assert m["reached_goal"] == n
-    assert np.nanmax(sim.reach_time) < 60.0
+    assert np.nanmax(sim.reach_time) < 50.0
     # the infeasible-case LP only minimises the largest violation, then a_max clips the result:
-    # the dense centre of the larger circles overlaps by several cm (RVO2 too, ≈ 7 cm)
-    assert m["max_overlap_m"] < (0.01 if n == 10 else 0.25)
+    # the dense centre of the larger circles overlaps (measured 0.8 cm, 10.4 cm, 9.5 cm; RVO2 too)
+    assert m["max_overlap_m"] < (0.01 if n == 10 else 0.15)
 
 
-def test_orca_without_perturbation_keeps_the_circle10_ring():
-    # RVO2's arithmetic alone (ε = 0): the ten agents close into a ring around the centre and
-    # stay there, which is why the default adds the symmetry-breaking draw
-    spec = load_scenario_spec(SCEN / "Circle10-ORCA.xml")
-    pol = spec.policies[0]
-    pol = dataclasses.replace(pol, costs=(dataclasses.replace(pol.costs[0], perturbation=0.0),))
-    sim = Simulation(dataclasses.replace(spec, policies={0: pol}, end_time_s=60.0))
+def test_orca_without_symmetry_breaking_keeps_the_circle10_ring():
+    # RVO2's arithmetic alone (ε = 0): UMANS's ten agents close into a ring around the centre and
+    # creep there (measured at 100 s: none home, 0.78 m < ‖x‖ < 1.17 m, speeds ≤ 2.1 mm/s), which
+    # is why the default adds the symmetry-breaking draw
+    sim = load_scenario(SCEN / "Circle10-ORCA.xml", symmetry_breaking_mps=0.0)
     m = sim.run().metrics
     assert m["reached_goal"] == 0
     r = np.linalg.norm(sim.pos, axis=1)
-    assert np.all((r > 0.9) & (r < 1.05)) and np.abs(sim.vel).max() < 1e-3
+    assert np.all((r > 0.7) & (r < 1.2)) and np.abs(sim.vel).max() < 5e-3
 
 
 @pytest.mark.parametrize("n", [10, 25, 50])
@@ -191,28 +225,56 @@ def test_grid_neighbours_match_brute_force(toric):
         np.testing.assert_allclose(rel[indptr[i]:indptr[i + 1]], d[i, got])
 
 
-def test_dutra_exact_head_on_both_reach_their_goals():
-    # the shipped 1to1-180Degrees-Dutra: exactly head-on on y = 0; the sideways central
-    # difference is 0 by symmetry, the ridge rule turns the agents counterclockwise (UMANS's
-    # run: both at their goals at 8.8 s)
-    sim = load_scenario(SCEN / "1to1-180Degrees-Dutra.xml")
+@pytest.mark.parametrize("eps", [0.0, None])
+def test_dutra_exact_head_on_both_reach_their_goals(eps):
+    # the shipped 1to1-180Degrees-Dutra: exactly head-on on y = 0. Without the symmetry-breaking
+    # draw (ε = 0) the sideways central difference is 0 by symmetry and the ridge rule turns the
+    # agents counterclockwise, point-symmetrically (both home at 9.5 s); with the default draw
+    # both are home at 8.2 s (seed 0). UMANS's run: both at their goals at 8.8 s
+    sim = load_scenario(SCEN / "1to1-180Degrees-Dutra.xml", symmetry_breaking_mps=eps)
     res = sim.run()
     assert res.metrics["reached_goal"] == 2 and np.all(sim.reach_time < 12.0)
     assert res.metrics["max_overlap_m"] <= 0.0
     df = res.trajectories
     a0, a1 = (df[df[S.AGENT_ID] == k] for k in (0, 1))
     assert a0[S.X].min() > -5.0 and a1[S.X].max() < 5.0  # never walks away from its goal
-    np.testing.assert_allclose(a0[S.Y].to_numpy(), -a1[S.Y].to_numpy(), atol=1e-9)  # point symmetry
+    if eps == 0.0:
+        np.testing.assert_allclose(a0[S.Y].to_numpy(), -a1[S.Y].to_numpy(), atol=1e-9)  # point symmetry
     assert a0[S.Y].abs().max() > 0.3  # they pass each other sideways
 
 
-def test_umans_bugs_orca_leaves_the_circle10_ring_late_as_umans():
-    # UMANS's single-precision state and overlap arithmetic, no symmetry-breaking draw: the
-    # ring forms and dissolves late (UMANS's own run: every agent home, the last at ≈ 88-89 s)
-    spec = load_scenario_spec(SCEN / "Circle10-ORCA.xml", umans_bugs=True)
-    assert spec.umans_bugs and spec.policies[0].costs[0].perturbation_mps == 0.0
+@pytest.mark.parametrize("n", [10, 25, 50])
+def test_umans_bugs_orca_leaves_the_circle_rings_late_as_umans(n):
+    # UMANS's single-precision state, neighbour order and overlap arithmetic, no symmetry-breaking
+    # draw: the ring forms and dissolves late. UMANS's own runs: every agent home, the last at
+    # ≈ 88-89 s in all three; measured here: 88.5, 90.3, 82.8 s
+    spec = load_scenario_spec(SCEN / f"Circle{n}-ORCA.xml", umans_bugs=True)
+    assert spec.umans_bugs and spec.symmetry_breaking_eps == 0.0
     sim = Simulation(spec)
     m = sim.run().metrics
-    assert m["reached_goal"] == 10
-    assert 60.0 < m["last_arrival_s"] < 100.0
+    assert m["reached_goal"] == n
+    assert 80.0 < m["last_arrival_s"] < 95.0
     np.testing.assert_array_equal(sim.pos, sim.pos.astype(np.float32))
+
+
+@pytest.mark.parametrize("policy", ["ORCA", "SocialForces", "Moussaid"])
+def test_symmetry_breaking_draw_added_to_the_new_velocity(policy):
+    from tests.sim._helpers import make_ctx
+
+    # agents 0 and 1 head-on 2 m apart, agent 2 alone (8 m away: beyond the 5 m range, within
+    # the 10 m search), agent 3 at its goal next to them (v_p = 0: it stops, no draw)
+    pol = load_scenario_spec(SCEN / f"Circle25-{policy}.xml").policies[0]
+    pos = [[0, 0], [2, 0], [0, 8], [1, 1.5]]
+    vel = [[1, 0], [-1, 0], [1, 0], [0, 0]]
+    vpref = [[1.3, 0], [-1.3, 0], [1.3, 0], [0, 0]]
+    sel = np.arange(4)
+    off = make_ctx(pos, vel, vpref, seed=5)
+    v0 = pol.new_velocity(off, sel)
+    if policy != "Moussaid":  # no draw taken at ε = 0 (Moussaid's sampling takes none either)
+        assert off.rng.random() == np.random.default_rng(5).random()
+    on = make_ctx(pos, vel, vpref, seed=5)
+    on.symmetry_breaking_mps = 0.01
+    v1 = pol.new_velocity(on, sel)
+    shift = np.linalg.norm(v1 - v0, axis=1)
+    assert np.all((shift[:2] > 0) & (shift[:2] <= 0.01 + 1e-12))  # d/Δt within a_max, v_max
+    assert shift[2] == 0.0 and np.all(v1[3] == 0.0)

@@ -57,12 +57,27 @@ def test_config_path_redirect():
     ('delta_time="0.1"', 'delta_time="-1"', 2, "positive"),
     ('<Policy id="0"/></Agent>', '<Policy id="3"/></Agent>', 10, "not defined"),
     ('RelaxationTime="0.5"', 'RelaxationTime="0.5" SamplingType="grid"', 5, "SamplingType"),
+    ('end_time="1"', 'end_time="1" symmetry_breaking="-0.01"', 2, "symmetry_breaking"),
 ])
 def test_errors_name_file_element_line(tmp_path, old, new, line, what):
     p = _write(tmp_path, GOOD.replace(old, new))
     with pytest.raises(ScenarioError, match=what) as e:
         load_scenario_spec(p)
     assert e.value.line == line and e.value.path == str(p.resolve())
+
+
+def test_symmetry_breaking_from_xml_argument_and_cli(tmp_path, capsys):
+    # ε of the engine's draw: the default 0.01 m/s (0 with umans_bugs), the <Simulation>
+    # attribute, and the loader argument / CLI flag over both
+    plain = _write(tmp_path, GOOD)
+    assert load_scenario_spec(plain).symmetry_breaking_eps == 0.01
+    assert load_scenario_spec(plain, umans_bugs=True).symmetry_breaking_eps == 0.0
+    own = _write(tmp_path, GOOD.replace('end_time="1"', 'end_time="1" symmetry_breaking="0.03"'), "e.xml")
+    assert load_scenario_spec(own).symmetry_breaking_eps == 0.03
+    assert load_scenario_spec(own, umans_bugs=True).symmetry_breaking_eps == 0.03
+    assert load_scenario_spec(own, symmetry_breaking_mps=0.0).symmetry_breaking_eps == 0.0
+    assert main(["-i", str(own), "--symmetry-breaking", "-1"]) == 2
+    assert "symmetry_breaking_mps" in capsys.readouterr().err
 
 
 def test_missing_include(tmp_path):

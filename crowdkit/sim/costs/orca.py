@@ -14,19 +14,12 @@ sorted neighbour list, UMANS's sorted k-d tree query; see ``solve_orca``).
 ``global`` optimisation returns v*; as a cost for sampling or gradients, C(v) = ‖v − v_p‖ inside
 all half-planes and (max violation + 2 v_max) outside (UMANS). Obstacles are ignored, as in UMANS.
 
-Symmetry breaking (``perturbation`` ε, default 0.01 m/s; not in RVO2's or UMANS's solver): every
-agent with at least one neighbour in range adds a seeded draw, uniform in the disk of radius ε,
-to v*. Reason, measured on Circle10 (range 5 m, τ 5 s, our jitter of 1–2 cm): the ten agents
-slow down together and close into a touching ring around the centre, where each v* sits on a
-vertex of its half-planes at ≈ 0 — RVO2's arithmetic (ours without ε) stays there for the whole
-100 s. Perturbing v_p, RVO2's own remedy in its Blocks example, changes nothing (v* stays on the
-vertex, tried up to 0.1 m/s and fixed 10° offsets); perturbing the velocity the neighbours
-see breaks the tie of which side each pair passes on: with ε = 0.01 m/s every agent of
-Circle10/25/50 reaches its goal (last at 10–12, 18–19, 31–41 s over seeds 0–3). UMANS itself
-gets out of the ring late (last arrival ≈ 88–89 s) through its single-precision state and its
-overlap arithmetic below; ``umans_bugs`` reproduces both (last arrival 90.0 s).
+Symmetry breaking: not here but in the engine, for every policy (``crowdkit.sim.policy``: a seeded
+draw of ε = 0.01 m/s added to the new velocity, i.e. to v* for ORCA). Without it, RVO2's
+arithmetic keeps the ten agents of Circle10 in a touching ring around the centre for 100 s, each v*
+on a vertex of its half-planes at ≈ 0; perturbing v_p (RVO2's Blocks example) does not release it.
 
-UMANS difference, reproduced with ``umans_bugs=True`` (then ε defaults to 0): for an already
+UMANS difference, reproduced with ``umans_bugs=True``: for an already
 overlapping pair UMANS uses the squared length |w|² where RVO2 uses |w| (w = v_i − v_j − p/Δt),
 so the line's direction is not a unit vector and its point moves by ½(R/Δt − |w|²) w/|w|²:
 overlapping neighbours constrain far less than in RVO2.
@@ -50,7 +43,6 @@ from crowdkit.sim._jit import kernel
 from crowdkit.sim.costs._base import CostFunction
 
 _EPS = 1e-5
-PERTURBATION_MPS = 0.01
 
 
 @njit(cache=True)
@@ -275,9 +267,8 @@ def solve_orca_hard(lines, keys, n_hard, vmax, ox, oy, proj):
 
 
 @kernel
-def _global(sel, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, umans, eps, uniform):
-    """v* of agents ``sel``, plus ε·√u₁(cos 2πu₀, sin 2πu₀) from ``uniform`` (ns, 2) for each
-    agent with a neighbour in range and a goal to reach (ε = 0: none)."""
+def _global(sel, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, umans):
+    """v* of agents ``sel``."""
     out = np.zeros((sel.shape[0], 2))
     # one scratch table for all agents: agent i owns rows indptr[i]:indptr[i+1] (thread-safe)
     lines_all = np.empty((indptr[-1], 4))
@@ -290,10 +281,6 @@ def _global(sel, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, umans,
         keys = keys_all[indptr[i]:indptr[i + 1]]
         cnt = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt, lines, keys, umans)
         rx, ry = solve_orca(lines[:cnt], keys[:cnt], vmax[i], vpref[i, 0], vpref[i, 1], proj)
-        if eps > 0.0 and cnt > 0 and (vpref[i, 0] != 0.0 or vpref[i, 1] != 0.0):
-            m = eps * math.sqrt(uniform[ii, 1])
-            rx += m * math.cos(2.0 * math.pi * uniform[ii, 0])
-            ry += m * math.sin(2.0 * math.pi * uniform[ii, 0])
         out[ii, 0] = rx
         out[ii, 1] = ry
     return out
@@ -323,7 +310,6 @@ def _cost(sel, cand, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, um
 @dataclass(frozen=True)
 class ORCA(CostFunction):
     timeHorizon: float = 5.0
-    perturbation: float = -1.0  # ε in m/s; < 0: PERTURBATION_MPS, or 0 with umans_bugs
     name = "ORCA"
 
     def cost(self, ctx, sel, cand):
@@ -331,17 +317,6 @@ class ORCA(CostFunction):
                      ctx.rad, ctx.max_speed, ctx.indptr, ctx.nbr, ctx.rel, self.range ** 2,
                      self.timeHorizon, ctx.dt, self.umans_bugs)
 
-    @property
-    def perturbation_mps(self) -> float:
-        """The symmetry-breaking ε (m/s) in effect."""
-        if self.perturbation >= 0.0:
-            return self.perturbation
-        return 0.0 if self.umans_bugs else PERTURBATION_MPS
-
     def global_minimum(self, ctx, sel):
-        eps = self.perturbation_mps
-        # a fixed stream per step: one draw pair per agent, used or not
-        uniform = ctx.rng.random((sel.size, 2)) if eps > 0.0 else np.zeros((sel.size, 2))
         return _global(sel, ctx.vel, ctx.vpref, ctx.rad, ctx.max_speed, ctx.indptr, ctx.nbr,
-                       ctx.rel, self.range ** 2, self.timeHorizon, ctx.dt, self.umans_bugs, eps,
-                       uniform)
+                       ctx.rel, self.range ** 2, self.timeHorizon, ctx.dt, self.umans_bugs)

@@ -1,4 +1,5 @@
-"""Writes the example scenarios of this folder (UMANS XML format, our own layouts).
+"""Writes the example scenarios of this folder (UMANS XML format; the circles are UMANS's own
+layouts, the others ours in UMANS's conventions).
 
 Run ``python -m crowdkit.sim.scenarios._generate`` to regenerate; the files are committed.
 Conventions follow UMANS's shipped examples: agents rad 0.3 m, pref_speed 1.3, max_speed 1.6,
@@ -76,31 +77,34 @@ def _one_to_one(deg):
     return [_agent(-5, 0, 5, 0), _agent(-5 * dx, -5 * dy, 5 * dx, 5 * dy)]
 
 
-def _circle(n, radius):
-    rows = []
-    for k in range(n):
-        # a deterministic 1–2 cm jitter breaks the perfect symmetry that deadlocks the centre
-        a = 2 * math.pi * k / n + 0.002 * math.sin(2.3 * k + 1.0)
-        rows.append(_agent(radius * math.cos(a), radius * math.sin(a),
-                           -radius * math.cos(a), -radius * math.sin(a)))
-    return rows
+# UMANS's examples/agents/Circle10.xml as written: radius 5 m, angles of about k·36.05° (not
+# 360°/10, so the ring is not symmetric), to 0.1 mm; the last two agents are not exactly on that
+# step (4.0681, −2.907 where 324.45° gives 4.0680, −2.9071), hence the table
+UMANS_CIRCLE10 = ("5 0", "4.0425 2.9425", "1.5368 4.758", "-1.5575 4.7512", "-4.0553 2.9248",
+                  "-5 -0.0218", "-4.0296 -2.9601", "-1.516 -4.7646", "1.5783 -4.7444", "4.0681 -2.907")
 
 
-def _umans_circle(n, radius, step_deg, number):
-    """UMANS's own circle layout (its examples/agents/Circle<n>.xml): agent k at angle k·step,
-    goal at the antipode, coordinates written as UMANS's files write them (``number``). Circle25
-    and Circle50 (step 360°/n) are exactly symmetric; Circle10's step of 36.05° is not."""
-    def num(v):
-        return "0" if abs(v) < 1e-9 else number(v)
+def _circle(n):
+    """UMANS's circle (its examples/agents/Circle<n>.xml), agent for agent, goal at the antipode
+    (the position with both signs flipped). Circle10: the table above. Circle25/50: radius 7.5 m,
+    agent at angle k·360°/n, six significant digits, listed as UMANS lists them (the right half of
+    the upper half, its mirror image, then the lower half the same way); exactly symmetric."""
+    if n == 10:
+        xy = [tuple(p.split()) for p in UMANS_CIRCLE10]
+    else:
+        step, q = 360 / n, n // 4  # q + 1 angles in [0°, 90°)
+        order = [*range(q + 1), *range(n // 2, n // 2 - q - 1 + n % 2, -1),
+                 *range(n - 1, n - q - 1, -1), *range(n // 2 + 1, n // 2 + q + 1)]
+        num = lambda v: "0" if abs(v) < 1e-9 else f"{v:.6g}"  # noqa: E731
+        xy = [(num(7.5 * math.cos(math.radians(k * step))), num(7.5 * math.sin(math.radians(k * step))))
+              for k in order]
 
-    rows = []
-    for k in range(n):
-        a = math.radians(k * step_deg)
-        x, y = num(radius * math.cos(a)), num(radius * math.sin(a))
-        gx, gy = (num(-float(c)) for c in (x, y))  # the antipode as written
-        rows.append(f'\t<Agent {AGENT}>\n\t\t<pos x="{x}" y="{y}" />\n'
-                    f'\t\t<goal x="{gx}" y="{gy}" />\n\t\t<Policy id="0" />\n\t</Agent>\n')
-    return rows
+    def neg(text):
+        return text if text == "0" else text[1:] if text.startswith("-") else "-" + text
+
+    return [f'\t<Agent {AGENT}>\n\t\t<pos x="{x}" y="{y}" />\n'
+            f'\t\t<goal x="{neg(x)}" y="{neg(y)}" />\n\t\t<Policy id="0" />\n\t</Agent>\n'
+            for x, y in xy]
 
 
 def _crossing(n_side=5, spacing=1.0, dist=10.0):
@@ -148,11 +152,8 @@ def main() -> None:
             f'<?xml version="1.0" encoding="utf-8"?>\n<Policies>\n\t{body}\n\t</Policy>\n</Policies>\n')
     for deg in (90, 135, 180):
         _agents_file(f"1to1-{deg}Degrees", _one_to_one(deg))
-    for n, r in ((10, 5.0), (25, 8.0), (50, 12.0)):
-        _agents_file(f"Circle{n}", _circle(n, r))
-    _agents_file("UmansCircle10", _umans_circle(10, 5.0, 36.05, lambda v: f"{v:.4f}".rstrip("0").rstrip(".")))
-    for n in (25, 50):
-        _agents_file(f"UmansCircle{n}", _umans_circle(n, 7.5, 360 / n, lambda v: f"{v:.6g}"))
+    for n in (10, 25, 50):
+        _agents_file(f"Circle{n}", _circle(n))
     _agents_file("25to25-90Degrees", _crossing())
     _agents_file("OneWayFlow40", _one_way())
     _agents_file("Corridor18", _corridor())
@@ -174,11 +175,9 @@ def main() -> None:
             (HERE / f"{scen}-{pol}.xml").write_text(_simulation(agents, pol, end))
     for n in (10, 25, 50):  # circles run to UMANS's end_time of 100 s
         (HERE / f"Circle{n}-ORCA-ShortRange.xml").write_text(_simulation(f"Circle{n}", "ORCA-ShortRange", 100))
-    for pol in ("FOEAvoidance", "Paris", "VanToll"):
-        (HERE / f"Circle25-{pol}.xml").write_text(_simulation("Circle25", pol, 100))
-    for n in (10, 25, 50):  # UMANS's circle layouts, with the policies UMANS runs on them
-        for pol in ("ORCA", "PowerLaw", "SocialForces") + (("FOEAvoidance",) if n > 10 else ()):
-            (HERE / f"UmansCircle{n}-{pol}.xml").write_text(_simulation(f"UmansCircle{n}", pol, 100))
+    for n in (25, 50):  # as UMANS: the three other policies on Circle25 and Circle50
+        for pol in ("FOEAvoidance", "Paris", "VanToll"):
+            (HERE / f"Circle{n}-{pol}.xml").write_text(_simulation(f"Circle{n}", pol, 100))
     corridor_world = ('<World type="Infinite">\n\t\t<Obstacles file="obstacles/Corridor.xml" />\n\t</World>')
     for pol in EIGHT:
         (HERE / f"Corridor-{pol}.xml").write_text(_simulation("Corridor18", pol, 40, corridor_world))

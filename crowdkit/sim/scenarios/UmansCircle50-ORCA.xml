@@ -1,6 +1,0 @@
-<?xml version="1.0" encoding="utf-8"?>
-<Simulation delta_time="0.1" end_time="100">
-	<World type="Infinite" />
-	<Policies file="policies/ORCA.xml" />
-	<Agents file="agents/UmansCircle50.xml" />
-</Simulation>
