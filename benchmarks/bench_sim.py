@@ -12,8 +12,8 @@ the output table is not counted); numba kernels are compiled by a warm-up run fi
                                    [--scaling 500 1000 2000 5000 10000] [--no-jupedsim]
 
 The last table times, on the same mid-run state (500 agents, step 100), what the behaviour
-fixes add: ORCA's symmetry-breaking draw (ε = 0.01 vs 0 m/s) and TtcaDca's ridge rule (vs the
-plain central difference); min of 40 interleaved calls.
+fixes add: the engine's symmetry-breaking draw (alone, and a policy's new velocity with ε = 0.01
+vs 0 m/s) and TtcaDca's ridge rule (vs the plain central difference); min of 40 interleaved calls.
 """
 
 from __future__ import annotations
@@ -110,10 +110,15 @@ def fix_costs(agents: int) -> None:
                       indptr=indptr, nbr=nbr, rel=rel, segs=sim.segs, dt=sim.dt,
                       rng=np.random.default_rng(0))
     sel = np.arange(agents)
-    orca = REGISTRY["ORCA"]()
+    off = dataclasses.replace(ctx, symmetry_breaking_mps=0.0)
+    ctx.symmetry_breaking_mps = 0.01
+    orca, power_law = policy("ORCA"), policy("PowerLaw")
     dutra = REGISTRY["TtcaDca"](coeff=20.0)
-    calls = {"ORCA v*, eps 0.01 m/s (default)": lambda: orca.global_minimum(ctx, sel),
-             "ORCA v*, eps 0": lambda: dataclasses.replace(orca, perturbation=0.0).global_minimum(ctx, sel),
+    calls = {"symmetry-breaking draw alone (eps 0.01 m/s)": lambda: orca.symmetry_kick(ctx, sel),
+             "ORCA new velocity, eps 0.01 m/s (default)": lambda: orca.new_velocity(ctx, sel),
+             "ORCA new velocity, eps 0": lambda: orca.new_velocity(off, sel),
+             "PowerLaw new velocity, eps 0.01 m/s (default)": lambda: power_law.new_velocity(ctx, sel),
+             "PowerLaw new velocity, eps 0": lambda: power_law.new_velocity(off, sel),
              "TtcaDca gradient, ridge rule (default)": lambda: dutra.gradient(ctx, sel),
              "TtcaDca gradient, plain central difference": lambda: CostFunction.gradient(dutra, ctx, sel)}
     best = {k: np.inf for k in calls}
@@ -126,7 +131,7 @@ def fix_costs(agents: int) -> None:
             best[k] = min(best[k], time.perf_counter() - t0)
     print(f"fix costs ({agents} agents, one call, min of 40):")
     for k, t in best.items():
-        print(f"  {k:44s} {t * 1e3:8.3f} ms")
+        print(f"  {k:48s} {t * 1e3:8.3f} ms")
 
 
 def main() -> None:

@@ -278,3 +278,17 @@ def test_symmetry_breaking_draw_added_to_the_new_velocity(policy):
     shift = np.linalg.norm(v1 - v0, axis=1)
     assert np.all((shift[:2] > 0) & (shift[:2] <= 0.01 + 1e-12))  # d/Δt within a_max, v_max
     assert shift[2] == 0.0 and np.all(v1[3] == 0.0)
+
+
+@pytest.mark.parametrize("eps", [0.0, None])
+def test_dutra_90_degrees_trap_released_by_the_draw(eps):
+    # 1to1-90Degrees-Dutra run to 100 s: without the draw the two agents lock onto each other and
+    # walk side by side along the diagonal, away from both goals (measured: at (12.2, 13.4) and
+    # (13.4, 12.2) after 100 s); with the default draw both are home at 8.4 s (seeds 0-2)
+    spec = load_scenario_spec(SCEN / "1to1-90Degrees-Dutra.xml", symmetry_breaking_mps=eps)
+    sim = Simulation(dataclasses.replace(spec, end_time_s=100.0))
+    m = sim.run().metrics
+    if eps == 0.0:
+        assert m["reached_goal"] == 0 and np.all(sim.pos.sum(axis=1) > 20.0)
+    else:
+        assert m["reached_goal"] == 2 and m["last_arrival_s"] < 10.0
