@@ -17,12 +17,18 @@ RandomFunction) comes from one ``numpy`` generator seeded by ``seed`` (UMANS see
 per agent id), so the same seed gives the same trajectories; obstacles are not wrapped in toric
 worlds; in a toric world the goal direction is the plain difference g − x.
 
-UMANS arithmetic (``Scenario.umans_bugs``, CLI ``--umans-bugs``): UMANS keeps positions and
-velocities in single precision; the engine then rounds them to float32 after every step (the
-arithmetic within a step stays double). This is what lets UMANS's ORCA leave the Circle10 ring
-(with ORCA's UMANS overlap arithmetic: every agent home, the last at 90.0 s, UMANS ≈ 88–89 s);
-bit-for-bit equality with UMANS is out of reach (its whole step is single precision, its
-neighbour sums run in k-d tree order).
+UMANS arithmetic (``Scenario.umans_bugs``, CLI ``--umans-bugs``): UMANS reads every agent number
+into a float and keeps positions and velocities in single precision; the engine rounds the
+agents' initial positions, goals, radii, speeds and accelerations, and positions and velocities
+after every step, to float32 (the arithmetic within a step stays double). UMANS's k-d tree returns
+each agent's neighbours nearest first (a sorted radius search), so its sums over neighbours run in
+distance order; the engine orders its neighbour lists the same way (ties by index). Together they
+keep UMANS's symmetric jams as symmetric as UMANS keeps them: ORCA leaves the ring of UMANS's
+circles late (Circle10/25/50: every agent home, the last at 88.5, 90.3, 82.8 s; UMANS ≈ 88–89 s)
+and SocialForces, PowerLaw and FOEAvoidance stall in Circle25/50 (0–1 agents at the goal after
+100 s, as in UMANS's runs). The symmetry-breaking draw of the default mode (``policy``) is off.
+Bit-for-bit equality is out of reach (UMANS's whole step is single precision; among equidistant
+neighbours its order is the k-d tree's).
 
 Option ``prevent_overlaps`` (not in UMANS, off by default): after step 6's velocity update, a
 non-penetration projection (``_project_overlap_free``) limits every pair's closing speed along
@@ -249,6 +255,9 @@ class Simulation:
         self.max_acc = np.array([a.max_acceleration for a in agents], dtype=np.float64)
         self.start = np.array([a.start_time_s for a in agents], dtype=np.float64)
         self.remove_at_goal = np.array([a.remove_at_goal for a in agents], dtype=bool)
+        if scenario.umans_bugs:  # UMANS reads every agent number into a float
+            for name in ("pos", "goal", "rad", "pref_speed", "max_speed", "max_acc"):
+                setattr(self, name, getattr(self, name).astype(np.float32).astype(np.float64))
         self.pidx = np.array([pindex[a.policy_id] for a in agents], dtype=np.int64)
         self.scale = np.array([p.contact_force_scale for p in self.policies])[self.pidx] \
             if n else np.zeros(0)
@@ -277,7 +286,8 @@ class Simulation:
     def _neighbours(self, p: np.ndarray):
         w = self.world
         return neighbour_csr(p, self.search_radius, toric=w.is_toric,
-                             width_m=w.width_m or 0.0, height_m=w.height_m or 0.0)
+                             width_m=w.width_m or 0.0, height_m=w.height_m or 0.0,
+                             by_distance=self.scenario.umans_bugs)
 
     def _count_overlaps(self, rad, indptr, nbr, rel):
         if nbr.size:
@@ -312,7 +322,8 @@ class Simulation:
             ctx = StepContext(pos=p, vel=v, vpref=vpref, goal=goal, view=view,
                               rad=rad, pref_speed=pick(self.pref_speed),
                               max_speed=pick(self.max_speed), max_acc=pick(self.max_acc),
-                              indptr=indptr, nbr=nbr, rel=rel, segs=self.segs, dt=dt, rng=self.rng)
+                              indptr=indptr, nbr=nbr, rel=rel, segs=self.segs, dt=dt, rng=self.rng,
+                              symmetry_breaking_mps=self.scenario.symmetry_breaking_eps)
             if len(self.policies) == 1:
                 new_v = self.policies[0].new_velocity(ctx, np.arange(act.size))
             else:
