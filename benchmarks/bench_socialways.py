@@ -8,6 +8,13 @@
   fake in one call). "previous loop" is the loop of revision ``LEGACY_REV`` (its model code read
   from git): a no-grad generator pass for D, separate D calls, then K generator passes with the
   observation re-encoded per sample. Both run the same batches in the same process.
+  The row marked "batch 256" runs the recipe with 256-agent batches in both: the batch is a
+  training hyper-parameter (the reference code's), not an engine speed-up.
+- FLOP floor: matmul and LSTM FLOPs per training sample of each engine (torch's FlopCounterMode,
+  with the LSTM sequence kernel counted as 2 T N (in + H) 4H forward and twice that backward),
+  and the samples/s they would allow at the fp32 GEMM rate of one thread measured in the same
+  run (M x K x N = 416 x 128 x 512, the K = 8 rollout's shape): no engine at the same math and
+  batch can pass that bound, whatever its overhead.
 - inference: latency of 20 samples for one frame of 50 agents (one window, so attention runs over
   49 neighbours), against the constant-velocity K=20 baseline measured in the same run.
 Run: python benchmarks/bench_socialways.py [--iterations N] [--threads T]
@@ -16,6 +23,7 @@ Run: python benchmarks/bench_socialways.py [--iterations N] [--threads T]
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import platform
 import subprocess
@@ -26,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from torch.utils.flop_counter import FlopCounterMode
 
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # runnable from a checkout without `pip install -e .`
@@ -76,8 +85,38 @@ def _sync(dev: torch.device) -> None:
         torch.cuda.synchronize()
 
 
-def bench_training(cfg: SocialWaysConfig, ws, dev: torch.device, iterations: int, legacy=None) -> float:
-    """Training samples/s of the engine (``legacy=None``) or of the previous loop."""
+def _lstm_flops(x, w_ih, w_hh, *args, out_shape=None, **kwargs) -> int:
+    """One LSTM sequence kernel call (mkldnn_rnn_layer): 2 T N (in + H) 4H (x (T, N, in) or (N, T, in))."""
+    return 2 * x[0] * x[1] * (w_ih[1] + w_hh[1]) * w_ih[0]
+
+
+def _lstm_backward_flops(x, w_ih, w_hh, *args, out_shape=None, **kwargs) -> int:
+    """Its backward: input and weight gradients, twice the forward."""
+    return 2 * _lstm_flops(x, w_ih, w_hh)
+
+
+_LSTM_FLOPS = {torch.ops.aten.mkldnn_rnn_layer: _lstm_flops,
+               torch.ops.aten.mkldnn_rnn_layer_backward: _lstm_backward_flops}
+
+
+def gemm_rate(dev: torch.device) -> float:
+    """fp32 GEMM FLOP/s of this thread at the K = 8 rollout's shape (416 x 128 @ 128 x 512), best of 5."""
+    a, b, c = (torch.randn(*s, device=dev) for s in ((416, 128), (128, 512), (416, 512)))
+    best = math.inf
+    for _ in range(5):
+        _sync(dev)
+        t0 = time.perf_counter()
+        for _ in range(50):
+            torch.addmm(c, a, b)
+        _sync(dev)
+        best = min(best, (time.perf_counter() - t0) / 50)
+    return 2 * 416 * 128 * 512 / best
+
+
+def bench_training(cfg: SocialWaysConfig, ws, dev: torch.device, iterations: int, legacy=None,
+                   count_flops: bool = False) -> float:
+    """Training samples/s of the engine (``legacy=None``) or of the previous loop; with
+    ``count_flops``, FLOPs per sample instead (``_LSTM_FLOPS`` added to torch's counter)."""
     torch.manual_seed(0)
     if legacy is None:
         model = SocialWays(cfg).to(dev)
@@ -104,6 +143,10 @@ def bench_training(cfg: SocialWaysConfig, ws, dev: torch.device, iterations: int
             _legacy_step(legacy, model, opt_g, opt_d, obs, fut, nbr, gen)
         return len(idx)
 
+    if count_flops:
+        with FlopCounterMode(display=False, custom_mapping=_LSTM_FLOPS) as counter:
+            n = sum(step(idx) for idx in batches[: min(iterations, 5)])
+        return counter.get_total_flops() / n
     for idx in batches[:2]:  # warm-up
         step(idx)
     _sync(dev)
@@ -148,6 +191,7 @@ def main() -> None:
         "D4.3 (128, attention), pure GAN": SocialWaysConfig(),
         "D4.3 (128, attention), recipe K=8": SocialWaysConfig(**recipe),
         "reference (64, no attention), GAN": SocialWaysConfig.reference(unroll_steps=0),
+        "D4.3 recipe K=8, batch 256 (*)": SocialWaysConfig(**recipe, batch_size=256),
     }
     legacy = _legacy_module()
 
@@ -158,10 +202,13 @@ def main() -> None:
           f"iterations; previous loop = revision {LEGACY_REV}" + ("" if legacy else " (unavailable: no git)"))
     print(f"{'device':<6} {'configuration':<36} {'engine (samples/s)':>19} {'previous (samples/s)':>21} "
           f"{'ratio':>6} {'20 samples, 50 agents (ms)':>27}")
+    measured = {}  # previous loop's samples/s on the CPU, for the FLOP floor table
     for dev in devices:
         for name, cfg in configs.items():
             new = bench_training(cfg, bench.train, dev, args.iterations)
             old = bench_training(cfg, bench.train, dev, args.iterations, legacy) if legacy else float("nan")
+            if dev.type == "cpu":
+                measured[name] = old
             lat = bench_inference(cfg, frame_obs, dev)
             print(f"{dev.type:<6} {name:<36} {new:>19.0f} {old:>21.0f} {new / old:>6.2f} {1e3 * lat:>27.2f}")
     t = []
@@ -171,6 +218,20 @@ def main() -> None:
         t.append(time.perf_counter() - t0)
     print(f"{'cpu':<6} {'baseline: constant velocity K=20':<36} {'-':>19} {'-':>21} {'-':>6} "
           f"{1e3 * float(np.median(t)):>27.2f}")
+    print("(*) a larger batch is a training hyper-parameter (the reference code's 256), not an engine speed-up")
+    if legacy is None:
+        return
+    cpu = torch.device("cpu")
+    rate = gemm_rate(cpu)
+    print(f"FLOP floor, cpu: fp32 GEMM 416x128x512 at {rate / 1e9:.0f} GFLOP/s on this thread; matmul + LSTM "
+          "FLOPs per training sample (FlopCounterMode); 'bound' = samples/s at that GEMM rate with zero overhead")
+    print(f"{'configuration':<36} {'engine (MFLOP)':>15} {'previous (MFLOP)':>17} {'engine bound (samples/s)':>25} "
+          f"{'5 x previous (samples/s)':>25}")
+    for name, cfg in configs.items():
+        f_new = bench_training(cfg, bench.train, cpu, args.iterations, count_flops=True)
+        f_old = bench_training(cfg, bench.train, cpu, args.iterations, legacy, count_flops=True)
+        print(f"{name:<36} {f_new / 1e6:>15.0f} {f_old / 1e6:>17.0f} {rate / f_new:>25.0f} "
+              f"{5 * measured[name]:>25.0f}")
 
 
 if __name__ == "__main__":

@@ -173,6 +173,15 @@ def make_optimizers(model: SocialWays) -> tuple[torch.optim.Adam, torch.optim.Ad
             torch.optim.Adam(model.discriminator.parameters(), lr=cfg.lr_d, betas=cfg.betas, fused=True))
 
 
+def _d_snapshot(model: SocialWays, opt_d: torch.optim.Optimizer) -> tuple[list, list]:
+    """(live tensors, copies) of D's weights and Adam state (moments, step counts), to be copied
+    back in place after the unrolled updates (the same values as a state_dict round trip)."""
+    params = list(model.discriminator.parameters())
+    adam = [v for q in params for v in opt_d.state[q].values() if torch.is_tensor(v)]
+    live = [*params, *model.discriminator.buffers(), *adam]
+    return live, [t.detach().clone() for t in live]
+
+
 def train_step(model: SocialWays, opt_g, opt_d, obs, fut, nbr, gen: torch.Generator) -> dict[str, float]:
     """One iteration: 1 + ``unroll_steps`` D updates, then one G update (module docstring).
 
@@ -205,7 +214,7 @@ def train_step(model: SocialWays, opt_g, opt_d, obs, fut, nbr, gen: torch.Genera
         if u == 0:
             logs.update({key: v.detach() for key, v in ld.items()})
             if cfg.unroll_steps:
-                backup = (copy.deepcopy(model.discriminator.state_dict()), copy.deepcopy(opt_d.state_dict()))
+                backup = _d_snapshot(model, opt_d)
     opt_g.zero_grad(set_to_none=True)
     d_params = list(model.discriminator.parameters())
     for q in d_params:  # G's step needs no D gradients (and skips D's observation branch)
@@ -219,8 +228,9 @@ def train_step(model: SocialWays, opt_g, opt_d, obs, fut, nbr, gen: torch.Genera
             q.requires_grad_(True)
     opt_g.step()
     if backup is not None:
-        model.discriminator.load_state_dict(backup[0])
-        opt_d.load_state_dict(backup[1])
+        with torch.no_grad():
+            for live, saved in zip(*backup):
+                live.copy_(saved)
     logs.update({key: v.detach() for key, v in lg.items()})
     return {key: float(v) for key, v in logs.items()}
 

@@ -159,3 +159,26 @@ def test_augmentation_turns_and_mirrors_whole_windows(data):
     heading = lambda o: torch.atan2(*(o[:, -1] - o[:, -2]).T.flip(0))  # noqa: E731
     turn = torch.remainder(heading(a_obs) - heading(obs), 2 * np.pi)
     assert turn.std() > 0.5  # not one common rotation
+
+
+def test_unrolled_discriminator_steps_are_undone_exactly(data):
+    """After train_step, D (weights and Adam state) is the one after its first update, as in a
+    run without unrolling, while G's update saw the unrolled D."""
+    from crowdkit.prediction.socialways import SocialWays
+    from crowdkit.prediction.train import FrameTensors, make_optimizers, train_step
+
+    obs, fut, nbr, _ = FrameTensors(data[0], torch.device("cpu")).batch(np.arange(40))
+    torch.manual_seed(0)
+    a = SocialWays(SMALL.with_(unroll_steps=3))
+    b = SocialWays(SMALL)
+    b.load_state_dict(a.state_dict())
+    opt_a, opt_b = make_optimizers(a), make_optimizers(b)
+    for it in range(2):  # the second D update starts from the restored weights and Adam state
+        train_step(a, *opt_a, obs, fut, nbr, torch.Generator().manual_seed(5))
+        train_step(b, *opt_b, obs, fut, nbr, torch.Generator().manual_seed(5))
+        assert not torch.equal(_params(a.generator), _params(b.generator))
+        for (name, pa), pb in zip(a.discriminator.named_parameters(), b.discriminator.parameters()):
+            assert torch.equal(pa, pb), (it, name)
+            sa, sb = opt_a[1].state[pa], opt_b[1].state[pb]
+            assert all(torch.equal(sa[k], sb[k]) for k in ("step", "exp_avg", "exp_avg_sq")), (it, name)
+        b.generator.load_state_dict(a.generator.state_dict())  # the same fake for the next D update
