@@ -7,7 +7,8 @@
   decoded together without a graph, then only sample 0 and each agent's best redone with one;
   sample 0 is the D step's fake; D scores real and fake in one call). "previous loop" is the loop of revision ``LEGACY_REV`` (its model code read
   from git): a no-grad generator pass for D, separate D calls, then K generator passes with the
-  observation re-encoded per sample. Both run the same batches in the same process.
+  observation re-encoded per sample, plain Adam. Both run the same batches in the same process,
+  in alternating chunks of 5 iterations.
   The row marked "batch 256" runs the recipe with 256-agent batches in both: the batch is a
   training hyper-parameter (the reference code's), not an engine speed-up.
 - FLOP floor: matmul and LSTM FLOPs per training sample of each engine (torch's FlopCounterMode,
@@ -42,7 +43,7 @@ if str(ROOT) not in sys.path:  # runnable from a checkout without `pip install -
 
 from crowdkit.prediction.baselines import constant_velocity_samples  # noqa: E402
 from crowdkit.prediction.socialways import SocialWays, SocialWaysConfig  # noqa: E402
-from crowdkit.prediction.train import FrameTensors, batch_indices, train_step  # noqa: E402
+from crowdkit.prediction.train import FrameTensors, batch_indices, make_optimizers, train_step  # noqa: E402
 from crowdkit.prediction.windows import build_benchmark, neighbour_index  # noqa: E402
 
 LEGACY_REV = "530b1e8"  # the last revision with the previous training loop
@@ -113,22 +114,21 @@ def gemm_rate(dev: torch.device) -> float:
     return 2 * 416 * 128 * 512 / best
 
 
-def bench_training(cfg: SocialWaysConfig, ws, dev: torch.device, iterations: int, legacy=None,
-                   count_flops: bool = False) -> float:
-    """Training samples/s of the engine (``legacy=None``) or of the previous loop; with
-    ``count_flops``, FLOPs per sample instead (``_LSTM_FLOPS`` added to torch's counter)."""
+def _runner(cfg: SocialWaysConfig, ws, dev: torch.device, legacy=None):
+    """step(idx) -> agents: one training iteration of the engine (``legacy=None``: ``train_step``
+    with ``make_optimizers``, as ``train`` and the toy run it) or of the previous loop."""
     torch.manual_seed(0)
     if legacy is None:
         model = SocialWays(cfg).to(dev)
+        opt_g, opt_d = make_optimizers(model)
     else:
         lcfg = legacy.SocialWaysConfig(**{k: v for k, v in cfg.to_dict().items()
                                           if k in legacy.SocialWaysConfig.__dataclass_fields__})
         model = legacy.SocialWays(lcfg).to(dev)
-    opt_g = torch.optim.Adam(model.generator.parameters(), lr=cfg.lr_g, betas=cfg.betas)
-    opt_d = torch.optim.Adam(model.discriminator.parameters(), lr=cfg.lr_d, betas=cfg.betas)
+        opt_g = torch.optim.Adam(model.generator.parameters(), lr=cfg.lr_g, betas=cfg.betas)
+        opt_d = torch.optim.Adam(model.discriminator.parameters(), lr=cfg.lr_d, betas=cfg.betas)
     gen = torch.Generator().manual_seed(0)
     frames = FrameTensors(ws, dev)
-    batches = batch_indices(ws, batch_size=cfg.batch_size, rng=np.random.default_rng(0))[: iterations + 2]
 
     def step(idx):
         if legacy is None:
@@ -143,17 +143,38 @@ def bench_training(cfg: SocialWaysConfig, ws, dev: torch.device, iterations: int
             _legacy_step(legacy, model, opt_g, opt_d, obs, fut, nbr, gen)
         return len(idx)
 
-    if count_flops:
-        with FlopCounterMode(display=False, custom_mapping=_LSTM_FLOPS) as counter:
-            n = sum(step(idx) for idx in batches[: min(iterations, 5)])
-        return counter.get_total_flops() / n
-    for idx in batches[:2]:  # warm-up
-        step(idx)
-    _sync(dev)
-    t0 = time.perf_counter()
-    n = sum(step(idx) for idx in batches[2:])
-    _sync(dev)
-    return n / (time.perf_counter() - t0)
+    return step
+
+
+def bench_training(cfg: SocialWaysConfig, ws, dev: torch.device, iterations: int, legacy=None,
+                   chunk: int = 5) -> tuple[float, float]:
+    """Training samples/s of the engine and of the previous loop (nan without ``legacy``), run in
+    alternating chunks of ``chunk`` iterations on the same batches, so that a change of load on
+    a shared machine hits both."""
+    steps = [_runner(cfg, ws, dev)] + ([_runner(cfg, ws, dev, legacy)] if legacy is not None else [])
+    batches = batch_indices(ws, batch_size=cfg.batch_size, rng=np.random.default_rng(0))[: iterations + 2]
+    for step in steps:  # warm-up
+        for idx in batches[:2]:
+            step(idx)
+    seconds, agents = [0.0] * len(steps), [0] * len(steps)
+    for c, start in enumerate(range(2, len(batches), chunk)):
+        for r in (range(len(steps)) if c % 2 == 0 else reversed(range(len(steps)))):
+            _sync(dev)
+            t0 = time.perf_counter()
+            agents[r] += sum(steps[r](idx) for idx in batches[start: start + chunk])
+            _sync(dev)
+            seconds[r] += time.perf_counter() - t0
+    rates = [a / t for a, t in zip(agents, seconds)]
+    return rates[0], (rates[1] if len(rates) > 1 else float("nan"))
+
+
+def flops_per_sample(cfg: SocialWaysConfig, ws, legacy=None, iterations: int = 5) -> float:
+    """Matmul + LSTM FLOPs per training sample on the CPU (torch's counter with ``_LSTM_FLOPS``)."""
+    step = _runner(cfg, ws, torch.device("cpu"), legacy)
+    batches = batch_indices(ws, batch_size=cfg.batch_size, rng=np.random.default_rng(0))[:iterations]
+    with FlopCounterMode(display=False, custom_mapping=_LSTM_FLOPS) as counter:
+        n = sum(step(idx) for idx in batches)
+    return counter.get_total_flops() / n
 
 
 def bench_inference(cfg: SocialWaysConfig, obs: np.ndarray, dev: torch.device, repeat: int = 20) -> float:
@@ -205,8 +226,7 @@ def main() -> None:
     measured = {}  # previous loop's samples/s on the CPU, for the FLOP floor table
     for dev in devices:
         for name, cfg in configs.items():
-            new = bench_training(cfg, bench.train, dev, args.iterations)
-            old = bench_training(cfg, bench.train, dev, args.iterations, legacy) if legacy else float("nan")
+            new, old = bench_training(cfg, bench.train, dev, args.iterations, legacy)
             if dev.type == "cpu":
                 measured[name] = old
             lat = bench_inference(cfg, frame_obs, dev)
@@ -228,8 +248,7 @@ def main() -> None:
     print(f"{'configuration':<36} {'engine (MFLOP)':>15} {'previous (MFLOP)':>17} {'engine bound (samples/s)':>25} "
           f"{'5 x previous (samples/s)':>25}")
     for name, cfg in configs.items():
-        f_new = bench_training(cfg, bench.train, cpu, args.iterations, count_flops=True)
-        f_old = bench_training(cfg, bench.train, cpu, args.iterations, legacy, count_flops=True)
+        f_new, f_old = flops_per_sample(cfg, bench.train), flops_per_sample(cfg, bench.train, legacy)
         print(f"{name:<36} {f_new / 1e6:>15.0f} {f_old / 1e6:>17.0f} {rate / f_new:>25.0f} "
               f"{5 * measured[name]:>25.0f}")
 
