@@ -3,9 +3,10 @@
 - training: agent-windows per second through full iterations (D step(s) + G step) on the eth
   leave-one-out training set, at the D4.3 sizes and at the reference-code sizes, each with the
   D4.3 pure-GAN objective and with the default recipe (variety loss, K = 8, heading frame).
-  "engine" is ``crowdkit.prediction.train.train_step`` (observation encoded once, the K samples
-  decoded together without a graph, then only sample 0 and each agent's best redone with one;
-  sample 0 is the D step's fake; D scores real and fake in one call). "previous loop" is the loop of revision ``LEGACY_REV`` (its model code read
+  "engine" is ``crowdkit.prediction.train.train_step`` with ``make_optimizers`` (observation
+  encoded once, the K samples decoded together without a graph, then only sample 0 and each
+  agent's best redone with one; sample 0 is the D step's fake; D scores real and fake in one
+  call; fused Adam). "previous loop" is the loop of revision ``LEGACY_REV`` (its model code read
   from git): a no-grad generator pass for D, separate D calls, then K generator passes with the
   observation re-encoded per sample, plain Adam. Both run the same batches in the same process,
   in alternating chunks of 5 iterations.
