@@ -3,11 +3,20 @@
 - training: agent-windows per second through full iterations (D step(s) + G step) on the eth
   leave-one-out training set, at the D4.3 sizes and at the reference-code sizes, each with the
   D4.3 pure-GAN objective and with the default recipe (variety loss, K = 8, heading frame).
-  "engine" is ``crowdkit.prediction.train.train_step`` (one generator pass: observation encoded
-  once, K samples decoded together, the first reused as the D step's fake; D scores real and
-  fake in one call). "previous loop" is the loop of revision ``LEGACY_REV`` (its model code read
+  "engine" is ``crowdkit.prediction.train.train_step`` with ``make_optimizers`` (observation
+  encoded once, the K samples decoded together without a graph, then only sample 0 and each
+  agent's best redone with one; sample 0 is the D step's fake; D scores real and fake in one
+  call; fused Adam). "previous loop" is the loop of revision ``LEGACY_REV`` (its model code read
   from git): a no-grad generator pass for D, separate D calls, then K generator passes with the
-  observation re-encoded per sample. Both run the same batches in the same process.
+  observation re-encoded per sample, plain Adam. Both run the same batches in the same process,
+  in alternating chunks of 5 iterations.
+  The row marked "batch 256" runs the recipe with 256-agent batches in both: the batch is a
+  training hyper-parameter (the reference code's), not an engine speed-up.
+- FLOP floor: matmul and LSTM FLOPs per training sample of each engine (torch's FlopCounterMode,
+  with the LSTM sequence kernel counted as 2 T N (in + H) 4H forward and twice that backward),
+  and the samples/s they would allow at the fp32 GEMM rate of one thread measured in the same
+  run (M x K x N = 416 x 128 x 512, the K = 8 rollout's shape): every FLOP at that rate and no
+  other cost, a bound that an engine doing these FLOPs at this batch does not pass.
 - inference: latency of 20 samples for one frame of 50 agents (one window, so attention runs over
   49 neighbours), against the constant-velocity K=20 baseline measured in the same run.
 Run: python benchmarks/bench_socialways.py [--iterations N] [--threads T]
@@ -16,6 +25,7 @@ Run: python benchmarks/bench_socialways.py [--iterations N] [--threads T]
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import platform
 import subprocess
@@ -26,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from torch.utils.flop_counter import FlopCounterMode
 
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # runnable from a checkout without `pip install -e .`
@@ -33,7 +44,7 @@ if str(ROOT) not in sys.path:  # runnable from a checkout without `pip install -
 
 from crowdkit.prediction.baselines import constant_velocity_samples  # noqa: E402
 from crowdkit.prediction.socialways import SocialWays, SocialWaysConfig  # noqa: E402
-from crowdkit.prediction.train import FrameTensors, batch_indices, train_step  # noqa: E402
+from crowdkit.prediction.train import FrameTensors, batch_indices, make_optimizers, train_step  # noqa: E402
 from crowdkit.prediction.windows import build_benchmark, neighbour_index  # noqa: E402
 
 LEGACY_REV = "530b1e8"  # the last revision with the previous training loop
@@ -76,20 +87,49 @@ def _sync(dev: torch.device) -> None:
         torch.cuda.synchronize()
 
 
-def bench_training(cfg: SocialWaysConfig, ws, dev: torch.device, iterations: int, legacy=None) -> float:
-    """Training samples/s of the engine (``legacy=None``) or of the previous loop."""
+def _lstm_flops(x, w_ih, w_hh, *args, out_shape=None, **kwargs) -> int:
+    """One LSTM sequence kernel call (mkldnn_rnn_layer): 2 T N (in + H) 4H (x (T, N, in) or (N, T, in))."""
+    return 2 * x[0] * x[1] * (w_ih[1] + w_hh[1]) * w_ih[0]
+
+
+def _lstm_backward_flops(x, w_ih, w_hh, *args, out_shape=None, **kwargs) -> int:
+    """Its backward: input and weight gradients, twice the forward."""
+    return 2 * _lstm_flops(x, w_ih, w_hh)
+
+
+_LSTM_FLOPS = {torch.ops.aten.mkldnn_rnn_layer: _lstm_flops,
+               torch.ops.aten.mkldnn_rnn_layer_backward: _lstm_backward_flops}
+
+
+def gemm_rate(dev: torch.device) -> float:
+    """fp32 GEMM FLOP/s of this thread at the K = 8 rollout's shape (416 x 128 @ 128 x 512), best of 5."""
+    a, b, c = (torch.randn(*s, device=dev) for s in ((416, 128), (128, 512), (416, 512)))
+    best = math.inf
+    for _ in range(5):
+        _sync(dev)
+        t0 = time.perf_counter()
+        for _ in range(50):
+            torch.addmm(c, a, b)
+        _sync(dev)
+        best = min(best, (time.perf_counter() - t0) / 50)
+    return 2 * 416 * 128 * 512 / best
+
+
+def _runner(cfg: SocialWaysConfig, ws, dev: torch.device, legacy=None):
+    """step(idx) -> agents: one training iteration of the engine (``legacy=None``: ``train_step``
+    with ``make_optimizers``, as ``train`` and the toy run it) or of the previous loop."""
     torch.manual_seed(0)
     if legacy is None:
         model = SocialWays(cfg).to(dev)
+        opt_g, opt_d = make_optimizers(model)
     else:
         lcfg = legacy.SocialWaysConfig(**{k: v for k, v in cfg.to_dict().items()
                                           if k in legacy.SocialWaysConfig.__dataclass_fields__})
         model = legacy.SocialWays(lcfg).to(dev)
-    opt_g = torch.optim.Adam(model.generator.parameters(), lr=cfg.lr_g, betas=cfg.betas)
-    opt_d = torch.optim.Adam(model.discriminator.parameters(), lr=cfg.lr_d, betas=cfg.betas)
+        opt_g = torch.optim.Adam(model.generator.parameters(), lr=cfg.lr_g, betas=cfg.betas)
+        opt_d = torch.optim.Adam(model.discriminator.parameters(), lr=cfg.lr_d, betas=cfg.betas)
     gen = torch.Generator().manual_seed(0)
     frames = FrameTensors(ws, dev)
-    batches = batch_indices(ws, batch_size=cfg.batch_size, rng=np.random.default_rng(0))[: iterations + 2]
 
     def step(idx):
         if legacy is None:
@@ -104,13 +144,38 @@ def bench_training(cfg: SocialWaysConfig, ws, dev: torch.device, iterations: int
             _legacy_step(legacy, model, opt_g, opt_d, obs, fut, nbr, gen)
         return len(idx)
 
-    for idx in batches[:2]:  # warm-up
-        step(idx)
-    _sync(dev)
-    t0 = time.perf_counter()
-    n = sum(step(idx) for idx in batches[2:])
-    _sync(dev)
-    return n / (time.perf_counter() - t0)
+    return step
+
+
+def bench_training(cfg: SocialWaysConfig, ws, dev: torch.device, iterations: int, legacy=None,
+                   chunk: int = 5) -> tuple[float, float]:
+    """Training samples/s of the engine and of the previous loop (nan without ``legacy``), run in
+    alternating chunks of ``chunk`` iterations on the same batches, so that a change of load on
+    a shared machine hits both."""
+    steps = [_runner(cfg, ws, dev)] + ([_runner(cfg, ws, dev, legacy)] if legacy is not None else [])
+    batches = batch_indices(ws, batch_size=cfg.batch_size, rng=np.random.default_rng(0))[: iterations + 2]
+    for step in steps:  # warm-up
+        for idx in batches[:2]:
+            step(idx)
+    seconds, agents = [0.0] * len(steps), [0] * len(steps)
+    for c, start in enumerate(range(2, len(batches), chunk)):
+        for r in (range(len(steps)) if c % 2 == 0 else reversed(range(len(steps)))):
+            _sync(dev)
+            t0 = time.perf_counter()
+            agents[r] += sum(steps[r](idx) for idx in batches[start: start + chunk])
+            _sync(dev)
+            seconds[r] += time.perf_counter() - t0
+    rates = [a / t for a, t in zip(agents, seconds)]
+    return rates[0], (rates[1] if len(rates) > 1 else float("nan"))
+
+
+def flops_per_sample(cfg: SocialWaysConfig, ws, legacy=None, iterations: int = 5) -> float:
+    """Matmul + LSTM FLOPs per training sample on the CPU (torch's counter with ``_LSTM_FLOPS``)."""
+    step = _runner(cfg, ws, torch.device("cpu"), legacy)
+    batches = batch_indices(ws, batch_size=cfg.batch_size, rng=np.random.default_rng(0))[:iterations]
+    with FlopCounterMode(display=False, custom_mapping=_LSTM_FLOPS) as counter:
+        n = sum(step(idx) for idx in batches)
+    return counter.get_total_flops() / n
 
 
 def bench_inference(cfg: SocialWaysConfig, obs: np.ndarray, dev: torch.device, repeat: int = 20) -> float:
@@ -148,6 +213,7 @@ def main() -> None:
         "D4.3 (128, attention), pure GAN": SocialWaysConfig(),
         "D4.3 (128, attention), recipe K=8": SocialWaysConfig(**recipe),
         "reference (64, no attention), GAN": SocialWaysConfig.reference(unroll_steps=0),
+        "D4.3 recipe K=8, batch 256 (*)": SocialWaysConfig(**recipe, batch_size=256),
     }
     legacy = _legacy_module()
 
@@ -158,10 +224,12 @@ def main() -> None:
           f"iterations; previous loop = revision {LEGACY_REV}" + ("" if legacy else " (unavailable: no git)"))
     print(f"{'device':<6} {'configuration':<36} {'engine (samples/s)':>19} {'previous (samples/s)':>21} "
           f"{'ratio':>6} {'20 samples, 50 agents (ms)':>27}")
+    measured = {}  # previous loop's samples/s on the CPU, for the FLOP floor table
     for dev in devices:
         for name, cfg in configs.items():
-            new = bench_training(cfg, bench.train, dev, args.iterations)
-            old = bench_training(cfg, bench.train, dev, args.iterations, legacy) if legacy else float("nan")
+            new, old = bench_training(cfg, bench.train, dev, args.iterations, legacy)
+            if dev.type == "cpu":
+                measured[name] = old
             lat = bench_inference(cfg, frame_obs, dev)
             print(f"{dev.type:<6} {name:<36} {new:>19.0f} {old:>21.0f} {new / old:>6.2f} {1e3 * lat:>27.2f}")
     t = []
@@ -171,6 +239,19 @@ def main() -> None:
         t.append(time.perf_counter() - t0)
     print(f"{'cpu':<6} {'baseline: constant velocity K=20':<36} {'-':>19} {'-':>21} {'-':>6} "
           f"{1e3 * float(np.median(t)):>27.2f}")
+    print("(*) a larger batch is a training hyper-parameter (the reference code's 256), not an engine speed-up")
+    if legacy is None:
+        return
+    cpu = torch.device("cpu")
+    rate = gemm_rate(cpu)
+    print(f"FLOP floor, cpu: fp32 GEMM 416x128x512 at {rate / 1e9:.0f} GFLOP/s on this thread; matmul + LSTM "
+          "FLOPs per training sample (FlopCounterMode); 'bound' = samples/s at that GEMM rate with zero overhead")
+    print(f"{'configuration':<36} {'engine (MFLOP)':>15} {'previous (MFLOP)':>17} {'engine bound (samples/s)':>25} "
+          f"{'5 x previous (samples/s)':>25}")
+    for name, cfg in configs.items():
+        f_new, f_old = flops_per_sample(cfg, bench.train), flops_per_sample(cfg, bench.train, legacy)
+        print(f"{name:<36} {f_new / 1e6:>15.0f} {f_old / 1e6:>17.0f} {rate / f_new:>25.0f} "
+              f"{5 * measured[name]:>25.0f}")
 
 
 if __name__ == "__main__":
