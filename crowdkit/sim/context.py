@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from crowdkit.sim._geometry import ObstacleVertices
+
 
 @dataclass
 class StepContext:
@@ -32,6 +34,7 @@ class StepContext:
     dt: float  # s
     rng: np.random.Generator
     tau: float = 0.0  # relaxation time of the policy being evaluated, s
+    obstacles: ObstacleVertices | None = None  # the polygons of ``segs``, for ORCA's obstacles
 
     def kernel_args(self) -> tuple:
         """The arrays in the order every numba cost kernel takes them after (sel, cand)."""

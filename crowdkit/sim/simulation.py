@@ -48,7 +48,7 @@ from crowdkit import schema as S
 from crowdkit.errors import InputError
 from crowdkit.sim import _jit
 from crowdkit.sim._jit import kernel
-from crowdkit.sim._geometry import nearest_on_segment
+from crowdkit.sim._geometry import nearest_on_segment, obstacle_vertices
 from crowdkit.sim.context import StepContext
 from crowdkit.sim.model import Scenario, polygon_edges
 from crowdkit.sim.neighbours import neighbour_csr
@@ -259,6 +259,7 @@ class Simulation:
         self.removed = np.zeros(n, dtype=bool)
         self.reach_time = np.full(n, np.nan)
         self.segs = polygon_edges(scenario.obstacles)
+        self.obstacles = obstacle_vertices(scenario.obstacles)
         rmax = float(self.rad.max()) if n else 0.0
         self.prevent_overlaps = bool(prevent_overlaps)
         reach = 2 * rmax
@@ -312,7 +313,8 @@ class Simulation:
             ctx = StepContext(pos=p, vel=v, vpref=vpref, goal=goal, view=view,
                               rad=rad, pref_speed=pick(self.pref_speed),
                               max_speed=pick(self.max_speed), max_acc=pick(self.max_acc),
-                              indptr=indptr, nbr=nbr, rel=rel, segs=self.segs, dt=dt, rng=self.rng)
+                              indptr=indptr, nbr=nbr, rel=rel, segs=self.segs, dt=dt, rng=self.rng,
+                              obstacles=self.obstacles)
             if len(self.policies) == 1:
                 new_v = self.policies[0].new_velocity(ctx, np.arange(act.size))
             else:

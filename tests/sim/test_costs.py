@@ -109,6 +109,68 @@ def test_orca_lines_sorted_by_distance_for_the_fallback_and_umans_overlap_arithm
     np.testing.assert_allclose(umans, [[1.9, 0.0, 0.0, 0.2]], atol=1e-12)
 
 
+def _segment_distance(p, segs):
+    """(n,) distance of points p (n, 2) to the nearest of segments (k, 4)."""
+    a, b = segs[:, :2], segs[:, 2:]
+    e = b - a
+    s = np.clip(np.einsum("nkj,kj->nk", p[:, None] - a, e) / np.einsum("kj,kj->k", e, e), 0, 1)
+    return np.hypot(*(p[:, None] - (a + s[..., None] * e)).transpose(2, 0, 1)).min(axis=1)
+
+
+def test_orca_obstacle_lines_keep_every_allowed_velocity_off_the_obstacles():
+    # RVO2's obstacle half-planes: a velocity of the speed disk left of every line moves the disk
+    # for τ_O without touching a concave polygon, a clockwise square (made counterclockwise) or a
+    # two-sided wall
+    from crowdkit.sim._geometry import obstacle_vertices
+    from crowdkit.sim.costs.orca import obstacle_lines
+    from crowdkit.sim.model import polygon_edges
+
+    polys = [np.array([[-1, -1], [1, -1], [1, 1], [-1, 1.0]]),
+             np.array([[3, 0], [3, 2], [5, 2], [5, 0.0]]),
+             np.array([[-4, 3], [4, 3.0]]),
+             np.array([[-4, -4.5], [0, -3], [4, -4.5], [0, -2.0]])]  # concave at (0, −3)
+    ov = obstacle_vertices(polys)
+    assert ov.convex.sum() == len(ov) - 1
+    segs = polygon_edges(polys)
+    tau, r, vmax = 2.0, 0.3, 1.5
+    rng = np.random.default_rng(0)
+    lines, order, dist = np.empty((len(ov), 4)), np.empty(len(ov), np.int64), np.empty(len(ov))
+    ts = np.linspace(0.0, tau, 41)
+    allowed = 0
+    for _ in range(600):
+        p = rng.uniform(-6, 6, 2)
+        if _segment_distance(p[None], segs)[0] < r + 0.02 or (np.abs(p) < 1).all() or \
+                (3 < p[0] < 5 and 0 < p[1] < 2) or (abs(p[0]) < 4 and -4.5 < p[1] < -2):
+            continue  # touching or inside (crudely: the dart's bounding box)
+        v = rng.uniform(-vmax, vmax, 2)
+        n = obstacle_lines(p[0], p[1], v[0], v[1], r, vmax, tau, ov.point, ov.next, ov.prev,
+                           ov.unit_dir, ov.convex, lines, order, dist)
+        u = rng.uniform(-vmax, vmax, (30, 2))
+        u = u[np.hypot(u[:, 0], u[:, 1]) <= vmax]  # the program's speed disk (the lines' range)
+        ok = np.all(lines[None, :n, 2] * (u[:, None, 1] - lines[None, :n, 1])
+                    - lines[None, :n, 3] * (u[:, None, 0] - lines[None, :n, 0]) >= -1e-9, axis=1)
+        for w in u[ok]:
+            allowed += 1
+            assert _segment_distance(p + ts[:, None] * w, segs).min() >= r - 1e-6, (p, v, w)
+    assert allowed > 2000
+
+
+def test_orca_obstacles_only_with_an_obstacle_horizon():
+    # a wall 1 m ahead, r = 0.3: with τ_O = 2 s the agent may approach at (1 − 0.3)/2 m/s;
+    # the default τ_O = 0 ignores it, as UMANS's ORCA does
+    wall = [np.array([[-5.0, 1.0], [5.0, 1.0]])]
+    ctx = make_ctx([0, 0], [0, 1.0], [0, 1.3], polygons=wall)
+    np.testing.assert_allclose(REGISTRY["ORCA"]().global_minimum(ctx, SEL0), [[0.0, 1.3]])
+    f = REGISTRY["ORCA"](timeHorizonObst=2.0)
+    np.testing.assert_allclose(f.global_minimum(ctx, SEL0), [[0.0, 0.35]], atol=1e-12)
+    c = f.cost(ctx, SEL0, cand([0, 0.3], [0, 0.5]))
+    assert c[0, 0] == pytest.approx(1.0) and c[0, 1] > 2 * 1.6  # the second crosses the line
+    # touching the wall (0.25 m < r): no velocity towards it, sliding along stays free
+    touch = make_ctx([0, 0.75], [0.5, 0.2], [1.3, 1.3], polygons=wall)
+    v = f.global_minimum(touch, SEL0)[0]
+    assert v[1] <= 1e-12 and v[0] > 1.0
+
+
 def test_rvo_cost():
     ctx = make_ctx([[0, 0], [3, 0]], [[0, 0], [0, 0]], [[1.3, 0], [0, 0]])
     c = REGISTRY["RVO"]().cost(ctx, SEL0, cand([1, 0], [0, 1], [2, 0]))

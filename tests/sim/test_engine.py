@@ -137,6 +137,21 @@ def test_corridor_walls_hold_agents():
     assert df[S.Y].abs().max() < 3.0
 
 
+def test_orca_with_obstacle_horizon_stops_short_of_a_wall(tmp_path):
+    # one ORCA agent whose goal lies behind a wall: with timeHorizonObst (RVO2) it stops short of
+    # the wall; UMANS's ORCA (no attribute) walks into it and only contact forces hold it
+    def run(attr):
+        f = tmp_path / f"wall{len(attr)}.xml"
+        f.write_text(f"""<Simulation delta_time="0.1" end_time="6"><World type="Infinite">
+<Obstacles><Obstacle><Point x="-5" y="2"/><Point x="5" y="2"/></Obstacle></Obstacles></World>
+<Policies><Policy id="0" OptimizationMethod="global"><costfunction name="ORCA" {attr}/></Policy>
+</Policies><Agents><Agent rad="0.3" pref_speed="1.3" max_speed="1.6"><pos x="0" y="0"/>
+<goal x="0" y="4"/><Policy id="0"/></Agent></Agents></Simulation>""")
+        return load_scenario(f).run().trajectories[S.Y].max()
+    assert 1.6 < run('timeHorizonObst="2"') <= 1.7 + 1e-9
+    assert run("") > 1.75  # sinks into the wall (contact force 62.5 m/s² per m)
+
+
 def test_remove_at_goal_stops_rows():
     df = load_scenario(SCEN / "OneWayFlow40-ORCA.xml").run().trajectories
     n_rows = df.groupby(S.AGENT_ID).size()

@@ -12,7 +12,14 @@ is infeasible, the 3D LP (linearProgram3) that minimises the largest violation f
 where the 2D LP failed, with the half-planes in order of increasing neighbour distance (RVO2's
 sorted neighbour list, UMANS's sorted k-d tree query; see ``solve_orca``).
 ``global`` optimisation returns v*; as a cost for sampling or gradients, C(v) = ‖v − v_p‖ inside
-all half-planes and (max violation + 2 v_max) outside (UMANS). Obstacles are ignored, as in UMANS.
+all half-planes and (max violation + 2 v_max) outside (UMANS).
+
+Obstacles (``timeHorizonObst`` τ_O > 0; RVO2's parameter, not in UMANS): the obstacle polygons'
+edges enter as RVO2 computes them (``obstacle_lines``: edges facing the agent within
+τ_O v_max + r, the velocity obstacle truncated at τ_O, full responsibility since the obstacle does
+not move) ahead of the neighbours' lines, and they stay hard in the fallback (only the
+neighbours' lines may be violated). The default τ_O = 0 ignores obstacles as UMANS's ORCA does,
+so UMANS's files (and ``umans_bugs``) run unchanged; walls then act only through contact forces.
 
 Symmetry breaking (``perturbation`` ε, default 0.01 m/s; not in RVO2's or UMANS's solver): every
 agent with at least one neighbour in range adds a seeded draw, uniform in the disk of radius ε,
@@ -48,6 +55,7 @@ from numba import njit, prange
 
 from crowdkit.sim._jit import kernel
 from crowdkit.sim.costs._base import CostFunction
+from crowdkit.sim._geometry import obstacle_vertices
 
 _EPS = 1e-5
 PERTURBATION_MPS = 0.01
@@ -123,6 +131,206 @@ def _orca_lines(i, vel, rad, indptr, nbr, rel, range2, time_horizon, dt, lines, 
             uy = (r * inv_dt - wl) * uy_
         lines[cnt, 0] = vel[i, 0] + 0.5 * ux
         lines[cnt, 1] = vel[i, 1] + 0.5 * uy
+        lines[cnt, 2] = dx
+        lines[cnt, 3] = dy
+        cnt += 1
+    return cnt
+
+
+@njit(cache=True)
+def _leg(rx, ry, r, d2, left):
+    """Unit direction of the tangent from the agent to the disk of radius r at the vertex
+    (rx, ry), d2 = rx² + ry² > r²: the left or the right one."""
+    leg = math.sqrt(d2 - r * r)
+    if left:
+        return (rx * leg - ry * r) / d2, (rx * r + ry * leg) / d2
+    return (rx * leg + ry * r) / d2, (-rx * r + ry * leg) / d2
+
+
+@njit(cache=True)
+def obstacle_lines(px, py, vx, vy, r, vmax, tau, opt, onext, oprev, odir, oconvex, lines, order,
+                   dist):
+    """RVO2's half-planes for static obstacles of an agent at (px, py) with velocity (vx, vy),
+    radius r, speed limit v_max, obstacle horizon τ_O (``ObstacleVertices`` arrays ``opt`` …);
+    returns their count, written to ``lines`` in RVO2's order (``order``, ``dist``: scratch of
+    len(opt)). Returns 0 when τ_O ≤ 0.
+
+    The edges k → next[k] that face the agent (it is on their right) within τ_O v_max + r are
+    taken nearest first; an edge whose truncated velocity obstacle lies inside the lines built
+    so far is skipped. The agent takes full responsibility (the obstacle does not move): the
+    line passes through the projection of v_c onto the velocity obstacle {v : the disk reaches
+    the edge within τ_O}, bounded by the cut-off segment between the vertices/τ_O (disks of radius
+    r/τ_O) and by the tangent legs at convex vertices (a leg pointing into the neighbouring edge is
+    replaced by that edge, and v_c projected on such a "foreign" leg adds no line). An agent
+    already touching the edge gets the line through 0 that forbids moving into it.
+    """
+    m = opt.shape[0]
+    if tau <= 0.0 or m == 0:
+        return 0
+    range2 = (tau * vmax + r) ** 2
+    n = 0
+    for k in range(m):
+        ax = opt[k, 0]
+        ay = opt[k, 1]
+        ex = opt[onext[k], 0] - ax
+        ey = opt[onext[k], 1] - ay
+        if _det(ax - px, ay - py, ex, ey) >= 0.0:
+            continue  # the agent is on the edge's left (closed) side
+        s = ((px - ax) * ex + (py - ay) * ey) / (ex * ex + ey * ey)
+        s = min(max(s, 0.0), 1.0)
+        d2 = (ax + s * ex - px) ** 2 + (ay + s * ey - py) ** 2
+        if d2 >= range2:
+            continue
+        b = n  # insertion after equal distances (RVO2's stable order)
+        while b > 0 and dist[b - 1] > d2:
+            dist[b] = dist[b - 1]
+            order[b] = order[b - 1]
+            b -= 1
+        dist[b] = d2
+        order[b] = k
+        n += 1
+    inv = 1.0 / tau
+    r2 = r * r
+    cnt = 0
+    for q in range(n):
+        v1 = order[q]
+        v2 = onext[v1]
+        r1x = opt[v1, 0] - px
+        r1y = opt[v1, 1] - py
+        r2x = opt[v2, 0] - px
+        r2y = opt[v2, 1] - py
+        covered = False
+        for j in range(cnt):
+            if (_det(inv * r1x - lines[j, 0], inv * r1y - lines[j, 1], lines[j, 2], lines[j, 3])
+                    - inv * r >= -_EPS and
+                    _det(inv * r2x - lines[j, 0], inv * r2y - lines[j, 1], lines[j, 2], lines[j, 3])
+                    - inv * r >= -_EPS):
+                covered = True
+                break
+        if covered:
+            continue
+        d1 = r1x * r1x + r1y * r1y
+        d2 = r2x * r2x + r2y * r2y
+        ox = r2x - r1x
+        oy = r2y - r1y
+        s = (-r1x * ox - r1y * oy) / (ox * ox + oy * oy)
+        dline = (-r1x - s * ox) ** 2 + (-r1y - s * oy) ** 2
+        # already touching: a vertex or the edge itself
+        if s < 0.0 and d1 <= r2:
+            if oconvex[v1]:
+                nn = math.sqrt(d1)
+                lines[cnt, 0] = 0.0
+                lines[cnt, 1] = 0.0
+                lines[cnt, 2] = -r1y / nn
+                lines[cnt, 3] = r1x / nn
+                cnt += 1
+            continue
+        if s > 1.0 and d2 <= r2:
+            # the next edge handles it unless the agent sees this vertex from this edge's side
+            if oconvex[v2] and _det(r2x, r2y, odir[v2, 0], odir[v2, 1]) >= 0.0:
+                nn = math.sqrt(d2)
+                lines[cnt, 0] = 0.0
+                lines[cnt, 1] = 0.0
+                lines[cnt, 2] = -r2y / nn
+                lines[cnt, 3] = r2x / nn
+                cnt += 1
+            continue
+        if 0.0 <= s < 1.0 and dline <= r2:
+            lines[cnt, 0] = 0.0
+            lines[cnt, 1] = 0.0
+            lines[cnt, 2] = -odir[v1, 0]
+            lines[cnt, 3] = -odir[v1, 1]
+            cnt += 1
+            continue
+        # the legs; seen obliquely, both come from one vertex
+        if s < 0.0 and dline <= r2:
+            if not oconvex[v1]:
+                continue
+            v2 = v1
+            lx, ly = _leg(r1x, r1y, r, d1, True)
+            rx_, ry_ = _leg(r1x, r1y, r, d1, False)
+        elif s > 1.0 and dline <= r2:
+            if not oconvex[v2]:
+                continue
+            v1 = v2
+            lx, ly = _leg(r2x, r2y, r, d2, True)
+            rx_, ry_ = _leg(r2x, r2y, r, d2, False)
+        else:
+            if oconvex[v1]:
+                lx, ly = _leg(r1x, r1y, r, d1, True)
+            else:  # a concave vertex: the leg continues the cut-off line
+                lx, ly = -odir[v1, 0], -odir[v1, 1]
+            if oconvex[v2]:
+                rx_, ry_ = _leg(r2x, r2y, r, d2, False)
+            else:
+                rx_, ry_ = odir[v1, 0], odir[v1, 1]
+        # a leg that points into the neighbouring edge is replaced by it ("foreign" leg)
+        left_foreign = False
+        right_foreign = False
+        pv = oprev[v1]
+        if oconvex[v1] and _det(lx, ly, -odir[pv, 0], -odir[pv, 1]) >= 0.0:
+            lx, ly = -odir[pv, 0], -odir[pv, 1]
+            left_foreign = True
+        if oconvex[v2] and _det(rx_, ry_, odir[v2, 0], odir[v2, 1]) <= 0.0:
+            rx_, ry_ = odir[v2, 0], odir[v2, 1]
+            right_foreign = True
+        # cut-off centres (vertices / τ_O) and where v_c projects
+        c1x = inv * (opt[v1, 0] - px)
+        c1y = inv * (opt[v1, 1] - py)
+        c2x = inv * (opt[v2, 0] - px)
+        c2y = inv * (opt[v2, 1] - py)
+        cvx = c2x - c1x
+        cvy = c2y - c1y
+        single = v1 == v2
+        if single:
+            t = 0.5
+        else:
+            t = ((vx - c1x) * cvx + (vy - c1y) * cvy) / (cvx * cvx + cvy * cvy)
+        t_left = (vx - c1x) * lx + (vy - c1y) * ly
+        t_right = (vx - c2x) * rx_ + (vy - c2y) * ry_
+        if (t < 0.0 and t_left < 0.0) or (single and t_left < 0.0 and t_right < 0.0):
+            cx, cy = c1x, c1y  # onto the left cut-off circle
+        elif t > 1.0 and t_right < 0.0:
+            cx, cy = c2x, c2y  # onto the right cut-off circle
+        else:
+            cx = np.nan
+            cy = np.nan
+        if not np.isnan(cx):
+            wx = vx - cx
+            wy = vy - cy
+            wl = math.sqrt(wx * wx + wy * wy)
+            if wl < 1e-12:
+                continue
+            wx /= wl
+            wy /= wl
+            lines[cnt, 0] = cx + r * inv * wx
+            lines[cnt, 1] = cy + r * inv * wy
+            lines[cnt, 2] = wy
+            lines[cnt, 3] = -wx
+            cnt += 1
+            continue
+        # onto the cut-off segment, the left leg or the right leg, whichever is nearest to v_c
+        inf = np.inf
+        dc = inf if (t < 0.0 or t > 1.0 or single) else \
+            (vx - c1x - t * cvx) ** 2 + (vy - c1y - t * cvy) ** 2
+        dl = inf if t_left < 0.0 else (vx - c1x - t_left * lx) ** 2 + (vy - c1y - t_left * ly) ** 2
+        dr = inf if t_right < 0.0 else \
+            (vx - c2x - t_right * rx_) ** 2 + (vy - c2y - t_right * ry_) ** 2
+        if dc <= dl and dc <= dr:
+            dx, dy = -odir[v1, 0], -odir[v1, 1]
+            bx, by = c1x, c1y
+        elif dl <= dr:
+            if left_foreign:
+                continue
+            dx, dy = lx, ly
+            bx, by = c1x, c1y
+        else:
+            if right_foreign:
+                continue
+            dx, dy = -rx_, -ry_
+            bx, by = c2x, c2y
+        lines[cnt, 0] = bx - r * inv * dy
+        lines[cnt, 1] = by + r * inv * dx
         lines[cnt, 2] = dx
         lines[cnt, 3] = dy
         cnt += 1
@@ -274,39 +482,68 @@ def solve_orca_hard(lines, keys, n_hard, vmax, ox, oy, proj):
     return rx, ry
 
 
+@njit(cache=True)
+def agent_lines(i, pos, vel, rad, vmax, indptr, nbr, rel, range2, th, dt, umans, tau_o, opt,
+                 onext, oprev, odir, oconvex, lines, keys, order, dist):
+    """Agent i's obstacle lines (the first ``n_obst`` rows) then its neighbours' lines (keys:
+    squared neighbour distances); returns (n_obst, total)."""
+    n_o = obstacle_lines(pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], rad[i], vmax[i], tau_o, opt,
+                         onext, oprev, odir, oconvex, lines, order, dist)
+    for q in range(n_o):
+        keys[q] = 0.0
+    cnt = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt, lines[n_o:], keys[n_o:],
+                      umans)
+    return n_o, n_o + cnt
+
+
 @kernel
-def _global(sel, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, umans, eps, uniform):
+def _global(sel, pos, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, umans, eps, uniform,
+            tau_o, opt, onext, oprev, odir, oconvex):
     """v* of agents ``sel``, plus ε·√u₁(cos 2πu₀, sin 2πu₀) from ``uniform`` (ns, 2) for each
     agent with a neighbour in range and a goal to reach (ε = 0: none)."""
     out = np.zeros((sel.shape[0], 2))
-    # one scratch table for all agents: agent i owns rows indptr[i]:indptr[i+1] (thread-safe)
-    lines_all = np.empty((indptr[-1], 4))
-    proj_all = np.empty((indptr[-1], 4))
-    keys_all = np.empty(indptr[-1])
+    m = opt.shape[0] if tau_o > 0.0 else 0
+    # one scratch table for all agents: agent i owns rows indptr[i] + i m : indptr[i+1] + (i+1) m
+    rows = indptr[-1] + m * vel.shape[0]
+    lines_all = np.empty((rows, 4))
+    proj_all = np.empty((rows, 4))
+    keys_all = np.empty(rows)
+    order_all = np.empty((vel.shape[0], max(m, 1)), dtype=np.int64)
+    dist_all = np.empty((vel.shape[0], max(m, 1)))
     for ii in prange(sel.shape[0]):
         i = sel[ii]
-        lines = lines_all[indptr[i]:indptr[i + 1]]
-        proj = proj_all[indptr[i]:indptr[i + 1]]
-        keys = keys_all[indptr[i]:indptr[i + 1]]
-        cnt = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt, lines, keys, umans)
-        rx, ry = solve_orca(lines[:cnt], keys[:cnt], vmax[i], vpref[i, 0], vpref[i, 1], proj)
-        if eps > 0.0 and cnt > 0 and (vpref[i, 0] != 0.0 or vpref[i, 1] != 0.0):
-            m = eps * math.sqrt(uniform[ii, 1])
-            rx += m * math.cos(2.0 * math.pi * uniform[ii, 0])
-            ry += m * math.sin(2.0 * math.pi * uniform[ii, 0])
+        a = indptr[i] + i * m
+        b = indptr[i + 1] + (i + 1) * m
+        lines = lines_all[a:b]
+        keys = keys_all[a:b]
+        n_o, cnt = agent_lines(i, pos, vel, rad, vmax, indptr, nbr, rel, range2, th, dt, umans,
+                                tau_o, opt, onext, oprev, odir, oconvex, lines, keys,
+                                order_all[i], dist_all[i])
+        rx, ry = solve_orca_hard(lines[:cnt], keys[:cnt], n_o, vmax[i], vpref[i, 0], vpref[i, 1],
+                                 proj_all[a:b])
+        if eps > 0.0 and cnt > n_o and (vpref[i, 0] != 0.0 or vpref[i, 1] != 0.0):
+            mm = eps * math.sqrt(uniform[ii, 1])
+            rx += mm * math.cos(2.0 * math.pi * uniform[ii, 0])
+            ry += mm * math.sin(2.0 * math.pi * uniform[ii, 0])
         out[ii, 0] = rx
         out[ii, 1] = ry
     return out
 
 
 @kernel
-def _cost(sel, cand, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, umans):
+def _cost(sel, cand, pos, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, umans, tau_o,
+          opt, onext, oprev, odir, oconvex):
     out = np.empty((sel.shape[0], cand.shape[1]))
+    m = opt.shape[0] if tau_o > 0.0 else 0
     for ii in prange(sel.shape[0]):
         i = sel[ii]
-        lines = np.empty((indptr[i + 1] - indptr[i], 4))
-        keys = np.empty(indptr[i + 1] - indptr[i])
-        n = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt, lines, keys, umans)
+        size = indptr[i + 1] - indptr[i] + m
+        lines = np.empty((size, 4))
+        keys = np.empty(size)
+        order = np.empty(max(m, 1), dtype=np.int64)
+        dist = np.empty(max(m, 1))
+        _, n = agent_lines(i, pos, vel, rad, vmax, indptr, nbr, rel, range2, th, dt, umans,
+                            tau_o, opt, onext, oprev, odir, oconvex, lines, keys, order, dist)
         for s in range(cand.shape[1]):
             vx = cand[ii, s, 0]
             vy = cand[ii, s, 1]
@@ -320,16 +557,26 @@ def _cost(sel, cand, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, um
     return out
 
 
+_NO_OBSTACLES = obstacle_vertices(())
+
+
+def _obstacle_args(ctx, tau_o: float) -> tuple:
+    ov = ctx.obstacles if ctx.obstacles is not None and tau_o > 0.0 else _NO_OBSTACLES
+    return (float(tau_o), ov.point, ov.next, ov.prev, ov.unit_dir, ov.convex)
+
+
 @dataclass(frozen=True)
 class ORCA(CostFunction):
     timeHorizon: float = 5.0
+    timeHorizonObst: float = 0.0  # τ_O in s (RVO2's name); 0: obstacles ignored, as in UMANS
     perturbation: float = -1.0  # ε in m/s; < 0: PERTURBATION_MPS, or 0 with umans_bugs
     name = "ORCA"
 
     def cost(self, ctx, sel, cand):
-        return _cost(sel, np.ascontiguousarray(cand, dtype=np.float64), ctx.vel, ctx.vpref,
-                     ctx.rad, ctx.max_speed, ctx.indptr, ctx.nbr, ctx.rel, self.range ** 2,
-                     self.timeHorizon, ctx.dt, self.umans_bugs)
+        return _cost(sel, np.ascontiguousarray(cand, dtype=np.float64), ctx.pos, ctx.vel,
+                     ctx.vpref, ctx.rad, ctx.max_speed, ctx.indptr, ctx.nbr, ctx.rel,
+                     self.range ** 2, self.timeHorizon, ctx.dt, self.umans_bugs,
+                     *_obstacle_args(ctx, self.timeHorizonObst))
 
     @property
     def perturbation_mps(self) -> float:
@@ -342,6 +589,6 @@ class ORCA(CostFunction):
         eps = self.perturbation_mps
         # a fixed stream per step: one draw pair per agent, used or not
         uniform = ctx.rng.random((sel.size, 2)) if eps > 0.0 else np.zeros((sel.size, 2))
-        return _global(sel, ctx.vel, ctx.vpref, ctx.rad, ctx.max_speed, ctx.indptr, ctx.nbr,
-                       ctx.rel, self.range ** 2, self.timeHorizon, ctx.dt, self.umans_bugs, eps,
-                       uniform)
+        return _global(sel, ctx.pos, ctx.vel, ctx.vpref, ctx.rad, ctx.max_speed, ctx.indptr,
+                       ctx.nbr, ctx.rel, self.range ** 2, self.timeHorizon, ctx.dt,
+                       self.umans_bugs, eps, uniform, *_obstacle_args(ctx, self.timeHorizonObst))
