@@ -9,7 +9,8 @@ layouts: [open, s_corridor]       # open (12 x 8 m torus) | pillars | s_corridor
 seeds: [0]                        # used when n_seeds is null
 n_seeds: 20                       # seeds 0..n_seeds-1
 policy: ORCA                      # crowd policy on the open plane (any shipped crowd policy)
-wall_policy: SocialForces         # crowd policy in layouts with walls or pillars
+wall_policy: ORCA                 # crowd policy in layouts with walls or pillars
+obstacle_horizon_s: 2.0           # s; ORCA people avoid walls as RVO2 (timeHorizonObst); 0: UMANS's, blind
 robot_visible: true               # does the crowd see (and react to) the robot?
 controllers: [straight, dwa, rvo, orca, sf]
 end_on_collision: true            # CrowdNav; false: run on and count contacts (1 s cooldown, SocNavBench)

@@ -35,12 +35,15 @@ disk (a_max Δt ≥ 2 v_max), polar samples of the disk ‖v‖ ≤ v_max itself
 - :class:`OptimalReciprocal` (ORCA, van den Berg et al. 2011): the linear program of
   ``crowdkit.sim``'s ORCA over the robot's neighbours (CrowdNav's settings: neighbour distance
   10 m, at most 10 neighbours, time horizon 5 s, every radius + 0.01 m); walls and pillars, which
-  CrowdNav and UMANS ignore, enter as RVO2 treats obstacles: static points (along each edge every
-  ``obstacle_spacing_m`` and its nearest point, within ``wall_range_m``, 2 m; 0 ignores them;
-  the nearest point alone misses a wall approached at a slant) with their own horizon
-  (``obstacle_horizon_s``, RVO2's timeHorizonObst, 2 s), avoided by the robot alone (the line
-  through v_c + u, not v_c + u/2) and hard in the LP's fallback (only people's lines may be
-  violated).
+  CrowdNav and UMANS ignore, enter as in RVO2 and in the simulator's ORCA people
+  (``crowdkit.sim.costs.orca.obstacle_lines``: the obstacle edges with their own horizon
+  ``obstacle_horizon_s``, RVO2's timeHorizonObst, 2 s; avoided by the robot alone; hard in the
+  LP's fallback, where only people's lines may be violated). With a finite acceleration
+  (a_max Δt < 2 v_max) the program runs over the velocities the drive reaches in the step,
+  |v − v_c| ≤ a_max Δt (and û·v ≤ v_max, û the direction of v_c), not over the whole speed disk:
+  RVO2's v* is often out of reach, and the runner's clamp towards it then violates the very
+  half-planes it solved for (``reachable_only=False``: RVO2's program; CrowdNav's holonomic
+  robot, a_max = ∞, is the same either way).
 - :class:`SocialForce` (Helbing & Molnár 1995, radius-aware exponential form of Helbing, Farkas
   & Vicsek 2000): dv/dt = (v_pref − v)/τ + Σ_j A exp(−g_ij/B) n̂_ij w(φ) + Σ_walls A_w
   exp(−g/B_w) n̂, with g the gap between the bodies and w(φ) = λ + (1 − λ)(1 + cos φ)/2 the
@@ -60,13 +63,15 @@ import numpy as np
 from crowdkit.challenge._kernels import dwa_hit_times, rvo_times
 from crowdkit.challenge.geometry import nearest_on_segments
 from crowdkit.errors import InputError
-from crowdkit.sim.costs.orca import _orca_lines as orca_lines, solve_orca_hard
+from crowdkit.sim._geometry import ObstacleVertices, obstacle_vertices
+from crowdkit.sim.costs.orca import agent_lines, solve_orca_hard
 
 
 @dataclass(frozen=True, eq=False)
 class Observation:
     """What the robot knows at time t (SI units). People positions are the nearest images to
-    the robot on a torus; ``segments`` are the static obstacles' edges [x0, y0, x1, y1]."""
+    the robot on a torus; ``segments`` are the static obstacles' edges [x0, y0, x1, y1] and
+    ``obstacles`` their polygons (for ORCA; None: each segment is a two-sided obstacle)."""
 
     t_s: float
     dt_s: float
@@ -81,6 +86,7 @@ class Observation:
     people_v: np.ndarray  # (n, 2)
     people_radius_m: np.ndarray  # (n,)
     segments: np.ndarray  # (k, 4)
+    obstacles: ObstacleVertices | None = None  # the polygons of ``segments`` (None: segments)
 
 
 class Controller(abc.ABC):
@@ -250,18 +256,6 @@ class ReciprocalVelocityObstacle(Controller):
         return cand[int(np.argmin(pen))]
 
 
-def _edge_points(segs: np.ndarray, spacing_m: float, p: np.ndarray) -> np.ndarray:
-    """Points along each edge [x0, y0, x1, y1] at most ``spacing_m`` apart (ends included),
-    and each edge's point nearest to p."""
-    segs = _segs_array(segs)
-    n = np.maximum(np.ceil(np.hypot(segs[:, 2] - segs[:, 0], segs[:, 3] - segs[:, 1])
-                           / spacing_m).astype(int), 1)
-    t = np.concatenate([np.linspace(0.0, 1.0, k + 1) for k in n])
-    s = np.repeat(segs, n + 1, axis=0)
-    pts = s[:, :2] + t[:, None] * (s[:, 2:] - s[:, :2])
-    return np.vstack([pts, nearest_on_segments(p, segs)])
-
-
 def _segs_array(segs) -> np.ndarray:
     return np.ascontiguousarray(segs, dtype=np.float64).reshape(-1, 4)
 
@@ -275,22 +269,8 @@ class OptimalReciprocal(Controller):
     max_neighbors: int = 10
     time_horizon_s: float = 5.0
     radius_buffer_m: float = 0.01  # added to every radius (CrowdNav: 0.01 + safety_space 0)
-    wall_range_m: float = 2.0  # edges nearer than this are obstacles (0: ignored, as CrowdNav)
-    obstacle_horizon_s: float = 2.0  # RVO2's timeHorizonObst for walls and pillars
-    obstacle_spacing_m: float = 0.2  # edge points this far apart: a 0.36 m disk sinks ≤ 1.4 cm
-
-    def _lines(self, obs: Observation, rel, v_n, r_n, horizon_s: float):
-        """The ORCA half-planes (rows point, direction) of the robot against neighbours at
-        ``rel`` (relative positions, nearest first), their squared distances as keys."""
-        n = len(rel)
-        vel = np.vstack([obs.velocity, v_n]).astype(np.float64)
-        rad = np.r_[obs.radius_m, r_n] + self.radius_buffer_m
-        indptr = np.r_[0, np.full(n + 1, n)].astype(np.int64)
-        lines, keys = np.empty((n, 4)), np.empty(n)
-        cnt = orca_lines(0, vel, rad, indptr, np.arange(1, n + 1, dtype=np.int64),
-                         np.ascontiguousarray(rel, np.float64), np.inf, horizon_s, obs.dt_s,
-                         lines, keys, False)
-        return lines[:cnt], keys[:cnt]
+    obstacle_horizon_s: float = 2.0  # RVO2's timeHorizonObst τ_O (0: walls ignored, as CrowdNav)
+    reachable_only: bool = True  # the program over |v − v_c| ≤ a_max Δt (False: RVO2's speed disk)
 
     def act(self, obs: Observation) -> np.ndarray:
         vpref = preferred_velocity(obs)
@@ -298,28 +278,40 @@ class OptimalReciprocal(Controller):
         d = np.hypot(rel[:, 0], rel[:, 1]) if len(rel) else np.zeros(0)
         keep = np.flatnonzero(d < self.neighbor_dist_m)
         keep = keep[np.argsort(d[keep], kind="stable")[: self.max_neighbors]]
-        lines, keys = self._lines(obs, rel[keep], obs.people_v[keep], obs.people_radius_m[keep],
-                                  self.time_horizon_s)
-        n_hard = 0
-        if self.wall_range_m > 0 and len(obs.segments):
-            # static points on the edges within range, avoided by the robot alone
-            q = _edge_points(obs.segments, self.obstacle_spacing_m, obs.position) - obs.position
-            dq = np.hypot(q[:, 0], q[:, 1])
-            near = np.flatnonzero(dq < self.wall_range_m)
-            near = near[np.argsort(dq[near], kind="stable")]
-            o_lines, o_keys = self._lines(obs, q[near], np.zeros((len(near), 2)),
-                                          np.full(len(near), -self.radius_buffer_m),
-                                          self.obstacle_horizon_s)
-            # full responsibility: the line's point is v_c + u, not v_c + u/2
-            o_lines[:, :2] = 2 * o_lines[:, :2] - obs.velocity
-            n_hard = len(o_lines)
-            lines, keys = np.vstack([o_lines, lines]), np.r_[o_keys, keys]
-        if len(lines) == 0:
+        n = len(keep)
+        ov = obs.obstacles if obs.obstacles is not None else \
+            obstacle_vertices(list(_segs_array(obs.segments).reshape(-1, 2, 2)))
+        m = len(ov)
+        # the simulator's ORCA lines: the robot is agent 0, its neighbours 1..n
+        vel = np.vstack([obs.velocity, obs.people_v[keep]]).astype(np.float64)
+        rad = np.r_[obs.radius_m, obs.people_radius_m[keep]] + self.radius_buffer_m
+        lines, keys = np.empty((n + m, 4)), np.empty(n + m)
+        n_o, cnt = agent_lines(
+            0, np.asarray([obs.position], dtype=np.float64), vel, rad,
+            np.array([obs.max_speed_mps]), np.r_[0, np.full(n + 1, n)].astype(np.int64),
+            np.arange(1, n + 1, dtype=np.int64), np.ascontiguousarray(rel[keep], np.float64),
+            np.inf, self.time_horizon_s, obs.dt_s, False, self.obstacle_horizon_s, ov.point,
+            ov.next, ov.prev, ov.unit_dir, ov.convex, lines, keys, np.empty(max(m, 1), np.int64),
+            np.empty(max(m, 1)))
+        if cnt == 0:
             return vpref
-        vx, vy = solve_orca_hard(np.ascontiguousarray(lines), np.ascontiguousarray(keys), n_hard,
-                                 obs.max_speed_mps, float(vpref[0]), float(vpref[1]),
-                                 np.empty((len(lines), 4)))
-        return np.array([vx, vy])
+        reach = obs.max_accel_mps2 * obs.dt_s
+        if not (self.reachable_only and reach < 2 * obs.max_speed_mps):
+            vx, vy = solve_orca_hard(lines[:cnt], keys[:cnt], n_o, obs.max_speed_mps,
+                                     float(vpref[0]), float(vpref[1]), np.empty((cnt, 4)))
+            return np.array([vx, vy])
+        # the program over the velocities the drive reaches in one step, |v − v_c| ≤ a_max Δt
+        # (in w = v − v_c), with ‖v‖ ≤ v_max as the hard line û·v ≤ v_max (û: v_c's direction)
+        vc = obs.velocity
+        u = next((d for d in (vc, vpref) if np.hypot(*d) > 1e-9), np.array([1.0, 0.0]))
+        u = u / np.hypot(*u)
+        speed_line = np.array([[obs.max_speed_mps * u[0], obs.max_speed_mps * u[1], -u[1], u[0]]])
+        w_lines = np.vstack([speed_line, lines[:cnt]])
+        w_lines[:, :2] -= vc
+        wx, wy = solve_orca_hard(np.ascontiguousarray(w_lines), np.r_[0.0, keys[:cnt]], n_o + 1,
+                                 reach, float(vpref[0] - vc[0]), float(vpref[1] - vc[1]),
+                                 np.empty((cnt + 1, 4)))
+        return vc + np.array([wx, wy])
 
 
 @dataclass(frozen=True, eq=False)

@@ -15,8 +15,10 @@ How the robot is driven (only the simulator's public API is used):
   once, alone, and the robot moves through the recorded frames.
 
 Either way the robot-free run of the same scenario and seed is the baseline of the crowd's
-disturbance. Frame 0 (t = 0) holds the initial state; frames k ≥ 1 the state after step k.
-A step's observation is the state at its start, as the simulator's policies see it.
+disturbance; both runs apply the corridor streams' rules before each step (a newcomer waits
+until its entry spot is clear, a person leaves once past its goal's line). Frame 0 (t = 0)
+holds the initial state; frames k ≥ 1 the state after step k. A step's observation is the
+state at its start, as the simulator's policies see it.
 
 Table: dataset "challenge", scene = scenario id, robot ``agent_id`` 0 with ``is_robot`` True,
 people 1…n, ``dir_x, dir_y`` (viewing direction; the robot's is its direction of motion);
@@ -48,6 +50,7 @@ from crowdkit.challenge.scenarios import (ChallengeGrid, ChallengeScenario, Epis
                                           build_scenario)
 from crowdkit.errors import InputError
 from crowdkit.sim import AgentSpec, Policy, Simulation
+from crowdkit.sim._geometry import obstacle_vertices
 from crowdkit.sim.costs import CostFunction
 
 DATASET_NAME = "challenge"
@@ -85,6 +88,7 @@ class _Robot:
 
     def __init__(self, sc: ChallengeScenario, controller: Controller, segments: np.ndarray):
         self.sc, self.ctrl, self.segs = sc, controller, segments
+        self.obstacles = obstacle_vertices(sc.crowd.obstacles)
         self.pos = np.asarray(sc.start, dtype=np.float64).copy()
         self.vel = np.zeros(2)
         self.wp = 0
@@ -111,7 +115,7 @@ class _Robot:
                           is_final_goal=self.wp == len(wps) - 1, radius_m=rb.radius_m,
                           max_speed_mps=rb.max_speed_mps, max_accel_mps2=rb.max_accel_mps2,
                           people_xy=people_xy, people_v=people_v, people_radius_m=people_r,
-                          segments=self.segs)
+                          segments=self.segs, obstacles=self.obstacles)
         v = limit_velocity(self.ctrl.act(obs), v_current=self.vel, max_speed_mps=rb.max_speed_mps,
                            max_accel_mps2=rb.max_accel_mps2, dt_s=sc.dt_s)
         s_hit = segment_touch(self.pos, v * sc.dt_s, rb.radius_m, self.segs)
@@ -220,14 +224,46 @@ def _lidar(traj: pd.DataFrame, segs: np.ndarray, every: int, torus,
             "hit_kind": np.stack(kinds)}
 
 
-def _hold_entrants(simu: Simulation, p: np.ndarray, radius_m: float, ri: int) -> None:
-    """A newcomer whose entry spot the robot's body covers (with 0.2 m to spare) waits one step
-    (as it waits for the newcomers before it): people do not appear on top of the robot."""
+ENTRY_CLEARANCE_M = 0.1  # a newcomer enters only this clear of everybody (0.2 m of the robot)
+
+
+def _hold_entrants(simu: Simulation, p, radius_m: float, ri: int) -> None:
+    """A newcomer whose entry spot is not clear waits one step (people do not appear on top of
+    anybody): clear means ``ENTRY_CLEARANCE_M`` body to body from every agent present and from the
+    newcomers admitted before it, and 0.2 m from the robot's body at ``p`` (None: no robot)."""
     due = np.flatnonzero(~simu.started & (simu.start <= simu.time + 1e-9) & ~simu.removed)
     due = due[due != ri]
-    if len(due):
-        near = np.hypot(*(simu.pos[due] - p).T) < simu.rad[due] + radius_m + 0.2
-        simu.start[due[near]] = simu.time + simu.dt
+    if not len(due):
+        return
+    present = np.flatnonzero(simu.started & ~simu.removed)
+    present = list(present[present != ri])
+    for k in due[np.argsort(simu.start[due], kind="stable")]:
+        gap = np.hypot(*(simu.pos[present] - simu.pos[k]).T) - simu.rad[present] - simu.rad[k] \
+            if present else np.zeros(0)
+        blocked = (gap < ENTRY_CLEARANCE_M).any() or (
+            p is not None and np.hypot(*(simu.pos[k] - p)) < simu.rad[k] + radius_m + 0.2)
+        if blocked:
+            simu.start[k] = simu.time + simu.dt
+        else:
+            present.append(k)
+
+
+def _origins(simu: Simulation) -> np.ndarray:
+    """Every agent's start position (the simulator keeps only the current ones)."""
+    return np.array([a.position for a in simu.scenario.agents], dtype=np.float64).reshape(-1, 2)
+
+
+def _leave_past_goal(simu: Simulation, origin: np.ndarray) -> None:
+    """People who leave at their goal (the corridor's streams) leave once they have passed the
+    line through it across their way (``origin`` → goal): a person pushed aside by others would
+    otherwise miss the goal's disk (its radius) and turn back into the crowd behind it."""
+    k = np.flatnonzero(simu.remove_at_goal & simu.started & ~simu.removed)
+    if len(k):
+        ahead = np.einsum("ij,ij->i", simu.pos[k] - simu.goal[k], simu.goal[k] - origin[k]) >= 0
+        gone = k[ahead]
+        simu.removed[gone] = True
+        simu.reach_time[gone] = np.where(np.isnan(simu.reach_time[gone]), simu.time,
+                                         simu.reach_time[gone])
 
 
 def _active(simu: Simulation) -> np.ndarray:
@@ -241,12 +277,16 @@ class _RobotFree:
 
     def __init__(self, sc: ChallengeScenario, seed: int):
         self.sim = Simulation(sc.crowd, seed=seed)
+        self.origin = _origins(self.sim)
         self.f0 = _frame0(sc)
         self.tab: pd.DataFrame | None = None
 
     def __call__(self, n: int) -> pd.DataFrame:
         if self.sim.steps_done < n:
-            self.sim.run(n_steps=n - self.sim.steps_done)
+            while self.sim.steps_done < n:  # the episode's crowd rules, without the robot
+                _leave_past_goal(self.sim, self.origin)
+                _hold_entrants(self.sim, None, 0.0, -1)
+                self.sim.step()
             self.tab = None
         if self.tab is None:
             self.tab = pd.concat([self.f0, self.sim.trajectories()[list(self.f0.columns)]],
@@ -299,7 +339,9 @@ def run_scenario(sc: ChallengeScenario, controller: Controller, *, seed: int = 0
         simu = Simulation(sc.crowd, seed=seed)
         ri = -1
     torus = sc.torus
+    origin = _origins(simu)
     while simu.steps_done < n_max and not robot.done:
+        _leave_past_goal(simu, origin)
         act = _active(simu)
         if ri >= 0:
             act = act[act != ri]

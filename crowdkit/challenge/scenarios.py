@@ -15,9 +15,11 @@ Layouts
   lanes of 12 × 2.67 m joined by 2 m turns, walls as segments, one pillar per lane and two
   standing people. The robot follows the corridor's centre line (waypoints) from the bottom-left
   to the top-right. The crowd walks in streams along each lane and leaves at the lane's end
-  (``remove_at_goal``), where the bend hides it from the robot; new people enter at the other
-  end at the rate rho · width · v(rho) (Weidmann's fundamental diagram) that keeps the density
-  (D4.3: "so that disappearing agents can disappear without the robot noticing").
+  (``remove_at_goal``; the episode runner lets a person leave once it has passed the line through
+  its goal, so one pushed aside does not turn back into the crowd behind it), where the bend
+  hides it from the robot; new people enter at the other end at the rate rho · width · v(rho)
+  (Weidmann's fundamental diagram) that keeps the density (D4.3: "so that disappearing agents
+  can disappear without the robot noticing"), each once its entry spot is clear of everybody.
 - ``circle`` (flow ``opposite``): CrowdNav's circle crossing (Chen et al. 2019), the field's
   calibration scenario: ``n_people`` (5) people of radius 0.3 m and v_pref 1 m/s start on a 4 m
   circle (uniform angle, ±0.5 m perturbation per axis, redrawn when closer than
@@ -38,11 +40,13 @@ people are disks of radius 0.24 m (UMANS default) with preferred speed N(``crowd
 = 1.3, 0.15) clipped to ±0.4 m/s; they are placed on a jittered lattice of spacing 1/sqrt(rho)
 (no two overlap), keeping 1 m clear around the robot's start and goal; on the torus their goal
 is 1 km away along their heading (the simulator steers towards g − x, so the heading stays
-constant while they wrap). The grid's crowd policy is ORCA on the open plane (its robot-free crowd
-does not overlap, where SocialForces overlaps by 10-30 cm at 1 p/m²) and SocialForces where there
-are walls (UMANS's ORCA ignores obstacles). The robot is a holonomic disk of radius 0.35 m, max
-speed 1.0 m/s, max acceleration 1.0 m/s², that succeeds within 0.5 m of its goal (CrowdBotSim's
-``reachedDist``).
+constant while they wrap). The grid's crowd policy is ORCA everywhere (its robot-free crowd
+does not overlap on the open plane, where SocialForces overlaps by 10-30 cm at 1 p/m²); ORCA
+people avoid walls and pillars as RVO2 does (``obstacle_horizon_s``, RVO2's timeHorizonObst,
+2 s; UMANS's ORCA ignores obstacles, and SocialForces people meet walls only through contact
+forces: in the corridor they overlap walls and each other by 10-30 cm). The robot is a
+holonomic disk of radius 0.35 m, max speed 1.0 m/s, max acceleration 1.0 m/s², that succeeds
+within 0.5 m of its goal (CrowdBotSim's ``reachedDist``).
 """
 
 from __future__ import annotations
@@ -107,6 +111,7 @@ class EpisodeSpec:
     robot: RobotSpec = RobotSpec()
     crowd_speed_mps: float = 1.3  # mean preferred speed of the people (std 0.15 m/s)
     n_people: int = 5  # people of the circle layout
+    obstacle_horizon_s: float = 2.0  # τ_O of ORCA people (RVO2's obstacles; 0: UMANS's, none)
 
     def __post_init__(self):
         if self.layout not in LAYOUTS:
@@ -118,6 +123,8 @@ class EpisodeSpec:
                              f"layout {self.layout!r}, flow {self.flow!r}")
         if not (self.time_limit_factor > 0 and np.isfinite(self.time_limit_factor)):
             raise InputError(f"time_limit_factor must be > 0, got {self.time_limit_factor!r}")
+        if not (np.isfinite(self.obstacle_horizon_s) and self.obstacle_horizon_s >= 0):
+            raise InputError(f"obstacle_horizon_s must be ≥ 0 s, got {self.obstacle_horizon_s!r}")
         if not (0 < self.crowd_speed_mps <= 3.0):
             raise InputError(f"crowd_speed_mps must be in (0, 3] m/s, got {self.crowd_speed_mps!r}")
         if not (np.isfinite(self.density_ppm2) and 0 <= self.density_ppm2 <= 3.0):
@@ -147,7 +154,8 @@ class ChallengeGrid:
     The default is the small grid (16 cells × ``n_seeds`` seeds); :meth:`full` is the
     160-scenario grid of D4.3 §3.5.2 (4 densities × 4 flows × 2 layouts × 5 seeds).
     ``n_seeds`` = N replaces ``seeds`` by 0..N−1. The crowd follows ``policy`` on the open plane
-    and ``wall_policy`` in layouts with walls or pillars (UMANS's ORCA ignores obstacles).
+    and ``wall_policy`` in layouts with walls or pillars; ORCA people see the obstacles with
+    horizon ``obstacle_horizon_s`` (RVO2; 0: UMANS's ORCA, which ignores them).
     """
 
     densities: tuple[float, ...] = (0.2, 0.5, 1.0, 1.5)
@@ -156,7 +164,7 @@ class ChallengeGrid:
     seeds: tuple[int, ...] = (0,)
     n_seeds: int | None = None
     policy: str = "ORCA"
-    wall_policy: str = "SocialForces"
+    wall_policy: str = "ORCA"
     crowd_reacts: bool = True
     time_limit_s: float | None = None
     time_limit_factor: float = 3.0
@@ -164,6 +172,7 @@ class ChallengeGrid:
     robot: RobotSpec = RobotSpec()
     crowd_speed_mps: float = 1.3
     n_people: int = 5
+    obstacle_horizon_s: float = 2.0
 
     def __post_init__(self):
         # accept lists and a robot mapping (as a config gives them); keep the record hashable
@@ -192,7 +201,7 @@ class ChallengeGrid:
                              crowd_reacts=self.crowd_reacts, time_limit_s=self.time_limit_s,
                              time_limit_factor=self.time_limit_factor, dt_s=self.dt_s,
                              robot=self.robot, crowd_speed_mps=self.crowd_speed_mps,
-                             n_people=self.n_people)
+                             n_people=self.n_people, obstacle_horizon_s=self.obstacle_horizon_s)
                  for d, f, l, s in itertools.product(self.densities, self.flows, self.layouts,
                                                      self.seeds)]
         ids = [s.id for s in specs]
@@ -418,6 +427,14 @@ def _circle_policy(pol: Policy) -> Policy:
     return dataclasses.replace(pol, costs=costs, contact_force_scale=0.0)
 
 
+def _with_obstacle_horizon(pol: Policy, tau_s: float) -> Policy:
+    """The policy with every ORCA term's obstacle horizon τ_O set to ``tau_s`` (RVO2's obstacle
+    lines; UMANS's ORCA, τ_O = 0, walks into walls and only contact forces push it back)."""
+    costs = tuple(dataclasses.replace(c, timeHorizonObst=tau_s) if c.name == "ORCA" else c
+                  for c in pol.costs)
+    return dataclasses.replace(pol, costs=costs)
+
+
 def _reference_length(start, wps, tol) -> float:
     pts = np.array((start,) + tuple(wps))
     return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum()) - tol
@@ -428,7 +445,8 @@ def build_scenario(spec: EpisodeSpec) -> ChallengeScenario:
     same scenario."""
     rng = np.random.default_rng([spec.seed, LAYOUTS.index(spec.layout), FLOWS.index(spec.flow),
                                  int(round(spec.density_ppm2 * 1000))])
-    pol = dataclasses.replace(crowd_policy(spec.policy), id=0)
+    pol = _with_obstacle_horizon(dataclasses.replace(crowd_policy(spec.policy), id=0),
+                                 spec.obstacle_horizon_s)
     obstacles: list[np.ndarray] = []
     standing: list[tuple[float, float]] = []
     if spec.layout == "circle":

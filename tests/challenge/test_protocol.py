@@ -1,12 +1,19 @@
 """The calibrated protocol: CrowdNav's circle crossing, the robot-free crowd, the RVO fallbacks."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
+from crowdkit import schema as S
 from crowdkit.challenge import (ChallengeGrid, EpisodeSpec, Observation, OptimalReciprocal,
                                 ReciprocalVelocityObstacle, RobotSpec, StraightToGoal,
-                                build_scenario, outcome_table, run_grid)
+                                build_scenario, limit_velocity, outcome_table, robot_free_crowd,
+                                run_grid)
+from crowdkit.challenge.geometry import seg_dist
+from crowdkit.challenge.scenarios import PERSON_RADIUS_M
 from crowdkit.sim import Simulation
+from crowdkit.sim.model import polygon_edges
 
 CROWDNAV_ROBOT = RobotSpec(radius_m=0.3, max_speed_mps=1.0, max_accel_mps2=float("inf"),
                            goal_tolerance_m=0.3)
@@ -57,6 +64,49 @@ def test_robot_free_crowd_does_not_collide(flow):
     (spec,) = ChallengeGrid(densities=[1.0], flows=[flow], layouts=["open"]).episodes()
     res = Simulation(build_scenario(spec).crowd, seed=0).run(n_steps=150)
     assert res.metrics["max_overlap_m"] < 0.01
+
+
+def _corridor_overlaps(spec, n_steps):
+    """Largest person–person and person–wall overlap (m, bodies of 0.24 m) of the robot-free
+    crowd of ``spec`` over frames 0..n_steps."""
+    sc = build_scenario(spec)
+    tab = robot_free_crowd(sc, n_steps=n_steps)
+    segs = polygon_edges(sc.crowd.obstacles)
+    xy = tab[[S.X, S.Y]].to_numpy()
+    wall = float((PERSON_RADIUS_M - seg_dist(xy, segs).min(axis=1)).max())
+    pp = -np.inf
+    for _, g in tab.groupby(S.FRAME):
+        p = g[[S.X, S.Y]].to_numpy()
+        d = np.hypot(*(p[:, None] - p[None]).transpose(2, 0, 1)) + 9 * np.eye(len(p))
+        pp = max(pp, 2 * PERSON_RADIUS_M - float(d.min()))
+    return pp, wall, tab[S.AGENT_ID].nunique()
+
+
+@pytest.mark.parametrize("flow", ["facing", "crossing"])
+def test_robot_free_corridor_crowd_keeps_off_walls_and_each_other(flow):
+    # ORCA people with RVO2's obstacle lines (the grid's wall_policy) in the S-corridor: streams
+    # that enter, pass the pillars, the standing people and each other, and leave; SocialForces
+    # people (the earlier wall_policy) meet walls only through contact forces
+    spec = EpisodeSpec(layout="s_corridor", flow=flow, density_ppm2=0.2, seed=0)
+    pp, wall, n = _corridor_overlaps(spec, 600)
+    assert n > 60 and pp < 0.01 and wall < 0.01
+    pp_sf, wall_sf, _ = _corridor_overlaps(dataclasses.replace(spec, policy="SocialForces"), 600)
+    assert max(pp_sf, wall_sf) > 0.05
+
+
+def test_orca_robot_commands_velocities_it_can_reach():
+    # a person straight ahead, the robot at full speed with a_max Δt = 0.1 m/s: RVO2's optimum
+    # (a sidestep at once) is out of reach, and the drive's clamp towards it would violate the
+    # half-plane it came from; the program over the reachable disk stays within it
+    obs = _obs(velocity=np.array([1.0, 0.0]), people_xy=np.array([[2.0, 0.05]]),
+               people_v=np.array([[-1.3, 0.0]]), people_radius_m=np.array([0.24]))
+    v = OptimalReciprocal().act(obs)
+    assert np.hypot(*(v - obs.velocity)) <= 0.1 + 1e-9 and np.hypot(*v) <= 1.0 + 1e-6
+    far = OptimalReciprocal(reachable_only=False).act(obs)
+    assert np.hypot(*(far - obs.velocity)) > 0.3  # RVO2's program: out of reach
+    clamped = limit_velocity(v, v_current=obs.velocity, max_speed_mps=1.0, max_accel_mps2=1.0,
+                             dt_s=0.1)
+    np.testing.assert_allclose(clamped, v, atol=1e-6)
 
 
 def _obs(**kw):
