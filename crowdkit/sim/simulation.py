@@ -54,7 +54,7 @@ from crowdkit import schema as S
 from crowdkit.errors import InputError
 from crowdkit.sim import _jit
 from crowdkit.sim._jit import kernel
-from crowdkit.sim._geometry import nearest_on_segment
+from crowdkit.sim._geometry import nearest_on_segment, obstacle_vertices
 from crowdkit.sim.context import StepContext
 from crowdkit.sim.model import Scenario, polygon_edges
 from crowdkit.sim.neighbours import neighbour_csr
@@ -268,6 +268,7 @@ class Simulation:
         self.removed = np.zeros(n, dtype=bool)
         self.reach_time = np.full(n, np.nan)
         self.segs = polygon_edges(scenario.obstacles)
+        self.obstacles = obstacle_vertices(scenario.obstacles)
         rmax = float(self.rad.max()) if n else 0.0
         self.prevent_overlaps = bool(prevent_overlaps)
         reach = 2 * rmax
@@ -323,7 +324,8 @@ class Simulation:
                               rad=rad, pref_speed=pick(self.pref_speed),
                               max_speed=pick(self.max_speed), max_acc=pick(self.max_acc),
                               indptr=indptr, nbr=nbr, rel=rel, segs=self.segs, dt=dt, rng=self.rng,
-                              symmetry_breaking_mps=self.scenario.symmetry_breaking_eps)
+                              symmetry_breaking_mps=self.scenario.symmetry_breaking_eps,
+                              obstacles=self.obstacles)
             if len(self.policies) == 1:
                 new_v = self.policies[0].new_velocity(ctx, np.arange(act.size))
             else:
