@@ -20,5 +20,6 @@ dt_s: 0.1
 crowd_speed_mps: 1.3              # mean preferred speed of the people, N(mean, 0.15) clipped to +-0.4
 n_people: 5                       # people of the circle layout
 robot: {radius_m: 0.35, max_speed_mps: 1.0, max_accel_mps2: 1.0, goal_tolerance_m: 0.5}
-workers: 1                        # processes for the episodes of this job
+workers: 0                        # processes for the episodes of this job; 0: one per CPU core
+                                  # (an episode's result depends only on its seed, not on this)
 lidar_every: 0                    # store a simulated LiDAR scan every n steps (0: none)

@@ -16,12 +16,14 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
 
 from omegaconf import DictConfig
 
 from crowdkit.challenge import (OUTCOMES, ChallengeGrid, make_controller, outcome_table,
                                 plot_energetic_profile, plot_general_profile, profile_table,
                                 run_grid)
+from crowdkit.errors import ConfigError
 from crowdkit.sensing.robot import LidarSensor
 from pipelines.config import params_of, stage_params
 from pipelines.dag import Stage, StageContext
@@ -59,6 +61,9 @@ def build(cfg: DictConfig) -> list[Stage]:
     if p["lidar_every"]:  # the robot's LiDAR is the shared `sensor` group
         p["sensor"] = stage_params(cfg, "sensor")
         params_of(LidarSensor, p["sensor"], "sensor")
+    if isinstance(p["workers"], bool) or not isinstance(p["workers"], int) or p["workers"] < 0:
+        raise ConfigError(f"must be an integer >= 0 (0: one per CPU core), got {p['workers']!r}",
+                          key="challenge.workers")
     _grid(p).episodes()  # refuse bad values before anything runs
     for name in p["controllers"]:
         make_controller(name)
@@ -74,7 +79,7 @@ def run(ctx: StageContext) -> dict[str, float]:
     grid = _grid(p)
     with progress(total=len(grid.episodes()) * len(controllers), desc=ctx.name,
                   unit="episode") as bar:
-        table = run_grid(grid, controllers, workers=p["workers"],
+        table = run_grid(grid, controllers, workers=p["workers"] or os.cpu_count() or 1,
                          out_dir=ctx.out_dir / "episodes", lidar_every=p["lidar_every"],
                          end_on_collision=p["end_on_collision"], sensor=sensor,
                          on_episode=lambda: bar.update(1))

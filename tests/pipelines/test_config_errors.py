@@ -36,6 +36,7 @@ CASES = [  # (overrides, the key the error must name)
     (["+experiment=toy_modes", "toy.data.noise_deg=[2.0]", DRY], "toy.data.noise_deg"),
     (["+experiment=eth_socialways", "+debug=smoke", "prediction.device=tpu"], "prediction.device"),
     (["pipeline=[ingest,occlusion]", "+debug=smoke", "occlusion.robots=some"], "occlusion.robots"),
+    (["+experiment=umans_challenge", "challenge.workers=-1", DRY], "challenge.workers"),
 ]
 
 
