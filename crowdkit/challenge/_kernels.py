@@ -32,54 +32,131 @@ def _ttc(px, py, wx, wy, r):
 
 @njit(cache=True)
 def _wall_ttc(x, y, ux, uy, r, segs):
-    """Time until a disk moving with u touches an edge it approaches; an edge already within r
-    only counts (t = 0) when the motion closes in on it."""
+    """Time until a disk moving with u touches an edge it approaches, and that edge's gap now
+    (distance − r); an edge already within r only counts (t = 0, gap 0) when the motion closes
+    in on it."""
     best = INF
+    gap = INF
     for s in range(segs.shape[0]):
         cx, cy = nearest_on_segment(x, y, segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
         dx = x - cx
         dy = y - cy
         if dx * dx + dy * dy < r * r:
             if ux * dx + uy * dy < -1e-12:
-                return 0.0
+                return 0.0, 0.0
             continue
         t = ttc_segment(x, y, ux, uy, r, segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
         if t < best:
             best = t
-    return best
+            gap = math.sqrt(dx * dx + dy * dy) - r
+    return best, gap
 
 
 @njit(cache=True)
-def rvo_times(cand, vc, pos, rel, pv, radius, moving, reciprocal, segs, seg_radius):
-    """Per candidate: time to the first collision with a moving person (reciprocal velocity
-    2v' − v_c), with a static one or an obstacle edge, and the fastest closing speed on a person
-    already touched (m/s) → (tc, to, closing), each (C,)."""
+def _ramp_ttc(px, py, v0x, v0y, tx, ty, qx, qy, r, step, dt):
+    """:func:`_ttc` for a robot whose velocity goes from v0 towards t by at most ``step`` per
+    step of ``dt`` (the drive's clamp, x ← x + vΔt), then stays at t; p relative position,
+    q the other's velocity. Already within r: the plain rule with t."""
+    dvx = tx - v0x
+    dvy = ty - v0y
+    dv = math.sqrt(dvx * dvx + dvy * dvy)
+    if px * px + py * py < r * r or dv <= 1e-12 or not step < INF:
+        return _ttc(px, py, tx - qx, ty - qy, r)
+    n = int(math.ceil(dv / step - 1e-9))
+    t0 = 0.0
+    for k in range(1, n + 1):
+        f = min(k * step / dv, 1.0)
+        wx = v0x + f * dvx - qx
+        wy = v0y + f * dvy - qy
+        t = _ttc(px, py, wx, wy, r)
+        if k == n or t <= dt:
+            return t0 + t
+        px += wx * dt
+        py += wy * dt
+        t0 += dt
+    return INF
+
+
+@njit(cache=True)
+def _ramp_wall_ttc(x, y, v0x, v0y, tx, ty, r, segs, step, dt):
+    """:func:`_wall_ttc` (time only) along the drive's ramp from v0 towards t (as _ramp_ttc)."""
+    dvx = tx - v0x
+    dvy = ty - v0y
+    dv = math.sqrt(dvx * dvx + dvy * dvy)
+    if dv <= 1e-12 or not step < INF:
+        return _wall_ttc(x, y, tx, ty, r, segs)[0]
+    n = int(math.ceil(dv / step - 1e-9))
+    t0 = 0.0
+    for k in range(1, n + 1):
+        f = min(k * step / dv, 1.0)
+        vx = v0x + f * dvx
+        vy = v0y + f * dvy
+        t = _wall_ttc(x, y, vx, vy, r, segs)[0]
+        if k == n or t <= dt:
+            return t0 + t
+        x += vx * dt
+        y += vy * dt
+        t0 += dt
+    return INF
+
+
+@njit(cache=True)
+def rvo_times(cand, nxt, vc, pos, rel, pv, radius, moving, reciprocal, segs, seg_radius, step, dt):
+    """Per candidate v' (the drive reaching it from v_c by at most ``step`` m/s per step dt,
+    ``nxt`` its velocity after this step): time to the first collision with a moving person
+    (reciprocal velocity 2v' − v_c, which the pair reaches at twice the rate), with a static one
+    or an obstacle edge; for ``nxt``, the time to an edge and that edge's gap now, and the
+    fastest closing speed on a person or an edge already within its radius (m/s)
+    → (tc, to, tw, gw, closing), each (C,)."""
     nc = cand.shape[0]
     n = rel.shape[0]
     tc = np.full(nc, INF)
     to = np.full(nc, INF)
+    tw = np.full(nc, INF)
+    gw = np.full(nc, INF)
     closing = np.zeros(nc)
     for c in range(nc):
         vx = cand[c, 0]
         vy = cand[c, 1]
+        nx = nxt[c, 0]
+        ny = nxt[c, 1]
         for j in range(n):
             if moving[j] and reciprocal:
-                wx = 2.0 * vx - vc[0] - pv[j, 0]
-                wy = 2.0 * vy - vc[1] - pv[j, 1]
+                t = _ramp_ttc(-rel[j, 0], -rel[j, 1], vc[0], vc[1], 2.0 * vx - vc[0],
+                              2.0 * vy - vc[1], pv[j, 0], pv[j, 1], radius[j], 2.0 * step, dt)
             else:
-                wx = vx - pv[j, 0]
-                wy = vy - pv[j, 1]
-            t = _ttc(-rel[j, 0], -rel[j, 1], wx, wy, radius[j])
+                t = _ramp_ttc(-rel[j, 0], -rel[j, 1], vc[0], vc[1], vx, vy, pv[j, 0], pv[j, 1],
+                              radius[j], step, dt)
             if moving[j]:
                 tc[c] = min(tc[c], t)
             else:
                 to[c] = min(to[c], t)
             d = math.sqrt(rel[j, 0] ** 2 + rel[j, 1] ** 2)
             if d < radius[j] and d > 1e-12:
-                k = ((vx - pv[j, 0]) * rel[j, 0] + (vy - pv[j, 1]) * rel[j, 1]) / d
+                k = ((nx - pv[j, 0]) * rel[j, 0] + (ny - pv[j, 1]) * rel[j, 1]) / d
                 closing[c] = max(closing[c], k)
-        to[c] = min(to[c], _wall_ttc(pos[0], pos[1], vx, vy, seg_radius, segs))
-    return tc, to, closing
+        to[c] = min(to[c], _ramp_wall_ttc(pos[0], pos[1], vc[0], vc[1], vx, vy, seg_radius, segs,
+                                          step, dt))
+        tw[c], gw[c] = _wall_ttc(pos[0], pos[1], nx, ny, seg_radius, segs)
+        for s in range(segs.shape[0]):
+            cx, cy = nearest_on_segment(pos[0], pos[1], segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
+            dx = pos[0] - cx
+            dy = pos[1] - cy
+            d = math.sqrt(dx * dx + dy * dy)
+            if d < seg_radius and d > 1e-12:
+                closing[c] = max(closing[c], -(nx * dx + ny * dy) / d)
+    return tc, to, tw, gw, closing
+
+
+@njit(cache=True)
+def wall_times(cand, pos, r, segs):
+    """Per candidate velocity: :func:`_wall_ttc` of a disk of radius r at ``pos`` → (t, gap), each (C,)."""
+    nc = cand.shape[0]
+    t = np.full(nc, INF)
+    gap = np.full(nc, INF)
+    for c in range(nc):
+        t[c], gap[c] = _wall_ttc(pos[0], pos[1], cand[c, 0], cand[c, 1], r, segs)
+    return t, gap
 
 
 @njit(cache=True)

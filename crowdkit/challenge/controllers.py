@@ -19,19 +19,30 @@ disk (a_max Δt ≥ 2 v_max), polar samples of the disk ‖v‖ ≤ v_max itself
   heading = 1 − |angle(goal − x, v)|/π, velocity = v·v̂_pref/v_max, each on a fixed scale.
   Admissible: no contact within the next step and the robot can stop before the contact
   (moving with v for one step, then braking: ‖v‖ ≤ 2 a_max (t_free − Δt), t_free the last free
-  sample). Without an admissible candidate it takes the one that touches latest.
+  sample) for people; walls and pillars are checked apart, with the exact time to touch, and
+  are hard (a contact there is certain, people react). Without an admissible candidate it takes
+  the one that touches a person latest among those admissible for the walls, else the one that
+  reaches a wall latest.
 - :class:`ReciprocalVelocityObstacle` (RVO, van den Berg et al. 2008, sampling form): the crowd
   is predicted at constant velocity; candidates v' are polar samples of the speed disk plus 0,
-  v_c and v_pref (the runner's acceleration limit steers towards the choice, as UMANS clamps a
-  policy's velocity; a one-step window only offers velocities that all still hit an obstacle
-  ahead, so the robot would brake to a halt instead of turning), scored penalty(v') = w / tc(v') + ‖v' − v_pref‖ where tc is the time to the first
+  v_c and v_pref; the drive reaches v' only gradually (‖Δv‖ ≤ a_max Δt per step), so every time
+  to collision is taken along the path the drive follows to v' (stepwise, then straight;
+  ``follow_drive=False``: as if the robot moved with v' at once, which scored motions the robot
+  could not make and kept it heading into what it meant to avoid), and the command is the
+  velocity of that path after this step;
+  scored penalty(v') = w / tc(v') + ‖v' − v_pref‖ where tc is the time to the first
   collision of the robot moving with 2v' − v_c (reciprocal: each side takes half) against a
   person moving with v_j (a person slower than 0.1 m/s is a static obstacle), ignored beyond the
   horizon; ``reciprocal=False`` is the plain velocity obstacle. Walls and pillars are static
   velocity obstacles (own weight and horizon, exact time to touch); an edge already within the
   margin counts (t = 0) only for motion that closes in on it, so the robot can slide along or
-  leave a wall it touches. When every candidate has an infinite penalty (the robot already touches someone and
-  every candidate closes in), it takes the candidate that closes in slowest.
+  leave a wall it touches. Walls and pillars are hard: when the next velocities of some
+  candidates can still cancel their approach to the edge they head for (closing at u = g/t_w, gap over time to touch: one
+  step at u, then braking at a_max), only those are scored (pressed by a person, the robot
+  took a finite wall penalty over an infinite person one and drove into the wall); when none
+  can, it takes the one that reaches a wall latest. When every
+  candidate has an infinite penalty (the robot already touches someone or something and every
+  candidate closes in), it takes the candidate that closes in slowest.
 - :class:`OptimalReciprocal` (ORCA, van den Berg et al. 2011): the linear program of
   ``crowdkit.sim``'s ORCA over the robot's neighbours (CrowdNav's settings: neighbour distance
   10 m, at most 10 neighbours, time horizon 5 s, every radius + 0.01 m); walls and pillars, which
@@ -47,7 +58,11 @@ disk (a_max Δt ≥ 2 v_max), polar samples of the disk ‖v‖ ≤ v_max itself
 - :class:`SocialForce` (Helbing & Molnár 1995, radius-aware exponential form of Helbing, Farkas
   & Vicsek 2000): dv/dt = (v_pref − v)/τ + Σ_j A exp(−g_ij/B) n̂_ij w(φ) + Σ_walls A_w
   exp(−g/B_w) n̂, with g the gap between the bodies and w(φ) = λ + (1 − λ)(1 + cos φ)/2 the
-  anisotropy.
+  anisotropy. The command v_c + a Δt is then bounded, per wall or pillar edge, to a speed
+  towards it u that the drive can still cancel before the edge (one step at u, then braking at
+  a_max: u Δt + u²/(2 a_max) ≤ g − margin): the runner clamps ‖Δv‖ ≤ a_max Δt, so the people's
+  pushes and the goal term dilute a short-ranged wall force, and people pressed the robot into
+  walls.
 
 Every controller is a small frozen dataclass without state, so an episode is a pure function of
 its seed, and controllers travel to worker processes.
@@ -60,7 +75,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from crowdkit.challenge._kernels import dwa_hit_times, rvo_times
+from crowdkit.challenge._kernels import dwa_hit_times, rvo_times, wall_times
 from crowdkit.challenge.geometry import nearest_on_segments
 from crowdkit.errors import InputError
 from crowdkit.sim._geometry import ObstacleVertices, obstacle_vertices
@@ -167,6 +182,17 @@ def _segs(obs: Observation) -> np.ndarray:
     return _segs_array(obs.segments)
 
 
+def _can_stop(t_w: np.ndarray, g_w: np.ndarray, obs: Observation) -> np.ndarray:
+    """Can a robot closing on an edge at u = g/t_w (gap g to the margin, t_w to reach it) still
+    cancel that approach: one step at u, then braking at a_max, u Δt + u²/(2 a_max) ≤ g, i.e.
+    g ≤ 2 a_max t_w (t_w − Δt) (a_max = ∞: t_w > Δt); True for an edge never reached."""
+    ok = t_w > obs.dt_s + 1e-9
+    if not np.isinf(obs.max_accel_mps2):
+        with np.errstate(invalid="ignore"):
+            ok &= (g_w <= 2 * obs.max_accel_mps2 * t_w * (t_w - obs.dt_s) + 1e-9) | np.isinf(t_w)
+    return ok
+
+
 @dataclass(frozen=True, eq=False)
 class DynamicWindow(Controller):
     """DWA with constant-velocity prediction of the crowd (see module doc)."""
@@ -188,19 +214,31 @@ class DynamicWindow(Controller):
         speed = np.hypot(cand[:, 0], cand[:, 1])
         ts = np.arange(1, int(round(self.horizon_s / self.step_s)) + 1) * self.step_s  # (K,)
         xy, pv, pr = _nearby(obs, self.range_m)
-        t_hit = dwa_hit_times(np.ascontiguousarray(cand), obs.position, np.ascontiguousarray(xy),
-                              np.ascontiguousarray(pv if self.predict else np.zeros_like(pv)),
-                              np.ascontiguousarray(pr, np.float64), float(obs.radius_m),
-                              _segs(obs), ts, float(self.margin_m))
-        t_free = t_hit - self.step_s  # the last sampled time still free
-        # it moves with v for one step, then brakes: v Δt + v²/(2 a_max) ≤ v t_free
+        t_people = dwa_hit_times(np.ascontiguousarray(cand), obs.position, np.ascontiguousarray(xy),
+                                 np.ascontiguousarray(pv if self.predict else np.zeros_like(pv)),
+                                 np.ascontiguousarray(pr, np.float64), float(obs.radius_m),
+                                 np.zeros((0, 4)), ts, float(self.margin_m))
+        # it moves with v for one step, then brakes: v Δt + v²/(2 a_max) ≤ v t_free, with
+        # t_free = t_people − step_s the last sampled time still free
         if np.isinf(obs.max_accel_mps2):
             stop_ok = np.ones(len(cand), dtype=bool)
         else:
-            stop_ok = speed <= 2 * obs.max_accel_mps2 * np.maximum(t_free - obs.dt_s, 0.0) + 1e-9
-        ok = (t_hit > obs.dt_s + 1e-9) & stop_ok
-        if not ok.any():
-            return cand[int(np.argmax(t_hit - 1e-3 * speed))]  # touches latest
+            stop_ok = speed <= 2 * obs.max_accel_mps2 * np.maximum(
+                t_people - self.step_s - obs.dt_s, 0.0) + 1e-9
+        # walls and pillars apart (a contact there is certain, people react): the exact time to
+        # the margin of the edge approached, and Fox et al.'s admissibility, v ≤ √(2 dist a_max)
+        # along the path (one step at v, then braking)
+        t_wall, _ = wall_times(np.ascontiguousarray(cand), obs.position,
+                               float(obs.radius_m + self.margin_m), _segs(obs))
+        ok_wall = t_wall > obs.dt_s + 1e-9
+        if not np.isinf(obs.max_accel_mps2):
+            ok_wall &= speed <= 2 * obs.max_accel_mps2 * np.maximum(t_wall - obs.dt_s, 0.0) + 1e-9
+        ok = ok_wall & (t_people > obs.dt_s + 1e-9) & stop_ok
+        if not ok.any():  # touches a person latest, keeping off the walls first
+            if ok_wall.any():
+                return cand[int(np.argmax(np.where(ok_wall, t_people, -np.inf) - 1e-3 * speed))]
+            return cand[np.lexsort((speed, -t_people, -t_wall))[0]]  # the wall latest
+        t_hit = np.minimum(t_people, t_wall)
         vpref = preferred_velocity(obs)
         to_goal = obs.goal - obs.position
         u = np.where(speed[:, None] > 1e-6, cand / np.maximum(speed, 1e-300)[:, None],
@@ -230,30 +268,43 @@ class ReciprocalVelocityObstacle(Controller):
     range_m: float = 6.0
     n_speed: int = 5
     n_angle: int = 36
+    follow_drive: bool = True  # tc along the drive's path to v' (False: as if at v' at once)
 
     def act(self, obs: Observation) -> np.ndarray:
         vpref = preferred_velocity(obs)
-        # candidates: the speed disk, v_c and v_pref (the runner steers towards the choice)
+        # candidates: the speed disk, v_c and v_pref; nxt: where the drive gets in this step
         rad = obs.max_speed_mps * np.arange(1, self.n_speed + 1) / self.n_speed
         ang = np.arange(self.n_angle) * (2 * np.pi / self.n_angle)
         cand = np.vstack([np.zeros(2), obs.velocity, vpref,
                           np.column_stack([np.outer(rad, np.cos(ang)).ravel(),
                                            np.outer(rad, np.sin(ang)).ravel()])])
+        step = obs.max_accel_mps2 * obs.dt_s
+        dv = cand - obs.velocity
+        n = np.hypot(dv[:, 0], dv[:, 1])
+        nxt = obs.velocity + dv * np.minimum(1.0, step / np.maximum(n, 1e-300))[:, None]
+        s = np.hypot(nxt[:, 0], nxt[:, 1])
+        nxt *= np.minimum(1.0, obs.max_speed_mps / np.maximum(s, 1e-300))[:, None]
         xy, pv, pr = _nearby(obs, self.range_m)
         moving = np.hypot(pv[:, 0], pv[:, 1]) > self.moving_mps
         # reciprocity only with people who move: a standing person will not take half
-        tc, to, closing = rvo_times(cand, obs.velocity, obs.position,
-                                    np.ascontiguousarray(xy - obs.position), np.ascontiguousarray(pv),
-                                    np.ascontiguousarray(pr + obs.radius_m + self.margin_m, np.float64),
-                                    moving, self.reciprocal, _segs(obs),
-                                    float(obs.radius_m + self.margin_m))
+        tc, to, tw, gw, closing = rvo_times(
+            cand, nxt, obs.velocity, obs.position, np.ascontiguousarray(xy - obs.position),
+            np.ascontiguousarray(pv), np.ascontiguousarray(pr + obs.radius_m + self.margin_m, np.float64),
+            moving, self.reciprocal, _segs(obs), float(obs.radius_m + self.margin_m),
+            float(step) if self.follow_drive else np.inf, float(obs.dt_s))
         with np.errstate(divide="ignore"):
             pen = np.where(tc <= self.horizon_s, self.collision_weight / tc, 0.0)
             pen = pen + np.where(to <= self.obstacle_horizon_s, self.obstacle_weight / to, 0.0)
         pen = pen + np.hypot(*(cand - vpref).T)
+        # walls and pillars are hard: only candidates whose next velocity can still cancel its
+        # approach to the edge it heads for, when there are any (people react, walls do not)
+        stop = _can_stop(tw, gw, obs)
+        if not stop.any():  # no way to stop short of a wall: the one that reaches it latest
+            return nxt[np.lexsort((pen, -tw))[0]]
+        nxt, pen, closing = nxt[stop], pen[stop], closing[stop]
         if not np.isfinite(pen).any():  # every candidate closes in on a contact: the least bad
-            return cand[int(np.argmin(closing))]
-        return cand[int(np.argmin(pen))]
+            return nxt[int(np.argmin(closing))]
+        return nxt[int(np.argmin(pen))]
 
 
 def _segs_array(segs) -> np.ndarray:
@@ -326,6 +377,7 @@ class SocialForce(Controller):
     wall_strength_mps2: float = 4.0
     wall_range_m: float = 0.2
     cutoff_m: float = 5.0
+    wall_margin_m: float = 0.05  # the braking bound keeps this gap to walls and pillars
 
     def act(self, obs: Observation) -> np.ndarray:
         a = (preferred_velocity(obs) - obs.velocity) / self.relaxation_s
@@ -345,7 +397,18 @@ class SocialForce(Controller):
             near = d < self.cutoff_m
             gap = d[near] - obs.radius_m
             a = a + (self.wall_strength_mps2 * np.exp(-gap / self.wall_range_m)) @ (rel[near] / d[near, None])
-        return obs.velocity + a * obs.dt_s
+        v = obs.velocity + a * obs.dt_s
+        if len(obs.segments):  # the drive's braking bound on the speed towards each wall
+            n_hat = rel[near] / d[near, None]
+            room = np.maximum(d[near] - obs.radius_m - self.wall_margin_m, 0.0)
+            am, dt = obs.max_accel_mps2, obs.dt_s
+            # u Δt + u²/(2 a_max) ≤ room: one step at u, then braking
+            u_max = room / dt if np.isinf(am) else am * (np.sqrt(dt * dt + 2 * room / am) - dt)
+            for nk, uk in zip(n_hat, u_max):
+                excess = -(v @ nk) - uk
+                if excess > 0:
+                    v = v + excess * nk
+        return v
 
 
 CONTROLLERS = {"straight": StraightToGoal, "dwa": DynamicWindow, "rvo": ReciprocalVelocityObstacle,

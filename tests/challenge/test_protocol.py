@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from crowdkit import schema as S
-from crowdkit.challenge import (ChallengeGrid, EpisodeSpec, Observation, OptimalReciprocal,
-                                ReciprocalVelocityObstacle, RobotSpec, StraightToGoal,
+from crowdkit.challenge import (ChallengeGrid, DynamicWindow, EpisodeSpec, Observation,
+                                OptimalReciprocal, ReciprocalVelocityObstacle, SocialForce, RobotSpec, StraightToGoal,
                                 build_scenario, limit_velocity, outcome_table, robot_free_crowd,
                                 run_grid)
 from crowdkit.challenge.geometry import seg_dist
@@ -124,7 +124,7 @@ def test_rvo_backs_out_when_every_candidate_collides():
     obs = _obs(velocity=np.array([0.5, 0.0]), people_xy=np.array([[0.5, 0.0]]),
                people_v=np.array([[-3.0, 0.0]]), people_radius_m=np.array([0.24]))
     v = ReciprocalVelocityObstacle().act(obs)
-    assert v[0] < 0  # backs away from the person
+    assert v[0] <= 0.4 + 1e-9  # backs away from the person: brakes as hard as the drive allows
 
 
 def test_rvo_escapes_a_wall_it_touches():
@@ -132,7 +132,37 @@ def test_rvo_escapes_a_wall_it_touches():
     obs = _obs(position=np.array([0.0, 0.03]), goal=np.array([3.0, 3.0]),
                segments=np.array([[-5.0, 0.4, 5.0, 0.4]]))
     v = ReciprocalVelocityObstacle().act(obs)
-    assert v[1] <= 1e-9 and np.hypot(*v) > 0.5  # slides along the wall instead of into it
+    assert v[1] <= 1e-9 and np.hypot(*v) > 0.05  # slides along the wall instead of into it
+
+
+def test_rvo_follows_its_drive():
+    # a person walks head-on at the robot (1 m/s, a_max Δt = 0.1 m/s): RVO scores each target
+    # along the path the drive takes to it and commands that path's next velocity, so what it
+    # scores is what the robot does (it commanded unreachable velocities the drive clamped)
+    obs = _obs(velocity=np.array([1.0, 0.0]), people_xy=np.array([[2.0, 0.05]]),
+               people_v=np.array([[-1.3, 0.0]]), people_radius_m=np.array([0.24]))
+    v = ReciprocalVelocityObstacle().act(obs)
+    assert np.hypot(*(v - obs.velocity)) <= 0.1 + 1e-9 and np.hypot(*v) <= 1.0 + 1e-9
+    assert v[1] < -0.05 or v[0] < 0.95  # and it does avoid: turns away or brakes
+
+
+@pytest.mark.parametrize("gap_m, people_xy, people_v", [
+    (0.15, [[-0.1, -0.8]], [[1.0, 1.3]]),  # one person closing from behind and below
+    (0.15, [[-0.3, -0.55], [0.3, -0.55], [0.0, -0.6]], [[0.0, 1.3]] * 3)])  # three, touching
+@pytest.mark.parametrize("controller", [ReciprocalVelocityObstacle(), DynamicWindow(),
+                                        SocialForce()], ids=lambda c: c.name)
+def test_pressed_towards_a_wall_by_people_the_robot_can_still_stop(controller, gap_m, people_xy,
+                                                                    people_v):
+    # the robot drives at (0.6, 0.5) m/s with a wall gap_m above it; people below walk into it.
+    # Braking its approach is possible (v_y = 0.4: 0.04 + 0.08 = 0.12 m ≤ gap); the old RVO
+    # and DWA fled the people into the wall, and SF's wall force was diluted by their pushes
+    obs = _obs(velocity=np.array([0.6, 0.5]), segments=np.array([[-5.0, 0.35 + gap_m, 5.0, 0.35 + gap_m]]),
+               people_xy=np.array(people_xy, float), people_v=np.array(people_v, float),
+               people_radius_m=np.full(len(people_xy), 0.24))
+    v = limit_velocity(controller.act(obs), v_current=obs.velocity, max_speed_mps=1.0,
+                       max_accel_mps2=1.0, dt_s=0.1)
+    u = max(v[1], 0.0)  # speed towards the wall; one step at u, then braking at 1 m/s²
+    assert u * 0.1 + u * u / 2 <= gap_m + 1e-9
 
 
 def test_people_spawn_clear_of_each_other_and_the_robot():
