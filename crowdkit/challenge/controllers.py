@@ -60,7 +60,8 @@ disk (a_max Δt ≥ 2 v_max), polar samples of the disk ‖v‖ ≤ v_max itself
   exp(−g/B_w) n̂, with g the gap between the bodies and w(φ) = λ + (1 − λ)(1 + cos φ)/2 the
   anisotropy. The command v_c + a Δt is then bounded, per wall or pillar edge, to a speed
   towards it u that the drive can still cancel before the edge (one step at u, then braking at
-  a_max: u Δt + u²/(2 a_max) ≤ g − margin): the runner clamps ‖Δv‖ ≤ a_max Δt, so the people's
+  a_max: u Δt + u²/(2 a_max) ≤ g − margin), within the velocities the drive reaches in the step
+  (the change away from the edge first): the runner clamps ‖Δv‖ ≤ a_max Δt, so the people's
   pushes and the goal term dilute a short-ranged wall force, and people pressed the robot into
   walls.
 
@@ -397,17 +398,27 @@ class SocialForce(Controller):
             near = d < self.cutoff_m
             gap = d[near] - obs.radius_m
             a = a + (self.wall_strength_mps2 * np.exp(-gap / self.wall_range_m)) @ (rel[near] / d[near, None])
-        v = obs.velocity + a * obs.dt_s
+        vc, am, dt = obs.velocity, obs.max_accel_mps2, obs.dt_s
+        # what the drive makes of v_c + a Δt (the runner's clamp), then the braking bound
+        v = limit_velocity(vc + a * dt, v_current=vc, max_speed_mps=obs.max_speed_mps,
+                           max_accel_mps2=am, dt_s=dt)
         if len(obs.segments):  # the drive's braking bound on the speed towards each wall
             n_hat = rel[near] / d[near, None]
             room = np.maximum(d[near] - obs.radius_m - self.wall_margin_m, 0.0)
-            am, dt = obs.max_accel_mps2, obs.dt_s
             # u Δt + u²/(2 a_max) ≤ room: one step at u, then braking
             u_max = room / dt if np.isinf(am) else am * (np.sqrt(dt * dt + 2 * room / am) - dt)
             for nk, uk in zip(n_hat, u_max):
                 excess = -(v @ nk) - uk
-                if excess > 0:
-                    v = v + excess * nk
+                if excess <= 0:
+                    continue
+                dv = v + excess * nk - vc
+                lim = am * dt
+                if np.hypot(*dv) > lim:  # out of reach: the change away from the wall first
+                    dn = min(float(dv @ nk), lim)
+                    along = dv - (dv @ nk) * nk
+                    rest = np.sqrt(max(lim * lim - dn * dn, 0.0))
+                    dv = dn * nk + along * min(1.0, rest / max(np.hypot(*along), 1e-300))
+                v = vc + dv
         return v
 
 

@@ -148,14 +148,18 @@ def test_rvo_follows_its_drive():
 
 @pytest.mark.parametrize("gap_m, people_xy, people_v", [
     (0.15, [[-0.1, -0.8]], [[1.0, 1.3]]),  # one person closing from behind and below
-    (0.15, [[-0.3, -0.55], [0.3, -0.55], [0.0, -0.6]], [[0.0, 1.3]] * 3)])  # three, touching
-@pytest.mark.parametrize("controller", [ReciprocalVelocityObstacle(), DynamicWindow(),
-                                        SocialForce()], ids=lambda c: c.name)
+    (0.15, [[-0.3, -0.55], [0.3, -0.55], [0.0, -0.6]], [[0.0, 1.3]] * 3),  # three, touching
+    (0.15, [[-0.55, 0.0]], [[1.3, 0.0]])])  # one pushing along the wall, touching
+@pytest.mark.parametrize("controller", [
+    ReciprocalVelocityObstacle(), DynamicWindow(), SocialForce(),
+    SocialForce(name="sf_hfv", strength_mps2=25.0, range_m=0.08)],  # Helbing et al. 2000's A/m, B
+    ids=lambda c: c.name)
 def test_pressed_towards_a_wall_by_people_the_robot_can_still_stop(controller, gap_m, people_xy,
                                                                     people_v):
-    # the robot drives at (0.6, 0.5) m/s with a wall gap_m above it; people below walk into it.
+    # the robot drives at (0.6, 0.5) m/s with a wall gap_m above it; people walk into it.
     # Braking its approach is possible (v_y = 0.4: 0.04 + 0.08 = 0.12 m ≤ gap); the old RVO
-    # and DWA fled the people into the wall, and SF's wall force was diluted by their pushes
+    # and DWA fled the people into the wall, SF's wall force was diluted by their pushes, and
+    # the drive's clamp then undid a bound applied before it
     obs = _obs(velocity=np.array([0.6, 0.5]), segments=np.array([[-5.0, 0.35 + gap_m, 5.0, 0.35 + gap_m]]),
                people_xy=np.array(people_xy, float), people_v=np.array(people_v, float),
                people_radius_m=np.full(len(people_xy), 0.24))
