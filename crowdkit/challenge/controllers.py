@@ -6,7 +6,7 @@ The robot is holonomic: its command is a velocity v (m/s, 2-vector). Kinematic l
 :func:`limit_velocity` whatever a controller returns, as the robot's drive would); a_max = inf is
 CrowdNav's holonomic robot, which takes any velocity of the disk at once.
 
-Candidate velocities (DWA, RVO): the dynamic window, velocities reachable within one step (a disk
+Candidate velocities (DWA): the dynamic window, velocities reachable within one step (a disk
 of radius a_max Δt around v_c, clipped to ‖v‖ ≤ v_max); when that disk covers the whole speed
 disk (a_max Δt ≥ 2 v_max), polar samples of the disk ‖v‖ ≤ v_max itself.
 
@@ -37,10 +37,10 @@ disk (a_max Δt ≥ 2 v_max), polar samples of the disk ‖v‖ ≤ v_max itself
   velocity obstacles (own weight and horizon, exact time to touch); an edge already within the
   margin counts (t = 0) only for motion that closes in on it, so the robot can slide along or
   leave a wall it touches. Walls and pillars are hard: when the next velocities of some
-  candidates can still cancel their approach to the edge they head for (closing at u = g/t_w, gap over time to touch: one
-  step at u, then braking at a_max), only those are scored (pressed by a person, the robot
-  took a finite wall penalty over an infinite person one and drove into the wall); when none
-  can, it takes the one that reaches a wall latest. When every
+  candidates can still cancel their approach to the edge they head for (closing at u = g/t_w,
+  gap over time to touch: one step at u, then braking at a_max), only those are scored
+  (pressed by a person, the robot took a finite wall penalty over an infinite person one and
+  drove into the wall); when none can, it takes the one that reaches a wall latest. When every
   candidate has an infinite penalty (the robot already touches someone or something and every
   candidate closes in), it takes the candidate that closes in slowest.
 - :class:`OptimalReciprocal` (ORCA, van den Berg et al. 2011): the linear program of

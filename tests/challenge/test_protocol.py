@@ -7,9 +7,9 @@ import pytest
 
 from crowdkit import schema as S
 from crowdkit.challenge import (ChallengeGrid, DynamicWindow, EpisodeSpec, Observation,
-                                OptimalReciprocal, ReciprocalVelocityObstacle, SocialForce, RobotSpec, StraightToGoal,
-                                build_scenario, limit_velocity, outcome_table, robot_free_crowd,
-                                run_grid)
+                                OptimalReciprocal, ReciprocalVelocityObstacle, RobotSpec,
+                                SocialForce, StraightToGoal, build_scenario, limit_velocity,
+                                outcome_table, robot_free_crowd, run_grid)
 from crowdkit.challenge.geometry import seg_dist
 from crowdkit.challenge.scenarios import PERSON_RADIUS_M
 from crowdkit.sim import Simulation
@@ -160,7 +160,8 @@ def test_pressed_towards_a_wall_by_people_the_robot_can_still_stop(controller, g
     # Braking its approach is possible (v_y = 0.4: 0.04 + 0.08 = 0.12 m ≤ gap); the old RVO
     # and DWA fled the people into the wall, SF's wall force was diluted by their pushes, and
     # the drive's clamp then undid a bound applied before it
-    obs = _obs(velocity=np.array([0.6, 0.5]), segments=np.array([[-5.0, 0.35 + gap_m, 5.0, 0.35 + gap_m]]),
+    y = 0.35 + gap_m
+    obs = _obs(velocity=np.array([0.6, 0.5]), segments=np.array([[-5.0, y, 5.0, y]]),
                people_xy=np.array(people_xy, float), people_v=np.array(people_v, float),
                people_radius_m=np.full(len(people_xy), 0.24))
     v = limit_velocity(controller.act(obs), v_current=obs.velocity, max_speed_mps=1.0,
