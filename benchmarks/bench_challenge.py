@@ -79,8 +79,10 @@ def main() -> None:
                          "episodes_per_h": round(n / wall * 3600)})
     tab = pd.DataFrame(rows)
     tab["vs previous"] = (tab["episodes_per_h"] / tab["episodes_per_h"].iloc[0]).round(1)
+    g = ChallengeGrid()
     print(f"grid: {len(specs)} scenarios (16 cells × {args.seeds} seeds; 12 × 8 m, Δt 0.1 s, "
-          "3 × ideal time, end on collision, crowd ORCA/SocialForces, crowd sees the robot)")
+          f"3 × ideal time, end on collision, crowd {g.policy} (open) / {g.wall_policy} "
+          f"(walls, τ_O {g.obstacle_horizon_s} s), crowd sees the robot)")
     print(tab.to_string(index=False))
     a, b = tables["ours, all five", 1], tables["ours, all five", 2]
     same = a.drop(columns="wall_time_s").equals(b.drop(columns="wall_time_s"))
