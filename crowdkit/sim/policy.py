@@ -19,7 +19,9 @@ per step, used or not. Reason: in an exactly symmetric layout (UMANS's Circle25/
 1to1 cases) every policy computes mirror-image velocities, and whether a jam resolves would
 otherwise depend on rounding (the order of the neighbour sums); ORCA's ten agents of Circle10 close
 into a touching ring for 100 s without it (RVO2's arithmetic too; perturbing v_p, RVO2's Blocks
-remedy, does not release it). Measured outcomes: docs/simulator.md. If every candidate costs +∞, v* = 0 (UMANS keeps its initial best (0, 0)).
+remedy, does not release it). Measured outcomes: docs/simulator.md.
+
+If every candidate costs +∞, v* = 0 (UMANS keeps its initial best (0, 0)).
 A sampling direction that is undefined (zero current/preferred velocity) falls back to the
 preferred direction, then to +x; UMANS would collapse all samples onto the base.
 """
