@@ -140,6 +140,17 @@ def _leg(rx, ry, r, d2, left):
 
 
 @njit(cache=True)
+def _touching_line(lines, cnt, dx, dy):
+    """Row ``cnt`` of ``lines``: the half-plane through v = 0 with direction (dx, dy), for an
+    obstacle already touched (no velocity towards it); returns cnt + 1."""
+    lines[cnt, 0] = 0.0
+    lines[cnt, 1] = 0.0
+    lines[cnt, 2] = dx
+    lines[cnt, 3] = dy
+    return cnt + 1
+
+
+@njit(cache=True)
 def obstacle_lines(px, py, vx, vy, r, vmax, tau, opt, onext, oprev, odir, oconvex, lines, order,
                    dist):
     """RVO2's half-planes for static obstacles of an agent at (px, py) with velocity (vx, vy),
@@ -211,28 +222,16 @@ def obstacle_lines(px, py, vx, vy, r, vmax, tau, opt, onext, oprev, odir, oconve
         if s < 0.0 and d1 <= r2:
             if oconvex[v1]:
                 nn = math.sqrt(d1)
-                lines[cnt, 0] = 0.0
-                lines[cnt, 1] = 0.0
-                lines[cnt, 2] = -r1y / nn
-                lines[cnt, 3] = r1x / nn
-                cnt += 1
+                cnt = _touching_line(lines, cnt, -r1y / nn, r1x / nn)
             continue
         if s > 1.0 and d2 <= r2:
             # the next edge handles it unless the agent sees this vertex from this edge's side
             if oconvex[v2] and _det(r2x, r2y, odir[v2, 0], odir[v2, 1]) >= 0.0:
                 nn = math.sqrt(d2)
-                lines[cnt, 0] = 0.0
-                lines[cnt, 1] = 0.0
-                lines[cnt, 2] = -r2y / nn
-                lines[cnt, 3] = r2x / nn
-                cnt += 1
+                cnt = _touching_line(lines, cnt, -r2y / nn, r2x / nn)
             continue
         if 0.0 <= s < 1.0 and dline <= r2:
-            lines[cnt, 0] = 0.0
-            lines[cnt, 1] = 0.0
-            lines[cnt, 2] = -odir[v1, 0]
-            lines[cnt, 3] = -odir[v1, 1]
-            cnt += 1
+            cnt = _touching_line(lines, cnt, -odir[v1, 0], -odir[v1, 1])
             continue
         # the legs; seen obliquely, both come from one vertex
         if s < 0.0 and dline <= r2:
