@@ -235,17 +235,26 @@ def _hold_entrants(simu: Simulation, p, radius_m: float, ri: int) -> None:
     due = due[due != ri]
     if not len(due):
         return
+    due = due[np.argsort(simu.start[due], kind="stable")]
     present = np.flatnonzero(simu.started & ~simu.removed)
-    present = list(present[present != ri])
-    for k in due[np.argsort(simu.start[due], kind="stable")]:
-        gap = np.hypot(*(simu.pos[present] - simu.pos[k]).T) - simu.rad[present] - simu.rad[k] \
-            if present else np.zeros(0)
-        blocked = (gap < ENTRY_CLEARANCE_M).any() or (
-            p is not None and np.hypot(*(simu.pos[k] - p)) < simu.rad[k] + radius_m + 0.2)
-        if blocked:
+    present = present[present != ri]
+    pos, rad = simu.pos, simu.rad
+    # body-to-body gaps of every newcomer to everybody present (one matrix), then to the
+    # newcomers admitted before it (few: checked in order)
+    d = pos[due, None, :] - pos[None, present, :]
+    gap = np.hypot(d[..., 0], d[..., 1]) - rad[present][None, :] - rad[due][:, None]
+    blocked = (gap < ENTRY_CLEARANCE_M).any(axis=1)
+    if p is not None:
+        blocked |= np.hypot(*(pos[due] - p).T) < rad[due] + radius_m + 0.2
+    admitted: list[int] = []
+    for k, b in zip(due, blocked):
+        if not b and admitted:
+            b = (np.hypot(*(pos[admitted] - pos[k]).T) - rad[admitted] - rad[k]
+                 < ENTRY_CLEARANCE_M).any()
+        if b:
             simu.start[k] = simu.time + simu.dt
         else:
-            present.append(k)
+            admitted.append(k)
 
 
 def _origins(simu: Simulation) -> np.ndarray:
