@@ -53,10 +53,11 @@ def _wall_ttc(x, y, ux, uy, r, segs):
 
 
 @njit(cache=True)
-def _ramp_ttc(px, py, v0x, v0y, tx, ty, qx, qy, r, step, dt):
+def _ramp_ttc(px, py, v0x, v0y, tx, ty, qx, qy, r, step, dt, t_max):
     """:func:`_ttc` for a robot whose velocity goes from v0 towards t by at most ``step`` per
     step of ``dt`` (the drive's clamp, x ← x + vΔt), then stays at t; p relative position,
-    q the other's velocity. Already within r: the plain rule with t."""
+    q the other's velocity. Already within r: the plain rule with t. +inf once the ramp is past
+    ``t_max`` without a contact (a later one does not matter to the caller)."""
     dvx = tx - v0x
     dvy = ty - v0y
     dv = math.sqrt(dvx * dvx + dvy * dvy)
@@ -74,6 +75,8 @@ def _ramp_ttc(px, py, v0x, v0y, tx, ty, qx, qy, r, step, dt):
         px += wx * dt
         py += wy * dt
         t0 += dt
+        if t0 > t_max:
+            return INF
     return INF
 
 
@@ -101,13 +104,18 @@ def _ramp_wall_ttc(x, y, v0x, v0y, tx, ty, r, segs, step, dt):
 
 
 @njit(cache=True)
-def rvo_times(cand, nxt, vc, pos, rel, pv, radius, moving, reciprocal, segs, seg_radius, step, dt):
+def rvo_times(cand, nxt, vc, pos, rel, pv, radius, moving, reciprocal, segs, seg_radius, step, dt,
+              horizon, obstacle_horizon):
     """Per candidate v' (the drive reaching it from v_c by at most ``step`` m/s per step dt,
     ``nxt`` its velocity after this step): time to the first collision with a moving person
-    (reciprocal velocity 2v' − v_c, which the pair reaches at twice the rate), with a static one
-    or an obstacle edge; for ``nxt``, the time to an edge and that edge's gap now, and the
-    fastest closing speed on a person or an edge already within its radius (m/s)
-    → (tc, to, tw, gw, closing), each (C,)."""
+    (reciprocal velocity 2v' − v_c, which the pair reaches at twice the rate), +inf beyond
+    ``horizon``; with a static one or an obstacle edge, +inf beyond ``obstacle_horizon``; for
+    ``nxt``, the time to an edge and that edge's gap now, and the fastest closing speed on a
+    person or an edge already within its radius (m/s) → (tc, to, tw, gw, closing), each (C,).
+
+    A person is skipped for a candidate when even the fastest relative motion of the ramp
+    (‖v‖ ≤ max(‖v_c‖, ‖target‖), plus ‖v_j‖) cannot close the gap before the time already
+    found or the horizon (exact: the result is the same as without the skip)."""
     nc = cand.shape[0]
     n = rel.shape[0]
     tc = np.full(nc, INF)
@@ -115,36 +123,48 @@ def rvo_times(cand, nxt, vc, pos, rel, pv, radius, moving, reciprocal, segs, seg
     tw = np.full(nc, INF)
     gw = np.full(nc, INF)
     closing = np.zeros(nc)
+    d = np.empty(n)
+    qs = np.empty(n)
+    for j in range(n):
+        d[j] = math.sqrt(rel[j, 0] ** 2 + rel[j, 1] ** 2)
+        qs[j] = math.sqrt(pv[j, 0] ** 2 + pv[j, 1] ** 2)
+    order = np.argsort(d - radius)  # nearest first: an early contact prunes the rest
+    vcs = math.sqrt(vc[0] ** 2 + vc[1] ** 2)
     for c in range(nc):
         vx = cand[c, 0]
         vy = cand[c, 1]
         nx = nxt[c, 0]
         ny = nxt[c, 1]
-        for j in range(n):
-            if moving[j] and reciprocal:
-                t = _ramp_ttc(-rel[j, 0], -rel[j, 1], vc[0], vc[1], 2.0 * vx - vc[0],
-                              2.0 * vy - vc[1], pv[j, 0], pv[j, 1], radius[j], 2.0 * step, dt)
-            else:
-                t = _ramp_ttc(-rel[j, 0], -rel[j, 1], vc[0], vc[1], vx, vy, pv[j, 0], pv[j, 1],
-                              radius[j], step, dt)
-            if moving[j]:
-                tc[c] = min(tc[c], t)
-            else:
-                to[c] = min(to[c], t)
-            d = math.sqrt(rel[j, 0] ** 2 + rel[j, 1] ** 2)
-            if d < radius[j] and d > 1e-12:
-                k = ((nx - pv[j, 0]) * rel[j, 0] + (ny - pv[j, 1]) * rel[j, 1]) / d
+        for j in order:
+            recip = moving[j] and reciprocal
+            tx = 2.0 * vx - vc[0] if recip else vx
+            ty = 2.0 * vy - vc[1] if recip else vy
+            t_max = min(tc[c], horizon) if moving[j] else min(to[c], obstacle_horizon)
+            w_max = max(vcs, math.sqrt(tx * tx + ty * ty)) + qs[j]
+            if d[j] - radius[j] <= t_max * w_max:
+                t = _ramp_ttc(-rel[j, 0], -rel[j, 1], vc[0], vc[1], tx, ty, pv[j, 0], pv[j, 1],
+                              radius[j], 2.0 * step if recip else step, dt, t_max)
+                if moving[j]:
+                    tc[c] = min(tc[c], t)
+                else:
+                    to[c] = min(to[c], t)
+            if d[j] < radius[j] and d[j] > 1e-12:
+                k = ((nx - pv[j, 0]) * rel[j, 0] + (ny - pv[j, 1]) * rel[j, 1]) / d[j]
                 closing[c] = max(closing[c], k)
         to[c] = min(to[c], _ramp_wall_ttc(pos[0], pos[1], vc[0], vc[1], vx, vy, seg_radius, segs,
                                           step, dt))
+        if tc[c] > horizon:
+            tc[c] = INF
+        if to[c] > obstacle_horizon:
+            to[c] = INF
         tw[c], gw[c] = _wall_ttc(pos[0], pos[1], nx, ny, seg_radius, segs)
         for s in range(segs.shape[0]):
             cx, cy = nearest_on_segment(pos[0], pos[1], segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
             dx = pos[0] - cx
             dy = pos[1] - cy
-            d = math.sqrt(dx * dx + dy * dy)
-            if d < seg_radius and d > 1e-12:
-                closing[c] = max(closing[c], -(nx * dx + ny * dy) / d)
+            dd = math.sqrt(dx * dx + dy * dy)
+            if dd < seg_radius and dd > 1e-12:
+                closing[c] = max(closing[c], -(nx * dx + ny * dy) / dd)
     return tc, to, tw, gw, closing
 
 

@@ -292,7 +292,8 @@ class ReciprocalVelocityObstacle(Controller):
             cand, nxt, obs.velocity, obs.position, np.ascontiguousarray(xy - obs.position),
             np.ascontiguousarray(pv), np.ascontiguousarray(pr + obs.radius_m + self.margin_m, np.float64),
             moving, self.reciprocal, _segs(obs), float(obs.radius_m + self.margin_m),
-            float(step) if self.follow_drive else np.inf, float(obs.dt_s))
+            float(step) if self.follow_drive else np.inf, float(obs.dt_s), float(self.horizon_s),
+            float(self.obstacle_horizon_s))
         with np.errstate(divide="ignore"):
             pen = np.where(tc <= self.horizon_s, self.collision_weight / tc, 0.0)
             pen = pen + np.where(to <= self.obstacle_horizon_s, self.obstacle_weight / to, 0.0)
