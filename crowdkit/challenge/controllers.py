@@ -12,10 +12,11 @@ disk (a_max Δt ≥ 2 v_max), polar samples of the disk ‖v‖ ≤ v_max itself
 
 - :class:`StraightToGoal`, the baseline: v_max towards the current waypoint, ignoring the crowd.
 - :class:`DynamicWindow` (DWA, Fox et al. 1997, holonomic form): each candidate is rolled out for
-  ``horizon_s`` with the people predicted at **constant velocity** (``predict=False``: static
-  disks, the original DWA); its time to the first contact t_hit (an obstacle already closer than
-  the margin only counts when the motion gets closer still, so the robot can back out) gives
-  the clearance min(t_hit, H)/H; scored G(v) = α·heading + β·clearance + γ·velocity with
+  ``people_horizon_s`` H_p with the people predicted at **constant velocity** (``predict=False``:
+  static disks, the original DWA), and against walls and pillars for ``horizon_s`` H_w; its times
+  to the first contact t_p, t_w (an obstacle already closer than the margin only counts when the
+  motion gets closer still, so the robot can back out) give the clearance
+  min(min(t_p, H_p)/H_p, min(t_w, H_w)/H_w); scored G(v) = α·heading + β·clearance + γ·velocity with
   heading = 1 − |angle(goal − x, v)|/π, velocity = v·v̂_pref/v_max, each on a fixed scale.
   Admissible: no contact within the next step and the robot can stop before the contact
   (moving with v for one step, then braking: ‖v‖ ≤ 2 a_max (t_free − Δt), t_free the last free
@@ -202,7 +203,8 @@ class DynamicWindow(Controller):
     heading_weight: float = 1.0
     clearance_weight: float = 1.0
     velocity_weight: float = 1.0
-    horizon_s: float = 3.0
+    horizon_s: float = 3.0  # H_w, walls and pillars (shorter: stuck head-on at a pillar)
+    people_horizon_s: float = 1.5  # H_p; tuned on held-out seeds (README): 3 s froze it in flows
     step_s: float = 0.1
     margin_m: float = 0.05
     range_m: float = 6.0
@@ -213,7 +215,7 @@ class DynamicWindow(Controller):
     def act(self, obs: Observation) -> np.ndarray:
         cand = _window(obs, self.n_speed, self.n_angle)  # (C, 2)
         speed = np.hypot(cand[:, 0], cand[:, 1])
-        ts = np.arange(1, int(round(self.horizon_s / self.step_s)) + 1) * self.step_s  # (K,)
+        ts = np.arange(1, int(round(self.people_horizon_s / self.step_s)) + 1) * self.step_s
         xy, pv, pr = _nearby(obs, self.range_m)
         t_people = dwa_hit_times(np.ascontiguousarray(cand), obs.position, np.ascontiguousarray(xy),
                                  np.ascontiguousarray(pv if self.predict else np.zeros_like(pv)),
@@ -239,7 +241,6 @@ class DynamicWindow(Controller):
             if ok_wall.any():
                 return cand[int(np.argmax(np.where(ok_wall, t_people, -np.inf) - 1e-3 * speed))]
             return cand[np.lexsort((speed, -t_people, -t_wall))[0]]  # the wall latest
-        t_hit = np.minimum(t_people, t_wall)
         vpref = preferred_velocity(obs)
         to_goal = obs.goal - obs.position
         u = np.where(speed[:, None] > 1e-6, cand / np.maximum(speed, 1e-300)[:, None],
@@ -248,7 +249,8 @@ class DynamicWindow(Controller):
                      % (2 * np.pi) - np.pi)
         heading = np.where(speed > 1e-6, 1.0 - err / np.pi, 0.5)
         velocity = cand @ (vpref / max(np.hypot(*vpref), 1e-9))
-        clearance = np.minimum(t_hit, self.horizon_s) / self.horizon_s
+        clearance = np.minimum(np.minimum(t_people, self.people_horizon_s) / self.people_horizon_s,
+                               np.minimum(t_wall, self.horizon_s) / self.horizon_s)
         g = (self.heading_weight * heading + self.clearance_weight * clearance
              + self.velocity_weight * velocity / obs.max_speed_mps)[ok]
         return cand[ok][int(np.argmax(g))]
@@ -372,8 +374,8 @@ class SocialForce(Controller):
     """Radius-aware social force (module doc); the command is v_c + a Δt."""
 
     name: str = "sf"
-    relaxation_s: float = 0.5  # τ
-    strength_mps2: float = 4.0  # A
+    relaxation_s: float = 0.25  # τ; with A tuned on held-out seeds (README): τ = 0.5 s,
+    strength_mps2: float = 3.0  # A;  A = 4 m/s² left it stalled between the pushes of a flow
     range_m: float = 0.5  # B
     anisotropy: float = 0.3  # λ
     wall_strength_mps2: float = 4.0

@@ -94,7 +94,9 @@ def run(ctx: StageContext) -> dict[str, float]:
         "time_limit": g.time_limit_s if g.time_limit_s is not None
         else f"{g.time_limit_factor} x ideal time", "dt_s": g.dt_s,
         "robot_visible": g.crowd_reacts, "end_on_collision": p["end_on_collision"],
-        "seeds": list(g.seeds)}, indent=2, default=str) + "\n")
+        "seeds": list(g.seeds),
+        "controllers": {c.name: dataclasses.asdict(c) for c in controllers}},
+        indent=2, default=str) + "\n")
     rates = outcome_table(table)
     rates.to_csv(ctx.out_dir / OUTCOME_RATES, float_format="%.6g")
     profile_table(table).to_csv(ctx.out_dir / PROFILES, float_format="%.6g")

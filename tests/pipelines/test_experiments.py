@@ -116,3 +116,7 @@ def test_challenge_lidar_uses_the_shared_sensor_group(compose, shared_out):
     assert scans
     with np.load(scans[0]) as z:
         assert z["ranges"].shape[1] == 90 and z["ranges"].max() <= 5.0 + 1e-6
+    # the protocol record names every controller's parameters, as run
+    proto = json.loads((res.out_dir / "protocol.json").read_text())
+    assert proto["controllers"]["straight"] == {"name": "straight"}
+    assert proto["robot"]["max_speed_mps"] == 1.0 and proto["seeds"] == [0]
