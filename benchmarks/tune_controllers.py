@@ -30,9 +30,13 @@ def variant(text: str):
     params = {}
     for item in filter(None, kv.split(",")):
         k, _, v = item.partition("=")
-        params[k] = {"true": True, "false": False}.get(v.lower(), None)
-        if params[k] is None:
-            params[k] = float(v) if any(ch in v for ch in ".e") else int(v)
+        params[k] = {"true": True, "false": False}.get(v.lower(), v)
+        for kind in (int, float):
+            try:
+                params[k] = kind(v)
+                break
+            except ValueError:
+                pass
     return dataclasses.replace(make_controller(name, **params), name=text)
 
 

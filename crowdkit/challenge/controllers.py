@@ -59,12 +59,12 @@ disk (a_max Δt ≥ 2 v_max), polar samples of the disk ‖v‖ ≤ v_max itself
 - :class:`SocialForce` (Helbing & Molnár 1995, radius-aware exponential form of Helbing, Farkas
   & Vicsek 2000): dv/dt = (v_pref − v)/τ + Σ_j A exp(−g_ij/B) n̂_ij w(φ) + Σ_walls A_w
   exp(−g/B_w) n̂, with g the gap between the bodies and w(φ) = λ + (1 − λ)(1 + cos φ)/2 the
-  anisotropy. The command v_c + a Δt is then bounded, per wall or pillar edge, to a speed
-  towards it u that the drive can still cancel before the edge (one step at u, then braking at
-  a_max: u Δt + u²/(2 a_max) ≤ g − margin), within the velocities the drive reaches in the step
-  (the change away from the edge first): the runner clamps ‖Δv‖ ≤ a_max Δt, so the people's
-  pushes and the goal term dilute a short-ranged wall force, and people pressed the robot into
-  walls.
+  anisotropy. The command v_c + a Δt is then bounded, per standing person and then per wall or
+  pillar edge, to a speed towards it u that the drive can still cancel before contact (one step
+  at u, then braking at a_max: u Δt + u²/(2 a_max) ≤ g − margin), within the velocities the
+  drive reaches in the step (the change away first): the runner clamps ‖Δv‖ ≤ a_max Δt, so the
+  people's pushes and the goal term dilute a short-ranged force, and people pressed the robot
+  into walls; a force balance also let the goal term push it into a person standing in its way.
 
 Every controller is a small frozen dataclass without state, so an episode is a pure function of
 its seed, and controllers travel to worker processes.
@@ -381,7 +381,8 @@ class SocialForce(Controller):
     wall_strength_mps2: float = 4.0
     wall_range_m: float = 0.2
     cutoff_m: float = 5.0
-    wall_margin_m: float = 0.05  # the braking bound keeps this gap to walls and pillars
+    wall_margin_m: float = 0.05  # the braking bound keeps this gap to walls, pillars, people
+    standing_mps: float = 0.1  # people slower than this are bounded as walls (0: none)
 
     def act(self, obs: Observation) -> np.ndarray:
         a = (preferred_velocity(obs) - obs.velocity) / self.relaxation_s
@@ -405,9 +406,21 @@ class SocialForce(Controller):
         # what the drive makes of v_c + a Δt (the runner's clamp), then the braking bound
         v = limit_velocity(vc + a * dt, v_current=vc, max_speed_mps=obs.max_speed_mps,
                            max_accel_mps2=am, dt_s=dt)
-        if len(obs.segments):  # the drive's braking bound on the speed towards each wall
-            n_hat = rel[near] / d[near, None]
-            room = np.maximum(d[near] - obs.radius_m - self.wall_margin_m, 0.0)
+        # the drive's braking bound on the speed towards each standing person (slower than
+        # ``standing_mps``: the goal term otherwise pushed the robot into one in its way), then
+        # towards each wall edge (last: walls have the final say)
+        normals, rooms = [], []
+        if self.standing_mps > 0 and len(xy):
+            still = np.hypot(pv[:, 0], pv[:, 1]) < self.standing_mps
+            rp = obs.position - xy[still]
+            dp = np.maximum(np.hypot(rp[:, 0], rp[:, 1]), 1e-9)
+            normals.append(rp / dp[:, None])
+            rooms.append(dp - pr[still] - obs.radius_m - self.wall_margin_m)
+        if len(obs.segments):
+            normals.append(rel[near] / d[near, None])
+            rooms.append(d[near] - obs.radius_m - self.wall_margin_m)
+        if normals:
+            n_hat, room = np.vstack(normals), np.maximum(np.concatenate(rooms), 0.0)
             # u Δt + u²/(2 a_max) ≤ room: one step at u, then braking
             u_max = room / dt if np.isinf(am) else am * (np.sqrt(dt * dt + 2 * room / am) - dt)
             for nk, uk in zip(n_hat, u_max):
@@ -416,7 +429,7 @@ class SocialForce(Controller):
                     continue
                 dv = v + excess * nk - vc
                 lim = am * dt
-                if np.hypot(*dv) > lim:  # out of reach: the change away from the wall first
+                if np.hypot(*dv) > lim:  # out of reach: the change away from the edge first
                     dn = min(float(dv @ nk), lim)
                     along = dv - (dv @ nk) * nk
                     rest = np.sqrt(max(lim * lim - dn * dn, 0.0))

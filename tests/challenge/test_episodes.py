@@ -67,6 +67,15 @@ def test_controllers_avoid_a_standing_person():
         assert m["success"] == 1.0 and m["collisions"] == 0 and m["min_distance_m"] > 0, c.name
 
 
+def test_social_force_does_not_push_into_a_standing_person():
+    # the goal term outweighs the person's repulsion at contact (τ = 0.25 s, A = 3 m/s²): the
+    # braking bound on the speed towards a standing person lets the robot slide past instead
+    sc = _empty_world(people=[AgentSpec(position=(0.0, 0.05), goal=None, id=1, radius_m=0.24)])
+    m = run_scenario(sc, SocialForce()).metrics
+    assert m["success"] == 1.0 and m["collisions"] == 0 and m["min_distance_m"] > 0.04
+    assert run_scenario(sc, SocialForce(standing_mps=0.0)).metrics["outcome"] == "collision"
+
+
 def test_limit_velocity():
     v = limit_velocity([3.0, 0.0], v_current=[0.0, 0.0], max_speed_mps=1.0, max_accel_mps2=1.0, dt_s=0.1)
     assert np.allclose(v, [0.1, 0.0])
