@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import dataclasses
+import math
 import multiprocessing as mp
 import time
 from collections.abc import Mapping, Sequence
@@ -41,11 +42,12 @@ from typing import ClassVar
 
 import numpy as np
 import pandas as pd
+from numba import njit
 
 from crowdkit import schema as S
 from crowdkit.challenge.controllers import Controller, Observation, limit_velocity
-from crowdkit.challenge.geometry import seg_dist, segment_touch
-from crowdkit.challenge.metrics import WALL_TOUCH_M, _wrap as _wrap_rel, episode_metrics, step_clearance
+from crowdkit.challenge.geometry import min_seg_dist, segment_touch
+from crowdkit.challenge.metrics import WALL_TOUCH_M, episode_metrics, step_contact
 from crowdkit.challenge.scenarios import (ChallengeGrid, ChallengeScenario, EpisodeSpec,
                                           build_scenario)
 from crowdkit.errors import InputError
@@ -227,34 +229,48 @@ def _lidar(traj: pd.DataFrame, segs: np.ndarray, every: int, torus,
 ENTRY_CLEARANCE_M = 0.1  # a newcomer enters only this clear of everybody (0.2 m of the robot)
 
 
+@njit(cache=True)
+def _near_any(k, others, m, pos, rad, clearance):
+    """Is agent k less than ``clearance`` body to body from one of ``others[:m]``?"""
+    for q in range(m):
+        j = others[q]
+        if math.hypot(pos[k, 0] - pos[j, 0], pos[k, 1] - pos[j, 1]) - rad[j] - rad[k] < clearance:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _entry_waits(started, removed, start, pos, rad, time, dt, ri, p, robot_r, clearance):
+    """:func:`_hold_entrants` on the simulator's arrays (``start`` updated in place)."""
+    n = start.shape[0]
+    due = np.array([i for i in range(n) if not started[i] and start[i] <= time + 1e-9
+                    and not removed[i] and i != ri], dtype=np.int64)
+    if due.shape[0] == 0:
+        return
+    due = due[np.argsort(start[due], kind="mergesort")]  # stable: ties in index order
+    present = np.array([i for i in range(n) if started[i] and not removed[i] and i != ri],
+                       dtype=np.int64)
+    admitted = np.empty(due.shape[0], dtype=np.int64)
+    n_adm = 0
+    for k in due:
+        blocked = False
+        if p is not None:
+            blocked = math.hypot(pos[k, 0] - p[0], pos[k, 1] - p[1]) < rad[k] + robot_r + 0.2
+        if blocked or _near_any(k, present, present.shape[0], pos, rad, clearance) or \
+                _near_any(k, admitted, n_adm, pos, rad, clearance):
+            start[k] = time + dt
+        else:
+            admitted[n_adm] = k
+            n_adm += 1
+
+
 def _hold_entrants(simu: Simulation, p, radius_m: float, ri: int) -> None:
     """A newcomer whose entry spot is not clear waits one step (people do not appear on top of
     anybody): clear means ``ENTRY_CLEARANCE_M`` body to body from every agent present and from the
-    newcomers admitted before it, and 0.2 m from the robot's body at ``p`` (None: no robot)."""
-    due = np.flatnonzero(~simu.started & (simu.start <= simu.time + 1e-9) & ~simu.removed)
-    due = due[due != ri]
-    if not len(due):
-        return
-    due = due[np.argsort(simu.start[due], kind="stable")]
-    present = np.flatnonzero(simu.started & ~simu.removed)
-    present = present[present != ri]
-    pos, rad = simu.pos, simu.rad
-    # body-to-body gaps of every newcomer to everybody present (one matrix), then to the
-    # newcomers admitted before it (few: checked in order)
-    d = pos[due, None, :] - pos[None, present, :]
-    gap = np.hypot(d[..., 0], d[..., 1]) - rad[present][None, :] - rad[due][:, None]
-    blocked = (gap < ENTRY_CLEARANCE_M).any(axis=1)
-    if p is not None:
-        blocked |= np.hypot(*(pos[due] - p).T) < rad[due] + radius_m + 0.2
-    admitted: list[int] = []
-    for k, b in zip(due, blocked):
-        if not b and admitted:
-            b = (np.hypot(*(pos[admitted] - pos[k]).T) - rad[admitted] - rad[k]
-                 < ENTRY_CLEARANCE_M).any()
-        if b:
-            simu.start[k] = simu.time + simu.dt
-        else:
-            admitted.append(k)
+    newcomers admitted before it (in order of start time), and 0.2 m from the robot's body at
+    ``p`` (None: no robot); ``ri`` is the robot's agent index (−1: none)."""
+    _entry_waits(simu.started, simu.removed, simu.start, simu.pos, simu.rad, simu.time, simu.dt,
+                 ri, p, radius_m, ENTRY_CLEARANCE_M)
 
 
 def _origins(simu: Simulation) -> np.ndarray:
@@ -262,17 +278,24 @@ def _origins(simu: Simulation) -> np.ndarray:
     return np.array([a.position for a in simu.scenario.agents], dtype=np.float64).reshape(-1, 2)
 
 
+@njit(cache=True)
+def _leave_past_goal_kernel(remove_at_goal, started, removed, pos, goal, origin, reach_time,
+                            time):
+    for i in range(pos.shape[0]):
+        if remove_at_goal[i] and started[i] and not removed[i] and \
+                (pos[i, 0] - goal[i, 0]) * (goal[i, 0] - origin[i, 0]) \
+                + (pos[i, 1] - goal[i, 1]) * (goal[i, 1] - origin[i, 1]) >= 0.0:
+            removed[i] = True
+            if np.isnan(reach_time[i]):
+                reach_time[i] = time
+
+
 def _leave_past_goal(simu: Simulation, origin: np.ndarray) -> None:
     """People who leave at their goal (the corridor's streams) leave once they have passed the
     line through it across their way (``origin`` → goal): a person pushed aside by others would
     otherwise miss the goal's disk (its radius) and turn back into the crowd behind it."""
-    k = np.flatnonzero(simu.remove_at_goal & simu.started & ~simu.removed)
-    if len(k):
-        ahead = np.einsum("ij,ij->i", simu.pos[k] - simu.goal[k], simu.goal[k] - origin[k]) >= 0
-        gone = k[ahead]
-        simu.removed[gone] = True
-        simu.reach_time[gone] = np.where(np.isnan(simu.reach_time[gone]), simu.time,
-                                         simu.reach_time[gone])
+    _leave_past_goal_kernel(simu.remove_at_goal, simu.started, simu.removed, simu.pos, simu.goal,
+                            origin, simu.reach_time, simu.time)
 
 
 def _active(simu: Simulation) -> np.ndarray:
@@ -348,6 +371,7 @@ def run_scenario(sc: ChallengeScenario, controller: Controller, *, seed: int = 0
         simu = Simulation(sc.crowd, seed=seed)
         ri = -1
     torus = sc.torus
+    size = np.zeros(2) if torus is None else np.asarray(torus, dtype=np.float64)
     origin = _origins(simu)
     while simu.steps_done < n_max and not robot.done:
         _leave_past_goal(simu, origin)
@@ -356,20 +380,21 @@ def run_scenario(sc: ChallengeScenario, controller: Controller, *, seed: int = 0
             act = act[act != ri]
             simu.goal[ri] = robot.waypoint  # the crowd sees where the robot is heading
         _hold_entrants(simu, robot.pos, rb.radius_m, ri)
-        q0 = simu.pos[act].copy()
-        was_on = simu.started[act].copy()  # an entrant's first step is no recorded motion
-        p0 = robot.pos.copy()
+        q0 = simu.pos[act]
+        was_on = simu.started[act]  # an entrant's first step is no recorded motion
+        p0 = robot.pos
         if ri < 0:
             robot.command(q0, simu.vel[act], simu.rad[act] - buf)
         simu.step()
         if end_on_collision:
             keep = ~simu.removed[act] & was_on  # the steps the metrics sweep, no more
+            on = act[keep]
             # the displacement the trajectories record (contact forces move a person off v Δt)
-            dq = _wrap_rel(simu.pos[act[keep]] - q0[keep], torus)
-            c = step_clearance(p0, robot.pos - p0, q0[keep], dq,
-                               simu.rad[act[keep]] - buf + rb.radius_m, torus=torus)
-            wall = len(segs) and (seg_dist(robot.pos, segs).min() - rb.radius_m <= WALL_TOUCH_M)
-            if (c < 0).any() or wall:
+            if step_contact(p0, robot.pos - p0, q0[keep], simu.pos[on],
+                            simu.rad[on] - buf + rb.radius_m, size):
+                break
+            if len(segs) and min_seg_dist(robot.pos[0], robot.pos[1], segs) - rb.radius_m \
+                    <= WALL_TOUCH_M:
                 break
     n = simu.steps_done
     crowd_tab = simu.trajectories()

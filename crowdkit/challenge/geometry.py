@@ -7,7 +7,10 @@ move linearly. Obstacles are edge segments [x0, y0, x1, y1].
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 
 def nearest_on_segments(p: np.ndarray, segs: np.ndarray) -> np.ndarray:
@@ -60,28 +63,70 @@ def time_to_collision(p, w, r) -> np.ndarray:
     return np.where(c < 0, np.where(b < 0, 0.0, np.inf), t)
 
 
+@njit(cache=True)
+def _point_seg_dist(x, y, segs, k):
+    """Distance from (x, y) to segment k of ``segs``: :func:`seg_dist`'s arithmetic, scalar."""
+    ax = segs[k, 0]
+    ay = segs[k, 1]
+    ex = segs[k, 2] - ax
+    ey = segs[k, 3] - ay
+    s = ((x - ax) * ex + (y - ay) * ey) / max(ex * ex + ey * ey, 1e-12)
+    s = min(max(s, 0.0), 1.0)
+    return math.hypot(x - (ax + s * ex), y - (ay + s * ey))
+
+
+@njit(cache=True)
+def min_seg_dist(x: float, y: float, segs: np.ndarray) -> float:
+    """Distance from the point (x, y) to the nearest of segments (k, 4) (m); +inf if k = 0."""
+    best = np.inf
+    for k in range(segs.shape[0]):
+        best = min(best, _point_seg_dist(x, y, segs, k))
+    return best
+
+
+@njit(cache=True)
+def _approach_hit(x, y, r, segs, d0):
+    """Is the disk of radius r at (x, y) within r of a segment, and closer to it than ``d0``?"""
+    for k in range(segs.shape[0]):
+        d = _point_seg_dist(x, y, segs, k)
+        if d < r and d < d0[k] - 1e-12:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _segment_touch(p0, d, r, segs, n_samples, n_bisect):
+    if segs.shape[0] == 0:
+        return np.inf
+    d0 = np.empty(segs.shape[0])
+    for k in range(segs.shape[0]):
+        d0[k] = _point_seg_dist(p0[0], p0[1], segs, k)
+    step = 1.0 / n_samples  # s_i = i/n as numpy's linspace computes it (i·step, the last 1)
+    lo = 0.0
+    for i in range(1, n_samples + 1):
+        hi = 1.0 if i == n_samples else i * step
+        if _approach_hit(p0[0] + hi * d[0], p0[1] + hi * d[1], r, segs, d0):
+            for _ in range(n_bisect):
+                m = 0.5 * (lo + hi)
+                if _approach_hit(p0[0] + m * d[0], p0[1] + m * d[1], r, segs, d0):
+                    hi = m
+                else:
+                    lo = m
+            return lo
+        lo = hi
+    return np.inf
+
+
 def segment_touch(p0: np.ndarray, d: np.ndarray, r: float, segs: np.ndarray, *,
                   n_samples: int = 8, n_bisect: int = 20) -> float:
     """First s ∈ [0, 1] at which a disk of radius r moving from p0 by d touches a segment that
-    it is approaching (+inf if none). A disk already touching may slide along or leave."""
-    if len(segs) == 0:
-        return np.inf
-    d0 = seg_dist(p0, segs)  # (k,)
-    s = np.linspace(0.0, 1.0, n_samples + 1)[1:]
-    dist = seg_dist(p0 + s[:, None] * d, segs)  # (S, k)
-    hit = (dist < r) & (dist < d0 - 1e-12)
-    if not hit.any():
-        return np.inf
-    i = int(np.flatnonzero(hit.any(axis=1))[0])
-    lo, hi = (s[i - 1] if i else 0.0), s[i]
-    for _ in range(n_bisect):
-        m = 0.5 * (lo + hi)
-        dm = seg_dist(p0 + m * d, segs)
-        if ((dm < r) & (dm < d0 - 1e-12)).any():
-            hi = m
-        else:
-            lo = m
-    return lo
+    it is approaching (+inf if none). A disk already touching may slide along or leave.
+
+    The path is sampled at s = i/n_samples; inside the first interval with a hit, ``n_bisect``
+    bisections give the last s found free (within 2⁻ⁿ of the touch)."""
+    return _segment_touch(np.asarray(p0, np.float64), np.asarray(d, np.float64), float(r),
+                          np.ascontiguousarray(segs, np.float64).reshape(-1, 4), int(n_samples),
+                          int(n_bisect))
 
 
 def wilson_interval(k, n, z: float = 1.959964) -> tuple[np.ndarray, np.ndarray]:

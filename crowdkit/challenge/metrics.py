@@ -56,8 +56,11 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+import math
+
 import numpy as np
 import pandas as pd
+from numba import njit
 
 from crowdkit import schema as S
 from crowdkit.challenge.geometry import (first_touch, seg_dist, swept_distance, time_to_collision,
@@ -117,11 +120,31 @@ def _wrap(d: np.ndarray, torus) -> np.ndarray:
     return d - size * np.round(d / size)
 
 
-def step_clearance(p0, dp, q0, dq, radius, *, torus=None) -> np.ndarray:
-    """Smallest clearance during one step between the robot (from p0, displacement dp) and
-    people (from q0 (n, 2), displacements dq (n, 2)), summed radii ``radius`` → (n,)."""
-    d, _ = swept_distance(_wrap(np.asarray(q0) - p0, torus), np.asarray(dq) - dp)
-    return d - radius
+@njit(cache=True)
+def _wrap1(d, size):
+    """A coordinate difference's nearest image on a torus side ``size`` (0: no torus), as
+    :func:`_wrap` computes it."""
+    return d - size * np.rint(d / size) if size > 0.0 else d
+
+
+@njit(cache=True)
+def step_contact(p0, dp, q0, q1, radius, size) -> bool:
+    """Does the robot (from p0 (2,), displacement dp) touch a person during one step: the
+    swept clearance (:func:`swept_distance` of the relative motion, minus the summed radii
+    ``radius`` (n,)) < 0 for some person moving from q0 (n, 2) to q1 (n, 2)? ``size``: the
+    torus (width, height) in m for nearest images, or (0, 0)."""
+    for j in range(q0.shape[0]):
+        ax = _wrap1(q0[j, 0] - p0[0], size[0])
+        ay = _wrap1(q0[j, 1] - p0[1], size[1])
+        bx = _wrap1(q1[j, 0] - q0[j, 0], size[0]) - dp[0]
+        by = _wrap1(q1[j, 1] - q0[j, 1], size[1]) - dp[1]
+        bb = bx * bx + by * by
+        s = 0.0
+        if bb > 0.0:
+            s = min(max(-(ax * bx + ay * by) / max(bb, 1e-300), 0.0), 1.0)
+        if math.hypot(ax + s * bx, ay + s * by) - radius[j] < 0.0:
+            return True
+    return False
 
 
 def _onsets_with_cooldown(steps: np.ndarray, cooldown: int) -> np.ndarray:
