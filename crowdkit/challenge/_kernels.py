@@ -115,7 +115,10 @@ def rvo_times(cand, nxt, vc, pos, rel, pv, radius, moving, reciprocal, segs, seg
 
     A person is skipped for a candidate when even the fastest relative motion of the ramp
     (‖v‖ ≤ max(‖v_c‖, ‖target‖), plus ‖v_j‖) cannot close the gap before the time already
-    found or the horizon (exact: the result is the same as without the skip)."""
+    found or the horizon (exact: the result is the same as without the skip). Likewise a
+    candidate's ramp looks only at the edges within its reach in ``obstacle_horizon`` (at
+    max(‖v_c‖, ‖v'‖), 1 mm to spare): a farther edge is touched after the horizon, where the
+    wall time does not count (and that time does not depend on the edges' order)."""
     nc = cand.shape[0]
     n = rel.shape[0]
     tc = np.full(nc, INF)
@@ -130,6 +133,18 @@ def rvo_times(cand, nxt, vc, pos, rel, pv, radius, moving, reciprocal, segs, seg
         qs[j] = math.sqrt(pv[j, 0] ** 2 + pv[j, 1] ** 2)
     order = np.argsort(d - radius)  # nearest first: an early contact prunes the rest
     vcs = math.sqrt(vc[0] ** 2 + vc[1] ** 2)
+    ns = segs.shape[0]
+    seg_dx = np.empty(ns)  # the robot's offset from each edge's nearest point, and its length
+    seg_dy = np.empty(ns)
+    seg_d = np.empty(ns)
+    for s in range(ns):
+        cx, cy = nearest_on_segment(pos[0], pos[1], segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
+        seg_dx[s] = pos[0] - cx
+        seg_dy[s] = pos[1] - cy
+        seg_d[s] = math.sqrt(seg_dx[s] ** 2 + seg_dy[s] ** 2)
+    by_gap = np.argsort(seg_d)
+    near_segs = segs[by_gap]  # nearest first: the edges a ramp can reach are a prefix
+    gap_sorted = seg_d[by_gap] - seg_radius
     for c in range(nc):
         vx = cand[c, 0]
         vy = cand[c, 1]
@@ -151,20 +166,23 @@ def rvo_times(cand, nxt, vc, pos, rel, pv, radius, moving, reciprocal, segs, seg
             if d[j] < radius[j] and d[j] > 1e-12:
                 k = ((nx - pv[j, 0]) * rel[j, 0] + (ny - pv[j, 1]) * rel[j, 1]) / d[j]
                 closing[c] = max(closing[c], k)
-        to[c] = min(to[c], _ramp_wall_ttc(pos[0], pos[1], vc[0], vc[1], vx, vy, seg_radius, segs,
-                                          step, dt))
+        # every velocity of the ramp lies between v_c and v': speed ≤ the larger one
+        reach = max(vcs, math.sqrt(vx * vx + vy * vy)) * obstacle_horizon + 1e-3
+        m = 0
+        while m < ns and gap_sorted[m] <= reach:
+            m += 1
+        if m:
+            to[c] = min(to[c], _ramp_wall_ttc(pos[0], pos[1], vc[0], vc[1], vx, vy, seg_radius,
+                                              near_segs[:m], step, dt))
         if tc[c] > horizon:
             tc[c] = INF
         if to[c] > obstacle_horizon:
             to[c] = INF
         tw[c], gw[c] = _wall_ttc(pos[0], pos[1], nx, ny, seg_radius, segs)
-        for s in range(segs.shape[0]):
-            cx, cy = nearest_on_segment(pos[0], pos[1], segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
-            dx = pos[0] - cx
-            dy = pos[1] - cy
-            dd = math.sqrt(dx * dx + dy * dy)
+        for s in range(ns):
+            dd = seg_d[s]
             if dd < seg_radius and dd > 1e-12:
-                closing[c] = max(closing[c], -(nx * dx + ny * dy) / dd)
+                closing[c] = max(closing[c], -(nx * seg_dx[s] + ny * seg_dy[s]) / dd)
     return tc, to, tw, gw, closing
 
 
