@@ -53,6 +53,7 @@ from crowdkit.challenge.scenarios import (ChallengeGrid, ChallengeScenario, Epis
 from crowdkit.errors import InputError
 from crowdkit.sim import AgentSpec, Policy, Simulation
 from crowdkit.sim._geometry import obstacle_vertices
+from crowdkit.sim.simulation import _repeated
 from crowdkit.sim.costs import CostFunction
 
 DATASET_NAME = "challenge"
@@ -142,7 +143,7 @@ class _Commanded(CostFunction):
 
     def _command(self, ctx, sel) -> np.ndarray:
         i = int(sel[0])
-        others = np.delete(np.arange(ctx.pos.shape[0]), i)
+        others = slice(1, None) if i == 0 else np.delete(np.arange(ctx.pos.shape[0]), i)
         return self.robot.command(ctx.pos[others], ctx.vel[others],
                                   ctx.rad[others] - self.robot.sc.buffer_m)
 
@@ -172,8 +173,8 @@ def _frame0(sc: ChallengeScenario) -> pd.DataFrame:
 def _canonical(parts: list[pd.DataFrame], *, sc: ChallengeScenario, controller: str) -> pd.DataFrame:
     df = pd.concat(parts, ignore_index=True)
     df = df.drop(columns=[c for c in (S.DATASET, S.SCENE) if c in df.columns])
-    df.insert(0, S.SCENE, pd.array([sc.id] * len(df), dtype="string"))
-    df.insert(0, S.DATASET, pd.array([DATASET_NAME] * len(df), dtype="string"))
+    df.insert(0, S.SCENE, _repeated(sc.id, len(df)))
+    df.insert(0, S.DATASET, _repeated(DATASET_NAME, len(df)))
     df[S.IS_ROBOT] = (df[S.AGENT_ID] == ROBOT_ID).to_numpy(bool)
     df = df.sort_values([S.AGENT_ID, S.FRAME], kind="stable").reset_index(drop=True)
     df.attrs = {S.META_DT: sc.dt_s, S.META_FPS: 1.0 / sc.dt_s,
@@ -321,8 +322,8 @@ class _RobotFree:
                 self.sim.step()
             self.tab = None
         if self.tab is None:
-            self.tab = pd.concat([self.f0, self.sim.trajectories()[list(self.f0.columns)]],
-                                 ignore_index=True)
+            tab = self.sim.trajectories(labels=False)[list(self.f0.columns)]
+            self.tab = pd.concat([self.f0, tab], ignore_index=True)
         return self.tab[self.tab[S.FRAME] <= n]
 
 
@@ -397,7 +398,7 @@ def run_scenario(sc: ChallengeScenario, controller: Controller, *, seed: int = 0
                     <= WALL_TOUCH_M:
                 break
     n = simu.steps_done
-    crowd_tab = simu.trajectories()
+    crowd_tab = simu.trajectories(labels=False)
     crowd_tab = crowd_tab[crowd_tab[S.AGENT_ID] != ROBOT_ID]
     cols = list(f0.columns)
     if not sc.crowd_reacts:

@@ -303,7 +303,8 @@ class Simulation:
     # -- the loop ------------------------------------------------------------------------
     def step(self) -> None:
         """Advance the simulation by one Δt."""
-        numba.set_num_threads(self.threads)
+        if self.threads > 1:  # the serial kernels do not read numba's thread count
+            numba.set_num_threads(self.threads)
         _jit.set_parallel(self.threads > 1)
         dt = self.dt
         self.started |= self.start <= self.time + 1e-9
@@ -427,9 +428,10 @@ class Simulation:
             "min_clearance_m": self.min_clearance_m if np.isfinite(self.min_clearance_m) else float("nan"),
         }
 
-    def trajectories(self) -> pd.DataFrame:
+    def trajectories(self, *, labels: bool = True) -> pd.DataFrame:
         """Canonical table: dataset "umans", scene = scenario name, one row per agent per step
-        from t = Δt (UMANS CSV rows), plus the viewing direction ``dir_x, dir_y``."""
+        from t = Δt (UMANS CSV rows), plus the viewing direction ``dir_x, dir_y``; without
+        the dataset and scene columns when ``labels`` is False."""
         if self._rows:
             frames = np.concatenate([np.full(len(r[2]), r[0]) for r in self._rows])
             ts = np.concatenate([np.full(len(r[2]), r[1]) for r in self._rows])
@@ -441,8 +443,8 @@ class Simulation:
             frames = ts = ids = np.zeros(0)
             xy = vv = dd = np.zeros((0, 2))
         df = pd.DataFrame({
-            S.DATASET: pd.array(["umans"] * len(ids), dtype="string"),
-            S.SCENE: pd.array([self.scenario.name] * len(ids), dtype="string"),
+            **({S.DATASET: _repeated("umans", len(ids)),
+                S.SCENE: _repeated(self.scenario.name, len(ids))} if labels else {}),
             S.FRAME: frames.astype("int64"), S.T: ts.astype("float64"),
             S.AGENT_ID: ids.astype("int64"),
             S.X: xy[:, 0], S.Y: xy[:, 1], S.VX: vv[:, 0], S.VY: vv[:, 1],
@@ -454,6 +456,11 @@ class Simulation:
         df.attrs[S.META_SOURCE] = self.scenario.source or self.scenario.name
         df.attrs[S.META_READER_VERSION] = "crowdkit.sim/1"
         return df
+
+
+def _repeated(label: str, n: int) -> pd.api.extensions.ExtensionArray:
+    """A string column holding ``label`` n times (one value repeated: no list of n strings)."""
+    return pd.array([label], dtype="string").repeat(n)
 
 
 def _assign_ids(given: list[int | None]) -> np.ndarray:
