@@ -244,13 +244,17 @@ def _near_any(k, others, m, pos, rad, clearance):
 def _entry_waits(started, removed, start, pos, rad, time, dt, ri, p, robot_r, clearance):
     """:func:`_hold_entrants` on the simulator's arrays (``start`` updated in place)."""
     n = start.shape[0]
-    due = np.array([i for i in range(n) if not started[i] and start[i] <= time + 1e-9
-                    and not removed[i] and i != ri], dtype=np.int64)
+    is_due = ~started & (start <= time + 1e-9) & ~removed
+    if ri >= 0:
+        is_due[ri] = False
+    due = np.flatnonzero(is_due)
     if due.shape[0] == 0:
         return
     due = due[np.argsort(start[due], kind="mergesort")]  # stable: ties in index order
-    present = np.array([i for i in range(n) if started[i] and not removed[i] and i != ri],
-                       dtype=np.int64)
+    is_present = started & ~removed
+    if ri >= 0:
+        is_present[ri] = False
+    present = np.flatnonzero(is_present)
     admitted = np.empty(due.shape[0], dtype=np.int64)
     n_adm = 0
     for k in due:
