@@ -113,6 +113,28 @@ def _goal_crossing(xy: np.ndarray, goal: np.ndarray, tol: float) -> tuple[int | 
     return k, float(np.clip(s, 0.0, 1.0))
 
 
+def _sorted(df: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
+    """``df.sort_values(keys)``; ``df`` itself when its rows are already in strictly increasing
+    order of the integer ``keys`` (the canonical tables are: no sort needed, same rows)."""
+    k = [df[c].to_numpy() for c in keys]
+    if all(np.issubdtype(a.dtype, np.integer) for a in k) and len(df) > 1:
+        later = np.zeros(len(df) - 1, dtype=bool)  # row i + 1 after row i, decided so far
+        tie = np.ones(len(df) - 1, dtype=bool)
+        for a in k:
+            later |= tie & (a[1:] > a[:-1])
+            tie &= a[1:] == a[:-1]
+        if later.all():
+            return df
+    return df.sort_values(keys)
+
+
+def _columns(df: pd.DataFrame, cx: str, cy: str) -> np.ndarray:
+    """Two float columns as an (n, 2) array, column-major as ``df[[cx, cy]].to_numpy()`` gives
+    it (without that frame's copy): numpy's reductions sum in memory order, so the layout is
+    part of the result's last bits."""
+    return np.stack([df[cx].to_numpy(np.float64), df[cy].to_numpy(np.float64)]).T
+
+
 def _wrap(d: np.ndarray, torus) -> np.ndarray:
     if torus is None:
         return d
@@ -180,26 +202,26 @@ def episode_metrics(traj: pd.DataFrame, *, goal, reference_length_m: float, robo
     if not reference_length_m > 0:
         raise InputError(f"reference_length_m must be > 0, got {reference_length_m}")
     is_r = traj[S.IS_ROBOT].to_numpy(bool)
-    robot = traj[is_r].sort_values(S.FRAME)
+    robot = _sorted(traj[is_r], [S.FRAME])
     if robot[S.AGENT_ID].nunique() != 1:
         raise InputError("episode table must hold exactly one robot")
     rf = robot[S.FRAME].to_numpy(np.int64)
     if np.any(np.diff(rf) != 1):
         raise InputError("the robot's frames must be consecutive")
-    rxy = robot[[S.X, S.Y]].to_numpy(np.float64)
-    rv = robot[[S.VX, S.VY]].to_numpy(np.float64)
+    rxy = _columns(robot, S.X, S.Y)
+    rv = _columns(robot, S.VX, S.VY)
     g = np.asarray(goal, dtype=np.float64)
     k_goal, s_goal = _goal_crossing(rxy, g, goal_tolerance_m)
     nf = len(rxy)
 
     # people: one row per (person, step) present at both of its frames, swept clearances
-    people = traj[~is_r].sort_values([S.AGENT_ID, S.FRAME])
+    people = _sorted(traj[~is_r], [S.AGENT_ID, S.FRAME])
     pf = people[S.FRAME].to_numpy(np.int64) - rf[0]
     pa = people[S.AGENT_ID].to_numpy(np.int64)
     inside = (pf >= 0) & (pf < nf)
     pf, pa = pf[inside], pa[inside]
-    pxy = people[[S.X, S.Y]].to_numpy(np.float64)[inside]
-    pv = people[[S.VX, S.VY]].to_numpy(np.float64)[inside]
+    pxy = _columns(people, S.X, S.Y)[inside]
+    pv = _columns(people, S.VX, S.VY)[inside]
     if isinstance(person_radius_m, Mapping):
         pr = pd.Series(pa).map(person_radius_m).to_numpy(np.float64)
         if np.isnan(pr).any():
@@ -306,7 +328,7 @@ def episode_metrics(traj: pd.DataFrame, *, goal, reference_length_m: float, robo
     out["jerk_ms"] = float(np.mean(np.einsum("ij,ij->i", j, j))) if len(j) else np.nan
     out["accel_ms"] = float(np.mean(np.einsum("ij,ij->i", acc, acc))) if len(acc) else np.nan
     out["motion_energy"] = float(np.einsum("ij,ij->", v, v) * dt)
-    out.update(crowd_disturbance(traj[~is_r], baseline=baseline, frames=rf[:end + 1], dt_s=dt))
+    out.update(crowd_disturbance(people, baseline=baseline, frames=rf[:end + 1], dt_s=dt))
     return out
 
 

@@ -433,24 +433,25 @@ class Simulation:
         from t = Δt (UMANS CSV rows), plus the viewing direction ``dir_x, dir_y``; without
         the dataset and scene columns when ``labels`` is False."""
         if self._rows:
-            frames = np.concatenate([np.full(len(r[2]), r[0]) for r in self._rows])
-            ts = np.concatenate([np.full(len(r[2]), r[1]) for r in self._rows])
-            ids = np.concatenate([r[2] for r in self._rows])
+            counts = [len(r[2]) for r in self._rows]
+            frames = np.repeat(np.array([r[0] for r in self._rows], dtype=np.int64), counts)
+            ts = np.repeat(np.array([r[1] for r in self._rows], dtype=np.float64), counts)
+            ids = np.concatenate([r[2] for r in self._rows]).astype(np.int64)
             xy = np.concatenate([r[3] for r in self._rows])
             vv = np.concatenate([r[4] for r in self._rows])
             dd = np.concatenate([r[5] for r in self._rows])
         else:
-            frames = ts = ids = np.zeros(0)
+            frames = ids = np.zeros(0, dtype=np.int64)
+            ts = np.zeros(0)
             xy = vv = dd = np.zeros((0, 2))
+        o = np.lexsort((frames, ids))  # by agent, then frame (stable)
         df = pd.DataFrame({
             **({S.DATASET: _repeated("umans", len(ids)),
                 S.SCENE: _repeated(self.scenario.name, len(ids))} if labels else {}),
-            S.FRAME: frames.astype("int64"), S.T: ts.astype("float64"),
-            S.AGENT_ID: ids.astype("int64"),
-            S.X: xy[:, 0], S.Y: xy[:, 1], S.VX: vv[:, 0], S.VY: vv[:, 1],
-            "dir_x": dd[:, 0], "dir_y": dd[:, 1],
+            S.FRAME: frames[o], S.T: ts[o], S.AGENT_ID: ids[o],
+            S.X: xy[o, 0], S.Y: xy[o, 1], S.VX: vv[o, 0], S.VY: vv[o, 1],
+            "dir_x": dd[o, 0], "dir_y": dd[o, 1],
         })
-        df = df.sort_values([S.AGENT_ID, S.FRAME], kind="stable").reset_index(drop=True)
         df.attrs[S.META_DT] = self.dt
         df.attrs[S.META_FPS] = 1.0 / self.dt
         df.attrs[S.META_SOURCE] = self.scenario.source or self.scenario.name
