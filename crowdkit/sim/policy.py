@@ -28,6 +28,7 @@ preferred direction, then to +x; UMANS would collapse all samples onto the base.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -205,9 +206,10 @@ class Policy:
     relaxation_time_s: float = 0.0  # RelaxationTime τ
     contact_force_scale: float = 5000.0  # ContactForceScale (N/m, divided by the 80 kg mass)
 
-    @property
+    @functools.cached_property
     def interaction_range(self) -> float:
-        """Neighbour query radius: the largest ``range`` of its cost functions (m)."""
+        """Neighbour query radius: the largest ``range`` of its cost functions (m; computed once:
+        the policy is frozen)."""
         return max((c.range for c in self.costs), default=0.0)
 
     def total_cost(self, ctx: StepContext, sel: np.ndarray, cand: np.ndarray) -> np.ndarray:
