@@ -1,0 +1,93 @@
+"""The compiled per-step geometry of the episode loop against its numpy definitions and by hand."""
+
+import numpy as np
+
+from crowdkit.challenge._kernels import rvo_times
+from crowdkit.challenge.geometry import min_seg_dist, seg_dist, segment_touch, swept_distance
+from crowdkit.challenge.metrics import _wrap, step_contact
+
+WALL = np.array([[0.8, -1.0, 0.8, 1.0]])  # a vertical wall x = 0.8, |y| ≤ 1
+
+
+def _touch_by_sampling(p0, d, r, segs, n_samples=8, n_bisect=20):
+    """segment_touch's definition with numpy: the first of the samples s = i/n where the disk is
+    within r of an edge it got closer to, then bisection inside that interval."""
+    d0 = seg_dist(p0, segs)
+    s = np.linspace(0.0, 1.0, n_samples + 1)[1:]
+    dist = seg_dist(p0 + s[:, None] * d, segs)
+    hit = ((dist < r) & (dist < d0 - 1e-12)).any(axis=1)
+    if not hit.any():
+        return np.inf
+    i = int(np.flatnonzero(hit)[0])
+    lo, hi = (s[i - 1] if i else 0.0), s[i]
+    for _ in range(n_bisect):
+        m = 0.5 * (lo + hi)
+        dm = seg_dist(p0 + m * d, segs)
+        if ((dm < r) & (dm < d0 - 1e-12)).any():
+            hi = m
+        else:
+            lo = m
+    return lo
+
+
+def test_segment_touch_by_hand():
+    # a disk of radius 0.3 moving 1 m towards the wall touches it after 0.5 m
+    s = segment_touch(np.zeros(2), np.array([1.0, 0.0]), 0.3, WALL)
+    assert 0.5 - 2 ** -20 < s <= 0.5
+    # touching already: sliding along the wall or leaving it is free
+    assert segment_touch(np.array([0.5, 0.0]), np.array([0.0, 1.0]), 0.3, WALL) == np.inf
+    assert segment_touch(np.array([0.5, 0.0]), np.array([-1.0, 0.0]), 0.3, WALL) == np.inf
+    assert segment_touch(np.zeros(2), np.array([1.0, 0.0]), 0.3, np.zeros((0, 4))) == np.inf
+
+
+def test_segment_touch_equals_its_sampled_definition():
+    rng = np.random.default_rng(3)
+    segs = np.vstack([rng.uniform(-2, 2, (6, 4)), [[0.5, 0.5, 0.5, 0.5]]])  # with a point
+    found = 0
+    for _ in range(400):
+        p0 = rng.uniform(-2, 2, 2)
+        d = rng.normal(size=2)
+        got = segment_touch(p0, d, 0.3, segs)
+        assert got == _touch_by_sampling(p0, d, 0.3, segs)
+        found += np.isfinite(got)
+    assert found > 50  # the check covers touches, not only free moves
+
+
+def test_min_seg_dist_equals_seg_dist():
+    rng = np.random.default_rng(4)
+    segs = rng.uniform(-3, 3, (9, 4))
+    for p in rng.uniform(-4, 4, (200, 2)):
+        assert min_seg_dist(p[0], p[1], segs) == seg_dist(p, segs).min()
+    assert min_seg_dist(0.0, 0.0, np.zeros((0, 4))) == np.inf
+
+
+def test_step_contact_is_the_swept_clearance():
+    rng = np.random.default_rng(5)
+    contacts = 0
+    for torus in (None, (12.0, 8.0)):
+        size = np.zeros(2) if torus is None else np.asarray(torus)
+        for _ in range(300):
+            p0, dp = rng.uniform(-6, 6, 2), rng.normal(size=2) * 0.15
+            q0 = rng.uniform(-6, 6, (4, 2))
+            q1 = q0 + rng.normal(size=(4, 2)) * 0.15
+            if torus is not None:  # wrapped as the simulator does: some steps cross the seam
+                q1 = (q1 + size / 2) % size - size / 2
+            radius = np.full(4, 0.55)
+            d, _ = swept_distance(_wrap(q0 - p0, torus), _wrap(q1 - q0, torus) - dp)
+            want = bool((d - radius < 0).any())
+            assert step_contact(p0, dp, q0, q1, radius, size) == want
+            contacts += want
+    assert contacts > 10
+
+
+def test_rvo_wall_time_counts_an_edge_at_the_reach_of_the_horizon():
+    """Constant velocity (no drive ramp), no people: the wall time to an edge at a gap of 2.9 m
+    is 2.9 m / speed, reported within the 3 s obstacle horizon and +inf beyond it."""
+    r = 0.35
+    segs = np.array([[2.9 + r, -3.0, 2.9 + r, 3.0]])
+    cand = np.array([[1.0, 0.0], [0.97, 0.0], [0.96, 0.0], [-1.0, 0.0]])
+    no = np.zeros((0, 2))
+    _, to, _, _, _ = rvo_times(cand, cand.copy(), np.zeros(2), np.zeros(2), no, no, np.zeros(0),
+                               np.zeros(0, dtype=bool), True, segs, r, np.inf, 0.1, 5.0, 3.0)
+    np.testing.assert_allclose(to[:2], [2.9, 2.9 / 0.97], rtol=1e-12)
+    assert np.isinf(to[2:]).all()  # 3.02 s: after the horizon; moving away: never
