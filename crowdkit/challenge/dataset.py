@@ -243,7 +243,6 @@ def _near_any(k, others, m, pos, rad, clearance):
 @njit(cache=True)
 def _entry_waits(started, removed, start, pos, rad, time, dt, ri, p, robot_r, clearance):
     """:func:`_hold_entrants` on the simulator's arrays (``start`` updated in place)."""
-    n = start.shape[0]
     is_due = ~started & (start <= time + 1e-9) & ~removed
     if ri >= 0:
         is_due[ri] = False
@@ -286,6 +285,7 @@ def _origins(simu: Simulation) -> np.ndarray:
 @njit(cache=True)
 def _leave_past_goal_kernel(remove_at_goal, started, removed, pos, goal, origin, reach_time,
                             time):
+    """:func:`_leave_past_goal` on the simulator's arrays (``removed``, ``reach_time`` in place)."""
     for i in range(pos.shape[0]):
         if remove_at_goal[i] and started[i] and not removed[i] and \
                 (pos[i, 0] - goal[i, 0]) * (goal[i, 0] - origin[i, 0]) \
@@ -387,7 +387,7 @@ def run_scenario(sc: ChallengeScenario, controller: Controller, *, seed: int = 0
         _hold_entrants(simu, robot.pos, rb.radius_m, ri)
         q0 = simu.pos[act]
         was_on = simu.started[act]  # an entrant's first step is no recorded motion
-        p0 = robot.pos
+        p0 = robot.pos  # the step rebinds robot.pos (never writes into it)
         if ri < 0:
             robot.command(q0, simu.vel[act], simu.rad[act] - buf)
         simu.step()
