@@ -56,8 +56,11 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+import math
+
 import numpy as np
 import pandas as pd
+from numba import njit
 
 from crowdkit import schema as S
 from crowdkit.challenge.geometry import (first_touch, seg_dist, swept_distance, time_to_collision,
@@ -110,6 +113,28 @@ def _goal_crossing(xy: np.ndarray, goal: np.ndarray, tol: float) -> tuple[int | 
     return k, float(np.clip(s, 0.0, 1.0))
 
 
+def _sorted(df: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
+    """``df.sort_values(keys)``; ``df`` itself when its rows are already in strictly increasing
+    order of the integer ``keys`` (the canonical tables are: no sort needed, same rows)."""
+    k = [df[c].to_numpy() for c in keys]
+    if all(np.issubdtype(a.dtype, np.integer) for a in k) and len(df) > 1:
+        later = np.zeros(len(df) - 1, dtype=bool)  # row i + 1 after row i, decided so far
+        tie = np.ones(len(df) - 1, dtype=bool)
+        for a in k:
+            later |= tie & (a[1:] > a[:-1])
+            tie &= a[1:] == a[:-1]
+        if later.all():
+            return df
+    return df.sort_values(keys)
+
+
+def _columns(df: pd.DataFrame, cx: str, cy: str) -> np.ndarray:
+    """Two float columns as an (n, 2) array, column-major as ``df[[cx, cy]].to_numpy()`` gives
+    it (without that frame's copy): numpy's reductions sum in memory order, so the layout is
+    part of the result's last bits."""
+    return np.stack([df[cx].to_numpy(np.float64), df[cy].to_numpy(np.float64)]).T
+
+
 def _wrap(d: np.ndarray, torus) -> np.ndarray:
     if torus is None:
         return d
@@ -117,11 +142,31 @@ def _wrap(d: np.ndarray, torus) -> np.ndarray:
     return d - size * np.round(d / size)
 
 
-def step_clearance(p0, dp, q0, dq, radius, *, torus=None) -> np.ndarray:
-    """Smallest clearance during one step between the robot (from p0, displacement dp) and
-    people (from q0 (n, 2), displacements dq (n, 2)), summed radii ``radius`` → (n,)."""
-    d, _ = swept_distance(_wrap(np.asarray(q0) - p0, torus), np.asarray(dq) - dp)
-    return d - radius
+@njit(cache=True)
+def _wrap1(d, size):
+    """A coordinate difference's nearest image on a torus side ``size`` (0: no torus), as
+    :func:`_wrap` computes it."""
+    return d - size * np.rint(d / size) if size > 0.0 else d
+
+
+@njit(cache=True)
+def step_contact(p0, dp, q0, q1, radius, size) -> bool:
+    """Does the robot (from p0 (2,), displacement dp) touch a person during one step: the
+    swept clearance (:func:`swept_distance` of the relative motion, minus the summed radii
+    ``radius`` (n,)) < 0 for some person moving from q0 (n, 2) to q1 (n, 2)? ``size``: the
+    torus (width, height) in m for nearest images, or (0, 0)."""
+    for j in range(q0.shape[0]):
+        ax = _wrap1(q0[j, 0] - p0[0], size[0])
+        ay = _wrap1(q0[j, 1] - p0[1], size[1])
+        bx = _wrap1(q1[j, 0] - q0[j, 0], size[0]) - dp[0]
+        by = _wrap1(q1[j, 1] - q0[j, 1], size[1]) - dp[1]
+        bb = bx * bx + by * by
+        s = 0.0
+        if bb > 0.0:
+            s = min(max(-(ax * bx + ay * by) / max(bb, 1e-300), 0.0), 1.0)
+        if math.hypot(ax + s * bx, ay + s * by) - radius[j] < 0.0:
+            return True
+    return False
 
 
 def _onsets_with_cooldown(steps: np.ndarray, cooldown: int) -> np.ndarray:
@@ -157,26 +202,26 @@ def episode_metrics(traj: pd.DataFrame, *, goal, reference_length_m: float, robo
     if not reference_length_m > 0:
         raise InputError(f"reference_length_m must be > 0, got {reference_length_m}")
     is_r = traj[S.IS_ROBOT].to_numpy(bool)
-    robot = traj[is_r].sort_values(S.FRAME)
+    robot = _sorted(traj[is_r], [S.FRAME])
     if robot[S.AGENT_ID].nunique() != 1:
         raise InputError("episode table must hold exactly one robot")
     rf = robot[S.FRAME].to_numpy(np.int64)
     if np.any(np.diff(rf) != 1):
         raise InputError("the robot's frames must be consecutive")
-    rxy = robot[[S.X, S.Y]].to_numpy(np.float64)
-    rv = robot[[S.VX, S.VY]].to_numpy(np.float64)
+    rxy = _columns(robot, S.X, S.Y)
+    rv = _columns(robot, S.VX, S.VY)
     g = np.asarray(goal, dtype=np.float64)
     k_goal, s_goal = _goal_crossing(rxy, g, goal_tolerance_m)
     nf = len(rxy)
 
     # people: one row per (person, step) present at both of its frames, swept clearances
-    people = traj[~is_r].sort_values([S.AGENT_ID, S.FRAME])
+    people = _sorted(traj[~is_r], [S.AGENT_ID, S.FRAME])
     pf = people[S.FRAME].to_numpy(np.int64) - rf[0]
     pa = people[S.AGENT_ID].to_numpy(np.int64)
     inside = (pf >= 0) & (pf < nf)
     pf, pa = pf[inside], pa[inside]
-    pxy = people[[S.X, S.Y]].to_numpy(np.float64)[inside]
-    pv = people[[S.VX, S.VY]].to_numpy(np.float64)[inside]
+    pxy = _columns(people, S.X, S.Y)[inside]
+    pv = _columns(people, S.VX, S.VY)[inside]
     if isinstance(person_radius_m, Mapping):
         pr = pd.Series(pa).map(person_radius_m).to_numpy(np.float64)
         if np.isnan(pr).any():
@@ -283,7 +328,7 @@ def episode_metrics(traj: pd.DataFrame, *, goal, reference_length_m: float, robo
     out["jerk_ms"] = float(np.mean(np.einsum("ij,ij->i", j, j))) if len(j) else np.nan
     out["accel_ms"] = float(np.mean(np.einsum("ij,ij->i", acc, acc))) if len(acc) else np.nan
     out["motion_energy"] = float(np.einsum("ij,ij->", v, v) * dt)
-    out.update(crowd_disturbance(traj[~is_r], baseline=baseline, frames=rf[:end + 1], dt_s=dt))
+    out.update(crowd_disturbance(people, baseline=baseline, frames=rf[:end + 1], dt_s=dt))
     return out
 
 
