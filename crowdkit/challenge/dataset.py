@@ -507,8 +507,11 @@ def run_grid(grid: ChallengeGrid | Sequence[EpisodeSpec], controllers: Sequence[
             raise InputError(f"mp_context must be 'spawn' or 'forkserver', got {mp_context!r}")
         with cf.ProcessPoolExecutor(max_workers=workers,
                                     mp_context=mp.get_context(mp_context)) as pool:
+            # the likely longest first (layouts with walls, then the densest), so that no worker
+            # is left with a corridor scenario at the end
+            first = sorted(specs, key=lambda s: (s.layout == "open", -s.density_ppm2))
             futs = [pool.submit(_run_spec, s, ctrls, out_dir, lidar_every, end_on_collision,
-                                sensor) for s in specs]
+                                sensor) for s in first]
             for _ in cf.as_completed(futs):
                 if on_episode is not None:
                     for _ in ctrls:
