@@ -270,8 +270,8 @@ def episode_metrics(traj: pd.DataFrame, *, goal, reference_length_m: float, robo
                    time_ratio=ttg / (reference_length_m / max_speed_mps),
                    path_ratio=length / reference_length_m)
     else:
-        out.update(time_to_goal_s=np.nan, time_ratio=np.nan, path_ratio=np.nan,
-                   path_length_m=float(seg[:end].sum()))
+        out.update(time_to_goal_s=np.nan, path_length_m=float(seg[:end].sum()),
+                   time_ratio=np.nan, path_ratio=np.nan)  # the keys in the order above
     out["duration_s"] = float(end * dt)
     out["time_limit_s"] = np.nan if time_limit_s is None else float(time_limit_s)
     d_goal = np.hypot(*(rxy - g).T)

@@ -58,6 +58,15 @@ def test_dwa_avoids_a_pillar_that_straight_hits(reacts):
         assert 1.0 < m["path_ratio"] < 1.3
 
 
+def test_metrics_have_the_same_columns_in_the_same_order_whatever_the_outcome():
+    # a table of episodes takes its column order from its first row (workers finish in any order)
+    spec = EpisodeSpec(layout="open", density_ppm2=0.0, time_limit_s=20.0)
+    done = run_episode(spec, StraightToGoal()).metrics
+    late = run_episode(dataclasses.replace(spec, time_limit_s=3.0), StraightToGoal()).metrics
+    assert done["outcome"] == "success" and late["outcome"] == "timeout"
+    assert list(done) == list(late)
+
+
 def test_controllers_avoid_a_standing_person():
     person = AgentSpec(position=(0.0, 0.05), goal=None, id=1, radius_m=0.24)
     sc = _empty_world(people=[person])
