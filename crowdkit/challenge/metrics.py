@@ -113,21 +113,6 @@ def _goal_crossing(xy: np.ndarray, goal: np.ndarray, tol: float) -> tuple[int | 
     return k, float(np.clip(s, 0.0, 1.0))
 
 
-def _sorted(df: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
-    """``df.sort_values(keys)``; ``df`` itself when its rows are already in strictly increasing
-    order of the integer ``keys`` (the canonical tables are: no sort needed, same rows)."""
-    k = [df[c].to_numpy() for c in keys]
-    if all(np.issubdtype(a.dtype, np.integer) for a in k) and len(df) > 1:
-        later = np.zeros(len(df) - 1, dtype=bool)  # row i + 1 after row i, decided so far
-        tie = np.ones(len(df) - 1, dtype=bool)
-        for a in k:
-            later |= tie & (a[1:] > a[:-1])
-            tie &= a[1:] == a[:-1]
-        if later.all():
-            return df
-    return df.sort_values(keys)
-
-
 def _columns(df: pd.DataFrame, cx: str, cy: str) -> np.ndarray:
     """Two float columns as an (n, 2) array, column-major as ``df[[cx, cy]].to_numpy()`` gives
     it (without that frame's copy): numpy's reductions sum in memory order, so the layout is
@@ -202,7 +187,7 @@ def episode_metrics(traj: pd.DataFrame, *, goal, reference_length_m: float, robo
     if not reference_length_m > 0:
         raise InputError(f"reference_length_m must be > 0, got {reference_length_m}")
     is_r = traj[S.IS_ROBOT].to_numpy(bool)
-    robot = _sorted(traj[is_r], [S.FRAME])
+    robot = traj[is_r].sort_values(S.FRAME)
     if robot[S.AGENT_ID].nunique() != 1:
         raise InputError("episode table must hold exactly one robot")
     rf = robot[S.FRAME].to_numpy(np.int64)
@@ -215,7 +200,7 @@ def episode_metrics(traj: pd.DataFrame, *, goal, reference_length_m: float, robo
     nf = len(rxy)
 
     # people: one row per (person, step) present at both of its frames, swept clearances
-    people = _sorted(traj[~is_r], [S.AGENT_ID, S.FRAME])
+    people = traj[~is_r].sort_values([S.AGENT_ID, S.FRAME])
     pf = people[S.FRAME].to_numpy(np.int64) - rf[0]
     pa = people[S.AGENT_ID].to_numpy(np.int64)
     inside = (pf >= 0) & (pf < nf)
