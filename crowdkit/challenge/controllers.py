@@ -73,6 +73,8 @@ its seed, and controllers travel to worker processes.
 from __future__ import annotations
 
 import abc
+import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -119,18 +121,22 @@ class Controller(abc.ABC):
 def limit_velocity(v_cmd, *, v_current, max_speed_mps: float, max_accel_mps2: float,
                    dt_s: float) -> np.ndarray:
     """Clamp ‖v − v_c‖ ≤ a_max Δt, then ‖v‖ ≤ v_max; a non-finite command means "brake"."""
-    v_cmd = np.asarray(v_cmd, dtype=np.float64).reshape(2)
-    vc = np.asarray(v_current, dtype=np.float64).reshape(2)
-    if not np.isfinite(v_cmd).all():
-        v_cmd = np.zeros(2)
-    dv = v_cmd - vc
-    n = np.hypot(*dv)
+    cx, cy = (float(x) for x in np.asarray(v_cmd, dtype=np.float64).reshape(2))
+    vx, vy = (float(x) for x in np.asarray(v_current, dtype=np.float64).reshape(2))
+    if not (math.isfinite(cx) and math.isfinite(cy)):
+        cx = cy = 0.0
+    dx, dy = cx - vx, cy - vy  # scalar float64 arithmetic: the same numbers as on 2-vectors
+    n = np.hypot(dx, dy)
     lim = max_accel_mps2 * dt_s
     if n > lim:
-        dv *= lim / n
-    v = vc + dv
-    s = np.hypot(*v)
-    return v * (max_speed_mps / s) if s > max_speed_mps else v
+        f = lim / n
+        dx, dy = dx * f, dy * f
+    vx, vy = vx + dx, vy + dy
+    s = np.hypot(vx, vy)
+    if s > max_speed_mps:
+        f = max_speed_mps / s
+        vx, vy = vx * f, vy * f
+    return np.array([vx, vy])
 
 
 def preferred_velocity(obs: Observation) -> np.ndarray:
@@ -155,19 +161,28 @@ class StraightToGoal(Controller):
         return preferred_velocity(obs)
 
 
+@functools.lru_cache(maxsize=64)
+def _polar_samples(radius: float, n_speed: int, n_angle: int) -> np.ndarray:
+    """Polar samples of the disk of ``radius`` (m/s): rings radius·k/n_speed, k = 1..n_speed, each
+    at angles 2π i/n_angle, ring by ring → (n_speed·n_angle, 2), read-only (built once per
+    parameters: it depends on nothing else)."""
+    rad = radius * np.arange(1, n_speed + 1) / n_speed
+    ang = np.arange(n_angle) * (2 * np.pi / n_angle)
+    out = np.column_stack([np.outer(rad, np.cos(ang)).ravel(), np.outer(rad, np.sin(ang)).ravel()])
+    out.flags.writeable = False
+    return out
+
+
 def _window(obs: Observation, n_speed: int, n_angle: int) -> np.ndarray:
     """The candidate velocities of the module docstring (the first row is v_c, or 0)."""
-    ang = np.arange(n_angle) * (2 * np.pi / n_angle)
     r = obs.max_accel_mps2 * obs.dt_s
     if r >= 2 * obs.max_speed_mps:  # the whole speed disk is reachable at once
-        rad = obs.max_speed_mps * np.arange(1, n_speed + 1) / n_speed
+        grid = _polar_samples(float(obs.max_speed_mps), n_speed, n_angle)
         centre = np.zeros(2)
     else:
-        rad = r * np.arange(1, n_speed + 1) / n_speed
+        grid = _polar_samples(float(r), n_speed, n_angle)
         centre = obs.velocity
-    c = centre + np.column_stack([np.outer(rad, np.cos(ang)).ravel(),
-                                  np.outer(rad, np.sin(ang)).ravel()])
-    c = np.vstack([centre, c])
+    c = np.vstack([centre, centre + grid])
     s = np.hypot(c[:, 0], c[:, 1])
     over = s > obs.max_speed_mps
     c[over] *= (obs.max_speed_mps / s[over])[:, None]
@@ -276,11 +291,8 @@ class ReciprocalVelocityObstacle(Controller):
     def act(self, obs: Observation) -> np.ndarray:
         vpref = preferred_velocity(obs)
         # candidates: the speed disk, v_c and v_pref; nxt: where the drive gets in this step
-        rad = obs.max_speed_mps * np.arange(1, self.n_speed + 1) / self.n_speed
-        ang = np.arange(self.n_angle) * (2 * np.pi / self.n_angle)
         cand = np.vstack([np.zeros(2), obs.velocity, vpref,
-                          np.column_stack([np.outer(rad, np.cos(ang)).ravel(),
-                                           np.outer(rad, np.sin(ang)).ravel()])])
+                          _polar_samples(float(obs.max_speed_mps), self.n_speed, self.n_angle)])
         step = obs.max_accel_mps2 * obs.dt_s
         dv = cand - obs.velocity
         n = np.hypot(dv[:, 0], dv[:, 1])
@@ -331,7 +343,7 @@ class OptimalReciprocal(Controller):
         vpref = preferred_velocity(obs)
         rel = obs.people_xy - obs.position
         d = np.hypot(rel[:, 0], rel[:, 1]) if len(rel) else np.zeros(0)
-        keep = np.flatnonzero(d < self.neighbor_dist_m)
+        keep = (d < self.neighbor_dist_m).nonzero()[0]
         keep = keep[np.argsort(d[keep], kind="stable")[: self.max_neighbors]]
         n = len(keep)
         ov = obs.obstacles if obs.obstacles is not None else \
@@ -339,11 +351,11 @@ class OptimalReciprocal(Controller):
         m = len(ov)
         # the simulator's ORCA lines: the robot is agent 0, its neighbours 1..n
         vel = np.vstack([obs.velocity, obs.people_v[keep]]).astype(np.float64)
-        rad = np.r_[obs.radius_m, obs.people_radius_m[keep]] + self.radius_buffer_m
+        rad = np.concatenate(([obs.radius_m], obs.people_radius_m[keep])) + self.radius_buffer_m
         lines, keys = np.empty((n + m, 4)), np.empty(n + m)
         n_o, cnt = agent_lines(
             0, np.asarray([obs.position], dtype=np.float64), vel, rad,
-            np.array([obs.max_speed_mps]), np.r_[0, np.full(n + 1, n)].astype(np.int64),
+            np.array([obs.max_speed_mps]), np.concatenate(([0], np.full(n + 1, n))).astype(np.int64),
             np.arange(1, n + 1, dtype=np.int64), np.ascontiguousarray(rel[keep], np.float64),
             np.inf, self.time_horizon_s, obs.dt_s, False, self.obstacle_horizon_s, ov.point,
             ov.next, ov.prev, ov.unit_dir, ov.convex, lines, keys, np.empty(max(m, 1), np.int64),
@@ -363,7 +375,7 @@ class OptimalReciprocal(Controller):
         speed_line = np.array([[obs.max_speed_mps * u[0], obs.max_speed_mps * u[1], -u[1], u[0]]])
         w_lines = np.vstack([speed_line, lines[:cnt]])
         w_lines[:, :2] -= vc
-        wx, wy = solve_orca_hard(np.ascontiguousarray(w_lines), np.r_[0.0, keys[:cnt]], n_o + 1,
+        wx, wy = solve_orca_hard(np.ascontiguousarray(w_lines), np.concatenate(([0.0], keys[:cnt])), n_o + 1,
                                  reach, float(vpref[0] - vc[0]), float(vpref[1] - vc[1]),
                                  np.empty((cnt + 1, 4)))
         return vc + np.array([wx, wy])

@@ -305,7 +305,7 @@ def _leave_past_goal(simu: Simulation, origin: np.ndarray) -> None:
 
 def _active(simu: Simulation) -> np.ndarray:
     """Agents the next step will move (the simulator's own rule: started and not removed)."""
-    return np.flatnonzero((simu.started | (simu.start <= simu.time + 1e-9)) & ~simu.removed)
+    return ((simu.started | (simu.start <= simu.time + 1e-9)) & ~simu.removed).nonzero()[0]
 
 
 class _RobotFree:

@@ -308,22 +308,22 @@ class Simulation:
         _jit.set_parallel(self.threads > 1)
         dt = self.dt
         self.started |= self.start <= self.time + 1e-9
-        act = np.flatnonzero(self.started & ~self.removed)
+        act = (self.started & ~self.removed).nonzero()[0]
         everyone = act.size == self.pos.shape[0]
-        # gather the active agents (plain references when all are active: no copies)
-        pick = (lambda a: a) if everyone else (lambda a: a[act])
         reached = None
         if act.size:
-            p = pick(self.pos)
-            v = pick(self.vel)
-            rad = pick(self.rad)
-            goal = pick(self.goal)
+            # the active agents' arrays (plain references when all are active: no copies)
+            p, v, rad, goal, pref_speed, max_speed, max_acc, pidx, scale = (
+                (self.pos, self.vel, self.rad, self.goal, self.pref_speed, self.max_speed,
+                 self.max_acc, self.pidx, self.scale) if everyone else
+                (self.pos[act], self.vel[act], self.rad[act], self.goal[act],
+                 self.pref_speed[act], self.max_speed[act], self.max_acc[act], self.pidx[act],
+                 self.scale[act]))
             indptr, nbr, rel = self._neighbours(p)
-            vpref = _preferred_velocity(p, goal, rad, pick(self.pref_speed))
+            vpref = _preferred_velocity(p, goal, rad, pref_speed)
             view = self.view.copy() if everyone else self.view[act]
             ctx = StepContext(pos=p, vel=v, vpref=vpref, goal=goal, view=view,
-                              rad=rad, pref_speed=pick(self.pref_speed),
-                              max_speed=pick(self.max_speed), max_acc=pick(self.max_acc),
+                              rad=rad, pref_speed=pref_speed, max_speed=max_speed, max_acc=max_acc,
                               indptr=indptr, nbr=nbr, rel=rel, segs=self.segs, dt=dt, rng=self.rng,
                               symmetry_breaking_mps=self.scenario.symmetry_breaking_eps,
                               obstacles=self.obstacles)
@@ -331,13 +331,12 @@ class Simulation:
                 new_v = self.policies[0].new_velocity(ctx, np.arange(act.size))
             else:
                 new_v = np.zeros_like(v)
-                pidx = pick(self.pidx)
                 for k, pol in enumerate(self.policies):
-                    sel = np.flatnonzero(pidx == k)
+                    sel = (pidx == k).nonzero()[0]
                     if sel.size:
                         new_v[sel] = pol.new_velocity(ctx, sel)
             # the overlaps at the start of the step are counted in the contact pass
-            fc, worst, events = _contact_forces(p, rad, pick(self.scale), indptr, nbr, rel,
+            fc, worst, events = _contact_forces(p, rad, scale, indptr, nbr, rel,
                                                 self.segs, OVERLAP_TOLERANCE_M)
             self._add_overlaps(worst, events)
             w = self.world
