@@ -76,12 +76,22 @@ def _offsets(nc, toric):
 
 
 @kernel
-def _search(pos, radius, toric, width, height, cell, order, start, ncx, ncy, fill, indptr,
-            nbr, rel, counts):
+def _csr(pos, radius, toric, width, height, by_distance):
+    """:func:`neighbour_csr` in one compiled call (n ≥ 2): one distance pass writing into slots
+    sized by the 3 × 3 cell populations, then compaction."""
+    n = pos.shape[0]
+    cell, order, start, ncx, ncy = _cells(pos, radius, toric, width, height)
+    counts = np.empty(n, dtype=np.int64)
+    _upper_counts(cell, start, ncx, ncy, toric, counts)
+    upper = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        upper[i + 1] = upper[i] + counts[i]
+    nbr_u = np.empty(upper[n], dtype=np.int64)
+    rel_u = np.empty((upper[n], 2))
+    # the distance pass, each agent into its slot from upper[i]
     r2 = radius * radius
     offx = _offsets(ncx, toric)
     offy = _offsets(ncy, toric)
-    n = pos.shape[0]
     # positions in cell order, so each cell's agents are read from contiguous memory
     spos = np.empty((n, 2))
     for q in range(n):
@@ -93,7 +103,7 @@ def _search(pos, radius, toric, width, height, cell, order, start, ncx, ncy, fil
         xi = pos[i, 0]
         yi = pos[i, 1]
         cnt = 0
-        w = indptr[i] if fill else 0
+        w = upper[i]
         for oy in offy:
             yy = oy if (toric and ncy < 3) else cy + oy
             if toric:
@@ -117,11 +127,10 @@ def _search(pos, radius, toric, width, height, cell, order, start, ncx, ncy, fil
                         dx -= width * np.round(dx / width)
                         dy -= height * np.round(dy / height)
                         if dx * dx + dy * dy <= r2:
-                            if fill:
-                                nbr[w] = j
-                                rel[w, 0] = dx
-                                rel[w, 1] = dy
-                                w += 1
+                            nbr_u[w] = j
+                            rel_u[w, 0] = dx
+                            rel_u[w, 1] = dy
+                            w += 1
                             cnt += 1
                 else:
                     for q in range(start[c], start[c + 1]):
@@ -131,13 +140,19 @@ def _search(pos, radius, toric, width, height, cell, order, start, ncx, ncy, fil
                             j = order[q]
                             if j == i:
                                 continue
-                            if fill:
-                                nbr[w] = j
-                                rel[w, 0] = dx
-                                rel[w, 1] = dy
-                                w += 1
+                            nbr_u[w] = j
+                            rel_u[w, 0] = dx
+                            rel_u[w, 1] = dy
+                            w += 1
                             cnt += 1
         counts[i] = cnt
+    indptr = _compact(upper, counts, nbr_u, rel_u)
+    m = indptr[n]
+    nbr = nbr_u[:m]
+    rel = rel_u[:m]
+    if by_distance:
+        _sort_by_distance(indptr, nbr, rel)
+    return indptr, nbr, rel
 
 
 @njit(cache=True)
@@ -221,19 +236,5 @@ def neighbour_csr(pos: np.ndarray, radius_m: float, *, toric: bool = False,
     n = pos.shape[0]
     if n < 2 or radius_m <= 0:
         return np.zeros(n + 1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 2))
-    cell, order, start, ncx, ncy = _cells(pos, float(radius_m), toric, float(width_m), float(height_m))
-    # one distance pass: write into slots sized by the 3 × 3 cell populations, then compact
-    counts = np.empty(n, dtype=np.int64)
-    _upper_counts(cell, start, ncx, ncy, toric, counts)
-    upper = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(counts, out=upper[1:])
-    nbr_u = np.empty(upper[-1], dtype=np.int64)
-    rel_u = np.empty((upper[-1], 2))
-    _search(pos, float(radius_m), toric, float(width_m), float(height_m), cell, order, start,
-            ncx, ncy, True, upper, nbr_u, rel_u, counts)
-    indptr = _compact(upper, counts, nbr_u, rel_u)
-    m = indptr[-1]
-    nbr, rel = nbr_u[:m], rel_u[:m]
-    if by_distance:
-        _sort_by_distance(indptr, nbr, rel)
-    return indptr, nbr, rel
+    return _csr(pos, float(radius_m), bool(toric), float(width_m), float(height_m),
+                bool(by_distance))
