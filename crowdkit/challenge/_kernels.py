@@ -81,8 +81,16 @@ def _ramp_ttc(px, py, v0x, v0y, tx, ty, qx, qy, r, step, dt, t_max):
 
 
 @njit(cache=True)
-def _ramp_wall_ttc(x, y, v0x, v0y, tx, ty, r, segs, step, dt):
-    """:func:`_wall_ttc` (time only) along the drive's ramp from v0 towards t (as _ramp_ttc)."""
+def _ramp_wall_ttc(x, y, v0x, v0y, tx, ty, r, segs, gaps, step, dt, t_max):
+    """:func:`_wall_ttc` (time only) along the drive's ramp from v0 towards t (as _ramp_ttc);
+    ``segs`` nearest first, ``gaps`` their gaps (distance − r) at the start; a time beyond
+    ``t_max`` may come out as any other time beyond it (+inf).
+
+    Each step looks only at the edges it can reach when it matters: within dt for a step before
+    the last one (it only ends the ramp with a touch within dt), by ``t_max`` for the last one;
+    reachable means gap at the start ≤ way gone since + ‖v‖ × that time (the gap shrinks at most
+    by the way gone; 10⁻⁶ relative and 1 nm to spare). A farther edge is touched later than
+    that, so it changes nothing."""
     dvx = tx - v0x
     dvy = ty - v0y
     dv = math.sqrt(dvx * dvx + dvy * dvy)
@@ -90,16 +98,24 @@ def _ramp_wall_ttc(x, y, v0x, v0y, tx, ty, r, segs, step, dt):
         return _wall_ttc(x, y, tx, ty, r, segs)[0]
     n = int(math.ceil(dv / step - 1e-9))
     t0 = 0.0
+    gone = 0.0  # ≥ the distance from the start
     for k in range(1, n + 1):
         f = min(k * step / dv, 1.0)
         vx = v0x + f * dvx
         vy = v0y + f * dvy
-        t = _wall_ttc(x, y, vx, vy, r, segs)[0]
+        speed = math.sqrt(vx * vx + vy * vy)
+        way = speed * (max(t_max - t0, 0.0) if k == n else dt)
+        reach = (gone + way) * (1.0 + 1e-6) + 1e-9
+        m = 0
+        while m < segs.shape[0] and gaps[m] <= reach:
+            m += 1
+        t = _wall_ttc(x, y, vx, vy, r, segs[:m])[0]
         if k == n or t <= dt:
             return t0 + t
         x += vx * dt
         y += vy * dt
         t0 += dt
+        gone += way
     return INF
 
 
@@ -173,7 +189,8 @@ def rvo_times(cand, nxt, vc, pos, rel, pv, radius, moving, reciprocal, segs, seg
             m += 1
         if m:
             to[c] = min(to[c], _ramp_wall_ttc(pos[0], pos[1], vc[0], vc[1], vx, vy, seg_radius,
-                                              near_segs[:m], step, dt))
+                                              near_segs[:m], gap_sorted, step, dt,
+                                              obstacle_horizon))
         if tc[c] > horizon:
             tc[c] = INF
         if to[c] > obstacle_horizon:
