@@ -92,6 +92,7 @@ class _Robot:
     def __init__(self, sc: ChallengeScenario, controller: Controller, segments: np.ndarray):
         self.sc, self.ctrl, self.segs = sc, controller, segments
         self.obstacles = obstacle_vertices(sc.crowd.obstacles)
+        self.wps = np.asarray(sc.waypoints, dtype=np.float64).reshape(-1, 2)  # the last: the goal
         self.pos = np.asarray(sc.start, dtype=np.float64).copy()
         self.vel = np.zeros(2)
         self.wp = 0
@@ -101,12 +102,12 @@ class _Robot:
 
     @property
     def waypoint(self) -> np.ndarray:
-        return np.asarray(self.sc.waypoints[self.wp], dtype=np.float64)
+        return self.wps[self.wp].copy()
 
     def command(self, people_xy, people_v, people_r) -> np.ndarray:
         sc, rb = self.sc, self.sc.robot
-        wps = sc.waypoints
-        while self.wp < len(wps) - 1 and np.hypot(*(np.asarray(wps[self.wp]) - self.pos)) \
+        wps = self.wps
+        while self.wp < len(wps) - 1 and np.hypot(*(wps[self.wp] - self.pos)) \
                 <= rb.waypoint_radius_m:
             self.wp += 1
         if sc.torus is not None and len(people_xy):
@@ -129,8 +130,8 @@ class _Robot:
         self.pos = self.pos + v * sc.dt_s
         self.k += 1
         self.rows.append((self.k, self.pos.copy(), v.copy()))
-        g = np.asarray(wps[-1])
-        self.done = self.wp == len(wps) - 1 and np.hypot(*(g - self.pos)) <= rb.goal_tolerance_m
+        self.done = self.wp == len(wps) - 1 and \
+            np.hypot(*(wps[-1] - self.pos)) <= rb.goal_tolerance_m
         return v
 
 
@@ -243,6 +244,13 @@ def _near_any(k, others, m, pos, rad, clearance):
 @njit(cache=True)
 def _entry_waits(started, removed, start, pos, rad, time, dt, ri, p, robot_r, clearance):
     """:func:`_hold_entrants` on the simulator's arrays (``start`` updated in place)."""
+    anyone = False  # most steps nobody is due: return before any allocation
+    for k in range(start.shape[0]):
+        if not started[k] and start[k] <= time + 1e-9 and not removed[k] and k != ri:
+            anyone = True
+            break
+    if not anyone:
+        return
     is_due = ~started & (start <= time + 1e-9) & ~removed
     if ri >= 0:
         is_due[ri] = False

@@ -362,17 +362,15 @@ class Simulation:
             first = reached & np.isnan(self.reach_time[act])
             self.reach_time[act[first]] = self.time
             gone = reached & self.remove_at_goal[act]
+            # p, v, view: the active agents' new state, fresh arrays each step (keep references)
             if gone.any():
                 self.removed[act[gone]] = True
-                keep = act[~gone]
-                self._rows.append((self.steps_done, self.time, self.ids[keep], self.pos[keep],
-                                   self.vel[keep], self.view[keep]))
-            elif everyone:  # pos/vel/view are fresh arrays each step: keep references
-                self._rows.append((self.steps_done, self.time, self.ids, self.pos, self.vel,
-                                   self.view))
+                stay = ~gone
+                self._rows.append((self.steps_done, self.time, self.ids[act[stay]], p[stay],
+                                   v[stay], view[stay]))
             else:
-                self._rows.append((self.steps_done, self.time, self.ids[act], self.pos[act],
-                                   self.vel[act], self.view[act]))
+                self._rows.append((self.steps_done, self.time, self.ids if everyone else
+                                   self.ids[act], p, v, view))
 
     def run(self, *, n_steps: int | None = None) -> SimulationResult:
         """Run ``n_steps`` (default ceil(end_time/Δt)) and return the table and metrics."""
