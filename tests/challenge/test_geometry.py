@@ -1,8 +1,10 @@
 """The compiled per-step geometry of the episode loop against its numpy definitions and by hand."""
 
+import math
+
 import numpy as np
 
-from crowdkit.challenge._kernels import rvo_times
+from crowdkit.challenge._kernels import _ramp_wall_ttc, _wall_ttc, rvo_times
 from crowdkit.challenge.geometry import min_seg_dist, seg_dist, segment_touch, swept_distance
 from crowdkit.challenge.metrics import _wrap, step_contact
 
@@ -91,3 +93,42 @@ def test_rvo_wall_time_counts_an_edge_at_the_reach_of_the_horizon():
                                np.zeros(0, dtype=bool), True, segs, r, np.inf, 0.1, 5.0, 3.0)
     np.testing.assert_allclose(to[:2], [2.9, 2.9 / 0.97], rtol=1e-12)
     assert np.isinf(to[2:]).all()  # 3.02 s: after the horizon; moving away: never
+
+
+def _ramp_wall_every_edge(x, y, v0, target, r, segs, step, dt):
+    """The drive-ramp wall time over every edge at every step (the definition)."""
+    dvx, dvy = target[0] - v0[0], target[1] - v0[1]
+    n_dv = math.sqrt(dvx * dvx + dvy * dvy)  # the kernel's arithmetic, in the kernel's order
+    n = math.ceil(n_dv / step - 1e-9)
+    t0 = 0.0
+    for k in range(1, n + 1):
+        f = min(k * step / n_dv, 1.0)
+        vx, vy = v0[0] + f * dvx, v0[1] + f * dvy
+        t = _wall_ttc(x, y, vx, vy, r, segs)[0]
+        if k == n or t <= dt:
+            return t0 + t
+        x, y, t0 = x + vx * dt, y + vy * dt, t0 + dt
+    return np.inf
+
+
+def test_rvo_ramp_wall_time_looks_only_at_edges_that_can_matter():
+    """The ramp's pruned edge lists give the time over every edge, up to the horizon t_max:
+    random edges around a robot ramping from v_c to a random target (a_max Δt = 0.1 m/s)."""
+    rng = np.random.default_rng(3)
+    r, dt, step, t_max = 0.4, 0.1, 0.1, 3.0
+    checked = 0
+    for _ in range(300):
+        a = rng.uniform(-3, 3, (12, 2))
+        segs = np.hstack([a, a + rng.uniform(-1, 1, (12, 2))])
+        d = np.array([min_seg_dist(0.0, 0.0, s[None]) for s in segs])
+        segs, gaps = segs[np.argsort(d)], np.sort(d) - r
+        v0, target = rng.uniform(-1, 1, 2), rng.uniform(-1.5, 1.5, 2)
+        want = _ramp_wall_every_edge(0.0, 0.0, v0, target, r, segs, step, dt)
+        got = _ramp_wall_ttc(0.0, 0.0, v0[0], v0[1], target[0], target[1], r, segs, gaps, step,
+                             dt, t_max)
+        if want <= t_max:
+            assert got == want
+            checked += 1
+        else:
+            assert got > t_max
+    assert checked > 50
