@@ -74,7 +74,6 @@ from __future__ import annotations
 
 import abc
 import functools
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -121,22 +120,18 @@ class Controller(abc.ABC):
 def limit_velocity(v_cmd, *, v_current, max_speed_mps: float, max_accel_mps2: float,
                    dt_s: float) -> np.ndarray:
     """Clamp ‖v − v_c‖ ≤ a_max Δt, then ‖v‖ ≤ v_max; a non-finite command means "brake"."""
-    cx, cy = (float(x) for x in np.asarray(v_cmd, dtype=np.float64).reshape(2))
-    vx, vy = (float(x) for x in np.asarray(v_current, dtype=np.float64).reshape(2))
-    if not (math.isfinite(cx) and math.isfinite(cy)):
-        cx = cy = 0.0
-    dx, dy = cx - vx, cy - vy  # scalar float64 arithmetic: the same numbers as on 2-vectors
-    n = np.hypot(dx, dy)
+    v_cmd = np.asarray(v_cmd, dtype=np.float64).reshape(2)
+    vc = np.asarray(v_current, dtype=np.float64).reshape(2)
+    if not np.isfinite(v_cmd).all():
+        v_cmd = np.zeros(2)
+    dv = v_cmd - vc
+    n = np.hypot(*dv)
     lim = max_accel_mps2 * dt_s
     if n > lim:
-        f = lim / n
-        dx, dy = dx * f, dy * f
-    vx, vy = vx + dx, vy + dy
-    s = np.hypot(vx, vy)
-    if s > max_speed_mps:
-        f = max_speed_mps / s
-        vx, vy = vx * f, vy * f
-    return np.array([vx, vy])
+        dv *= lim / n
+    v = vc + dv
+    s = np.hypot(*v)
+    return v * (max_speed_mps / s) if s > max_speed_mps else v
 
 
 def preferred_velocity(obs: Observation) -> np.ndarray:

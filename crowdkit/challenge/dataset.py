@@ -244,13 +244,6 @@ def _near_any(k, others, m, pos, rad, clearance):
 @njit(cache=True)
 def _entry_waits(started, removed, start, pos, rad, time, dt, ri, p, robot_r, clearance):
     """:func:`_hold_entrants` on the simulator's arrays (``start`` updated in place)."""
-    anyone = False  # most steps nobody is due: return before any allocation
-    for k in range(start.shape[0]):
-        if not started[k] and start[k] <= time + 1e-9 and not removed[k] and k != ri:
-            anyone = True
-            break
-    if not anyone:
-        return
     is_due = ~started & (start <= time + 1e-9) & ~removed
     if ri >= 0:
         is_due[ri] = False
