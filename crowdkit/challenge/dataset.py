@@ -92,6 +92,7 @@ class _Robot:
     def __init__(self, sc: ChallengeScenario, controller: Controller, segments: np.ndarray):
         self.sc, self.ctrl, self.segs = sc, controller, segments
         self.obstacles = obstacle_vertices(sc.crowd.obstacles)
+        self.wps = np.asarray(sc.waypoints, dtype=np.float64).reshape(-1, 2)  # the last: the goal
         self.pos = np.asarray(sc.start, dtype=np.float64).copy()
         self.vel = np.zeros(2)
         self.wp = 0
@@ -101,12 +102,12 @@ class _Robot:
 
     @property
     def waypoint(self) -> np.ndarray:
-        return np.asarray(self.sc.waypoints[self.wp], dtype=np.float64)
+        return self.wps[self.wp].copy()
 
     def command(self, people_xy, people_v, people_r) -> np.ndarray:
         sc, rb = self.sc, self.sc.robot
-        wps = sc.waypoints
-        while self.wp < len(wps) - 1 and np.hypot(*(np.asarray(wps[self.wp]) - self.pos)) \
+        wps = self.wps
+        while self.wp < len(wps) - 1 and np.hypot(*(wps[self.wp] - self.pos)) \
                 <= rb.waypoint_radius_m:
             self.wp += 1
         if sc.torus is not None and len(people_xy):
@@ -129,8 +130,8 @@ class _Robot:
         self.pos = self.pos + v * sc.dt_s
         self.k += 1
         self.rows.append((self.k, self.pos.copy(), v.copy()))
-        g = np.asarray(wps[-1])
-        self.done = self.wp == len(wps) - 1 and np.hypot(*(g - self.pos)) <= rb.goal_tolerance_m
+        self.done = self.wp == len(wps) - 1 and \
+            np.hypot(*(wps[-1] - self.pos)) <= rb.goal_tolerance_m
         return v
 
 
@@ -305,7 +306,7 @@ def _leave_past_goal(simu: Simulation, origin: np.ndarray) -> None:
 
 def _active(simu: Simulation) -> np.ndarray:
     """Agents the next step will move (the simulator's own rule: started and not removed)."""
-    return np.flatnonzero((simu.started | (simu.start <= simu.time + 1e-9)) & ~simu.removed)
+    return ((simu.started | (simu.start <= simu.time + 1e-9)) & ~simu.removed).nonzero()[0]
 
 
 class _RobotFree:
