@@ -430,12 +430,7 @@ class SocialForce(Controller):
             n_hat, room = np.vstack(normals), np.maximum(np.concatenate(rooms), 0.0)
             # u Δt + u²/(2 a_max) ≤ room: one step at u, then braking
             u_max = room / dt if np.isinf(am) else am * (np.sqrt(dt * dt + 2 * room / am) - dt)
-            # |v·n̂| ≤ ‖v‖: a bound u above ‖v‖ (10⁻⁹ to spare) cannot bind, skip it unread
-            bound = np.hypot(v[0], v[1]) * (1 + 1e-9) + 1e-12
-            for k, uk in enumerate(u_max.tolist()):
-                if uk > bound:
-                    continue
-                nk = n_hat[k]
+            for nk, uk in zip(n_hat, u_max):
                 excess = -(v @ nk) - uk
                 if excess <= 0:
                     continue
@@ -447,7 +442,6 @@ class SocialForce(Controller):
                     rest = np.sqrt(max(lim * lim - dn * dn, 0.0))
                     dv = dn * nk + along * min(1.0, rest / max(np.hypot(*along), 1e-300))
                 v = vc + dv
-                bound = np.hypot(v[0], v[1]) * (1 + 1e-9) + 1e-12
         return v
 
 
