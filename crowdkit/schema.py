@@ -89,3 +89,8 @@ def backward_velocities(df: pd.DataFrame) -> pd.DataFrame:
     out[VX] = (g[X].diff() / dt).astype("float64")
     out[VY] = (g[Y].diff() / dt).astype("float64")
     return out
+
+
+def string_column(value: str, n: int) -> pd.api.extensions.ExtensionArray:
+    """A "string"-dtype column of one repeated value (a C-level take, not n Python objects)."""
+    return pd.array([str(value)], dtype="string").take(np.zeros(n, dtype=np.intp))

@@ -53,7 +53,6 @@ from crowdkit.challenge.scenarios import (ChallengeGrid, ChallengeScenario, Epis
 from crowdkit.errors import InputError
 from crowdkit.sim import AgentSpec, Policy, Simulation
 from crowdkit.sim._geometry import obstacle_vertices
-from crowdkit.sim.simulation import _repeated
 from crowdkit.sim.costs import CostFunction
 
 DATASET_NAME = "challenge"
@@ -174,8 +173,8 @@ def _frame0(sc: ChallengeScenario) -> pd.DataFrame:
 def _canonical(parts: list[pd.DataFrame], *, sc: ChallengeScenario, controller: str) -> pd.DataFrame:
     df = pd.concat(parts, ignore_index=True)
     df = df.drop(columns=[c for c in (S.DATASET, S.SCENE) if c in df.columns])
-    df.insert(0, S.SCENE, _repeated(sc.id, len(df)))
-    df.insert(0, S.DATASET, _repeated(DATASET_NAME, len(df)))
+    df.insert(0, S.SCENE, S.string_column(sc.id, len(df)))
+    df.insert(0, S.DATASET, S.string_column(DATASET_NAME, len(df)))
     df[S.IS_ROBOT] = (df[S.AGENT_ID] == ROBOT_ID).to_numpy(bool)
     df = df.sort_values([S.AGENT_ID, S.FRAME], kind="stable").reset_index(drop=True)
     df.attrs = {S.META_DT: sc.dt_s, S.META_FPS: 1.0 / sc.dt_s,

@@ -358,8 +358,8 @@ def track_ties(traj: pd.DataFrame, *, robot_id: int, tracks: pd.DataFrame, frame
     table = pd.concat([rob[list(part.columns)], part], ignore_index=True)
     if table.empty:
         return {}
-    table.insert(0, S.SCENE, pd.array(["tracks"] * len(table), dtype="string"))
-    table.insert(0, S.DATASET, pd.array(["tracks"] * len(table), dtype="string"))
+    table.insert(0, S.SCENE, S.string_column("tracks", len(table)))
+    table.insert(0, S.DATASET, S.string_column("tracks", len(table)))
     t = np.unique(table[S.T].to_numpy())
     dt = float(np.median(np.diff(t))) if t.size > 1 else 1.0 / S.frame_rate(traj)
     table.attrs[S.META_DT] = dt

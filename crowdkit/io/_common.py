@@ -385,11 +385,6 @@ def backward_velocities_sorted(
     return vx, vy
 
 
-def _repeat_string(value: str, n: int) -> pd.api.extensions.ExtensionArray:
-    """A "string"-dtype column of one repeated value (a C-level take, not n Python objects)."""
-    return pd.array([str(value)], dtype="string").take(np.zeros(n, dtype=np.intp))
-
-
 def build_table(
     *,
     path: Path,
@@ -444,8 +439,8 @@ def build_table(
 
     n = frame.size
     cols: dict[str, object] = {
-        schema.DATASET: _repeat_string(dataset, n),
-        schema.SCENE: _repeat_string(scene, n),
+        schema.DATASET: schema.string_column(dataset, n),
+        schema.SCENE: schema.string_column(scene, n),
         schema.FRAME: frame.astype(np.int64, copy=False),
         schema.T: frame.astype(np.float64) / fps,
         schema.AGENT_ID: agent_id.astype(np.int64, copy=False),

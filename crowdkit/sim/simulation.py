@@ -443,8 +443,8 @@ class Simulation:
             xy = vv = dd = np.zeros((0, 2))
         o = np.lexsort((frames, ids))  # by agent, then frame (stable)
         df = pd.DataFrame({
-            **({S.DATASET: _repeated("umans", len(ids)),
-                S.SCENE: _repeated(self.scenario.name, len(ids))} if labels else {}),
+            **({S.DATASET: S.string_column("umans", len(ids)),
+                S.SCENE: S.string_column(self.scenario.name, len(ids))} if labels else {}),
             S.FRAME: frames[o], S.T: ts[o], S.AGENT_ID: ids[o],
             S.X: xy[o, 0], S.Y: xy[o, 1], S.VX: vv[o, 0], S.VY: vv[o, 1],
             "dir_x": dd[o, 0], "dir_y": dd[o, 1],
@@ -454,11 +454,6 @@ class Simulation:
         df.attrs[S.META_SOURCE] = self.scenario.source or self.scenario.name
         df.attrs[S.META_READER_VERSION] = "crowdkit.sim/1"
         return df
-
-
-def _repeated(label: str, n: int) -> pd.api.extensions.ExtensionArray:
-    """A string column holding ``label`` n times (one value repeated: no list of n strings)."""
-    return pd.array([label], dtype="string").repeat(n)
 
 
 def _assign_ids(given: list[int | None]) -> np.ndarray:
