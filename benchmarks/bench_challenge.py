@@ -4,7 +4,10 @@ The baseline is the challenge code of ``--baseline-rev`` (default: the commit be
 CrowdNav protocol; extracted with ``git archive`` and run in a subprocess, serial, on its own
 default grid: 16 scenarios × straight/DWA/RVO, 60 s episodes). Ours: the same 16 cells and
 controllers (plus ORCA and the social force) under the current protocol, serial and with a
-process pool of 2 workers; then the outcome rates of that run.
+process pool of 2 workers; then the outcome rates of that run. A last pair of rows runs DWA and
+RVO at the previous loop's sizes (16 × 3 candidates, people within 4 m / 3 m, DWA's people
+static, RVO's 2 s horizon without the drive's ramp) to separate what the current baselines' sizes
+(≥ 180 RVO candidates, 5 s horizon, 6 m, constant-velocity prediction) cost from the engine.
 
     python benchmarks/bench_challenge.py [--seeds N] [--baseline-rev REV]
 """
@@ -67,8 +70,12 @@ def main() -> None:
     rows = [{"run": f"previous serial loop ({args.baseline_rev}, straight/dwa/rvo, 60 s)",
              "workers": 1, "episodes": n_old, "wall_s": round(wall_old, 1),
              "episodes_per_h": round(n_old / wall_old * 3600)}]
+    small = [ctrls[0], make_controller("dwa", n_speed=3, n_angle=16, range_m=4.0, predict=False),
+             make_controller("rvo", n_speed=3, n_angle=16, horizon_s=2.0, range_m=3.0,
+                             collision_weight=0.2, follow_drive=False)]
     tables = {}
-    for label, cs in (("ours, straight/dwa/rvo", ctrls[:3]), ("ours, all five", ctrls)):
+    for label, cs in (("ours, straight/dwa/rvo", ctrls[:3]), ("ours, all five", ctrls),
+                      ("ours, straight/dwa/rvo at the previous sizes", small)):
         for workers in (1, 2):
             with tempfile.TemporaryDirectory() as d:
                 t0 = time.perf_counter()

@@ -66,6 +66,13 @@ disk (a_max Δt ≥ 2 v_max), polar samples of the disk ‖v‖ ≤ v_max itself
   people's pushes and the goal term dilute a short-ranged force, and people pressed the robot
   into walls; a force balance also let the goal term push it into a person standing in its way.
 
+Safety margins (DWA's and RVO's ``margin_m``, 1 cm) stay below the gap that the ORCA crowd
+keeps when it passes the robot (2 cm: the simulator sees every body 1 cm larger,
+``crowdkit.challenge.scenarios.BUFFER_M``). With 5 cm, every person passing as planned counted as
+a coming collision: no admissible DWA window was left and RVO swerved for people who would
+have passed, and the sudden changes of course made people run into the robot (held-out seeds
+100-107 of the default grid, success DWA 0.45 → 0.66, RVO 0.44 → 0.67; README).
+
 Every controller is a small frozen dataclass without state, so an episode is a pure function of
 its seed, and controllers travel to worker processes.
 """
@@ -216,7 +223,7 @@ class DynamicWindow(Controller):
     horizon_s: float = 3.0  # H_w, walls and pillars (shorter: stuck head-on at a pillar)
     people_horizon_s: float = 1.5  # H_p; tuned on held-out seeds (README): 3 s froze it in flows
     step_s: float = 0.1
-    margin_m: float = 0.05
+    margin_m: float = 0.01  # below the crowd's 2 cm passing gap (see the module docstring)
     range_m: float = 6.0
     predict: bool = True
     n_speed: int = 4
@@ -277,7 +284,7 @@ class ReciprocalVelocityObstacle(Controller):
     moving_mps: float = 0.1
     obstacle_horizon_s: float = 3.0
     obstacle_weight: float = 1.0  # static obstacles: no reciprocity, so more caution is cheap
-    margin_m: float = 0.05
+    margin_m: float = 0.01  # below the crowd's 2 cm passing gap (see the module docstring)
     range_m: float = 6.0
     n_speed: int = 5
     n_angle: int = 36

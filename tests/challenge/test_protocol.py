@@ -128,22 +128,24 @@ def test_rvo_backs_out_when_every_candidate_collides():
 
 
 def test_rvo_escapes_a_wall_it_touches():
-    # the robot touches a wall (clearance 0.02 m < margin) and its goal lies beyond it
-    obs = _obs(position=np.array([0.0, 0.03]), goal=np.array([3.0, 3.0]),
+    # the robot touches a wall (clearance 0.005 m < margin) and its goal lies beyond it
+    obs = _obs(position=np.array([0.0, 0.045]), goal=np.array([3.0, 3.0]),
                segments=np.array([[-5.0, 0.4, 5.0, 0.4]]))
     v = ReciprocalVelocityObstacle().act(obs)
     assert v[1] <= 1e-9 and np.hypot(*v) > 0.05  # slides along the wall instead of into it
 
 
 def test_rvo_follows_its_drive():
-    # a person walks head-on at the robot (1 m/s, a_max Δt = 0.1 m/s): RVO scores each target
-    # along the path the drive takes to it and commands that path's next velocity, so what it
-    # scores is what the robot does (it commanded unreachable velocities the drive clamped)
-    obs = _obs(velocity=np.array([1.0, 0.0]), people_xy=np.array([[2.0, 0.05]]),
+    # a person walks at the robot (1 m/s, a_max Δt = 0.1 m/s), 0.3 m to its left: RVO scores
+    # each target along the path the drive takes to it and commands that path's next velocity,
+    # so what it scores is what the robot does (it commanded unreachable velocities the drive
+    # clamped); and it turns away from the person (dead ahead, 0.05 m off the axis, turning
+    # left, right or not at all score within 1 % of each other)
+    obs = _obs(velocity=np.array([1.0, 0.0]), people_xy=np.array([[2.5, 0.3]]),
                people_v=np.array([[-1.3, 0.0]]), people_radius_m=np.array([0.24]))
     v = ReciprocalVelocityObstacle().act(obs)
     assert np.hypot(*(v - obs.velocity)) <= 0.1 + 1e-9 and np.hypot(*v) <= 1.0 + 1e-9
-    assert v[1] < -0.05 or v[0] < 0.95  # and it does avoid: turns away or brakes
+    assert v[1] < -0.05
 
 
 @pytest.mark.parametrize("gap_m, people_xy, people_v", [
@@ -182,3 +184,16 @@ def test_people_spawn_clear_of_each_other_and_the_robot():
         xy = np.array([a.position for a in sc.crowd.agents if a.start_time_s == 0])
         for p in (sc.start, sc.goal):
             assert (np.hypot(*(xy - p).T) > 1.0).all()
+
+
+@pytest.mark.parametrize("controller", [DynamicWindow(), ReciprocalVelocityObstacle()],
+                         ids=lambda c: c.name)
+def test_a_person_passing_as_the_crowd_plans_is_no_collision(controller):
+    # the ORCA crowd passes the robot with a 2 cm gap (each simulated body is 1 cm larger): a
+    # person walking head-on, offset so that it clears the robot's body by 2 cm, does not make
+    # DWA or RVO leave their course; with a 5 cm margin both swerved for every such pass
+    obs = _obs(velocity=np.array([1.0, 0.0]), people_xy=np.array([[3.0, 0.35 + 0.24 + 0.02]]),
+               people_v=np.array([[-1.3, 0.0]]), people_radius_m=np.array([0.24]))
+    np.testing.assert_allclose(controller.act(obs), [1.0, 0.0], atol=1e-12)
+    wide = dataclasses.replace(controller, margin_m=0.05)
+    assert np.hypot(*(wide.act(obs) - [1.0, 0.0])) > 1e-3
