@@ -136,11 +136,11 @@ def test_rvo_escapes_a_wall_it_touches():
 
 
 def test_rvo_follows_its_drive():
-    # a person walks at the robot (1 m/s, a_max Δt = 0.1 m/s), 0.3 m to its left: RVO scores
-    # each target along the path the drive takes to it and commands that path's next velocity,
-    # so what it scores is what the robot does (it commanded unreachable velocities the drive
-    # clamped); and it turns away from the person (dead ahead, 0.05 m off the axis, turning
-    # left, right or not at all score within 1 % of each other)
+    # the robot at 1 m/s (a_max Δt = 0.1 m/s), a person walking at it 0.3 m to its left: RVO
+    # scores each target along the path the drive takes to it and commands that path's next
+    # velocity, so what it scores is what the robot does (it commanded unreachable velocities
+    # the drive clamped); and it turns away from the person (dead ahead, 0.05 m off the axis,
+    # turning left, right or not at all score within 1 % of each other)
     obs = _obs(velocity=np.array([1.0, 0.0]), people_xy=np.array([[2.5, 0.3]]),
                people_v=np.array([[-1.3, 0.0]]), people_radius_m=np.array([0.24]))
     v = ReciprocalVelocityObstacle().act(obs)
