@@ -6,7 +6,8 @@ written as canonical Parquet (robot marked by ``is_robot``) under ``episodes/``,
 ``metrics.csv`` (one row per episode, with its outcome), ``protocol.json`` (robot and crowd
 speeds, time limit, visibility, seeds), ``outcomes.csv`` (outcome rates with
 Wilson 95 % intervals and mean time to goal per controller), ``profiles.csv`` (mean, std, n per
-controller) and the general and energetic profiles (Figures 35, 36). Parent-run metrics:
+controller) and the general and energetic profiles (Figures 35, 36), with the ranking (outcome
+rates "rate [Wilson 95 %]", best success first) beside Figure 35 in the report. Parent-run metrics:
 ``<controller>/success_rate``, ``/collision_rate``, ``/obstacle_collision_rate``,
 ``/timeout_rate`` and ``/time_to_goal_s`` (mean over successes). The full 160-scenario grid runs
 as a Hydra multirun, one job per sub-grid.
@@ -18,6 +19,7 @@ import dataclasses
 import json
 import os
 
+import pandas as pd
 from omegaconf import DictConfig
 
 from crowdkit.challenge import (OUTCOMES, ChallengeGrid, make_controller, outcome_table,
@@ -26,13 +28,14 @@ from crowdkit.challenge import (OUTCOMES, ChallengeGrid, make_controller, outcom
 from crowdkit.errors import ConfigError
 from crowdkit.sensing.robot import LidarSensor
 from pipelines.config import params_of, stage_params
-from pipelines.dag import Stage, StageContext
+from pipelines.dag import FIGURES, Stage, StageContext
 from pipelines.progress import progress
 
 METRICS = "metrics.csv"
 PROFILES = "profiles.csv"
 OUTCOME_RATES = "outcomes.csv"
 PROTOCOL = "protocol.json"
+RANKING = "fig35_general_profiles.csv"  # shown beside Figure 35 in reports/index.html
 
 
 def grid_id(p: dict) -> str:
@@ -45,6 +48,18 @@ def grid_id(p: dict) -> str:
 
 def dataset_names(cfg: DictConfig) -> list[str]:
     return [f"challenge:{grid_id(stage_params(cfg, 'challenge'))}"]
+
+
+def ranking(rates: pd.DataFrame) -> pd.DataFrame:
+    """``outcome_table`` rates as the report shows them: episodes, each outcome as
+    "rate [lo, hi]" (Wilson 95 %), mean time to goal (s); best success first."""
+    r = rates.sort_values("success", ascending=False, kind="stable")
+    out = pd.DataFrame({"episodes": r["n"].to_numpy()}, index=r.index.rename("controller"))
+    for o in OUTCOMES:
+        out[o] = [f"{v:.2f} [{lo:.2f}, {hi:.2f}]"
+                  for v, lo, hi in zip(r[o], r[f"{o}_lo"], r[f"{o}_hi"])]
+    out["time_to_goal_s"] = r["time_to_goal_s"].round(1).to_numpy()
+    return out
 
 
 def _grid(p: dict) -> ChallengeGrid:
@@ -102,6 +117,7 @@ def run(ctx: StageContext) -> dict[str, float]:
     profile_table(table).to_csv(ctx.out_dir / PROFILES, float_format="%.6g")
     ctx.save_figure(plot_general_profile(table), "fig35_general_profiles.png")
     ctx.save_figure(plot_energetic_profile(table), "fig36_energetic_profiles.png")
+    ranking(rates).to_csv(ctx.out_dir / FIGURES / RANKING)
     out = {"episodes": float(len(table))}
     for ctrl, row in rates.iterrows():
         for o in OUTCOMES:

@@ -12,7 +12,8 @@ import pytest
 from mlflow.tracking import MlflowClient
 
 from pipelines.config import CONF_DIR
-from pipelines.dag import output_hashes
+from pipelines.dag import FIGURES, output_hashes
+from pipelines.report import _table_html
 from pipelines.run import run
 
 EXPERIMENTS = sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml"))
@@ -120,3 +121,19 @@ def test_challenge_lidar_uses_the_shared_sensor_group(compose, shared_out):
     proto = json.loads((res.out_dir / "protocol.json").read_text())
     assert proto["controllers"]["straight"] == {"name": "straight"}
     assert proto["robot"]["max_speed_mps"] == 1.0 and proto["seeds"] == [0]
+
+
+def test_challenge_ranking_beside_figure_35_lists_every_controller(compose, shared_out):
+    cfg = compose(["+experiment=umans_challenge", "+debug=smoke"], out=shared_out)
+    res = next(r for n, r in run(cfg).items() if n.startswith("challenge/"))
+    rates = pd.read_csv(res.out_dir / "outcomes.csv", index_col=0)
+    table = pd.read_csv(res.out_dir / FIGURES / "fig35_general_profiles.csv", index_col="controller")
+    assert sorted(table.index) == sorted(rates.index) == ["dwa", "straight"]
+    assert rates.loc[table.index, "success"].is_monotonic_decreasing  # best success first
+    for c in table.index:
+        r = rates.loc[c]
+        assert table.loc[c, "collision"] == \
+            f"{r['collision']:.2f} [{r['collision_lo']:.2f}, {r['collision_hi']:.2f}]"
+        assert table.loc[c, "episodes"] == r["n"]
+    html = _table_html(res.out_dir / FIGURES / "fig35_general_profiles.csv")
+    assert html.count("<tr>") == 1 + len(table) and "<th>obstacle_collision</th>" in html
