@@ -15,6 +15,7 @@ from pipelines.config import CONF_DIR
 from pipelines.dag import FIGURES, output_hashes
 from pipelines.report import _table_html
 from pipelines.run import run
+from pipelines.stages.challenge import RANKING
 
 EXPERIMENTS = sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml"))
 
@@ -127,7 +128,7 @@ def test_challenge_ranking_beside_figure_35_lists_every_controller(compose, shar
     cfg = compose(["+experiment=umans_challenge", "+debug=smoke"], out=shared_out)
     res = next(r for n, r in run(cfg).items() if n.startswith("challenge/"))
     rates = pd.read_csv(res.out_dir / "outcomes.csv", index_col=0)
-    table = pd.read_csv(res.out_dir / FIGURES / "fig35_general_profiles.csv", index_col="controller")
+    table = pd.read_csv(res.out_dir / FIGURES / RANKING, index_col="controller")
     assert sorted(table.index) == sorted(rates.index) == ["dwa", "straight"]
     assert rates.loc[table.index, "success"].is_monotonic_decreasing  # best success first
     for c in table.index:
@@ -135,5 +136,5 @@ def test_challenge_ranking_beside_figure_35_lists_every_controller(compose, shar
         assert table.loc[c, "collision"] == \
             f"{r['collision']:.2f} [{r['collision_lo']:.2f}, {r['collision_hi']:.2f}]"
         assert table.loc[c, "episodes"] == r["n"]
-    html = _table_html(res.out_dir / FIGURES / "fig35_general_profiles.csv")
+    html = _table_html(res.out_dir / FIGURES / RANKING)
     assert html.count("<tr>") == 1 + len(table) and "<th>obstacle_collision</th>" in html
