@@ -15,7 +15,7 @@ from pipelines.config import CONF_DIR
 from pipelines.dag import FIGURES, output_hashes
 from pipelines.report import _table_html
 from pipelines.run import run
-from pipelines.stages.challenge import RANKING
+from pipelines.stages.challenge import OUTCOME_RATES, RANKING
 
 EXPERIMENTS = sorted(p.stem for p in (CONF_DIR / "experiment").glob("*.yaml"))
 
@@ -127,7 +127,7 @@ def test_challenge_lidar_uses_the_shared_sensor_group(compose, shared_out):
 def test_challenge_ranking_beside_figure_35_lists_every_controller(compose, shared_out):
     cfg = compose(["+experiment=umans_challenge", "+debug=smoke"], out=shared_out)
     res = next(r for n, r in run(cfg).items() if n.startswith("challenge/"))
-    rates = pd.read_csv(res.out_dir / "outcomes.csv", index_col=0)
+    rates = pd.read_csv(res.out_dir / OUTCOME_RATES, index_col=0)
     table = pd.read_csv(res.out_dir / FIGURES / RANKING, index_col="controller")
     assert sorted(table.index) == sorted(rates.index) == ["dwa", "straight"]
     assert rates.loc[table.index, "success"].is_monotonic_decreasing  # best success first
