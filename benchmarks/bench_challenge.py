@@ -7,7 +7,11 @@ controllers (plus ORCA and the social force) under the current protocol, serial 
 process pool of 2 workers; then the outcome rates of that run. A last pair of rows runs DWA and
 RVO at the previous loop's sizes (16 × 3 candidates, people within 4 m / 3 m, DWA's people
 static, RVO's 2 s horizon without the drive's ramp) to separate what the current baselines' sizes
-(≥ 180 RVO candidates, 5 s horizon, 6 m, constant-velocity prediction) cost from the engine.
+(≥ 180 RVO candidates, 5 s horizon, 6 m, constant-velocity prediction) cost from the engine,
+and a last one all five with the crowd's ORCA heeding only its 10 nearest neighbours
+(``crowd_max_neighbors=10``, RVO2's maxNeighbors; the default heeds all within 5 m, as UMANS).
+Two seeds per cell by default: with one (16 scenarios) the workers' start and the last long
+corridor scenario decide most of the parallel wall time.
 
     python benchmarks/bench_challenge.py [--seeds N] [--baseline-rev REV]
 """
@@ -56,7 +60,7 @@ def baseline(rev: str) -> tuple[int, float]:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--seeds", type=int, default=1, help="seeds per cell of the default grid")
+    ap.add_argument("--seeds", type=int, default=2, help="seeds per cell of the default grid")
     ap.add_argument("--baseline-rev", default="530b1e8")
     args = ap.parse_args()
     specs = ChallengeGrid(n_seeds=args.seeds).episodes()
@@ -73,13 +77,16 @@ def main() -> None:
     small = [ctrls[0], make_controller("dwa", n_speed=3, n_angle=16, range_m=4.0, predict=False),
              make_controller("rvo", n_speed=3, n_angle=16, horizon_s=2.0, range_m=3.0,
                              collision_weight=0.2, follow_drive=False)]
+    capped = ChallengeGrid(n_seeds=args.seeds, crowd_max_neighbors=10).episodes()
     tables = {}
-    for label, cs in (("ours, straight/dwa/rvo", ctrls[:3]), ("ours, all five", ctrls),
-                      ("ours, straight/dwa/rvo at the previous sizes", small)):
+    for label, sp, cs in (("ours, straight/dwa/rvo", specs, ctrls[:3]),
+                          ("ours, all five", specs, ctrls),
+                          ("ours, straight/dwa/rvo at the previous sizes", specs, small),
+                          ("ours, all five, crowd heeding its 10 nearest", capped, ctrls)):
         for workers in (1, 2):
             with tempfile.TemporaryDirectory() as d:
                 t0 = time.perf_counter()
-                tables[label, workers] = run_grid(specs, cs, workers=workers, out_dir=d)
+                tables[label, workers] = run_grid(sp, cs, workers=workers, out_dir=d)
                 wall = time.perf_counter() - t0
             n = len(tables[label, workers])
             rows.append({"run": label, "workers": workers, "episodes": n, "wall_s": round(wall, 1),
@@ -94,9 +101,11 @@ def main() -> None:
     a, b = tables["ours, all five", 1], tables["ours, all five", 2]
     same = a.drop(columns="wall_time_s").equals(b.drop(columns="wall_time_s"))
     print(f"serial and parallel metrics identical: {same}")
-    print(outcome_table(a)[["n", "success", "success_lo", "success_hi", "collision",
-                            "obstacle_collision", "timeout", "time_to_goal_s"]].to_string(
-        float_format="{:.2f}".format))
+    cols = ["n", "success", "success_lo", "success_hi", "collision", "obstacle_collision",
+            "timeout", "time_to_goal_s"]
+    for label in ("ours, all five", "ours, all five, crowd heeding its 10 nearest"):
+        print(f"{label}:")
+        print(outcome_table(tables[label, 1])[cols].to_string(float_format="{:.2f}".format))
 
 
 if __name__ == "__main__":

@@ -273,6 +273,8 @@ def _hold_entrants(simu: Simulation, p, radius_m: float, ri: int) -> None:
     anybody): clear means ``ENTRY_CLEARANCE_M`` body to body from every agent present and from the
     newcomers admitted before it (in order of start time), and 0.2 m from the robot's body at
     ``p`` (None: no robot); ``ri`` is the robot's agent index (−1: none)."""
+    if simu.started.all():  # nobody left to enter (the open layouts after their first step)
+        return
     _entry_waits(simu.started, simu.removed, simu.start, simu.pos, simu.rad, simu.time, simu.dt,
                  ri, p, radius_m, ENTRY_CLEARANCE_M)
 
@@ -299,6 +301,8 @@ def _leave_past_goal(simu: Simulation, origin: np.ndarray) -> None:
     """People who leave at their goal (the corridor's streams) leave once they have passed the
     line through it across their way (``origin`` → goal): a person pushed aside by others would
     otherwise miss the goal's disk (its radius) and turn back into the crowd behind it."""
+    if not simu.remove_at_goal.any():
+        return
     _leave_past_goal_kernel(simu.remove_at_goal, simu.started, simu.removed, simu.pos, simu.goal,
                             origin, simu.reach_time, simu.time)
 

@@ -25,7 +25,8 @@ Layouts
   circle (uniform angle, ±0.5 m perturbation per axis, redrawn when closer than
   r_i + r_j + 0.2 m to anybody's start or goal) and walk to the opposite point; the robot goes
   from (0, −4) to (0, 4). People are CrowdNav's ORCA humans (the named policy with ORCA's
-  neighbour distance 10 m, no symmetry-breaking draw, no contact forces, no acceleration limit).
+  neighbour distance 10 m and its 10 nearest neighbours, no symmetry-breaking draw, no contact
+  forces, no acceleration limit).
 
 Flows, relative to the robot's direction of travel (in the corridor: of its current lane)
 ----------------------------------------------------------------------------------------
@@ -41,11 +42,15 @@ people are disks of radius 0.24 m (UMANS default) with preferred speed N(``crowd
 (no two overlap), keeping 1 m clear around the robot's start and goal; on the torus their goal
 is 1 km away along their heading (the simulator steers towards g − x, so the heading stays
 constant while they wrap). The grid's crowd policy is ORCA everywhere (its robot-free crowd
-does not overlap on the open plane, where SocialForces overlaps by 10-30 cm at 1 p/m²); ORCA
-people avoid walls and pillars as RVO2 does (``obstacle_horizon_s``, RVO2's timeHorizonObst,
-2 s; UMANS's ORCA ignores obstacles, and SocialForces people meet walls only through contact
-forces: in the corridor they overlap walls and each other by 10-30 cm). The robot is a
-holonomic disk of radius 0.35 m, max speed 1.0 m/s, max acceleration 1.0 m/s², that succeeds
+does not overlap on the open plane, where SocialForces overlaps by 10-30 cm at 1 p/m²). ORCA
+people heed every neighbour within 5 m, as UMANS's ORCA does (about 100 at 1.5 p/m²);
+``crowd_max_neighbors`` = k keeps only the k nearest, as RVO2's ``maxNeighbors`` (CrowdNav's
+humans: 10): about twice as fast, but a person then sees the robot only once it is among its k
+nearest, about 1.5 m away at 1.5 p/m² with k = 10, and the dense cells become much harder for
+every controller (README). ORCA people avoid walls and pillars as RVO2 does
+(``obstacle_horizon_s``, RVO2's timeHorizonObst, 2 s; UMANS's ORCA ignores obstacles, and
+SocialForces people meet walls only through contact forces: in the corridor they overlap walls
+and each other by 10-30 cm). The robot is a holonomic disk of radius 0.35 m, max speed 1.0 m/s, max acceleration 1.0 m/s², that succeeds
 within 0.5 m of its goal (CrowdBotSim's ``reachedDist``).
 """
 
@@ -112,6 +117,7 @@ class EpisodeSpec:
     crowd_speed_mps: float = 1.3  # mean preferred speed of the people (std 0.15 m/s)
     n_people: int = 5  # people of the circle layout
     obstacle_horizon_s: float = 2.0  # τ_O of ORCA people (RVO2's obstacles; 0: UMANS's, none)
+    crowd_max_neighbors: int = 0  # ORCA people heed only their k nearest (RVO2's); 0: all, UMANS's
 
     def __post_init__(self):
         if self.layout not in LAYOUTS:
@@ -125,6 +131,9 @@ class EpisodeSpec:
             raise InputError(f"time_limit_factor must be > 0, got {self.time_limit_factor!r}")
         if not (np.isfinite(self.obstacle_horizon_s) and self.obstacle_horizon_s >= 0):
             raise InputError(f"obstacle_horizon_s must be ≥ 0 s, got {self.obstacle_horizon_s!r}")
+        k = self.crowd_max_neighbors
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 0:
+            raise InputError(f"crowd_max_neighbors must be an integer ≥ 0, got {k!r}")
         if not (0 < self.crowd_speed_mps <= 3.0):
             raise InputError(f"crowd_speed_mps must be in (0, 3] m/s, got {self.crowd_speed_mps!r}")
         if not (np.isfinite(self.density_ppm2) and 0 <= self.density_ppm2 <= 3.0):
@@ -173,6 +182,7 @@ class ChallengeGrid:
     crowd_speed_mps: float = 1.3
     n_people: int = 5
     obstacle_horizon_s: float = 2.0
+    crowd_max_neighbors: int = 0
 
     def __post_init__(self):
         # accept lists and a robot mapping (as a config gives them); keep the record hashable
@@ -201,7 +211,8 @@ class ChallengeGrid:
                              crowd_reacts=self.crowd_reacts, time_limit_s=self.time_limit_s,
                              time_limit_factor=self.time_limit_factor, dt_s=self.dt_s,
                              robot=self.robot, crowd_speed_mps=self.crowd_speed_mps,
-                             n_people=self.n_people, obstacle_horizon_s=self.obstacle_horizon_s)
+                             n_people=self.n_people, obstacle_horizon_s=self.obstacle_horizon_s,
+                             crowd_max_neighbors=self.crowd_max_neighbors)
                  for d, f, l, s in itertools.product(self.densities, self.flows, self.layouts,
                                                      self.seeds)]
         ids = [s.id for s in specs]
@@ -420,17 +431,19 @@ def _circle_crowd(spec: EpisodeSpec, rng, start, goal) -> list[dict]:
 
 
 def _circle_policy(pol: Policy) -> Policy:
-    """CrowdNav's humans: no contact forces, no acceleration limit, ORCA neighbours within 10 m (and
-    no symmetry-breaking draw, set on the scenario: RVO2 has none)."""
-    costs = tuple(dataclasses.replace(c, range=10.0) if c.name == "ORCA" else c for c in pol.costs)
+    """CrowdNav's humans: no contact forces, no acceleration limit, ORCA's 10 nearest neighbours
+    within 10 m (and no symmetry-breaking draw, set on the scenario: RVO2 has none)."""
+    costs = tuple(dataclasses.replace(c, range=10.0, maxNeighbors=10) if c.name == "ORCA" else c
+                  for c in pol.costs)
     return dataclasses.replace(pol, costs=costs, contact_force_scale=0.0)
 
 
-def _with_obstacle_horizon(pol: Policy, tau_s: float) -> Policy:
-    """The policy with every ORCA term's obstacle horizon τ_O set to ``tau_s`` (RVO2's obstacle
-    lines; UMANS's ORCA, τ_O = 0, walks into walls and only contact forces push it back)."""
-    costs = tuple(dataclasses.replace(c, timeHorizonObst=tau_s) if c.name == "ORCA" else c
-                  for c in pol.costs)
+def _rvo2_orca(pol: Policy, tau_s: float, max_neighbors: int) -> Policy:
+    """The policy with every ORCA term as RVO2 runs it: obstacle horizon τ_O = ``tau_s`` (RVO2's
+    obstacle lines; UMANS's ORCA, τ_O = 0, walks into walls and only contact forces push it back)
+    and only the ``max_neighbors`` nearest neighbours in range (0: all of them, as UMANS)."""
+    costs = tuple(dataclasses.replace(c, timeHorizonObst=tau_s, maxNeighbors=max_neighbors)
+                  if c.name == "ORCA" else c for c in pol.costs)
     return dataclasses.replace(pol, costs=costs)
 
 
@@ -444,8 +457,8 @@ def build_scenario(spec: EpisodeSpec) -> ChallengeScenario:
     same scenario."""
     rng = np.random.default_rng([spec.seed, LAYOUTS.index(spec.layout), FLOWS.index(spec.flow),
                                  int(round(spec.density_ppm2 * 1000))])
-    pol = _with_obstacle_horizon(dataclasses.replace(crowd_policy(spec.policy), id=0),
-                                 spec.obstacle_horizon_s)
+    pol = _rvo2_orca(dataclasses.replace(crowd_policy(spec.policy), id=0),
+                     spec.obstacle_horizon_s, spec.crowd_max_neighbors)
     obstacles: list[np.ndarray] = []
     standing: list[tuple[float, float]] = []
     if spec.layout == "circle":

@@ -17,6 +17,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from crowdkit.errors import InputError
 from crowdkit.sim._jit import kernel
 
 
@@ -238,3 +239,48 @@ def neighbour_csr(pos: np.ndarray, radius_m: float, *, toric: bool = False,
         return np.zeros(n + 1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 2))
     return _csr(pos, float(radius_m), bool(toric), float(width_m), float(height_m),
                 bool(by_distance))
+
+
+@njit(cache=True)
+def _nearest(indptr, nbr, rel, r2, k):
+    n = indptr.shape[0] - 1
+    out_ptr = np.zeros(n + 1, dtype=np.int64)
+    out_nbr = np.empty(min(n * k, nbr.shape[0]), dtype=np.int64)
+    out_rel = np.empty((out_nbr.shape[0], 2))
+    key = np.empty(k)
+    slot = np.empty(k, dtype=np.int64)
+    w = 0
+    for i in range(n):
+        cnt = 0
+        for q in range(indptr[i], indptr[i + 1]):
+            d = rel[q, 0] * rel[q, 0] + rel[q, 1] * rel[q, 1]
+            j = nbr[q]
+            if d > r2 or (cnt == k and (key[k - 1] < d or (key[k - 1] == d
+                                                             and nbr[slot[k - 1]] < j))):
+                continue
+            if cnt < k:
+                cnt += 1
+            b = cnt - 1  # insertion into the sorted list (the last one drops out when full)
+            while b > 0 and (key[b - 1] > d or (key[b - 1] == d and nbr[slot[b - 1]] > j)):
+                key[b] = key[b - 1]
+                slot[b] = slot[b - 1]
+                b -= 1
+            key[b] = d
+            slot[b] = q
+        for b in range(cnt):
+            out_nbr[w] = nbr[slot[b]]
+            out_rel[w, 0] = rel[slot[b], 0]
+            out_rel[w, 1] = rel[slot[b], 1]
+            w += 1
+        out_ptr[i + 1] = w
+    return out_ptr, out_nbr[:w], out_rel[:w]
+
+
+def nearest_neighbours(indptr: np.ndarray, nbr: np.ndarray, rel: np.ndarray, radius_m: float,
+                       k: int):
+    """Each agent's ``k`` nearest neighbours within ``radius_m`` of a :func:`neighbour_csr`
+    result, as a CSR of the same form, nearest first (ties by index): RVO2's ``maxNeighbors``
+    query (its k-d tree keeps the k nearest within ``neighborDist``)."""
+    if not (isinstance(k, (int, np.integer)) and k >= 1):
+        raise InputError(f"k must be an integer ≥ 1, got {k!r}")
+    return _nearest(indptr, nbr, rel, float(radius_m) ** 2, int(k))

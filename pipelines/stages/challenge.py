@@ -68,7 +68,8 @@ def _grid(p: dict) -> ChallengeGrid:
                          wall_policy=p["wall_policy"], crowd_reacts=p["robot_visible"],
                          time_limit_s=p["time_limit_s"], time_limit_factor=p["time_limit_factor"],
                          dt_s=p["dt_s"], robot=p["robot"], crowd_speed_mps=p["crowd_speed_mps"],
-                         n_people=p["n_people"], obstacle_horizon_s=p["obstacle_horizon_s"])
+                         n_people=p["n_people"], obstacle_horizon_s=p["obstacle_horizon_s"],
+                         crowd_max_neighbors=p["crowd_max_neighbors"])
 
 
 def build(cfg: DictConfig) -> list[Stage]:
@@ -105,7 +106,8 @@ def run(ctx: StageContext) -> dict[str, float]:
     (ctx.out_dir / PROTOCOL).write_text(json.dumps({
         "robot": dataclasses.asdict(g.robot), "crowd_speed_mps": [g.crowd_speed_mps, 0.15],
         "crowd_policy": {"open": g.policy, "walls": g.wall_policy,
-                         "orca_obstacle_horizon_s": g.obstacle_horizon_s},
+                         "orca_obstacle_horizon_s": g.obstacle_horizon_s,
+                         "orca_max_neighbors": g.crowd_max_neighbors},
         "time_limit": g.time_limit_s if g.time_limit_s is not None
         else f"{g.time_limit_factor} x ideal time", "dt_s": g.dt_s,
         "robot_visible": g.crowd_reacts, "end_on_collision": p["end_on_collision"],

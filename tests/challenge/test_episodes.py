@@ -130,6 +130,11 @@ def test_grid_and_spec_validation():
         EpisodeSpec(policy="NoSuchPolicy")
     with pytest.raises(InputError, match="density"):
         EpisodeSpec(density_ppm2=-1)
+    with pytest.raises(InputError, match="crowd_max_neighbors"):
+        EpisodeSpec(crowd_max_neighbors=2.5)
+    for k in (0, 10):  # every neighbour in range (UMANS's ORCA) or RVO2's k nearest
+        (orca,) = build_scenario(EpisodeSpec(crowd_max_neighbors=k)).crowd.policies[0].costs
+        assert orca.maxNeighbors == k
     with pytest.raises(InputError, match="RobotSpec"):
         RobotSpec(max_speed_mps=0)
     with pytest.raises(InputError, match="Controller"):

@@ -54,6 +54,8 @@ def test_circle_scenario_is_crowdnavs():
     assert all(a.radius_m == 0.31 and a.pref_speed == 1.0 for a in sc.crowd.agents)
     assert sc.buffer_m == 0.01
     assert sc.crowd.policies[0].contact_force_scale == 0.0
+    (orca,) = sc.crowd.policies[0].costs  # CrowdNav's humans: RVO2, 10 nearest within 10 m
+    assert (orca.range, orca.maxNeighbors) == (10.0, 10)
     with pytest.raises(Exception, match="opposite"):
         EpisodeSpec(layout="circle", flow="facing")
 

@@ -149,6 +149,24 @@ def test_orca_obstacle_lines_keep_every_allowed_velocity_off_the_obstacles():
     assert allowed > 2000
 
 
+def test_orca_max_neighbors_keeps_the_nearest_as_rvo2():
+    # a person 1 m ahead walking at the agent and one 0.8 m to the left walking with it: RVO2's
+    # maxNeighbors = 1 keeps only the nearest (the one beside), whose half-plane alone leaves
+    # v_p free; every neighbour (0, UMANS's ORCA) or a cap above their number also sees the one
+    # ahead
+    pos = [[0, 0], [1.0, 0.0], [0.0, 0.8]]
+    ctx = make_ctx(pos, [[1, 0], [-1, 0], [1, 0]], [[1, 0], [-1, 0], [1, 0]], rad=0.25)
+    beside = make_ctx([pos[0], pos[2]], [[1, 0], [1, 0]], [[1, 0], [1, 0]], rad=0.25)
+    one = REGISTRY["ORCA"](maxNeighbors=1).global_minimum(ctx, SEL0)
+    np.testing.assert_array_equal(one, REGISTRY["ORCA"]().global_minimum(beside, SEL0))
+    np.testing.assert_allclose(one, [[1.0, 0.0]])
+    every = REGISTRY["ORCA"]().global_minimum(ctx, SEL0)
+    assert np.hypot(*(every[0] - [1.0, 0.0])) > 0.1
+    np.testing.assert_array_equal(REGISTRY["ORCA"](maxNeighbors=2).global_minimum(ctx, SEL0), every)
+    with pytest.raises(ValueError, match="maxNeighbors"):
+        REGISTRY["ORCA"](maxNeighbors=2.5)
+
+
 def test_orca_obstacles_only_with_an_obstacle_horizon():
     # a wall 1 m ahead, r = 0.3: with τ_O = 2 s the agent may approach at (1 − 0.3)/2 m/s;
     # the default τ_O = 0 ignores it, as UMANS's ORCA does

@@ -11,7 +11,7 @@ import pytest
 from crowdkit import schema as S
 from crowdkit.sim import load_scenario, load_scenario_spec, Simulation
 from crowdkit.sim.scenario import with_policy
-from crowdkit.sim.neighbours import neighbour_csr
+from crowdkit.sim.neighbours import nearest_neighbours, neighbour_csr
 from crowdkit.sim.output import write_umans_csv
 
 SCEN = Path(__file__).resolve().parents[2] / "crowdkit" / "sim" / "scenarios"
@@ -307,3 +307,20 @@ def test_dutra_90_degrees_trap_released_by_the_draw(eps):
         assert m["reached_goal"] == 0 and np.all(sim.pos.sum(axis=1) > 20.0)
     else:
         assert m["reached_goal"] == 2 and m["last_arrival_s"] < 10.0
+
+
+@pytest.mark.parametrize("toric", [False, True])
+def test_k_nearest_neighbours_match_brute_force(toric):
+    # RVO2's maxNeighbors query: the k nearest within the range, nearest first
+    p = np.random.default_rng(2).uniform(-5, 5, size=(300, 2))
+    csr = neighbour_csr(p, 3.0, toric=toric, width_m=10.0, height_m=10.0)
+    indptr, nbr, rel = nearest_neighbours(*csr, 1.0, 4)
+    d = p[None, :, :] - p[:, None, :]
+    if toric:
+        d -= 10.0 * np.round(d / 10.0)
+    dist = np.linalg.norm(d, axis=2) + np.where(np.eye(300, dtype=bool), np.inf, 0.0)
+    for i in range(300):
+        want = [j for j in np.argsort(dist[i], kind="stable")[:4] if dist[i, j] <= 1.0]
+        assert list(nbr[indptr[i]:indptr[i + 1]]) == want
+        np.testing.assert_allclose(rel[indptr[i]:indptr[i + 1]], d[i, want])
+    assert 0 < (np.diff(indptr) < 4).sum() < 300  # some agents have fewer than 4 within 1 m

@@ -11,6 +11,8 @@ as RVO2 (and UMANS's copy of it) solve it: the incremental 2D LP (linearProgram1
 is infeasible, the 3D LP (linearProgram3) that minimises the largest violation from the line
 where the 2D LP failed, with the half-planes in order of increasing neighbour distance (RVO2's
 sorted neighbour list, UMANS's sorted k-d tree query; see ``solve_orca``).
+``maxNeighbors`` = k > 0 keeps only the k nearest neighbours within ``range`` (RVO2's parameter;
+CrowdNav's humans use 10); the default 0 keeps all of them, as UMANS does.
 ``global`` optimisation returns v*; as a cost for sampling or gradients, C(v) = ‖v − v_p‖ inside
 all half-planes and (max violation + 2 v_max) outside (UMANS).
 
@@ -49,6 +51,7 @@ from numba import njit, prange
 from crowdkit.sim._jit import kernel
 from crowdkit.sim.costs._base import CostFunction
 from crowdkit.sim._geometry import obstacle_vertices
+from crowdkit.sim.neighbours import nearest_neighbours
 
 _EPS = 1e-5
 
@@ -555,15 +558,27 @@ def _obstacle_args(ctx, tau_o: float) -> tuple:
 class ORCA(CostFunction):
     timeHorizon: float = 5.0
     timeHorizonObst: float = 0.0  # τ_O in s (RVO2's name); 0: obstacles ignored, as in UMANS
+    maxNeighbors: int = 0  # RVO2's: only the k nearest within range; 0: all of them, as in UMANS
     name = "ORCA"
+
+    def __post_init__(self):
+        k = self.maxNeighbors
+        if not (float(k).is_integer() and k >= 0):
+            raise ValueError(f"maxNeighbors must be an integer ≥ 0, got {k!r}")
+        object.__setattr__(self, "maxNeighbors", int(k))
+
+    def _neighbours(self, ctx):
+        if self.maxNeighbors == 0:
+            return ctx.indptr, ctx.nbr, ctx.rel
+        return nearest_neighbours(ctx.indptr, ctx.nbr, ctx.rel, self.range, self.maxNeighbors)
 
     def cost(self, ctx, sel, cand):
         return _cost(sel, np.ascontiguousarray(cand, dtype=np.float64), ctx.pos, ctx.vel,
-                     ctx.vpref, ctx.rad, ctx.max_speed, ctx.indptr, ctx.nbr, ctx.rel,
+                     ctx.vpref, ctx.rad, ctx.max_speed, *self._neighbours(ctx),
                      self.range ** 2, self.timeHorizon, ctx.dt, self.umans_bugs,
                      *_obstacle_args(ctx, self.timeHorizonObst))
 
     def global_minimum(self, ctx, sel):
-        return _global(sel, ctx.pos, ctx.vel, ctx.vpref, ctx.rad, ctx.max_speed, ctx.indptr,
-                       ctx.nbr, ctx.rel, self.range ** 2, self.timeHorizon, ctx.dt,
+        return _global(sel, ctx.pos, ctx.vel, ctx.vpref, ctx.rad, ctx.max_speed,
+                       *self._neighbours(ctx), self.range ** 2, self.timeHorizon, ctx.dt,
                        self.umans_bugs, *_obstacle_args(ctx, self.timeHorizonObst))
