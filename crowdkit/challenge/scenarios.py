@@ -50,8 +50,9 @@ nearest, about 1.5 m away at 1.5 p/m² with k = 10, and the dense cells become m
 every controller (README). ORCA people avoid walls and pillars as RVO2 does
 (``obstacle_horizon_s``, RVO2's timeHorizonObst, 2 s; UMANS's ORCA ignores obstacles, and
 SocialForces people meet walls only through contact forces: in the corridor they overlap walls
-and each other by 10-30 cm). The robot is a holonomic disk of radius 0.35 m, max speed 1.0 m/s, max acceleration 1.0 m/s², that succeeds
-within 0.5 m of its goal (CrowdBotSim's ``reachedDist``).
+and each other by 10-30 cm). The robot is a holonomic disk of radius 0.35 m, max speed 1.0 m/s,
+max acceleration 1.0 m/s², that succeeds within 0.5 m of its goal (CrowdBotSim's
+``reachedDist``).
 """
 
 from __future__ import annotations
