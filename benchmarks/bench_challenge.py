@@ -4,12 +4,13 @@ The baseline is the challenge code of ``--baseline-rev`` (default: the commit be
 CrowdNav protocol; extracted with ``git archive`` and run in a subprocess, serial, on its own
 default grid: 16 scenarios × straight/DWA/RVO, 60 s episodes). Ours: the same 16 cells and
 controllers (plus ORCA and the social force) under the current protocol, serial and with a
-process pool of 2 workers; then the outcome rates of that run. A last pair of rows runs DWA and
+process pool of 2 workers; then the outcome rates of that run. A third pair of rows runs DWA and
 RVO at the previous loop's sizes (16 × 3 candidates, people within 4 m / 3 m, DWA's people
 static, RVO's 2 s horizon without the drive's ramp) to separate what the current baselines' sizes
 (≥ 180 RVO candidates, 5 s horizon, 6 m, constant-velocity prediction) cost from the engine,
-and a last one all five with the crowd's ORCA heeding only its 10 nearest neighbours
-(``crowd_max_neighbors=10``, RVO2's maxNeighbors; the default heeds all within 5 m, as UMANS).
+and the last pair runs all five with the crowd's ORCA heeding only its 10 nearest neighbours
+(``crowd_max_neighbors=10``, RVO2's maxNeighbors; the default heeds all within 5 m, as UMANS),
+whose outcome rates are printed too.
 Two seeds per cell by default: with one (16 scenarios) the workers' start and the last long
 corridor scenario decide most of the parallel wall time.
 
