@@ -129,9 +129,11 @@ def rvo_times(cand, nxt, vc, pos, rel, pv, radius, moving, reciprocal, segs, seg
     ``nxt``, the time to an edge and that edge's gap now, and the fastest closing speed on a
     person or an edge already within its radius (m/s) → (tc, to, tw, gw, closing), each (C,).
 
-    A person is skipped for a candidate when even the fastest relative motion of the ramp
-    (‖v‖ ≤ max(‖v_c‖, ‖target‖), plus ‖v_j‖) cannot close the gap before the time already
-    found or the horizon (exact: the result is the same as without the skip). Likewise a
+    A person is skipped for a candidate when even the fastest closing of the ramp cannot close
+    the gap before the time already found or the horizon (exact: the result is the same as
+    without the skip). Closing is measured along the line of centres û (person → robot): the
+    distance d(t) ≥ (x_r(t) − x_j(t))·û, and every velocity of the ramp lies on the segment
+    v_c → target, so d shrinks at most at max(−v_c·û, −target·û) + v_j·û (1 µm to spare). Likewise a
     candidate's ramp looks only at the edges within its reach in ``obstacle_horizon`` (at
     max(‖v_c‖, ‖v'‖), 1 mm to spare): a farther edge is touched after the horizon, where the
     wall time does not count (and that time does not depend on the edges' order)."""
@@ -144,9 +146,14 @@ def rvo_times(cand, nxt, vc, pos, rel, pv, radius, moving, reciprocal, segs, seg
     closing = np.zeros(nc)
     d = np.empty(n)
     qs = np.empty(n)
+    ux = np.zeros(n)  # û: unit vector from person j to the robot
+    uy = np.zeros(n)
     for j in range(n):
         d[j] = math.sqrt(rel[j, 0] ** 2 + rel[j, 1] ** 2)
-        qs[j] = math.sqrt(pv[j, 0] ** 2 + pv[j, 1] ** 2)
+        if d[j] > 0.0:
+            ux[j] = -rel[j, 0] / d[j]
+            uy[j] = -rel[j, 1] / d[j]
+        qs[j] = pv[j, 0] * ux[j] + pv[j, 1] * uy[j]  # the person's closing speed along û
     order = np.argsort(d - radius)  # nearest first: an early contact prunes the rest
     vcs = math.sqrt(vc[0] ** 2 + vc[1] ** 2)
     ns = segs.shape[0]
@@ -171,8 +178,8 @@ def rvo_times(cand, nxt, vc, pos, rel, pv, radius, moving, reciprocal, segs, seg
             tx = 2.0 * vx - vc[0] if recip else vx
             ty = 2.0 * vy - vc[1] if recip else vy
             t_max = min(tc[c], horizon) if moving[j] else min(to[c], obstacle_horizon)
-            w_max = max(vcs, math.sqrt(tx * tx + ty * ty)) + qs[j]
-            if d[j] - radius[j] <= t_max * w_max:
+            w_max = max(-vc[0] * ux[j] - vc[1] * uy[j], -tx * ux[j] - ty * uy[j]) + qs[j]
+            if d[j] - radius[j] <= t_max * max(w_max, 0.0) + 1e-6 or d[j] == 0.0:
                 t = _ramp_ttc(-rel[j, 0], -rel[j, 1], vc[0], vc[1], tx, ty, pv[j, 0], pv[j, 1],
                               radius[j], 2.0 * step if recip else step, dt, t_max)
                 if moving[j]:

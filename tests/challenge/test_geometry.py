@@ -132,3 +132,39 @@ def test_rvo_ramp_wall_time_looks_only_at_edges_that_can_matter():
         else:
             assert got > t_max
     assert checked > 50
+
+
+def test_rvo_collision_times_skip_only_people_who_cannot_matter():
+    """rvo_times against every pair's drive-ramp time (_ramp_ttc, the kernel's own rule, no
+    skip): random crowds within 6 m moving every way, candidates over the speed disk, the
+    reciprocal ramp for people who move; the skip may only drop times beyond the horizon."""
+    from crowdkit.challenge._kernels import _ramp_ttc
+
+    rng = np.random.default_rng(5)
+    dt, step, horizon, obst_horizon = 0.1, 0.1, 5.0, 3.0
+    skipped_matter = 0
+    for _ in range(40):
+        n = 25
+        rel = rng.uniform(-6, 6, (n, 2))
+        pv = rng.normal(0, 1.0, (n, 2)) * (rng.random(n) > 0.2)[:, None]
+        radius = np.full(n, 0.66)
+        moving = np.hypot(pv[:, 0], pv[:, 1]) > 0.1
+        vc = rng.uniform(-0.7, 0.7, 2)
+        ang = rng.uniform(0, 2 * np.pi, 30)
+        cand = np.column_stack([np.cos(ang), np.sin(ang)]) * rng.uniform(0, 1, 30)[:, None]
+        tc, to, *_ = rvo_times(cand, cand.copy(), vc, np.zeros(2), rel, pv, radius, moving, True,
+                               np.zeros((0, 4)), 0.36, step, dt, horizon, obst_horizon)
+        for c, (vx, vy) in enumerate(cand):
+            want_c, want_o = np.inf, np.inf
+            for j in range(n):
+                tx, ty = (2 * vx - vc[0], 2 * vy - vc[1]) if moving[j] else (vx, vy)
+                t = _ramp_ttc(-rel[j, 0], -rel[j, 1], vc[0], vc[1], tx, ty, pv[j, 0], pv[j, 1],
+                              radius[j], 2 * step if moving[j] else step, dt, np.inf)
+                if moving[j]:
+                    want_c = min(want_c, t)
+                else:
+                    want_o = min(want_o, t)
+            assert tc[c] == (want_c if want_c <= horizon else np.inf)
+            assert to[c] == (want_o if want_o <= obst_horizon else np.inf)
+            skipped_matter += want_c <= horizon
+    assert skipped_matter > 300  # most candidates meet somebody within the horizon

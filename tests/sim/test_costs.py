@@ -86,7 +86,7 @@ def test_orca_lines_sorted_by_distance_for_the_fallback_and_umans_overlap_arithm
     lines, keys = np.empty((3, 4)), np.empty(3)
     n = _orca_lines(0, ctx.vel, ctx.rad, ctx.indptr, ctx.nbr, ctx.rel, 25.0, 5.0, 0.1, lines, keys, False)
     assert n == 3
-    _sort_by_distance(lines, keys)
+    _sort_by_distance(lines, keys, np.empty((3, 4)))
     np.testing.assert_allclose(keys, [1.0, 4.0, 16.0])
     # at rest each line is perpendicular to the neighbour direction; (d_y, −d_x) points at the
     # neighbour (the forbidden side)
@@ -284,3 +284,20 @@ def test_foe_umans_polar_gradient_one_neighbour():
     got = REGISTRY["FOEAvoidance"](umans_bugs=True).gradient(ctx, SEL0)
     np.testing.assert_allclose(got, expect, rtol=1e-12)
     assert ttc == 1.5 and g_th == 0.1  # clamped
+
+
+def test_orca_fallback_sort_is_a_stable_sort_by_distance():
+    """The bucket sort of the fallback orders rows as a stable sort of the keys does, ties (a
+    lattice's equal distances) in their given order, for short and long lists."""
+    from crowdkit.sim.costs.orca import _sort_by_distance
+
+    rng = np.random.default_rng(0)
+    for n in (1, 5, 33, 150, 400):
+        keys = rng.choice(rng.uniform(0, 25, max(n // 3, 1)), n)  # every key about 3 times
+        keys[: n // 10] = 0.0
+        lines = rng.normal(size=(n, 4))
+        order = np.argsort(keys, kind="stable")
+        got_l, got_k = lines.copy(), keys.copy()
+        _sort_by_distance(got_l, got_k, np.empty((n, 4)))
+        np.testing.assert_array_equal(got_k, keys[order])
+        np.testing.assert_array_equal(got_l, lines[order])
