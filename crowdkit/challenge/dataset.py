@@ -173,10 +173,10 @@ def _frame0(sc: ChallengeScenario) -> pd.DataFrame:
 def _canonical(parts: list[pd.DataFrame], *, sc: ChallengeScenario, controller: str) -> pd.DataFrame:
     df = pd.concat(parts, ignore_index=True)
     df = df.drop(columns=[c for c in (S.DATASET, S.SCENE) if c in df.columns])
-    df.insert(0, S.SCENE, S.string_column(sc.id, len(df)))
+    df = df.sort_values([S.AGENT_ID, S.FRAME], kind="stable").reset_index(drop=True)
+    df.insert(0, S.SCENE, S.string_column(sc.id, len(df)))  # constant: added after the sort
     df.insert(0, S.DATASET, S.string_column(DATASET_NAME, len(df)))
     df[S.IS_ROBOT] = (df[S.AGENT_ID] == ROBOT_ID).to_numpy(bool)
-    df = df.sort_values([S.AGENT_ID, S.FRAME], kind="stable").reset_index(drop=True)
     df.attrs = {S.META_DT: sc.dt_s, S.META_FPS: 1.0 / sc.dt_s,
                 S.META_SOURCE: f"crowdkit.challenge:{sc.id}", S.META_READER_VERSION: READER_VERSION,
                 "controller": controller, "crowd_reacts": bool(sc.crowd_reacts)}
@@ -235,7 +235,10 @@ def _near_any(k, others, m, pos, rad, clearance):
     """Is agent k less than ``clearance`` body to body from one of ``others[:m]``?"""
     for q in range(m):
         j = others[q]
-        if math.hypot(pos[k, 0] - pos[j, 0], pos[k, 1] - pos[j, 1]) - rad[j] - rad[k] < clearance:
+        dx = pos[k, 0] - pos[j, 0]
+        dy = pos[k, 1] - pos[j, 1]
+        far = clearance + rad[j] + rad[k] + 1e-9  # ‖d‖ ≥ |d_x|, |d_y|: a cheap test first
+        if abs(dx) < far and abs(dy) < far and math.hypot(dx, dy) - rad[j] - rad[k] < clearance:
             return True
     return False
 
