@@ -133,8 +133,8 @@ def rvo_times(cand, nxt, vc, pos, rel, pv, radius, moving, reciprocal, segs, seg
     the gap before the time already found or the horizon (exact: the result is the same as
     without the skip). Closing is measured along the line of centres û (person → robot): the
     distance d(t) ≥ (x_r(t) − x_j(t))·û, and every velocity of the ramp lies on the segment
-    v_c → target, so d shrinks at most at max(−v_c·û, −target·û) + v_j·û (1 µm to spare). Likewise a
-    candidate's ramp looks only at the edges within its reach in ``obstacle_horizon`` (at
+    v_c → target, so d shrinks at most at max(−v_c·û, −target·û) + v_j·û (1 µm to spare).
+    Likewise a candidate's ramp looks only at the edges within its reach in ``obstacle_horizon`` (at
     max(‖v_c‖, ‖v'‖), 1 mm to spare): a farther edge is touched after the horizon, where the
     wall time does not count (and that time does not depend on the edges' order)."""
     nc = cand.shape[0]
