@@ -145,7 +145,7 @@ def rvo_times(cand, nxt, vc, pos, rel, pv, radius, moving, reciprocal, segs, seg
     gw = np.full(nc, INF)
     closing = np.zeros(nc)
     d = np.empty(n)
-    qs = np.empty(n)
+    q_close = np.empty(n)  # each person's closing speed along û
     ux = np.zeros(n)  # û: unit vector from person j to the robot
     uy = np.zeros(n)
     for j in range(n):
@@ -153,7 +153,7 @@ def rvo_times(cand, nxt, vc, pos, rel, pv, radius, moving, reciprocal, segs, seg
         if d[j] > 0.0:
             ux[j] = -rel[j, 0] / d[j]
             uy[j] = -rel[j, 1] / d[j]
-        qs[j] = pv[j, 0] * ux[j] + pv[j, 1] * uy[j]  # the person's closing speed along û
+        q_close[j] = pv[j, 0] * ux[j] + pv[j, 1] * uy[j]
     order = np.argsort(d - radius)  # nearest first: an early contact prunes the rest
     vcs = math.sqrt(vc[0] ** 2 + vc[1] ** 2)
     ns = segs.shape[0]
@@ -178,7 +178,7 @@ def rvo_times(cand, nxt, vc, pos, rel, pv, radius, moving, reciprocal, segs, seg
             tx = 2.0 * vx - vc[0] if recip else vx
             ty = 2.0 * vy - vc[1] if recip else vy
             t_max = min(tc[c], horizon) if moving[j] else min(to[c], obstacle_horizon)
-            w_max = max(-vc[0] * ux[j] - vc[1] * uy[j], -tx * ux[j] - ty * uy[j]) + qs[j]
+            w_max = max(-vc[0] * ux[j] - vc[1] * uy[j], -tx * ux[j] - ty * uy[j]) + q_close[j]
             if d[j] - radius[j] <= t_max * max(w_max, 0.0) + 1e-6 or d[j] == 0.0:
                 t = _ramp_ttc(-rel[j, 0], -rel[j, 1], vc[0], vc[1], tx, ty, pv[j, 0], pv[j, 1],
                               radius[j], 2.0 * step if recip else step, dt, t_max)
