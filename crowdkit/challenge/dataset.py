@@ -156,7 +156,7 @@ class _Commanded(CostFunction):
         raise InputError("the robot policy must use OptimizationMethod='global'")
 
 
-def _frame0(sc: ChallengeScenario) -> pd.DataFrame:
+def _frame0(sc: ChallengeScenario) -> dict[str, np.ndarray]:
     """Rows of the people present at t = 0 (the simulator's table starts at t = Δt)."""
     ags = [a for a in sc.crowd.agents if a.start_time_s <= 1e-9]
     xy = np.array([a.position for a in ags], dtype=np.float64).reshape(-1, 2)
@@ -164,26 +164,38 @@ def _frame0(sc: ChallengeScenario) -> pd.DataFrame:
     d = g - xy
     n = np.hypot(d[:, 0], d[:, 1])
     view = np.where(n[:, None] > 0, d / np.maximum(n, 1e-300)[:, None], [1.0, 0.0])
-    return pd.DataFrame({S.FRAME: np.zeros(len(ags), np.int64), S.T: 0.0,
-                         S.AGENT_ID: np.array([a.id for a in ags], dtype=np.int64),
-                         S.X: xy[:, 0], S.Y: xy[:, 1], S.VX: 0.0, S.VY: 0.0,
-                         "dir_x": view[:, 0], "dir_y": view[:, 1]})
+    zero = np.zeros(len(ags))
+    return {S.FRAME: np.zeros(len(ags), np.int64), S.T: zero,
+            S.AGENT_ID: np.array([a.id for a in ags], dtype=np.int64),
+            S.X: xy[:, 0], S.Y: xy[:, 1], S.VX: zero, S.VY: zero,
+            "dir_x": view[:, 0], "dir_y": view[:, 1]}
 
 
-def _canonical(parts: list[pd.DataFrame], *, sc: ChallengeScenario, controller: str) -> pd.DataFrame:
-    df = pd.concat(parts, ignore_index=True)
-    df = df.drop(columns=[c for c in (S.DATASET, S.SCENE) if c in df.columns])
-    df = df.sort_values([S.AGENT_ID, S.FRAME], kind="stable").reset_index(drop=True)
-    df.insert(0, S.SCENE, S.string_column(sc.id, len(df)))  # constant: added after the sort
-    df.insert(0, S.DATASET, S.string_column(DATASET_NAME, len(df)))
-    df[S.IS_ROBOT] = (df[S.AGENT_ID] == ROBOT_ID).to_numpy(bool)
+def _stack(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """Tables given as columns (name → array), one after the other."""
+    return {c: np.concatenate([p[c] for p in parts]) for c in parts[0]}
+
+
+def _rows(cols: dict[str, np.ndarray], keep: np.ndarray) -> dict[str, np.ndarray]:
+    """The rows ``keep`` (a mask or indices) of a table given as columns."""
+    return {c: v[keep] for c, v in cols.items()}
+
+
+def _canonical(parts: list[dict[str, np.ndarray]], *, sc: ChallengeScenario, controller: str) -> pd.DataFrame:
+    """The episode table: ``parts`` stacked, sorted by agent then frame (stable)."""
+    cols = _stack(parts)
+    order = np.lexsort((cols[S.FRAME], cols[S.AGENT_ID]))
+    n = len(order)
+    df = pd.DataFrame({S.DATASET: S.string_column(DATASET_NAME, n),
+                       S.SCENE: S.string_column(sc.id, n), **_rows(cols, order)})
+    df[S.IS_ROBOT] = df[S.AGENT_ID].to_numpy() == ROBOT_ID
     df.attrs = {S.META_DT: sc.dt_s, S.META_FPS: 1.0 / sc.dt_s,
                 S.META_SOURCE: f"crowdkit.challenge:{sc.id}", S.META_READER_VERSION: READER_VERSION,
                 "controller": controller, "crowd_reacts": bool(sc.crowd_reacts)}
     return df
 
 
-def _robot_rows(robot: _Robot, dt: float) -> pd.DataFrame:
+def _robot_rows(robot: _Robot, dt: float) -> dict[str, np.ndarray]:
     k = np.array([r[0] for r in robot.rows], dtype=np.int64)
     xy = np.array([r[1] for r in robot.rows])
     v = np.array([r[2] for r in robot.rows])
@@ -191,9 +203,9 @@ def _robot_rows(robot: _Robot, dt: float) -> pd.DataFrame:
     # heading: the direction of motion, held while (almost) stopped; +x before the first move
     head = np.where(sp[:, None] > 1e-3, v / np.maximum(sp, 1e-300)[:, None], np.nan)
     head = pd.DataFrame(head).ffill().fillna({0: 1.0, 1: 0.0}).to_numpy()
-    return pd.DataFrame({S.FRAME: k, S.T: k * dt, S.AGENT_ID: ROBOT_ID, S.X: xy[:, 0],
-                         S.Y: xy[:, 1], S.VX: v[:, 0], S.VY: v[:, 1],
-                         "dir_x": head[:, 0], "dir_y": head[:, 1]})
+    return {S.FRAME: k, S.T: k * dt, S.AGENT_ID: np.full(len(k), ROBOT_ID, np.int64),
+            S.X: xy[:, 0], S.Y: xy[:, 1], S.VX: v[:, 0], S.VY: v[:, 1],
+            "dir_x": head[:, 0], "dir_y": head[:, 1]}
 
 
 def _lidar(traj: pd.DataFrame, segs: np.ndarray, every: int, torus,
@@ -333,8 +345,7 @@ class _RobotFree:
                 self.sim.step()
             self.tab = None
         if self.tab is None:
-            tab = self.sim.trajectories(labels=False)[list(self.f0.columns)]
-            self.tab = pd.concat([self.f0, tab], ignore_index=True)
+            self.tab = pd.DataFrame(_stack([self.f0, self.sim.table_columns()]))
         return self.tab[self.tab[S.FRAME] <= n]
 
 
@@ -409,16 +420,14 @@ def run_scenario(sc: ChallengeScenario, controller: Controller, *, seed: int = 0
                     <= WALL_TOUCH_M:
                 break
     n = simu.steps_done
-    crowd_tab = simu.trajectories(labels=False)
-    crowd_tab = crowd_tab[crowd_tab[S.AGENT_ID] != ROBOT_ID]
-    cols = list(f0.columns)
+    crowd = simu.table_columns()
+    crowd = _rows(crowd, crowd[S.AGENT_ID] != ROBOT_ID)
     if not sc.crowd_reacts:
-        baseline = pd.concat([f0, crowd_tab[cols]], ignore_index=True)
+        baseline = pd.DataFrame(_stack([f0, crowd]))
     elif baseline is None:
         baseline = _RobotFree(sc, seed)
     base_tab = baseline(n) if callable(baseline) else baseline[baseline[S.FRAME] <= n]
-    rob = _robot_rows(robot, dt)
-    traj = _canonical([f0, crowd_tab[cols], rob], sc=sc, controller=controller.name)
+    traj = _canonical([f0, crowd, _robot_rows(robot, dt)], sc=sc, controller=controller.name)
     m = episode_metrics(traj, goal=sc.goal, reference_length_m=sc.reference_length_m,
                         robot_radius_m=rb.radius_m, max_speed_mps=rb.max_speed_mps,
                         goal_tolerance_m=rb.goal_tolerance_m, person_radius_m=radii,

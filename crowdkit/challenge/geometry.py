@@ -50,17 +50,24 @@ def first_touch(a: np.ndarray, b: np.ndarray, r) -> np.ndarray:
     return np.where(qc <= 0, 0.0, s)
 
 
+@njit(cache=True)
 def time_to_collision(p, w, r) -> np.ndarray:
-    """Earliest t ≥ 0 with ‖p + w t‖ < r (relative position p, relative velocity w, radius r),
-    broadcast over leading axes; +inf if never; 0 if overlapping and not separating."""
-    a = np.einsum("...d,...d->...", w, w)
-    b = np.einsum("...d,...d->...", p, w)
-    c = np.einsum("...d,...d->...", p, p) - r * r
-    disc = b * b - a * c
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t = (-b - np.sqrt(np.maximum(disc, 0.0))) / np.maximum(a, 1e-12)
-    t = np.where((disc > 0) & (t >= 0) & (a > 1e-12), t, np.inf)
-    return np.where(c < 0, np.where(b < 0, 0.0, np.inf), t)
+    """Earliest t ≥ 0 with ‖p + w t‖ < r for each row (relative positions p (n, 2), relative
+    velocities w (n, 2), radii r (n,)); +inf if never; 0 if overlapping and not separating."""
+    out = np.empty(p.shape[0])
+    for k in range(p.shape[0]):
+        a = w[k, 0] * w[k, 0] + w[k, 1] * w[k, 1]
+        b = p[k, 0] * w[k, 0] + p[k, 1] * w[k, 1]
+        c = p[k, 0] * p[k, 0] + p[k, 1] * p[k, 1] - r[k] * r[k]
+        disc = b * b - a * c
+        t = (-b - math.sqrt(max(disc, 0.0))) / max(a, 1e-12)
+        if c < 0.0:
+            out[k] = 0.0 if b < 0.0 else np.inf
+        elif disc > 0.0 and t >= 0.0 and a > 1e-12:
+            out[k] = t
+        else:
+            out[k] = np.inf
+    return out
 
 
 @njit(cache=True)

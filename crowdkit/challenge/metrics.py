@@ -113,11 +113,10 @@ def _goal_crossing(xy: np.ndarray, goal: np.ndarray, tol: float) -> tuple[int | 
     return k, float(np.clip(s, 0.0, 1.0))
 
 
-def _columns(df: pd.DataFrame, cx: str, cy: str) -> np.ndarray:
-    """Two float columns as an (n, 2) array, column-major as ``df[[cx, cy]].to_numpy()`` gives
-    it (without that frame's copy): numpy's reductions sum in memory order, so the layout is
-    part of the result's last bits."""
-    return np.stack([df[cx].to_numpy(np.float64), df[cy].to_numpy(np.float64)]).T
+def _xy(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Two columns as an (n, 2) array, column-major as ``df[[x, y]].to_numpy()`` gives it:
+    numpy's reductions sum in memory order, so the layout is part of the result's last bits."""
+    return np.stack([x, y]).T
 
 
 def _wrap(d: np.ndarray, torus) -> np.ndarray:
@@ -187,30 +186,37 @@ def episode_metrics(traj: pd.DataFrame, *, goal, reference_length_m: float, robo
     if not reference_length_m > 0:
         raise InputError(f"reference_length_m must be > 0, got {reference_length_m}")
     is_r = traj[S.IS_ROBOT].to_numpy(bool)
-    robot = traj[is_r].sort_values(S.FRAME)
-    if robot[S.AGENT_ID].nunique() != 1:
+    col = {c: traj[c].to_numpy(np.int64 if c in (S.FRAME, S.AGENT_ID) else np.float64)
+           for c in (S.FRAME, S.AGENT_ID, S.X, S.Y, S.VX, S.VY)}
+    ri = np.flatnonzero(is_r)
+    ri = ri[np.argsort(col[S.FRAME][ri], kind="stable")]
+    if len(np.unique(col[S.AGENT_ID][ri])) != 1:
         raise InputError("episode table must hold exactly one robot")
-    rf = robot[S.FRAME].to_numpy(np.int64)
+    rf = col[S.FRAME][ri]
     if np.any(np.diff(rf) != 1):
         raise InputError("the robot's frames must be consecutive")
-    rxy = _columns(robot, S.X, S.Y)
-    rv = _columns(robot, S.VX, S.VY)
+    rxy = _xy(col[S.X][ri], col[S.Y][ri])
+    rv = _xy(col[S.VX][ri], col[S.VY][ri])
     g = np.asarray(goal, dtype=np.float64)
     k_goal, s_goal = _goal_crossing(rxy, g, goal_tolerance_m)
     nf = len(rxy)
 
     # people: one row per (person, step) present at both of its frames, swept clearances
-    people = traj[~is_r].sort_values([S.AGENT_ID, S.FRAME])
-    pf = people[S.FRAME].to_numpy(np.int64) - rf[0]
-    pa = people[S.AGENT_ID].to_numpy(np.int64)
-    inside = (pf >= 0) & (pf < nf)
-    pf, pa = pf[inside], pa[inside]
-    pxy = _columns(people, S.X, S.Y)[inside]
-    pv = _columns(people, S.VX, S.VY)[inside]
+    pi = np.flatnonzero(~is_r)
+    pi = pi[np.lexsort((col[S.FRAME][pi], col[S.AGENT_ID][pi]))]  # by person, then frame
+    pi = pi[(col[S.FRAME][pi] >= rf[0]) & (col[S.FRAME][pi] < rf[0] + nf)]
+    people = {c: v[pi] for c, v in col.items()}
+    pf, pa = people[S.FRAME] - rf[0], people[S.AGENT_ID]
+    pxy = np.stack([people[S.X], people[S.Y]], axis=1)
+    pv = np.stack([people[S.VX], people[S.VY]], axis=1)
     if isinstance(person_radius_m, Mapping):
-        pr = pd.Series(pa).map(person_radius_m).to_numpy(np.float64)
-        if np.isnan(pr).any():
+        ids = np.fromiter(person_radius_m.keys(), np.int64, len(person_radius_m))
+        radii = np.fromiter(person_radius_m.values(), np.float64, len(person_radius_m))
+        o = np.argsort(ids)
+        k = np.minimum(np.searchsorted(ids[o], pa), max(len(ids) - 1, 0))
+        if len(pa) and (len(ids) == 0 or np.any(ids[o][k] != pa)):
             raise InputError("person_radius_m lacks some agent ids of the table")
+        pr = radii[o][k]
     else:
         pr = np.full(len(pa), float(person_radius_m))
     R = pr + robot_radius_m
@@ -219,7 +225,7 @@ def episode_metrics(traj: pd.DataFrame, *, goal, reference_length_m: float, robo
     nxt = np.flatnonzero((pa[1:] == pa[:-1]) & (pf[1:] == pf[:-1] + 1))  # row i → row i + 1
     step = pf[nxt + 1]  # the step j moves frame j − 1 → j
     a = rel[nxt]
-    b = _wrap(pxy[nxt + 1] - pxy[nxt], torus) - (rxy[step] - rxy[step - 1])
+    b = _wrap(np.diff(pxy, axis=0)[nxt], torus) - np.diff(rxy, axis=0)[step - 1]
     swept, _ = swept_distance(a, b)
     swept = swept - R[nxt]
     s_touch = first_touch(a, b, R[nxt])
@@ -313,31 +319,46 @@ def episode_metrics(traj: pd.DataFrame, *, goal, reference_length_m: float, robo
     out["jerk_ms"] = float(np.mean(np.einsum("ij,ij->i", j, j))) if len(j) else np.nan
     out["accel_ms"] = float(np.mean(np.einsum("ij,ij->i", acc, acc))) if len(acc) else np.nan
     out["motion_energy"] = float(np.einsum("ij,ij->", v, v) * dt)
-    out.update(crowd_disturbance(people, baseline=baseline, frames=rf[:end + 1], dt_s=dt))
+    out.update(dict(_NO_DISTURBANCE) if baseline is None else _disturbance(
+        _keyed_speeds(people, rf[:end + 1]), _keyed_speeds(baseline, rf[:end + 1]), dt))
     return out
 
 
 def crowd_disturbance(crowd: pd.DataFrame, *, baseline: pd.DataFrame | None, frames, dt_s: float
                       ) -> dict[str, float]:
     """Speed loss, extra path and kinetic-energy loss of the people against ``baseline``."""
-    nan = dict(crowd_speed_loss_mps=np.nan, crowd_extra_path_m=np.nan, crowd_energy_loss_j=np.nan)
     if baseline is None:
-        return nan
-    frames = np.asarray(frames, dtype=np.int64)
+        return dict(_NO_DISTURBANCE)
+    return _disturbance(_keyed_speeds(crowd, frames), _keyed_speeds(baseline, frames), dt_s)
 
-    def keyed(df):
-        f = df[S.FRAME].to_numpy(np.int64)
-        a = df[S.AGENT_ID].to_numpy(np.int64)
-        v = np.hypot(df[S.VX].to_numpy(np.float64), df[S.VY].to_numpy(np.float64))
-        keep = np.isin(f, frames) & np.isfinite(v)
-        return (a[keep] << 32) + f[keep], a[keep], v[keep]
 
-    ka, aa, sa = keyed(crowd)
-    kb, _, sb = keyed(baseline)
-    _, ia, ib = np.intersect1d(ka, kb, assume_unique=True, return_indices=True)
-    if len(ia) == 0:
-        return nan
-    agent, s, s0 = aa[ia], sa[ia], sb[ib]
+_NO_DISTURBANCE = dict(crowd_speed_loss_mps=np.nan, crowd_extra_path_m=np.nan,
+                       crowd_energy_loss_j=np.nan)
+
+
+def _keyed_speeds(col, frames) -> tuple[np.ndarray, np.ndarray]:
+    """(key = agent·2³² + frame, speed) of the rows of ``col`` (a table, or its columns) in
+    ``frames`` with a finite speed, by key."""
+    f = np.asarray(col[S.FRAME], np.int64)
+    a = np.asarray(col[S.AGENT_ID], np.int64)
+    v = np.hypot(np.asarray(col[S.VX], np.float64), np.asarray(col[S.VY], np.float64))
+    keep = np.isin(f, np.asarray(frames, dtype=np.int64)) & np.isfinite(v)
+    key = (a[keep] << 32) + f[keep]
+    if np.any(np.diff(key) < 0):
+        o = np.argsort(key, kind="stable")
+        return key[o], v[keep][o]
+    return key, v[keep]
+
+
+def _disturbance(with_robot, without, dt_s: float) -> dict[str, float]:
+    """:func:`crowd_disturbance` of the (key, speed) rows of both runs (:func:`_keyed_speeds`),
+    over the keys present in both."""
+    (ka, sa), (kb, sb) = with_robot, without
+    at = np.minimum(np.searchsorted(kb, ka), max(len(kb) - 1, 0))
+    both = np.flatnonzero(kb[at] == ka) if len(kb) else np.zeros(0, np.int64)
+    if len(both) == 0:
+        return dict(_NO_DISTURBANCE)
+    agent, s, s0 = ka[both] >> 32, sa[both], sb[at[both]]
     ids, inv = np.unique(agent, return_inverse=True)
     cnt = np.bincount(inv).astype(np.float64)
 

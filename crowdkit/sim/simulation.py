@@ -425,10 +425,9 @@ class Simulation:
             "min_clearance_m": self.min_clearance_m if np.isfinite(self.min_clearance_m) else float("nan"),
         }
 
-    def trajectories(self, *, labels: bool = True) -> pd.DataFrame:
-        """Canonical table: dataset "umans", scene = scenario name, one row per agent per step
-        from t = Δt (UMANS CSV rows), plus the viewing direction ``dir_x, dir_y``; without
-        the dataset and scene columns when ``labels`` is False."""
+    def table_columns(self) -> dict[str, np.ndarray]:
+        """The columns of :meth:`trajectories` after dataset and scene, as arrays, by agent then
+        frame."""
         if self._rows:
             counts = [len(r[2]) for r in self._rows]
             frames = np.repeat(np.array([r[0] for r in self._rows], dtype=np.int64), counts)
@@ -442,13 +441,20 @@ class Simulation:
             ts = np.zeros(0)
             xy = vv = dd = np.zeros((0, 2))
         o = np.lexsort((frames, ids))  # by agent, then frame (stable)
+        return {S.FRAME: frames[o], S.T: ts[o], S.AGENT_ID: ids[o],
+                S.X: xy[o, 0], S.Y: xy[o, 1], S.VX: vv[o, 0], S.VY: vv[o, 1],
+                "dir_x": dd[o, 0], "dir_y": dd[o, 1]}
+
+    def trajectories(self, *, labels: bool = True) -> pd.DataFrame:
+        """Canonical table: dataset "umans", scene = scenario name, one row per agent per step
+        from t = Δt (UMANS CSV rows), plus the viewing direction ``dir_x, dir_y``; without
+        the dataset and scene columns when ``labels`` is False."""
+        cols = self.table_columns()
+        n = len(cols[S.FRAME])
         df = pd.DataFrame({
-            **({S.DATASET: S.string_column("umans", len(ids)),
-                S.SCENE: S.string_column(self.scenario.name, len(ids))} if labels else {}),
-            S.FRAME: frames[o], S.T: ts[o], S.AGENT_ID: ids[o],
-            S.X: xy[o, 0], S.Y: xy[o, 1], S.VX: vv[o, 0], S.VY: vv[o, 1],
-            "dir_x": dd[o, 0], "dir_y": dd[o, 1],
-        })
+            **({S.DATASET: S.string_column("umans", n),
+                S.SCENE: S.string_column(self.scenario.name, n)} if labels else {}),
+            **cols})
         df.attrs[S.META_DT] = self.dt
         df.attrs[S.META_FPS] = 1.0 / self.dt
         df.attrs[S.META_SOURCE] = self.scenario.source or self.scenario.name

@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from crowdkit.challenge.geometry import wilson_interval
+from crowdkit.challenge.geometry import time_to_collision, wilson_interval
 from crowdkit.challenge.metrics import (ENERGETIC_PROFILE, GENERAL_PROFILE, OUTCOMES,
                                         crowd_disturbance, episode_metrics, outcome_table,
                                         plot_energetic_profile, plot_general_profile,
@@ -146,6 +146,32 @@ def test_jerk_of_a_cubic():
                         robot_radius_m=0.3, max_speed_mps=1.0, goal_tolerance_m=0.5)
     assert m["jerk_ms"] == pytest.approx(1.0, rel=1e-6)
     assert np.isinf(m["min_distance_m"]) and m["collisions"] == 0.0
+
+
+def test_time_to_collision_by_hand():
+    p = np.array([[2.0, 0.0], [0.0, 3.0], [0.5, 0.0], [0.5, 0.0], [2.0, 0.0]])
+    w = np.array([[-1.0, 0.0], [-1.0, 0.0], [-1.0, 0.0], [1.0, 0.0], [0.0, 0.0]])
+    # head-on 1 m apart (gap 2 − 1) at 1 m/s; beside, 3 m off; overlapping and closing;
+    # overlapping and separating; standing still
+    got = time_to_collision(p, w, np.ones(5))
+    assert got[0] == 1.0 and np.isinf(got[1]) and got[2] == 0.0
+    assert np.isinf(got[3]) and np.isinf(got[4])
+
+
+def test_radii_per_person():
+    df = _passing_robot()
+    by_id = episode_metrics(df, goal=(5.05, 0.0), reference_length_m=9.55, robot_radius_m=0.3,
+                            max_speed_mps=1.0, goal_tolerance_m=0.5,
+                            person_radius_m={2: 0.25, 1: 0.25})
+    assert pd.Series(by_id).equals(pd.Series(_m(df)))  # NaNs count as equal
+    # person 2 smaller by 0.1 m: the deepest overlap (0.2 m off the path) shrinks as much
+    small = episode_metrics(df, goal=(5.05, 0.0), reference_length_m=9.55, robot_radius_m=0.3,
+                            max_speed_mps=1.0, goal_tolerance_m=0.5,
+                            person_radius_m={1: 0.25, 2: 0.15})
+    assert small["min_distance_m"] == pytest.approx(0.2 - 0.45)
+    with pytest.raises(InputError, match="lacks some agent ids"):
+        episode_metrics(df, goal=(5.05, 0.0), reference_length_m=9.55, robot_radius_m=0.3,
+                        max_speed_mps=1.0, goal_tolerance_m=0.5, person_radius_m={1: 0.25})
 
 
 def test_crowd_disturbance_by_hand():
