@@ -257,7 +257,7 @@ def _near_any(k, others, m, pos, rad, clearance):
 
 @njit(cache=True)
 def _entry_waits(started, removed, start, pos, rad, time, dt, ri, p, robot_r, clearance):
-    """:func:`_hold_entrants` on the simulator's arrays (``start`` updated in place)."""
+    """The entry waits of :func:`_crowd_rules` (``start`` updated in place)."""
     is_due = ~started & (start <= time + 1e-9) & ~removed
     if ri >= 0:
         is_due[ri] = False
@@ -283,17 +283,6 @@ def _entry_waits(started, removed, start, pos, rad, time, dt, ri, p, robot_r, cl
             n_adm += 1
 
 
-def _hold_entrants(simu: Simulation, p, radius_m: float, ri: int) -> None:
-    """A newcomer whose entry spot is not clear waits one step (people do not appear on top of
-    anybody): clear means ``ENTRY_CLEARANCE_M`` body to body from every agent present and from the
-    newcomers admitted before it (in order of start time), and 0.2 m from the robot's body at
-    ``p`` (None: no robot); ``ri`` is the robot's agent index (−1: none)."""
-    if simu.started.all():  # nobody left to enter (the open layouts after their first step)
-        return
-    _entry_waits(simu.started, simu.removed, simu.start, simu.pos, simu.rad, simu.time, simu.dt,
-                 ri, p, radius_m, ENTRY_CLEARANCE_M)
-
-
 def _origins(simu: Simulation) -> np.ndarray:
     """Every agent's start position (the simulator keeps only the current ones)."""
     return np.array([a.position for a in simu.scenario.agents], dtype=np.float64).reshape(-1, 2)
@@ -302,7 +291,7 @@ def _origins(simu: Simulation) -> np.ndarray:
 @njit(cache=True)
 def _leave_past_goal_kernel(remove_at_goal, started, removed, pos, goal, origin, reach_time,
                             time):
-    """:func:`_leave_past_goal` on the simulator's arrays (``removed``, ``reach_time`` in place)."""
+    """The leaving of :func:`_crowd_rules` (``removed``, ``reach_time`` updated in place)."""
     for i in range(pos.shape[0]):
         if remove_at_goal[i] and started[i] and not removed[i] and \
                 (pos[i, 0] - goal[i, 0]) * (goal[i, 0] - origin[i, 0]) \
@@ -312,19 +301,37 @@ def _leave_past_goal_kernel(remove_at_goal, started, removed, pos, goal, origin,
                 reach_time[i] = time
 
 
-def _leave_past_goal(simu: Simulation, origin: np.ndarray) -> None:
-    """People who leave at their goal (the corridor's streams) leave once they have passed the
-    line through it across their way (``origin`` → goal): a person pushed aside by others would
-    otherwise miss the goal's disk (its radius) and turn back into the crowd behind it."""
-    if not simu.remove_at_goal.any():
-        return
-    _leave_past_goal_kernel(simu.remove_at_goal, simu.started, simu.removed, simu.pos, simu.goal,
-                            origin, simu.reach_time, simu.time)
+@njit(cache=True)
+def _rules_kernel(remove_at_goal, started, removed, start, pos, goal, origin, reach_time, rad,
+                  time, dt, ri, p, robot_r, clearance):
+    """:func:`_crowd_rules` on the simulator's arrays."""
+    _leave_past_goal_kernel(remove_at_goal, started, removed, pos, goal, origin, reach_time, time)
+    due = np.empty(pos.shape[0], dtype=np.int64)
+    m = 0
+    for i in range(pos.shape[0]):  # the simulator's own rule: started or due, not removed
+        if (started[i] or start[i] <= time + 1e-9) and not removed[i] and i != ri:
+            due[m] = i
+            m += 1
+    _entry_waits(started, removed, start, pos, rad, time, dt, ri, p, robot_r, clearance)
+    return due[:m]
 
 
-def _active(simu: Simulation) -> np.ndarray:
-    """Agents the next step will move (the simulator's own rule: started and not removed)."""
-    return ((simu.started | (simu.start <= simu.time + 1e-9)) & ~simu.removed).nonzero()[0]
+def _crowd_rules(simu: Simulation, origin: np.ndarray, p, radius_m: float, ri: int) -> np.ndarray:
+    """The corridor streams' rules, applied to the simulator's state before each step:
+
+    - people who leave at their goal leave once they have passed the line through it across
+      their way (``origin`` → goal): a person pushed aside by others would otherwise miss the
+      goal's disk (its radius) and turn back into the crowd behind it;
+    - then a newcomer whose entry spot is not clear waits one step (people do not appear on top
+      of anybody): clear means ``ENTRY_CLEARANCE_M`` body to body from every agent present and
+      from the newcomers admitted before it (in order of start time), and 0.2 m from the robot's
+      body at ``p`` (None: no robot); ``ri`` is the robot's agent index (−1: none).
+
+    Returns the agents, the robot excluded, that the step was to move before the waits (those
+    held are not started after it)."""
+    return _rules_kernel(simu.remove_at_goal, simu.started, simu.removed, simu.start, simu.pos,
+                         simu.goal, origin, simu.reach_time, simu.rad, simu.time, simu.dt, ri, p,
+                         radius_m, ENTRY_CLEARANCE_M)
 
 
 class _RobotFree:
@@ -340,8 +347,7 @@ class _RobotFree:
     def __call__(self, n: int) -> pd.DataFrame:
         if self.sim.steps_done < n:
             while self.sim.steps_done < n:  # the episode's crowd rules, without the robot
-                _leave_past_goal(self.sim, self.origin)
-                _hold_entrants(self.sim, None, 0.0, -1)
+                _crowd_rules(self.sim, self.origin, None, 0.0, -1)
                 self.sim.step()
             self.tab = None
         if self.tab is None:
@@ -397,12 +403,9 @@ def run_scenario(sc: ChallengeScenario, controller: Controller, *, seed: int = 0
     size = np.zeros(2) if torus is None else np.asarray(torus, dtype=np.float64)
     origin = _origins(simu)
     while simu.steps_done < n_max and not robot.done:
-        _leave_past_goal(simu, origin)
-        act = _active(simu)
         if ri >= 0:
-            act = act[act != ri]
             simu.goal[ri] = robot.waypoint  # the crowd sees where the robot is heading
-        _hold_entrants(simu, robot.pos, rb.radius_m, ri)
+        act = _crowd_rules(simu, origin, robot.pos, rb.radius_m, ri)
         q0 = simu.pos[act]
         was_on = simu.started[act]  # an entrant's first step is no recorded motion
         p0 = robot.pos  # the step rebinds robot.pos (never writes into it)
