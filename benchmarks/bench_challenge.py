@@ -2,19 +2,20 @@
 
 The baseline is the challenge code of ``--baseline-rev`` (default: the commit before the
 CrowdNav protocol; extracted with ``git archive`` and run in a subprocess, serial, on its own
-default grid: 16 scenarios × straight/DWA/RVO, 60 s episodes). Ours: the same 16 cells and
-controllers (plus ORCA and the social force) under the current protocol, serial and with a
-process pool of 2 workers; then the outcome rates of that run. A third pair of rows runs DWA and
-RVO at the previous loop's sizes (16 × 3 candidates, people within 4 m / 3 m, DWA's people
-static, RVO's 2 s horizon without the drive's ramp) to separate what the current baselines' sizes
-(≥ 180 RVO candidates, 5 s horizon, 6 m, constant-velocity prediction) cost from the engine,
-and the last pair runs all five with the crowd's ORCA heeding only its 10 nearest neighbours
-(``crowd_max_neighbors=10``, RVO2's maxNeighbors; the default heeds all within 5 m, as UMANS),
-whose outcome rates are printed too.
-Two seeds per cell by default: with one (16 scenarios) the workers' start and the last long
-corridor scenario decide most of the parallel wall time.
+default grid: 16 scenarios × straight/DWA/RVO, 60 s episodes). The first of our rows is the
+goal's quantity: the default grid (16 cells × ``--grid-seeds`` seeds, default 20, all five
+controllers under the current protocol) on a process pool of 2 workers, from the pool's start
+(no files written, as in the baseline).
+The other rows run ``--seeds`` seeds per cell (default 2), serial and on 2 workers (where the
+workers' start and the last long corridor scenario decide much of the parallel wall time):
+all five controllers; DWA and RVO at the previous loop's sizes (16 × 3 candidates, people
+within 4 m / 3 m, DWA's people static, RVO's 2 s horizon without the drive's ramp), to separate
+what the current baselines' sizes (≥ 180 RVO candidates, 5 s horizon, 6 m, constant-velocity
+prediction) cost from the engine; and all five with the crowd's ORCA heeding only its 10
+nearest neighbours (``crowd_max_neighbors=10``, RVO2's maxNeighbors; the default heeds all
+within 5 m, as UMANS). Then the outcome rates of the default grid and of the 10-nearest run.
 
-    python benchmarks/bench_challenge.py [--seeds N] [--baseline-rev REV]
+    python benchmarks/bench_challenge.py [--grid-seeds N] [--seeds N] [--baseline-rev REV]
 """
 
 from __future__ import annotations
@@ -61,52 +62,56 @@ def baseline(rev: str) -> tuple[int, float]:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--seeds", type=int, default=2, help="seeds per cell of the default grid")
+    ap.add_argument("--grid-seeds", type=int, default=20, help="seeds per cell of the grid row")
+    ap.add_argument("--seeds", type=int, default=2, help="seeds per cell of the other rows")
     ap.add_argument("--baseline-rev", default="530b1e8")
     args = ap.parse_args()
-    specs = ChallengeGrid(n_seeds=args.seeds).episodes()
     names = ["straight", "dwa", "rvo", "orca", "sf"]
     ctrls = [make_controller(c) for c in names]
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}; "
           f"python {platform.python_version()}")
     n_old, wall_old = baseline(args.baseline_rev)
-    run_grid(specs[:1], ctrls[:1])  # compile the kernels
+    grid = ChallengeGrid(n_seeds=args.grid_seeds).episodes()
+    run_grid(grid[:1], ctrls[:1])  # compile the kernels
     rows = [{"run": f"previous serial loop ({args.baseline_rev}, straight/dwa/rvo, 60 s)",
-             "workers": 1, "episodes": n_old, "wall_s": round(wall_old, 1),
+             "seeds": 1, "workers": 1, "episodes": n_old, "wall_s": round(wall_old, 1),
              "episodes_per_h": round(n_old / wall_old * 3600)}]
+    specs = ChallengeGrid(n_seeds=args.seeds).episodes()
     small = [ctrls[0], make_controller("dwa", n_speed=3, n_angle=16, range_m=4.0, predict=False),
              make_controller("rvo", n_speed=3, n_angle=16, horizon_s=2.0, range_m=3.0,
                              collision_weight=0.2, follow_drive=False)]
     capped = ChallengeGrid(n_seeds=args.seeds, crowd_max_neighbors=10).episodes()
+    runs = [("ours, default grid, all five", grid, ctrls, (2,))]
+    runs += [(label, sp, cs, (1, 2)) for label, sp, cs in (
+        ("ours, all five", specs, ctrls),
+        ("ours, straight/dwa/rvo at the previous sizes", specs, small),
+        ("ours, all five, crowd heeding its 10 nearest", capped, ctrls))]
     tables = {}
-    for label, sp, cs in (("ours, straight/dwa/rvo", specs, ctrls[:3]),
-                          ("ours, all five", specs, ctrls),
-                          ("ours, straight/dwa/rvo at the previous sizes", specs, small),
-                          ("ours, all five, crowd heeding its 10 nearest", capped, ctrls)):
-        for workers in (1, 2):
-            with tempfile.TemporaryDirectory() as d:
-                t0 = time.perf_counter()
-                tables[label, workers] = run_grid(sp, cs, workers=workers, out_dir=d)
-                wall = time.perf_counter() - t0
+    for label, sp, cs, counts in runs:
+        for workers in counts:
+            t0 = time.perf_counter()
+            tables[label, workers] = run_grid(sp, cs, workers=workers)
+            wall = time.perf_counter() - t0
             n = len(tables[label, workers])
-            rows.append({"run": label, "workers": workers, "episodes": n, "wall_s": round(wall, 1),
-                         "episodes_per_h": round(n / wall * 3600)})
+            rows.append({"run": label, "seeds": len(sp) // 16, "workers": workers, "episodes": n,
+                         "wall_s": round(wall, 1), "episodes_per_h": round(n / wall * 3600)})
     tab = pd.DataFrame(rows)
     tab["vs previous"] = (tab["episodes_per_h"] / tab["episodes_per_h"].iloc[0]).round(1)
     g = ChallengeGrid()
-    print(f"grid: {len(specs)} scenarios (16 cells × {args.seeds} seeds; 12 × 8 m, Δt 0.1 s, "
-          f"3 × ideal time, end on collision, crowd {g.policy} (open) / {g.wall_policy} "
-          f"(walls, τ_O {g.obstacle_horizon_s} s), crowd sees the robot)")
+    print(f"grid: 16 cells × seeds (12 × 8 m, Δt 0.1 s, 3 × ideal time, end on collision, "
+          f"crowd {g.policy} (open) / {g.wall_policy} (walls, τ_O {g.obstacle_horizon_s} s), "
+          f"crowd sees the robot)")
     print(tab.to_string(index=False))
     a, b = tables["ours, all five", 1], tables["ours, all five", 2]
     same = a.drop(columns="wall_time_s").equals(b.drop(columns="wall_time_s"))
     print(f"serial and parallel metrics identical: {same}")
     cols = ["n", "success", "success_lo", "success_hi", "collision", "obstacle_collision",
             "timeout", "time_to_goal_s"]
-    for label in ("ours, all five", "ours, all five, crowd heeding its 10 nearest"):
+    for label in ("ours, default grid, all five", "ours, all five, crowd heeding its 10 nearest"):
+        key = (label, 2 if label.startswith("ours, default") else 1)
         print(f"{label}:")
-        print(outcome_table(tables[label, 1])[cols].to_string(float_format="{:.2f}".format))
+        print(outcome_table(tables[key])[cols].to_string(float_format="{:.2f}".format))
 
 
 if __name__ == "__main__":

@@ -306,14 +306,14 @@ def _rules_kernel(remove_at_goal, started, removed, start, pos, goal, origin, re
                   time, dt, ri, p, robot_r, clearance):
     """:func:`_crowd_rules` on the simulator's arrays."""
     _leave_past_goal_kernel(remove_at_goal, started, removed, pos, goal, origin, reach_time, time)
-    due = np.empty(pos.shape[0], dtype=np.int64)
+    moving = np.empty(pos.shape[0], dtype=np.int64)
     m = 0
     for i in range(pos.shape[0]):  # the simulator's own rule: started or due, not removed
         if (started[i] or start[i] <= time + 1e-9) and not removed[i] and i != ri:
-            due[m] = i
+            moving[m] = i
             m += 1
     _entry_waits(started, removed, start, pos, rad, time, dt, ri, p, robot_r, clearance)
-    return due[:m]
+    return moving[:m]
 
 
 def _crowd_rules(simu: Simulation, origin: np.ndarray, p, radius_m: float, ri: int) -> np.ndarray:
