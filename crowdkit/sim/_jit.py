@@ -29,6 +29,11 @@ def set_parallel(on: bool) -> None:
     _STATE["parallel"] = bool(on)
 
 
+def is_parallel() -> bool:
+    """Whether the parallel variants are in use (:func:`set_parallel`)."""
+    return _STATE["parallel"]
+
+
 class _Dual:
     __slots__ = ("serial", "parallel", "__wrapped__", "__doc__")
 

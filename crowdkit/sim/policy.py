@@ -35,8 +35,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from crowdkit.sim import _jit
 from crowdkit.sim.context import StepContext
 from crowdkit.sim.costs import CostFunction
+from crowdkit.sim.costs.orca import ORCA, _global, obstacle_args
 
 SYMMETRY_BREAKING_MPS = 0.01  # ε, m/s
 OPTIMISATION_METHODS = ("gradient", "sampling", "global")
@@ -180,6 +182,35 @@ def _symmetry_kick(sel, vpref, indptr, rel, range2, eps, uniform):
     return out
 
 
+_orca_global = _global.serial  # a global name, so that the kernel below can call it
+
+
+@njit(cache=True)
+def _orca_new_velocity(sel, uniform, eps, relax, pos, vel, vpref, rad, max_speed, max_acc,
+                       indptr, rel, o_indptr, o_nbr, o_rel, range2, th, dt, umans, tau_o, opt,
+                       onext, oprev, odir, oconvex):
+    """:meth:`Policy.new_velocity` of a ``global`` policy of one ORCA cost, in one call: v*
+    (over the neighbours ``o_*``), the symmetry kick from ``uniform`` (no rows: no kick), a*,
+    the clamps; the same arithmetic as the general path."""
+    best = _orca_global(sel, pos, vel, vpref, rad, max_speed, o_indptr, o_nbr, o_rel, range2, th,
+                        dt, umans, tau_o, opt, onext, oprev, odir, oconvex)
+    n = sel.shape[0]
+    kicked = uniform.shape[0] > 0
+    kick = _symmetry_kick(sel, vpref, indptr, rel, range2, eps, uniform) if kicked else best
+    f = relax / dt
+    acc = np.empty((n, 2))
+    for ii in range(n):
+        i = sel[ii]
+        bx = best[ii, 0]
+        by = best[ii, 1]
+        if kicked:
+            bx = bx + kick[ii, 0] * f
+            by = by + kick[ii, 1] * f
+        acc[ii, 0] = (bx - vel[i, 0]) / relax
+        acc[ii, 1] = (by - vel[i, 1]) / relax
+    return _new_velocity(acc, vel, vpref, max_acc, max_speed, sel, dt)
+
+
 def _unit_or(d: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     n = np.linalg.norm(d, axis=1)
     ok = n > 1e-12
@@ -257,8 +288,24 @@ class Policy:
             best = best + kick * (relax / ctx.dt)
         return (best - ctx.vel[sel]) / relax
 
+    @functools.cached_property
+    def _orca(self) -> ORCA | None:
+        """The ORCA cost of a ``global`` policy of only that cost (one compiled call per step)."""
+        one = self.method == "global" and len(self.costs) == 1
+        return self.costs[0] if one and type(self.costs[0]) is ORCA else None
+
     def new_velocity(self, ctx: StepContext, sel: np.ndarray) -> np.ndarray:
         """v_new = clamp(v_c + clamp(a* + d/Δt, a_max) Δt, v_max); 0 for agents at their goal."""
+        orca = self._orca
+        if orca is not None and not _jit.is_parallel():
+            eps = ctx.symmetry_breaking_mps
+            draw = eps > 0.0 and self.interaction_range > 0.0  # as symmetry_kick
+            uniform = ctx.rng.random((sel.size, 2)) if draw else np.zeros((0, 2))
+            return _orca_new_velocity(
+                sel, uniform, eps, max(self.relaxation_time_s, ctx.dt), ctx.pos, ctx.vel,
+                ctx.vpref, ctx.rad, ctx.max_speed, ctx.max_acc, ctx.indptr, ctx.rel,
+                *orca.neighbours(ctx), orca.range ** 2, orca.timeHorizon, ctx.dt,
+                orca.umans_bugs, *obstacle_args(ctx, orca.timeHorizonObst))
         kick = self.symmetry_kick(ctx, sel)
         return _new_velocity(np.ascontiguousarray(self.acceleration(ctx, sel, kick)), ctx.vel,
                              ctx.vpref, ctx.max_acc, ctx.max_speed, sel, ctx.dt)

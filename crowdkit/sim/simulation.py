@@ -212,6 +212,30 @@ def _integrate(new_v, fc, vpref, view, pos, goal, rad, dt, toric, width, height,
     return v, p, reached
 
 
+_contact_forces_serial = _contact_forces.serial  # a global name, for the kernel below
+
+
+@njit(cache=True)
+def _move_serial(new_v, p, rad, scale, indptr, nbr, rel, segs, tol, vpref, view, goal, dt, toric,
+                 width, height, prevent):
+    fc, worst, events = _contact_forces_serial(p, rad, scale, indptr, nbr, rel, segs, tol)
+    v, p, reached = _integrate(new_v, fc, vpref, view, p, goal, rad, dt, toric, width, height,
+                               prevent, indptr, nbr, rel)
+    return v, p, reached, worst, events
+
+
+def _move(new_v, p, rad, scale, indptr, nbr, rel, segs, tol, vpref, view, goal, dt, toric, width,
+          height, prevent):
+    """Steps 5–7: contact forces (and the overlap statistics of :func:`_contact_forces`), then
+    :func:`_integrate`; one compiled call with the serial kernels."""
+    if not _jit.is_parallel():
+        return _move_serial(new_v, p, rad, scale, indptr, nbr, rel, segs, tol, vpref, view, goal,
+                            dt, toric, width, height, prevent)
+    fc, worst, events = _contact_forces(p, rad, scale, indptr, nbr, rel, segs, tol)
+    return (*_integrate(new_v, fc, vpref, view, p, goal, rad, dt, toric, width, height, prevent,
+                        indptr, nbr, rel), worst, events)
+
+
 @dataclass(frozen=True)
 class SimulationResult:
     """What :meth:`Simulation.run` returns: the canonical table and summary metrics."""
@@ -336,13 +360,12 @@ class Simulation:
                     if sel.size:
                         new_v[sel] = pol.new_velocity(ctx, sel)
             # the overlaps at the start of the step are counted in the contact pass
-            fc, worst, events = _contact_forces(p, rad, scale, indptr, nbr, rel,
-                                                self.segs, OVERLAP_TOLERANCE_M)
-            self._add_overlaps(worst, events)
             w = self.world
-            v, p, reached = _integrate(new_v, fc, vpref, view, p, goal, rad, dt, w.is_toric,
-                                       float(w.width_m or 0.0), float(w.height_m or 0.0),
-                                       self.prevent_overlaps, indptr, nbr, rel)
+            v, p, reached, worst, events = _move(
+                new_v, p, rad, scale, indptr, nbr, rel, self.segs, OVERLAP_TOLERANCE_M, vpref,
+                view, goal, dt, w.is_toric, float(w.width_m or 0.0), float(w.height_m or 0.0),
+                self.prevent_overlaps)
+            self._add_overlaps(worst, events)
             if self.scenario.umans_bugs:  # UMANS's single-precision state
                 p = p.astype(np.float32).astype(np.float64)
                 v = v.astype(np.float32).astype(np.float64)

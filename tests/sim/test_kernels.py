@@ -53,9 +53,48 @@ def test_prepared_ttc_matches_ttc_first():
 
 
 def test_two_threads_give_the_same_trajectories():
+    # also the serial step's fused ORCA policy and move kernels against the general path
     cols = [S.X, S.Y, S.VX, S.VY]
     # few steps: on a busy 2-core machine the parallel kernels are slow (see crowdkit.sim._jit)
     for name in ("Circle25-ORCA.xml", "Circle10-Dutra.xml", "Corridor-PLEdestrians.xml"):
         a = load_scenario(SCEN / name, threads=1).run(n_steps=25).trajectories[cols].to_numpy()
         b = load_scenario(SCEN / name, threads=2).run(n_steps=25).trajectories[cols].to_numpy()
         np.testing.assert_array_equal(a, b)
+
+
+def test_fused_orca_policy_equals_the_general_path():
+    """Policy.new_velocity's one-call ORCA path (serial) gives bit for bit the general path's
+    velocities (v*, symmetry kick, a*, clamps), with walls (τ_O > 0) and with maxNeighbors."""
+    from crowdkit.challenge.scenarios import EpisodeSpec, build_scenario
+    from crowdkit.sim import Simulation
+    from crowdkit.sim.policy import _new_velocity
+
+    for k in (0, 10):
+        spec = EpisodeSpec(layout="s_corridor", flow="crossing", density_ppm2=1.5,
+                           crowd_max_neighbors=k)
+        sim = Simulation(build_scenario(spec).crowd, seed=3)
+        for _ in range(60):
+            sim.step()
+        pol = sim.policies[0]
+        assert pol._orca is not None and pol._orca.timeHorizonObst > 0
+        captured = {}
+
+        def capture(ctx, sel, _orig=pol.new_velocity):
+            captured["ctx"], captured["sel"] = ctx, sel
+            return _orig(ctx, sel)
+
+        object.__setattr__(pol, "new_velocity", capture)  # the next step's context
+        sim.step()
+        object.__delattr__(pol, "new_velocity")
+        ctx, sel = captured["ctx"], captured["sel"]
+        assert sel.size > 50
+        state = sim.rng.bit_generator.state
+        ctx.rng = np.random.default_rng()
+        ctx.rng.bit_generator.state = state
+        fused = pol.new_velocity(ctx, sel)
+        ctx.rng.bit_generator.state = state
+        kick = pol.symmetry_kick(ctx, sel)
+        assert kick is not None and np.abs(kick).max() > 0
+        general = _new_velocity(np.ascontiguousarray(pol.acceleration(ctx, sel, kick)), ctx.vel,
+                                ctx.vpref, ctx.max_acc, ctx.max_speed, sel, ctx.dt)
+        np.testing.assert_array_equal(fused, general)

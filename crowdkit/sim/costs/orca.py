@@ -590,7 +590,7 @@ def _cost(sel, cand, pos, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, d
 _NO_OBSTACLES = obstacle_vertices(())
 
 
-def _obstacle_args(ctx, tau_o: float) -> tuple:
+def obstacle_args(ctx, tau_o: float) -> tuple:
     ov = ctx.obstacles if ctx.obstacles is not None and tau_o > 0.0 else _NO_OBSTACLES
     return (float(tau_o), ov.point, ov.next, ov.prev, ov.unit_dir, ov.convex)
 
@@ -608,18 +608,18 @@ class ORCA(CostFunction):
             raise ValueError(f"maxNeighbors must be an integer ≥ 0, got {k!r}")
         object.__setattr__(self, "maxNeighbors", int(k))
 
-    def _neighbours(self, ctx):
+    def neighbours(self, ctx):
         if self.maxNeighbors == 0:
             return ctx.indptr, ctx.nbr, ctx.rel
         return nearest_neighbours(ctx.indptr, ctx.nbr, ctx.rel, self.range, self.maxNeighbors)
 
     def cost(self, ctx, sel, cand):
         return _cost(sel, np.ascontiguousarray(cand, dtype=np.float64), ctx.pos, ctx.vel,
-                     ctx.vpref, ctx.rad, ctx.max_speed, *self._neighbours(ctx),
+                     ctx.vpref, ctx.rad, ctx.max_speed, *self.neighbours(ctx),
                      self.range ** 2, self.timeHorizon, ctx.dt, self.umans_bugs,
-                     *_obstacle_args(ctx, self.timeHorizonObst))
+                     *obstacle_args(ctx, self.timeHorizonObst))
 
     def global_minimum(self, ctx, sel):
         return _global(sel, ctx.pos, ctx.vel, ctx.vpref, ctx.rad, ctx.max_speed,
-                       *self._neighbours(ctx), self.range ** 2, self.timeHorizon, ctx.dt,
-                       self.umans_bugs, *_obstacle_args(ctx, self.timeHorizonObst))
+                       *self.neighbours(ctx), self.range ** 2, self.timeHorizon, ctx.dt,
+                       self.umans_bugs, *obstacle_args(ctx, self.timeHorizonObst))
