@@ -81,9 +81,11 @@ from __future__ import annotations
 
 import abc
 import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from crowdkit.challenge._kernels import dwa_hit_times, rvo_times, wall_times
 from crowdkit.challenge.geometry import nearest_on_segments
@@ -129,28 +131,56 @@ def limit_velocity(v_cmd, *, v_current, max_speed_mps: float, max_accel_mps2: fl
     """Clamp ‖v − v_c‖ ≤ a_max Δt, then ‖v‖ ≤ v_max; a non-finite command means "brake"."""
     v_cmd = np.asarray(v_cmd, dtype=np.float64).reshape(2)
     vc = np.asarray(v_current, dtype=np.float64).reshape(2)
-    if not np.isfinite(v_cmd).all():
-        v_cmd = np.zeros(2)
-    dv = v_cmd - vc
-    n = np.hypot(*dv)
-    lim = max_accel_mps2 * dt_s
+    return _limit(v_cmd[0], v_cmd[1], vc[0], vc[1], float(max_speed_mps), float(max_accel_mps2),
+                  float(dt_s))
+
+
+@njit(cache=True)
+def _limit(vx, vy, cx, cy, vmax, amax, dt):
+    """:func:`limit_velocity` on scalars."""
+    if not (math.isfinite(vx) and math.isfinite(vy)):
+        vx = 0.0
+        vy = 0.0
+    dx = vx - cx
+    dy = vy - cy
+    n = np.hypot(dx, dy)
+    lim = amax * dt
     if n > lim:
-        dv *= lim / n
-    v = vc + dv
-    s = np.hypot(*v)
-    return v * (max_speed_mps / s) if s > max_speed_mps else v
+        f = lim / n
+        dx *= f
+        dy *= f
+    v = np.empty(2)
+    v[0] = cx + dx
+    v[1] = cy + dy
+    s = np.hypot(v[0], v[1])
+    if s > vmax:
+        f = vmax / s
+        v[0] *= f
+        v[1] *= f
+    return v
 
 
 def preferred_velocity(obs: Observation) -> np.ndarray:
     """v_max towards the waypoint; at the final goal, slow down to stop on it (v² ≤ 2 a_max d)."""
-    d = obs.goal - obs.position
-    dist = float(np.hypot(*d))
+    return _preferred(obs.goal, obs.position, float(obs.max_speed_mps),
+                      float(obs.max_accel_mps2), bool(obs.is_final_goal))
+
+
+@njit(cache=True)
+def _preferred(goal, position, vmax, amax, final):
+    """:func:`preferred_velocity` on arrays."""
+    dx = goal[0] - position[0]
+    dy = goal[1] - position[1]
+    out = np.zeros(2)
+    dist = np.hypot(dx, dy)
     if dist < 1e-9:
-        return np.zeros(2)
-    speed = obs.max_speed_mps
-    if obs.is_final_goal:
-        speed = min(speed, np.sqrt(2 * obs.max_accel_mps2 * dist))
-    return d / dist * speed
+        return out
+    speed = vmax
+    if final:
+        speed = min(speed, np.sqrt(2 * amax * dist))
+    out[0] = dx / dist * speed
+    out[1] = dy / dist * speed
+    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -192,24 +222,24 @@ def _window(obs: Observation, n_speed: int, n_angle: int) -> np.ndarray:
 
 
 def _nearby(obs: Observation, range_m: float):
-    d = np.hypot(*(obs.people_xy - obs.position).T) if len(obs.people_xy) else np.zeros(0)
-    k = d < range_m
-    return obs.people_xy[k], obs.people_v[k], obs.people_radius_m[k]
+    """The people closer than ``range_m`` centre to centre: positions, velocities, radii."""
+    return _within(obs.people_xy, obs.people_v, obs.people_radius_m, obs.position, float(range_m))
+
+
+@njit(cache=True)
+def _within(xy, v, r, position, range_m):
+    keep = np.empty(xy.shape[0], dtype=np.int64)
+    m = 0
+    for k in range(xy.shape[0]):
+        if np.hypot(xy[k, 0] - position[0], xy[k, 1] - position[1]) < range_m:
+            keep[m] = k
+            m += 1
+    keep = keep[:m]
+    return xy[keep], v[keep], r[keep]
 
 
 def _segs(obs: Observation) -> np.ndarray:
     return _segs_array(obs.segments)
-
-
-def _can_stop(t_w: np.ndarray, g_w: np.ndarray, obs: Observation) -> np.ndarray:
-    """Can a robot closing on an edge at u = g/t_w (gap g to the margin, t_w to reach it) still
-    cancel that approach: one step at u, then braking at a_max, u Δt + u²/(2 a_max) ≤ g, i.e.
-    g ≤ 2 a_max t_w (t_w − Δt) (a_max = ∞: t_w > Δt); True for an edge never reached."""
-    ok = t_w > obs.dt_s + 1e-9
-    if not np.isinf(obs.max_accel_mps2):
-        with np.errstate(invalid="ignore"):
-            ok &= (g_w <= 2 * obs.max_accel_mps2 * t_w * (t_w - obs.dt_s) + 1e-9) | np.isinf(t_w)
-    return ok
 
 
 @dataclass(frozen=True, eq=False)
@@ -296,11 +326,7 @@ class ReciprocalVelocityObstacle(Controller):
         cand = np.vstack([np.zeros(2), obs.velocity, vpref,
                           _polar_samples(float(obs.max_speed_mps), self.n_speed, self.n_angle)])
         step = obs.max_accel_mps2 * obs.dt_s
-        dv = cand - obs.velocity
-        n = np.hypot(dv[:, 0], dv[:, 1])
-        nxt = obs.velocity + dv * np.minimum(1.0, step / np.maximum(n, 1e-300))[:, None]
-        s = np.hypot(nxt[:, 0], nxt[:, 1])
-        nxt *= np.minimum(1.0, obs.max_speed_mps / np.maximum(s, 1e-300))[:, None]
+        nxt = _drive_towards(cand, obs.velocity, float(step), float(obs.max_speed_mps))
         xy, pv, pr = _nearby(obs, self.range_m)
         moving = np.hypot(pv[:, 0], pv[:, 1]) > self.moving_mps
         # reciprocity only with people who move: a standing person will not take half
@@ -310,19 +336,66 @@ class ReciprocalVelocityObstacle(Controller):
             moving, self.reciprocal, _segs(obs), float(obs.radius_m + self.margin_m),
             float(step) if self.follow_drive else np.inf, float(obs.dt_s), float(self.horizon_s),
             float(self.obstacle_horizon_s))
-        with np.errstate(divide="ignore"):
-            pen = np.where(tc <= self.horizon_s, self.collision_weight / tc, 0.0)
-            pen = pen + np.where(to <= self.obstacle_horizon_s, self.obstacle_weight / to, 0.0)
-        pen = pen + np.hypot(*(cand - vpref).T)
-        # walls and pillars are hard: only candidates whose next velocity can still cancel its
-        # approach to the edge it heads for, when there are any (people react, walls do not)
-        stop = _can_stop(tw, gw, obs)
-        if not stop.any():  # no way to stop short of a wall: the one that reaches it latest
-            return nxt[np.lexsort((pen, -tw))[0]]
-        nxt, pen, closing = nxt[stop], pen[stop], closing[stop]
-        if not np.isfinite(pen).any():  # every candidate closes in on a contact: the least bad
-            return nxt[int(np.argmin(closing))]
-        return nxt[int(np.argmin(pen))]
+        return _rvo_choice(cand, nxt, vpref, tc, to, tw, gw, closing, float(self.horizon_s),
+                           float(self.collision_weight), float(self.obstacle_horizon_s),
+                           float(self.obstacle_weight), float(obs.dt_s),
+                           float(obs.max_accel_mps2))
+
+
+@njit(cache=True, error_model="numpy")  # w / 0 = inf, as numpy's
+def _rvo_choice(cand, nxt, vpref, tc, to, tw, gw, closing, horizon, weight, o_horizon, o_weight,
+                dt, amax):
+    """RVO's command from the candidates' times (see the class): penalty(v') = w/tc (within the
+    horizon) + w_o/t_o (within the obstacle horizon) + ‖v' − v_pref‖; walls and pillars are hard,
+    so only candidates whose next velocity can still cancel its approach to the edge it heads
+    for count, when there are any (closing at u = g/t_w, gap over time to touch: one step at u,
+    then braking, u Δt + u²/(2 a_max) ≤ g, i.e. g ≤ 2 a_max t_w (t_w − Δt); a_max = ∞: t_w > Δt;
+    people react, walls do not); with none, the one that reaches a wall latest (then the least
+    penalty); when every remaining penalty is infinite, the one that closes in slowest. Ties go
+    to the first candidate."""
+    n = cand.shape[0]
+    pen = np.empty(n)
+    stop = np.empty(n, dtype=np.bool_)
+    for k in range(n):
+        p = weight / tc[k] if tc[k] <= horizon else 0.0
+        p = p + (o_weight / to[k] if to[k] <= o_horizon else 0.0)
+        pen[k] = p + np.hypot(cand[k, 0] - vpref[0], cand[k, 1] - vpref[1])
+        ok = tw[k] > dt + 1e-9
+        if ok and not math.isinf(amax):
+            ok = gw[k] <= 2 * amax * tw[k] * (tw[k] - dt) + 1e-9 or math.isinf(tw[k])
+        stop[k] = ok
+    best = -1
+    if not stop.any():  # no way to stop short of a wall
+        best = 0
+        for k in range(1, n):
+            if tw[k] > tw[best] or (tw[k] == tw[best] and pen[k] < pen[best]):
+                best = k
+        return nxt[best].copy()
+    finite = False
+    for k in range(n):
+        finite = finite or (stop[k] and math.isfinite(pen[k]))
+    key = pen if finite else closing  # every candidate closes in on a contact: the least bad
+    for k in range(n):
+        if stop[k] and (best < 0 or key[k] < key[best]):
+            best = k
+    return nxt[best].copy()
+
+
+@njit(cache=True)
+def _drive_towards(cand, vc, step, vmax):
+    """Where the drive gets in one step towards each candidate: v_c + Δv·min(1, a_max Δt/‖Δv‖),
+    then at most v_max."""
+    nxt = np.empty_like(cand)
+    for k in range(cand.shape[0]):
+        dx = cand[k, 0] - vc[0]
+        dy = cand[k, 1] - vc[1]
+        f = min(1.0, step / max(np.hypot(dx, dy), 1e-300))
+        nx = vc[0] + dx * f
+        ny = vc[1] + dy * f
+        g = min(1.0, vmax / max(np.hypot(nx, ny), 1e-300))
+        nxt[k, 0] = nx * g
+        nxt[k, 1] = ny * g
+    return nxt
 
 
 def _segs_array(segs) -> np.ndarray:
@@ -342,45 +415,96 @@ class OptimalReciprocal(Controller):
     reachable_only: bool = True  # the program over |v − v_c| ≤ a_max Δt (False: RVO2's speed disk)
 
     def act(self, obs: Observation) -> np.ndarray:
-        vpref = preferred_velocity(obs)
-        rel = obs.people_xy - obs.position
-        d = np.hypot(rel[:, 0], rel[:, 1]) if len(rel) else np.zeros(0)
-        keep = (d < self.neighbor_dist_m).nonzero()[0]
-        keep = keep[np.argsort(d[keep], kind="stable")[: self.max_neighbors]]
-        n = len(keep)
         ov = obs.obstacles if obs.obstacles is not None else \
             obstacle_vertices(list(_segs_array(obs.segments).reshape(-1, 2, 2)))
-        m = len(ov)
-        # the simulator's ORCA lines: the robot is agent 0, its neighbours 1..n
-        vel = np.vstack([obs.velocity, obs.people_v[keep]]).astype(np.float64)
-        rad = np.concatenate(([obs.radius_m], obs.people_radius_m[keep])) + self.radius_buffer_m
-        lines, keys = np.empty((n + m, 4)), np.empty(n + m)
-        n_o, cnt = agent_lines(
-            0, np.asarray([obs.position], dtype=np.float64), vel, rad,
-            np.array([obs.max_speed_mps]), np.concatenate(([0], np.full(n + 1, n))).astype(np.int64),
-            np.arange(1, n + 1, dtype=np.int64), np.ascontiguousarray(rel[keep], np.float64),
-            np.inf, self.time_horizon_s, obs.dt_s, False, self.obstacle_horizon_s, ov.point,
-            ov.next, ov.prev, ov.unit_dir, ov.convex, lines, keys, np.empty(max(m, 1), np.int64),
-            np.empty(max(m, 1)))
-        if cnt == 0:
-            return vpref
         reach = obs.max_accel_mps2 * obs.dt_s
-        if not (self.reachable_only and reach < 2 * obs.max_speed_mps):
-            vx, vy = solve_orca_hard(lines[:cnt], keys[:cnt], n_o, obs.max_speed_mps,
-                                     float(vpref[0]), float(vpref[1]), np.empty((cnt, 4)))
-            return np.array([vx, vy])
-        # the program over the velocities the drive reaches in one step, |v − v_c| ≤ a_max Δt
-        # (in w = v − v_c), with ‖v‖ ≤ v_max as the hard line û·v ≤ v_max (û: v_c's direction)
-        vc = obs.velocity
-        u = next((d for d in (vc, vpref) if np.hypot(*d) > 1e-9), np.array([1.0, 0.0]))
-        u = u / np.hypot(*u)
-        speed_line = np.array([[obs.max_speed_mps * u[0], obs.max_speed_mps * u[1], -u[1], u[0]]])
-        w_lines = np.vstack([speed_line, lines[:cnt]])
-        w_lines[:, :2] -= vc
-        wx, wy = solve_orca_hard(np.ascontiguousarray(w_lines), np.concatenate(([0.0], keys[:cnt])), n_o + 1,
-                                 reach, float(vpref[0] - vc[0]), float(vpref[1] - vc[1]),
-                                 np.empty((cnt + 1, 4)))
-        return vc + np.array([wx, wy])
+        return _orca_command(
+            preferred_velocity(obs), obs.position, obs.velocity, obs.people_xy, obs.people_v,
+            obs.people_radius_m, float(obs.radius_m), float(obs.max_speed_mps), float(obs.dt_s),
+            float(self.neighbor_dist_m), int(self.max_neighbors), float(self.time_horizon_s),
+            float(self.radius_buffer_m), float(self.obstacle_horizon_s),
+            bool(self.reachable_only and reach < 2 * obs.max_speed_mps), float(reach), ov.point,
+            ov.next, ov.prev, ov.unit_dir, ov.convex)
+
+
+@njit(cache=True)
+def _orca_command(vpref, position, vc, people_xy, people_v, people_r, radius, vmax, dt,
+                  neighbor_dist, max_neighbors, horizon, buffer, obstacle_horizon, in_reach, reach,
+                  opt, onext, oprev, odir, oconvex):
+    """:class:`OptimalReciprocal`'s command: the simulator's ORCA lines of the robot (agent 0)
+    and its ``max_neighbors`` nearest people within ``neighbor_dist`` (nearest first, ties in
+    order), then the linear program over the speed disk or, ``in_reach``, over the velocities
+    the drive reaches in the step (see the class)."""
+    m_all = people_xy.shape[0]
+    d = np.empty(m_all)
+    near = np.empty(m_all, dtype=np.int64)
+    c = 0
+    for k in range(m_all):
+        d[k] = np.hypot(people_xy[k, 0] - position[0], people_xy[k, 1] - position[1])
+        if d[k] < neighbor_dist:
+            near[c] = k
+            c += 1
+    near = near[:c]
+    keep = near[np.argsort(d[near], kind="mergesort")[:max_neighbors]]
+    n = keep.shape[0]
+    m = opt.shape[0]
+    pos = np.empty((1, 2))
+    pos[0, 0] = position[0]
+    pos[0, 1] = position[1]
+    vel = np.empty((n + 1, 2))
+    rad = np.empty(n + 1)
+    rel = np.empty((n, 2))
+    vel[0, 0] = vc[0]
+    vel[0, 1] = vc[1]
+    rad[0] = radius + buffer
+    for q in range(n):
+        vel[q + 1, 0] = people_v[keep[q], 0]
+        vel[q + 1, 1] = people_v[keep[q], 1]
+        rad[q + 1] = people_r[keep[q]] + buffer
+        rel[q, 0] = people_xy[keep[q], 0] - position[0]
+        rel[q, 1] = people_xy[keep[q], 1] - position[1]
+    indptr = np.full(n + 2, n, dtype=np.int64)
+    indptr[0] = 0
+    lines = np.empty((n + m + 1, 4))
+    keys = np.empty(n + m + 1)
+    # row 0 is kept for the speed line of the reachable program
+    n_o, cnt = agent_lines(0, pos, vel, rad, np.array([vmax]), indptr,
+                           np.arange(1, n + 1), rel, np.inf, horizon, dt, False,
+                           obstacle_horizon, opt, onext, oprev, odir, oconvex, lines[1:],
+                           keys[1:], np.empty(max(m, 1), np.int64), np.empty(max(m, 1)))
+    out = np.empty(2)
+    if cnt == 0:
+        out[0] = vpref[0]
+        out[1] = vpref[1]
+        return out
+    if not in_reach:
+        out[0], out[1] = solve_orca_hard(lines[1:cnt + 1], keys[1:cnt + 1], n_o, vmax, vpref[0],
+                                         vpref[1], np.empty((cnt, 4)))
+        return out
+    # the program in w = v − v_c over |w| ≤ a_max Δt, with ‖v‖ ≤ v_max as the hard line
+    # û·v ≤ v_max (û: v_c's direction, else v_pref's, else +x)
+    if np.hypot(vc[0], vc[1]) > 1e-9:
+        ux, uy = vc[0], vc[1]
+    elif np.hypot(vpref[0], vpref[1]) > 1e-9:
+        ux, uy = vpref[0], vpref[1]
+    else:
+        ux, uy = 1.0, 0.0
+    un = np.hypot(ux, uy)
+    ux = ux / un
+    uy = uy / un
+    lines[0, 0] = vmax * ux
+    lines[0, 1] = vmax * uy
+    lines[0, 2] = -uy
+    lines[0, 3] = ux
+    keys[0] = 0.0
+    for q in range(cnt + 1):
+        lines[q, 0] -= vc[0]
+        lines[q, 1] -= vc[1]
+    wx, wy = solve_orca_hard(lines[:cnt + 1], keys[:cnt + 1], n_o + 1, reach, vpref[0] - vc[0],
+                             vpref[1] - vc[1], np.empty((cnt + 1, 4)))
+    out[0] = vc[0] + wx
+    out[1] = vc[1] + wy
+    return out
 
 
 @dataclass(frozen=True, eq=False)

@@ -15,12 +15,30 @@ from numba import njit
 
 def nearest_on_segments(p: np.ndarray, segs: np.ndarray) -> np.ndarray:
     """The nearest point of each segment (k, 4) to points p (..., 2) → (..., k, 2)."""
+    if p.shape == (2,):  # one point (a controller's step): compiled, the same arithmetic
+        return _nearest_on_segments_1(np.asarray(p, np.float64),
+                                      np.ascontiguousarray(segs, np.float64))
     a, b = segs[:, :2], segs[:, 2:]
     ab = b - a
     L2 = np.maximum(np.einsum("kd,kd->k", ab, ab), 1e-12)
     ap = p[..., None, :] - a
     s = np.clip(np.einsum("...kd,kd->...k", ap, ab) / L2, 0.0, 1.0)
     return a + s[..., None] * ab
+
+
+@njit(cache=True)
+def _nearest_on_segments_1(p, segs):
+    out = np.empty((segs.shape[0], 2))
+    for k in range(segs.shape[0]):
+        ax = segs[k, 0]
+        ay = segs[k, 1]
+        abx = segs[k, 2] - ax
+        aby = segs[k, 3] - ay
+        s = ((p[0] - ax) * abx + (p[1] - ay) * aby) / max(abx * abx + aby * aby, 1e-12)
+        s = min(max(s, 0.0), 1.0)
+        out[k, 0] = ax + s * abx
+        out[k, 1] = ay + s * aby
+    return out
 
 
 def seg_dist(p: np.ndarray, segs: np.ndarray) -> np.ndarray:

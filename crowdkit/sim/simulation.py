@@ -212,6 +212,37 @@ def _integrate(new_v, fc, vpref, view, pos, goal, rad, dt, toric, width, height,
     return v, p, reached
 
 
+@njit(cache=True)
+def _enter(started, removed, start, time):
+    """Step 1: agents whose start time has come are started (in place); → the active ones."""
+    act = np.empty(started.shape[0], dtype=np.int64)
+    m = 0
+    for i in range(started.shape[0]):
+        if start[i] <= time + 1e-9:
+            started[i] = True
+        if started[i] and not removed[i]:
+            act[m] = i
+            m += 1
+    return act[:m]
+
+
+@njit(cache=True)
+def _arrive(act, reached, reach_time, remove_at_goal, time):
+    """Step 7's bookkeeping: the first arrival times (in place); → (mask of the active agents
+    that leave now, their number)."""
+    gone = np.zeros(act.shape[0], dtype=np.bool_)
+    n = 0
+    for ii in range(act.shape[0]):
+        if reached[ii]:
+            i = act[ii]
+            if np.isnan(reach_time[i]):
+                reach_time[i] = time
+            if remove_at_goal[i]:
+                gone[ii] = True
+                n += 1
+    return gone, n
+
+
 _contact_forces_serial = _contact_forces.serial  # a global name, for the kernel below
 
 
@@ -319,7 +350,7 @@ class Simulation:
             self._add_overlaps(*_overlaps(rad, indptr, nbr, rel, OVERLAP_TOLERANCE_M))
 
     def _add_overlaps(self, worst: float, events: int) -> None:
-        if np.isfinite(worst):
+        if math.isfinite(worst):
             self.max_overlap_m = max(self.max_overlap_m, float(worst))
             self.min_clearance_m = min(self.min_clearance_m, -float(worst))
         self.overlap_events += int(events)
@@ -331,8 +362,7 @@ class Simulation:
             numba.set_num_threads(self.threads)
         _jit.set_parallel(self.threads > 1)
         dt = self.dt
-        self.started |= self.start <= self.time + 1e-9
-        act = (self.started & ~self.removed).nonzero()[0]
+        act = _enter(self.started, self.removed, self.start, self.time)
         everyone = act.size == self.pos.shape[0]
         reached = None
         if act.size:
@@ -354,7 +384,7 @@ class Simulation:
             if len(self.policies) == 1:
                 new_v = self.policies[0].new_velocity(ctx, np.arange(act.size))
             else:
-                new_v = np.zeros_like(v)
+                new_v = np.zeros((act.size, 2))
                 for k, pol in enumerate(self.policies):
                     sel = (pidx == k).nonzero()[0]
                     if sel.size:
@@ -382,11 +412,9 @@ class Simulation:
         self.time = (self.steps_done + 1) * dt
         self.steps_done += 1
         if act.size:
-            first = reached & np.isnan(self.reach_time[act])
-            self.reach_time[act[first]] = self.time
-            gone = reached & self.remove_at_goal[act]
+            gone, n_gone = _arrive(act, reached, self.reach_time, self.remove_at_goal, self.time)
             # p, v, view: the active agents' new state, fresh arrays each step (keep references)
-            if gone.any():
+            if n_gone:
                 self.removed[act[gone]] = True
                 stay = ~gone
                 self._rows.append((self.steps_done, self.time, self.ids[act[stay]], p[stay],

@@ -168,3 +168,58 @@ def test_rvo_collision_times_skip_only_people_who_cannot_matter():
             assert to[c] == (want_o if want_o <= obst_horizon else np.inf)
             skipped_matter += want_c <= horizon
     assert skipped_matter > 300  # most candidates meet somebody within the horizon
+
+
+def test_compiled_step_helpers_equal_their_array_definitions():
+    """The per-step helpers compiled for speed give the numpy definitions' values bit for bit:
+    the nearest points of segments to one point, the drive limits, the preferred velocity, the
+    people within a range and where the drive gets towards each candidate."""
+    from crowdkit.challenge.controllers import _drive_towards, _preferred, _within, limit_velocity
+    from crowdkit.challenge.geometry import nearest_on_segments
+
+    rng = np.random.default_rng(7)
+    for _ in range(300):
+        segs = rng.normal(size=(6, 4)) * 4
+        segs[0, 2:] = segs[0, :2]  # a pillar's point
+        p = rng.normal(size=2) * 4
+        a, b = segs[:, :2], segs[:, 2:]
+        ab = b - a
+        s = np.clip(np.einsum("kd,kd->k", p - a, ab) / np.maximum(np.einsum("kd,kd->k", ab, ab),
+                                                                  1e-12), 0.0, 1.0)
+        np.testing.assert_array_equal(nearest_on_segments(p, segs), a + s[:, None] * ab)
+        np.testing.assert_array_equal(nearest_on_segments(p, segs), nearest_on_segments(p[None], segs)[0])
+
+        cmd, vc = rng.normal(size=2) * 2, rng.normal(size=2)
+        for vmax, amax, dt in ((1.0, 1.0, 0.1), (1.0, np.inf, 0.25), (0.5, 3.0, 0.1)):
+            dv = cmd - vc
+            n = np.hypot(*dv)
+            if n > amax * dt:
+                dv = dv * (amax * dt / n)
+            v = vc + dv
+            sp = np.hypot(*v)
+            want = v * (vmax / sp) if sp > vmax else v
+            np.testing.assert_array_equal(
+                limit_velocity(cmd, v_current=vc, max_speed_mps=vmax, max_accel_mps2=amax,
+                               dt_s=dt), want)
+        assert np.all(limit_velocity([np.nan, 1.0], v_current=vc, max_speed_mps=9.0,
+                                     max_accel_mps2=np.inf, dt_s=0.1) == 0.0)
+
+        goal = p + rng.normal(size=2) * rng.choice([1e-10, 0.05, 3.0])
+        for final, amax in ((False, 1.0), (True, 1.0), (True, np.inf)):
+            d = goal - p
+            dist = float(np.hypot(*d))
+            speed = min(1.2, np.sqrt(2 * amax * dist)) if final else 1.2
+            want = np.zeros(2) if dist < 1e-9 else d / dist * speed
+            np.testing.assert_array_equal(_preferred(goal, p, 1.2, amax, final), want)
+
+        xy, pv, pr = rng.normal(size=(9, 2)) * 3, rng.normal(size=(9, 2)), rng.uniform(0.2, 0.3, 9)
+        keep = np.hypot(*(xy - p).T) < 3.0
+        for got, want in zip(_within(xy, pv, pr, p, 3.0), (xy[keep], pv[keep], pr[keep])):
+            np.testing.assert_array_equal(got, want)
+
+        cand = rng.normal(size=(20, 2))
+        step, vmax = 0.1 * rng.uniform(0.5, 3.0), 1.0
+        d = cand - vc
+        nxt = vc + d * np.minimum(1.0, step / np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-300))[:, None]
+        nxt *= np.minimum(1.0, vmax / np.maximum(np.hypot(nxt[:, 0], nxt[:, 1]), 1e-300))[:, None]
+        np.testing.assert_array_equal(_drive_towards(cand, vc, step, vmax), nxt)
