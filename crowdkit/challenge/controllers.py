@@ -214,10 +214,24 @@ def _window(obs: Observation, n_speed: int, n_angle: int) -> np.ndarray:
     else:
         grid = _polar_samples(float(r), n_speed, n_angle)
         centre = obs.velocity
-    c = np.vstack([centre, centre + grid])
-    s = np.hypot(c[:, 0], c[:, 1])
-    over = s > obs.max_speed_mps
-    c[over] *= (obs.max_speed_mps / s[over])[:, None]
+    return _window_of(grid, centre, float(obs.max_speed_mps))
+
+
+@njit(cache=True)
+def _window_of(grid, centre, vmax):
+    """The candidates centre, centre + grid rows, each cut to ‖v‖ ≤ v_max."""
+    c = np.empty((grid.shape[0] + 1, 2))
+    c[0, 0] = centre[0]
+    c[0, 1] = centre[1]
+    for k in range(grid.shape[0]):
+        c[k + 1, 0] = centre[0] + grid[k, 0]
+        c[k + 1, 1] = centre[1] + grid[k, 1]
+    for k in range(c.shape[0]):
+        s = np.hypot(c[k, 0], c[k, 1])
+        if s > vmax:
+            f = vmax / s
+            c[k, 0] *= f
+            c[k, 1] *= f
     return c
 
 

@@ -82,6 +82,32 @@ def _polygon_segments(polys) -> np.ndarray:
     return np.asarray(segs, dtype=np.float64).reshape(-1, 4)
 
 
+@njit(cache=True)
+def _touches_person(p0, dp, q0, pos, rad, act, removed, was_on, buf, robot_r, size):
+    """:func:`~crowdkit.challenge.metrics.step_contact` of the robot's step (from p0 by dp)
+    against the people ``act`` moved from ``q0`` to ``pos``: the steps the metrics sweep, no more
+    (not an entrant's first step, not a person leaving at the step); bodies are the simulator's
+    radii less ``buf``. The displacement is the one the trajectories record (contact forces move
+    a person off v Δt)."""
+    on = np.empty(act.shape[0], dtype=np.int64)
+    n = 0
+    for jj in range(act.shape[0]):
+        if was_on[jj] and not removed[act[jj]]:
+            on[n] = jj
+            n += 1
+    on = on[:n]
+    idx = act[on]
+    radius = np.empty(n)
+    for q in range(n):
+        radius[q] = rad[idx[q]] - buf + robot_r
+    return step_contact(p0, dp, q0[on], pos[idx], radius, size)
+
+
+@njit(cache=True)
+def _distance(a, b):
+    return np.hypot(a[0] - b[0], a[1] - b[1])
+
+
 class _Robot:
     """The robot's state and task: waypoints, limits, the controller, the record of its steps.
 
@@ -106,8 +132,7 @@ class _Robot:
     def command(self, people_xy, people_v, people_r) -> np.ndarray:
         sc, rb = self.sc, self.sc.robot
         wps = self.wps
-        while self.wp < len(wps) - 1 and np.hypot(*(wps[self.wp] - self.pos)) \
-                <= rb.waypoint_radius_m:
+        while self.wp < len(wps) - 1 and _distance(wps[self.wp], self.pos) <= rb.waypoint_radius_m:
             self.wp += 1
         if sc.torus is not None and len(people_xy):
             size = np.asarray(sc.torus)
@@ -129,8 +154,7 @@ class _Robot:
         self.pos = self.pos + v * sc.dt_s
         self.k += 1
         self.rows.append((self.k, self.pos.copy(), v.copy()))
-        self.done = self.wp == len(wps) - 1 and \
-            np.hypot(*(wps[-1] - self.pos)) <= rb.goal_tolerance_m
+        self.done = self.wp == len(wps) - 1 and _distance(wps[-1], self.pos) <= rb.goal_tolerance_m
         return v
 
 
@@ -413,11 +437,8 @@ def run_scenario(sc: ChallengeScenario, controller: Controller, *, seed: int = 0
             robot.command(q0, simu.vel[act], simu.rad[act] - buf)
         simu.step()
         if end_on_collision:
-            keep = ~simu.removed[act] & was_on  # the steps the metrics sweep, no more
-            on = act[keep]
-            # the displacement the trajectories record (contact forces move a person off v Δt)
-            if step_contact(p0, robot.pos - p0, q0[keep], simu.pos[on],
-                            simu.rad[on] - buf + rb.radius_m, size):
+            if _touches_person(p0, robot.pos - p0, q0, simu.pos, simu.rad, act, simu.removed,
+                               was_on, buf, rb.radius_m, size):
                 break
             if len(segs) and min_seg_dist(robot.pos[0], robot.pos[1], segs) - rb.radius_m \
                     <= WALL_TOUCH_M:
