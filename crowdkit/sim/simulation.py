@@ -227,6 +227,25 @@ def _enter(started, removed, start, time):
 
 
 @njit(cache=True)
+def _gather(act, pos, vel, rad, goal, pref_speed, max_speed, max_acc, pidx, scale):
+    """The active agents' rows of the state arrays (copies)."""
+    return (pos[act], vel[act], rad[act], goal[act], pref_speed[act], max_speed[act],
+            max_acc[act], pidx[act], scale[act])
+
+
+@njit(cache=True)
+def _scatter(act, pos, p, vel, v, view, w):
+    """Copies of pos, vel, view with the active agents' rows ``act`` set to p, v, w."""
+    pos = pos.copy()
+    vel = vel.copy()
+    view = view.copy()
+    pos[act] = p
+    vel[act] = v
+    view[act] = w
+    return pos, vel, view
+
+
+@njit(cache=True)
 def _arrive(act, reached, reach_time, remove_at_goal, time):
     """Step 7's bookkeeping: the first arrival times (in place); → (mask of the active agents
     that leave now, their number)."""
@@ -367,12 +386,10 @@ class Simulation:
         reached = None
         if act.size:
             # the active agents' arrays (plain references when all are active: no copies)
+            state = (self.pos, self.vel, self.rad, self.goal, self.pref_speed, self.max_speed,
+                     self.max_acc, self.pidx, self.scale)
             p, v, rad, goal, pref_speed, max_speed, max_acc, pidx, scale = (
-                (self.pos, self.vel, self.rad, self.goal, self.pref_speed, self.max_speed,
-                 self.max_acc, self.pidx, self.scale) if everyone else
-                (self.pos[act], self.vel[act], self.rad[act], self.goal[act],
-                 self.pref_speed[act], self.max_speed[act], self.max_acc[act], self.pidx[act],
-                 self.scale[act]))
+                state if everyone else _gather(act, *state))
             indptr, nbr, rel = self._neighbours(p)
             vpref = _preferred_velocity(p, goal, rad, pref_speed)
             view = self.view.copy() if everyone else self.view[act]
@@ -402,12 +419,8 @@ class Simulation:
             if everyone:
                 self.pos, self.vel, self.view = p, v, view
             else:  # fresh arrays too: earlier rows may hold references to the old ones
-                self.pos = self.pos.copy()
-                self.vel = self.vel.copy()
-                self.view = self.view.copy()
-                self.pos[act] = p
-                self.vel[act] = v
-                self.view[act] = view
+                self.pos, self.vel, self.view = _scatter(act, self.pos, p, self.vel, v,
+                                                         self.view, view)
             self.agent_steps += act.size
         self.time = (self.steps_done + 1) * dt
         self.steps_done += 1
