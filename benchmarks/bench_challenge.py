@@ -2,7 +2,9 @@
 
 The baseline is the challenge code of ``--baseline-rev`` (default: the commit before the
 CrowdNav protocol; extracted with ``git archive`` and run in a subprocess, serial, on its own
-default grid: 16 scenarios × straight/DWA/RVO, 60 s episodes). The first of our rows is the
+default grid: 16 scenarios × straight/DWA/RVO, 60 s episodes), timed before and after our rows;
+the faster of the two is the reference of "vs previous" (on a machine whose speed drifts, this
+understates our ratio rather than overstating it). The first of our rows is the
 goal's quantity: the default grid (16 cells × ``--grid-seeds`` seeds, default 20, all five
 controllers under the current protocol) on a process pool of 2 workers, from the pool's start
 (no files written, as in the baseline).
@@ -71,12 +73,10 @@ def main() -> None:
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}; "
           f"python {platform.python_version()}")
-    n_old, wall_old = baseline(args.baseline_rev)
+    n_old, wall_first = baseline(args.baseline_rev)
     grid = ChallengeGrid(n_seeds=args.grid_seeds).episodes()
     run_grid(grid[:1], ctrls[:1])  # compile the kernels
-    rows = [{"run": f"previous serial loop ({args.baseline_rev}, straight/dwa/rvo, 60 s)",
-             "seeds": 1, "workers": 1, "episodes": n_old, "wall_s": round(wall_old, 1),
-             "episodes_per_h": round(n_old / wall_old * 3600)}]
+    rows = []
     specs = ChallengeGrid(n_seeds=args.seeds).episodes()
     small = [ctrls[0], make_controller("dwa", n_speed=3, n_angle=16, range_m=4.0, predict=False),
              make_controller("rvo", n_speed=3, n_angle=16, horizon_s=2.0, range_m=3.0,
@@ -96,6 +96,11 @@ def main() -> None:
             n = len(tables[label, workers])
             rows.append({"run": label, "seeds": len(sp) // 16, "workers": workers, "episodes": n,
                          "wall_s": round(wall, 1), "episodes_per_h": round(n / wall * 3600)})
+    _, wall_last = baseline(args.baseline_rev)
+    wall_old = min(wall_first, wall_last)
+    rows.insert(0, {"run": f"previous serial loop ({args.baseline_rev}, straight/dwa/rvo, 60 s)",
+                    "seeds": 1, "workers": 1, "episodes": n_old, "wall_s": round(wall_old, 1),
+                    "episodes_per_h": round(n_old / wall_old * 3600)})
     tab = pd.DataFrame(rows)
     tab["vs previous"] = (tab["episodes_per_h"] / tab["episodes_per_h"].iloc[0]).round(1)
     g = ChallengeGrid()
@@ -103,6 +108,8 @@ def main() -> None:
           f"crowd {g.policy} (open) / {g.wall_policy} (walls, τ_O {g.obstacle_horizon_s} s), "
           f"crowd sees the robot)")
     print(tab.to_string(index=False))
+    print(f"previous serial loop: {wall_first:.1f} s before our rows, {wall_last:.1f} s after "
+          f"(the faster is the reference)")
     a, b = tables["ours, all five", 1], tables["ours, all five", 2]
     same = a.drop(columns="wall_time_s").equals(b.drop(columns="wall_time_s"))
     print(f"serial and parallel metrics identical: {same}")
