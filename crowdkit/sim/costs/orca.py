@@ -358,39 +358,55 @@ def _sort_by_distance(lines, keys, tmp):
     of at least as many rows).
 
     A bucket pass first (n buckets of equal width in k, i.e. of equal area for squared
-    distances, a stable counting sort), then insertion sort, which then only moves rows within a
-    bucket: the same order as a stable sort, in O(n) for a crowd's spread of distances instead
-    of insertion sort's O(n²) (4× faster on 150 lines)."""
+    distances, a stable counting sort), then insertion sort, which then only moves entries
+    within a bucket: the same order as a stable sort, in O(n) for a crowd's spread of distances
+    instead of insertion sort's O(n²) (4× faster on 150 lines). Both passes move (key, row
+    index) pairs; the rows are gathered once at the end."""
     n = lines.shape[0]
     kmax = 0.0
     for a in range(n):
         kmax = max(kmax, keys[a])
-    if n > 32 and kmax > 0.0:
-        scale = n / kmax
-        start = np.zeros(n + 1, dtype=np.int64)
-        bucket = np.empty(n, dtype=np.int64)
-        for a in range(n):
-            b = min(max(int(keys[a] * scale), 0), n - 1)  # monotone in k: buckets keep the order
-            bucket[a] = b
-            start[b + 1] += 1
-        for b in range(n):
-            start[b + 1] += start[b]
-        sk = np.empty(n)
-        for a in range(n):
-            p = start[bucket[a]]
-            start[bucket[a]] = p + 1
-            tmp[p, 0] = lines[a, 0]
-            tmp[p, 1] = lines[a, 1]
-            tmp[p, 2] = lines[a, 2]
-            tmp[p, 3] = lines[a, 3]
-            sk[p] = keys[a]
-        for a in range(n):
-            lines[a, 0] = tmp[a, 0]
-            lines[a, 1] = tmp[a, 1]
-            lines[a, 2] = tmp[a, 2]
-            lines[a, 3] = tmp[a, 3]
-            keys[a] = sk[a]
-    _insertion_sort(lines, keys)
+    if n <= 32 or kmax <= 0.0:
+        _insertion_sort(lines, keys)
+        return
+    scale = n / kmax
+    start = np.zeros(n + 1, dtype=np.int64)
+    bucket = np.empty(n, dtype=np.int64)
+    for a in range(n):
+        b = min(max(int(keys[a] * scale), 0), n - 1)  # monotone in k: buckets keep the order
+        bucket[a] = b
+        start[b + 1] += 1
+    for b in range(n):
+        start[b + 1] += start[b]
+    row = np.empty(n, dtype=np.int64)
+    sk = np.empty(n)
+    for a in range(n):
+        p = start[bucket[a]]
+        start[bucket[a]] = p + 1
+        row[p] = a
+        sk[p] = keys[a]
+    for a in range(1, n):
+        kk = sk[a]
+        ra = row[a]
+        b = a
+        while b > 0 and sk[b - 1] > kk:
+            sk[b] = sk[b - 1]
+            row[b] = row[b - 1]
+            b -= 1
+        sk[b] = kk
+        row[b] = ra
+    for a in range(n):
+        r = row[a]
+        tmp[a, 0] = lines[r, 0]
+        tmp[a, 1] = lines[r, 1]
+        tmp[a, 2] = lines[r, 2]
+        tmp[a, 3] = lines[r, 3]
+    for a in range(n):
+        lines[a, 0] = tmp[a, 0]
+        lines[a, 1] = tmp[a, 1]
+        lines[a, 2] = tmp[a, 2]
+        lines[a, 3] = tmp[a, 3]
+        keys[a] = sk[a]
 
 
 @njit(cache=True)
