@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit, prange
 
 from crowdkit.errors import InputError
-from crowdkit.sim._jit import kernel
+from crowdkit.sim import _jit
 
 
 
@@ -76,10 +76,11 @@ def _offsets(nc, toric):
     return np.array([-1, 0, 1])
 
 
-@kernel
-def _csr(pos, radius, toric, width, height, by_distance):
-    """:func:`neighbour_csr` in one compiled call (n ≥ 2): one distance pass writing into slots
-    sized by the 3 × 3 cell populations, then compaction."""
+@njit(cache=True)
+def _grid(pos, radius, toric, width, height):
+    """The cell list of :func:`neighbour_csr` → (cell, order, start, ncx, ncy, positions in cell
+    order (each cell's agents contiguous in memory), slot offsets sized by the 3 × 3 cell
+    populations (n + 1,))."""
     n = pos.shape[0]
     cell, order, start, ncx, ncy = _cells(pos, radius, toric, width, height)
     counts = np.empty(n, dtype=np.int64)
@@ -87,73 +88,110 @@ def _csr(pos, radius, toric, width, height, by_distance):
     upper = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
         upper[i + 1] = upper[i] + counts[i]
-    nbr_u = np.empty(upper[n], dtype=np.int64)
-    rel_u = np.empty((upper[n], 2))
-    # the distance pass, each agent into its slot from upper[i]
-    r2 = radius * radius
-    offx = _offsets(ncx, toric)
-    offy = _offsets(ncy, toric)
-    # positions in cell order, so each cell's agents are read from contiguous memory
     spos = np.empty((n, 2))
     for q in range(n):
         spos[q, 0] = pos[order[q], 0]
         spos[q, 1] = pos[order[q], 1]
-    for i in prange(n):
-        cx = cell[i] % ncx
-        cy = cell[i] // ncx
-        xi = pos[i, 0]
-        yi = pos[i, 1]
-        cnt = 0
-        w = upper[i]
-        for oy in offy:
-            yy = oy if (toric and ncy < 3) else cy + oy
+    return cell, order, start, ncx, ncy, spos, upper
+
+
+@njit(cache=True)
+def _row(i, pos, spos, cell, order, start, ncx, ncy, offx, offy, toric, width, height, r2, nbr,
+         rel, w):
+    """Agent i's neighbours within √r2 (cell order, then index; ``offx``, ``offy``: the cell
+    offsets, :func:`_offsets`), written to nbr, rel from slot w on; → their number."""
+    cx = cell[i] % ncx
+    cy = cell[i] // ncx
+    xi = pos[i, 0]
+    yi = pos[i, 1]
+    w0 = w
+    for oy in offy:
+        yy = oy if (toric and ncy < 3) else cy + oy
+        if toric:
+            yy %= ncy
+        elif yy < 0 or yy >= ncy:
+            continue
+        for ox in offx:
+            xx = ox if (toric and ncx < 3) else cx + ox
             if toric:
-                yy %= ncy
-            elif yy < 0 or yy >= ncy:
+                xx %= ncx
+            elif xx < 0 or xx >= ncx:
                 continue
-            for ox in offx:
-                xx = ox if (toric and ncx < 3) else cx + ox
-                if toric:
-                    xx %= ncx
-                elif xx < 0 or xx >= ncx:
-                    continue
-                c = yy * ncx + xx
-                if toric:
-                    for q in range(start[c], start[c + 1]):
+            c = yy * ncx + xx
+            if toric:
+                for q in range(start[c], start[c + 1]):
+                    j = order[q]
+                    if j == i:
+                        continue
+                    dx = spos[q, 0] - xi
+                    dy = spos[q, 1] - yi
+                    dx -= width * np.round(dx / width)
+                    dy -= height * np.round(dy / height)
+                    if dx * dx + dy * dy <= r2:
+                        nbr[w] = j
+                        rel[w, 0] = dx
+                        rel[w, 1] = dy
+                        w += 1
+            else:
+                for q in range(start[c], start[c + 1]):
+                    dx = spos[q, 0] - xi
+                    dy = spos[q, 1] - yi
+                    if dx * dx + dy * dy <= r2:
                         j = order[q]
                         if j == i:
                             continue
-                        dx = spos[q, 0] - xi
-                        dy = spos[q, 1] - yi
-                        dx -= width * np.round(dx / width)
-                        dy -= height * np.round(dy / height)
-                        if dx * dx + dy * dy <= r2:
-                            nbr_u[w] = j
-                            rel_u[w, 0] = dx
-                            rel_u[w, 1] = dy
-                            w += 1
-                            cnt += 1
-                else:
-                    for q in range(start[c], start[c + 1]):
-                        dx = spos[q, 0] - xi
-                        dy = spos[q, 1] - yi
-                        if dx * dx + dy * dy <= r2:
-                            j = order[q]
-                            if j == i:
-                                continue
-                            nbr_u[w] = j
-                            rel_u[w, 0] = dx
-                            rel_u[w, 1] = dy
-                            w += 1
-                            cnt += 1
-        counts[i] = cnt
-    indptr = _compact(upper, counts, nbr_u, rel_u)
-    m = indptr[n]
-    nbr = nbr_u[:m]
-    rel = rel_u[:m]
+                        nbr[w] = j
+                        rel[w, 0] = dx
+                        rel[w, 1] = dy
+                        w += 1
+    return w - w0
+
+
+@njit(cache=True)
+def _finish(indptr, nbr, rel, by_distance):
+    """The filled rows of nbr, rel (up to indptr[-1]), each agent's nearest first with
+    ``by_distance``."""
+    m = indptr[indptr.shape[0] - 1]
+    nbr = nbr[:m]
+    rel = rel[:m]
     if by_distance:
         _sort_by_distance(indptr, nbr, rel)
     return indptr, nbr, rel
+
+
+@njit(cache=True)
+def _csr_serial(pos, radius, toric, width, height, by_distance):
+    """:func:`neighbour_csr` in one compiled call (n ≥ 2), serial: the agents' lists written one
+    after the other."""
+    n = pos.shape[0]
+    cell, order, start, ncx, ncy, spos, upper = _grid(pos, radius, toric, width, height)
+    nbr = np.empty(upper[n], dtype=np.int64)
+    rel = np.empty((upper[n], 2))
+    offx = _offsets(ncx, toric)
+    offy = _offsets(ncy, toric)
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        indptr[i + 1] = indptr[i] + _row(i, pos, spos, cell, order, start, ncx, ncy, offx, offy,
+                                         toric, width, height, radius * radius, nbr, rel,
+                                         indptr[i])
+    return _finish(indptr, nbr, rel, by_distance)
+
+
+@njit(cache=True, parallel=True)
+def _csr_parallel(pos, radius, toric, width, height, by_distance):
+    """:func:`neighbour_csr` in one compiled call (n ≥ 2), agents in parallel: each writes into
+    its slot, then the slots are compacted (the same result as :func:`_csr_serial`)."""
+    n = pos.shape[0]
+    cell, order, start, ncx, ncy, spos, upper = _grid(pos, radius, toric, width, height)
+    nbr_u = np.empty(upper[n], dtype=np.int64)
+    rel_u = np.empty((upper[n], 2))
+    offx = _offsets(ncx, toric)
+    offy = _offsets(ncy, toric)
+    counts = np.empty(n, dtype=np.int64)
+    for i in prange(n):
+        counts[i] = _row(i, pos, spos, cell, order, start, ncx, ncy, offx, offy, toric, width,
+                         height, radius * radius, nbr_u, rel_u, upper[i])
+    return _finish(_compact(upper, counts, nbr_u, rel_u), nbr_u, rel_u, by_distance)
 
 
 @njit(cache=True)
@@ -237,8 +275,8 @@ def neighbour_csr(pos: np.ndarray, radius_m: float, *, toric: bool = False,
     n = pos.shape[0]
     if n < 2 or radius_m <= 0:
         return np.zeros(n + 1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 2))
-    return _csr(pos, float(radius_m), bool(toric), float(width_m), float(height_m),
-                bool(by_distance))
+    csr = _csr_parallel if _jit.is_parallel() else _csr_serial
+    return csr(pos, float(radius_m), bool(toric), float(width_m), float(height_m), bool(by_distance))
 
 
 @njit(cache=True)

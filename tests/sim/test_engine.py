@@ -238,6 +238,15 @@ def test_grid_neighbours_match_brute_force(toric):
         got = nbr[indptr[i]:indptr[i + 1]]
         assert sorted(got) == list(np.flatnonzero(close[i]))
         np.testing.assert_allclose(rel[indptr[i]:indptr[i + 1]], d[i, got])
+    # the parallel search (slots, then compaction) gives the serial one's lists, in its order
+    from crowdkit.sim import _jit
+    _jit.set_parallel(True)
+    try:
+        par = neighbour_csr(p, 1.3, toric=toric, width_m=10.0, height_m=10.0)
+    finally:
+        _jit.set_parallel(False)
+    for a, b in zip((indptr, nbr, rel), par):
+        np.testing.assert_array_equal(a, b)
 
 
 @pytest.mark.parametrize("eps", [0.0, None])
