@@ -78,72 +78,91 @@ def _offsets(nc, toric):
 
 @njit(cache=True)
 def _grid(pos, radius, toric, width, height):
-    """The cell list of :func:`neighbour_csr` → (cell, order, start, ncx, ncy, positions in cell
-    order (each cell's agents contiguous in memory), slot offsets sized by the 3 × 3 cell
-    populations (n + 1,))."""
+    """The cell list of :func:`neighbour_csr` → (order, start, each agent's 3 × 3 block of cells
+    (n, 9) and its size (n,), positions in cell order (each cell's agents contiguous in memory),
+    slot offsets sized by the block populations (n + 1,))."""
     n = pos.shape[0]
     cell, order, start, ncx, ncy = _cells(pos, radius, toric, width, height)
-    counts = np.empty(n, dtype=np.int64)
-    _upper_counts(cell, start, ncx, ncy, toric, counts)
+    blocks, nblock = _blocks(cell, ncx, ncy, toric)
     upper = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
-        upper[i + 1] = upper[i] + counts[i]
+        cnt = 0
+        for b in range(nblock[i]):
+            cnt += start[blocks[i, b] + 1] - start[blocks[i, b]]
+        upper[i + 1] = upper[i] + cnt
     spos = np.empty((n, 2))
     for q in range(n):
         spos[q, 0] = pos[order[q], 0]
         spos[q, 1] = pos[order[q], 1]
-    return cell, order, start, ncx, ncy, spos, upper
+    return order, start, blocks, nblock, spos, upper
 
 
 @njit(cache=True)
-def _row(i, pos, spos, cell, order, start, ncx, ncy, offx, offy, toric, width, height, r2, nbr,
-         rel, w):
-    """Agent i's neighbours within √r2 (cell order, then index; ``offx``, ``offy``: the cell
-    offsets, :func:`_offsets`), written to nbr, rel from slot w on; → their number."""
-    cx = cell[i] % ncx
-    cy = cell[i] // ncx
+def _blocks(cell, ncx, ncy, toric):
+    """Each agent's 3 × 3 block of cells, row by row (distinct cells; wrapped on the torus,
+    cut at the edges otherwise) → (cells (n, 9), their number (n,))."""
+    offx = _offsets(ncx, toric)
+    offy = _offsets(ncy, toric)
+    n = cell.shape[0]
+    blocks = np.empty((n, 9), dtype=np.int64)
+    nblock = np.zeros(n, dtype=np.int64)
+    for i in range(n):
+        cx = cell[i] % ncx
+        cy = cell[i] // ncx
+        m = 0
+        for oy in offy:
+            yy = oy if (toric and ncy < 3) else cy + oy
+            if toric:
+                yy %= ncy
+            elif yy < 0 or yy >= ncy:
+                continue
+            for ox in offx:
+                xx = ox if (toric and ncx < 3) else cx + ox
+                if toric:
+                    xx %= ncx
+                elif xx < 0 or xx >= ncx:
+                    continue
+                blocks[i, m] = yy * ncx + xx
+                m += 1
+        nblock[i] = m
+    return blocks, nblock
+
+
+@njit(cache=True)
+def _row(i, pos, spos, order, start, blocks, nblock, toric, width, height, r2, nbr, rel, w):
+    """Agent i's neighbours within √r2 (cell order, then index), written to nbr, rel from slot
+    w on; → their number."""
     xi = pos[i, 0]
     yi = pos[i, 1]
     w0 = w
-    for oy in offy:
-        yy = oy if (toric and ncy < 3) else cy + oy
+    for b in range(nblock[i]):
+        c = blocks[i, b]
         if toric:
-            yy %= ncy
-        elif yy < 0 or yy >= ncy:
-            continue
-        for ox in offx:
-            xx = ox if (toric and ncx < 3) else cx + ox
-            if toric:
-                xx %= ncx
-            elif xx < 0 or xx >= ncx:
-                continue
-            c = yy * ncx + xx
-            if toric:
-                for q in range(start[c], start[c + 1]):
+            for q in range(start[c], start[c + 1]):
+                j = order[q]
+                if j == i:
+                    continue
+                dx = spos[q, 0] - xi
+                dy = spos[q, 1] - yi
+                dx -= width * np.round(dx / width)
+                dy -= height * np.round(dy / height)
+                if dx * dx + dy * dy <= r2:
+                    nbr[w] = j
+                    rel[w, 0] = dx
+                    rel[w, 1] = dy
+                    w += 1
+        else:
+            for q in range(start[c], start[c + 1]):
+                dx = spos[q, 0] - xi
+                dy = spos[q, 1] - yi
+                if dx * dx + dy * dy <= r2:
                     j = order[q]
                     if j == i:
                         continue
-                    dx = spos[q, 0] - xi
-                    dy = spos[q, 1] - yi
-                    dx -= width * np.round(dx / width)
-                    dy -= height * np.round(dy / height)
-                    if dx * dx + dy * dy <= r2:
-                        nbr[w] = j
-                        rel[w, 0] = dx
-                        rel[w, 1] = dy
-                        w += 1
-            else:
-                for q in range(start[c], start[c + 1]):
-                    dx = spos[q, 0] - xi
-                    dy = spos[q, 1] - yi
-                    if dx * dx + dy * dy <= r2:
-                        j = order[q]
-                        if j == i:
-                            continue
-                        nbr[w] = j
-                        rel[w, 0] = dx
-                        rel[w, 1] = dy
-                        w += 1
+                    nbr[w] = j
+                    rel[w, 0] = dx
+                    rel[w, 1] = dy
+                    w += 1
     return w - w0
 
 
@@ -164,16 +183,13 @@ def _csr_serial(pos, radius, toric, width, height, by_distance):
     """:func:`neighbour_csr` in one compiled call (n ≥ 2), serial: the agents' lists written one
     after the other."""
     n = pos.shape[0]
-    cell, order, start, ncx, ncy, spos, upper = _grid(pos, radius, toric, width, height)
+    order, start, blocks, nblock, spos, upper = _grid(pos, radius, toric, width, height)
     nbr = np.empty(upper[n], dtype=np.int64)
     rel = np.empty((upper[n], 2))
-    offx = _offsets(ncx, toric)
-    offy = _offsets(ncy, toric)
     indptr = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
-        indptr[i + 1] = indptr[i] + _row(i, pos, spos, cell, order, start, ncx, ncy, offx, offy,
-                                         toric, width, height, radius * radius, nbr, rel,
-                                         indptr[i])
+        indptr[i + 1] = indptr[i] + _row(i, pos, spos, order, start, blocks, nblock, toric,
+                                         width, height, radius * radius, nbr, rel, indptr[i])
     return _finish(indptr, nbr, rel, by_distance)
 
 
@@ -182,42 +198,14 @@ def _csr_parallel(pos, radius, toric, width, height, by_distance):
     """:func:`neighbour_csr` in one compiled call (n ≥ 2), agents in parallel: each writes into
     its slot, then the slots are compacted (the same result as :func:`_csr_serial`)."""
     n = pos.shape[0]
-    cell, order, start, ncx, ncy, spos, upper = _grid(pos, radius, toric, width, height)
+    order, start, blocks, nblock, spos, upper = _grid(pos, radius, toric, width, height)
     nbr_u = np.empty(upper[n], dtype=np.int64)
     rel_u = np.empty((upper[n], 2))
-    offx = _offsets(ncx, toric)
-    offy = _offsets(ncy, toric)
     counts = np.empty(n, dtype=np.int64)
     for i in prange(n):
-        counts[i] = _row(i, pos, spos, cell, order, start, ncx, ncy, offx, offy, toric, width,
-                         height, radius * radius, nbr_u, rel_u, upper[i])
+        counts[i] = _row(i, pos, spos, order, start, blocks, nblock, toric, width, height,
+                         radius * radius, nbr_u, rel_u, upper[i])
     return _finish(_compact(upper, counts, nbr_u, rel_u), nbr_u, rel_u, by_distance)
-
-
-@njit(cache=True)
-def _upper_counts(cell, start, ncx, ncy, toric, counts):
-    """Agents in each agent's 3 × 3 block of cells: an upper bound of its neighbour count."""
-    offx = _offsets(ncx, toric)
-    offy = _offsets(ncy, toric)
-    for i in range(cell.shape[0]):
-        cx = cell[i] % ncx
-        cy = cell[i] // ncx
-        cnt = 0
-        for oy in offy:
-            yy = oy if (toric and ncy < 3) else cy + oy
-            if toric:
-                yy %= ncy
-            elif yy < 0 or yy >= ncy:
-                continue
-            for ox in offx:
-                xx = ox if (toric and ncx < 3) else cx + ox
-                if toric:
-                    xx %= ncx
-                elif xx < 0 or xx >= ncx:
-                    continue
-                c = yy * ncx + xx
-                cnt += start[c + 1] - start[c]
-        counts[i] = cnt
 
 
 @njit(cache=True)
