@@ -62,6 +62,19 @@ def _det(ax, ay, bx, by):
 
 
 @njit(cache=True)
+def _insert_sorted(keys, items, m, key, item):
+    """Insert (key, item) into the first m entries of ``keys``, ``items`` (sorted by key), after
+    the entries of equal key (stable): entries m and beyond are overwritten from m on."""
+    b = m
+    while b > 0 and keys[b - 1] > key:
+        keys[b] = keys[b - 1]
+        items[b] = items[b - 1]
+        b -= 1
+    keys[b] = key
+    items[b] = item
+
+
+@njit(cache=True)
 def _orca_lines(i, vel, rad, indptr, nbr, rel, range2, time_horizon, dt, lines, keys, umans):
     """The half-planes of agent i (horizon ``time_horizon``) in ``lines``, their squared
     neighbour distances in ``keys``; returns their count.
@@ -187,13 +200,7 @@ def obstacle_lines(px, py, vx, vy, r, vmax, tau, opt, onext, oprev, odir, oconve
         d2 = (ax + s * ex - px) ** 2 + (ay + s * ey - py) ** 2
         if d2 >= range2:
             continue
-        b = n  # insertion after equal distances (RVO2's stable order)
-        while b > 0 and dist[b - 1] > d2:
-            dist[b] = dist[b - 1]
-            order[b] = order[b - 1]
-            b -= 1
-        dist[b] = d2
-        order[b] = k
+        _insert_sorted(dist, order, n, d2, k)  # after equal distances (RVO2's stable order)
         n += 1
     inv = 1.0 / tau
     r2 = r * r
@@ -386,15 +393,7 @@ def _sort_by_distance(lines, keys, tmp):
         row[p] = a
         sk[p] = keys[a]
     for a in range(1, n):
-        kk = sk[a]
-        ra = row[a]
-        b = a
-        while b > 0 and sk[b - 1] > kk:
-            sk[b] = sk[b - 1]
-            row[b] = row[b - 1]
-            b -= 1
-        sk[b] = kk
-        row[b] = ra
+        _insert_sorted(sk, row, a, sk[a], row[a])
     for a in range(n):
         r = row[a]
         tmp[a, 0] = lines[r, 0]
