@@ -15,7 +15,11 @@ within 4 m / 3 m, DWA's people static, RVO's 2 s horizon without the drive's ram
 what the current baselines' sizes (≥ 180 RVO candidates, 5 s horizon, 6 m, constant-velocity
 prediction) cost from the engine; and all five with the crowd's ORCA heeding only its 10
 nearest neighbours (``crowd_max_neighbors=10``, RVO2's maxNeighbors; the default heeds all
-within 5 m, as UMANS). Then the outcome rates of the default grid and of the 10-nearest run.
+within 5 m, as UMANS). Then the outcome rates of the default grid and of the 10-nearest run,
+and the share of a serial run's time spent inside the compiled kernels (each call from Python
+timed, its dispatch included): the floor of any change that only removes the Python around them
+(one compiled episode loop), as the FLOP floor of bench_socialways.py; the grid's ratio divided
+by that share bounds what such a change can give.
 
     python benchmarks/bench_challenge.py [--grid-seeds N] [--seeds N] [--baseline-rev REV]
 """
@@ -23,6 +27,8 @@ within 5 m, as UMANS). Then the outcome rates of the default grid and of the 10-
 from __future__ import annotations
 
 import argparse
+import collections
+import contextlib
 import os
 import platform
 import subprocess
@@ -32,6 +38,7 @@ import time
 from pathlib import Path
 
 import pandas as pd
+from numba.core.registry import CPUDispatcher
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # run from a checkout
@@ -60,6 +67,40 @@ def baseline(rev: str) -> tuple[int, float]:
         out = subprocess.run([sys.executable, "-c", OLD], cwd=d, env=env, check=True,
                              capture_output=True, text=True).stdout.split()
     return int(out[-2]), float(out[-1])
+
+
+@contextlib.contextmanager
+def kernel_clock():
+    """Time every compiled kernel of crowdkit called from Python: yields {name: [seconds, calls]}.
+    Kernels called from other kernels are inside their caller's time. Every kernel must already
+    be compiled for the types it will see (a kernel compiled now would see the timers)."""
+    acc: dict[str, list] = collections.defaultdict(lambda: [0.0, 0])
+    timed: dict[int, object] = {}
+    saved = []
+
+    def timer(d):
+        slot = acc[f"{d.py_func.__module__}.{d.py_func.__name__}"]
+
+        def call(*a, **k):
+            t0 = time.perf_counter()
+            try:
+                return d(*a, **k)
+            finally:
+                slot[0] += time.perf_counter() - t0
+                slot[1] += 1
+        return call
+
+    for name, mod in list(sys.modules.items()):
+        if name.startswith("crowdkit") and mod is not None:
+            for attr, d in list(vars(mod).items()):
+                if isinstance(d, CPUDispatcher):
+                    saved.append((mod, attr, d))
+                    setattr(mod, attr, timed.setdefault(id(d), timer(d)))
+    try:
+        yield acc
+    finally:
+        for mod, attr, d in saved:
+            setattr(mod, attr, d)
 
 
 def main() -> None:
@@ -119,6 +160,18 @@ def main() -> None:
         key = (label, 2 if label.startswith("ours, default") else 1)
         print(f"{label}:")
         print(outcome_table(tables[key])[cols].to_string(float_format="{:.2f}".format))
+    with kernel_clock() as acc:  # after every row: all kernels compiled for every layout
+        t0 = time.perf_counter()
+        run_grid(specs, ctrls)
+        wall = time.perf_counter() - t0
+    share = sum(s for s, _ in acc.values()) / wall
+    grid_ratio = tab["episodes_per_h"].iloc[1] / tab["episodes_per_h"].iloc[0]
+    print(f"all five, {args.seeds} seeds, serial, kernels timed: {wall:.1f} s, of which "
+          f"{share:.0%} inside {sum(n for _, n in acc.values()):,} kernel calls; removing all "
+          f"Python around them would give the grid at most about {grid_ratio / share:.1f}x the "
+          f"previous loop")
+    for name, (s, n) in sorted(acc.items(), key=lambda kv: -kv[1][0])[:6]:
+        print(f"  {name:55s} {s / wall:5.1%} {n:9,d} calls")
 
 
 if __name__ == "__main__":
