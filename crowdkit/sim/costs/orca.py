@@ -339,59 +339,36 @@ def obstacle_lines(px, py, vx, vy, r, vmax, tau, opt, onext, oprev, odir, oconve
 
 
 @njit(cache=True)
-def _insertion_sort(lines, keys):
-    """Rows of ``lines`` in order of increasing ``keys`` (stable insertion sort, in place)."""
-    for a in range(1, lines.shape[0]):
-        kk = keys[a]
-        r0, r1, r2, r3 = lines[a, 0], lines[a, 1], lines[a, 2], lines[a, 3]
-        b = a
-        while b > 0 and keys[b - 1] > kk:
-            keys[b] = keys[b - 1]
-            lines[b, 0] = lines[b - 1, 0]
-            lines[b, 1] = lines[b - 1, 1]
-            lines[b, 2] = lines[b - 1, 2]
-            lines[b, 3] = lines[b - 1, 3]
-            b -= 1
-        keys[b] = kk
-        lines[b, 0] = r0
-        lines[b, 1] = r1
-        lines[b, 2] = r2
-        lines[b, 3] = r3
-
-
-@njit(cache=True)
 def _sort_by_distance(lines, keys, tmp):
     """Rows of ``lines`` in order of increasing ``keys`` ≥ 0, stable, in place (``tmp``: scratch
     of at least as many rows).
 
-    A bucket pass first (n buckets of equal width in k, i.e. of equal area for squared
-    distances, a stable counting sort), then insertion sort, which then only moves entries
-    within a bucket: the same order as a stable sort, in O(n) for a crowd's spread of distances
-    instead of insertion sort's O(n²) (4× faster on 150 lines). Both passes move (key, row
-    index) pairs; the rows are gathered once at the end."""
+    Beyond 32 rows a bucket pass first (n buckets of equal width in k, i.e. of equal area for
+    squared distances, a stable counting sort); then insertion sort, which then only moves
+    entries within a bucket: the same order as a stable sort, in O(n) for a crowd's spread of
+    distances instead of insertion sort's O(n²) (4× faster on 150 lines). Both passes move
+    (key, row index) pairs; the rows are gathered once at the end."""
     n = lines.shape[0]
     kmax = 0.0
     for a in range(n):
         kmax = max(kmax, keys[a])
-    if n <= 32 or kmax <= 0.0:
-        _insertion_sort(lines, keys)
-        return
-    scale = n / kmax
-    start = np.zeros(n + 1, dtype=np.int64)
-    bucket = np.empty(n, dtype=np.int64)
-    for a in range(n):
-        b = min(max(int(keys[a] * scale), 0), n - 1)  # monotone in k: buckets keep the order
-        bucket[a] = b
-        start[b + 1] += 1
-    for b in range(n):
-        start[b + 1] += start[b]
-    row = np.empty(n, dtype=np.int64)
-    sk = np.empty(n)
-    for a in range(n):
-        p = start[bucket[a]]
-        start[bucket[a]] = p + 1
-        row[p] = a
-        sk[p] = keys[a]
+    row = np.arange(n)
+    sk = keys.copy()
+    if n > 32 and kmax > 0.0:
+        scale = n / kmax
+        start = np.zeros(n + 1, dtype=np.int64)
+        bucket = np.empty(n, dtype=np.int64)
+        for a in range(n):
+            b = min(max(int(keys[a] * scale), 0), n - 1)  # monotone in k: buckets keep the order
+            bucket[a] = b
+            start[b + 1] += 1
+        for b in range(n):
+            start[b + 1] += start[b]
+        for a in range(n):
+            p = start[bucket[a]]
+            start[bucket[a]] = p + 1
+            row[p] = a
+            sk[p] = keys[a]
     for a in range(1, n):
         _insert_sorted(sk, row, a, sk[a], row[a])
     for a in range(n):
