@@ -12,7 +12,9 @@ method is the tracked agents (robot + detections) plus what it returns.
   max with g of the known points. N_max is drawn from the training frames' agent counts. A candidate
   is accepted if g_all(r) <= g*(r) + 0.04 at every r; at most 5000 tries; the synthesis stops once
   known + virtual points reach N_max. Each try adds only the candidate's distances to g, so a try
-  costs O(n) instead of recomputing all pairs.
+  costs O(n) instead of recomputing all pairs; the tries run in one numba kernel that draws from
+  the caller's ``numpy.random.Generator`` (numba reproduces numpy's streams), and its
+  plain-numpy twin ``_synthesise_numpy`` is the readable version the tests compare it with.
 
 Choices:
 - ``region="blind"`` (default): candidates uniform over the blind cells (a uniform blind cell,
@@ -34,6 +36,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+import numba as nb
 from scipy.spatial.distance import pdist
 
 from crowdkit.errors import InputError
@@ -133,10 +136,11 @@ class PCFParams:
 
 
 def impute_pcf(*, grid: Grid, blind, known_xy, prior: PCFPrior, params: PCFParams = PCFParams(),
-               seed: int = 0) -> np.ndarray:
+               seed: int = 0, _engine: str = "numba") -> np.ndarray:
     """Virtual agents (k, 2) synthesised so the crowd's g(r) stays under the learned target.
 
     ``known_xy`` (n, 2) the robot and the detected agents; ``blind`` (ny, nx) bool map.
+    (``_engine="numpy"`` runs the plain-numpy twin of the kernel, for tests.)
     """
     b = np.asarray(blind)
     if b.shape != grid.shape or b.dtype != bool:
@@ -144,31 +148,91 @@ def impute_pcf(*, grid: Grid, blind, known_xy, prior: PCFPrior, params: PCFParam
     known = _points(known_xy, "known_xy")
     rng = np.random.default_rng(seed)
     r, sigma = prior.radii_m, prior.sigma_m
-    area = annulus_area(r)
     g = pair_correlation(points=known, radii_m=r, sigma_m=sigma)
     bound = np.maximum(prior.target, g) + params.tolerance
     n_max = int(rng.choice(prior.counts)) if prior.counts.size else 0
-    iy, ix = np.nonzero(b) if params.region == "blind" else (None, None)
+    iy, ix = np.nonzero(b)
     if params.region == "blind" and iy.size == 0:
         n_max = 0
     pts = np.empty((len(known) + max(n_max - len(known), 0), 2))
     pts[:len(known)] = known
-    n = len(known)
-    for _ in range(params.max_tries):
-        if n >= n_max:
-            break
-        if params.region == "blind":
-            c = rng.integers(iy.size)
-            xy = np.array([grid.x_min_m + (ix[c] + rng.random()) * grid.cell_m,
-                           grid.y_min_m + (iy[c] + rng.random()) * grid.cell_m])
-        else:
-            xy = np.array([grid.x_min_m + rng.random() * grid.nx * grid.cell_m,
-                           grid.y_min_m + rng.random() * grid.ny * grid.cell_m])
-        d = np.hypot(*(pts[:n] - xy).T)
-        g_new = g + 2.0 * _kernel_sum(d, r, sigma) / area   # only the new point's pairs
-        if np.all(g_new <= bound):
-            g = g_new
-            pts[n] = xy
-            n += 1
+    synthesise = _synthesise_numpy if _engine == "numpy" else _synthesise
+    n = synthesise(rng, g, bound, np.asarray(r, float), annulus_area(r), float(sigma), pts,
+                   len(known), n_max, int(params.max_tries), params.region == "blind",
+                   iy.astype(np.int64), ix.astype(np.int64), float(grid.x_min_m),
+                   float(grid.y_min_m), float(grid.cell_m), int(grid.nx), int(grid.ny))
     virtual = pts[len(known):n].copy()
     return np.vstack([known, virtual]) if params.double_count_detections else virtual
+
+
+def _candidate(rng, blind_region, iy, ix, x_min, y_min, cell_m, nx, ny):
+    """One uniform candidate: in a uniform blind cell, or in the whole grid box."""
+    if blind_region:
+        c = rng.integers(0, iy.size)
+        x = x_min + (ix[c] + rng.random()) * cell_m
+        y = y_min + (iy[c] + rng.random()) * cell_m
+    else:
+        x = x_min + rng.random() * nx * cell_m
+        y = y_min + rng.random() * ny * cell_m
+    return x, y
+
+
+def _synthesise_numpy(rng, g, bound, radii, area, sigma, pts, n, n_max, max_tries, blind_region,
+                      iy, ix, x_min, y_min, cell_m, nx, ny) -> int:
+    """The tries of impute_pcf in numpy: candidates written into pts[n:], returns the new n."""
+    for _ in range(max_tries):
+        if n >= n_max:
+            break
+        x, y = _candidate(rng, blind_region, iy, ix, x_min, y_min, cell_m, nx, ny)
+        d = np.hypot(pts[:n, 0] - x, pts[:n, 1] - y)
+        g_new = g + 2.0 * _kernel_sum(d, radii, sigma) / area   # only the new point's pairs
+        if np.all(g_new <= bound):
+            g = g_new
+            pts[n] = x, y
+            n += 1
+    return n
+
+
+_candidate_nb = nb.njit(cache=True)(_candidate)
+
+
+# exp(-x) is exactly 0.0 in IEEE double for x > 745.2: a pair farther than that from a radius
+# adds exactly nothing to g there, so skipping it changes no sum
+_EXP_ZERO = 746.0
+
+
+@nb.njit(cache=True, nogil=True)
+def _synthesise(rng, g, bound, radii, area, sigma, pts, n, n_max, max_tries, blind_region,
+                iy, ix, x_min, y_min, cell_m, nx, ny) -> int:
+    """``_synthesise_numpy`` compiled, with the same draws, sums and tests: per radius, the
+    candidate's kernel sum over the points in their order (numpy's axis-0 sum), and the
+    try rejected at the first radius whose bound it breaks."""
+    g = g.copy()
+    k = np.empty(radii.size)
+    d = np.empty(pts.shape[0])
+    norm = np.sqrt(np.pi) * sigma
+    s2 = sigma ** 2
+    reach = sigma * np.sqrt(_EXP_ZERO)
+    for _ in range(max_tries):
+        if n >= n_max:
+            break
+        x, y = _candidate_nb(rng, blind_region, iy, ix, x_min, y_min, cell_m, nx, ny)
+        for a in range(n):
+            d[a] = np.hypot(pts[a, 0] - x, pts[a, 1] - y)
+        ok = True
+        for j in range(radii.size):
+            kj = 0.0
+            for a in range(n):
+                u = d[a] - radii[j]
+                if abs(u) < reach:
+                    kj += np.exp(-(u ** 2) / s2) / norm
+            k[j] = kj
+            if not g[j] + 2.0 * kj / area[j] <= bound[j]:
+                ok = False
+                break
+        if ok:
+            for j in range(radii.size):
+                g[j] = g[j] + 2.0 * k[j] / area[j]
+            pts[n, 0], pts[n, 1] = x, y
+            n += 1
+    return n
