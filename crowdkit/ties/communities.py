@@ -89,5 +89,11 @@ def strong_pairs_by_frame(ties: pd.DataFrame) -> dict[int, np.ndarray]:
     if missing:
         raise InputError(f"ties table lacks columns {missing}; make it with compute_ties",
                          argument="ties")
-    strong = ties[ties["tie"].astype(str) == "strong"]
-    return {int(f): g[["i", "j"]].to_numpy(np.int64) for f, g in strong.groupby("frame")}
+    strong = (ties["tie"] == "strong").to_numpy(bool)        # categorical: compares codes
+    frame = ties["frame"].to_numpy(np.int64)[strong]
+    pairs = np.column_stack([ties["i"].to_numpy(np.int64)[strong],
+                             ties["j"].to_numpy(np.int64)[strong]])
+    order = np.argsort(frame, kind="stable")
+    frame, pairs = frame[order], pairs[order]
+    starts = np.flatnonzero(np.r_[True, frame[1:] != frame[:-1]]) if frame.size else []
+    return {int(frame[a]): pairs[a:b] for a, b in zip(starts, [*starts[1:], frame.size])}

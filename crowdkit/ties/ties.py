@@ -205,26 +205,52 @@ def compute_ties(traj: pd.DataFrame, *, params: TieParams = TieParams(),
     return df
 
 
-def _ties_one_scene(g: pd.DataFrame, *, traj: pd.DataFrame, params: TieParams, lag: int,
-                    frame_sel: np.ndarray | None) -> pd.DataFrame | None:
+def _agent_order(g: pd.DataFrame, traj: pd.DataFrame, lag: int):
+    """Rows of one scene sorted by (agent, sample): order, agent, sample, frame, and win_ok,
+    True where the agent has every sample of the window ending there."""
     frame = g[schema.FRAME].to_numpy(np.int64)
     sample = _sample_index(frame, _frame_step(traj, frame))
     agent = g[schema.AGENT_ID].to_numpy(np.int64)
     order = np.lexsort((sample, agent))
     agent, sample, frame = agent[order], sample[order], frame[order]
+    n = len(agent)
+    # Complete window: the row lag rows earlier is the same agent exactly lag samples earlier
+    # (rows are unique per (agent, sample), so every sample in between is present).
+    win_ok = np.zeros(n, dtype=bool)
+    if lag < n:
+        back = np.arange(lag, n) - lag
+        win_ok[lag:] = (agent[back] == agent[lag:]) & (sample[lag:] - sample[back] == lag)
+    return order, agent, sample, frame, win_ok
+
+
+def complete_windows(traj: pd.DataFrame, *, params: TieParams = TieParams(),
+                     rate_hz: float | None = None) -> pd.DataFrame:
+    """(frame, agent_id) of every row whose tie window is complete: the agent has each sample
+    of the last t_c there, so its ties can be classified. A tie from or to an agent without a
+    complete window (a track younger than t_c, a person seen again after a gap) is unknown:
+    :func:`compute_ties` gives it no row."""
+    schema.validate_trajectories(traj)
+    rate = schema.frame_rate(traj) if rate_hz is None else float(rate_hz)
+    lag = params.lag_samples(rate)
+    parts = []
+    for _, g in traj.groupby([schema.DATASET, schema.SCENE], sort=True, observed=True):
+        _, agent, _, frame, win_ok = _agent_order(g, traj, lag)
+        parts.append(pd.DataFrame({schema.FRAME: frame[win_ok], schema.AGENT_ID: agent[win_ok]}))
+    if not parts:
+        return pd.DataFrame({schema.FRAME: np.zeros(0, np.int64),
+                             schema.AGENT_ID: np.zeros(0, np.int64)})
+    return pd.concat(parts, ignore_index=True)
+
+
+def _ties_one_scene(g: pd.DataFrame, *, traj: pd.DataFrame, params: TieParams, lag: int,
+                    frame_sel: np.ndarray | None) -> pd.DataFrame | None:
+    order, agent, sample, frame, win_ok = _agent_order(g, traj, lag)
     x = g[schema.X].to_numpy(float)[order]
     y = g[schema.Y].to_numpy(float)[order]
     vx = g[schema.VX].to_numpy(float)[order]
     vy = g[schema.VY].to_numpy(float)[order]
     n = len(agent)
     rows = np.arange(n)
-
-    # Complete window: the row lag rows earlier is the same agent exactly lag samples earlier
-    # (rows are unique per (agent, sample), so every sample in between is present).
-    win_ok = np.zeros(n, dtype=bool)
-    if lag < n:
-        back = rows[lag:] - lag
-        win_ok[lag:] = (agent[back] == agent[lag:]) & (sample[lag:] - sample[back] == lag)
 
     # Heading: last defined heading of the agent within the window (rule in the docstring).
     speed = np.hypot(vx, vy)

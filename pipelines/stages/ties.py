@@ -1,7 +1,7 @@
 """Stages ``ties/<dataset>`` and ``ties/summary``: social-tie histograms and their entropies.
 
-Per dataset: every directed tie of the recording classified strong/absent (crowdkit.ties),
-histograms p(delta|tau=S,H) and p(delta|tau=A,H) learned on the first ``train_fraction`` of
+Per dataset: every directed tie of the recording classified strong/absent (crowdkit.ties,
+``ties.parquet``, which the impute stage reads), histograms p(delta|tau=S,H) and p(delta|tau=A,H) learned on the first ``train_fraction`` of
 frames (``histograms.npz``), tie counts and normalised entropies, Figure 18 (polar heat maps)
 and a Figure 19-like frame (strong ties and communities). The summary stage draws Figure 22
 (entropy bars over datasets) and writes the entropy table.
@@ -22,6 +22,7 @@ from pipelines.config import params_of, selected_datasets, stage_params
 from pipelines.dag import Stage, StageContext
 from pipelines.stages import ingest
 
+TIES = "ties.parquet"      # every directed tie of the recording, classified (compute_ties)
 SUMMARY = "ties_summary.json"
 ENTROPIES = "entropies.csv"
 
@@ -55,6 +56,7 @@ def run(ctx: StageContext) -> dict[str, float]:
     traj = io.read_parquet(ctx.input("traj") / io.TRAJECTORIES)
     p = ctx.params
     ties = compute_ties(traj, params=tie_params(p))
+    ties.to_parquet(ctx.out_dir / TIES, index=False, compression="zstd")
     train = training_frames(traj[S.FRAME].to_numpy(), train_fraction=p["train_fraction"])
     hist = learn_histograms(ties, train_frames=train)
     hist.to_npz(ctx.out_dir / HISTOGRAMS, meta={"dataset": p["dataset"],
@@ -78,7 +80,7 @@ def run(ctx: StageContext) -> dict[str, float]:
 
 
 def _busiest_strong_frame(ties: pd.DataFrame) -> int | None:
-    strong = ties[ties["tie"].astype(str) == "strong"]
+    strong = ties[ties["tie"] == "strong"]
     if strong.empty:
         return None
     return int(strong.groupby("frame").size().idxmax())
