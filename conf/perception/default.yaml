@@ -1,18 +1,19 @@
 # What the robot perceives (D4.3 2.2.6.1): the `sensor` group's LiDAR and body model (default:
 # legs at 40 cm; the same scan the occlusion and impute stages see), a geometric leg detector (a
-# classical stand-in for DR-SPAAM), a constant-acceleration Kalman tracker, scored by CLEAR-MOT
-# (motmetrics). range_noise_m ... tracker are the fields of crowdkit.perception.PerceptionParams
-# (detector: DetectorParams, tracker: TrackerParams).
+# classical stand-in for DR-SPAAM), a Kalman tracker, scored by CLEAR-MOT three ways
+# (visible, dontcare, in_range). range_noise_m ... tracker are the fields of
+# crowdkit.perception.PerceptionParams (detector: DetectorParams, tracker: TrackerParams).
 datasets: null            # restrict this stage to some of `datasets` (names); null: all
 robots: test              # all | test (last test_fraction of agents) | n: a seeded sample
 test_fraction: ${impute.test_fraction}   # the impute stage's robots
 max_robots: ${impute.max_robots}
 max_s_per_robot: null     # s; cut each robot's track after this long (null: whole track)
 frame_stride: 1           # scan every k-th frame (HERMES 16 Hz ~ a TiM571's 15 Hz scan rate)
+workers: ${impute.workers}   # processes over robots (0: every core, 1: serial); same results
+noise_free_tracks: ${impute.ablation}   # also track on the noise-free scan (the ablation's)
 range_noise_m: 0.02       # Gaussian range noise sigma, m (TiM571 statistical error: 20 mm)
 dropout: 0.01             # probability that a return is lost (it reads as a miss)
 match_m: 0.5              # m; a detection or track matches a person within this distance
-eval_gt: visible          # visible: persons hit by >= 1 noise-free ray | in_range: all within range
 detector:
   jump_m: 0.1             # m; consecutive returns farther apart start a new segment
   max_gap_rays: 1         # rays without a return that do not split a segment
@@ -25,13 +26,19 @@ detector:
   wide_segment_weight: 0.75
   min_confidence: 0.0     # in [0, 1]; weaker detections are dropped
 tracker:
-  jerk_psd_m2_s5: 0.2     # white-jerk process noise q, m^2/s^5
+  motion_model: cv        # cv: constant velocity (white acceleration) | ca: D4.3's constant acceleration
+  accel_psd_m2_s3: 0.1    # cv: white-acceleration process noise q, m^2/s^3
+  jerk_psd_m2_s5: 0.2     # ca: white-jerk process noise q, m^2/s^5
   measurement_sigma_m: 0.15
+  single_leg_sigma_m: null   # m; measurement sigma of a one-leg detection (null: measurement_sigma_m)
   init_speed_sigma_mps: 1.5
-  init_accel_sigma_mps2: 1.0
+  init_accel_sigma_mps2: 1.0 # ca only
   gate_chi2: 9.21         # Mahalanobis gate, chi-square 2 dof (99 %)
   birth_hits: 3           # n: a tentative track is confirmed after n hits
-  death_after_s: 1.25     # s; a confirmed track dies after m = ceil(death_after_s / dt) misses
+  death_after_s: 1.0      # s; a confirmed track is kept (for re-association) until it coasted this long
+  report_coast_s: 0.25    # s; ... and reported only while it coasted at most this long (<= death_after_s)
+  report_sigma_m: null    # m; ... and, if set, while its position sigma is at most this
   birth_separation_m: 0.4 # m; no new track this close to a confirmed one
+  merge_m: 0.3            # m; of two confirmed tracks closer than this, the weaker is deleted
 distance_bin_m: 1.0       # m; detector table bins
 density_edges_per_m2: [0.0, 0.25, 0.5, 0.75, 1.0, 4.0]   # 1/m^2, local density at the robot

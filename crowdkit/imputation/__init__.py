@@ -2,12 +2,12 @@
 
 from crowdkit.imputation.baselines import (PCFParams, PCFPrior, impute_pcf, impute_vanilla_mot,
                                            learn_pcf_prior, pair_correlation)
-from crowdkit.imputation.evaluation import local_density, occupancy_map, occupancy_mse
+from crowdkit.imputation.evaluation import occupancy_map, occupancy_mse
 from crowdkit.imputation.likelihood import compute_likelihood, update_likelihood
 from crowdkit.imputation.sampling import Hypothesis, ImputationParams, impute_crowd
 from crowdkit.imputation.territory import Territories, TerritoryParams, compute_territories
 
 __all__ = ["PCFParams", "PCFPrior", "impute_pcf", "impute_vanilla_mot", "learn_pcf_prior",
-           "pair_correlation", "local_density", "occupancy_map", "occupancy_mse",
+           "pair_correlation", "occupancy_map", "occupancy_mse",
            "compute_likelihood", "update_likelihood", "Hypothesis", "ImputationParams",
            "impute_crowd", "Territories", "TerritoryParams", "compute_territories"]

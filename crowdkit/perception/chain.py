@@ -11,22 +11,21 @@ truth is joined afterwards, for evaluation. The realism draws of a scan are seed
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 import pandas as pd
 
 from crowdkit import schema as S
 from crowdkit.errors import InputError
-from crowdkit.imputation.evaluation import local_density
-from crowdkit.perception.detect import DetectorParams, detect_persons
-from crowdkit.perception.evaluation import (clear_mot, distances, match_points, mot_accumulator,
-                                            mot_counts)
+from crowdkit.metrics.density import local_density
+from crowdkit.parallel import parallel_map
+from crowdkit.perception.detect import SINGLE, DetectorParams, detect_persons
+from crowdkit.perception.evaluation import (COUNTINGS, clear_mot, distances, dontcare_mask,
+                                            match_points, mot_accumulator, mot_counts)
 from crowdkit.perception.track import TrackerParams, track_sequence
 from crowdkit.sensing.lidar import check_realism, degrade_scan
 from crowdkit.sensing.robot import choose_robots, sense_crowd
-
-EVAL_GT = ("visible", "in_range")
-
 
 def perception_schedule(traj: pd.DataFrame, *, robots="test", test_fraction: float = 0.3,
                         max_robots: int | None = None, seed: int = 0,
@@ -63,16 +62,19 @@ class PerceptionParams:
     detector: DetectorParams = field(default_factory=DetectorParams)
     tracker: TrackerParams = field(default_factory=TrackerParams)
     match_m: float = 0.5
-    eval_gt: str = "visible"
 
     def __post_init__(self) -> None:
         check_realism(range_noise_m=self.range_noise_m, dropout=self.dropout)
         if not (np.isfinite(self.match_m) and self.match_m > 0):
             raise InputError(f"match_m must be a distance > 0 in m, got {self.match_m!r}",
                              argument="match_m")
-        if self.eval_gt not in EVAL_GT:
-            raise InputError(f"eval_gt must be one of {EVAL_GT}, got {self.eval_gt!r}",
-                             argument="eval_gt")
+
+    def detection_sigmas(self, kind: np.ndarray) -> np.ndarray:
+        """The tracker's measurement sigma (m) of each detection, by how it was formed."""
+        t = self.tracker
+        single = t.single_leg_sigma_m if t.single_leg_sigma_m is not None \
+            else t.measurement_sigma_m
+        return np.where(np.asarray(kind) == SINGLE, single, t.measurement_sigma_m)
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,7 +113,8 @@ def perceive_robot(traj: pd.DataFrame, *, robot_id: int, frames, sensor: dict,
     times = t_of.loc[frames].to_numpy(float)
     dets = [detect_persons(perceived_scan(scans[int(f)], params, seed=seed, robot_id=robot_id,
                                           frame=int(f)), params.detector) for f in frames]
-    tracks = track_sequence(frames, times, [d.xy for d in dets], params.tracker)
+    tracks = track_sequence(frames, times, [d.xy for d in dets], params.tracker,
+                            sigmas=[params.detection_sigmas(d.kind) for d in dets])
     tracks.insert(0, "robot_id", np.int64(robot_id))
 
     # ground truth, joined after the fact
@@ -158,45 +161,81 @@ def perceive_robot(traj: pd.DataFrame, *, robot_id: int, frames, sensor: dict,
         detections=detections, tracks=tracks, truth=truth[keep])
 
 
+def perceive_robots(traj: pd.DataFrame, schedule, *, sensor: dict,
+                    params: PerceptionParams = PerceptionParams(), seed: int = 0,
+                    workers: int = 1, done=None) -> list[RobotPerception]:
+    """:func:`perceive_robot` for each (robot_id, frames) of ``schedule``, in order, on
+    ``workers`` processes (crowdkit.parallel; 0: every core): the same results for any number."""
+    return parallel_map(partial(_perceive, traj=traj, sensor=sensor, params=params, seed=seed),
+                        schedule, workers=workers, done=done)
+
+
+def _perceive(item, *, traj, sensor, params, seed) -> RobotPerception:
+    rid, frames = item
+    return perceive_robot(traj, robot_id=rid, frames=frames, sensor=sensor, params=params,
+                          seed=seed)
+
+
 def _slices(sorted_frames: np.ndarray, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Row ranges [lo, hi) of each of ``frames`` in an array of frame numbers sorted ascending."""
     return (np.searchsorted(sorted_frames, frames, side="left"),
             np.searchsorted(sorted_frames, frames, side="right"))
 
 
-def mot_sequences(p: RobotPerception, *, eval_gt: str, frames_mask=None):
-    """Per frame (ground-truth ids, positions, track ids, positions) for motmetrics; with
+def mot_sequences(p: RobotPerception, *, counting: str, match_m: float, frames_mask=None):
+    """Per frame (ground-truth ids, positions, track ids, positions) for motmetrics, counted as
+    ``counting`` (crowdkit.perception.evaluation.COUNTINGS), over the reported tracks; with
     ``frames_mask`` (bool per row of ``p.frames``) only those frames."""
-    truth = p.truth if eval_gt == "in_range" else p.truth[p.truth["visible"]]
+    if counting not in COUNTINGS:
+        raise InputError(f"counting must be one of {COUNTINGS}, got {counting!r}",
+                         argument="counting")
+    truth = p.truth
+    tracks = p.tracks[p.tracks["reported"]] if "reported" in p.tracks else p.tracks
     fr = p.frames[S.FRAME].to_numpy()
     if frames_mask is not None:
         fr = fr[np.asarray(frames_mask, bool)]
     g_lo, g_hi = _slices(truth[S.FRAME].to_numpy(), fr)
-    h_lo, h_hi = _slices(p.tracks[S.FRAME].to_numpy(), fr)
+    h_lo, h_hi = _slices(tracks[S.FRAME].to_numpy(), fr)
     gid, gxy = truth[S.AGENT_ID].to_numpy(np.int64), truth[[S.X, S.Y]].to_numpy(float)
-    hid, hxy = p.tracks["track_id"].to_numpy(np.int64), p.tracks[[S.X, S.Y]].to_numpy(float)
-    return ([gid[a:b] for a, b in zip(g_lo, g_hi)], [gxy[a:b] for a, b in zip(g_lo, g_hi)],
-            [hid[a:b] for a, b in zip(h_lo, h_hi)], [hxy[a:b] for a, b in zip(h_lo, h_hi)])
+    vis = truth["visible"].to_numpy(bool)
+    hid, hxy = tracks["track_id"].to_numpy(np.int64), tracks[[S.X, S.Y]].to_numpy(float)
+    out = ([], [], [], [])
+    for a, b, c, d in zip(g_lo, g_hi, h_lo, h_hi):
+        g = slice(a, b)
+        h = np.arange(c, d)
+        counted = np.ones(b - a, bool) if counting == "in_range" else vis[g]
+        if counting == "dontcare":
+            h = h[dontcare_mask(gxy[g], ~vis[g], hxy[h], match_m=match_m)]
+        out[0].append(gid[g][counted])
+        out[1].append(gxy[g][counted])
+        out[2].append(hid[h])
+        out[3].append(hxy[h])
+    return out
 
 
 def mot_by_density(runs: list[RobotPerception], *, edges, params: PerceptionParams) -> pd.DataFrame:
-    """CLEAR-MOT overall and per local-density bin [edges[k], edges[k+1]) (1/m^2), pooled over
-    the robots' sequences; a bin's frames of one robot form that bin's sequence."""
+    """CLEAR-MOT of each counting (COUNTINGS), overall and per local-density bin [edges[k],
+    edges[k+1]) (1/m^2), pooled over the robots' sequences; a bin's frames of one robot form
+    that bin's sequence."""
     e = np.asarray(edges, dtype=float)
     if e.ndim != 1 or e.size < 2 or not (np.diff(e) > 0).all():
         raise InputError(f"density edges must increase, got {list(np.ravel(edges))!r}",
                          argument="density_edges_per_m2")
-    overall, per_bin = [], {k: [] for k in range(e.size - 1)}
-    for r in runs:
-        overall.append(mot_counts(mot_accumulator(*mot_sequences(r, eval_gt=params.eval_gt),
-                                                  match_m=params.match_m)))
-        b = np.digitize(r.frames["density"].to_numpy(), e) - 1
-        for k in per_bin:
-            if (b == k).any():
-                per_bin[k].append(mot_counts(mot_accumulator(
-                    *mot_sequences(r, eval_gt=params.eval_gt, frames_mask=b == k),
-                    match_m=params.match_m)))
-    rows = [{"scope": "overall", "lo": e[0], "hi": e[-1], **clear_mot(overall)}] if overall else []
-    rows += [{"scope": f"{e[k]:g}-{e[k + 1]:g}", "lo": e[k], "hi": e[k + 1], **clear_mot(parts)}
-             for k, parts in per_bin.items() if parts]
+    rows = []
+    for counting in COUNTINGS:
+        overall, per_bin = [], {k: [] for k in range(e.size - 1)}
+        for r in runs:
+            seqs = mot_sequences(r, counting=counting, match_m=params.match_m)
+            overall.append(mot_counts(mot_accumulator(*seqs, match_m=params.match_m)))
+            b = np.digitize(r.frames["density"].to_numpy(), e) - 1
+            for k in per_bin:
+                m = b == k
+                if m.any():
+                    part = [[s[i] for i in np.flatnonzero(m)] for s in seqs]
+                    per_bin[k].append(mot_counts(mot_accumulator(*part, match_m=params.match_m)))
+        if overall:
+            rows.append({"counting": counting, "scope": "overall", "lo": e[0], "hi": e[-1],
+                         **clear_mot(overall)})
+        rows += [{"counting": counting, "scope": f"{e[k]:g}-{e[k + 1]:g}", "lo": e[k],
+                  "hi": e[k + 1], **clear_mot(parts)} for k, parts in per_bin.items() if parts]
     return pd.DataFrame(rows)

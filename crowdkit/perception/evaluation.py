@@ -16,6 +16,17 @@ applied to its event table by :func:`fragmentations` (its own loop costs 2 ms pe
 those counts, and the pooled scores use motmetrics' formulas:
 MOTA = 1 - (FN + FP + IDSW) / GT, MOTP = sum of matched distances / matches (m; lower is
 better, as motmetrics reports it), IDF1 = 2 IDTP / (2 IDTP + IDFP + IDFN).
+
+Which persons are ground truth (``COUNTINGS``), each logged under its own name:
+
+- ``visible``: persons hit by at least one noise-free ray; a track on an occluded person is a
+  false positive;
+- ``dontcare``: the visible persons, with the occluded persons in range as don't-care objects
+  (the ignore regions of MOTChallenge's devkit, Milan et al. 2016): per frame, tracks and all
+  persons in range are matched one-to-one (Hungarian within ``match_m``, visible persons
+  first); a track matched to an occluded person is removed before counting, an occluded person
+  is neither a miss nor a match (:func:`dontcare_mask`);
+- ``in_range``: every person within the LiDAR's range is ground truth, occluded or not.
 """
 
 from __future__ import annotations
@@ -46,6 +57,29 @@ def match_points(a, b, *, match_m: float) -> tuple[np.ndarray, np.ndarray, np.nd
     i, j = linear_sum_assignment(np.where(d <= match_m, d, 1e9))
     ok = d[i, j] <= match_m
     return i[ok], j[ok], d[i[ok], j[ok]]
+
+
+COUNTINGS = ("visible", "dontcare", "in_range")
+
+
+def dontcare_mask(gt_xy, dontcare, hyp_xy, *, match_m: float) -> np.ndarray:
+    """Bool per hypothesis (n,): True where it is kept, False where it is matched to a
+    don't-care person. ``gt_xy`` (k, 2) all persons, ``dontcare`` (k,) bool.
+
+    The matching prefers a counted person: the cost of a don't-care pair is raised by
+    ``match_m`` so that a track within reach of a visible person is matched to it.
+    """
+    hyp = np.asarray(hyp_xy, float).reshape(-1, 2)
+    keep = np.ones(len(hyp), bool)
+    dc = np.asarray(dontcare, bool)
+    if not dc.any() or not len(hyp):
+        return keep
+    d = distances(hyp, gt_xy)
+    cost = np.where(d <= match_m, d + match_m * dc[None, :], 1e9)
+    i, j = linear_sum_assignment(cost)
+    ok = cost[i, j] < 1e9
+    keep[i[ok & dc[j]]] = False
+    return keep
 
 
 def summarize_detections(gt: pd.DataFrame, det: pd.DataFrame, *, distance_bin_m: float,

@@ -35,15 +35,18 @@ def plot_detector_by_distance(tables: Mapping[str, pd.DataFrame]) -> Figure:
 
 
 def plot_mot_by_density(tables: Mapping[str, pd.DataFrame]) -> Figure:
-    """MOTA and IDF1 per local-density bin (bars), one group per dataset; ``tables``: dataset ->
-    rows with columns scope ("overall" or a density bin label), mota, idf1."""
+    """MOTA and IDF1 per local-density bin (bars), one group per dataset and counting;
+    ``tables``: dataset -> rows with columns counting, scope ("overall" or a density bin
+    label), mota, idf1."""
     fig = Figure(figsize=(11, 3.4), layout="constrained")
     axes = fig.subplots(1, 2)
-    width = 0.8 / max(len(tables), 1)
-    for k, (name, t) in enumerate(tables.items()):
+    groups = [(name, c, g) for name, t in tables.items()
+              for c, g in t.groupby("counting", sort=False)]
+    width = 0.8 / max(len(groups), 1)
+    for k, (name, counting, t) in enumerate(groups):
         b = t[t["scope"] != "overall"].reset_index(drop=True)
         for ax, c in zip(axes, ("mota", "idf1")):
-            ax.bar(b.index + k * width, b[c], width=width, label=name)
+            ax.bar(b.index + k * width, b[c], width=width, label=f"{name} ({counting})")
             ax.set_xticks(b.index + 0.4 - width / 2, b["scope"], rotation=20, fontsize=8)
     for ax, c in zip(axes, ("MOTA", "IDF1")):
         ax.set_title(c)

@@ -1,34 +1,41 @@
-"""Multi-target tracker: one constant-acceleration Kalman filter per track (D4.3 2.2.6.1).
+"""Multi-target tracker: one Kalman filter per track, Hungarian association (D4.3 2.2.6.1).
 
-State s = (x, y, vx, vy, ax, ay) in m, m/s, m/s^2; measurement z = (x, y) of a detection.
-Per step of dt seconds (all tracks at once, as stacked arrays):
+State s = (x, y, vx, vy) (``motion_model="cv"``, default) or (x, y, vx, vy, ax, ay) (``"ca"``,
+D4.3's constant acceleration), in m, m/s, m/s^2; measurement z = (x, y) of a detection.
+Per step of dt seconds, all tracks at once as stacked arrays:
 
-- predict: s <- F s, P <- F P F^T + Q, with per axis F = [[1, dt, dt^2/2], [0, 1, dt], [0, 0, 1]]
-  and the white-jerk process noise Q = q [[dt^5/20, dt^4/8, dt^3/6], [dt^4/8, dt^3/3, dt^2/2],
-  [dt^3/6, dt^2/2, dt]] (q = ``jerk_psd_m2_s5``);
-- gating: innovation y = z - H s, S = H P H^T + R (R = sigma_z^2 I, sigma_z =
-  ``measurement_sigma_m``); a pair (track, detection) is admissible when y^T S^-1 y <=
-  ``gate_chi2`` (chi-square, 2 degrees of freedom; 9.21 is the 99 % gate);
-- association: Hungarian assignment (scipy ``linear_sum_assignment``) of the admissible pairs;
-- update of the matched tracks: K = P H^T S^-1, s <- s + K y, P <- (I - K H) P;
-- association cost: the negative log-likelihood y^T S^-1 y + ln det S, so that an uncertain
-  (coasting) track does not take a detection from a well-localised one;
-- birth: every unmatched detection farther than ``birth_separation_m`` from every confirmed
-  track starts a tentative track at z with zero velocity and acceleration (standard deviations
-  ``init_speed_sigma_mps``, ``init_accel_sigma_mps2``); a tentative track is confirmed after n =
-  ``birth_hits`` hits and deleted at its first miss;
-- death: a confirmed track is deleted after m consecutive misses, m = ceil(death_after_s / dt)
-  for the step's dt (a duration, so that one setting serves a 2.5 Hz and a 16 Hz recording);
-  until then it coasts on its prediction and is still reported.
+- predict: s <- F s, P <- F P F^T + q Q. Constant velocity, per axis F = [[1, dt], [0, 1]],
+  continuous white acceleration Q = [[dt^3/3, dt^2/2], [dt^2/2, dt]] (q = ``accel_psd_m2_s3``);
+  constant acceleration F = [[1, dt, dt^2/2], [0, 1, dt], [0, 0, 1]], white jerk
+  Q = [[dt^5/20, dt^4/8, dt^3/6], [dt^4/8, dt^3/3, dt^2/2], [dt^3/6, dt^2/2, dt]]
+  (q = ``jerk_psd_m2_s5``) (Bar-Shalom, Li & Kirubarajan 2001, 6.2-6.3);
+- gating and association: innovation y = z - H s, S = H P H^T + sigma_z^2 I; a pair is
+  admissible when y^T S^-1 y <= ``gate_chi2`` (2 dof; 9.21 = 99 %); Hungarian assignment on the
+  negative log-likelihood y^T S^-1 y + ln det S (an uncertain track does not take a detection
+  from a well-localised one); sigma_z = ``measurement_sigma_m``, or
+  ``single_leg_sigma_m`` for a detection made of one leg (its centre is off by up to a leg's
+  spacing and swing);
+- update: K = P H^T S^-1, s <- s + K y, P <- (I - K H) P;
+- birth: an unmatched detection farther than ``birth_separation_m`` from every confirmed track
+  starts a tentative track (zero velocity, sigma ``init_speed_sigma_mps``), confirmed after
+  ``birth_hits`` hits, deleted at its first miss;
+- keeping vs reporting: a confirmed track that misses coasts on its prediction and is kept for
+  re-association while it has coasted at most ``death_after_s``; it is *reported* (the tracker's
+  output, what MOT scores) only while it has coasted at most ``report_coast_s`` and, with
+  ``report_sigma_m``, while its position sigma sqrt(max eig P_xy) is at most that;
+- duplicates: of two confirmed tracks closer than ``merge_m``, one of them coasting (a track
+  that lost its person drifting onto another's), the coasting one is deleted (both coasting:
+  the one with fewer hits, then the younger id).
 
-:meth:`Tracker.step` returns the confirmed tracks after the step: their own ids, estimated
-positions and velocities; :func:`track_sequence` runs a whole sequence into a table, which is
-each track's history.
+:meth:`Tracker.step` returns every confirmed track after the step, reported or kept;
+:func:`track_sequence` runs a sequence into a table: each track's internal history (its
+predicted spans included), with the ``reported`` flag.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 import pandas as pd
@@ -36,173 +43,271 @@ from scipy.optimize import linear_sum_assignment
 
 from crowdkit.errors import InputError
 
+MOTION_MODELS = ("cv", "ca")
 _NO_MATCH = 1e12
+
+
+def _number(v) -> bool:
+    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
 
 
 @dataclass(frozen=True)
 class TrackerParams:
     """Kalman and track-management parameters (module docstring), SI units."""
 
+    motion_model: Literal["cv", "ca"] = "cv"
+    accel_psd_m2_s3: float = 0.1
     jerk_psd_m2_s5: float = 0.2
     measurement_sigma_m: float = 0.15
+    single_leg_sigma_m: float | None = None
     init_speed_sigma_mps: float = 1.5
     init_accel_sigma_mps2: float = 1.0
     gate_chi2: float = 9.21
     birth_hits: int = 3
-    death_after_s: float = 1.25
+    death_after_s: float = 1.0
+    report_coast_s: float = 0.25
+    report_sigma_m: float | None = None
     birth_separation_m: float = 0.4
+    merge_m: float = 0.3
 
     def __post_init__(self) -> None:
-        for name in ("jerk_psd_m2_s5", "measurement_sigma_m", "init_speed_sigma_mps",
-                     "init_accel_sigma_mps2", "gate_chi2", "death_after_s"):
+        if self.motion_model not in MOTION_MODELS:
+            raise InputError(f"motion_model must be one of {MOTION_MODELS}, got "
+                             f"{self.motion_model!r}", argument="motion_model")
+        positive = ["accel_psd_m2_s3", "jerk_psd_m2_s5", "measurement_sigma_m",
+                    "init_speed_sigma_mps", "init_accel_sigma_mps2", "gate_chi2",
+                    "death_after_s"]
+        positive += [n for n in ("single_leg_sigma_m", "report_sigma_m")
+                     if getattr(self, n) is not None]
+        for name in positive:
             v = getattr(self, name)
-            if isinstance(v, bool) or not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
-                raise InputError(f"{name} must be finite and > 0, got {v!r}", argument=name)
-        v = self.birth_separation_m
-        if isinstance(v, bool) or not (isinstance(v, (int, float)) and v >= 0):
-            raise InputError(f"birth_separation_m must be >= 0 m, got {v!r}",
-                             argument="birth_separation_m")
+            if not (_number(v) and np.isfinite(v) and v > 0):
+                raise InputError(f"{name} must be a finite number > 0, got {v!r}", argument=name)
+        for name in ("birth_separation_m", "merge_m", "report_coast_s"):
+            v = getattr(self, name)
+            if not (_number(v) and np.isfinite(v) and v >= 0):
+                raise InputError(f"{name} must be a finite number >= 0, got {v!r}",
+                                 argument=name)
+        if self.report_coast_s > self.death_after_s:
+            raise InputError(f"report_coast_s must be in [0, death_after_s = "
+                             f"{self.death_after_s!r}] s (a track is reported only while "
+                             f"it is kept), got {self.report_coast_s!r}",
+                             argument="report_coast_s")
         v = self.birth_hits
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-            raise InputError(f"birth_hits must be an integer >= 1, got {v!r}", argument="birth_hits")
+            raise InputError(f"birth_hits must be an integer >= 1, got {v!r}",
+                             argument="birth_hits")
 
-    def death_misses(self, dt: float) -> int:
-        """m: consecutive misses after which a confirmed track dies, at a step of dt seconds."""
-        return max(1, int(np.ceil(self.death_after_s / dt - 1e-9)))
+    @property
+    def n_axis(self) -> int:
+        """State entries per axis: 2 (position, velocity) or 3 (and acceleration)."""
+        return 2 if self.motion_model == "cv" else 3
 
 
 @dataclass(frozen=True, eq=False)
 class TrackFrame:
     """Confirmed tracks after one step: ids (n,), xy (n, 2) m, v (n, 2) m/s, matched (n,) bool
-    (updated by a detection this step, else coasting), detection (n,) index or -1."""
+    (updated by a detection this step, else coasting), detection (n,) index or -1, reported (n,)
+    bool (the tracker's output; the others are only kept), sigma_m (n,) position sigma."""
 
     ids: np.ndarray
     xy: np.ndarray
     v: np.ndarray
     matched: np.ndarray
     detection: np.ndarray
+    reported: np.ndarray
+    sigma_m: np.ndarray
 
 
-def _transition(dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """F and the per-unit-q Q of the constant-acceleration model, state order (x, y, vx, vy, ax, ay)."""
-    f1 = np.array([[1.0, dt, 0.5 * dt * dt], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
-    q1 = np.array([[dt ** 5 / 20, dt ** 4 / 8, dt ** 3 / 6],
-                   [dt ** 4 / 8, dt ** 3 / 3, dt ** 2 / 2],
-                   [dt ** 3 / 6, dt ** 2 / 2, dt]])
-    # per-axis blocks -> interleaved state (x, y, vx, vy, ax, ay)
+def transition(dt: float, motion_model: str = "cv") -> tuple[np.ndarray, np.ndarray]:
+    """F and the per-unit-q Q of the motion model, state order (x, y, vx, vy[, ax, ay])."""
+    if motion_model == "cv":
+        f1 = np.array([[1.0, dt], [0.0, 1.0]])
+        q1 = np.array([[dt ** 3 / 3, dt ** 2 / 2], [dt ** 2 / 2, dt]])
+    else:
+        f1 = np.array([[1.0, dt, 0.5 * dt * dt], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
+        q1 = np.array([[dt ** 5 / 20, dt ** 4 / 8, dt ** 3 / 6],
+                       [dt ** 4 / 8, dt ** 3 / 3, dt ** 2 / 2],
+                       [dt ** 3 / 6, dt ** 2 / 2, dt]])
+    # per-axis blocks -> interleaved state (x, y, vx, vy, ...)
     return np.kron(f1, np.eye(2)), np.kron(q1, np.eye(2))
+
+
+def position_sigma(P: np.ndarray) -> np.ndarray:
+    """sqrt of the largest eigenvalue of each 2 x 2 position block of P (n, d, d), m."""
+    a, b, c = P[:, 0, 0], P[:, 0, 1], P[:, 1, 1]
+    return np.sqrt(0.5 * (a + c) + np.sqrt(0.25 * (a - c) ** 2 + b * b))
 
 
 class Tracker:
     """Tracks detections step by step; state of all tracks in stacked arrays."""
 
     def __init__(self, params: TrackerParams = TrackerParams()):
-        self.params = params
-        self.s = np.zeros((0, 6))
-        self.P = np.zeros((0, 6, 6))
+        self.params = p = params
+        d = 2 * p.n_axis
+        self.s = np.zeros((0, d))
+        self.P = np.zeros((0, d, d))
         self.ids = np.zeros(0, np.int64)
         self.hits = np.zeros(0, np.int64)
         self.misses = np.zeros(0, np.int64)
+        self.coast_s = np.zeros(0)
         self.confirmed = np.zeros(0, bool)
         self._next_id = 0
-        p = params
-        self._P0 = np.diag([p.measurement_sigma_m ** 2] * 2 + [p.init_speed_sigma_mps ** 2] * 2
-                           + [p.init_accel_sigma_mps2 ** 2] * 2)
-        self._R = p.measurement_sigma_m ** 2
+        init = [p.measurement_sigma_m ** 2] * 2 + [p.init_speed_sigma_mps ** 2] * 2
+        self._P0 = np.diag(init + [p.init_accel_sigma_mps2 ** 2] * (d - 4))
+        self._F = None   # (dt, F, qQ) of the last step: HERMES steps are all alike
 
     def __len__(self) -> int:
         return int(self.ids.size)
 
     def _predict(self, dt: float) -> None:
-        F, Q = _transition(dt)
+        if self._F is None or self._F[0] != dt:
+            F, Q = transition(dt, self.params.motion_model)
+            q = (self.params.accel_psd_m2_s3 if self.params.motion_model == "cv"
+                 else self.params.jerk_psd_m2_s5)
+            self._F = (dt, F, q * Q)
+        _, F, Q = self._F
         self.s = self.s @ F.T
-        self.P = F @ self.P @ F.T + self.params.jerk_psd_m2_s5 * Q
+        self.P = F @ self.P @ F.T + Q
 
-    def _innovation(self, z: np.ndarray):
-        """Innovations (N, M, 2), inverse innovation covariances (N, 2, 2), squared distances."""
-        S = self.P[:, :2, :2] + self._R * np.eye(2)
-        det = S[:, 0, 0] * S[:, 1, 1] - S[:, 0, 1] * S[:, 1, 0]
-        Si = np.stack([np.stack([S[:, 1, 1], -S[:, 0, 1]], -1),
-                       np.stack([-S[:, 1, 0], S[:, 0, 0]], -1)], -2) / det[:, None, None]
-        y = z[None, :, :] - self.s[:, None, :2]
-        d2 = np.einsum("nmi,nij,nmj->nm", y, Si, y)
-        return y, Si, d2, np.log(det)
+    def step(self, detections_xy, *, dt: float, sigma_m=None) -> TrackFrame:
+        """Predict by ``dt`` s, associate the detections (m, 2) in m, update, birth and death.
 
-    def step(self, detections_xy, *, dt: float) -> TrackFrame:
-        """Predict by ``dt`` s, associate the detections (m, 2) in m, update, birth and death."""
+        ``sigma_m`` (m,): each detection's measurement sigma in m (default
+        ``measurement_sigma_m`` for all).
+        """
         z = np.asarray(detections_xy, dtype=float).reshape(-1, 2)
         if not np.isfinite(z).all():
             raise InputError("detections contain NaN or inf", argument="detections_xy")
         if not (np.isfinite(dt) and dt > 0):
             raise InputError(f"dt must be > 0 s, got {dt!r}", argument="dt")
         p = self.params
-        n, m = len(self), z.shape[0]
+        m = z.shape[0]
+        r2 = (np.full(m, p.measurement_sigma_m ** 2) if sigma_m is None
+              else np.asarray(sigma_m, dtype=float).reshape(m) ** 2)
+        n = len(self)
         det_of = np.full(n, -1, np.int64)
         if n:
             self._predict(float(dt))
         if n and m:
-            y, Si, d2, logdet = self._innovation(z)
-            # negative log-likelihood (up to a constant): an uncertain, coasting track does not
-            # take a detection from a well-localised one
-            cost = np.where(d2 <= p.gate_chi2, d2 + logdet[:, None], _NO_MATCH)
-            rows, cols = linear_sum_assignment(cost)
-            ok = cost[rows, cols] < _NO_MATCH
-            rows, cols = rows[ok], cols[ok]
-            det_of[rows] = cols
-            if rows.size:
-                P = self.P[rows]
-                K = P[:, :, :2] @ Si[rows]                           # (k, 6, 2)
-                self.s[rows] += np.einsum("kij,kj->ki", K, y[rows, cols])
-                P = P - K @ P[:, :2, :]
-                self.P[rows] = 0.5 * (P + P.transpose(0, 2, 1))
+            det_of[:] = self._associate(np.arange(n), z, r2, np.arange(m))
         hit = det_of >= 0
         self.hits[hit] += 1
         self.misses[hit] = 0
+        self.coast_s[hit] = 0.0
         self.misses[~hit] += 1
+        self.coast_s[~hit] += dt
         self.confirmed |= self.hits >= p.birth_hits
-        alive = np.where(self.confirmed, self.misses < p.death_misses(dt), self.misses == 0)
+        alive = np.where(self.confirmed, self.coast_s <= p.death_after_s + 1e-9,
+                         self.misses == 0)
         self._keep(alive)
         det_of = det_of[alive]
+        if p.merge_m > 0:
+            det_of = self._merge(det_of)
         new = np.setdiff1d(np.arange(m), det_of)
-        if p.birth_separation_m > 0 and new.size and len(self):
+        if p.birth_separation_m > 0 and new.size and self.confirmed.any():
             # no new track on top of a live confirmed one (a second detection of one person)
-            gap = np.hypot(*(z[new, None, :] - self.s[None, self.confirmed, :2]).transpose(2, 0, 1))
-            new = new[~(gap < p.birth_separation_m).any(axis=1)] if gap.size else new
-        self._birth(z[new])
+            c = self.s[self.confirmed, :2]
+            gap = np.hypot(z[new, None, 0] - c[None, :, 0], z[new, None, 1] - c[None, :, 1])
+            new = new[~(gap < p.birth_separation_m).any(axis=1)]
+        self._birth(z[new], r2[new])
         det_of = np.concatenate([det_of, new])
         out = self.confirmed
+        sigma = position_sigma(self.P[out])
+        reported = self.coast_s[out] <= p.report_coast_s + 1e-9
+        if p.report_sigma_m is not None:
+            reported &= sigma <= p.report_sigma_m
         return TrackFrame(ids=self.ids[out].copy(), xy=self.s[out, :2].copy(),
                           v=self.s[out, 2:4].copy(), matched=det_of[out] >= 0,
-                          detection=det_of[out])
+                          detection=det_of[out], reported=reported, sigma_m=sigma)
+
+    def _associate(self, rows: np.ndarray, z: np.ndarray, r2: np.ndarray,
+                   cols: np.ndarray) -> np.ndarray:
+        """Gate tracks ``rows`` against detections ``cols``, assign (Hungarian on the negative
+        log-likelihood) and update them in place; returns each row's detection or -1."""
+        p = self.params
+        S = self.P[rows, None, :2, :2] + r2[None, cols, None, None] * np.eye(2)  # (n, m, 2, 2)
+        a, b, c = S[..., 0, 0], S[..., 0, 1], S[..., 1, 1]
+        det = a * c - b * b
+        y = z[None, cols, :] - self.s[rows, None, :2]
+        d2 = (c * y[..., 0] ** 2 - 2 * b * y[..., 0] * y[..., 1] + a * y[..., 1] ** 2) / det
+        cost = np.where(d2 <= p.gate_chi2, d2 + np.log(det), _NO_MATCH)
+        i, j = linear_sum_assignment(cost)
+        ok = cost[i, j] < _NO_MATCH
+        i, j = i[ok], j[ok]
+        out = np.full(rows.size, -1, np.int64)
+        if not i.size:
+            return out
+        out[i] = cols[j]
+        Sk, dk = S[i, j], det[i, j]
+        Si = np.stack([np.stack([Sk[:, 1, 1], -Sk[:, 0, 1]], -1),
+                       np.stack([-Sk[:, 1, 0], Sk[:, 0, 0]], -1)], -2) / dk[:, None, None]
+        k = rows[i]
+        P = self.P[k]
+        K = P[:, :, :2] @ Si                                            # (k, d, 2)
+        self.s[k] += np.einsum("kij,kj->ki", K, y[i, j])
+        P = P - K @ P[:, :2, :]
+        self.P[k] = 0.5 * (P + P.transpose(0, 2, 1))
+        return out
+
+    def _merge(self, det_of: np.ndarray) -> np.ndarray:
+        """Of two confirmed tracks closer than merge_m, one of them coasting, delete the weaker
+        (coasting before matched, then fewer hits, then the younger id); two matched tracks
+        are two persons side by side. Returns det_of of the tracks kept."""
+        conf = np.flatnonzero(self.confirmed)
+        if conf.size < 2:
+            return det_of
+        xy = self.s[conf, :2]
+        coasting = det_of[conf] < 0
+        d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
+        close = np.triu(d < self.params.merge_m, 1) & (coasting[:, None] | coasting[None, :])
+        i, j = np.nonzero(close)
+        if not i.size:
+            return det_of
+        keep = np.ones(len(self), bool)
+        rank = np.empty(conf.size, np.int64)       # 0 = strongest
+        rank[np.lexsort((self.ids[conf], -self.hits[conf], coasting))] = np.arange(conf.size)
+        for a, b in sorted(zip(i.tolist(), j.tolist()),
+                           key=lambda ab: min(rank[ab[0]], rank[ab[1]])):
+            if keep[conf[a]] and keep[conf[b]]:
+                keep[conf[b] if rank[a] < rank[b] else conf[a]] = False
+        self._keep(keep)
+        return det_of[keep]
 
     def _keep(self, mask: np.ndarray) -> None:
-        for name in ("s", "P", "ids", "hits", "misses", "confirmed"):
+        for name in ("s", "P", "ids", "hits", "misses", "coast_s", "confirmed"):
             setattr(self, name, getattr(self, name)[mask])
 
-    def _birth(self, z: np.ndarray) -> None:
+    def _birth(self, z: np.ndarray, r2: np.ndarray) -> None:
         k = z.shape[0]
         if k == 0:
             return
-        s = np.zeros((k, 6))
+        d = self.s.shape[1]
+        s = np.zeros((k, d))
         s[:, :2] = z
+        P = np.repeat(self._P0[None], k, axis=0)
+        P[:, 0, 0] = P[:, 1, 1] = r2
         self.s = np.vstack([self.s, s])
-        self.P = np.concatenate([self.P, np.broadcast_to(self._P0, (k, 6, 6))])
+        self.P = np.concatenate([self.P, P])
         self.ids = np.concatenate([self.ids, self._next_id + np.arange(k)])
         self._next_id += k
         self.hits = np.concatenate([self.hits, np.ones(k, np.int64)])
         self.misses = np.concatenate([self.misses, np.zeros(k, np.int64)])
+        self.coast_s = np.concatenate([self.coast_s, np.zeros(k)])
         self.confirmed = np.concatenate([self.confirmed, np.full(k, self.params.birth_hits <= 1)])
 
 
-TRACK_COLUMNS = ("frame", "t", "track_id", "x", "y", "vx", "vy", "matched")
+TRACK_COLUMNS = ("frame", "t", "track_id", "x", "y", "vx", "vy", "matched", "reported",
+                 "sigma_m")
 
 
-def track_sequence(frames, times, detections, params: TrackerParams = TrackerParams()
-                   ) -> pd.DataFrame:
-    """Track a sequence: ``detections[k]`` (m_k, 2) at frame ``frames[k]``, time ``times[k]`` (s).
+def track_sequence(frames, times, detections, params: TrackerParams = TrackerParams(),
+                   sigmas=None) -> pd.DataFrame:
+    """Track a sequence: ``detections[k]`` (m_k, 2) at frame ``frames[k]``, time ``times[k]`` (s),
+    with measurement sigmas ``sigmas[k]`` (m_k,) m (None: ``measurement_sigma_m``).
 
-    Returns one row per confirmed track and frame (columns ``TRACK_COLUMNS``); the first step
-    uses dt = the median time step of the sequence (1 s for a single frame).
+    Returns one row per confirmed track and frame (columns ``TRACK_COLUMNS``), reported or
+    only kept; the first step uses dt = the median time step (1 s for a single frame).
     """
     t = np.asarray(times, dtype=float)
     if len(frames) != t.size or len(detections) != t.size:
@@ -214,7 +319,8 @@ def track_sequence(frames, times, detections, params: TrackerParams = TrackerPar
     tracker = Tracker(params)
     cols: dict[str, list] = {c: [] for c in TRACK_COLUMNS}
     for k, (f, z) in enumerate(zip(frames, detections)):
-        tf = tracker.step(z, dt=dt0 if k == 0 else t[k] - t[k - 1])
+        tf = tracker.step(z, dt=dt0 if k == 0 else t[k] - t[k - 1],
+                          sigma_m=None if sigmas is None else sigmas[k])
         cols["frame"].append(np.full(tf.ids.size, int(f), np.int64))
         cols["t"].append(np.full(tf.ids.size, t[k]))
         cols["track_id"].append(tf.ids)
@@ -223,6 +329,8 @@ def track_sequence(frames, times, detections, params: TrackerParams = TrackerPar
         cols["vx"].append(tf.v[:, 0])
         cols["vy"].append(tf.v[:, 1])
         cols["matched"].append(tf.matched)
-    empty = {"frame": np.int64, "track_id": np.int64, "matched": bool}
+        cols["reported"].append(tf.reported)
+        cols["sigma_m"].append(tf.sigma_m)
+    empty = {"frame": np.int64, "track_id": np.int64, "matched": bool, "reported": bool}
     return pd.DataFrame({c: np.concatenate(v) if v else np.zeros(0, empty.get(c, float))
                          for c, v in cols.items()})

@@ -8,12 +8,17 @@ constant-acceleration Kalman tracker. The ``perception`` group's names are the f
 crowdkit.perception.PerceptionParams (``detector``, ``tracker``: DetectorParams,
 TrackerParams) plus the stage's own (robots, evaluation bins). Outputs:
 
-- ``tracks.parquet``: the tracker's output per robot and frame (robot_id, frame, t, track_id,
-  x, y, vx, vy, matched), each track's own history; ``detections.parquet``, ``truth.parquet``
+- ``tracks.parquet``: every kept track per robot and frame (robot_id, frame, t, track_id, x, y,
+  vx, vy, matched, reported, sigma_m), the tracker's internal histories; ``reported`` marks its
+  output; with ``noise_free_tracks`` also ``tracks_noise_free.parquet``, the tracker on the
+  noise-free scan (the imputation ablation's); ``detections.parquet``, ``truth.parquet``
   (persons in range with their evaluation), ``frames.parquet`` (local density at the robot);
 - ``detector.csv``: precision, recall, recall of visible persons, centre error per distance bin;
-- ``mot.csv``: CLEAR-MOT (motmetrics) overall and per local-density bin;
+- ``mot.csv``: CLEAR-MOT (motmetrics' definitions) of each counting (visible, dontcare,
+  in_range: crowdkit.perception.evaluation) overall and per local-density bin;
 - figures: detector by distance, MOTA/IDF1 by density.
+
+Robots run on ``workers`` processes (0: every core) with the same results as one.
 
 A density bin's MOT scores count the frames of that bin as their own sequences (an identity
 switch across a bin boundary is not counted).
@@ -21,6 +26,7 @@ switch across a bin boundary is not counted).
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import pandas as pd
@@ -28,7 +34,7 @@ from omegaconf import DictConfig
 
 from crowdkit import io, schema as S
 from crowdkit.errors import ConfigError
-from crowdkit.perception.chain import (PerceptionParams, mot_by_density, perceive_robot,
+from crowdkit.perception.chain import (PerceptionParams, mot_by_density, perceive_robots,
                                        perception_schedule)
 from crowdkit.perception.evaluation import summarize_detections
 from crowdkit.perception.plot import plot_detector_by_distance, plot_mot_by_density
@@ -39,13 +45,15 @@ from pipelines.progress import progress
 from pipelines.stages import ingest
 
 TRACKS = "tracks.parquet"
+TRACKS_NOISE_FREE = "tracks_noise_free.parquet"
 DETECTIONS = "detections.parquet"
 TRUTH = "truth.parquet"
 FRAMES = "frames.parquet"
 DETECTOR = "detector.csv"
 MOT = "mot.csv"
 STAGE_KEYS = ("robots", "test_fraction", "max_robots", "max_s_per_robot", "frame_stride",
-              "distance_bin_m", "density_edges_per_m2", "sensor", "seed", "dataset")
+              "distance_bin_m", "density_edges_per_m2", "sensor", "seed", "dataset", "workers",
+              "noise_free_tracks")
 
 
 def stage_name(dataset_name: str) -> str:
@@ -88,13 +96,18 @@ def run(ctx: StageContext) -> dict[str, float]:
         schedule = perception_schedule(
             traj, robots=p["robots"], test_fraction=p["test_fraction"], max_robots=p["max_robots"],
             seed=p["seed"], max_s_per_robot=p["max_s_per_robot"], frame_stride=p["frame_stride"])
-    runs, start = [], time.perf_counter()
-    with progress(total=len(schedule), desc=ctx.name, unit="robot") as bar:
-        for rid, frames in schedule:
-            runs.append(perceive_robot(traj, robot_id=rid, frames=frames, sensor=scan,
-                                       params=params, seed=p["seed"]))
-            bar.update(1)
+    start = time.perf_counter()
+    with progress(total=len(schedule), desc=ctx.name, unit="robot") as bar, \
+            config_keys("perception"):
+        runs = perceive_robots(traj, schedule, sensor=scan, params=params, seed=p["seed"],
+                               workers=p["workers"], done=bar.update)
     seconds = time.perf_counter() - start
+    if p["noise_free_tracks"]:
+        clean = dataclasses.replace(params, range_noise_m=0.0, dropout=0.0)
+        nf = perceive_robots(traj, schedule, sensor=scan, params=clean, seed=p["seed"],
+                             workers=p["workers"])
+        pd.concat([r.tracks for r in nf], ignore_index=True).to_parquet(
+            ctx.out_dir / TRACKS_NOISE_FREE, index=False)
     n_frames = sum(len(r.frames) for r in runs)
     tables = {name: pd.concat([getattr(r, name) for r in runs], ignore_index=True)
               if runs else pd.DataFrame() for name in ("tracks", "detections", "truth", "frames")}
@@ -116,21 +129,27 @@ def run(ctx: StageContext) -> dict[str, float]:
     ctx.save_figure(plot_mot_by_density({p["dataset"]: mot}), "mot_by_density.png")
     return metrics_of(det, mot) | {
         "robots": float(len(runs)), "robot_frames": float(n_frames),
-        "death_misses": float(params.tracker.death_misses(
-            p["frame_stride"] / S.frame_rate(traj))),
         "ms_per_robot_frame": 1e3 * seconds / n_frames}
 
 
 def metrics_of(det: pd.DataFrame, mot: pd.DataFrame) -> dict[str, float]:
-    o = mot[mot["scope"] == "overall"].iloc[0]
+    """``mota``, ``idf1``, ... of the visible counting; ``mota_dontcare``, ``idf1_in_range``, ...
+    of the others; ``<metric>.density_<bin>`` per local-density bin; the detector's scores."""
+    out = {}
+    for counting, part in mot.groupby("counting", sort=False):
+        suffix = "" if counting == "visible" else f"_{counting}"
+        o = part[part["scope"] == "overall"].iloc[0]
+        keys = ("mota", "motp_m", "idf1", "id_switches", "fragmentations", "recall",
+                "precision", "unique_objects") if not suffix else ("mota", "idf1", "id_switches")
+        out.update({f"{k}{suffix}": float(o[k]) for k in keys})
+        out[f"id_switches_per_person{suffix}"] = float(o["id_switches"] / o["unique_objects"]) \
+            if o["unique_objects"] else float("nan")
+        for _, r in part[part["scope"] != "overall"].iterrows():
+            out[f"mota{suffix}.density_{r['scope']}"] = float(r["mota"])
+            out[f"idf1{suffix}.density_{r['scope']}"] = float(r["idf1"])
     d = det[det["bin"] == "overall"].iloc[0]
-    out = {k: float(o[k]) for k in ("mota", "motp_m", "idf1", "id_switches", "fragmentations",
-                                     "recall", "precision")}
     out.update({f"detector_{k}": float(d[k]) for k in ("precision", "recall", "recall_visible",
                                                        "centre_error_m")})
-    for _, r in mot[mot["scope"] != "overall"].iterrows():
-        out[f"mota.density_{r['scope']}"] = float(r["mota"])
-        out[f"idf1.density_{r['scope']}"] = float(r["idf1"])
     return out
 
 
@@ -148,8 +167,11 @@ def run_summary(ctx: StageContext) -> dict[str, float]:
         ctx.save_figure(plot_mot_by_density(mot), "mot_by_density.png")
     out = {}
     for n, t in mot.items():
-        o = t[t["scope"] == "overall"].iloc[0]
-        out.update({f"{n}.mota": float(o["mota"]), f"{n}.idf1": float(o["idf1"])})
+        for counting, part in t.groupby("counting", sort=False):
+            suffix = "" if counting == "visible" else f"_{counting}"
+            o = part[part["scope"] == "overall"].iloc[0]
+            out.update({f"{n}.mota{suffix}": float(o["mota"]),
+                        f"{n}.idf1{suffix}": float(o["idf1"])})
     return out
 
 
@@ -159,4 +181,5 @@ def summarize(cfg: DictConfig, results) -> dict[str, float]:
         return dict(res.metrics)
     return {f"perception.{k}": v for name, r in results.items()
             if name.startswith("perception/") for k, v in r.metrics.items()
-            if k in ("mota", "idf1", "motp_m", "id_switches", "detector_recall_visible")}
+            if k in ("mota", "idf1", "mota_dontcare", "idf1_dontcare", "motp_m", "id_switches",
+                     "id_switches_per_person_dontcare", "detector_recall_visible")}

@@ -3,7 +3,8 @@ import pytest
 
 from crowdkit.errors import InputError
 from crowdkit.grid import Grid
-from crowdkit.imputation.evaluation import local_density, occupancy_map, occupancy_mse
+from crowdkit.imputation.evaluation import occupancy_map, occupancy_mse
+from crowdkit.metrics.density import local_density
 
 
 def test_kde_of_one_agent_integrates_to_one():

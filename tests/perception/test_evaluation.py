@@ -12,6 +12,7 @@ from crowdkit.errors import InputError
 from crowdkit.io import read_trajectories
 from crowdkit.perception.chain import PerceptionParams, mot_sequences, perceive_robot
 from crowdkit.perception.evaluation import (
+    COUNTINGS,
     clear_mot, match_points, mot_accumulator, mot_counts, summarize_detections)
 
 DATA = Path(__file__).resolve().parents[2] / "datasets"
@@ -87,17 +88,24 @@ def test_chain_on_a_real_hermes_robot(hermes):
     assert overall["centre_error_m"] < 0.15
     near = table.set_index("bin").loc["0-2"]
     assert near["recall"] > overall["recall"]                     # occlusion grows with distance
-    res = clear_mot(mot_counts(mot_accumulator(*mot_sequences(p, eval_gt="in_range"), match_m=0.5)))
-    assert 0.3 < res["mota"] < 1.0 and res["idf1"] > 0.5
-    assert set(p.tracks.columns) >= {"robot_id", "frame", "track_id", "x", "y", "vx", "vy"}
+    res = {c: clear_mot(mot_counts(mot_accumulator(
+        *mot_sequences(p, counting=c, match_m=0.5), match_m=0.5))) for c in COUNTINGS}
+    assert 0.3 < res["in_range"]["mota"] < 1.0 and res["in_range"]["idf1"] > 0.5
+    # occluded persons: misses when counted, false positives' partners when not, neither when
+    # they do not count
+    assert res["dontcare"]["mota"] > max(res["visible"]["mota"], res["in_range"]["mota"])
+    assert res["dontcare"]["gt_objects"] == res["visible"]["gt_objects"]
+    assert res["dontcare"]["false_positives"] < res["visible"]["false_positives"]
+    assert set(p.tracks.columns) >= {"robot_id", "frame", "track_id", "x", "y", "vx", "vy",
+                                     "reported"}
     assert not set(p.tracks["track_id"]) & {-1}
 
 
 def test_bad_chain_parameters_name_the_key():
     with pytest.raises(InputError, match="dropout"):
         PerceptionParams(dropout=-0.1)
-    with pytest.raises(InputError, match="eval_gt"):
-        PerceptionParams(eval_gt="everyone")
+    with pytest.raises(InputError, match="counting"):
+        mot_sequences(None, counting="everyone", match_m=0.5)
 
 
 def test_vectorised_fragmentations_equal_motmetrics():

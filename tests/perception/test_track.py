@@ -42,18 +42,13 @@ def test_two_crossing_walkers_keep_their_identities():
         assert np.sign(start[1]) == -np.sign(end[1])
 
 
-def test_death_after_s_is_m_misses_at_the_step():
-    p = TrackerParams(death_after_s=1.25)
-    assert p.death_misses(1 / 16) == 20 and p.death_misses(0.4) == 4 and p.death_misses(2.0) == 1
-
-
 def test_birth_after_n_hits_and_death_after_m_misses():
-    p = TrackerParams(birth_hits=3, death_after_s=4 * DT)     # m = 4 misses at 16 Hz
+    p = TrackerParams(birth_hits=3, death_after_s=4 * DT, report_coast_s=DT)
     tr = Tracker(p)
     seen = [len(tr.step([[1.0, 2.0]], dt=DT).ids) for _ in range(3)]
     assert seen == [0, 0, 1]
     alive = [len(tr.step(np.zeros((0, 2)), dt=DT).ids) for _ in range(5)]
-    assert alive == [1, 1, 1, 0, 0]
+    assert alive == [1, 1, 1, 1, 0]   # kept while it coasted at most 4 steps
     # a single false alarm never becomes a track
     tr = Tracker(p)
     out = [len(tr.step(z, dt=DT).ids) for z in ([[5.0, 5.0]], [], [], [])]
