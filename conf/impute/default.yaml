@@ -16,9 +16,15 @@ min_separation_m: density # density: RSA jamming spacing at the crowd's density 
 # Options that reproduce the reference code (crowdkit.imputation documents each):
 pdf_style: d43            # d43: mean-1 densities | reference: its smoothing, tanh, 4th root, clip 1.05
 stop_rule: eps_s          # eps_s (D4.3) | n_tries (reference: a fixed number of draws) | expected_count
-perception: tracked       # tracked (D4.3): known agents = the perception stage's tracks, perceived scan
-                          # | ground_truth: agents hit by the sensor's rays, with true positions and histories
-compare_perception: true  # also score the other setting on the same robot-frames (results side by side)
+perception: tracked       # what the robot knows (crowdkit.imputation.knowledge): tracked (D4.3): the
+                          # perception stage's tracks on the perceived scan | ground_truth: agents hit by
+                          # the sensor's rays, true states and histories | oracle | tracked_noise_free
+compare_perception: true  # also score ground_truth on the same robot-frames (results side by side)
+ablation: false           # score all four settings (ground_truth, oracle, tracked_noise_free, tracked)
+unknown_ties: territory   # a known agent whose tie window is incomplete joins the community of the
+                          # territory it stands in | own_community (no tie: a community of its own)
+workers: 0                # processes over robots (0: every core, 1: serial); the same results
+n_bootstrap: 2000         # bootstrap draws (over robots) of the 95 % intervals
 algorithm:
   n_hypotheses: 5         # H
   eps_s: 0.5

@@ -27,15 +27,13 @@ walkable floor (our choices; the reference code uses neither and D4.3 does not s
   crowd: on bo-360-090-090 (24 robot-frames) d = 0.5 m imputes 56 agents per frame and raises
   the MSE 3.5-fold over Vanilla-MOT, d = 1.14 m imputes 10 and lowers it by 44 %.
 
-Perception (D4.3 2.2.6.1; ``perception``): with ``"tracked"`` (D4.3's setting, the default) the
-robot knows only what its perception chain reports (:func:`tracked_robot_frames`): the scan is
-the perceived one (crowdkit.perception: legs at 40 cm, range noise, dropped returns), the known
-agents are the tracker's confirmed tracks at their estimated positions and velocities, their
-ties and communities come from the track histories, and Vanilla-MOT is the tracker's output.
-With ``"ground_truth"`` (:func:`robot_frames`) a pedestrian hit by ``min_hits`` rays of the
-``sensor`` scan counts as detected and brings its true position, velocity and history (the
-reference code's track override). ``compare_perception`` asks the stage to score the other
-setting too, on the same robot-frames with the same seeds.
+Perception (D4.3 2.2.6.1): what the robot knows at a robot-frame depends on the setting
+(crowdkit.imputation.knowledge: ``ground_truth``, ``oracle``, ``tracked_noise_free``,
+``tracked``, D4.3's and the default). ``perception`` is the chosen one; ``compare_perception``
+also scores ground_truth, ``ablation`` all four, on the same robot-frames with the same seeds.
+A known agent with unknown ties (its tie window incomplete) joins the community of the
+territory it stands in (``unknown_ties="territory"``) or is a community of its own
+(``"own_community"``). :func:`evaluate_robots` runs the robots on several processes.
 
 ``stop_rule="expected_count"`` (our option, :func:`expected_count`) stops after
 N = round(rho_bar A) agents, A the blind walkable area within r_nav of the robot.
@@ -44,8 +42,11 @@ Velocities undefined in the data (a track's first sample) count as 0 m/s.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
+from functools import partial
 from typing import Literal
 
 import numpy as np
@@ -57,26 +58,30 @@ from crowdkit import schema as S
 from crowdkit.errors import InputError
 from crowdkit.grid import Grid
 from crowdkit.imputation.baselines import PCFParams, PCFPrior, impute_pcf
-from crowdkit.imputation.evaluation import local_density, occupancy_map, occupancy_mse
+from crowdkit.imputation.evaluation import occupancy_map, occupancy_mse
+from crowdkit.imputation.knowledge import (SETTINGS, RobotFrame, ground_truth_frames,
+                                           oracle_frames, tracked_frames)
 from crowdkit.imputation.likelihood import TieLookup
 from crowdkit.imputation.plot import ImputationFrame
 from crowdkit.imputation.sampling import ImputationParams, impute_crowd
+from crowdkit.imputation.territory import TerritoryParams, territory_at
+from crowdkit.metrics.density import local_density
+from crowdkit.parallel import parallel_map
+from crowdkit.perception.chain import PerceptionParams
 from crowdkit.sensing.blindspot import blind_spot_grid, scene_grid, window_grid
-from crowdkit.sensing.lidar import Scan
-from crowdkit.sensing.robot import LidarSensor, choose_robots, sense_crowd
-from crowdkit.perception.chain import PerceptionParams, perceived_scan
-from crowdkit.ties.communities import find_communities, strong_pairs_by_frame
-from crowdkit.ties.ties import TieParams, compute_ties
+from crowdkit.sensing.robot import LidarSensor, choose_robots
+from crowdkit.ties.communities import find_communities
+from crowdkit.ties.ties import TieParams
 
-__all__ = ["METHODS", "RSA_JAMMING_COVERAGE", "ProtocolParams", "WalkableFloor", "Calibration",
-           "RobotFrame", "FrameResult", "walkable_floor", "mean_density", "prior_occupancy",
-           "rsa_separation_m", "expected_count", "calibrate", "frame_params", "robot_schedule",
-           "robot_frames", "evaluate_robot_frame", "frame_seed", "PERCEPTION", "PerceivedAgents",
-           "tracked_robot_frames", "settings"]
+__all__ = ["METHODS", "SETTINGS", "UNKNOWN_TIES", "RSA_JAMMING_COVERAGE", "ProtocolParams",
+           "WalkableFloor", "Calibration", "FrameResult", "DatasetInputs", "RobotInputs",
+           "walkable_floor", "mean_density", "prior_occupancy", "rsa_separation_m",
+           "expected_count", "calibrate", "frame_params", "robot_schedule", "frame_seed",
+           "settings", "communities", "evaluate_robot_frame", "robot_frames", "evaluate_robot",
+           "evaluate_robots"]
 
 METHODS = ("ours", "pcf", "vanilla_mot")
-PERCEPTION = ("tracked", "ground_truth")
-TRACK_ID_OFFSET = 1_000_000_000  # agent id of track k in tie tables: offset + k (never an agent's)
+UNKNOWN_TIES = ("territory", "own_community")
 RSA_JAMMING_COVERAGE = 0.547  # random sequential adsorption of disks in the plane
 
 
@@ -102,8 +107,10 @@ class ProtocolParams:
     min_separation_m: float | Literal["density"] = "density"
     stop_rule: Literal["eps_s", "n_tries", "expected_count"] = "eps_s"
     pdf_style: Literal["d43", "reference"] = "d43"
-    perception: Literal["tracked", "ground_truth"] = "tracked"
+    perception: Literal["ground_truth", "oracle", "tracked_noise_free", "tracked"] = "tracked"
     compare_perception: bool = True
+    ablation: bool = False
+    unknown_ties: Literal["territory", "own_community"] = "territory"
 
     def __post_init__(self) -> None:
         positive = ("every_s", "window_half_m", "cells_per_m", "kde_sigma_m", "density_radius_m")
@@ -115,7 +122,8 @@ class ProtocolParams:
                 raise InputError(f"{name} must be >= 0, got {getattr(self, name)!r}", argument=name)
         choices = {"prior_occupancy": ("density", "none"), "pdf_style": ("d43", "reference"),
                    "stop_rule": ("eps_s", "n_tries", "expected_count"),
-                   "perception": PERCEPTION, "compare_perception": (True, False)}
+                   "perception": SETTINGS, "compare_perception": (True, False),
+                   "ablation": (True, False), "unknown_ties": UNKNOWN_TIES}
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
                 raise InputError(f"{name} must be one of {allowed}, got {getattr(self, name)!r}",
@@ -175,14 +183,15 @@ def mean_density(frames: Iterable[np.ndarray], *, radius_m: float = 2.0) -> floa
     pi radius_m^2, over every pedestrian of every frame ((n, 2) positions per frame)."""
     if not radius_m > 0:
         raise InputError(f"radius_m must be > 0, got {radius_m!r}", argument="radius_m")
-    counts, n = 0, 0
-    for xy in frames:
-        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
-        if xy.shape[0] == 0:
-            continue
-        counts += sum(len(c) - 1 for c in cKDTree(xy).query_ball_point(xy, radius_m))
-        n += len(xy)
-    return counts / max(n, 1) / (np.pi * radius_m ** 2)
+    parts = [np.asarray(xy, dtype=float).reshape(-1, 2) for xy in frames]
+    n = sum(len(p) for p in parts)
+    if n == 0:
+        return 0.0
+    # one tree over (x, y, frame index * 3 r): pairs never span two frames
+    z = np.concatenate([np.full(len(p), 3.0 * radius_m * k) for k, p in enumerate(parts)])
+    pairs = cKDTree(np.column_stack([np.concatenate(parts), z])).query_pairs(
+        radius_m, output_type="ndarray")
+    return 2 * len(pairs) / n / (np.pi * radius_m ** 2)
 
 
 def prior_occupancy(rho_bar: float, *, body_radius_m: float) -> float:
@@ -278,131 +287,48 @@ def robot_schedule(traj: pd.DataFrame, *, protocol: ProtocolParams,
 
 
 def settings(protocol: ProtocolParams) -> tuple[str, ...]:
-    """The perception settings a run scores: the chosen one first, then the other if compared."""
-    other = [s for s in PERCEPTION if s != protocol.perception]
-    return (protocol.perception, *other) if protocol.compare_perception else (protocol.perception,)
+    """The perception settings a run scores: the chosen one first; with ``compare_perception``
+    also ground_truth (tracked if ground_truth is chosen); with ``ablation`` all four."""
+    if protocol.ablation:
+        rest = SETTINGS
+    elif protocol.compare_perception:
+        rest = ("ground_truth",) if protocol.perception != "ground_truth" else ("tracked",)
+    else:
+        rest = ()
+    return (protocol.perception, *[s for s in rest if s != protocol.perception])
 
 
-@dataclass(frozen=True, eq=False)
-class PerceivedAgents:
-    """What the tracker reports at one frame: ids (track id + TRACK_ID_OFFSET), positions (n, 2)
-    m and velocities (n, 2) m/s, all estimated."""
-
-    ids: np.ndarray
-    xy: np.ndarray
-    v: np.ndarray
-
-
-@dataclass(frozen=True, eq=False)
-class RobotFrame:
-    """One frame seen by the robot: everyone present (ids, positions m, velocities m/s, the robot
-    included), who the LiDAR detected, its scan, and the frame's strong-tie pairs (n, 2).
-
-    With ``perceived`` (the tracked setting) the known agents are those tracks, ``detected`` is
-    unused and ``strong_pairs`` are pairs of track ids (and the robot's id)."""
-
-    robot_id: int
-    frame: int
-    ids: np.ndarray
-    xy: np.ndarray
-    v: np.ndarray
-    detected: np.ndarray        # bool per row of ids (never the robot)
-    scan: Scan
-    strong_pairs: np.ndarray
-    perceived: PerceivedAgents | None = None
-
-    @property
-    def is_robot(self) -> np.ndarray:
-        return self.ids == self.robot_id
+@contextmanager
+def _timed(timings: dict | None, part: str):
+    """Adds the seconds of the block to ``timings[part]`` (no-op without ``timings``)."""
+    if timings is None:
+        yield
+        return
+    t0 = time.perf_counter()
+    yield
+    timings[part] = timings.get(part, 0.0) + time.perf_counter() - t0
 
 
-def robot_frames(traj: pd.DataFrame, *, robot_id: int, frames, sensor: LidarSensor,
-                 strong_pairs: dict[int, np.ndarray] | None = None) -> Iterator[RobotFrame]:
-    """Scan the crowd from the robot at each frame (:func:`~crowdkit.sensing.robot.sense_crowd`)
-    and yield the robot-frames. ``strong_pairs``: frame -> (n, 2) agent ids of strong ties."""
-    table, scans = sense_crowd(traj, robot_id=int(robot_id), frames=frames, return_scans=True,
-                               **sensor.sense_kwargs())
-    detected = {int(f): g.loc[g["detected"], S.AGENT_ID].to_numpy(np.int64)
-                for f, g in table.groupby(S.FRAME)}
-    rows = traj[traj[S.FRAME].isin(np.asarray(frames))]
-    by_frame = {int(f): g for f, g in rows.groupby(S.FRAME, sort=True)}
-    none = np.empty((0, 2), np.int64)
-    for f in np.asarray(frames):
-        f = int(f)
-        at = by_frame[f]
-        ids = at[S.AGENT_ID].to_numpy(np.int64)
-        det = np.isin(ids, detected.get(f, np.empty(0, np.int64))) & (ids != robot_id)
-        yield RobotFrame(robot_id=int(robot_id), frame=f, ids=ids,
-                         xy=at[[S.X, S.Y]].to_numpy(float),
-                         v=np.nan_to_num(at[[S.VX, S.VY]].to_numpy(float)), detected=det,
-                         scan=scans[f], strong_pairs=(strong_pairs or {}).get(f, none))
-
-
-def _truth_by_frame(traj: pd.DataFrame, frames) -> dict[int, pd.DataFrame]:
-    rows = traj[traj[S.FRAME].isin(np.asarray(frames))]
-    return {int(f): g for f, g in rows.groupby(S.FRAME, sort=True)}
-
-
-def track_ties(traj: pd.DataFrame, *, robot_id: int, tracks: pd.DataFrame, frames,
-               tie_params: TieParams) -> dict[int, np.ndarray]:
-    """Strong ties at ``frames`` among the robot (its own recorded trajectory) and the tracks
-    (their estimated histories, agent id = TRACK_ID_OFFSET + track_id), from compute_ties on
-    the tracker's frames (sample period: their median time step)."""
-    rob = traj[traj[S.AGENT_ID] == robot_id]
-    rob = rob[rob[S.FRAME].isin(tracks[S.FRAME].unique())]
-    part = pd.DataFrame({
-        S.FRAME: tracks[S.FRAME].to_numpy(np.int64), S.T: tracks[S.T].to_numpy(float),
-        S.AGENT_ID: TRACK_ID_OFFSET + tracks["track_id"].to_numpy(np.int64),
-        S.X: tracks[S.X].to_numpy(float), S.Y: tracks[S.Y].to_numpy(float),
-        S.VX: tracks[S.VX].to_numpy(float), S.VY: tracks[S.VY].to_numpy(float)})
-    table = pd.concat([rob[list(part.columns)], part], ignore_index=True)
-    if table.empty:
-        return {}
-    table.insert(0, S.SCENE, S.string_column("tracks", len(table)))
-    table.insert(0, S.DATASET, S.string_column("tracks", len(table)))
-    t = np.unique(table[S.T].to_numpy())
-    dt = float(np.median(np.diff(t))) if t.size > 1 else 1.0 / S.frame_rate(traj)
-    table.attrs[S.META_DT] = dt
-    ties = compute_ties(table, params=tie_params, frames=frames, rate_hz=1.0 / dt)
-    return strong_pairs_by_frame(ties)
-
-
-def tracked_robot_frames(traj: pd.DataFrame, *, robot_id: int, frames, tracks: pd.DataFrame,
-                         perceived_frames, scan: dict, perception: PerceptionParams,
-                         tie_params: TieParams, seed: int = 0) -> Iterator[RobotFrame]:
-    """The robot-frames of the tracked setting: the perceived scan (``scan`` = sense_crowd
-    keyword arguments of the perception scan, realism of ``perception`` drawn as the perception
-    chain drew it), the confirmed tracks of this robot at each frame (``tracks``: its rows of
-    the perception stage's tracks table, run on ``perceived_frames``) and their ties; ids/xy/v
-    stay the ground truth, for scoring only."""
-    frames = np.asarray(frames, dtype=np.int64)
-    bad = np.setdiff1d(frames, np.asarray(perceived_frames, dtype=np.int64))
-    if bad.size:
-        raise InputError(f"robot {robot_id}: frames {bad[:3].tolist()} were not perceived (the "
-                         "perception stage's frames must include the imputation frames)",
-                         argument="frames")
-    tracks = tracks.sort_values([S.FRAME, "track_id"], kind="stable")
-    _, scans = sense_crowd(traj, robot_id=int(robot_id), frames=frames, return_scans=True, **scan)
-    strong = track_ties(traj, robot_id=robot_id, tracks=tracks, frames=frames,
-                        tie_params=tie_params)
-    truth = _truth_by_frame(traj, frames)
-    tf = tracks[S.FRAME].to_numpy()
-    lo, hi = np.searchsorted(tf, frames, "left"), np.searchsorted(tf, frames, "right")
-    ids = TRACK_ID_OFFSET + tracks["track_id"].to_numpy(np.int64)
-    xy = tracks[[S.X, S.Y]].to_numpy(float)
-    v = tracks[[S.VX, S.VY]].to_numpy(float)
-    none = np.empty((0, 2), np.int64)
-    for k, f in enumerate(frames):
-        f = int(f)
-        at = truth[f]
-        a, b = lo[k], hi[k]
-        yield RobotFrame(
-            robot_id=int(robot_id), frame=f, ids=at[S.AGENT_ID].to_numpy(np.int64),
-            xy=at[[S.X, S.Y]].to_numpy(float), v=np.nan_to_num(at[[S.VX, S.VY]].to_numpy(float)),
-            detected=np.zeros(len(at), bool),
-            scan=perceived_scan(scans[f], perception, seed=seed, robot_id=robot_id, frame=f),
-            strong_pairs=strong.get(f, none),
-            perceived=PerceivedAgents(ids=ids[a:b], xy=xy[a:b], v=v[a:b]))
+def communities(rf: RobotFrame, *, rule: str, territory: TerritoryParams) -> np.ndarray:
+    """Community label of the robot and each known agent (robot first), from the frame's strong
+    ties. An agent with unknown ties (``rf.unknown``) joins, with ``rule="territory"``
+    (default), the community whose territory it stands in (the territories of the others, as a
+    virtual agent joins one, Algorithm 1 line 23); with ``"own_community"`` it is a community
+    of its own (no tie: D4.3 read literally, which splits a group a young track belongs to)."""
+    graph_ids = np.concatenate([[rf.robot_id], rf.known_ids])
+    sp = rf.strong_pairs
+    pairs = sp[np.isin(sp[:, 0], graph_ids) & np.isin(sp[:, 1], graph_ids)]
+    if rule == "own_community" or not rf.unknown.any():
+        return find_communities(agent_ids=graph_ids, strong_pairs=pairs)
+    known = np.concatenate([[True], ~rf.unknown])
+    pairs = pairs[np.isin(pairs, graph_ids[known]).all(axis=1)]
+    labels = np.empty(graph_ids.size, np.int64)
+    labels[known] = find_communities(agent_ids=graph_ids[known], strong_pairs=pairs)
+    xy = np.vstack([rf.robot_xy[None], rf.known_xy])
+    v = np.vstack([rf.robot_v[None], rf.known_v])
+    labels[~known] = territory_at(xy[~known], agents_xy=xy[known], agents_v=v[known],
+                                  community=labels[known], params=territory)
+    return labels
 
 
 @dataclass(frozen=True, eq=False)
@@ -417,60 +343,139 @@ class FrameResult:
 
 def evaluate_robot_frame(rf: RobotFrame, *, calibration: Calibration, protocol: ProtocolParams,
                          algorithm: ImputationParams, histograms: TieLookup, pcf_prior: PCFPrior,
-                         pcf: PCFParams = PCFParams(), seed: int = 0) -> FrameResult:
-    """Impute one robot-frame with ours (H hypotheses) and PCF and score them and Vanilla-MOT."""
-    is_robot = rf.is_robot
-    if is_robot.sum() != 1:
-        raise InputError(f"robot {rf.robot_id} is not present once in frame {rf.frame}",
-                         argument="rf")
-    robot_xy, robot_v = rf.xy[is_robot][0], rf.v[is_robot][0]
-    if rf.perceived is None:
-        det = rf.detected & ~is_robot
-        known_ids, known_xy, known_v = rf.ids[det], rf.xy[det], rf.v[det]
-    else:
-        known_ids, known_xy, known_v = rf.perceived.ids, rf.perceived.xy, rf.perceived.v
-    grid = window_grid(origin=robot_xy, half_size_m=protocol.window_half_m,
-                       cells_per_m=protocol.cells_per_m, clip_to=calibration.scene)
-    blind = blind_spot_grid(scan=rf.scan, grid=grid) & calibration.floor.on(grid)
-
-    graph_ids = np.concatenate([[rf.robot_id], known_ids])
-    sp = rf.strong_pairs
-    pairs = sp[np.isin(sp[:, 0], graph_ids) & np.isin(sp[:, 1], graph_ids)]
-    labels = find_communities(agent_ids=graph_ids, strong_pairs=pairs)
+                         pcf: PCFParams = PCFParams(), seed: int = 0,
+                         timings: dict | None = None) -> FrameResult:
+    """Impute one robot-frame with ours (H hypotheses) and PCF and score them and Vanilla-MOT;
+    ``timings`` (optional) accumulates the seconds of each part of the work."""
+    robot_xy, robot_v = rf.robot_xy, rf.robot_v
+    with _timed(timings, "blind spot"):
+        grid = window_grid(origin=robot_xy, half_size_m=protocol.window_half_m,
+                           cells_per_m=protocol.cells_per_m, clip_to=calibration.scene)
+        blind = blind_spot_grid(scan=rf.scan, grid=grid) & calibration.floor.on(grid)
+    with _timed(timings, "communities"):
+        labels = communities(rf, rule=protocol.unknown_ties, territory=algorithm.territory)
     s = frame_seed(seed, rf.robot_id, rf.frame)
-    params = frame_params(algorithm, protocol=protocol, calibration=calibration, grid=grid,
-                          blind=blind, robot_xy=robot_xy)
-    hyps = impute_crowd(grid=grid, blind=blind, robot_xy=robot_xy, robot_v=robot_v,
-                        agents_xy=known_xy, agents_v=known_v, community=labels[1:],
-                        histograms=histograms, params=params, seed=s,
-                        robot_community=int(labels[0]))
-    known = np.vstack([robot_xy[None], known_xy])
-    pcf_xy = impute_pcf(grid=grid, blind=blind, known_xy=known, prior=pcf_prior, params=pcf,
-                        seed=s)
-
+    with _timed(timings, "algorithm 1"):
+        params = frame_params(algorithm, protocol=protocol, calibration=calibration, grid=grid,
+                              blind=blind, robot_xy=robot_xy)
+        hyps = impute_crowd(grid=grid, blind=blind, robot_xy=robot_xy, robot_v=robot_v,
+                            agents_xy=rf.known_xy, agents_v=rf.known_v, community=labels[1:],
+                            histograms=histograms, params=params, seed=s,
+                            robot_community=int(labels[0]))
+    known = np.vstack([robot_xy[None], rf.known_xy])
+    with _timed(timings, "pcf"):
+        pcf_xy = impute_pcf(grid=grid, blind=blind, known_xy=known, prior=pcf_prior, params=pcf,
+                            seed=s)
     sigma = protocol.kde_sigma_m
-    truth = occupancy_map(grid=grid, agents_xy=rf.xy, sigma_m=sigma)
-    known_map = occupancy_map(grid=grid, agents_xy=known, sigma_m=sigma)
+    with _timed(timings, "kde maps"):
+        truth = occupancy_map(grid=grid, agents_xy=rf.truth_xy, sigma_m=sigma)
+        known_map = occupancy_map(grid=grid, agents_xy=known, sigma_m=sigma)
+        maps = [occupancy_map(grid=grid, agents_xy=v, sigma_m=sigma)
+                for v in [pcf_xy] + [h.positions for h in hyps]]
+    with _timed(timings, "mse"):
+        mse = [occupancy_mse(truth=truth, predicted=known_map)]
+        mse += [occupancy_mse(truth=truth, predicted=known_map + m) for m in maps]
 
-    def mse(virtual) -> float:
-        return occupancy_mse(truth=truth, predicted=known_map + occupancy_map(
-            grid=grid, agents_xy=virtual, sigma_m=sigma))
-
-    inside = grid.cell_of(rf.xy)[2]
+    inside = grid.cell_of(rf.truth_xy)[2]
+    others = rf.truth_xy[~np.all(rf.truth_xy == robot_xy, axis=1)]
     common = {"robot_id": rf.robot_id, "frame": rf.frame,
-              "density": float(local_density(at_xy=robot_xy, agents_xy=rf.xy[~is_robot])),
-              "n_true": int(inside.sum()), "n_detected": int(len(known_ids)),
+              "density": float(local_density(at_xy=robot_xy, agents_xy=others)),
+              "n_true": int(inside.sum()), "n_detected": int(len(rf.known_ids)),
+              "n_unknown_ties": int(rf.unknown.sum()),
+              "n_communities": int(np.unique(labels).size),
               "n_blind_cells": int(blind.sum()), "n_cells": int(blind.size)}
-    rows = [{**common, "method": "vanilla_mot", "hypothesis": 0, "n_imputed": 0,
-             "mse": occupancy_mse(truth=truth, predicted=known_map)},
-            {**common, "method": "pcf", "hypothesis": 0, "n_imputed": len(pcf_xy),
-             "mse": mse(pcf_xy)}]
+    rows = [{**common, "method": "vanilla_mot", "hypothesis": 0, "n_imputed": 0, "mse": mse[0]},
+            {**common, "method": "pcf", "hypothesis": 0, "n_imputed": len(pcf_xy), "mse": mse[1]}]
     rows += [{**common, "method": "ours", "hypothesis": h, "n_imputed": len(hyp.positions),
-              "mse": mse(hyp.positions)} for h, hyp in enumerate(hyps)]
-    occluded = int(inside.sum()) - 1 - int(len(known_ids))
+              "mse": mse[2 + h]} for h, hyp in enumerate(hyps)]
+    occluded = int(inside.sum()) - 1 - int(len(rf.known_ids))
     example = ImputationFrame(
-        grid=grid, robot_xy=robot_xy, truth_xy=rf.xy[~is_robot], detected_xy=known_xy,
+        grid=grid, robot_xy=robot_xy, truth_xy=others, detected_xy=rf.known_xy,
         blind=blind, q=np.asarray(hyps[0].q), imputed_xy=hyps[0].positions,
         title=f"robot {rf.robot_id}, frame {rf.frame}: {occluded} occluded, "
               f"{len(hyps[0].positions)} imputed")
     return FrameResult(rows, example, occluded)
+
+
+@dataclass(frozen=True, eq=False)
+class DatasetInputs:
+    """What every robot of one recording shares: the recording, what the protocol learned on
+    its training split, the methods' parameters and the sensor; ``realism``: the perception
+    chain's range noise and dropped returns (the tracked setting's scan)."""
+
+    traj: pd.DataFrame
+    calibration: Calibration
+    protocol: ProtocolParams
+    algorithm: ImputationParams
+    histograms: TieLookup
+    pcf_prior: PCFPrior
+    pcf: PCFParams
+    sensor: LidarSensor
+    tie_params: TieParams
+    realism: PerceptionParams
+    seed: int = 0
+
+
+@dataclass(frozen=True, eq=False)
+class RobotInputs:
+    """One robot: its imputation ``frames`` and what each setting needs. ``strong_pairs`` /
+    ``complete``: frame -> strong-tie pairs / ids with a complete tie window, from the whole
+    recording (ground_truth); ``seen``: (frame, agent_id) of the persons a noise-free ray hit
+    on each perceived frame (oracle); ``tracks``: setting -> this robot's kept tracks (the
+    tracked settings); ``perceived_frames``: the frames the perception stage ran on."""
+
+    robot_id: int
+    frames: np.ndarray
+    strong_pairs: dict
+    complete: dict
+    seen: pd.DataFrame | None = None
+    tracks: dict | None = None
+    perceived_frames: np.ndarray | None = None
+
+
+def robot_frames(setting: str, robot: RobotInputs, data: DatasetInputs) -> Iterator[RobotFrame]:
+    """The robot-frames of ``robot`` as ``setting`` (crowdkit.imputation.knowledge) knows them."""
+    common = dict(robot_id=robot.robot_id, frames=robot.frames, sensor=data.sensor)
+    if setting == "ground_truth":
+        return ground_truth_frames(data.traj, strong_pairs=robot.strong_pairs,
+                                   complete=robot.complete, **common)
+    if setting == "oracle":
+        return oracle_frames(data.traj, seen=robot.seen, tie_params=data.tie_params, **common)
+    return tracked_frames(data.traj, tracks=robot.tracks[setting],
+                          perceived_frames=robot.perceived_frames, tie_params=data.tie_params,
+                          realism=data.realism if setting == "tracked" else None,
+                          seed=data.seed, **common)
+
+
+def evaluate_robot(robot: RobotInputs, data: DatasetInputs, *, n_examples: int = 3,
+                   timings: dict | None = None) -> tuple[list[dict], list[dict]]:
+    """Every robot-frame of one robot in every setting of the protocol: the score rows (with
+    their ``perception`` setting) and its ``n_examples`` most occluded robot-frames, each a
+    dict setting -> FrameResult (occlusion by the sensor's rays: ground_truth if scored)."""
+    sets = settings(data.protocol)
+    by = "ground_truth" if "ground_truth" in sets else sets[0]
+    rows, frames = [], {}
+    for setting in sets:
+        it = robot_frames(setting, robot, data)
+        while True:
+            with _timed(timings, "known agents and ties"):
+                rf = next(it, None)
+            if rf is None:
+                break
+            res = evaluate_robot_frame(rf, calibration=data.calibration, protocol=data.protocol,
+                                       algorithm=data.algorithm, histograms=data.histograms,
+                                       pcf_prior=data.pcf_prior, pcf=data.pcf, seed=data.seed,
+                                       timings=timings)
+            rows.extend({"perception": setting, **r} for r in res.rows)
+            frames.setdefault(rf.frame, {})[setting] = res
+    worst = sorted(frames, key=lambda f: -frames[f][by].n_occluded)[:n_examples]
+    return rows, [frames[f] for f in worst]
+
+
+def evaluate_robots(robots: list[RobotInputs], data: DatasetInputs, *, workers: int = 1,
+                    n_examples: int = 3, done=None) -> list[tuple[list[dict], list[dict]]]:
+    """:func:`evaluate_robot` for each robot, in order, on ``workers`` processes (0: every
+    core; crowdkit.parallel). Each robot-frame has its own seed (:func:`frame_seed`), so the
+    results do not depend on the number of workers. ``done(1)`` is called as robots finish."""
+    return parallel_map(partial(evaluate_robot, data=data, n_examples=n_examples), robots,
+                        workers=workers, done=done)

@@ -32,8 +32,8 @@ import numpy as np
 from crowdkit.errors import InputError
 from crowdkit.grid import Grid
 
-__all__ = ["TerritoryParams", "Territories", "compute_territories", "community_velocities",
-           "as_agent_arrays"]
+__all__ = ["TerritoryParams", "Territories", "compute_territories", "territory_at",
+           "community_velocities", "as_agent_arrays"]
 
 
 @dataclass(frozen=True)
@@ -145,6 +145,32 @@ def _knn_vote(d: np.ndarray, agent_label_idx: np.ndarray, n_labels: int, k: int)
     return winner
 
 
+def _check(agents_xy, agents_v, community):
+    p, v = as_agent_arrays(agents_xy, agents_v, "agents")
+    c = np.asarray(community)
+    if len(p) == 0:
+        raise InputError("territories need at least one agent (the robot)")
+    if c.shape != (len(p),) or not np.issubdtype(c.dtype, np.integer):
+        raise InputError(f"community must be ({len(p)},) integers, got {c.shape} {c.dtype}")
+    return p, v, c
+
+
+def _assign(cx, cy, p, v, label_idx, n_labels, params: TerritoryParams) -> np.ndarray:
+    """Community index (into the sorted labels) of each point (cx, cy)."""
+    out = np.empty(cx.size, dtype=np.int64)
+    chunk = max(1, 2_000_000 // len(p))   # bounds the (n_agents, n_cells) temporaries
+    for s in range(0, cx.size, chunk):
+        d = _mahalanobis(cx[s:s + chunk], cy[s:s + chunk], p, v, params,
+                         as_std=params.rule == "kernel")
+        if params.rule == "knn":
+            out[s:s + chunk] = _knn_vote(d, label_idx, n_labels, params.k)
+        else:
+            score = np.zeros((n_labels, d.shape[1]))
+            np.add.at(score, label_idx, np.exp(-0.5 * d))
+            out[s:s + chunk] = np.argmax(score, axis=0)
+    return out
+
+
 def compute_territories(*, grid: Grid, agents_xy, agents_v, community,
                         params: TerritoryParams = TerritoryParams()) -> Territories:
     """Territory label and community velocity of every cell (Algorithm 1 lines 3-4).
@@ -152,26 +178,21 @@ def compute_territories(*, grid: Grid, agents_xy, agents_v, community,
     ``agents_xy``/``agents_v`` (n, 2) in metres and m/s are the robot and the detected agents,
     ``community`` (n,) their integer community labels. Needs at least one agent.
     """
-    p, v = as_agent_arrays(agents_xy, agents_v, "agents")
-    c = np.asarray(community)
-    if len(p) == 0:
-        raise InputError("compute_territories needs at least one agent (the robot)")
-    if c.shape != (len(p),) or not np.issubdtype(c.dtype, np.integer):
-        raise InputError(f"community must be ({len(p)},) integers, got {c.shape} {c.dtype}")
+    p, v, c = _check(agents_xy, agents_v, community)
     labels, v_k = community_velocities(agents_v=v, community=c)
-    label_idx = np.searchsorted(labels, c)
     cx, cy = (a.ravel() for a in grid.centers())
-    out = np.empty(cx.size, dtype=np.int64)
-    chunk = max(1, 2_000_000 // len(p))   # bounds the (n_agents, n_cells) temporaries
-    for s in range(0, cx.size, chunk):
-        d = _mahalanobis(cx[s:s + chunk], cy[s:s + chunk], p, v, params,
-                         as_std=params.rule == "kernel")
-        if params.rule == "knn":
-            out[s:s + chunk] = _knn_vote(d, label_idx, len(labels), params.k)
-        else:
-            score = np.zeros((len(labels), d.shape[1]))
-            np.add.at(score, label_idx, np.exp(-0.5 * d))
-            out[s:s + chunk] = np.argmax(score, axis=0)
-    idx = out.reshape(grid.shape)
+    idx = _assign(cx, cy, p, v, np.searchsorted(labels, c), len(labels),
+                  params).reshape(grid.shape)
     return Territories(labels=labels[idx], velocity=v_k[idx], communities=labels,
                        community_velocity=v_k)
+
+
+def territory_at(points_xy, *, agents_xy, agents_v, community,
+                 params: TerritoryParams = TerritoryParams()) -> np.ndarray:
+    """The community label of the territory at each point (k, 2) m: the rule of
+    :func:`compute_territories` evaluated at the points instead of the cell centres."""
+    p, v, c = _check(agents_xy, agents_v, community)
+    q = np.asarray(points_xy, dtype=float).reshape(-1, 2)
+    labels = np.unique(c)
+    return labels[_assign(q[:, 0], q[:, 1], p, v, np.searchsorted(labels, c), len(labels),
+                          params)]

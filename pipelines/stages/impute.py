@@ -1,14 +1,16 @@
 """Stage ``impute/<dataset>``: crowd imputation against PCF and Vanilla-MOT (D4.3 2.2.6.4.3).
 
 The protocol (robots, windows, walkable floor, prior occupancy, spacing, scoring) is
-:mod:`crowdkit.imputation.protocol`; this stage builds its parameters from ``impute``,
-``sensor``, ``ties`` and, for the tracked setting, ``perception`` (whose stage's tracks it
-reads), loads the recording and the tie histograms, runs every robot-frame in each perception
-setting (``impute.perception``, and the other one with ``impute.compare_perception``) and saves
-``results.parquet`` (perception, robot_id, frame, method, hypothesis, mse, density, counts),
-``examples.npz`` (the Figure 24 frames, the same robot-frames in each setting) and Figures 23
-and 24 with the settings side by side. Metrics without a prefix are the chosen setting's;
-``<setting>.<metric>`` gives each setting's.
+:mod:`crowdkit.imputation.protocol`, what the robot knows in each perception setting
+:mod:`crowdkit.imputation.knowledge`. This stage builds their parameters from ``impute``,
+``sensor``, ``ties`` and ``perception``, loads the recording, the tie histograms and ties (the
+ties stage's) and the perception stage's tracks and sightings, scores every robot-frame in each
+setting (``impute.perception``; ground_truth too with ``compare_perception``; all four with
+``ablation``) on ``impute.workers`` processes, and saves ``results.parquet`` (perception,
+robot_id, frame, method, hypothesis, mse, density, counts), ``examples.npz`` (the Figure 24
+frames, the same robot-frames in each setting) and Figures 23 and 24. Metrics without a prefix
+are the chosen setting's, ``<setting>.<metric>`` each setting's; every MSE and improvement has
+a 95 % bootstrap interval over robots (``_lo``, ``_hi``; crowdkit.metrics.bootstrap).
 """
 
 from __future__ import annotations
@@ -21,19 +23,20 @@ from omegaconf import DictConfig
 
 from crowdkit import io, schema as S
 from crowdkit.errors import ConfigError
-from crowdkit.perception.track import TRACK_COLUMNS
 from crowdkit.imputation.baselines import PCFParams, learn_pcf_prior
+from crowdkit.imputation.knowledge import SETTINGS, TRACKED
 from crowdkit.imputation.likelihood import StyledLookup
 from crowdkit.imputation.plot import plot_imputation_frames, plot_mse_vs_density
-from crowdkit.imputation.protocol import (METHODS, ProtocolParams, calibrate, evaluate_robot_frame,
-                                          PERCEPTION, robot_frames, robot_schedule, settings,
-                                          tracked_robot_frames)
+from crowdkit.imputation.protocol import (METHODS, DatasetInputs, ProtocolParams, RobotInputs,
+                                          calibrate, evaluate_robots, robot_schedule, settings)
 from crowdkit.imputation.sampling import ImputationParams
+from crowdkit.metrics.bootstrap import cluster_bootstrap, percentile_interval
 from crowdkit.perception.chain import PerceptionParams
+from crowdkit.perception.track import TRACK_COLUMNS
 from crowdkit.sensing.robot import LidarSensor
 from crowdkit.ties.communities import strong_pairs_by_frame
 from crowdkit.ties.histogram import HISTOGRAMS_NPZ, TieHistograms, training_frames
-from crowdkit.ties.ties import TieParams, compute_ties
+from crowdkit.ties.ties import TieParams, complete_windows
 from pipelines.config import config_keys, params_of, selected_datasets, stage_params
 from pipelines.dag import Stage, StageContext
 from pipelines.headline import Table, percent
@@ -41,8 +44,9 @@ from pipelines.progress import progress
 from pipelines.stages import ingest, perception as perception_stage, ties as ties_stage
 
 RESULTS = "results.parquet"
-TRACKS = "tracks.parquet"    # written by the perception stage
-FRAMES = "frames.parquet"
+TRACKS = perception_stage.TRACKS
+FRAMES = perception_stage.FRAMES
+TIES = ties_stage.TIES
 EXAMPLES = "examples.npz"
 N_EXAMPLES = 3  # the most occluded robot-frames, for Figure 24
 
@@ -51,49 +55,52 @@ def build(cfg: DictConfig) -> list[Stage]:
     params = {**stage_params(cfg, "impute"), "sensor": stage_params(cfg, "sensor"),
               "ties": stage_params(cfg, "ties"), "seed": int(cfg.seed)}
     protocol = _parse(params)[0]
-    tracked = "tracked" in settings(protocol)
-    if tracked and "perception" not in [str(k) for k in cfg.pipeline]:
-        raise ConfigError("the tracked setting (impute.perception=tracked or "
-                          "impute.compare_perception=true) reads the perception stage's tracks: "
-                          "add `perception` to the pipeline, or set impute.perception="
+    perceived = [s for s in settings(protocol) if s != "ground_truth"]
+    if perceived and "perception" not in [str(k) for k in cfg.pipeline]:
+        raise ConfigError(f"the settings {perceived} read the perception stage's tracks and "
+                          "sightings: add `perception` to the pipeline, or set impute.perception="
                           "ground_truth impute.compare_perception=false", key="pipeline")
-    if tracked:  # the perception scan and chain (its tracks come from the perception stage)
+    if protocol.ablation and not cfg.perception.noise_free_tracks:
+        raise ConfigError("the ablation's tracked_noise_free setting needs the perception "
+                          "stage's noise-free tracks", key="perception.noise_free_tracks")
+    if perceived:  # the perception chain (its tracks come from the perception stage)
         params["perception_chain"] = stage_params(cfg, "perception")
         _perception(params)
     stages = []
     for ds in selected_datasets(cfg, "impute"):
         inputs = {"traj": ingest.stage_name(ds.name), "ties": ties_stage.stage_name(ds.name)}
-        if tracked:
+        if perceived:
             inputs["perception"] = perception_stage.stage_name(ds.name)
         stages.append(Stage(
             name=f"impute/{ds.name}", run=run, params={**params, "dataset": str(ds.name)},
             inputs=inputs,
             code=("crowdkit.imputation", "crowdkit.sensing", "crowdkit.ties", "crowdkit.grid",
-                  "crowdkit.perception"),
+                  "crowdkit.perception", "crowdkit.metrics", "crowdkit.parallel"),
             tags={"dataset": str(ds.name)}))
     return stages
 
 
+STAGE_KEYS = ("algorithm", "pcf", "sensor", "ties", "seed", "dataset", "perception_chain",
+              "workers", "n_bootstrap")
+
+
 def _parse(p: dict):
-    protocol = params_of(ProtocolParams, p, "impute",
-                         ignore=("algorithm", "pcf", "sensor", "ties", "seed", "dataset",
-                                 "perception_chain"))
+    protocol = params_of(ProtocolParams, p, "impute", ignore=STAGE_KEYS)
     return (protocol, params_of(ImputationParams, p["algorithm"], "impute.algorithm"),
             params_of(PCFParams, p["pcf"], "impute.pcf"),
             params_of(LidarSensor, p["sensor"], "sensor"),
             params_of(TieParams, p["ties"], "ties", ignore=("train_fraction", "dataset")))
 
 
-def _perception(p: dict) -> tuple[PerceptionParams, dict]:
-    """The perception chain's parameters (the ``perception`` group) and its scan: the ``sensor``
-    group's, the one the ground-truth setting sees."""
+def _perception(p: dict) -> PerceptionParams:
+    """The perception chain's parameters (the ``perception`` group): the realism of its scan."""
     chain = p["perception_chain"]
     own = {f.name for f in dataclasses.fields(PerceptionParams)}
-    params = params_of(PerceptionParams, chain, "perception", ignore=tuple(set(chain) - own))
-    return params, params_of(LidarSensor, p["sensor"], "sensor").sense_kwargs()
+    return params_of(PerceptionParams, chain, "perception", ignore=tuple(set(chain) - own))
 
 
-def run(ctx: StageContext) -> dict[str, float]:
+def dataset_inputs(ctx: StageContext) -> tuple[DatasetInputs, list[RobotInputs]]:
+    """What the robots of this stage's recording share, and each robot's own inputs."""
     p = ctx.params
     protocol, algorithm, pcf, sensor, tie_params = _parse(dict(p))
     sets = settings(protocol)
@@ -103,60 +110,78 @@ def run(ctx: StageContext) -> dict[str, float]:
     train = training_frames(traj[S.FRAME].to_numpy(), train_fraction=p["ties"]["train_fraction"])
     calib = calibrate(traj, train, protocol=protocol, body_radius_m=sensor.body_radius_m)
     train_rows = traj[traj[S.FRAME].isin(train)]
-    pcf_prior = learn_pcf_prior(frames=[g[[S.X, S.Y]].to_numpy()
-                                        for _, g in train_rows.groupby(S.FRAME, sort=True)])
-    strong = strong_pairs_by_frame(compute_ties(traj, params=tie_params))
-    if "tracked" in sets:
-        chain, scan = _perception(dict(p))
-        tracks = dict(tuple(pd.read_parquet(ctx.input("perception") / TRACKS).groupby("robot_id")))
-        perceived = {int(r): g["frame"].to_numpy() for r, g in pd.read_parquet(
-            ctx.input("perception") / FRAMES).groupby("robot_id")}
-
-    def frames_of(setting, rid, frames):
-        if setting == "ground_truth":
-            return robot_frames(traj, robot_id=rid, frames=frames, sensor=sensor,
-                                strong_pairs=strong)
-        if rid not in perceived:
+    pcf_prior = learn_pcf_prior(frames=np.split(
+        train_rows[[S.X, S.Y]].to_numpy(float),
+        np.flatnonzero(np.diff(train_rows[S.FRAME].to_numpy())) + 1))
+    with config_keys("impute"):
+        schedule = robot_schedule(traj, protocol=protocol, seed=p["seed"])
+    frames = np.unique(np.concatenate([f for _, f in schedule])) if schedule else []
+    ties = pd.read_parquet(ctx.input("ties") / TIES, columns=["frame", "i", "j", "tie"],
+                           filters=[("frame", "in", [int(f) for f in frames])])
+    strong = strong_pairs_by_frame(ties)
+    done = complete_windows(traj, params=tie_params)
+    done = done[done[S.FRAME].isin(frames)]
+    complete = {int(f): g[S.AGENT_ID].to_numpy(np.int64) for f, g in done.groupby(S.FRAME)}
+    tracked = {s: _by_robot(ctx.input("perception") / (
+        TRACKS if s == "tracked" else perception_stage.TRACKS_NOISE_FREE))
+        for s in sets if s in TRACKED}
+    seen = perceived = {}
+    if any(s != "ground_truth" for s in sets):
+        perceived = {r: g[S.FRAME].to_numpy(np.int64)
+                     for r, g in _by_robot(ctx.input("perception") / FRAMES).items()}
+    if "oracle" in sets:
+        truth = pd.read_parquet(ctx.input("perception") / perception_stage.TRUTH,
+                                columns=["robot_id", S.FRAME, S.AGENT_ID, "visible"])
+        seen = {r: g[g["visible"]] for r, g in truth.groupby("robot_id")}
+    robots = []
+    for rid, fr in schedule:
+        if perceived and rid not in perceived:
             raise ConfigError(f"robot {rid} was not perceived; perception.robots, test_fraction "
                               "and max_robots must cover the impute stage's robots",
                               key="perception.robots")
-        return tracked_robot_frames(traj, robot_id=rid, frames=frames, perceived_frames=perceived[rid],
-                                    tracks=tracks.get(rid, pd.DataFrame(columns=TRACK_COLUMNS)),
-                                    scan=scan, perception=chain, tie_params=tie_params,
-                                    seed=p["seed"])
+        robots.append(RobotInputs(
+            robot_id=rid, frames=fr,
+            strong_pairs={int(f): strong[int(f)] for f in fr if int(f) in strong},
+            complete={int(f): complete[int(f)] for f in fr if int(f) in complete},
+            seen=seen.get(rid), perceived_frames=perceived.get(rid),
+            tracks={s: t.get(rid, pd.DataFrame(columns=TRACK_COLUMNS)) for s, t in tracked.items()}))
+    data = DatasetInputs(traj=traj, calibration=calib, protocol=protocol, algorithm=algorithm,
+                         histograms=hist, pcf_prior=pcf_prior, pcf=pcf, sensor=sensor,
+                         tie_params=tie_params, seed=p["seed"],
+                         realism=_perception(dict(p)) if "tracked" in sets else PerceptionParams())
+    return data, robots
 
-    schedule = robot_schedule(traj, protocol=protocol, seed=p["seed"])
-    by = "ground_truth" if "ground_truth" in sets else sets[0]  # occlusion by the sensor's rays
-    rows, examples = [], {}
-    with progress(total=len(sets) * sum(len(f) for _, f in schedule), desc=ctx.name,
-                  unit="robot-frame") as bar:
-        for rid, frames in schedule:
-            for setting in sets:
-                with config_keys("impute"):
-                    for rf in frames_of(setting, rid, frames):
-                        res = evaluate_robot_frame(rf, calibration=calib, protocol=protocol,
-                                                   algorithm=algorithm, histograms=hist,
-                                                   pcf_prior=pcf_prior, pcf=pcf, seed=p["seed"])
-                        rows.extend({"perception": setting, **r} for r in res.rows)
-                        examples.setdefault((rid, rf.frame), {})[setting] = res
-                        bar.update(1)
-            # keep the robot-frames where the LiDAR misses most pedestrians, for Figure 24
-            keep = sorted(examples, key=lambda k: -examples[k][by].n_occluded)[:N_EXAMPLES]
-            examples = {k: examples[k] for k in keep}
-    results = pd.DataFrame(rows)
+
+def _by_robot(path) -> dict[int, pd.DataFrame]:
+    return {int(r): g for r, g in pd.read_parquet(path).groupby("robot_id")}
+
+
+def run(ctx: StageContext) -> dict[str, float]:
+    p = ctx.params
+    data, robots = dataset_inputs(ctx)
+    sets = settings(data.protocol)
+    with progress(total=len(robots), desc=ctx.name, unit="robot") as bar, config_keys("impute"):
+        out = evaluate_robots(robots, data, workers=p["workers"], n_examples=N_EXAMPLES,
+                              done=bar.update)
+    results = pd.DataFrame([r for rows, _ in out for r in rows])
     results.insert(0, "dataset", p["dataset"])
     results.to_parquet(ctx.out_dir / RESULTS, index=False)
-    chosen = sorted(examples.values(), key=lambda e: -e[by].n_occluded)
-    _save_examples(ctx, [_titled(e[s].example, s) for e in chosen for s in sets])
+    # the robot-frames where the LiDAR misses most pedestrians, for Figure 24
+    by = "ground_truth" if "ground_truth" in sets else sets[0]
+    chosen = sorted((e for _, ex in out for e in ex), key=lambda e: -e[by].n_occluded)
+    _save_examples(ctx, [_titled(e[s].example, s) for e in chosen[:N_EXAMPLES] for s in sets])
     if not results.empty:
         ctx.save_figure(plot_mse_vs_density(_by_setting(results)), "fig23_mse_vs_density.png")
-    out = metrics_of(results[results["perception"] == sets[0]]) if not results.empty else \
-        metrics_of(results)
+    metrics = {}
     for s in sets:
         part = results[results["perception"] == s] if not results.empty else results
-        out.update({f"{s}.{k}": v for k, v in metrics_of(part).items()})
-    return {**out, "prior_occupancy": calib.prior_occupancy,
-            "rho_bar_per_m2": calib.rho_bar_per_m2, "min_separation_m": calib.min_separation_m}
+        m = metrics_of(part, n_bootstrap=p["n_bootstrap"], seed=p["seed"])
+        metrics.update({f"{s}.{k}": v for k, v in m.items()})
+        if s == sets[0]:
+            metrics.update(m)
+    return {**metrics, "prior_occupancy": data.calibration.prior_occupancy,
+            "rho_bar_per_m2": data.calibration.rho_bar_per_m2,
+            "min_separation_m": data.calibration.min_separation_m}
 
 
 def _titled(example, setting: str):
@@ -184,21 +209,40 @@ def _save_examples(ctx: StageContext, frames) -> None:
     ctx.save_figure(plot_imputation_frames(frames), "fig24_imputation_frames.png")
 
 
-def metrics_of(results: pd.DataFrame) -> dict[str, float]:
+def metrics_of(results: pd.DataFrame, *, n_bootstrap: int = 2000, seed: int = 0
+               ) -> dict[str, float]:
+    """Mean MSE per method over the robot-frames (ours: over its hypotheses too) with 95 %
+    bootstrap intervals over robots (``_lo``, ``_hi``), and the paired relative improvements
+    of ours and PCF over Vanilla-MOT and of ours over PCF with theirs."""
     if results.empty:
         return {"robot_frames": 0.0}
-    per = results.groupby("method")["mse"].mean()
-    out = {f"mse_{m}": float(per.get(m, np.nan)) for m in METHODS}
-    van = out["mse_vanilla_mot"]
-    for m in ("ours", "pcf"):
-        out[f"improvement_{m}_over_vanilla"] = (van - out[f"mse_{m}"]) / van if van > 0 else 0.0
-    rf = results[["robot_id", "frame"]].drop_duplicates()
+    per = (results.groupby(["robot_id", "frame", "method"])["mse"].mean()
+           .unstack("method")[list(METHODS)])
+    sums = per.groupby(level="robot_id").sum().to_numpy()
+    counts = per.groupby(level="robot_id").size().to_numpy()
+    draws = cluster_bootstrap(sums, counts, n_boot=n_bootstrap, seed=seed)
+    mean = sums.sum(axis=0) / counts.sum()
+    out = {}
+    for k, m in enumerate(METHODS):
+        lo, hi = percentile_interval(draws[:, k])
+        out.update({f"mse_{m}": float(mean[k]), f"mse_{m}_lo": lo, f"mse_{m}_hi": hi})
+    col = {m: k for k, m in enumerate(METHODS)}
+    for a, b, name in (("ours", "vanilla_mot", "ours_over_vanilla"),
+                       ("pcf", "vanilla_mot", "pcf_over_vanilla"),
+                       ("ours", "pcf", "ours_over_pcf")):
+        def gain(x):
+            return (x[..., col[b]] - x[..., col[a]]) / x[..., col[b]]
+        lo, hi = percentile_interval(gain(draws))
+        out.update({f"improvement_{name}": float(gain(mean)),
+                    f"improvement_{name}_lo": lo, f"improvement_{name}_hi": hi})
     base = results[results["method"] == "vanilla_mot"]
     out.update({
-        "robot_frames": float(len(rf)),
-        "robots": float(results["robot_id"].nunique()),
+        "robot_frames": float(len(per)),
+        "robots": float(len(counts)),
         "density_mean": float(base["density"].mean()),
         "detected_fraction": float(base["n_detected"].sum() / max((base["n_true"] - 1).sum(), 1)),
+        "communities_per_frame": float(base["n_communities"].mean()),
+        "unknown_ties_per_frame": float(base["n_unknown_ties"].mean()),
         "imputed_per_frame_ours": float(results.loc[results["method"] == "ours", "n_imputed"].mean()),
         "imputed_per_frame_pcf": float(results.loc[results["method"] == "pcf", "n_imputed"].mean()),
     })
@@ -215,26 +259,37 @@ def summarize(cfg: DictConfig, results) -> dict[str, float]:
 
 
 def headline(cfg: DictConfig, results) -> list[Table]:
-    """The MSE table of each imputed dataset: ours, PCF, Vanilla-MOT and the improvement, per
-    perception setting side by side, with the tracker's MOTA and IDF1."""
+    """Per imputed dataset, one row per perception setting (the chosen one first): the MSE of
+    ours, PCF and Vanilla-MOT and the paired improvements of ours over both, each with its
+    95 % bootstrap interval over robots, and the tracker's MOTA / IDF1 (don't-care counting)."""
     tables = []
     for name, res in results.items():
         m = res.metrics
         if not name.startswith("impute/") or not m.get("robot_frames"):
             continue
-        chosen = str(cfg.impute.perception)
-        sets = [s for s in (chosen, *PERCEPTION) if f"{s}.mse_ours" in m]
-        sets = list(dict.fromkeys(sets))                       # the chosen setting first
-        header = ("method",) + tuple(h for s in sets for h in (f"MSE {s}", "vs Vanilla-MOT"))
-        rows = tuple((label,) + tuple(v for s in sets for v in (
-            m[f"{s}.mse_{key}"], percent(m[f"{s}.improvement_{key}_over_vanilla"])
-            if key != "vanilla_mot" else ""))
-            for key, label in (("ours", "ours"), ("pcf", "PCF"), ("vanilla_mot", "Vanilla-MOT")))
+        sets = [s for s in dict.fromkeys((str(cfg.impute.perception), *SETTINGS))
+                if f"{s}.mse_ours" in m]
+
+        def mse(s, key):
+            return (f"{m[f'{s}.mse_{key}']:.4g} [{m[f'{s}.mse_{key}_lo']:.4g}, "
+                    f"{m[f'{s}.mse_{key}_hi']:.4g}]")
+
+        def gain(s, key):
+            lo, hi = m[f"{s}.improvement_{key}_lo"], m[f"{s}.improvement_{key}_hi"]
+            return (f"{percent(m[f'{s}.improvement_{key}'])} "
+                    f"[{100 * lo:+.1f}, {100 * hi:+.1f}]")
+
+        rows = tuple((s, mse(s, "ours"), mse(s, "pcf"), mse(s, "vanilla_mot"),
+                      gain(s, "ours_over_vanilla"), gain(s, "pcf_over_vanilla"),
+                      gain(s, "ours_over_pcf")) for s in sets)
         mot = results.get(perception_stage.stage_name(name[len("impute/"):]))
-        track = (f"; tracker MOTA {mot.metrics['mota']:.3f}, IDF1 {mot.metrics['idf1']:.3f}"
-                 if mot is not None and "mota" in mot.metrics else "")
+        track = (f"; tracker MOTA {mot.metrics['mota_dontcare']:.3f}, IDF1 "
+                 f"{mot.metrics['idf1_dontcare']:.3f} (occluded persons don't care)"
+                 if mot is not None and "mota_dontcare" in mot.metrics else "")
         tables.append(Table(
-            f"{name}: occupancy-map MSE per robot-frame (D4.3 Table 1), "
-            f"{int(m['robots'])} robots, {int(m['robot_frames'])} robot-frames{track}",
-            header, rows))
+            f"{name}: occupancy-map MSE per robot-frame (D4.3 Table 1), {int(m['robots'])} "
+            f"robots, {int(m['robot_frames'])} robot-frames, [95 % bootstrap interval over "
+            f"robots]{track}",
+            ("setting", "ours", "PCF", "Vanilla-MOT", "ours vs Vanilla-MOT",
+             "PCF vs Vanilla-MOT", "ours vs PCF"), rows))
     return tables

@@ -14,8 +14,9 @@ from crowdkit.errors import InputError
 from crowdkit.grid import Grid
 from crowdkit.imputation.protocol import (
     Calibration, ProtocolParams, WalkableFloor, calibrate, evaluate_robot_frame, expected_count,
-    frame_params, frame_seed, mean_density, prior_occupancy, robot_frames, robot_schedule,
-    rsa_separation_m, walkable_floor)
+    frame_params, frame_seed, mean_density, prior_occupancy, robot_schedule, rsa_separation_m,
+    walkable_floor)
+from crowdkit.imputation.knowledge import ground_truth_frames
 from crowdkit.imputation.sampling import ImputationParams
 from crowdkit.sensing.robot import LidarSensor
 
@@ -187,9 +188,9 @@ def test_one_hermes_robot_frame_scores_three_methods(hermes, train):
     (rid, frames), = robot_schedule(hermes, protocol=protocol)
     window = hermes[hermes["frame"].between(frames[0] - 32, frames[0])]
     strong = strong_pairs_by_frame(compute_ties(window, frames=[frames[0]]))
-    rf, = robot_frames(hermes, robot_id=rid, frames=frames, sensor=LidarSensor(),
-                       strong_pairs=strong)
-    assert rf.is_robot.sum() == 1 and not rf.detected[rf.is_robot].any()
+    rf, = ground_truth_frames(hermes, robot_id=rid, frames=frames, sensor=LidarSensor(),
+                              strong_pairs=strong, complete={})
+    assert rid not in rf.known_ids and rf.unknown.all()       # no complete window given
     res = evaluate_robot_frame(rf, calibration=cal, protocol=protocol, algorithm=algo,
                                histograms=hist, pcf_prior=prior, seed=0)
     table = pd.DataFrame(res.rows)
@@ -202,6 +203,6 @@ def test_one_hermes_robot_frame_scores_three_methods(hermes, train):
     again = evaluate_robot_frame(rf, calibration=cal, protocol=protocol, algorithm=algo,
                                  histograms=hist, pcf_prior=prior, seed=0)
     assert again.rows == res.rows
-    with pytest.raises(InputError):
-        evaluate_robot_frame(replace(rf, robot_id=-5), calibration=cal, protocol=protocol,
-                             algorithm=algo, histograms=hist, pcf_prior=prior)
+    other = evaluate_robot_frame(rf, calibration=cal, protocol=protocol, algorithm=algo,
+                                 histograms=hist, pcf_prior=prior, seed=1)
+    assert other.rows != res.rows
