@@ -88,6 +88,7 @@ class TieHistograms:
                     raise InputError(f"{name} must be finite and >= 0")
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
+        object.__setattr__(self, "_pdfs", {})   # pdf(kind, style), computed once (read-only)
 
     # ------------------------------------------------------------------ basics
     @property
@@ -128,13 +129,18 @@ class TieHistograms:
         """p(delta | tau=kind, H) on the (n_rho, n_theta) grid, normalisation per the module doc."""
         if style not in STYLES:
             raise InputError(f"style must be 'd43' or 'reference', got {style!r}")
-        n = self.counts(kind)
-        if self.is_empty(kind):
-            return np.ones_like(n)
-        if style == "d43":
-            a = self.areas
-            return (n / n.sum()) / a * a.sum()
-        return _reference_pdf(n, self.rho_edges)
+        if (kind, style) not in self._pdfs:
+            n = self.counts(kind)
+            if self.is_empty(kind):
+                p = np.ones_like(n)
+            elif style == "d43":
+                a = self.areas
+                p = (n / n.sum()) / a * a.sum()
+            else:
+                p = _reference_pdf(n, self.rho_edges)
+            p.setflags(write=False)
+            self._pdfs[kind, style] = p
+        return self._pdfs[kind, style]
 
     @property
     def strong_pdf(self) -> np.ndarray:
