@@ -26,7 +26,7 @@ carried for scoring only.
 from __future__ import annotations
 
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
@@ -65,6 +65,9 @@ class RobotFrame:
     strong_pairs: np.ndarray
     scan: Scan
     truth_xy: np.ndarray
+    remembered_ids: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    remembered_xy: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    remembered_v: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
 
 
 def history_ties(history: pd.DataFrame, *, frames, tie_params: TieParams, rate_hz: float
@@ -105,13 +108,14 @@ def _robot_frames(traj: pd.DataFrame, robot_id: int, frames, sensor: LidarSensor
         xy = at[[S.X, S.Y]].to_numpy(float)
         v = np.nan_to_num(at[[S.VX, S.VY]].to_numpy(float))
         me = ids == robot_id
-        k_ids, k_xy, k_v = known_of(f, ids, xy, v, sensed.get(f))
+        k_ids, k_xy, k_v, *memory = known_of(f, ids, xy, v, sensed.get(f))
         yield RobotFrame(
             robot_id=int(robot_id), frame=f, robot_xy=xy[me][0], robot_v=v[me][0],
             known_ids=k_ids, known_xy=k_xy, known_v=k_v,
             unknown=~np.isin(k_ids, complete.get(f, _NO_PAIRS[:, 0])),
             strong_pairs=strong.get(f, _NO_PAIRS),
-            scan=scans[f] if scan_of is None else scan_of(f, scans[f]), truth_xy=xy)
+            scan=scans[f] if scan_of is None else scan_of(f, scans[f]), truth_xy=xy,
+            **dict(zip(("remembered_ids", "remembered_xy", "remembered_v"), memory)))
 
 
 def ground_truth_frames(traj: pd.DataFrame, *, robot_id: int, frames, sensor: LidarSensor,
@@ -175,14 +179,17 @@ def tracked_frames(traj: pd.DataFrame, *, robot_id: int, frames, sensor: LidarSe
         S.VX: tracks[S.VX].to_numpy(float), S.VY: tracks[S.VY].to_numpy(float)})
     strong, complete = history_ties(pd.concat([me[cols], est], ignore_index=True),
                                     frames=frames, tie_params=tie_params, rate_hz=_rate(me, traj))
-    rep = tracks[tracks["reported"].to_numpy(bool)] if "reported" in tracks else tracks
-    by_frame = {int(f): g for f, g in rep.groupby(S.FRAME)}
-    empty = rep.iloc[:0]
+    by_frame = {int(f): g for f, g in tracks.groupby(S.FRAME)}
+    empty = tracks.iloc[:0]
 
     def known(f, ids, xy, v, sensed):
         g = by_frame.get(f, empty)
-        return (TRACK_ID_OFFSET + g["track_id"].to_numpy(np.int64),
-                g[[S.X, S.Y]].to_numpy(float), g[[S.VX, S.VY]].to_numpy(float))
+        rep = g["reported"].to_numpy(bool)
+        out = []
+        for part in (g[rep], g[~rep]):
+            out += [TRACK_ID_OFFSET + part["track_id"].to_numpy(np.int64),
+                    part[[S.X, S.Y]].to_numpy(float), part[[S.VX, S.VY]].to_numpy(float)]
+        return out
 
     def scan_of(f, scan):
         if realism is None:

@@ -57,9 +57,9 @@ from scipy.spatial import cKDTree
 from crowdkit import schema as S
 from crowdkit.errors import InputError
 from crowdkit.grid import Grid
-from crowdkit.imputation.baselines import PCFParams, PCFPrior, impute_pcf
+from crowdkit.imputation.baselines import PCFParams, PCFPrior, impute_pcf, learn_pcf_prior
 from crowdkit.imputation.evaluation import occupancy_map, occupancy_mse
-from crowdkit.imputation.knowledge import (SETTINGS, RobotFrame, ground_truth_frames,
+from crowdkit.imputation.knowledge import (SETTINGS, TRACKED, RobotFrame, ground_truth_frames,
                                            oracle_frames, tracked_frames)
 from crowdkit.imputation.likelihood import TieLookup
 from crowdkit.imputation.plot import ImputationFrame
@@ -68,16 +68,18 @@ from crowdkit.imputation.territory import TerritoryParams, territory_at
 from crowdkit.metrics.density import local_density
 from crowdkit.parallel import parallel_map
 from crowdkit.perception.chain import PerceptionParams
+from crowdkit.perception.track import TRACK_COLUMNS
 from crowdkit.sensing.blindspot import blind_spot_grid, scene_grid, window_grid
 from crowdkit.sensing.robot import LidarSensor, choose_robots
-from crowdkit.ties.communities import find_communities
-from crowdkit.ties.ties import TieParams
+from crowdkit.ties.communities import find_communities, strong_pairs_by_frame
+from crowdkit.ties.ties import TieParams, complete_windows
 
 __all__ = ["METHODS", "SETTINGS", "UNKNOWN_TIES", "RSA_JAMMING_COVERAGE", "ProtocolParams",
            "WalkableFloor", "Calibration", "FrameResult", "DatasetInputs", "RobotInputs",
            "walkable_floor", "mean_density", "prior_occupancy", "rsa_separation_m",
            "expected_count", "calibrate", "frame_params", "robot_schedule", "frame_seed",
-           "settings", "communities", "evaluate_robot_frame", "robot_frames", "evaluate_robot",
+           "settings", "communities", "evaluate_robot_frame", "prepare_inputs", "robot_frames",
+           "evaluate_robot",
            "evaluate_robots"]
 
 METHODS = ("ours", "pcf", "vanilla_mot")
@@ -103,7 +105,7 @@ class ProtocolParams:
     walkable_margin_m: float = 0.5
     scene_margin_m: float = 0.5
     density_radius_m: float = 2.0
-    prior_occupancy: Literal["density", "none"] = "density"
+    prior_occupancy: Literal["density", "kernel", "none"] = "density"
     min_separation_m: float | Literal["density"] = "density"
     stop_rule: Literal["eps_s", "n_tries", "expected_count"] = "eps_s"
     pdf_style: Literal["d43", "reference"] = "d43"
@@ -111,6 +113,7 @@ class ProtocolParams:
     compare_perception: bool = True
     ablation: bool = False
     unknown_ties: Literal["territory", "own_community"] = "territory"
+    track_memory: bool = False
 
     def __post_init__(self) -> None:
         positive = ("every_s", "window_half_m", "cells_per_m", "kde_sigma_m", "density_radius_m")
@@ -120,10 +123,11 @@ class ProtocolParams:
         for name in ("walkable_margin_m", "scene_margin_m"):
             if not getattr(self, name) >= 0:
                 raise InputError(f"{name} must be >= 0, got {getattr(self, name)!r}", argument=name)
-        choices = {"prior_occupancy": ("density", "none"), "pdf_style": ("d43", "reference"),
+        choices = {"prior_occupancy": ("density", "kernel", "none"), "pdf_style": ("d43", "reference"),
                    "stop_rule": ("eps_s", "n_tries", "expected_count"),
                    "perception": SETTINGS, "compare_perception": (True, False),
-                   "ablation": (True, False), "unknown_ties": UNKNOWN_TIES}
+                   "ablation": (True, False), "unknown_ties": UNKNOWN_TIES,
+                   "track_memory": (True, False)}
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
                 raise InputError(f"{name} must be one of {allowed}, got {getattr(self, name)!r}",
@@ -202,6 +206,14 @@ def prior_occupancy(rho_bar: float, *, body_radius_m: float) -> float:
     return float(min(1.0, rho_bar * np.pi * body_radius_m ** 2))
 
 
+def kernel_occupancy(rho_bar: float, *, kde_sigma_m: float) -> float:
+    """P0 = 1 - exp(-rho_bar pi r_k^2), r_k = 2 sigma sqrt(ln 2): the chance that a pedestrian
+    (Poisson at density rho_bar) stands within r_k of a point, the distance within which a
+    virtual agent lowers the occupancy-map error of a person it stands for (kernel sigma)."""
+    r_k = 2.0 * kde_sigma_m * np.sqrt(np.log(2.0))
+    return float(1.0 - np.exp(-rho_bar * np.pi * r_k ** 2))
+
+
 def rsa_separation_m(rho_bar: float) -> float:
     """d = 2 sqrt(0.547 / (pi rho_bar)): the spacing of disks jammed by random sequential
     adsorption at density rho_bar [1/m^2] (rho_bar is floored at 1e-6 /m^2)."""
@@ -240,8 +252,10 @@ def calibrate(traj: pd.DataFrame, train_frames, *, protocol: ProtocolParams,
                            margin_m=protocol.walkable_margin_m)
     rho = mean_density((g[[S.X, S.Y]].to_numpy(float) for _, g in part.groupby(S.FRAME)),
                        radius_m=protocol.density_radius_m)
-    p0 = 1.0 if protocol.prior_occupancy == "none" else prior_occupancy(
-        rho, body_radius_m=body_radius_m)
+    p0 = {"none": lambda: 1.0,
+          "density": lambda: prior_occupancy(rho, body_radius_m=body_radius_m),
+          "kernel": lambda: kernel_occupancy(rho, kde_sigma_m=protocol.kde_sigma_m)}[
+        protocol.prior_occupancy]()
     sep = (rsa_separation_m(rho) if protocol.min_separation_m == "density"
            else float(protocol.min_separation_m))
     return Calibration(scene, floor, float(rho), p0, sep)
@@ -352,6 +366,12 @@ def evaluate_robot_frame(rf: RobotFrame, *, calibration: Calibration, protocol: 
         grid = window_grid(origin=robot_xy, half_size_m=protocol.window_half_m,
                            cells_per_m=protocol.cells_per_m, clip_to=calibration.scene)
         blind = blind_spot_grid(scan=rf.scan, grid=grid) & calibration.floor.on(grid)
+    memory = protocol.track_memory and len(rf.remembered_ids) > 0
+    if memory:   # the tracker's kept, unreported tracks: ours starts from them
+        rf = replace(rf, known_ids=np.concatenate([rf.known_ids, rf.remembered_ids]),
+                     known_xy=np.vstack([rf.known_xy, rf.remembered_xy]),
+                     known_v=np.vstack([rf.known_v, rf.remembered_v]),
+                     unknown=np.concatenate([rf.unknown, np.zeros(len(rf.remembered_ids), bool)]))
     with _timed(timings, "communities"):
         labels = communities(rf, rule=protocol.unknown_ties, territory=algorithm.territory)
     s = frame_seed(seed, rf.robot_id, rf.frame)
@@ -362,6 +382,11 @@ def evaluate_robot_frame(rf: RobotFrame, *, calibration: Calibration, protocol: 
                             agents_xy=rf.known_xy, agents_v=rf.known_v, community=labels[1:],
                             histograms=histograms, params=params, seed=s,
                             robot_community=int(labels[0]))
+    if memory:
+        n_known = len(rf.known_ids) - len(rf.remembered_ids)
+        hyps = [replace(h, positions=np.vstack([rf.known_xy[n_known:], h.positions])) for h in hyps]
+        rf = replace(rf, known_ids=rf.known_ids[:n_known], known_xy=rf.known_xy[:n_known],
+                     known_v=rf.known_v[:n_known], unknown=rf.unknown[:n_known])
     known = np.vstack([robot_xy[None], rf.known_xy])
     with _timed(timings, "pcf"):
         pcf_xy = impute_pcf(grid=grid, blind=blind, known_xy=known, prior=pcf_prior, params=pcf,
@@ -431,6 +456,68 @@ class RobotInputs:
     seen: pd.DataFrame | None = None
     tracks: dict | None = None
     perceived_frames: np.ndarray | None = None
+
+
+def prepare_inputs(traj: pd.DataFrame, *, protocol: ProtocolParams, algorithm: ImputationParams,
+                   pcf: PCFParams, sensor: LidarSensor, tie_params: TieParams,
+                   histograms: TieLookup, train_frames, ties: pd.DataFrame,
+                   perceived: pd.DataFrame | None = None, tracks: dict | None = None,
+                   truth: pd.DataFrame | None = None,
+                   realism: PerceptionParams = PerceptionParams(), seed: int = 0
+                   ) -> tuple[DatasetInputs, list[RobotInputs]]:
+    """The protocol's inputs for one recording: calibration and PCF prior on ``train_frames``,
+    the test robots (:func:`robot_schedule`) and what each setting needs of them.
+
+    ``ties``: the recording's classified ties (frame, i, j, tie: compute_ties); from the
+    perception stage, for the settings other than ground_truth: ``perceived`` (robot_id,
+    frame) the perceived frames, ``tracks`` setting -> kept tracks of every robot (robot_id,
+    frame, track_id, ..., reported), ``truth`` (robot_id, frame, agent_id, visible).
+    """
+    sets = settings(protocol)
+    calib = calibrate(traj, train_frames, protocol=protocol, body_radius_m=sensor.body_radius_m)
+    train = traj[traj[S.FRAME].isin(np.asarray(train_frames))].sort_values(S.FRAME, kind="stable")
+    pcf_prior = learn_pcf_prior(frames=np.split(
+        train[[S.X, S.Y]].to_numpy(float), np.flatnonzero(np.diff(train[S.FRAME].to_numpy())) + 1))
+    schedule = robot_schedule(traj, protocol=protocol, seed=seed)
+    frames = np.unique(np.concatenate([f for _, f in schedule])) if schedule else np.zeros(0)
+    strong = strong_pairs_by_frame(ties[ties["frame"].isin(frames)])
+    done = complete_windows(traj, params=tie_params)
+    done = done[done[S.FRAME].isin(frames)]
+    complete = {int(f): g[S.AGENT_ID].to_numpy(np.int64) for f, g in done.groupby(S.FRAME)}
+
+    def by_robot(table):
+        return {} if table is None else {int(r): g for r, g in table.groupby("robot_id")}
+
+    need = [s for s in sets if s != "ground_truth"]
+    missing = [name for name, v in (("perceived", perceived), ("truth", truth))
+               if need and v is None and (name == "perceived" or "oracle" in sets)]
+    missing += [s for s in need if s in TRACKED and s not in (tracks or {})]
+    if missing:
+        raise InputError(f"the settings {need} need the perception stage's {missing}",
+                         argument=missing[0])
+    perceived_of = {r: g[S.FRAME].to_numpy(np.int64) for r, g in by_robot(perceived).items()}
+    seen = by_robot(None if truth is None else truth[truth["visible"].to_numpy(bool)])
+    tracked = {s: by_robot(t) for s, t in (tracks or {}).items() if s in sets}
+    robots = []
+    for rid, fr in schedule:
+        if need and rid not in perceived_of:
+            raise InputError(f"robot {rid} was not perceived: the perception stage's robots "
+                             "must cover the impute stage's", argument="robots")
+        robots.append(RobotInputs(
+            robot_id=rid, frames=fr,
+            strong_pairs={int(f): strong[int(f)] for f in fr if int(f) in strong},
+            complete={int(f): complete[int(f)] for f in fr if int(f) in complete},
+            seen=seen.get(rid), perceived_frames=perceived_of.get(rid),
+            tracks={s: t.get(rid, _NO_TRACKS) for s, t in tracked.items()}))
+    data = DatasetInputs(traj=traj, calibration=calib, protocol=protocol, algorithm=algorithm,
+                         histograms=histograms, pcf_prior=pcf_prior, pcf=pcf, sensor=sensor,
+                         tie_params=tie_params, realism=realism, seed=seed)
+    return data, robots
+
+
+_NO_TRACKS = pd.DataFrame({c: pd.Series(dtype=bool if c in ("matched", "reported") else
+                                        "int64" if c in ("frame", "track_id") else float)
+                           for c in TRACK_COLUMNS})
 
 
 def robot_frames(setting: str, robot: RobotInputs, data: DatasetInputs) -> Iterator[RobotFrame]:

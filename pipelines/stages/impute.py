@@ -23,20 +23,18 @@ from omegaconf import DictConfig
 
 from crowdkit import io, schema as S
 from crowdkit.errors import ConfigError
-from crowdkit.imputation.baselines import PCFParams, learn_pcf_prior
+from crowdkit.imputation.baselines import PCFParams
 from crowdkit.imputation.knowledge import SETTINGS, TRACKED
 from crowdkit.imputation.likelihood import StyledLookup
 from crowdkit.imputation.plot import plot_imputation_frames, plot_mse_vs_density
 from crowdkit.imputation.protocol import (METHODS, DatasetInputs, ProtocolParams, RobotInputs,
-                                          calibrate, evaluate_robots, robot_schedule, settings)
+                                          evaluate_robots, prepare_inputs, settings)
 from crowdkit.imputation.sampling import ImputationParams
 from crowdkit.metrics.bootstrap import cluster_bootstrap, percentile_interval
 from crowdkit.perception.chain import PerceptionParams
-from crowdkit.perception.track import TRACK_COLUMNS
 from crowdkit.sensing.robot import LidarSensor
-from crowdkit.ties.communities import strong_pairs_by_frame
 from crowdkit.ties.histogram import HISTOGRAMS_NPZ, TieHistograms, training_frames
-from crowdkit.ties.ties import TieParams, complete_windows
+from crowdkit.ties.ties import TieParams
 from pipelines.config import config_keys, params_of, selected_datasets, stage_params
 from pipelines.dag import Stage, StageContext
 from pipelines.headline import Table, percent
@@ -100,7 +98,7 @@ def _perception(p: dict) -> PerceptionParams:
 
 
 def dataset_inputs(ctx: StageContext) -> tuple[DatasetInputs, list[RobotInputs]]:
-    """What the robots of this stage's recording share, and each robot's own inputs."""
+    """The protocol's inputs from this stage's input folders (crowdkit's prepare_inputs)."""
     p = ctx.params
     protocol, algorithm, pcf, sensor, tie_params = _parse(dict(p))
     sets = settings(protocol)
@@ -108,52 +106,23 @@ def dataset_inputs(ctx: StageContext) -> tuple[DatasetInputs, list[RobotInputs]]
     hist = StyledLookup(TieHistograms.from_npz(ctx.input("ties") / HISTOGRAMS_NPZ),
                         {"style": protocol.pdf_style})
     train = training_frames(traj[S.FRAME].to_numpy(), train_fraction=p["ties"]["train_fraction"])
-    calib = calibrate(traj, train, protocol=protocol, body_radius_m=sensor.body_radius_m)
-    train_rows = traj[traj[S.FRAME].isin(train)]
-    pcf_prior = learn_pcf_prior(frames=np.split(
-        train_rows[[S.X, S.Y]].to_numpy(float),
-        np.flatnonzero(np.diff(train_rows[S.FRAME].to_numpy())) + 1))
-    with config_keys("impute"):
-        schedule = robot_schedule(traj, protocol=protocol, seed=p["seed"])
-    frames = np.unique(np.concatenate([f for _, f in schedule])) if schedule else []
-    ties = pd.read_parquet(ctx.input("ties") / TIES, columns=["frame", "i", "j", "tie"],
-                           filters=[("frame", "in", [int(f) for f in frames])])
-    strong = strong_pairs_by_frame(ties)
-    done = complete_windows(traj, params=tie_params)
-    done = done[done[S.FRAME].isin(frames)]
-    complete = {int(f): g[S.AGENT_ID].to_numpy(np.int64) for f, g in done.groupby(S.FRAME)}
-    tracked = {s: _by_robot(ctx.input("perception") / (
-        TRACKS if s == "tracked" else perception_stage.TRACKS_NOISE_FREE))
-        for s in sets if s in TRACKED}
-    seen = perceived = {}
+    ties = pd.read_parquet(ctx.input("ties") / TIES, columns=["frame", "i", "j", "tie"])
+    found = {}
     if any(s != "ground_truth" for s in sets):
-        perceived = {r: g[S.FRAME].to_numpy(np.int64)
-                     for r, g in _by_robot(ctx.input("perception") / FRAMES).items()}
-    if "oracle" in sets:
-        truth = pd.read_parquet(ctx.input("perception") / perception_stage.TRUTH,
-                                columns=["robot_id", S.FRAME, S.AGENT_ID, "visible"])
-        seen = {r: g[g["visible"]] for r, g in truth.groupby("robot_id")}
-    robots = []
-    for rid, fr in schedule:
-        if perceived and rid not in perceived:
-            raise ConfigError(f"robot {rid} was not perceived; perception.robots, test_fraction "
-                              "and max_robots must cover the impute stage's robots",
-                              key="perception.robots")
-        robots.append(RobotInputs(
-            robot_id=rid, frames=fr,
-            strong_pairs={int(f): strong[int(f)] for f in fr if int(f) in strong},
-            complete={int(f): complete[int(f)] for f in fr if int(f) in complete},
-            seen=seen.get(rid), perceived_frames=perceived.get(rid),
-            tracks={s: t.get(rid, pd.DataFrame(columns=TRACK_COLUMNS)) for s, t in tracked.items()}))
-    data = DatasetInputs(traj=traj, calibration=calib, protocol=protocol, algorithm=algorithm,
-                         histograms=hist, pcf_prior=pcf_prior, pcf=pcf, sensor=sensor,
-                         tie_params=tie_params, seed=p["seed"],
-                         realism=_perception(dict(p)) if "tracked" in sets else PerceptionParams())
-    return data, robots
-
-
-def _by_robot(path) -> dict[int, pd.DataFrame]:
-    return {int(r): g for r, g in pd.read_parquet(path).groupby("robot_id")}
+        d = ctx.input("perception")
+        found["perceived"] = pd.read_parquet(d / FRAMES, columns=["robot_id", S.FRAME])
+        found["tracks"] = {s: pd.read_parquet(d / (TRACKS if s == "tracked" else
+                                                   perception_stage.TRACKS_NOISE_FREE))
+                           for s in sets if s in TRACKED}
+        if "oracle" in sets:
+            found["truth"] = pd.read_parquet(d / perception_stage.TRUTH, columns=[
+                "robot_id", S.FRAME, S.AGENT_ID, "visible"])
+    with config_keys("impute"):
+        return prepare_inputs(traj, protocol=protocol, algorithm=algorithm, pcf=pcf,
+                              sensor=sensor, tie_params=tie_params, histograms=hist,
+                              train_frames=train, ties=ties, seed=p["seed"],
+                              realism=_perception(dict(p)) if "tracked" in sets
+                              else PerceptionParams(), **found)
 
 
 def run(ctx: StageContext) -> dict[str, float]:

@@ -11,7 +11,7 @@ import pytest
 
 from crowdkit import schema as S
 from crowdkit.errors import InputError
-from crowdkit.imputation.baselines import learn_pcf_prior
+from crowdkit.imputation.baselines import PCFParams, learn_pcf_prior
 from crowdkit.imputation.evaluation import occupancy_map, occupancy_mse
 from crowdkit.imputation.knowledge import (TRACK_ID_OFFSET, ground_truth_frames, oracle_frames,
                                            tracked_frames)
@@ -150,3 +150,26 @@ def test_a_tracked_robot_frame_is_scored_against_the_truth(case):
     expect = occupancy_mse(truth=occupancy_map(grid=grid, agents_xy=last.truth_xy),
                            predicted=occupancy_map(grid=grid, agents_xy=known))
     assert van["mse"] == pytest.approx(expect)
+
+
+def test_robots_on_two_processes_give_the_same_rows(case):
+    traj, protocol, rid, frames, perceived, p = case
+    from crowdkit.imputation.protocol import prepare_inputs, evaluate_robots
+    from crowdkit.perception.chain import perceive_robots, perception_schedule
+
+    protocol = ProtocolParams(max_robots=2, max_frames_per_robot=2)
+    sched = [(r, f[:24]) for r, f in perception_schedule(traj, max_robots=2)]
+    runs = perceive_robots(traj, sched, sensor=LidarSensor().sense_kwargs(), params=REALISM)
+    train = training_frames(traj[S.FRAME].to_numpy())
+    ties = compute_ties(traj[traj[S.FRAME] <= max(f[-1] for _, f in sched)])
+    data, robots = prepare_inputs(
+        traj, protocol=protocol, algorithm=ImputationParams(n_hypotheses=2), pcf=PCFParams(),
+        sensor=LidarSensor(), tie_params=TieParams(), train_frames=train, ties=ties,
+        histograms=learn_histograms(traj[traj[S.FRAME].isin(train)], train_fraction=1.0),
+        perceived=pd.concat([r.frames for r in runs]),
+        tracks={"tracked": pd.concat([r.tracks for r in runs])}, realism=REALISM)
+    assert len(robots) == 2
+    one = evaluate_robots(robots, data, workers=1)
+    two = evaluate_robots(robots, data, workers=2)
+    assert [rows for rows, _ in one] == [rows for rows, _ in two]
+    assert {r["perception"] for rows, _ in one for r in rows} == {"tracked", "ground_truth"}

@@ -67,6 +67,26 @@ def test_impute_scores_both_settings_on_the_same_robot_frames(compose):
         table[table["perception"] == "ground_truth"].reset_index(drop=True))
 
 
+def test_the_ablation_scores_four_settings_on_the_same_robot_frames(compose):
+    res = run(compose(["+experiment=hermes_impute", "+debug=smoke", "impute.ablation=true"]))
+    imp = res["impute/hermes_bo_360_090_090"]
+    table = pd.read_parquet(imp.out_dir / "results.parquet")
+    assert list(dict.fromkeys(table["perception"])) == [
+        "tracked", "ground_truth", "oracle", "tracked_noise_free"]
+    frames = {s: set(map(tuple, g[["robot_id", "frame"]].to_numpy()))
+              for s, g in table.groupby("perception")}
+    assert len({frozenset(f) for f in frames.values()}) == 1
+    for s in frames:
+        m = imp.metrics
+        assert m[f"{s}.improvement_ours_over_pcf_lo"] <= m[f"{s}.improvement_ours_over_pcf"] \
+            <= m[f"{s}.improvement_ours_over_pcf_hi"]
+    assert (res["perception/hermes_bo_360_090_090"].out_dir / "tracks_noise_free.parquet").is_file()
+    with pytest.raises(ConfigError) as exc:
+        build_stages(compose(["+experiment=hermes_impute", "+debug=smoke", "impute.ablation=true",
+                              "perception.noise_free_tracks=false"]))
+    assert exc.value.key == "perception.noise_free_tracks"
+
+
 def test_tracked_imputation_needs_the_perception_stage(compose):
     with pytest.raises(ConfigError) as exc:
         build_stages(compose(["pipeline=[ingest,ties,impute]", "+debug=smoke"]))
