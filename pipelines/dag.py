@@ -13,13 +13,15 @@ removed once the stage commits. Outputs are written into ``<cache_dir>/<stage>/.
 ``<cache_dir>/<stage>/<key>/`` only when complete, together with ``manifest.json``
 (key, input and output hashes, metrics, MLflow run id). A rerun verifies the manifest's output
 hashes (not just the folder's existence), skips every stage whose key is unchanged and resumes
-at the first missing one. A failing or interrupted stage leaves nothing behind but its
-temporary folder, which the next run removes. Nothing is pickled: stages write Parquet, JSON,
-npz, PNG or torch state_dicts.
+at the first missing one. Parallel jobs may share the cache: a job that finds the key already
+committed keeps that entry (another job may be reading it) and discards its own copy. A failing
+or interrupted stage leaves nothing behind but its temporary folder, which the next run
+removes. Nothing is pickled: stages write Parquet, JSON, npz, PNG or torch state_dicts.
 """
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import importlib.util
 import json
@@ -35,6 +37,7 @@ from crowdkit.errors import CrowdkitError
 
 MANIFEST = "manifest.json"
 FIGURES = "figures"
+_COMMIT_TRIES = 5
 
 
 class StageError(CrowdkitError):
@@ -93,6 +96,7 @@ class StageResult:
     cached: bool
     metrics: Mapping[str, float]
     seconds: float
+    run_id: str | None = None  # the MLflow run holding the outputs' artifacts
 
 
 def sha256_bytes(data: bytes) -> str:
@@ -181,8 +185,9 @@ def topological_order(stages: list[Stage]) -> list[Stage]:
 class Runner:
     """Runs stages in dependency order against one cache folder.
 
-    ``tracker`` (optional) is notified around each stage: ``tracker.stage(stage, key, cached)``
-    must be a context manager whose value has ``log(metrics, out_dir)`` and ``run_id``.
+    ``tracker`` (optional) is notified around each stage: ``tracker.stage(stage, key, cached,
+    source_run=...)`` must be a context manager whose value has ``log(metrics, out_dir)``,
+    ``run_id`` and ``artifact_run_id`` (for a cache hit: the run holding its artifacts).
     """
 
     def __init__(self, cache_dir: Path, *, force: bool = False, tracker=None, echo=print):
@@ -264,9 +269,10 @@ class Runner:
         manifest = None if self.force else self.load_manifest(final)
         if manifest is not None:
             self.echo(f"[cached] {stage.name} ({key})")
-            self._track(stage, key, cached=True, metrics=manifest["metrics"], out_dir=final)
+            run_id = self._track(stage, key, metrics=manifest["metrics"], out_dir=final,
+                                 source_run=manifest.get("mlflow_run_id"))
             return StageResult(stage.name, key, final, True, manifest["metrics"],
-                               time.perf_counter() - start)
+                               time.perf_counter() - start, run_id)
 
         self.echo(f"[run]    {stage.name} ({key})")
         final.parent.mkdir(parents=True, exist_ok=True)
@@ -302,19 +308,31 @@ class Runner:
         except BaseException:
             shutil.rmtree(tmp, ignore_errors=True)
             raise
-        return StageResult(stage.name, key, final, False, metrics, time.perf_counter() - start)
+        return StageResult(stage.name, key, final, False, metrics, time.perf_counter() - start,
+                           manifest["mlflow_run_id"])
 
-    @staticmethod
-    def _commit(tmp: Path, final: Path) -> None:
-        """Rename into place; if a concurrent run committed the same key first, keep theirs."""
-        if final.exists():
-            shutil.rmtree(final)  # an entry whose hashes no longer verify
-        try:
-            os.rename(tmp, final)
-        except OSError:
-            if not (final / MANIFEST).is_file():
-                raise
-            shutil.rmtree(tmp, ignore_errors=True)
+    def _commit(self, tmp: Path, final: Path) -> None:
+        """Rename ``tmp`` to ``final`` (atomic). When ``final`` exists, re-check it: an entry
+        that verifies (a concurrent job committed the same key first, and may be reading it)
+        is kept and ``tmp`` discarded; one that does not is renamed aside, then removed, and
+        the rename retried. A valid entry is never deleted."""
+        for _ in range(_COMMIT_TRIES):
+            try:
+                os.rename(tmp, final)
+                return
+            except OSError as exc:
+                if exc.errno not in (errno.EEXIST, errno.ENOTEMPTY):
+                    raise
+            if self.load_manifest(final) is not None:
+                shutil.rmtree(tmp, ignore_errors=True)
+                return
+            aside = final.parent / f".tmp-stale-{final.name}-{os.getpid()}"
+            try:
+                os.rename(final, aside)
+            except FileNotFoundError:  # moved aside by a concurrent job already
+                continue
+            shutil.rmtree(aside, ignore_errors=True)
+        raise StageError(f"cannot commit {final}: it keeps being replaced by invalid entries")
 
     @staticmethod
     def _remove_stale_temporaries(folder: Path) -> None:
@@ -330,11 +348,14 @@ class Runner:
             return _NullTracked()
         return self.tracker.stage(stage, key, cached=False)
 
-    def _track(self, stage: Stage, key: str, *, cached: bool, metrics, out_dir: Path) -> None:
+    def _track(self, stage: Stage, key: str, *, metrics, out_dir: Path,
+               source_run: str | None) -> str | None:
+        """Track a cache hit; returns the run that holds its artifacts."""
         if self.tracker is None:
-            return
-        with self.tracker.stage(stage, key, cached=cached) as tracked:
+            return source_run
+        with self.tracker.stage(stage, key, cached=True, source_run=source_run) as tracked:
             tracked.log(metrics, out_dir)
+        return tracked.artifact_run_id
 
 
 class _NullTracked:

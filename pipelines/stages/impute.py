@@ -47,6 +47,7 @@ FRAMES = perception_stage.FRAMES
 TIES = ties_stage.TIES
 EXAMPLES = "examples.npz"
 N_EXAMPLES = 3  # the most occluded robot-frames, for Figure 24
+MIN_AGENTS = 2  # the fewest agents this stage can work with (named by schema.require_agents)
 
 
 def build(cfg: DictConfig) -> list[Stage]:
@@ -103,6 +104,7 @@ def dataset_inputs(ctx: StageContext) -> tuple[DatasetInputs, list[RobotInputs]]
     protocol, algorithm, pcf, sensor, tie_params = _parse(dict(p))
     sets = settings(protocol)
     traj = io.read_parquet(ctx.input("traj") / io.TRAJECTORIES)
+    S.require_agents(traj, MIN_AGENTS, what="a robot replacing one pedestrian and a crowd to impute")
     hist = StyledLookup(TieHistograms.from_npz(ctx.input("ties") / HISTOGRAMS_NPZ),
                         {"style": protocol.pdf_style})
     train = training_frames(traj[S.FRAME].to_numpy(), train_fraction=p["ties"]["train_fraction"])

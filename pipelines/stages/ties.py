@@ -25,6 +25,7 @@ from pipelines.stages import ingest
 TIES = "ties.parquet"      # every directed tie of the recording, classified (compute_ties)
 SUMMARY = "ties_summary.json"
 ENTROPIES = "entropies.csv"
+MIN_AGENTS = 2  # the fewest agents this stage can work with (named by schema.require_agents)
 
 
 def stage_name(dataset_name: str) -> str:
@@ -54,6 +55,7 @@ def build(cfg: DictConfig) -> list[Stage]:
 
 def run(ctx: StageContext) -> dict[str, float]:
     traj = io.read_parquet(ctx.input("traj") / io.TRAJECTORIES)
+    S.require_agents(traj, MIN_AGENTS, what="a social tie (a pair of agents)")
     p = ctx.params
     ties = compute_ties(traj, params=tie_params(p))
     ties.to_parquet(ctx.out_dir / TIES, index=False, compression="zstd")
