@@ -19,8 +19,8 @@ with its predicted (coasting) spans (agent id = ``TRACK_ID_OFFSET`` + track id).
 In every setting an agent whose tie window is incomplete at the frame (a track younger than
 t_c, a person seen again after a gap: crowdkit.ties.complete_windows) has *unknown* ties
 (``RobotFrame.unknown``); the protocol decides what that means for its community.
-The robot knows its own true state. Ground-truth positions of everyone (``truth_xy``) are
-carried for scoring only.
+The robot knows its own true state. Ground-truth positions of everyone else (``truth_xy``)
+are carried for scoring only.
 """
 
 from __future__ import annotations
@@ -52,7 +52,8 @@ class RobotFrame:
     ``known_ids`` / ``known_xy`` (m) / ``known_v`` (m/s): the agents it knows (never itself);
     ``unknown`` (bool per known agent): its tie window is incomplete; ``strong_pairs`` (n, 2)
     ids among the robot and the known agents; ``scan``: the scan it reasons with.
-    ``truth_xy``: everyone present, the robot included (for scoring only)."""
+    ``truth_xy``: everyone else present (for scoring only); ``remembered_*``: the tracker's
+    kept, unreported tracks (tracked settings)."""
 
     robot_id: int
     frame: int
@@ -114,7 +115,7 @@ def _robot_frames(traj: pd.DataFrame, robot_id: int, frames, sensor: LidarSensor
             known_ids=k_ids, known_xy=k_xy, known_v=k_v,
             unknown=~np.isin(k_ids, complete.get(f, _NO_PAIRS[:, 0])),
             strong_pairs=strong.get(f, _NO_PAIRS),
-            scan=scans[f] if scan_of is None else scan_of(f, scans[f]), truth_xy=xy,
+            scan=scans[f] if scan_of is None else scan_of(f, scans[f]), truth_xy=xy[~me],
             **dict(zip(("remembered_ids", "remembered_xy", "remembered_v"), memory)))
 
 

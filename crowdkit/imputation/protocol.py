@@ -68,6 +68,7 @@ from crowdkit.imputation.territory import TerritoryParams, territory_at
 from crowdkit.metrics.density import local_density
 from crowdkit.parallel import parallel_map
 from crowdkit.perception.chain import PerceptionParams
+from crowdkit.perception.evaluation import distances, match_points
 from crowdkit.perception.track import TRACK_COLUMNS
 from crowdkit.sensing.blindspot import blind_spot_grid, scene_grid, window_grid
 from crowdkit.sensing.robot import LidarSensor, choose_robots
@@ -210,8 +211,7 @@ def kernel_occupancy(rho_bar: float, *, kde_sigma_m: float) -> float:
     """P0 = 1 - exp(-rho_bar pi r_k^2), r_k = 2 sigma sqrt(ln 2): the chance that a pedestrian
     (Poisson at density rho_bar) stands within r_k of a point, the distance within which a
     virtual agent lowers the occupancy-map error of a person it stands for (kernel sigma)."""
-    r_k = 2.0 * kde_sigma_m * np.sqrt(np.log(2.0))
-    return float(1.0 - np.exp(-rho_bar * np.pi * r_k ** 2))
+    return float(1.0 - np.exp(-rho_bar * np.pi * kernel_radius_m(kde_sigma_m) ** 2))
 
 
 def rsa_separation_m(rho_bar: float) -> float:
@@ -350,6 +350,21 @@ def communities(rf: RobotFrame, *, rule: str, territory: TerritoryParams) -> np.
     return labels
 
 
+def kernel_radius_m(kde_sigma_m: float) -> float:
+    """r_k = 2 sigma sqrt(ln 2): a virtual agent closer than r_k to a person lowers the squared
+    error of two Gaussian maps of width sigma (their overlap exp(-d^2 / 4 sigma^2) > 1/2)."""
+    return float(2.0 * kde_sigma_m * np.sqrt(np.log(2.0)))
+
+
+def _missing(rf: RobotFrame, inside: np.ndarray, match_m: float = 0.5) -> np.ndarray:
+    """Positions of the persons in the window that no known agent stands for (no known agent
+    within ``match_m`` in a one-to-one matching)."""
+    i, j, _ = match_points(rf.known_xy, rf.truth_xy, match_m=match_m)
+    free = inside.copy()
+    free[j] = False
+    return rf.truth_xy[free]
+
+
 @dataclass(frozen=True, eq=False)
 class FrameResult:
     """The scores of one robot-frame (``rows``: one dict per method and hypothesis) and the
@@ -398,7 +413,8 @@ def evaluate_robot_frame(rf: RobotFrame, *, calibration: Calibration, protocol: 
                             seed=s)
     sigma = protocol.kde_sigma_m
     with _timed(timings, "kde maps"):
-        truth = occupancy_map(grid=grid, agents_xy=rf.truth_xy, sigma_m=sigma)
+        truth = occupancy_map(grid=grid, agents_xy=np.vstack([robot_xy[None], rf.truth_xy]),
+                              sigma_m=sigma)
         known_map = occupancy_map(grid=grid, agents_xy=known, sigma_m=sigma)
         maps = [occupancy_map(grid=grid, agents_xy=v, sigma_m=sigma)
                 for v in [pcf_xy] + [h.positions for h in hyps]]
@@ -407,20 +423,30 @@ def evaluate_robot_frame(rf: RobotFrame, *, calibration: Calibration, protocol: 
         mse += [occupancy_mse(truth=truth, predicted=known_map + m) for m in maps]
 
     inside = grid.cell_of(rf.truth_xy)[2]
-    others = rf.truth_xy[~np.all(rf.truth_xy == robot_xy, axis=1)]
+    missing = _missing(rf, inside)
+    r_k = kernel_radius_m(sigma)
+
+    def hits(virtual) -> int:
+        """Virtual agents within r_k of a person the robot does not know."""
+        if not (len(virtual) and len(missing)):
+            return 0
+        return int((distances(virtual, missing).min(axis=1) < r_k).sum())
+
     common = {"robot_id": rf.robot_id, "frame": rf.frame,
-              "density": float(local_density(at_xy=robot_xy, agents_xy=others)),
-              "n_true": int(inside.sum()), "n_detected": int(len(rf.known_ids)),
-              "n_unknown_ties": int(rf.unknown.sum()),
+              "density": float(local_density(at_xy=robot_xy, agents_xy=rf.truth_xy)),
+              "n_true": int(inside.sum()) + 1, "n_detected": int(len(rf.known_ids)),
+              "n_missing": int(len(missing)), "n_unknown_ties": int(rf.unknown.sum()),
               "n_communities": int(np.unique(labels).size),
               "n_blind_cells": int(blind.sum()), "n_cells": int(blind.size)}
-    rows = [{**common, "method": "vanilla_mot", "hypothesis": 0, "n_imputed": 0, "mse": mse[0]},
-            {**common, "method": "pcf", "hypothesis": 0, "n_imputed": len(pcf_xy), "mse": mse[1]}]
+    rows = [{**common, "method": "vanilla_mot", "hypothesis": 0, "n_imputed": 0, "n_hits": 0,
+             "mse": mse[0]},
+            {**common, "method": "pcf", "hypothesis": 0, "n_imputed": len(pcf_xy),
+             "n_hits": hits(pcf_xy), "mse": mse[1]}]
     rows += [{**common, "method": "ours", "hypothesis": h, "n_imputed": len(hyp.positions),
-              "mse": mse[2 + h]} for h, hyp in enumerate(hyps)]
-    occluded = int(inside.sum()) - 1 - int(len(rf.known_ids))
+              "n_hits": hits(hyp.positions), "mse": mse[2 + h]} for h, hyp in enumerate(hyps)]
+    occluded = int(inside.sum()) - int(len(rf.known_ids))
     example = ImputationFrame(
-        grid=grid, robot_xy=robot_xy, truth_xy=others, detected_xy=rf.known_xy,
+        grid=grid, robot_xy=robot_xy, truth_xy=rf.truth_xy, detected_xy=rf.known_xy,
         blind=blind, q=np.asarray(hyps[0].q), imputed_xy=hyps[0].positions,
         title=f"robot {rf.robot_id}, frame {rf.frame}: {occluded} occluded, "
               f"{len(hyps[0].positions)} imputed")

@@ -216,7 +216,11 @@ def metrics_of(results: pd.DataFrame, *, n_bootstrap: int = 2000, seed: int = 0
         "unknown_ties_per_frame": float(base["n_unknown_ties"].mean()),
         "imputed_per_frame_ours": float(results.loc[results["method"] == "ours", "n_imputed"].mean()),
         "imputed_per_frame_pcf": float(results.loc[results["method"] == "pcf", "n_imputed"].mean()),
+        "missing_per_frame": float(base["n_missing"].mean()),
     })
+    for m in ("ours", "pcf"):   # share of virtual agents within r_k of a person nobody knows
+        part = results[results["method"] == m]
+        out[f"hit_rate_{m}"] = float(part["n_hits"].sum() / max(part["n_imputed"].sum(), 1))
     return out
 
 

@@ -147,9 +147,13 @@ def test_a_tracked_robot_frame_is_scored_against_the_truth(case):
     # Vanilla-MOT is the tracker's output: the map of the robot and the reported tracks
     grid = res.example.grid
     known = np.vstack([last.robot_xy[None], last.known_xy])
-    expect = occupancy_mse(truth=occupancy_map(grid=grid, agents_xy=last.truth_xy),
+    everyone = np.vstack([last.robot_xy[None], last.truth_xy])
+    expect = occupancy_mse(truth=occupancy_map(grid=grid, agents_xy=everyone),
                            predicted=occupancy_map(grid=grid, agents_xy=known))
     assert van["mse"] == pytest.approx(expect)
+    # every virtual agent that stands within r_k of a person nobody knows is a hit
+    ours = table[table["method"] == "ours"].iloc[0]
+    assert 0 <= ours["n_hits"] <= ours["n_imputed"] and van["n_missing"] >= 0
 
 
 def test_robots_on_two_processes_give_the_same_rows(case):
