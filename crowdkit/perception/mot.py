@@ -146,8 +146,8 @@ def _assign_rest(no, nh, pi, pj, pd, matched, taken):
 
 
 @njit(cache=True)
-def _update(s, oids, hids, hyp_at, pi, pj, pd, last_hyp, counts, tracked, was_tracked,
-            miss_pending, ev_seq, ev_d, n_ev):
+def _update(s, oids, hids, hyp_at, pi, pj, pd, last_hyp, counts, present, tracked,
+            was_tracked, miss_pending, ev_seq, ev_d, n_ev):
     """``MOTAccumulator.update`` of one frame in sequence ``s``; returns the new event count.
 
     (pi, pj, pd): the frame's pairs within reach, row by row; ``hyp_at[h]``: column of
@@ -158,8 +158,14 @@ def _update(s, oids, hids, hyp_at, pi, pj, pd, last_hyp, counts, tracked, was_tr
     no, nh = oids.size, hids.size
     matched = np.zeros(no, np.bool_)
     taken = np.zeros(nh, np.bool_)
+    for i in range(no):
+        present[s, oids[i]] += 1
     if no * nh > 0:
-        row_start = np.searchsorted(pi, np.arange(no + 1))
+        row_start = np.zeros(no + 1, np.int64)   # the pairs of row i: row_start[i:i + 2]
+        for p in range(pi.size):
+            row_start[pi[p] + 1] = p + 1
+        for i in range(no):
+            row_start[i + 1] = max(row_start[i + 1], row_start[i])
         for i in range(no):                       # 1. re-establish previous correspondences
             hp = last_hyp[s, oids[i]]
             j = hyp_at[hp] if hp >= 0 else -1
@@ -256,6 +262,7 @@ def _count(g_off, g_code, h_off, h_code, p_off, pi, pj, pd, group_seq, n_seq, n_
     the event distances with their sequence."""
     last_hyp = np.full((n_seq, n_obj), -1)
     counts = np.zeros((n_seq, 5), np.int64)
+    present = np.zeros((n_seq, n_obj), np.int64)
     tracked = np.zeros((n_seq, n_obj), np.int64)
     was_tracked = np.zeros((n_seq, n_obj), np.bool_)
     miss_pending = np.zeros((n_seq, n_obj), np.bool_)
@@ -270,21 +277,18 @@ def _count(g_off, g_code, h_off, h_code, p_off, pi, pj, pd, group_seq, n_seq, n_
         fi, fj, fd = pi[p_off[f]:p_off[f + 1]], pj[p_off[f]:p_off[f + 1]], pd[p_off[f]:p_off[f + 1]]
         for j in range(hids.size):
             hyp_at[hids[j]] = j
-        n_ev = _update(0, oids, hids, hyp_at, fi, fj, fd, last_hyp, counts, tracked,
+        n_ev = _update(0, oids, hids, hyp_at, fi, fj, fd, last_hyp, counts, present, tracked,
                        was_tracked, miss_pending, ev_seq, ev_d, n_ev)
         if group_seq[f] > 0:
             n_ev = _update(group_seq[f], oids, hids, hyp_at, fi, fj, fd, last_hyp, counts,
-                           tracked, was_tracked, miss_pending, ev_seq, ev_d, n_ev)
+                           present, tracked, was_tracked, miss_pending, ev_seq, ev_d, n_ev)
         for j in range(hids.size):
             hyp_at[hids[j]] = -1
-    return counts, tracked, ev_seq[:n_ev], ev_d[:n_ev]
+    return counts, tracked, present, ev_seq[:n_ev], ev_d[:n_ev]
 
 
 def _frames(ids, xy, what: str, n_frames: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Offsets (F + 1), ids and positions (n, 2) of per-frame lists, checked."""
-    if len(ids) != n_frames or len(xy) != n_frames:
-        raise InputError(f"{what}_ids and {what}_xy must have one entry per frame "
-                         f"({n_frames}), got {len(ids)} and {len(xy)}", argument=f"{what}_ids")
     try:                                 # the usual input: (k,) int ids and (k, 2) positions
         n = np.fromiter(map(len, ids), np.int64, n_frames)
         ok = (np.fromiter(map(len, xy), np.int64, n_frames) == n).all()
@@ -309,31 +313,43 @@ def _frames(ids, xy, what: str, n_frames: int) -> tuple[np.ndarray, np.ndarray, 
     off = np.zeros(n_frames + 1, np.int64)
     off[1:] = np.cumsum(n)
     flat, pos = flat.astype(np.int64), np.ascontiguousarray(pos, dtype=float)
-    frame = np.repeat(np.arange(n_frames), n)
     if not np.isfinite(pos).all():
-        f = int(frame[~np.isfinite(pos).all(1)][0])
+        f = int(np.repeat(np.arange(n_frames), n)[~np.isfinite(pos).all(1)][0])
         raise InputError(f"{what}_xy[{f}] has a non-finite position", argument=f"{what}_xy")
-    order = np.lexsort((flat, frame))
-    dup = (frame[order][1:] == frame[order][:-1]) & (flat[order][1:] == flat[order][:-1])
-    if dup.any():
-        k = order[1:][dup][0]
-        raise InputError(f"{what}_ids[{frame[k]}] lists id {flat[k]} twice",
-                         argument=f"{what}_ids")
     return off, flat, pos
 
 
-def _id_true_positives(obj: np.ndarray, hyp: np.ndarray, n_hyp: int) -> int:
-    """IDTP of the pairs within reach (object and hypothesis code per frame and pair): the frames
-    summed over the one-to-one assignment that maximises them (motmetrics'
+@njit(cache=True)
+def _first_repeat(off, code, n_codes):
+    """The first frame that lists a code twice, -1 if none."""
+    last_frame = np.full(n_codes, -1)
+    for f in range(off.size - 1):
+        for k in range(off[f], off[f + 1]):
+            if last_frame[code[k]] == f:
+                return f
+            last_frame[code[k]] = f
+    return -1
+
+
+def _id_true_positives(obj, hyp, seq, n_seq: int, n_obj: int, n_hyp: int) -> np.ndarray:
+    """IDTP per sequence of the pairs within reach (object, hypothesis, sequence per frame and
+    pair): the frames summed over the one-to-one assignment that maximises them (motmetrics'
     ``id_global_assignment``, whose optimum is unique in value: it minimises IDFP + IDFN =
     objects + predictions - 2 IDTP)."""
-    pair, frames = np.unique(obj * n_hyp + hyp, return_counts=True)
-    objects, row = np.unique(pair // n_hyp, return_inverse=True)
-    hyps, col = np.unique(pair % n_hyp, return_inverse=True)
-    table = np.zeros((objects.size, hyps.size))
-    table[row, col] = frames
-    r, c = linear_sum_assignment(table, maximize=True)
-    return int(table[r, c].sum())
+    key, frames = np.unique((seq * n_obj + obj) * n_hyp + hyp, return_counts=True)
+    cut = np.searchsorted(key, np.arange(n_seq + 1) * n_obj * n_hyp)
+    out = np.zeros(n_seq, np.int64)
+    for s in range(n_seq):
+        pair = key[cut[s]:cut[s + 1]] % (n_obj * n_hyp)
+        if not pair.size:
+            continue
+        objects, row = np.unique(pair // n_hyp, return_inverse=True)
+        hyps, col = np.unique(pair % n_hyp, return_inverse=True)
+        table = np.zeros((objects.size, hyps.size))
+        table[row, col] = frames[cut[s]:cut[s + 1]]
+        r, c = linear_sum_assignment(table, maximize=True)
+        out[s] = int(table[r, c].sum())
+    return out
 
 
 def _finish(counts, tracked, present, ev_d, idtp: int, *, n_frames: int,
@@ -369,10 +385,20 @@ def count_mot(gt_ids, gt_xy, hyp_ids, hyp_xy, *, match_m: float, frame_groups=No
         raise InputError(f"match_m must be a distance > 0 in m, got {match_m!r}",
                          argument="match_m")
     n_frames = len(gt_ids)
+    for name, lists in (("gt_xy", gt_xy), ("hyp_ids", hyp_ids), ("hyp_xy", hyp_xy)):
+        if len(lists) != n_frames:
+            raise InputError(f"{name} must have one entry per frame of gt_ids ({n_frames}), "
+                             f"got {len(lists)}", argument=name)
     g_off, g_id, g_xy = _frames(gt_ids, gt_xy, "gt", n_frames)
     h_off, h_id, h_xy = _frames(hyp_ids, hyp_xy, "hyp", n_frames)
     objects, g_code = np.unique(g_id, return_inverse=True)
     hyps, h_code = np.unique(h_id, return_inverse=True)
+    g_code, h_code = g_code.astype(np.int64), h_code.astype(np.int64)
+    for what, off, code, n_codes in (("gt", g_off, g_code, objects.size),
+                                     ("hyp", h_off, h_code, hyps.size)):
+        f = _first_repeat(off, code, n_codes)
+        if f >= 0:
+            raise InputError(f"{what}_ids[{f}] lists an id twice", argument=f"{what}_ids")
     if frame_groups is None:
         labels, group_seq = np.zeros(0, np.int64), np.zeros(n_frames, np.int64)
     else:
@@ -382,21 +408,22 @@ def count_mot(gt_ids, gt_xy, hyp_ids, hyp_xy, *, match_m: float, frame_groups=No
                              f"got {groups.size} of {groups.dtype}", argument="frame_groups")
         labels, group_seq = np.unique(groups, return_inverse=True)
         group_seq = group_seq.astype(np.int64) + 1
-    g_code, h_code = g_code.astype(np.int64), h_code.astype(np.int64)
+    n_seq = labels.size + 1                     # 0: all frames; 1 + k: the frames of labels[k]
     p_off, pi, pj, pd = _pairs_within(g_off, g_xy, h_off, h_xy, float(match_m))
-    counts, tracked, ev_seq, ev_d = _count(g_off, g_code, h_off, h_code, p_off, pi, pj, pd,
-                                           group_seq, labels.size + 1, objects.size, hyps.size)
+    counts, tracked, present, ev_seq, ev_d = _count(
+        g_off, g_code, h_off, h_code, p_off, pi, pj, pd, group_seq, n_seq, objects.size,
+        hyps.size)
     p_frame = np.repeat(np.arange(n_frames), np.diff(p_off))
     p_obj, p_hyp = g_code[g_off[p_frame] + pi], h_code[h_off[p_frame] + pj]
+    grouped = group_seq[p_frame] > 0
+    idtp = _id_true_positives(np.r_[p_obj, p_obj[grouped]], np.r_[p_hyp, p_hyp[grouped]],
+                              np.r_[np.zeros(p_obj.size, np.int64), group_seq[p_frame][grouped]],
+                              n_seq, objects.size, hyps.size)
     n_h = np.diff(h_off)
-    g_frame = np.repeat(np.arange(n_frames), np.diff(g_off))
     out = []
-    for s in range(labels.size + 1):
+    for s in range(n_seq):
         in_seq = np.ones(n_frames, bool) if s == 0 else group_seq == s
-        present = np.bincount(g_code[in_seq[g_frame]], minlength=objects.size)
-        within = in_seq[p_frame]
-        out.append(_finish(counts[s], tracked[s], present, ev_d[ev_seq == s],
-                           _id_true_positives(p_obj[within], p_hyp[within], hyps.size),
+        out.append(_finish(counts[s], tracked[s], present[s], ev_d[ev_seq == s], int(idtp[s]),
                            n_frames=int(in_seq.sum()), n_predictions=int(n_h[in_seq].sum())))
     if frame_groups is None:
         return out[0]
