@@ -9,6 +9,8 @@ the range scan (DR-SPAAM) and a constant-acceleration Kalman tracker.
   Kalman filters with gating, Hungarian association, birth after n hits, death after m misses.
 - :mod:`~crowdkit.perception.evaluation`: detector precision/recall/centre error by distance,
   CLEAR-MOT and IDF1 counted by ``motmetrics``.
+- :mod:`~crowdkit.perception.mot`: ``count_mot``, the same counts as motmetrics' (identical
+  floats) in one compiled pass, per frame group too (docs/mot.md).
 - :mod:`~crowdkit.perception.chain`: scan -> realism -> detector -> tracker for one robot.
 - :mod:`~crowdkit.perception.plot`: the detector and tracker figures (needs matplotlib).
 """

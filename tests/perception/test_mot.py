@@ -64,6 +64,17 @@ def test_the_previous_partner_is_kept_over_a_closer_hypothesis():
     assert (c["num_switches"], c["num_false_positives"], c["num_matches"]) == (0, 3, 4)
 
 
+def test_two_persons_last_paired_with_one_track_in_the_frame_order():
+    # 10 follows person 1, then person 2; then both are near 10 and near 11
+    frames = [({1: (0, 0), 2: (2, 0)}, {10: (0.1, 0)}), ({1: (0, 0), 2: (2, 0)}, {10: (1.9, 0)})]
+    both = {10: (1.0, 0.3), 11: (1.0, -0.3)}
+    after = ({1: (0, 0), 2: (2, 0)}, {11: (0.1, 0), 10: (1.9, 0)})   # 11 on 1, 10 on 2
+    first_1 = _seq(frames + [({1: (0.8, 0), 2: (1.2, 0)}, both), after])
+    first_2 = _seq(frames + [({2: (1.2, 0), 1: (0.8, 0)}, both), after])
+    # the person listed first keeps 10, the other switches to 11; with 1 first, both switch back
+    assert [_same_as_motmetrics(q)["num_switches"] for q in (first_1, first_2)] == [3, 1]
+
+
 def test_ties_in_the_assignment_are_broken_as_motmetrics_does():
     # two identical tracks on one person (wide matrix), then only the second one stays
     wide = [({1: (0, 0)}, {10: (0.25, 0), 11: (0.25, 0)}), ({1: (0, 0)}, {11: (0.25, 0)})]
@@ -117,7 +128,7 @@ def _random_sequence(rng, n_frames):
     pos = rng.integers(0, 6, (5, 2)) * 0.25
     for _ in range(n_frames):
         pos = pos + rng.integers(-1, 2, pos.shape) * 0.25
-        g = np.flatnonzero(rng.random(5) < 0.8)
+        g = rng.permutation(np.flatnonzero(rng.random(5) < 0.8))
         h = rng.permutation(8)[:rng.integers(0, 7)]
         hxy = np.where((h < 5)[:, None], pos[h % 5], rng.integers(0, 6, (h.size, 2)) * 0.25)
         hxy = hxy + rng.integers(-2, 3, hxy.shape) * 0.25
@@ -153,6 +164,9 @@ if given is not None:
 
 
 def test_the_solver_breaks_ties_as_scipy():
+    import motmetrics
+
+    assert motmetrics.lap.default_solver == "scipy"      # the solver count_mot reproduces
     rng = np.random.default_rng(3)
     for _ in range(2000):
         n, m = rng.integers(1, 7, 2)
