@@ -258,8 +258,8 @@ def _grown(a, need):
 @njit(cache=True)
 def _count(g_off, g_code, h_off, h_code, p_off, pi, pj, pd, group_seq, n_seq, n_obj, n_hyp):
     """Every frame through sequence 0 (all frames) and, where ``group_seq[f] > 0``, through that
-    sequence too. Returns per sequence the event counters and the tracked frames per object, and
-    the event distances with their sequence."""
+    sequence too. Returns per sequence the event counters and per object its tracked and present
+    frames, and the event distances with their sequence."""
     last_hyp = np.full((n_seq, n_obj), -1)
     counts = np.zeros((n_seq, 5), np.int64)
     present = np.zeros((n_seq, n_obj), np.int64)
