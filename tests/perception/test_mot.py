@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 from scipy.optimize import linear_sum_assignment
 
 from crowdkit import schema as S
@@ -148,19 +149,13 @@ def test_seeded_random_sequences_with_groups():
     assert (totals > 0).all()                  # the draws do exercise switches and fragments
 
 
-try:
-    from hypothesis import given, settings, strategies as st
-except ImportError:                            # not a declared test dependency
-    given = None
-
-if given is not None:
-    @settings(max_examples=10, deadline=None)
-    @given(seed=st.integers(0, 2**32 - 1), n_frames=st.integers(0, 30),
-           match_m=st.sampled_from([0.25, 0.5, 1.0]))
-    def test_property_equal_to_motmetrics(seed, n_frames, match_m):
-        rng = np.random.default_rng(seed)
-        _same_as_motmetrics(_random_sequence(rng, n_frames), match_m=match_m,
-                            groups=rng.integers(0, 2, n_frames))
+@settings(max_examples=10, deadline=None, derandomize=True, database=None)
+@given(seed=st.integers(0, 2**32 - 1), n_frames=st.integers(0, 30),
+       match_m=st.sampled_from([0.25, 0.5, 1.0]))
+def test_property_equal_to_motmetrics(seed, n_frames, match_m):
+    rng = np.random.default_rng(seed)
+    _same_as_motmetrics(_random_sequence(rng, n_frames), match_m=match_m,
+                        groups=rng.integers(0, 2, n_frames))
 
 
 def test_the_solver_breaks_ties_as_scipy():
