@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT))  # run from a checkout without installing
 from crowdkit.io import read_trajectories  # noqa: E402
 from crowdkit.perception.chain import (  # noqa: E402
     PerceptionParams, mot_sequences, perceive_robot, perception_schedule)
-from crowdkit.perception.evaluation import mot_accumulator, mot_counts  # noqa: E402
+from crowdkit.perception.evaluation import COUNTINGS, mot_accumulator, mot_counts  # noqa: E402
 from crowdkit.perception.mot import count_mot  # noqa: E402
 
 RECORDING = ROOT / "datasets" / "hermes" / "corridor_bidirectional" / "bo-360-090-090.txt"
@@ -72,9 +72,9 @@ def main() -> None:
            for name in rows}
     for k, run in enumerate(runs):
         bins = np.digitize(run.frames["density"].to_numpy(), STAGE["density_edges_per_m2"]) - 1
-        for eval_gt in ("visible", "in_range"):
-            def seqs_of(mask, run=run, eval_gt=eval_gt):
-                return mot_sequences(run, eval_gt=eval_gt, frames_mask=mask)
+        for counting in COUNTINGS:
+            def seqs_of(mask, run=run, counting=counting):
+                return mot_sequences(run, counting=counting, match_m=MATCH_M, frames_mask=mask)
             seqs = seqs_of(None)
             for name, with_bins in rows.items():
                 calls = {"motmetrics": lambda: _motmetrics(seqs_of, bins, with_bins),
@@ -93,8 +93,8 @@ def main() -> None:
           f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}; python "
           f"{platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}, "
           f"motmetrics {motmetrics.__version__}")
-    print(f"data: {RECORDING.name}, {len(runs)} test robots x 2 ground-truth settings "
-          f"(visible, in_range); count_mot's first call (compile or cache load) {first:.2f} s")
+    print(f"data: {RECORDING.name}, {len(runs)} test robots x {len(COUNTINGS)} countings "
+          f"({', '.join(COUNTINGS)}); count_mot's first call (compile or cache load) {first:.2f} s")
     print()
     print("| case | frames scored | motmetrics ms/frame | count_mot ms/frame | ratio | identical |")
     print("|---|---|---|---|---|---|")

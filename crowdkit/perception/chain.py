@@ -22,7 +22,8 @@ from crowdkit.metrics.density import local_density
 from crowdkit.parallel import parallel_map
 from crowdkit.perception.detect import SINGLE, DetectorParams, detect_persons
 from crowdkit.perception.evaluation import (COUNTINGS, clear_mot, distances, dontcare_mask,
-                                            match_points, mot_accumulator, mot_counts)
+                                            match_points)
+from crowdkit.perception.mot import count_mot
 from crowdkit.perception.track import TrackerParams, track_sequence
 from crowdkit.sensing.lidar import check_realism, degrade_scan
 from crowdkit.sensing.robot import choose_robots, sense_crowd
@@ -226,13 +227,12 @@ def mot_by_density(runs: list[RobotPerception], *, edges, params: PerceptionPara
         overall, per_bin = [], {k: [] for k in range(e.size - 1)}
         for r in runs:
             seqs = mot_sequences(r, counting=counting, match_m=params.match_m)
-            overall.append(mot_counts(mot_accumulator(*seqs, match_m=params.match_m)))
-            b = np.digitize(r.frames["density"].to_numpy(), e) - 1
+            bins = np.digitize(r.frames["density"].to_numpy(), e) - 1
+            counts, per_label = count_mot(*seqs, match_m=params.match_m, frame_groups=bins)
+            overall.append(counts)
             for k in per_bin:
-                m = b == k
-                if m.any():
-                    part = [[s[i] for i in np.flatnonzero(m)] for s in seqs]
-                    per_bin[k].append(mot_counts(mot_accumulator(*part, match_m=params.match_m)))
+                if k in per_label:
+                    per_bin[k].append(per_label[k])
         if overall:
             rows.append({"counting": counting, "scope": "overall", "lo": e[0], "hi": e[-1],
                          **clear_mot(overall)})

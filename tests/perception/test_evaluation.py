@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from crowdkit import schema as S
@@ -126,3 +127,35 @@ def test_vectorised_fragmentations_equal_motmetrics():
     acc = mot_accumulator(gt, xy, hid, hxy, match_m=0.5)
     ref = mm.metrics.create().compute(acc, metrics=["num_fragmentations"]).iloc[0, 0]
     assert ref > 5 and fragmentations(acc.mot_events) == ref
+
+
+def test_dontcare_counting_equals_motmetrics_on_a_hand_made_case():
+    """Three frames: A visible throughout; B visible, then hidden (don't-care) in frame 2, then
+    visible; track 1 on A, track 2 on B throughout (it coasts behind the occluder), track 3 a
+    false positive. Don't-care drops track 2's frame-2 position and B's; the counts are then
+    motmetrics' on the sequence written out by hand."""
+    import motmetrics as mm
+
+    from crowdkit.perception.chain import RobotPerception
+
+    a = [[0.0, 0.0], [0.1, 0.0], [0.2, 0.0]]
+    b = [[2.0, 0.0], [2.1, 0.0], [2.2, 0.0]]
+    truth = pd.DataFrame({S.FRAME: [0, 0, 1, 1, 2, 2], S.AGENT_ID: [1, 2] * 3,
+                          S.X: [p[0] for q in zip(a, b) for p in q], S.Y: 0.0,
+                          "visible": [True, True, True, False, True, True]})
+    tracks = pd.DataFrame({S.FRAME: [0, 0, 1, 1, 1, 2, 2], "track_id": [1, 2, 1, 2, 3, 1, 2],
+                           S.X: [0.05, 2.05, 0.15, 2.15, 5.0, 0.25, 2.25], S.Y: 0.0,
+                           "reported": True})
+    p = RobotPerception(robot_id=0, frames=pd.DataFrame({S.FRAME: [0, 1, 2]}), detections=None,
+                        tracks=tracks, truth=truth)
+    ours = {c: mot_counts(mot_accumulator(*mot_sequences(p, counting=c, match_m=0.5),
+                                          match_m=0.5)) for c in ("visible", "dontcare")}
+    acc = mm.MOTAccumulator(auto_id=False)
+    for f, (gid, gx, hid, hx) in enumerate([([1, 2], [0, 2], [1, 2], [0.05, 2.05]),
+                                            ([1], [0.1], [1, 3], [0.15, 5.0]),
+                                            ([1, 2], [0.2, 2.2], [1, 2], [0.25, 2.25])]):
+        d = np.abs(np.subtract.outer(gx, hx))
+        acc.update(gid, hid, np.where(d <= 0.5, d, np.nan), frameid=f)
+    assert ours["dontcare"] == mot_counts(acc)
+    assert ours["dontcare"]["num_false_positives"] == 1 and ours["dontcare"]["num_misses"] == 0
+    assert ours["visible"]["num_false_positives"] == 2               # the coasting track counts

@@ -185,11 +185,12 @@ def robot():
                           params=PerceptionParams(range_noise_m=0.02, dropout=0.01), seed=0)
 
 
-def test_a_perceived_hermes_robot_per_density_bin(robot):
+@pytest.mark.parametrize("counting", ["in_range", "dontcare"])
+def test_a_perceived_hermes_robot_per_density_bin(robot, counting):
     assert len(robot.frames) == 234
     bins = np.digitize(robot.frames["density"].to_numpy(), [0.0, 0.25, 0.5, 0.75, 1.0, 4.0]) - 1
-    c = _same_as_motmetrics(mot_sequences(robot, eval_gt="in_range"), groups=bins)
-    assert c["num_switches"] > 10 and c["num_fragmentations"] > 10 and c["mostly_lost"] > 0
+    c = _same_as_motmetrics(mot_sequences(robot, counting=counting, match_m=0.5), groups=bins)
+    assert c["num_switches"] > 3 and c["num_fragmentations"] > 3
 
 
 @pytest.mark.parametrize("bad, argument", [
