@@ -16,6 +16,12 @@
    time per robot-frame, read from its MLflow run. Both revisions run twice, interleaved
    (A B A B), and count at their faster run.
 
+3. With ``--main-job``: the whole main job (``python -m pipelines.run +experiment=hermes_impute``
+   at its defaults, every core) of this checkout and of ``--baseline-rev``, each in a fresh
+   output folder (cold: no cache, a new MLflow store), interleaved A B ``--repeats`` times;
+   wall seconds per run, the stages' seconds from the MLflow runs, and the speed-up of the
+   faster runs.
+
 With ``--docs`` the tables replace the marked section of docs/imputation.md.
 """
 
@@ -154,11 +160,45 @@ def against(rev: str, n_robots: int) -> list[str]:
             f"{base / (sec / frames):.2f}x |" for name, (sec, frames) in best.items()]
 
 
+def main_job(tree: Path, out: Path) -> tuple[float, dict[str, float]]:
+    """(wall s, {stage: s}) of one cold run of ``tree``'s main job at its defaults."""
+    env = {**os.environ, "PYTHONPATH": str(tree)}
+    cmd = [sys.executable, "-m", "pipelines.run", "+experiment=hermes_impute",
+           f"paths.output_dir={out}", f"paths.reports_dir={out / 'reports'}"]
+    t0 = time.perf_counter()
+    subprocess.run(cmd, cwd=tree, env=env, check=True, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.DEVNULL)
+    wall = time.perf_counter() - t0
+    db = sqlite3.connect(out / "mlflow.db")
+    stages = {name.split("/")[0]: (end - start) / 1e3 for name, start, end in db.execute(
+        "select name, start_time, end_time from runs where end_time is not null")}
+    return wall, stages
+
+
+def against_main_job(rev: str, repeats: int) -> list[str]:
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        trees = {"this checkout": ROOT, f"main at {rev}": extract(rev, tmp)}
+        best: dict[str, tuple[float, dict[str, float]]] = {}
+        for k in range(repeats):
+            for name, tree in trees.items():
+                wall, stages = main_job(tree, tmp / f"job-{name[:4]}-{k}")
+                if name not in best or wall < best[name][0]:
+                    best[name] = (wall, stages)
+    base = best[f"main at {rev}"][0]
+    names = ("ingest", "perception", "ties", "impute")
+    return [f"| {name} | **{wall:.0f}** | " + " | ".join(f"{stages.get(s, float('nan')):.0f}"
+                                                         for s in names)
+            + f" | {base / wall:.2f}x |" for name, (wall, stages) in best.items()]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--robots", type=int, default=4)
     ap.add_argument("--baseline-rev", default="e99ecb0")
     ap.add_argument("--docs", action="store_true", help="write the tables into docs/imputation.md")
+    ap.add_argument("--main-job", action="store_true", help="also time the whole main job, cold")
+    ap.add_argument("--repeats", type=int, default=2, help="interleaved runs of each main job")
     args = ap.parse_args()
     head = f"machine: {machine()}"
     parts, n = split(args.robots)
@@ -170,6 +210,12 @@ def main() -> None:
               "| code | stage s | robot-frames | ms per robot-frame | speed-up |",
               "|---|---|---|---|---|", *against(args.baseline_rev, args.robots)]
     text = "\n".join([head, "", *table1, "", *table2])
+    if args.main_job:
+        text += "\n".join(["", "", f"The main job at its defaults, cold (fresh output folder), every "
+                            f"core, best of {args.repeats} interleaved runs:", "",
+                            "| code | wall s | ingest s | perception s | ties s | impute s | speed-up |",
+                            "|---|---|---|---|---|---|---|",
+                            *against_main_job(args.baseline_rev, args.repeats)])
     print(text)
     if args.docs:
         doc = DOCS.read_text()

@@ -11,7 +11,8 @@ window_half_m: 8.5        # grid window around the robot (LiDAR range + a body),
 cells_per_m: 8
 kde_sigma_m: 0.5
 walkable_margin_m: 0.5    # floor = cells within this distance of a training-split position
-prior_occupancy: density  # density: P0 from the training split | none: P0 = 1 (bare product)
+prior_occupancy: kernel   # P0 from the training split's density: kernel (1 - exp(-rho pi r_k^2)) |
+                          # density (rho pi r_b^2) | none: P0 = 1 (bare product)
 min_separation_m: density # density: RSA jamming spacing at the crowd's density | a distance in m
 # Options that reproduce the reference code (crowdkit.imputation documents each):
 pdf_style: d43            # d43: mean-1 densities | reference: its smoothing, tanh, 4th root, clip 1.05

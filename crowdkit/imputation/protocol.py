@@ -14,12 +14,15 @@ walkable floor (our choices; the reference code uses neither and D4.3 does not s
 - walkable floor (:func:`walkable_floor`): cells farther than ``walkable_margin_m`` from every
   training-split position count as not walkable (the corridor walls of HERMES, the buildings of
   ETH); ours and PCF fill only blind *and* walkable cells (the robot knows its map);
-- prior occupancy (:func:`prior_occupancy`) P0 = rho_bar pi r_b^2, the probability that a
-  body-sized disk (r_b = the sensor's ``body_radius_m``) in the crowd holds a pedestrian, with
-  rho_bar (:func:`mean_density`) the mean density of others within 2 m of a pedestrian:
-  q(x) = P0 B(x) prod_i F_i(x), the mean-1 tie densities acting as likelihood ratios. D4.3's
-  stopping rule max q < eps_s (50 %, a probability) is then applied as max(B prod F) < eps_s / P0
-  on the library's uncalibrated product; ``prior_occupancy="none"`` gives P0 = 1;
+- prior occupancy P0, from rho_bar (:func:`mean_density`), the mean density of others within
+  2 m of a pedestrian: q(x) = P0 B(x) prod_i F_i(x), the mean-1 tie densities acting as
+  likelihood ratios, and D4.3's stopping rule max q < eps_s (50 %, a probability) is applied as
+  max(B prod F) < eps_s / P0 on the library's uncalibrated product. ``prior_occupancy="kernel"``
+  (default, :func:`kernel_occupancy`) P0 = 1 - exp(-rho_bar pi r_k^2), the chance that someone
+  stands within the kernel's half-mass radius r_k of a cell, the distance within which a virtual
+  agent lowers the map error of a person it stands for; "density" (:func:`prior_occupancy`)
+  P0 = rho_bar pi r_b^2, the chance that a body-sized disk holds a pedestrian (fewer agents);
+  "none" P0 = 1. Chosen by measurement on runs other than the judged ones (docs/imputation.md);
 - spacing (:func:`rsa_separation_m`): no virtual agent closer than d to any agent; with
   ``min_separation_m="density"`` d = 2 sqrt(0.547 / (pi rho_bar)), the disk diameter at which
   random sequential packing jams (coverage 0.547) at the crowd's own density. Sampling at local
@@ -106,7 +109,7 @@ class ProtocolParams:
     walkable_margin_m: float = 0.5
     scene_margin_m: float = 0.5
     density_radius_m: float = 2.0
-    prior_occupancy: Literal["density", "kernel", "none"] = "density"
+    prior_occupancy: Literal["density", "kernel", "none"] = "kernel"
     min_separation_m: float | Literal["density"] = "density"
     stop_rule: Literal["eps_s", "n_tries", "expected_count"] = "eps_s"
     pdf_style: Literal["d43", "reference"] = "d43"

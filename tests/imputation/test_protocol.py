@@ -14,8 +14,8 @@ from crowdkit.errors import InputError
 from crowdkit.grid import Grid
 from crowdkit.imputation.protocol import (
     Calibration, ProtocolParams, WalkableFloor, calibrate, evaluate_robot_frame, expected_count,
-    frame_params, frame_seed, mean_density, prior_occupancy, robot_schedule, rsa_separation_m,
-    walkable_floor)
+    frame_params, frame_seed, kernel_occupancy, mean_density, prior_occupancy, robot_schedule,
+    rsa_separation_m, walkable_floor)
 from crowdkit.imputation.knowledge import ground_truth_frames
 from crowdkit.imputation.sampling import ImputationParams
 from crowdkit.sensing.robot import LidarSensor
@@ -150,8 +150,13 @@ def test_calibration_on_hermes(hermes, train):
     assert 0.3 < cal.floor.mask.mean() < 1.0
     assert cal.scene.x_min_m <= hermes["x"].min() - 0.5
     assert cal.rho_bar_per_m2 > 0
-    assert cal.prior_occupancy == pytest.approx(prior_occupancy(cal.rho_bar_per_m2,
-                                                                body_radius_m=0.25))
+    assert cal.prior_occupancy == pytest.approx(kernel_occupancy(cal.rho_bar_per_m2,
+                                                                 kde_sigma_m=0.5))
+    density = calibrate(hermes, train, protocol=ProtocolParams(prior_occupancy="density"),
+                        body_radius_m=0.25)
+    assert density.prior_occupancy == pytest.approx(prior_occupancy(cal.rho_bar_per_m2,
+                                                                    body_radius_m=0.25))
+    assert density.prior_occupancy < cal.prior_occupancy
     assert cal.min_separation_m == pytest.approx(rsa_separation_m(cal.rho_bar_per_m2))
     fixed = calibrate(hermes, train, protocol=ProtocolParams(min_separation_m=0.5,
                                                              prior_occupancy="none"),
