@@ -171,3 +171,24 @@ def test_the_docs_controller_runs_through_the_pipeline_and_is_animated(compose, 
     page = report.write_index({res.name: res}, reports_dir=reports, title="t", ui_url="u",
                               experiment_id=None).read_text()
     assert all(f"{res.name}/{g}" in page for g in gifs)
+
+
+def test_results_md_is_written_from_the_cache(compose, shared_out, tmp_path, monkeypatch, capsys):
+    from pipelines import results as results_md
+
+    cfg = compose(["+experiment=hermes_impute", "+debug=smoke"], out=shared_out)
+    res = run(cfg)["impute/hermes_bo_360_090_090"].metrics
+    monkeypatch.setitem(results_md.SECTIONS, "imputation",
+                        ("hermes_impute", "dataset", ["hermes_bo_360_090_090"], ["+debug=smoke"]))
+    doc = tmp_path / "results.md"
+    extra = [f"paths.output_dir={shared_out}"]
+    results_md.write_section("imputation", extra, doc)
+    text = doc.read_text()
+    assert "python -m pipelines.run -m +experiment=hermes_impute dataset=hermes_bo_360_090_090 " \
+           "+debug=smoke" in text and str(shared_out) not in text
+    ours = next(line for line in text.splitlines() if line.startswith("| tracked |"))
+    assert ours.split(" | ")[1].startswith(f"{res['mse_ours']:.4g} [")
+    results_md.write_section("imputation", extra, doc)             # rewritten, not appended
+    assert doc.read_text().count("results:imputation begin") == 1
+    with pytest.raises(SystemExit, match="not in the cache"):      # nothing typed: no cache, no table
+        results_md.write_section("imputation", [f"paths.output_dir={tmp_path / 'empty'}"], doc)

@@ -1,0 +1,102 @@
+"""Result tables in docs/results.md, written from the cache, never typed.
+
+    python -m pipelines.results imputation [override ...]
+
+A section is a list of jobs (an experiment and its overrides). For each job the stages are
+planned as a run would plan them (nothing runs); every stage must be cached, else the command
+says which run fills the cache. The section's tables are the stages' own headline tables (the
+ones a run prints), in markdown, under the command that filled the cache and the git revision
+of this checkout; they replace the section's marked block in docs/results.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from hydra import compose, initialize_config_dir
+
+from pipelines.config import CONF_DIR, PROJECT_ROOT
+from pipelines.dag import MANIFEST, Runner, StageResult
+from pipelines.headline import Table
+from pipelines.run import headline_tables, stages_by_kind
+from pipelines.tracking import git_revision
+
+RESULTS_MD = PROJECT_ROOT / "docs" / "results.md"
+
+# section -> (experiment, the sweep's override that varies, its values, fixed overrides)
+SECTIONS = {
+    "imputation": ("hermes_impute", "dataset",
+                   ["hermes_bo_360_050_050", "hermes_bo_360_090_090", "hermes_bo_360_160_160",
+                    "eth_univ"], ["impute.ablation=true"]),
+}
+
+
+def markdown(table: Table) -> str:
+    """``table`` as a markdown table under its title."""
+    def row(cells) -> str:
+        return "| " + " | ".join(str(c) for c in cells) + " |"
+    return "\n".join([f"{table.title}:", "", row(table.header),
+                      row(["---"] * len(table.header)), *(row(r) for r in table.rows)])
+
+
+def cached_tables(overrides: list[str]) -> list[Table]:
+    """The headline tables of one job, from its cached stages (SystemExit naming the run to do
+    when a stage is not cached)."""
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose("config", overrides=overrides)
+    by_kind = stages_by_kind(cfg)
+    runner = Runner(Path(cfg.paths.cache_dir))
+    results: dict[str, StageResult] = {}
+    for stage, key, cached in runner.plan([s for g in by_kind.values() for s in g]):
+        if not cached:
+            raise SystemExit(f"{stage.name} is not in the cache {cfg.paths.cache_dir}: run "
+                             f"python -m pipelines.run {' '.join(overrides)} first")
+        folder = runner.stage_dir(stage, key)
+        manifest = json.loads((folder / MANIFEST).read_text())
+        results[stage.name] = StageResult(stage.name, key, folder, True, manifest["metrics"], 0.0)
+    return headline_tables(cfg, results, by_kind)
+
+
+def section_text(name: str, extra: list[str]) -> str:
+    experiment, varied, values, fixed = SECTIONS[name]
+    shown = [*fixed, *(o for o in extra if not o.startswith("paths."))]
+    command = " ".join(["python -m pipelines.run -m", f"+experiment={experiment}",
+                        f"{varied}={','.join(values)}", *shown])
+    fixed = [*fixed, *extra]
+    parts = [f"Made by `{command}`, written by `python -m pipelines.results {name}` at git "
+             f"revision {git_revision(PROJECT_ROOT)}."]
+    for value in values:
+        parts += [markdown(t) for t in cached_tables([f"+experiment={experiment}",
+                                                      f"{varied}={value}", *fixed])]
+    return "\n\n".join(parts)
+
+
+def write_section(name: str, extra: list[str], path: Path = RESULTS_MD) -> str:
+    """Replace section ``name``'s marked block of ``path`` (appended if absent)."""
+    begin, end = f"<!-- results:{name} begin -->", f"<!-- results:{name} end -->"
+    text = section_text(name, extra)
+    doc = path.read_text() if path.exists() else "# Results\n"
+    if begin in doc:
+        a, b = doc.index(begin) + len(begin), doc.index(end)
+        doc = doc[:a] + "\n" + text + "\n" + doc[b:]
+    else:
+        doc = doc.rstrip("\n") + f"\n\n## {name}\n\n{begin}\n{text}\n{end}\n"
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(doc)
+    tmp.replace(path)
+    return text
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("section", choices=sorted(SECTIONS))
+    ap.add_argument("overrides", nargs="*", help="Hydra overrides of every job (e.g. paths)")
+    ap.add_argument("--out", type=Path, default=RESULTS_MD)
+    args = ap.parse_args(argv)
+    print(write_section(args.section, args.overrides, args.out))
+
+
+if __name__ == "__main__":
+    main()
