@@ -25,11 +25,43 @@ from pipelines.tracking import git_revision
 
 RESULTS_MD = PROJECT_ROOT / "docs" / "results.md"
 
-# section -> (experiment, the sweep's override that varies, its values, fixed overrides)
+
+
+def imputation_diagnostics(results: dict[str, StageResult]) -> list[Table]:
+    """Per impute stage and setting, what each method did: the persons the robot does not
+    know, the agents ours and PCF place and the share of them within the kernel's half-mass
+    radius of such a person (hit rate), communities and unknown ties per robot-frame."""
+    from crowdkit.imputation.knowledge import SETTINGS
+
+    keys = ("missing_per_frame", "imputed_per_frame_ours", "imputed_per_frame_pcf",
+            "hit_rate_ours", "hit_rate_pcf", "communities_per_frame", "unknown_ties_per_frame")
+    tables = []
+    for name, res in results.items():
+        m = res.metrics
+        if name.startswith("perception/"):
+            keys_p = ("mota_dontcare", "idf1_dontcare", "id_switches_per_person_dontcare",
+                      "mota", "idf1", "detector_recall_visible")
+            tables.append(Table(f"{name}: the tracker (CLEAR-MOT, occluded persons don't care, "
+                                "then visible only)", keys_p,
+                                (tuple(round(m[k], 3) for k in keys_p),)))
+            continue
+        if not name.startswith("impute/"):
+            continue
+        rows = tuple((s, *(round(m[f"{s}.{k}"], 3) for k in keys)) for s in SETTINGS
+                     if f"{s}.{keys[0]}" in m)
+        tables.append(Table(f"{name}: what each method did, per robot-frame",
+                            ("setting", "persons unknown to the robot", "ours places",
+                             "PCF places", "ours' hit rate", "PCF's hit rate", "communities",
+                             "unknown ties"), rows))
+    return tables
+
+
+# section -> (experiment, the sweep's override that varies, its values, fixed overrides,
+#             tables beyond the stages' headline ones)
 SECTIONS = {
     "imputation": ("hermes_impute", "dataset",
                    ["hermes_bo_360_050_050", "hermes_bo_360_090_090", "hermes_bo_360_160_160",
-                    "eth_univ"], ["impute.ablation=true"]),
+                    "eth_univ"], ["impute.ablation=true"], imputation_diagnostics),
 }
 
 
@@ -41,7 +73,7 @@ def markdown(table: Table) -> str:
                       row(["---"] * len(table.header)), *(row(r) for r in table.rows)])
 
 
-def cached_tables(overrides: list[str]) -> list[Table]:
+def cached_tables(overrides: list[str], extra=None) -> list[Table]:
     """The headline tables of one job, from its cached stages (SystemExit naming the run to do
     when a stage is not cached)."""
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
@@ -56,11 +88,17 @@ def cached_tables(overrides: list[str]) -> list[Table]:
         folder = runner.stage_dir(stage, key)
         manifest = json.loads((folder / MANIFEST).read_text())
         results[stage.name] = StageResult(stage.name, key, folder, True, manifest["metrics"], 0.0)
-    return headline_tables(cfg, results, by_kind)
+    shown = {k: v for k, v in by_kind.items() if k == by_kind_shown(cfg)}
+    return headline_tables(cfg, results, shown) + (extra(results) if extra else [])
+
+
+def by_kind_shown(cfg) -> str:
+    """The stage kind whose headline a section shows: the pipeline's last."""
+    return str(list(cfg.pipeline)[-1])
 
 
 def section_text(name: str, extra: list[str]) -> str:
-    experiment, varied, values, fixed = SECTIONS[name]
+    experiment, varied, values, fixed, tables = SECTIONS[name]
     shown = [*fixed, *(o for o in extra if not o.startswith("paths."))]
     command = " ".join(["python -m pipelines.run -m", f"+experiment={experiment}",
                         f"{varied}={','.join(values)}", *shown])
@@ -68,8 +106,8 @@ def section_text(name: str, extra: list[str]) -> str:
     parts = [f"Made by `{command}`, written by `python -m pipelines.results {name}` at git "
              f"revision {git_revision(PROJECT_ROOT)}."]
     for value in values:
-        parts += [markdown(t) for t in cached_tables([f"+experiment={experiment}",
-                                                      f"{varied}={value}", *fixed])]
+        parts += [markdown(t) for t in cached_tables(
+            [f"+experiment={experiment}", f"{varied}={value}", *fixed], tables)]
     return "\n\n".join(parts)
 
 

@@ -179,7 +179,8 @@ def test_results_md_is_written_from_the_cache(compose, shared_out, tmp_path, mon
     cfg = compose(["+experiment=hermes_impute", "+debug=smoke"], out=shared_out)
     res = run(cfg)["impute/hermes_bo_360_090_090"].metrics
     monkeypatch.setitem(results_md.SECTIONS, "imputation",
-                        ("hermes_impute", "dataset", ["hermes_bo_360_090_090"], ["+debug=smoke"]))
+                        ("hermes_impute", "dataset", ["hermes_bo_360_090_090"], ["+debug=smoke"],
+                         results_md.imputation_diagnostics))
     doc = tmp_path / "results.md"
     extra = [f"paths.output_dir={shared_out}"]
     results_md.write_section("imputation", extra, doc)
@@ -188,6 +189,7 @@ def test_results_md_is_written_from_the_cache(compose, shared_out, tmp_path, mon
            "+debug=smoke" in text and str(shared_out) not in text
     ours = next(line for line in text.splitlines() if line.startswith("| tracked |"))
     assert ours.split(" | ")[1].startswith(f"{res['mse_ours']:.4g} [")
+    assert "what each method did" in text
     results_md.write_section("imputation", extra, doc)             # rewritten, not appended
     assert doc.read_text().count("results:imputation begin") == 1
     with pytest.raises(SystemExit, match="not in the cache"):      # nothing typed: no cache, no table
