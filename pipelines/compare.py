@@ -2,29 +2,15 @@
 
 Reads an MLflow experiment written by ``pipelines.run`` and prints one table: a row per value
 of the ``--by`` keys (default: the ``dataset`` tag of each stage run), a column per metric.
-
-Which runs count (``--all-runs`` switches this off):
-
-- parent runs (one per ``pipelines.run`` invocation) that are FINISHED, optionally narrowed by
-  ``--tag key=value`` on their tags (e.g. ``--tag seed=0 --tag debug=smoke``);
-- of those, the latest (by start time) per *identity* ``IDENTITY_TAGS`` (datasets, seed,
-  debug): a rerun of the same experiment on the same data replaces the earlier one, while a
-  sweep over seeds or datasets keeps one run per point;
-- their nested stage runs whose ``stage`` tag is the table's stage kind.
-
-Several kept runs on one row (e.g. seeds 0 and 1 of one dataset) are averaged and the
-``runs`` column says how many; ``--by dataset,seed`` gives one row each. A ``--by`` key is
-looked up in the stage run's tags, then its parent's tags, then the stage's params, then the
-parent's params (flattened config, e.g. ``impute.algorithm.n_hypotheses``). Metrics are each run's latest
-value (stage results are logged once, at step 0).
-
-``--all-runs`` lists every stage run of every parent (any status), one row each, with its run
-id, parent run id, start time and status, and averages nothing.
-
-The MLflow UI shows the same rows: in the experiment's run list, search
-``tags.stage = "impute"`` and add the ``dataset`` tag and the metric columns (or select the
-runs and press Compare). A new preset (prediction ADE/FDE per method and scene, simulator speed
-per policy) is one entry in ``PRESETS``, provided its stages carry the row keys as tags.
+Which runs count (``--all-runs`` switches this off): FINISHED parent runs, optionally narrowed
+by ``--tag key=value``; of those, the latest per identity ``IDENTITY_TAGS`` (datasets, seed,
+debug: a rerun replaces the earlier one, a sweep keeps one run per point); their nested stage
+runs whose ``stage`` tag is the table's stage kind. Several kept runs on one row are averaged
+(column ``runs``). A ``--by`` key is looked up in the stage run's tags, its parent's tags, the
+stage's params, then the parent's params. Metrics are each run's latest value.
+``--all-runs`` lists every stage run of every parent (any status), one row each, with run ids,
+start time and status. A new preset is one entry in ``PRESETS``, provided its stages carry the
+row keys as tags. Options, and the same rows in the MLflow UI: docs/compare.md.
 """
 
 from __future__ import annotations

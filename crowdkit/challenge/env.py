@@ -3,22 +3,19 @@
 ``crowdkit/CrowdNav-v0`` is CrowdNav's circle crossing as its code runs it (5 humans, invisible
 robot, holonomic, Δt 0.25 s, 24 s, CrowdNav's test case ``seed``); ``crowdkit/Challenge-v0``
 any cell of the grid, by :class:`~crowdkit.challenge.scenarios.EpisodeSpec`'s keyword arguments.
-``reset(seed=i)`` runs the episode of seed i (``EpisodeSpec.seed``), so outcomes equal
+``reset(seed=i)`` runs the episode of seed i, so outcomes equal
 :func:`~crowdkit.challenge.runner.run_grid`'s on the same seeds and controller.
 
-- Action: holonomic, the velocity (v_x, v_y) in m/s; unicycle, (v, Δθ): speed and rotation of
-  the heading θ (CrowdNav's ``ActionRot``; θ starts towards the goal). The drive's limits apply.
-- Observation (``observation="flat"``): the robot's full state (p_x, p_y, v_x, v_y, r, g_x, g_y,
-  v_pref, θ) then the ``max_humans`` nearest humans' observable states (p_x, p_y, v_x, v_y, r),
-  padded with zeros (r = 0); ``"crowdnav"``: CrowdNav's joint-state layout, one row per human,
-  the robot's full state followed by the human's (max_humans × 14); positions within ±10 km.
-  :attr:`CrowdEnv.robot_observation` is the
+- Action: holonomic (v_x, v_y) in m/s; unicycle (v, Δθ), CrowdNav's ``ActionRot`` (θ starts
+  towards the goal). The drive's limits apply.
+- Observation: ``"flat"``, the robot's full state (p_x, p_y, v_x, v_y, r, g_x, g_y, v_pref, θ)
+  then the ``max_humans`` nearest humans' (p_x, p_y, v_x, v_y, r), zero-padded; ``"crowdnav"``,
+  CrowdNav's joint state (max_humans × 14). :attr:`CrowdEnv.robot_observation` is the
   :class:`~crowdkit.challenge.controllers.base.Observation` a controller would get.
-- Reward (CrowdNav, Chen et al. 2019): success 1, collision (with a person or an obstacle)
-  −0.25, else (d_min − 0.2)·0.5·Δt when the step's smallest swept clearance d_min to a person
-  is below 0.2 m (CrowdNav measures it with the humans' previous velocities; here from the
-  step's actual motion), 0 otherwise. ``info["outcome"]`` (crowdkit.challenge.metrics.OUTCOMES)
-  at the end of an episode; a timeout truncates, the other outcomes terminate.
+- Reward (CrowdNav, Chen et al. 2019): success 1, collision −0.25, (d_min − 0.2)·0.5·Δt when the
+  step's smallest swept clearance d_min (m) to a person is below 0.2 m (CrowdNav uses the humans'
+  previous velocities, here the step's actual motion), else 0. ``info["outcome"]`` ends an
+  episode; a timeout truncates, the other outcomes terminate.
 """
 
 from __future__ import annotations

@@ -1,24 +1,19 @@
 """Episodes: a controller drives the robot through one scenario's crowd; its table and metrics.
 
-How the robot is driven (only the simulator's public API is used):
-
 - **The crowd reacts** (``crowd_reacts=True``): the robot is one more agent of the
-  :class:`~crowdkit.sim.Simulation`, so every crowd policy sees it as a neighbour and contact
-  forces push people away from it. Its policy is a single cost function, :class:`_Commanded`,
-  whose closed-form minimum (``OptimizationMethod="global"``) calls the controller on the step's
-  state (``StepContext``: positions, velocities, radii, obstacle edges of all active agents) and
-  returns the commanded velocity. The robot's ``max_acceleration``/``max_speed`` are its limits and
-  its policy's ``ContactForceScale`` is 0, so the engine moves it by exactly the command
-  (x ← x + vΔt): the robot is rigid, people are not. Its simulator goal is a far point, so the
-  engine never stops it; the episode stops when it enters the goal disk.
-- **The crowd ignores the robot**: the crowd does not depend on the robot, so it is simulated
-  once, alone, and the robot moves through the recorded frames.
+  :class:`~crowdkit.sim.Simulation` (only its public API is used), so every crowd policy sees it
+  as a neighbour and contact forces push people away from it. Its policy is one cost function,
+  :class:`_Commanded`, whose closed-form minimum calls the controller on the step's state
+  (``StepContext``) and returns the commanded velocity; with no contact force on the robot and
+  its drive's limits as the agent's, the engine moves it by exactly the command (x ← x + vΔt).
+  Its simulator goal is far away; the episode stops when it enters the goal disk.
+- **The crowd ignores the robot**: the crowd is simulated once, alone, and the robot moves
+  through the recorded frames.
 
 Either way the robot-free run of the same scenario and seed is the baseline of the crowd's
-disturbance; both runs apply the corridor streams' rules before each step (a newcomer waits
-until its entry spot is clear, a person leaves once past its goal's line). A step's
-observation is the state at its start, as the simulator's policies see it. The table is
-:mod:`crowdkit.challenge.recording`'s.
+disturbance, and both runs apply the corridor streams' rules before each step (entry waits,
+leaving past the goal's line). A step's observation is the state at its start, as the
+simulator's policies see it. The table is :mod:`crowdkit.challenge.recording`'s.
 """
 
 from __future__ import annotations

@@ -1,61 +1,19 @@
-"""Navigation metrics of one episode, and the outcome rates and profiles per controller.
+"""Navigation metrics of one episode, and the outcome rates and profiles per controller (D4.3 §3.5).
 
-Every metric is read from the episode's canonical table (robot rows: ``is_robot``). Motion within
-a step is linear (x ← x + vΔt), so contacts are found by a **swept** check: for each step and
-person, the smallest body-to-body clearance over the step (CrowdNav's "closest distance during
-the step") from the two frames' positions. Every frame counts Δt = ``dt_s``.
+:func:`episode_metrics` reads one episode's canonical table (robot rows: ``is_robot``; Δt =
+``dt_s`` per frame) and returns one row: the outcome (exactly one of success, collision,
+obstacle_collision, timeout, as CrowdNav and SocNavBench count it), efficiency (success only,
+NaN otherwise), safety and comfort, smoothness and energy, CrowdNav's discounted reward and
+danger counts, and the crowd's disturbance against the same episode without the robot. Contacts
+come from a swept check: the smallest body-to-body clearance (centre distance − both radii, m)
+over each step of linear motion x ← x + vΔt. Units are SI and in the names (``_s``, ``_m``,
+``_mps``, ``_j``).
 
-Outcome (CrowdNav, SocNavBench): exactly one per episode, ``outcome`` ∈ {success, collision,
-obstacle_collision, timeout} with 0/1 columns of the same names. ``collision``: the first contact
-(swept clearance < 0) with a person happened at or before the step that entered the goal disk;
-``obstacle_collision``: the same with a wall or pillar (the robot stops touching it: clearance
-≤ 1 µm); ``success``: the goal disk was entered with no contact before; ``timeout``: neither
-before the time limit. Contacts are counted up to the goal (all frames otherwise): ``collisions``
-and ``obstacle_collisions`` count contact onsets (a step in contact after one without) at
-least 1 s after the last counted one (SocNavBench's cooldown); with
-``end_on_collision`` (CrowdNav, the default) the episode stops at the first one.
+:func:`outcome_table` gives the rates per controller with Wilson 95 % score intervals and
+CrowdNav's pooled danger frequency; :func:`profile_table` the general and energetic profiles'
+means (plotted by :mod:`crowdkit.challenge.plot`).
 
-Robot efficiency (success only, NaN otherwise)
-    ``time_to_goal_s`` and ``path_length_m`` up to the exact crossing of the goal circle (linear
-    interpolation inside the last step), ``time_ratio`` = time_to_goal / (L_ref / v_max) and
-    ``path_ratio`` = path_length / L_ref with L_ref the reference path to the goal disk (straight
-    line or corridor centre line, minus the tolerance). (In the corridor, switching waypoints
-    0.6 m early cuts corners, so a path ratio slightly below 1 is possible there.)
-    ``goal_traversal_ratio`` = d_end/d_start of the distances to the goal (SocNavBench's, 0 at
-    the goal) and ours, ``goal_progress`` = 1 − d_end/d_start;
-    ``path_irregularity_rad``: mean angle between the robot's motion and the direction to its goal
-    over the steps it moves (SocNavBench).
-Safety and comfort (clearance = centre distance − both radii, i.e. body to body)
-    ``min_distance_m``: the smallest swept clearance to a person; ``discomfort_freq``: the share of
-    steps whose swept clearance to some person is < 0.2 m (CrowdNav's discomfort distance);
-    ``contact_time_s``: steps in contact × Δt; ``min_ttc_s``: the smallest constant-velocity time to
-    collision with a person over the frames (+inf if none); ``first_contact_by_robot``: 1 when the
-    robot caused the first contact with a person (its closing speed along the centre line at the
-    step's start ≥ the person's: the faster closer), 0 when the person did, NaN without contact;
-    ``time_intimate_s`` / ``time_personal_s``: time with some person at a clearance < 0.45 m /
-    < 1.2 m (cumulative; Hall's distances as in HuNavSim/SEAN); ``obstacle_contact_time_s``.
-Smoothness and energy (finite differences of the robot's positions)
-    ``jerk_ms`` = mean ‖d³x/dt³‖² (m²/s⁶), ``accel_ms`` = mean ‖d²x/dt²‖² (m²/s⁴),
-    ``motion_energy`` = Σ_steps ‖v‖² (m²/s², SocNavBench's: no Δt) and ours,
-    ``speed_sq_integral_m2ps`` = Σ ‖v‖² Δt (m²/s).
-CrowdNav's (Chen et al. 2019, its explorer), over the steps up to the outcome
-    ``discounted_reward`` = Σ_t γ^{t Δt v_pref} r_t with γ = 0.9, v_pref the robot's top speed and
-    r_t CrowdNav's reward (success 1, collision with a person or an obstacle −0.25, otherwise
-    (d_t − 0.2)·0.5·Δt when the step's swept clearance d_t < 0.2 m); ``danger_steps``: the steps
-    before the last with d_t < 0.2 m, ``n_steps`` all of them, ``danger_separation_m`` the mean
-    d_t over the danger steps; :func:`outcome_table` pools them as CrowdNav does (danger
-    frequency Σ danger steps / Σ steps; average minimum separation in danger).
-The crowd's disturbance, against the **same episode without the robot** (same seed; the
-counterfactual isolates the robot's effect, whereas a deficit against the preferred speed would
-also count the crowd's own congestion)
-    ``crowd_speed_loss_mps``: mean over people of (mean speed without − with the robot);
-    ``crowd_extra_path_m``: mean over people of the extra distance walked (Σ ‖v‖Δt, exact for the
-    simulator's x ← x + vΔt and immune to the torus wrap); ``crowd_energy_loss_j``: mean over
-    people of ½ m (⟨‖v‖²⟩ without − with), m = 80 kg. All over the (frame, person) pairs present
-    in both runs. Zero when the crowd does not react to the robot.
-
-Rates (:func:`outcome_table`) come with Wilson 95 % score intervals; :func:`profile_table` gives
-the profiles' means (plotted by :mod:`crowdkit.challenge.plot`).
+Every metric's definition and owner (CrowdNav, SocNavBench, ours): docs/challenge.md, "Metrics".
 """
 
 from __future__ import annotations

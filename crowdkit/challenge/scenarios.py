@@ -1,58 +1,19 @@
 """CrowdBot-challenge scenarios (D4.3 §3.5): a robot crosses a simulated crowd from start to goal.
 
-A scenario is one point of a grid: crowd density rho (persons/m²), flow type, layout, crowd policy
-(any simulator policy, by name) and seed. The default episode is small: a 12 × 8 m area,
-Δt = 0.1 s, a time limit of 3 × the ideal time L_ref / v_max (``time_limit_factor``; a fixed
-``time_limit_s`` overrides it).
+A scenario (:class:`EpisodeSpec`) is one point of a grid (:class:`ChallengeGrid`): crowd
+density rho (persons/m²), flow (``facing``, ``same``, ``crossing``, ``random``; ``opposite`` on
+the circle), layout (``open`` 12 × 8 m torus, ``pillars``, ``s_corridor``, ``circle``), crowd
+policy (any simulator policy, by name) and seed. The robot (:class:`RobotSpec`) is a holonomic
+disk (radius m, speed m/s, acceleration m/s², goal tolerance m); the time limit is
+``time_limit_factor`` × the ideal time L_ref / v_max unless ``time_limit_s`` is set; Δt in s.
 
-Layouts
--------
-- ``open``: a toric 12 × 8 m plane (the crowd wraps around, so the density stays rho all along);
-  the robot goes from (−5, 0) to (5, 0).
-- ``pillars``: ``open`` plus static obstacles near the robot's line: two square pillars, a short
-  wall and two standing people.
-- ``s_corridor``: the updated challenge's S-shaped corridor (D4.3 §3.5.3, Figures 37-38): three
-  lanes of 12 × 2.67 m joined by 2 m turns, walls as segments, one pillar per lane and two
-  standing people. The robot follows the corridor's centre line (waypoints) from the bottom-left
-  to the top-right. The crowd walks in streams along each lane and leaves at the lane's end
-  (``remove_at_goal``; the episode runner lets a person leave once it has passed the line through
-  its goal, so one pushed aside does not turn back into the crowd behind it), where the bend
-  hides it from the robot; new people enter at the other end at the rate rho · width · v(rho)
-  (Weidmann's fundamental diagram) that keeps the density (D4.3: "so that disappearing agents
-  can disappear without the robot noticing"), each once its entry spot is clear of everybody.
-- ``circle`` (flow ``opposite``): CrowdNav's circle crossing (Chen et al. 2019), the field's
-  calibration scenario: ``n_people`` (5) people of radius 0.3 m and v_pref 1 m/s start on a 4 m
-  circle (uniform angle, ±0.5 m perturbation per axis, redrawn when closer than
-  r_i + r_j + 0.2 m to anybody's start or goal) and walk to the opposite point; the robot goes
-  from (0, −4) to (0, 4). People are CrowdNav's ORCA humans (the named policy with ORCA's
-  neighbour distance 10 m and its 10 nearest neighbours, no symmetry-breaking draw, no contact
-  forces, no acceleration limit).
+:func:`build_scenario` places the crowd (jittered lattice of spacing 1/sqrt(rho), clear of the
+robot's start and goal; corridor streams with their entry rate; CrowdNav's circle-crossing
+humans drawn as its code draws them) into a :class:`ChallengeScenario` (the crowd as a
+simulator scenario plus the robot's start, waypoints and time limit);
+:func:`protocol_record` is the parameters a run's scenarios actually used (``protocol.json``).
 
-Flows, relative to the robot's direction of travel (in the corridor: of its current lane)
-----------------------------------------------------------------------------------------
-``facing`` (towards the robot), ``same`` (with it), ``crossing`` (perpendicular, +y, on the plane)
-and ``random`` (uniform heading on the plane; either direction along the lane in the corridor).
-Walls forbid perpendicular walking in the corridor (a stream pushed into a wall went through it
-in the simulator), so there ``crossing`` is two counter-flowing half-lanes per lane, which the
-robot must cut across.
-
-Choices (D4.3 and the reference code give no numbers; see ../shared/reference/umans.md §4):
-people are disks of radius 0.24 m (UMANS default) with preferred speed N(``crowd_speed_mps``
-= 1.3, 0.15) clipped to ±0.4 m/s; they are placed on a jittered lattice of spacing 1/sqrt(rho)
-(no two overlap), keeping 1 m clear around the robot's start and goal; on the torus their goal
-is 1 km away along their heading (the simulator steers towards g − x, so the heading stays
-constant while they wrap). The grid's crowd policy is ORCA everywhere (its robot-free crowd
-does not overlap on the open plane, where SocialForces overlaps by 10-30 cm at 1 p/m²). ORCA
-people heed every neighbour within 5 m, as UMANS's ORCA does (about 100 at 1.5 p/m²);
-``crowd_max_neighbors`` = k keeps only the k nearest, as RVO2's ``maxNeighbors`` (CrowdNav's
-humans: 10): about twice as fast, but a person then sees the robot only once it is among its k
-nearest, about 1.5 m away at 1.5 p/m² with k = 10, and the dense cells become much harder for
-every controller (README). ORCA people avoid walls and pillars as RVO2 does
-(``obstacle_horizon_s``, RVO2's timeHorizonObst, 2 s; UMANS's ORCA ignores obstacles, and
-SocialForces people meet walls only through contact forces: in the corridor they overlap walls
-and each other by 10-30 cm). The robot is a holonomic disk of radius 0.35 m, max speed 1.0 m/s,
-max acceleration 1.0 m/s², that succeeds within 0.5 m of its goal (CrowdBotSim's
-``reachedDist``).
+Layouts, flows and every choice with its reason: docs/challenge.md ("Protocol").
 """
 
 from __future__ import annotations

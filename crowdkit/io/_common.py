@@ -5,31 +5,19 @@ share one skeleton, ``read_columns``: a format is a row of ``LAYOUTS`` (which co
 frame, the id, x, y, and optionally the file's velocities and z) plus its rule for the frame
 rate and unit; ucy_vsp (splines, not rows) parses its own way and joins at step 3.
 
-1. ``load_bytes``: read the whole file once (a missing file is a TrajectoryFormatError naming it);
-   the same bytes are hashed (sha256) and parsed, so the file is read a single time.
-2. ``parse_numeric_table``: the pandas C parser on the whole file (fast path). Only when that
-   fails, or its result has NaN / the wrong width, a line-by-line scan (``_locate_problem``)
-   finds the first offending line and raises TrajectoryFormatError(path, line).
-3. ``build_table``: sort by (agent_id, frame), refuse duplicate (frame, id) rows (naming both
-   lines), compute t = frame / fps, velocities, the unit/rate sanity check, and the attrs.
+1. ``load_bytes``: read the whole file once (a missing file is a TrajectoryFormatError naming
+   it); the same bytes are hashed (sha256) and parsed.
+2. ``parse_numeric_table``: the pandas C parser on the whole file; only when that fails, or its
+   result has NaN or the wrong width, a line-by-line scan finds the first offending line and
+   raises TrajectoryFormatError(path, line).
+3. ``build_table``: sort by (agent_id, frame), refuse duplicate (frame, id) rows, compute
+   t = frame / fps (s), backward velocities (m/s; NaN at a track's first sample and after a
+   gap), the unit/rate check (median step speed in [MIN_MEDIAN_SPEED_MPS,
+   MAX_MEDIAN_SPEED_MPS], else a UnitError naming the likely cause), plausibility and the attrs.
 
-Velocities, where the file has none, are ``crowdkit.schema.backward_velocities``
-(v_k = (p_k - p_{k-1}) / (t_k - t_{k-1}); NaN at a track's first sample; never a central
-difference, so no value depends on a later position). ``backward_velocities_sorted`` computes
-the same numbers with plain numpy on the sorted arrays (the pandas groupby version was most of
-the reader's overhead on small files); a test asserts bit-identity with the schema's function.
-**Gap rule:** a sample whose predecessor in the same track is not exactly one nominal frame
-step earlier (a track gap, i.e. missing annotated frames) also gets NaN velocity: a difference
-across a gap would pass off the mean over an unobserved stretch as an instantaneous velocity.
-Tracks are never split or interpolated; the positions around a gap are kept as they are. (No
-shipped file whose velocities we compute has a gap; the rule is tested on a hand-made file.)
-
-Unit/rate sanity check: the median step speed over the valid steps (at most 20k of them, evenly
-spread) must lie in [MIN_MEDIAN_SPEED_MPS, MAX_MEDIAN_SPEED_MPS] = [0.01, 7.5] m/s, the upper
-bound being 3x the 2.5 m/s upper end of walking speeds (biwi_eth read with the published 0.4 s
-convention has 2.45 m/s and passes). Outside, a UnitError names the file and the most likely
-cause: the unit (x100 for cm read as m, x1000 for mm) or the frame rate that brings the speed
-back to walking speed. ``check_units=False`` skips the check.
+``backward_velocities_sorted`` gives the numbers of ``crowdkit.schema.backward_velocities``
+with plain numpy on the sorted arrays (a test asserts bit-identity). Rules and reasons:
+docs/ingest.md.
 """
 
 from __future__ import annotations

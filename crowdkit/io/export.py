@@ -5,43 +5,15 @@
     v = individual_speed(traj, frame_step=5)              # = pedpy.compute_individual_speed
 
 Any canonical table works, recorded (``crowdkit.io.read_trajectories``) or simulated
-(``crowdkit.sim``). One (dataset, scene) is exported at a time: a table holding several needs
-``scene=``. pedpy and shapely are imported inside the functions that need them (pedpy is a
-test-only dependency of crowdkit).
-
-Frame numbering (``frames=``). PedPy's time of a row is ``frame / frame_rate``; PedPy's
-``frame_step`` counts rows of one pedestrian (BORDER_EXCLUDE, BORDER_SINGLE_SIDED) or frame
-numbers (BORDER_ADAPTIVE, which looks up ``frame ± n``). Our ``frame`` counter may step by 6 or
-10 per annotated sample (ETH/UCY at 2.5 Hz), so:
-
-- ``"samples"`` (default): PedPy frame ``k = round((t - t0) / dt_s)`` at ``frame_rate = 1/dt_s``.
-  ``t0 = 0`` whenever every ``t`` is a multiple of ``dt_s`` (HERMES, the simulator, the Social-GAN
-  files), so PedPy's time equals crowdkit's ``t``; otherwise ``t0`` is the phase of the sampling
-  grid, in [0, dt_s) (seq_hotel's counter starts at frame 1: t0 = 0.04 s), and PedPy's time is
-  ``t - t0``. Consecutive samples are consecutive frames, so every PedPy method sees the sampling
-  it assumes and ``frame_step = n`` means ±n samples. A sample off the grid is refused (seq_eth:
-  its tracks sit on frames 0, 3 or 5 mod 6, three phases of one 0.4 s grid): use ``"native"``.
-- ``"native"``: PedPy frame = crowdkit ``frame`` at ``frame_rate = attrs["fps"]``: PedPy's time
-  ``frame / fps`` equals ``t`` for every table. Right for BORDER_EXCLUDE/SINGLE_SIDED speeds (they
-  divide by the frame difference), wrong for BORDER_ADAPTIVE when the counter steps by more than 1.
-
-JuPedSim SQLite: the version-2 layout (the newest that PedPy 1.5's walkable-area loader accepts;
-newer JuPedSim releases write version 3, which only drops the orientation columns): tables
-``trajectory_data(frame, id, pos_x, pos_y, ori_x, ori_y)``, ``metadata(key, value)`` with
-version, fps, xmin/xmax/ymin/ymax (the geometry's bounds), ``geometry(hash, wkt)`` and
-``frame_data(frame, geometry_hash)`` for frames 0..max (from the minimum if negative), all with
-the one geometry. The orientation is the unit viewing direction ``dir_x, dir_y`` where the
-table has it (the simulator's), else the unit velocity; where undefined (a still agent, a first
-sample) the agent's previous, else next, defined one; (1, 0) for an agent that never moves.
-``fps`` is stored as Python's exact repr. The geometry hash is the first 8 bytes of the WKT's
-sha256 (JuPedSim uses Python's salted ``hash``; readers only match the two columns, so a
-reproducible value is the better choice).
-
-``individual_speed`` is PedPy's BORDER_EXCLUDE individual speed, computed here without pedpy:
-for the samples i of one agent in frame order, ``v_i = |X_{i+n} - X_{i-n}| / (t_{i+n} - t_{i-n})``
-with n = ``frame_step`` rows, rows lacking a sample n before or after dropped. It is a centred
-difference (it uses later positions): a descriptive statistic for comparisons with PedPy, never
-a model input (``crowdkit.schema.backward_velocities`` gives the causal velocity).
+(``crowdkit.sim``), one (dataset, scene) at a time (``scene=``). Positions in m, times in s.
+``frames="samples"`` (default) numbers PedPy frames by annotated sample,
+k = round((t - t0) / dt_s) at ``frame_rate = 1/dt_s``; ``frames="native"`` keeps crowdkit's
+``frame`` at ``attrs["fps"]``. The SQLite file is JuPedSim's version-2 layout (the newest that
+PedPy 1.5's loaders accept). ``individual_speed`` is PedPy's BORDER_EXCLUDE speed,
+v_i = |X_{i+n} - X_{i-n}| / (t_{i+n} - t_{i-n}) (m/s) over n = ``frame_step`` rows of one
+agent, computed without pedpy: a centred difference, never a model input. pedpy and shapely are
+imported inside the functions that need them (pedpy is a test-only dependency). Frame
+numbering, orientation and geometry hash, with their reasons: docs/pedpy.md.
 """
 
 from __future__ import annotations

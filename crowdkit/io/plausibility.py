@@ -1,24 +1,21 @@
 """Plausibility of a recording, row by row, at ingest (every reader calls it through
-``crowdkit.io._common.build_table``; the rules: datasets/README.md, "Plausibility").
+``crowdkit.io._common.build_table``; the rules and reasons: datasets/README.md, "Plausibility").
 
 A row (one agent at one frame) is implausible when
 
-- a coordinate lies beyond ``MAX_ABS_COORDINATE_M`` (10 km: recordings of pedestrians span tens
-  of metres; a coordinate of 1e6 m is a glitch), or the file's own velocity is faster than
-  ``MAX_STEP_SPEED_MPS``;
+- a coordinate lies beyond ``MAX_ABS_COORDINATE_M`` (10 km: a coordinate of 1e6 m is a glitch),
+  or the file's own velocity is faster than ``MAX_STEP_SPEED_MPS``;
 - it is a spike: every step that touches it, from the agent's previous sample and to its next
-  one, is faster than ``MAX_STEP_SPEED_MPS`` = 10 m/s (4 x the fastest walking speed; the
-  fastest step of every shipped recording is 6.5 m/s); a track's first or last sample has one
-  step, which decides;
+  one, is faster than ``MAX_STEP_SPEED_MPS`` = 10 m/s (4 x the fastest walking speed); a track's
+  first or last sample has one step, which decides;
 - after the spikes are set aside, it is faster than that from the agent's last plausible sample
   (a run of glitched samples, a jump), walking each track forward.
 
 A step's speed is the distance over the time between the two samples, (frame difference) / fps,
 so a track gap counts at its real duration. ``outliers="error"`` (the default) raises a
 TrajectoryFormatError at the first implausible row's line, naming its values; ``"drop"`` drops
-every implausible row and logs how many and why (and the table's ``attrs["rows_dropped"]``).
-Frame numbers below 0 are shifted so that the first is 0, with a logged note
-(``attrs["frame_shift"]``).
+every implausible row and logs how many and why (``attrs["rows_dropped"]``). Frame numbers
+below 0 are shifted so that the first is 0, with a logged note (``attrs["frame_shift"]``).
 """
 
 from __future__ import annotations

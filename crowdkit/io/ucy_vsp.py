@@ -6,33 +6,15 @@ Format (CRLF): first line ``N - the number of splines``; per pedestrian a line
 (row = 288 - y); frame is the 25 fps video frame; gaze is the head direction in degrees.
 Spline i (1-based, in file order) is pedestrian i, the id used by the Social-GAN and obsmat files.
 
-Reading (``read``):
-
-1. Control points are linearly interpolated (per pedestrian) at the video frames that are
-   multiples of ``sample_step=10``: 25 fps / 10 = 2.5 Hz, dt_s = 0.4 s, the Social-GAN sampling.
-   ``ends="within"`` (default) samples only inside each spline's control-point span, so no
-   position is invented. ``ends="sgan"`` is the Social-GAN preprocessing, found by comparing
-   with its files: the span's ends are rounded to the nearest multiple of 10 (half up) and the
-   first/last segments are extended linearly there. With it the output equals the Social-GAN
-   UCY files row for row (all six sequences; max 0.17 mm, median 0.08 mm, the residue of
-   H.txt's 8-digit coefficients). The "max 0.41 m at a few points" of MANIFEST F-H are these
-   end samples (one or two per pedestrian) when they are clamped instead of extrapolated;
-   ``"within"`` does not produce them at all (its samples all match to 0.17 mm).
-2. The homography H (default: ``../students03/H.txt`` next to the vsp's folder, i.e.
-   ``ucy/students03/H.txt``; any 3x3 path or array via ``homography=``) is applied to the centred
-   (x, y, 1): [X, Y, W] = H [x, y, 1]^T, position = (X/W, Y/W) in metres. MANIFEST F-H: this
-   one matrix reproduces the Social-GAN files of all six UCY sequences (median error 8e-5 m, max
-   0.41 m at a few points), so the result shares their world frame.
-3. Velocities: backward differences of the sampled positions (NaN at a track's first sample).
-
-Frame numbers stay the vsp's video frames; t = frame / 25. Sections after the announced splines
-that describe obstacles (students03: line and cylinder obstacles) are ignored.
-
-arxiepiskopi quirk: its vsp has no per-line comments and coordinates of a few units
-(x -35...-2, y -7...0), i.e. not centred pixels; the source does not say what they are and no
-homography is known. Such a file is refused with a TrajectoryFormatError unless an explicit
-``homography=`` says how to map its coordinates. ``read_control_points`` reads any vsp,
-arxiepiskopi included, without mapping.
+``read``: control points linearly interpolated at the video frames that are multiples of
+``sample_step=10`` (2.5 Hz, dt_s = 0.4 s; ``ends="within"`` inside each span, ``ends="sgan"``
+the Social-GAN preprocessing); the homography H (default ``ucy/students03/H.txt``, any 3x3 via
+``homography=``) applied to the centred (x, y, 1): [X, Y, W] = H [x, y, 1]^T, position
+(X/W, Y/W) in m; backward-difference velocities (NaN at a track's first sample). Frame numbers
+stay the video frames, t = frame / 25 s; obstacle sections after the splines are ignored. A file
+whose coordinates are not centred pixels (arxiepiskopi) is refused with a TrajectoryFormatError
+unless ``homography=`` is given; ``read_control_points`` reads any vsp unmapped. The choices and
+how they match the Social-GAN files: docs/ingest.md.
 """
 
 from __future__ import annotations

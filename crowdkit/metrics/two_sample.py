@@ -2,25 +2,20 @@
 
 Both compare a set of real trajectories S_r with a set of generated ones S_g, each of shape
 (n, T, 2) holding the *predicted* points only (callers drop the observed part, as the
-Social-Ways ``calc_statistics.py`` does).
-
-Ground metric (``metric=``), named in every result:
+Social-Ways ``calc_statistics.py`` does). Ground metric (``metric=``), named in every result:
 
 - ``"euclidean"`` (default): d(a, b) = (1/T) sum_t ||a_t - b_t||, the mean Euclidean distance over
-  the predicted points (an ADE between two trajectories), in metres. Note that POT's own
-  ``ot.dist`` defaults to the *squared* Euclidean distance; it is not used here.
-- ``"flat_euclidean"``: ||vec(a) - vec(b)||, the L2 norm of the concatenated points (the CVPRW-era
-  toy script); this one is a true vector norm, so 1-NN uses a cKDTree.
+  the predicted points, in metres (not POT's ``ot.dist`` default, the *squared* distance);
+- ``"flat_euclidean"``: ||vec(a) - vec(b)||, the L2 norm of the concatenated points (the
+  CVPRW-era toy script); a true vector norm, so 1-NN uses a cKDTree.
 
-1-NN two-sample test: leave-one-out accuracy of a 1-NN classifier on S_r ∪ S_g (labels real/fake).
-50 % is ideal, ~100 % means the generated samples are far from the real ones, ~0 % that they
+1-NN two-sample test: leave-one-out accuracy of a 1-NN classifier on S_r ∪ S_g (labels
+real/fake); 50 % is ideal, ~100 % means the samples are far from the real ones, ~0 % that they
 copy them. Ties go to the lower index (real before fake), as ``np.argmin`` does.
 
-EMD: exact optimal transport between the two uniform empirical measures with POT ``ot.emd2``.
-Any solver status other than optimal (e.g. "numItermax reached before optimality", which POT only
-warns about and reports as ``result_code`` in ``log=True``) raises ``OptimalTransportError``.
-The reference ``calc_statistics.py`` symmetrised its cost matrix by mistake (notes section 5);
-here the matrix is the plain d(real_i, fake_j).
+EMD: exact optimal transport between the two uniform empirical measures (POT ``ot.emd2``) on
+the plain cost matrix d(real_i, fake_j) (the reference symmetrised it by mistake); any solver
+status other than optimal raises ``OptimalTransportError`` (POT only warns).
 """
 
 from __future__ import annotations

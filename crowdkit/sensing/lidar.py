@@ -5,49 +5,19 @@ range ``[range_min, range_max] = [0.05, 8] m``. Ray ``k`` points along the world
 
     theta_k = heading + start + k * fov / n_rays,    start = -fov / 2,
 
-so the scan turns with the robot's heading. Each ray returns the distance to its nearest hit
+so the scan turns with the robot's heading. Each ray returns the distance (m) to its nearest hit
 (``range_max`` on a miss) and what it hit: ``-1`` nothing, ``-2`` a wall, ``>= 0`` a body index.
+Intersections are exact: the ray ``o + t u`` enters circle ``(c, r)`` at
+``t1 = b - sqrt(b² - |w|² + r²)`` with ``w = c - o``, ``b = u·w`` (tangent rays miss), and
+segments by line intersection, both within ``[range_min, range_max]``; one numba kernel does
+both, visiting only the rays inside each body's angular interval ``phi ± asin(r/d)``.
+``Scan.alone_hits`` counts, per body, the rays that would hit it alone (occlusion's denominator).
 
-Intersection rules (exact, analytic; a single numba kernel does both in one pass):
-
-- Ray–circle: the ray ``o + t u`` enters circle ``(c, r)`` at ``t1 = b - sqrt(b² - |w|² + r²)``
-  with ``w = c - o``, ``b = u·w``; it hits when ``b² - |w|² + r² > 0`` (tangent rays miss),
-  ``b > 0`` and ``range_min <= t1 <= range_max``. The reference code also needs the exit point
-  within range ("both roots in [0, 1]"); that is the option ``exit_in_range=True``. D4.3 says
-  nothing, and a LiDAR sees a surface whose far side is beyond its range, so the default is
-  entry-only.
-- A body that contains the sensor origin is never hit (not from inside, not from behind):
-  it overlaps the robot, which happens only with annotation noise, and has no visible surface.
-- An intersection closer than ``range_min`` is ignored and the ray goes on (the sensor's dead
-  zone is transparent). The reference applies no minimum range.
-- Ray–segment: exact line intersection with ``0 <= s <= 1`` along the segment and the same
-  ``[range_min, range_max]`` window.
-
-The kernel also counts, per body, the rays that would hit it if it stood alone (no other body,
-no wall) under the same rules: ``Scan.alone_hits``, the denominator of the occlusion ratio. It
-only visits the rays inside each body's angular interval ``phi ± asin(r/d)``, so a scan costs
-O(bodies + rays actually covered + rays x walls), not O(rays x bodies).
-
-Scan realism (options, off by default so that the exact scan stays the default):
-``range_noise_m`` adds Gaussian noise N(0, sigma^2) (sigma in m) to every return, clipped to
-``[range_min, range_max]``; ``dropout`` is the probability that a return is lost, which the
-scan reports as a miss (range ``range_max``, hit code ``-1``), as a real LiDAR reports no echo.
-Both act on the returns only: ``alone_hits`` stays the noise-free count of rays that could hit
-a body, so occlusion = 1 - h_i / a_i includes the dropped returns. Draws come from
-``numpy.random.default_rng(seed)`` (per robot: ``SeedSequence([seed, robot_id])``).
-
-Body models
------------
-- ``circle``: one circle of radius 0.25 m per pedestrian (a body's silhouette; option
-  ``sensor.body=circle``, which reproduces the numbers of the earlier default).
-- ``legs`` (the default of :class:`~crowdkit.sensing.robot.LidarSensor`, D4.3's LiDAR at 40 cm
-  height, as DR-SPAAM sees a person): two leg circles of radius 0.06 m, 0.25 m apart across the walking
-  direction, that swing sinusoidally along it in antiphase with amplitude ``swing_m`` and
-  period ``stride_m`` of distance walked. The reference drives the legs with CMU motion
-  capture (subject 07 trial 01) cut at 40 cm height; we replace the mocap by this sinusoid
-  (same spacing and leg radius, a swing typical of a shin at 40 cm), so no mocap file is
-  needed. A pedestrian is then one *body* owning two circles (``owners``): a ray counts for
-  the body if it hits either leg, and each ray counts at most once per body.
+Options, off by default: ``range_noise_m`` (Gaussian sigma, m) and ``dropout`` (a lost return
+reads as a miss), seeded. Body models: ``circle`` (one 0.25 m disk per pedestrian) and ``legs``
+(two 0.06 m leg circles 0.25 m apart across the walking direction, swinging in antiphase with
+amplitude ``swing_m`` and period ``stride_m`` of distance walked; one body owns both).
+Choices against the reference code (entry-only hits, dead zone, no mocap): docs/perception.md.
 """
 
 from __future__ import annotations

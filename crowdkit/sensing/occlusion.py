@@ -5,21 +5,14 @@ Per pedestrian i of one scan (D4.3 §2.2.6.4.1, reference ``occlusion_severity``
     occ_i = 1 - h_i / a_i
 
 with ``h_i`` the rays whose nearest hit is i and ``a_i`` the rays that would hit i if it stood
-alone (no other pedestrian, no wall) within range: ``Scan.alone_hits``, counted exactly by the
-ray caster under the same hit rules, so ``0 <= h_i <= a_i``. Choices:
-
-- ``a_i = 0`` (out of range, outside the field of view, or overlapping the sensor): the
-  pedestrian is reported ``in_range=False`` with ``occlusion = NaN``. The reference code gives
-  it 100 % and puts it in distance bin 8; that silently inflates "fully occluded", so we do not
-  by default (``summarize_occlusion(..., out_of_range_as_occluded=True)`` is that rule).
-- Detection: ``detected = h_i >= min_hits`` (default 1 ray).
-- Distance: ``distance_m`` is centre-to-sensor. The reference bins by the distance of the
-  agent's nearest hit point, which exists only for seen agents; the centre distance is
-  defined for everyone and differs by at most the body radius.
+alone within range (``Scan.alone_hits``, same hit rules), so ``0 <= h_i <= a_i``. A pedestrian
+with ``a_i = 0`` is ``in_range=False`` with ``occlusion = NaN`` (the reference's 100 % is the
+option ``summarize_occlusion(..., out_of_range_as_occluded=True)``); ``detected = h_i >=
+min_hits`` (default 1 ray); ``distance_m`` is centre to sensor.
 
 Severity categories (D4.3): fully visible [0, 15 %), partially occluded [15, 50 %), largely
-occluded [50, 85 %), fully occluded [85, 100 %] (the reference's edges [0, 15, 50, 85, 101]).
-Percentages are computed from the integer counts where available, so 15 % is exactly 15 %.
+occluded [50, 85 %), fully occluded [85, 100 %] (the reference's edges [0, 15, 50, 85, 101]),
+computed from the integer counts, so 15 % is exactly 15 %. Choices: docs/perception.md.
 """
 
 from __future__ import annotations

@@ -1,29 +1,18 @@
 """Robot replacement (D4.3 §2.2.6.3): a recorded pedestrian becomes the robot and scans the others.
 
 The robot follows the chosen pedestrian's recorded positions frame by frame and carries the
-LiDAR of :mod:`crowdkit.sensing.lidar` at its centre. Choices (documented, tested):
+LiDAR of :mod:`crowdkit.sensing.lidar` at its centre, heading along the recorded velocity (the
+last valid heading where it is NaN or slower than ``min_speed_mps``; docs/perception.md).
+Input: a canonical trajectory table of one recording (one dataset/scene pair: agent ids are per
+scene) and the robot's agent id (:func:`sense_crowd`; :class:`LidarSensor` holds the
+``sensor`` group's fields); ``frames=`` restricts the scans to those frames where the
+robot exists. Output: one row per other pedestrian present in a scanned frame, reachable or not
+(``in_range``; ``only_in_range=True`` drops the unreachable), with its ray counts and distance
+(m); a frame where the robot sees nobody gives no rows (``return_scans`` returns the scans).
+``dataset`` and ``scene`` are categorical columns (a dense HERMES run gives millions of rows).
 
-- Heading = direction of the recorded velocity (vx, vy), as the reference
-  (``robot_replace_human.py``). Where the velocity is NaN (a track's first sample) or slower
-  than ``min_speed_mps`` (standing, annotation jitter), the last valid heading is kept; samples
-  before the first valid one take the first valid heading; a track that never moves faster
-  (e.g. a single sample) gets heading 0. With a 360° field of view the heading only turns the
-  ray lattice.
-- A robot with a single sample works: one scan.
-- Frames where the robot sees no other pedestrian give no rows (the scan still runs, and is
-  returned with ``return_scans``).
-- ``frames=`` restricts the scans to those frames where the robot exists (intersection); an
-  empty intersection gives an empty table.
-- The table must hold one recording (one dataset/scene pair), since agent ids are per scene.
-- Every pedestrian present in a scanned frame gets a row, reachable or not (``in_range``);
-  ``only_in_range=True`` drops the unreachable ones to keep tables small. ``dataset`` and
-  ``scene`` are categorical columns (a dense HERMES run gives millions of rows); concatenate
-  tables of several recordings with ``pd.concat`` after ``.astype("string")`` or
-  ``union_categoricals`` if a common dtype matters.
-
-Speed: all frames of one robot go through the ray caster in one numba call; far bodies cost
-one distance test each, so no spatial index is needed. :func:`sense_crowd_each` prepares the
-table once for many robots.
+All frames of one robot go through the ray caster in one numba call;
+:func:`sense_crowd_each` prepares the table once for many robots.
 """
 
 from __future__ import annotations

@@ -1,30 +1,18 @@
 """Polar histograms p(delta | tau=S, H) and p(delta | tau=A, H) of social ties (D4.3 2.2.5.1).
 
 Bins (D4.3 2.2.6.2): rho in [0, 5) m by 0.25 m (20 bins) x phi in [-180, 180) deg by 10 deg
-(36 bins), phi measured in the agent's frame (0 = heading, +90 deg = left); constant padding
-p = 1 for any displacement outside 0-5 m. Counts are stored as (n_rho, n_theta) arrays.
+(36 bins), phi in the agent's frame (0 = heading, +90 deg = left); constant padding p = 1 for
+any displacement outside 0-5 m. Counts are stored as (n_rho, n_theta) arrays.
 
-Normalisation, ``pdf(kind, style="d43")`` (default)
+``pdf(kind, style="d43")`` (default) is
+
     p^{r,theta} = (N^{r,theta} / N) / A^{r,theta} * A_disk,    A_disk = pi R^2,
-i.e. the tie density per m^2 (A = annular-sector area of the bin) scaled so that its
-area-weighted mean over the disk of radius R is exactly 1. A uniform spatial distribution of
-ties then gives p = 1 everywhere, the same value as the padding outside R: p = 1 means
-"no information", p > 1 "more ties than uniform", p < 1 "fewer".
 
-``style="reference"`` is the reference code's post-processing on the same grid, in its order:
-counts -> fraction per bin divided by its mean over bins (mean 1, bin areas ignored, as
-histogram2d(density=True) then sum-1 then mean-1 do) -> rows with rho < 0.5 m set to 0
-("min dist compliance") -> gaussian_filter(sigma = 1 bin, scipy's default mode 'reflect') ->
-5 tanh(p/2) -> linear fade toward 1 from 2.5 m to the outer edge -> gaussian_filter(sigma = 1
-bin) -> clip [0, 1000] -> fourth root -> clip [0, 1.05]. Not reproduced: the reference's
-resampling of the 0-5 m histogram onto a 0-4 m, 0.125 m grid (the fade runs to R here instead).
-
-Empty input: a kind with no ties (e.g. no strong tie in the training split) has pdf = 1
-everywhere (uninformative, like the padding) in both styles and ``is_empty(kind)`` is True; its
-entropy is NaN. Nothing raises.
-
-Training split: ``learn_histograms`` uses the first ``train_fraction`` (70 %) of each
-(dataset, scene)'s distinct frame numbers, n_train = round(train_fraction * n_frames).
+the tie density per m^2 (A: the bin's annular-sector area) scaled so that its area-weighted
+mean over the disk is 1: p = 1 means "no information", as the padding. ``style="reference"`` is
+the reference code's post-processing on the same grid. A kind with no ties has p = 1 everywhere
+and ``is_empty(kind)`` True. ``learn_histograms`` learns on the first ``train_fraction`` (70 %)
+of each (dataset, scene)'s distinct frame numbers. Both styles' steps and choices: docs/ties.md.
 """
 
 from __future__ import annotations

@@ -4,52 +4,20 @@ The social tie from agent i to agent j at time t is the displacement of j in i's
 
     delta(x_i, x_j) = R_i^T (x_j - x_i),      R_i = rotation by theta_i = atan2(v_i),
 
-in polar form rho_ij = ||x_j - x_i|| and phi_ij = wrap(atan2(x_j - x_i) - theta_i): phi = 0 is
-straight ahead of i, +pi/2 on i's left. Ties are directed: (i, j) and (j, i) are both returned.
-
-Classification (D4.3 2.2.5.1, hyper-parameters 2.2.6.2): over the last t_c = 1 s,
+in polar form rho_ij = ||x_j - x_i|| (m) and phi_ij = wrap(atan2(x_j - x_i) - theta_i) (rad):
+phi = 0 is straight ahead of i, +pi/2 on i's left. Ties are directed: (i, j) and (j, i) are both
+returned. Classification (D4.3 2.2.5.1, hyper-parameters 2.2.6.2), over the last t_c = 1 s:
 
     (1) rho_ij < r_max = 5 m at every sample of the window,
     (2) max rho - min rho < eps_l = 0.5 m over the window (the distance "remains fixed"),
     (3) |wrap(theta_i - theta_j)| < eps_theta = 45 deg at the current sample;
 
 strong if (1), (2), (3) hold, absent if (1) holds and (2) or (3) fails, no tie if (1) fails.
-
-Documented choices
-------------------
-* **Window length (D4.3, ``window="tc"``, default).** W = max(2, ceil(t_c * rate)) samples,
-  the current one included, with rate = 1/dt_s: 2.5 Hz -> 3 samples (0.8 s span), 16 Hz -> 16,
-  25 Hz -> 25. Rounding up keeps the window at least as long as t_c * rate samples; at least 2
-  so that a distance variation exists.
-* **Reference-code windows** (named options). ``window="fps_half"`` is the offline learning
-  of the reference code: prev_t = int(round(rate)) // 2 (at least 1) and only the newest entry
-  and the entry [-prev_t] are compared, i.e. a lag of prev_t - 1 samples (7 samples = 0.44 s at
-  16 Hz; lag 0 at 2.5 Hz because round(2.5) = 2, so |delta rho| = 0 there). Condition (1) is
-  tested at the newest sample only, (2) is |rho_now - rho_old|. ``window="fps_quarter"`` is the
-  online detector's prev_t = max(1, int(0.25 * round(rate))) with the same endpoint rule.
-* **Bearing bound** (reference code only): ``bearing_tol_deg=22.5`` adds
-  (4) |wrap(phi_now - phi_old)| < 22.5 deg between the window's newest and oldest samples (the
-  reference code's endpoints, in every window mode); ``None`` (default, D4.3) omits it. It is a
-  directed test, so (i, j) and (j, i) may then get different labels.
-  ``TieParams.reference()`` gives the reference code's offline configuration.
-* **Undefined heading.** theta is undefined where v is NaN or ||v|| <= min_speed_mps (default
-  0: only an exactly zero velocity). The heading used at a sample is the one of the agent's
-  last sample with a defined heading among the last W samples (the window); if there is none,
-  every tie from or to that agent at that sample is skipped (no row). For the bearing bound an
-  undefined heading at the oldest sample falls back to the current heading.
-* **Gaps.** A window in which either agent lacks a sample (track gap, track start, or an agent
-  outside ``agent_ids``) is not classified: no row. Samples are the recording's annotated
-  frames, one every step = fps * dt_s frame numbers (the most common frame difference when
-  the table has no ``fps``); each jump between consecutive distinct frame numbers counts
-  max(1, round(jump / step)) samples, which absorbs a shift of the frame phase (seq_eth has
-  one, a jump of 395 frames at step 6) and counts frames where nobody is annotated as gaps.
-* Several (dataset, scene) groups in one table are processed independently; the output keeps
-  their ``dataset`` and ``scene`` columns (as categoricals: millions of rows share a few names).
-
-Implementation: rows are sorted by (agent, sample) so that "k samples earlier" is "k rows
-earlier" whenever the window is complete; candidate pairs come from one cKDTree per chunk of
-samples with the sample index as a third, far-spaced coordinate (no cross-frame pairs), and the
-window tests are a loop over the W lags, vectorised over all pairs of all frames.
+:func:`compute_ties` takes a canonical trajectory table and returns one row per classified tie;
+a window in which either agent lacks a sample is not classified. Several (dataset, scene)
+groups are processed independently. The window length, the reference code's windows and
+bearing bound (named options of :class:`TieParams`), undefined headings and gaps:
+docs/ties.md.
 """
 
 from __future__ import annotations
