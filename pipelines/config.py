@@ -251,7 +251,7 @@ def dataset_nodes(cfg: DictConfig, kind: str | None = None) -> list[tuple[str, D
             raise ConfigError(f"names datasets not in `datasets`: {missing}", key=f"{kind}.datasets")
     else:
         nodes = [("dataset", require(cfg, "dataset"))]
-    for prefix, node in nodes:
+    for prefix, _node in nodes:
         for key in ("name", "format", "path"):
             require(cfg, f"{prefix}.{key}")
     return nodes

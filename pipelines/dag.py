@@ -49,7 +49,7 @@ class Stage:
     """One node of the graph. ``run(ctx)`` writes into ``ctx.out_dir`` and returns metrics."""
 
     name: str
-    run: Callable[["StageContext"], Mapping[str, float]]
+    run: Callable[[StageContext], Mapping[str, float]]
     params: Mapping[str, Any] = field(default_factory=dict)
     inputs: Mapping[str, str] = field(default_factory=dict)
     files: tuple[Path, ...] = ()

@@ -13,8 +13,14 @@ from omegaconf import DictConfig, OmegaConf
 
 from crowdkit.errors import CrowdkitError
 from pipelines import report
-from pipelines.config import (PROJECT_ROOT, name_datasets_after_their_files, plain, require,
-                              selected_datasets, typed)
+from pipelines.config import (
+    PROJECT_ROOT,
+    name_datasets_after_their_files,
+    plain,
+    require,
+    selected_datasets,
+    typed,
+)
 from pipelines.dag import Runner, Stage, StageResult
 from pipelines.headline import Table, metrics_table, result_block
 from pipelines.stages import module

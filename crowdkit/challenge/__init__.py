@@ -7,22 +7,53 @@
     fig = plot_general_profile(table)
 """
 
-from crowdkit.challenge.controllers import (CONTROLLERS, Controller, DynamicWindow, Observation,
-                                            OptimalReciprocal, ReciprocalVelocityObstacle,
-                                            SocialForce, StraightToGoal, limit_velocity,
-                                            make_controller)
+from crowdkit.challenge.controllers import (
+    CONTROLLERS,
+    Controller,
+    DynamicWindow,
+    Observation,
+    OptimalReciprocal,
+    ReciprocalVelocityObstacle,
+    SocialForce,
+    StraightToGoal,
+    limit_velocity,
+    make_controller,
+)
 from crowdkit.challenge.env import CrowdEnv, register_envs
-from crowdkit.challenge.episode import (Episode, EpisodeRun, robot_free_crowd, run_episode,
-                                        run_scenario)
-from crowdkit.challenge.metrics import (ENERGETIC_PROFILE, GENERAL_PROFILE, OUTCOMES,
-                                        episode_metrics, outcome_table, profile_table,
-                                        wilson_interval)
-from crowdkit.challenge.plot import (animate_episode, best_and_worst, plot_energetic_profile,
-                                     plot_general_profile)
+from crowdkit.challenge.episode import (
+    Episode,
+    EpisodeRun,
+    robot_free_crowd,
+    run_episode,
+    run_scenario,
+)
+from crowdkit.challenge.metrics import (
+    ENERGETIC_PROFILE,
+    GENERAL_PROFILE,
+    OUTCOMES,
+    episode_metrics,
+    outcome_table,
+    profile_table,
+    wilson_interval,
+)
+from crowdkit.challenge.plot import (
+    animate_episode,
+    best_and_worst,
+    plot_energetic_profile,
+    plot_general_profile,
+)
 from crowdkit.challenge.recording import DATASET_NAME, ROBOT_ID
 from crowdkit.challenge.runner import episode_id, run_grid
-from crowdkit.challenge.scenarios import (FLOWS, LAYOUTS, ChallengeGrid, ChallengeScenario,
-                                          EpisodeSpec, RobotSpec, build_scenario, crowd_policy)
+from crowdkit.challenge.scenarios import (
+    FLOWS,
+    LAYOUTS,
+    ChallengeGrid,
+    ChallengeScenario,
+    EpisodeSpec,
+    RobotSpec,
+    build_scenario,
+    crowd_policy,
+)
 
 register_envs()  # crowdkit/CrowdNav-v0 and crowdkit/Challenge-v0
 

@@ -30,8 +30,15 @@ from numba import njit
 from crowdkit import schema as S
 from crowdkit.challenge.controllers import Controller, Observation, limit_velocity
 from crowdkit.challenge.metrics import WALL_TOUCH_M, episode_metrics, step_contact
-from crowdkit.challenge.recording import (ROBOT_ID, episode_table, frame0_columns, lidar_scans,
-                                          robot_columns, stack_columns, take_rows)
+from crowdkit.challenge.recording import (
+    ROBOT_ID,
+    episode_table,
+    frame0_columns,
+    lidar_scans,
+    robot_columns,
+    stack_columns,
+    take_rows,
+)
 from crowdkit.challenge.scenarios import ChallengeScenario, EpisodeSpec, build_scenario
 from crowdkit.errors import InputError
 from crowdkit.geometry import min_seg_dist, obstacle_vertices, polygon_edges, segment_touch

@@ -11,8 +11,13 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from crowdkit.challenge.metrics import (ENERGETIC_PROFILE, GENERAL_PROFILE, OUTCOMES,
-                                        finite_values, wilson_interval)
+from crowdkit.challenge.metrics import (
+    ENERGETIC_PROFILE,
+    GENERAL_PROFILE,
+    OUTCOMES,
+    finite_values,
+    wilson_interval,
+)
 from crowdkit.errors import InputError
 
 LABELS = {

@@ -179,7 +179,7 @@ class ChallengeGrid:
                              argument="robot")
 
     @staticmethod
-    def full(**kw) -> "ChallengeGrid":
+    def full(**kw) -> ChallengeGrid:
         return ChallengeGrid(**{"flows": FLOWS[:4], "seeds": (0, 1, 2, 3, 4), **kw})
 
     def episodes(self) -> tuple[EpisodeSpec, ...]:
@@ -261,7 +261,7 @@ def policy_file(name: str) -> Path:
     return p
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def crowd_policy(name: str) -> Policy:
     """Load the shipped policy ``name`` (e.g. "ORCA", "SocialForces") through the XML reader."""
     path = policy_file(name)

@@ -32,8 +32,8 @@ import numpy as np
 import pandas as pd
 
 from crowdkit import schema
-from crowdkit.io import plausibility
 from crowdkit.errors import InputError, TrajectoryFormatError, UnitError
+from crowdkit.io import plausibility
 
 # Unit name -> factor to metres.
 UNIT_TO_M: dict[str, float] = {"m": 1.0, "cm": 0.01, "mm": 0.001}

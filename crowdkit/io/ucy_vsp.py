@@ -64,7 +64,7 @@ def _parse(p: Path, data: bytes) -> pd.DataFrame:
     try:
         n_splines = _count(fields[0])
         pos, starts, counts = 1, [], []
-        for sid in range(1, n_splines + 1):
+        for _sid in range(1, n_splines + 1):
             while not fields[pos]:  # blank lines between sections
                 pos += 1
             k = _count(fields[pos])

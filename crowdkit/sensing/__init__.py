@@ -12,12 +12,31 @@
 
 from crowdkit.sensing.blindspot import blind_spot_grid, scene_grid, window_grid
 from crowdkit.sensing.lidar import (
-    NO_HIT, WALL_HIT, BodyCircles, Scan, circle_bodies, leg_bodies, lidar_scan)
+    NO_HIT,
+    WALL_HIT,
+    BodyCircles,
+    Scan,
+    circle_bodies,
+    leg_bodies,
+    lidar_scan,
+)
 from crowdkit.sensing.occlusion import (
-    CATEGORIES, occlusion_category, occlusion_from_counts, occlusion_table, summarize_occlusion)
+    CATEGORIES,
+    occlusion_category,
+    occlusion_from_counts,
+    occlusion_table,
+    summarize_occlusion,
+)
 from crowdkit.sensing.robot import (
-    LidarSensor, RobotReplacement, choose_robots, headings_from_velocity, replace_with_robot, sense_crowd, sense_crowd_each,
-    walked_distance)
+    LidarSensor,
+    RobotReplacement,
+    choose_robots,
+    headings_from_velocity,
+    replace_with_robot,
+    sense_crowd,
+    sense_crowd_each,
+    walked_distance,
+)
 
 __all__ = [
     "NO_HIT", "WALL_HIT", "BodyCircles", "Scan", "circle_bodies", "leg_bodies", "lidar_scan",

@@ -23,10 +23,19 @@ from pathlib import Path
 import pandas as pd
 from omegaconf import DictConfig
 
-from crowdkit.challenge import (OUTCOMES, ChallengeGrid, animate_episode, best_and_worst,
-                                build_scenario, make_controller, outcome_table,
-                                plot_energetic_profile, plot_general_profile, profile_table,
-                                run_grid)
+from crowdkit.challenge import (
+    OUTCOMES,
+    ChallengeGrid,
+    animate_episode,
+    best_and_worst,
+    build_scenario,
+    make_controller,
+    outcome_table,
+    plot_energetic_profile,
+    plot_general_profile,
+    profile_table,
+    run_grid,
+)
 from crowdkit.challenge.controllers.registry import controller_source
 from crowdkit.challenge.scenarios import protocol_record
 from crowdkit.errors import ConfigError

@@ -18,9 +18,9 @@ import pandas as pd
 from omegaconf import DictConfig
 
 from crowdkit import io, schema as S
+from crowdkit.errors import ConfigError
 from crowdkit.io import plausibility
 from crowdkit.io.plot import plot_scene
-from crowdkit.errors import ConfigError
 from pipelines.config import config_keys, dataset_nodes, plain
 from pipelines.dag import Stage, StageContext, sha256_bytes, sha256_file
 

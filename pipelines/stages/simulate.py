@@ -25,8 +25,13 @@ from omegaconf import DictConfig
 from crowdkit import io, schema as S
 from crowdkit.errors import ConfigError
 from crowdkit.io.plot import plot_scene
-from crowdkit.sim import (behaviour_table, load_scenario, load_scenario_spec,
-                          plot_policy_comparison, write_umans_csv)
+from crowdkit.sim import (
+    behaviour_table,
+    load_scenario,
+    load_scenario_spec,
+    plot_policy_comparison,
+    write_umans_csv,
+)
 from pipelines.config import require, stage_params, typed
 from pipelines.dag import FIGURES, Stage, StageContext
 

@@ -5,8 +5,13 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import crowdkit.challenge  # noqa: F401  (registers the environments)
-from crowdkit.challenge import (EpisodeSpec, OptimalReciprocal, StraightToGoal, make_controller,
-                                run_grid)
+from crowdkit.challenge import (
+    EpisodeSpec,
+    OptimalReciprocal,
+    StraightToGoal,
+    make_controller,
+    run_grid,
+)
 from crowdkit.challenge.env import CROWDNAV_SPEC
 
 

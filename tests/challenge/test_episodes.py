@@ -7,12 +7,23 @@ import pandas as pd
 import pytest
 
 from crowdkit import schema as S
-from crowdkit.challenge import (ChallengeGrid, ChallengeScenario, DynamicWindow, EpisodeSpec,
-                                OptimalReciprocal, SocialForce,
-                                ReciprocalVelocityObstacle, RobotSpec, StraightToGoal,
-                                build_scenario, limit_velocity, make_controller, run_episode,
-                                run_grid,
-                                run_scenario)
+from crowdkit.challenge import (
+    ChallengeGrid,
+    ChallengeScenario,
+    DynamicWindow,
+    EpisodeSpec,
+    OptimalReciprocal,
+    ReciprocalVelocityObstacle,
+    RobotSpec,
+    SocialForce,
+    StraightToGoal,
+    build_scenario,
+    limit_velocity,
+    make_controller,
+    run_episode,
+    run_grid,
+    run_scenario,
+)
 from crowdkit.challenge.scenarios import crowd_policy
 from crowdkit.errors import InputError
 from crowdkit.io import read_parquet

@@ -5,8 +5,8 @@ import math
 import numpy as np
 
 from crowdkit.challenge.controllers._kernels import _ramp_wall_ttc, _wall_ttc, rvo_times
-from crowdkit.geometry import min_seg_dist, seg_dist, segment_touch, swept_distance
 from crowdkit.challenge.metrics import _wrap, step_contact
+from crowdkit.geometry import min_seg_dist, seg_dist, segment_touch, swept_distance
 
 WALL = np.array([[0.8, -1.0, 0.8, 1.0]])  # a vertical wall x = 0.8, |y| ≤ 1
 

@@ -4,9 +4,16 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from crowdkit.challenge.metrics import (ENERGETIC_PROFILE, GENERAL_PROFILE, OUTCOMES,
-                                        crowd_disturbance, episode_metrics, outcome_table,
-                                        profile_table, wilson_interval)
+from crowdkit.challenge.metrics import (
+    ENERGETIC_PROFILE,
+    GENERAL_PROFILE,
+    OUTCOMES,
+    crowd_disturbance,
+    episode_metrics,
+    outcome_table,
+    profile_table,
+    wilson_interval,
+)
 from crowdkit.challenge.plot import plot_energetic_profile, plot_general_profile
 from crowdkit.errors import InputError
 from crowdkit.geometry import time_to_collision

@@ -6,12 +6,25 @@ import numpy as np
 import pytest
 
 from crowdkit import schema as S
-from crowdkit.challenge import (ChallengeGrid, DynamicWindow, EpisodeSpec, Observation,
-                                OptimalReciprocal, ReciprocalVelocityObstacle, RobotSpec,
-                                SocialForce, StraightToGoal, build_scenario, limit_velocity,
-                                outcome_table, robot_free_crowd, run_grid, run_scenario)
-from crowdkit.geometry import polygon_edges, seg_dist
+from crowdkit.challenge import (
+    ChallengeGrid,
+    DynamicWindow,
+    EpisodeSpec,
+    Observation,
+    OptimalReciprocal,
+    ReciprocalVelocityObstacle,
+    RobotSpec,
+    SocialForce,
+    StraightToGoal,
+    build_scenario,
+    limit_velocity,
+    outcome_table,
+    robot_free_crowd,
+    run_grid,
+    run_scenario,
+)
 from crowdkit.challenge.scenarios import PERSON_RADIUS_M, crowd_policy
+from crowdkit.geometry import polygon_edges, seg_dist
 from crowdkit.sim import Simulation
 
 CROWDNAV_ROBOT = RobotSpec(radius_m=0.3, max_speed_mps=1.0, max_accel_mps2=float("inf"),

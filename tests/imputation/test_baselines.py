@@ -3,8 +3,15 @@ import pytest
 
 from crowdkit.errors import InputError
 from crowdkit.grid import Grid
-from crowdkit.imputation.baselines import (PCF_RADII_M, PCFParams, annulus_area, impute_pcf,
-                                           impute_vanilla_mot, learn_pcf_prior, pair_correlation)
+from crowdkit.imputation.baselines import (
+    PCF_RADII_M,
+    PCFParams,
+    annulus_area,
+    impute_pcf,
+    impute_vanilla_mot,
+    learn_pcf_prior,
+    pair_correlation,
+)
 
 
 def _k(u, s=0.25):

@@ -3,7 +3,13 @@ import pytest
 from scipy.optimize import linear_sum_assignment
 
 from crowdkit.errors import InputError
-from crowdkit.metrics import OptimalTransportError, by_condition, emd, nn_two_sample_accuracy, pairwise_distances
+from crowdkit.metrics import (
+    OptimalTransportError,
+    by_condition,
+    emd,
+    nn_two_sample_accuracy,
+    pairwise_distances,
+)
 
 
 def _sets(rng, n, shift=0.0, t=12):

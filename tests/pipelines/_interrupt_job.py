@@ -7,8 +7,8 @@ import sys
 import time
 from pathlib import Path
 
-from tests.pipelines.test_dag import interrupt_stages
 from pipelines.dag import Runner
+from tests.pipelines.test_dag import interrupt_stages
 
 if __name__ == "__main__":
     cache, data_file = (Path(a) for a in sys.argv[1:3])

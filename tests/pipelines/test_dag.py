@@ -159,7 +159,7 @@ def test_two_jobs_sharing_an_upstream_stage_both_finish_with_identical_outputs(t
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
             for role in ("first", "second")]
     outs = [job.communicate(timeout=120) for job in jobs]
-    for job, (out, err) in zip(jobs, outs):
+    for job, (_out, err) in zip(jobs, outs):
         assert job.returncode == 0, err[-3000:]
     (key1, passes), (key2, _) = (out.split() for out, _ in outs)
     assert key1 == key2 and int(float(passes)) >= 1  # one key, read while the second committed

@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 import pytest
+
 from pipelines.dag import Stage
 from pipelines.run import run
 from pipelines.tracking import PROBE_TIMEOUT_S, Tracker, TrackingError

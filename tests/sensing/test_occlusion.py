@@ -9,7 +9,11 @@ import pytest
 from crowdkit.errors import InputError
 from crowdkit.sensing.lidar import lidar_scan
 from crowdkit.sensing.occlusion import (
-    CATEGORIES, occlusion_category, occlusion_table, summarize_occlusion)
+    CATEGORIES,
+    occlusion_category,
+    occlusion_table,
+    summarize_occlusion,
+)
 
 N = 720
 

@@ -12,8 +12,15 @@ from crowdkit import schema
 from crowdkit.errors import InputError
 from crowdkit.io import read_trajectories
 from crowdkit.sensing import (
-    headings_from_velocity, lidar_scan, occlusion_table, replace_with_robot, sense_crowd,
-    sense_crowd_each, summarize_occlusion, walked_distance)
+    headings_from_velocity,
+    lidar_scan,
+    occlusion_table,
+    replace_with_robot,
+    sense_crowd,
+    sense_crowd_each,
+    summarize_occlusion,
+    walked_distance,
+)
 
 DATA = Path(__file__).resolve().parents[2] / "datasets"
 HERMES_BO = DATA / "hermes" / "corridor_bidirectional" / "bo-360-050-050.txt"

@@ -227,7 +227,9 @@ def test_ttca_dca_cost_and_gradient():
     assert c[0, 0] == pytest.approx(math.exp(-0.5 * 1.4 ** 2) + cm)  # ttca 1.4, dca 0
     alone = make_ctx([0, 0], [1, 0], [1.3, 0])
     g = REGISTRY["TtcaDca"]().gradient(alone, SEL0)
-    cmf = lambda s: 1 - (1 + math.exp(-0.5 * ((s - 1.3) / 2) ** 2)) / 2
+    def cmf(s):
+        return 1 - (1 + math.exp(-0.5 * ((s - 1.3) / 2) ** 2)) / 2
+
     assert g[0, 0] == pytest.approx((cmf(1.1) - cmf(0.9)) / 0.2)
     assert g[0, 1] == pytest.approx(0.0, abs=1e-12)
 

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from crowdkit import schema as S
-from crowdkit.sim import load_scenario, load_scenario_spec, Simulation
-from crowdkit.sim.scenario import with_policy
+from crowdkit.sim import Simulation, load_scenario, load_scenario_spec
 from crowdkit.sim.neighbours import nearest_neighbours, neighbour_csr
 from crowdkit.sim.output import write_umans_csv
+from crowdkit.sim.scenario import with_policy
 
 SCEN = Path(__file__).resolve().parents[2] / "crowdkit" / "sim" / "scenarios"
 

@@ -9,8 +9,16 @@ import pandas as pd
 import pytest
 
 from crowdkit.errors import InputError
-from crowdkit.ties import (RHO_EDGES_M, THETA_EDGES_RAD, TieHistograms, bin_areas, compute_ties,
-                           histogram_ties, learn_histograms, training_frames)
+from crowdkit.ties import (
+    RHO_EDGES_M,
+    THETA_EDGES_RAD,
+    TieHistograms,
+    bin_areas,
+    compute_ties,
+    histogram_ties,
+    learn_histograms,
+    training_frames,
+)
 from tests.ties._synth import make_traj, walker
 
 

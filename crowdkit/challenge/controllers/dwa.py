@@ -23,9 +23,14 @@ import numpy as np
 from numba import njit
 
 from crowdkit.challenge.controllers._kernels import dwa_hit_times, wall_times
-from crowdkit.challenge.controllers.base import (Controller, Observation, obstacle_segments,
-                                                 people_within, polar_samples,
-                                                 preferred_velocity)
+from crowdkit.challenge.controllers.base import (
+    Controller,
+    Observation,
+    obstacle_segments,
+    people_within,
+    polar_samples,
+    preferred_velocity,
+)
 
 
 def _window(obs: Observation, n_speed: int, n_angle: int) -> np.ndarray:

@@ -19,8 +19,12 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from crowdkit.challenge.controllers.base import (Controller, Observation, obstacle_segments,
-                                                 preferred_velocity)
+from crowdkit.challenge.controllers.base import (
+    Controller,
+    Observation,
+    obstacle_segments,
+    preferred_velocity,
+)
 from crowdkit.geometry import obstacle_vertices
 from crowdkit.sim.costs.orca import agent_lines, solve_orca_hard
 

@@ -24,9 +24,14 @@ import numpy as np
 from numba import njit
 
 from crowdkit.challenge.controllers._kernels import rvo_times
-from crowdkit.challenge.controllers.base import (Controller, Observation, obstacle_segments,
-                                                 people_within, polar_samples,
-                                                 preferred_velocity)
+from crowdkit.challenge.controllers.base import (
+    Controller,
+    Observation,
+    obstacle_segments,
+    people_within,
+    polar_samples,
+    preferred_velocity,
+)
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)

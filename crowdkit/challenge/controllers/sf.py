@@ -15,8 +15,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from crowdkit.challenge.controllers.base import (Controller, Observation, limit_velocity,
-                                                 people_within, preferred_velocity)
+from crowdkit.challenge.controllers.base import (
+    Controller,
+    Observation,
+    limit_velocity,
+    people_within,
+    preferred_velocity,
+)
 from crowdkit.geometry import nearest_on_segments
 
 
