@@ -68,7 +68,7 @@ def split(n_robots: int) -> tuple[list[str], int]:
     from crowdkit.perception.chain import perceive_robots, perception_schedule
     from crowdkit.ties.histogram import learn_histograms, training_frames
     from crowdkit.ties.ties import compute_ties
-    from pipelines.config import CONF_DIR, params_of, stage_params
+    from pipelines.config import CONF_DIR, stage_params
     from pipelines.stages import impute as stage
 
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):

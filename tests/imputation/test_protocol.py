@@ -3,7 +3,6 @@ per-frame parameters and one real HERMES robot-frame scored end to end."""
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
