@@ -15,7 +15,7 @@ seeds 0-999, np.random.seed(1000 + i)); CPU, one torch thread, seeded. A checkpo
 random states) lets an interrupted run resume where it stopped.
 
     python -m crowdkit.challenge.sarl_train train --out models/sarl
-    python -m crowdkit.challenge.sarl_train card --out models/sarl   # README.md from 500 cases
+    python -m crowdkit.challenge.sarl_train card --out models/sarl   # README.md, test_cases.csv
 """
 
 from __future__ import annotations
@@ -35,6 +35,7 @@ from crowdkit.challenge.controllers.sarl import (GAMMA, SARL, action_set, greedy
                                                  human_states, joint_states, robot_state,
                                                  value_network)
 from crowdkit.challenge.env import crowdnav_env
+from crowdkit.errors import InputError
 
 TRAIN_SEED_OFFSET = 1000  # circle seed 1000 + k: CrowdNav's training cases, not its test cases
 
@@ -197,47 +198,75 @@ def train(out: Path, params: TrainParams = TrainParams(), log=print) -> Path:
 
 
 PUBLISHED = {"success": 0.99, "collision": 0.01, "time_to_goal_s": 10.55}  # Table I, invisible
+CARD, CASES = "README.md", "test_cases.csv"
+
+
+def train_command(out: Path, params: dict) -> str:
+    """The ``train`` command line that gives ``params`` (the flags that differ from defaults)."""
+    defaults = asdict(TrainParams())
+    flags = "".join(f" --{k.replace('_', '-')} {v}" for k, v in params.items()
+                    if k in defaults and v != defaults[k])
+    return f"python -m crowdkit.challenge.sarl_train train --out {out}{flags}"
 
 
 def write_card(out: Path, *, n_cases: int = 500, workers: int = 2) -> Path:
     """``out/README.md``: SARL (``out/sarl.pt``) and the ORCA robot over CrowdNav's first
-    ``n_cases`` test cases, invisible robot, with the training's budget (``training.json``)."""
+    ``n_cases`` test cases, invisible robot, with the training's budget (``training.json``);
+    ``out/test_cases.csv``: SARL's outcome and time to goal per case."""
     from crowdkit.challenge import EpisodeSpec, outcome_table, run_grid
     from crowdkit.challenge.env import CROWDNAV_SPEC
 
+    budget_file = out / "training.json"
+    if not budget_file.is_file():
+        raise InputError(f"{budget_file}: no finished training (run `train` first)")
+    budget = json.loads(budget_file.read_text())
     specs = [EpisodeSpec(**{**CROWDNAV_SPEC.__dict__, "seed": s}) for s in range(n_cases)]
     ctrls = [SARL(weights=str(out / "sarl.pt")), OptimalReciprocal(goal_slowdown_m=1.0)]
-    rates = outcome_table(run_grid(specs, ctrls, workers=workers))
-    budget = json.loads((out / "training.json").read_text()) if (out / "training.json").is_file() \
-        else {}
+    t0 = time.perf_counter()
+    table = run_grid(specs, ctrls, workers=workers)
+    eval_s = time.perf_counter() - t0
+    rates = outcome_table(table)
+    cols = ("controller", "success", "collision", "timeout", "time to goal (s)",
+            "discounted reward", "danger frequency", "separation in danger (m)")
+    header = f"| {' | '.join(cols)} |\n|{'---|' * len(cols)}"
     rows = "\n".join(f"| {c} | {r.success:.3f} | {r.collision:.3f} | {r.timeout:.3f} | "
-                     f"{r.time_to_goal_s:.2f} |" for c, r in rates.iterrows())
+                     f"{r.time_to_goal_s:.2f} | {r.discounted_reward:.3f} | "
+                     f"{r.danger_frequency:.3f} | {r.danger_min_separation_m:.3f} |"
+                     for c, r in rates.iterrows())
     s = rates.loc["sarl"]
     goals = {"success >= 0.90": s.success >= 0.90, "collision <= 0.05": s.collision <= 0.05,
              "time within 15 % of 10.55 s": abs(s.time_to_goal_s - 10.55) <= 0.15 * 10.55}
+    cases = table[table.controller == "sarl"][["episode", "outcome", "time_to_goal_s"]]
+    cases.to_csv(out / CASES, index=False, float_format="%.6g")
+    params = budget["params"]
     text = f"""# SARL weights (crowdkit.challenge.controllers.sarl)
 
 `sarl.pt`: SARL's value network (Chen et al. 2019) trained in `crowdkit/CrowdNav-v0` by
 
-    python -m crowdkit.challenge.sarl_train train --out {out}
+    {train_command(out, params)}
 
-with {json.dumps(budget.get("params", {}))}; {budget.get("cpu_seconds_wall", "?")} s of wall
-time on one CPU thread. This card is written by
-`python -m crowdkit.challenge.sarl_train card --out {out}`.
+seed {params["seed"]}: {params["il_episodes"]} imitation episodes of the ORCA robot ×
+{params["il_epochs"]} epochs, then {params["rl_episodes"]} RL episodes × {params["train_batches"]}
+batches of {params["batch_size"]} (ε {params["epsilon_start"]} → {params["epsilon_end"]} over
+{params["epsilon_decay"]} episodes); {budget["cpu_seconds_wall"]} s of wall time on
+{budget["torch_threads"]} CPU thread (all parameters: `training.json`). CrowdNav's own budget is
+the defaults: {TrainParams().il_episodes} × {TrainParams().il_epochs}, then
+{TrainParams().rl_episodes} RL episodes. This card (and `{CASES}`, SARL's outcome per case) is
+written by `python -m crowdkit.challenge.sarl_train card --out {out}` ({eval_s:.0f} s).
 
 CrowdNav's first {n_cases} test cases (np.random.seed(1000 + i)), invisible robot, holonomic,
-time to goal in whole steps, 24 s end (crowdnav_circle's protocol):
+time to goal in whole steps, 24 s end (crowdnav_circle's protocol); CrowdNav's discounted
+reward, danger frequency and mean minimum separation in danger (m):
 
-| controller | success | collision | timeout | time to goal (s) |
-|---|---|---|---|---|
+{header}
 {rows}
 
 Published (CrowdNav, Table I, SARL): success {PUBLISHED["success"]}, collision
 {PUBLISHED["collision"]}, time {PUBLISHED["time_to_goal_s"]} s. Goals:
 {", ".join(f"{k}: {'met' if v else 'NOT met'}" for k, v in goals.items())}.
 """
-    (out / "README.md").write_text(text)
-    return out / "README.md"
+    (out / CARD).write_text(text)
+    return out / CARD
 
 
 def main(argv=None) -> None:

@@ -1,11 +1,13 @@
-"""SARL: the value network's shapes, CrowdNav's action set, a tiny training that resumes."""
+"""SARL: the value network's shapes, CrowdNav's action set, a tiny training that resumes and
+writes its card."""
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from crowdkit.challenge import make_controller
 from crowdkit.challenge.controllers.sarl import SARL, action_set, joint_states
-from crowdkit.challenge.sarl_train import TrainParams, train
+from crowdkit.challenge.sarl_train import CASES, TrainParams, train, write_card
 from crowdkit.errors import InputError
 
 
@@ -42,3 +44,7 @@ def test_tiny_training_resumes_and_its_weights_drive_the_robot(tmp_path):
     assert any(np.allclose(v, a) for a in action_set(1.0))
     with pytest.raises(InputError, match="weights"):
         SARL(weights=str(tmp_path / "none.pt")).act(env.robot_observation)
+    card = write_card(tmp_path, n_cases=2, workers=1).read_text()
+    assert f"train --out {tmp_path} --il-episodes 2 --il-epochs 1 --rl-episodes 2" in card
+    assert "| sarl |" in card and "| orca |" in card and "Goals:" in card
+    assert len(pd.read_csv(tmp_path / CASES)) == 2
