@@ -48,3 +48,24 @@ def test_tiny_training_resumes_and_its_weights_drive_the_robot(tmp_path):
     assert f"train --out {tmp_path} --il-episodes 2 --il-epochs 1 --rl-episodes 2" in card
     assert "| sarl |" in card and "| orca |" in card and "Goals:" in card
     assert len(pd.read_csv(tmp_path / CASES)) == 2
+
+
+def test_lookahead_rewards_the_closest_approach_within_the_step():
+    """CrowdNav's simulator rewards a step by the closest approach during it: a person crossing
+    the robot's path inside the step is a collision though both are apart at the step's end."""
+    import torch
+
+    from crowdkit.challenge.controllers.base import Observation
+    from crowdkit.challenge.controllers.sarl import lookahead
+
+    obs = Observation(t_s=0.0, dt_s=0.25, position=np.zeros(2), velocity=np.zeros(2),
+                      goal=np.array([0.0, 10.0]), is_final_goal=True, radius_m=0.3,
+                      max_speed_mps=1.0, max_accel_mps2=np.inf,
+                      people_xy=np.array([[1.0, 0.7]]), people_v=np.array([[-8.0, 0.0]]),
+                      people_radius_m=np.array([0.3]), segments=np.zeros((0, 4)))
+    actions = action_set(1.0)
+    ahead = int(np.argmin(np.hypot(actions[:, 0], actions[:, 1] - 1.0)))  # (0, 1) m/s
+    r = lookahead(lambda x: torch.zeros(len(x), 1), obs, actions)
+    # ahead: 0.575 m between centres when the person passes x = 0 (and 1.1 m at the step's end)
+    assert r[ahead] == -0.25
+    assert r[0] == pytest.approx((0.1 - 0.2) * 0.5 * 0.25)  # stop: it passes 0.1 m away

@@ -9,8 +9,9 @@ CrowdNav's ``rotate``). Network (CrowdNav's sizes): e_i = mlp1(s_i) (150, 100), 
 Σ_i α_i h_i) (150, 100, 100, 1). Actions: 5 speeds (e^{k/5} − 1)/(e − 1)·v_pref, k = 1..5, × 16
 headings in [0, 2π), and stop. The command maximises R(s, a) + γ^{Δt·v_pref} V(s'), with s' the
 robot moved by a and the humans **at constant velocity** one step on (CrowdNav's ``query_env``
-asks its simulator for the humans' true next states instead), R CrowdNav's reward (success 1,
-collision −0.25, discomfort (d − 0.2)·0.5·Δt below 0.2 m), γ = 0.9. Weights: ``weights`` (a
+asks its simulator for the humans' true next states instead), R CrowdNav's reward of the step
+as its simulator gives it (success 1, collision −0.25, discomfort (d − 0.2)·0.5·Δt below 0.2 m,
+d the closest approach within the step, humans at their current velocity), γ = 0.9. Weights: ``weights`` (a
 torch state_dict, default models/sarl/sarl.pt, made by ``python -m crowdkit.challenge.sarl_train``).
 """
 
@@ -131,9 +132,13 @@ def lookahead(net, obs: Observation, actions: np.ndarray, max_humans: int = 0) -
     nxt_r = np.repeat(robot[None], len(actions), axis=0)
     nxt_r[:, :2] += actions * dt
     nxt_r[:, 2:4] = actions
-    d = np.hypot(nxt_r[:, None, 0] - nxt_h[None, :, 0], nxt_r[:, None, 1] - nxt_h[None, :, 1]) \
-        - robot[4] - nxt_h[None, :, 4]
-    dmin = d.min(axis=1)
+    # the closest approach within the step, as CrowdNav's env rewards a step (its query_env)
+    rel = humans[None, :, :2] - robot[None, None, :2]  # (1, n, 2)
+    closing = humans[None, :, 2:4] - actions[:, None, :]  # (A, n, 2)
+    vv = (closing ** 2).sum(axis=-1)
+    t = np.clip(-(rel * closing).sum(axis=-1) / np.where(vv > 0, vv, 1.0), 0.0, dt)
+    gap = rel + closing * t[..., None]
+    dmin = (np.hypot(gap[..., 0], gap[..., 1]) - robot[4] - humans[None, :, 4]).min(axis=1)
     at_goal = np.hypot(nxt_r[:, 0] - robot[5], nxt_r[:, 1] - robot[6]) < robot[4]
     reward = np.where(dmin < 0, -0.25, np.where(at_goal, 1.0, np.where(
         dmin < 0.2, (dmin - 0.2) * 0.5 * dt, 0.0)))
