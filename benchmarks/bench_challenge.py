@@ -3,33 +3,32 @@
 Headline, serial against serial on an identical protocol: the challenge code of ``--same-rev``
 (default c8dec17, the merge after which every change to the episode loop kept its results bit
 for bit) and ours, both serial, on the corridor cells of the default grid (8 cells ×
-``--seeds`` seeds, all five controllers; the open-plane cells changed since: people present at
-t = 0 no longer wait for a clear spot), timed before and after ours (the faster counts), with
-the check that both give the same outcomes and times. The parallel rows follow separately.
+``--seeds`` seeds, all five classical controllers; the open-plane cells changed since: people
+present at t = 0 no longer wait for a clear spot), timed before and after ours (the faster
+counts), with the count of episodes whose outcome or time differ between the two (where any
+differ, the ratio also carries that change of behaviour).
 
-The historical baseline is the challenge code of ``--baseline-rev`` (default: the commit before the
-CrowdNav protocol; extracted with ``git archive`` and run in a subprocess, serial, on its own
-default grid: 16 scenarios × straight/DWA/RVO, 60 s episodes), timed before and after our rows;
-the faster of the two is the reference of "vs previous" (on a machine whose speed drifts, this
-understates our ratio rather than overstating it). The first of our rows is the
-goal's quantity: the default grid (16 cells × ``--grid-seeds`` seeds, default 20, all five
-controllers under the current protocol) on a process pool of 2 workers, from the pool's start
-(no files written, as in the baseline).
-The other rows run ``--seeds`` seeds per cell (default 2), serial and on 2 workers (where the
-workers' start and the last long corridor scenario decide much of the parallel wall time):
-all five controllers; DWA and RVO at the previous loop's sizes (16 × 3 candidates, people
-within 4 m / 3 m, DWA's people static, RVO's 2 s horizon without the drive's ramp), to separate
-what the current baselines' sizes (≥ 180 RVO candidates, 5 s horizon, 6 m, constant-velocity
-prediction) cost from the engine; and all five with the crowd's ORCA heeding only its 10
-nearest neighbours (``crowd_max_neighbors=10``, RVO2's maxNeighbors; the default heeds all
-within 5 m, as UMANS). Then the outcome rates of the default grid and of the 10-nearest run,
-and the share of a serial run's time spent inside the compiled kernels (each call from Python
-timed, its dispatch included): the floor of any change that only removes the Python around them
-(one compiled episode loop), as the FLOP floor of bench_socialways.py; the grid's ratio divided
-by that share bounds what such a change can give.
+Serial rows: the historical baseline, the challenge code of ``--baseline-rev`` (default: the
+commit before the CrowdNav protocol; extracted with ``git archive`` and run in a subprocess,
+serial, on its own default grid: 16 scenarios × straight/DWA/RVO, 60 s episodes), timed before
+and after our rows, the faster as the reference of "vs previous" (on a machine whose speed
+drifts, this understates our ratio rather than overstating it); then ours at ``--seeds`` seeds
+per cell (default 2): all five; DWA and RVO at the previous loop's sizes (16 × 3 candidates,
+people within 4 m / 3 m, DWA's people static, RVO's 2 s horizon without the drive's ramp), to
+separate what the current baselines' sizes cost from the engine; and all five with the crowd's
+ORCA heeding only its 10 nearest neighbours (``crowd_max_neighbors=10``, RVO2's maxNeighbors).
+
+Parallel rows, printed separately: the same runs on a process pool of 2 workers, against the
+same run serial, and the default grid (16 cells × ``--grid-seeds`` seeds, default 20, the
+controllers of conf/challenge/default.yaml, as ``+experiment=umans_challenge`` runs it; no
+files written). Then the outcome rates of the default grid and of the 10-nearest run, and the
+share of a serial run's time spent inside the compiled kernels (each call from Python timed,
+its dispatch included): the floor of any change that only removes the Python around them.
+``--docs`` also writes these tables into docs/challenge.md, between its
+``<!-- bench_challenge.py: begin -->`` and ``<!-- bench_challenge.py: end -->`` lines.
 
     python benchmarks/bench_challenge.py [--grid-seeds N] [--seeds N] [--baseline-rev REV]
-                                         [--same-rev REV]
+                                         [--same-rev REV] [--docs]
 """
 
 from __future__ import annotations
@@ -139,20 +138,58 @@ def kernel_clock():
             setattr(mod, attr, d)
 
 
+DOCS = ROOT / "docs" / "challenge.md"
+BEGIN, END = "<!-- bench_challenge.py: begin -->", "<!-- bench_challenge.py: end -->"
+
+
+def write_docs(path: Path, command: str, blocks: list[tuple[str, pd.DataFrame | None]]) -> None:
+    """Replace the section between BEGIN and END of ``path`` by ``blocks`` (caption, table)."""
+    from pipelines.compare import to_markdown
+
+    text = path.read_text()
+    if text.count(BEGIN) != 1 or text.count(END) != 1 or text.index(BEGIN) > text.index(END):
+        raise SystemExit(f"{path}: needs one {BEGIN} line before one {END} line")
+    body = [f"Written by `{command}`:", ""]
+    for caption, frame in blocks:
+        if frame is not None and isinstance(frame.index, pd.RangeIndex):
+            frame = frame.set_index(frame.columns[0])  # the rows printed without their index
+        body += [caption, ""] + ([to_markdown(frame, digits=4)] if frame is not None else [])
+    head, rest = text.split(BEGIN, 1)
+    path.write_text(head + BEGIN + "\n" + "\n".join(body) + "\n" + END + rest.split(END, 1)[1])
+
+
+def default_controllers() -> list[str]:
+    """The controllers of conf/challenge/default.yaml (the default grid's rows)."""
+    from omegaconf import OmegaConf
+
+    return list(OmegaConf.load(ROOT / "conf" / "challenge" / "default.yaml").controllers)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--grid-seeds", type=int, default=20, help="seeds per cell of the grid row")
     ap.add_argument("--seeds", type=int, default=2, help="seeds per cell of the other rows")
     ap.add_argument("--baseline-rev", default="530b1e8")
     ap.add_argument("--same-rev", default="c8dec17")
+    ap.add_argument("--docs", action="store_true",
+                    help="also write the tables into docs/challenge.md")
     args = ap.parse_args()
+    blocks: list[tuple[str, pd.DataFrame | None]] = []
+
+    def emit(caption: str, frame: pd.DataFrame | None = None, **to_string) -> None:
+        print(caption)
+        if frame is not None:
+            print(frame.to_string(**to_string))
+        blocks.append((caption, frame))
+
     names = ["straight", "dwa", "rvo", "orca", "sf"]
     ctrls = [make_controller(c) for c in names]
-    print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
-          f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}; "
-          f"python {platform.python_version()}")
+    emit(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
+         f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}; "
+         f"python {platform.python_version()}")
     grid = ChallengeGrid(n_seeds=args.grid_seeds).episodes()
-    run_grid(grid[:1], ctrls[:1])  # compile the kernels
+    grid_ctrls = [make_controller(c) for c in default_controllers()]
+    run_grid(grid[:1], grid_ctrls)  # compile the kernels
     # the headline: serial against serial, the same protocol
     corridor = ChallengeGrid(layouts=("s_corridor",), n_seeds=args.seeds).episodes()
     n_same, same_first, same_tab = same_protocol(args.same_rev, args.seeds)
@@ -161,19 +198,21 @@ def main() -> None:
     wall_ours = time.perf_counter() - t0
     _, same_last, _ = same_protocol(args.same_rev, args.seeds)
     wall_same = min(same_first, same_last)
-    identical = ours[["episode", "outcome", "time_to_goal_s"]].reset_index(drop=True).equals(
-        same_tab.reset_index(drop=True))
+    mine = ours[["episode", "outcome", "time_to_goal_s"]].reset_index(drop=True)
+    then = same_tab.reset_index(drop=True)
+    differ = len(mine) if mine.shape != then.shape or not mine.episode.equals(then.episode) else \
+        int((mine.ne(then) & ~(mine.isna() & then.isna())).any(axis=1).sum())
     head = pd.DataFrame([
         {"run": f"{args.same_rev}, serial", "episodes": n_same, "wall_s": round(wall_same, 1),
          "episodes_per_h": round(n_same / wall_same * 3600)},
         {"run": "ours, serial", "episodes": len(ours), "wall_s": round(wall_ours, 1),
          "episodes_per_h": round(len(ours) / wall_ours * 3600)}])
     head["vs " + args.same_rev] = (head["episodes_per_h"] / head["episodes_per_h"].iloc[0]).round(2)
-    print(f"headline, serial against serial: corridor cells × {args.seeds} seeds × 5 controllers "
-          f"(the same protocol; outcomes and times identical: {identical})")
-    print(head.to_string(index=False))
-    print(f"{args.same_rev}: {same_first:.1f} s before ours, {same_last:.1f} s after (the faster "
-          "counts)\n")
+    emit(f"Headline, serial against serial: corridor cells × {args.seeds} seeds × 5 controllers "
+         f"(the same protocol; outcome or time different in {differ} of {len(mine)} episodes; "
+         f"{args.same_rev}: "
+         f"{same_first:.1f} s before ours, {same_last:.1f} s after, the faster counts)", head,
+         index=False)
     n_old, wall_first = baseline(args.baseline_rev)
     rows = []
     specs = ChallengeGrid(n_seeds=args.seeds).episodes()
@@ -181,56 +220,73 @@ def main() -> None:
              make_controller("rvo", n_speed=3, n_angle=16, horizon_s=2.0, range_m=3.0,
                              collision_weight=0.2, follow_drive=False)]
     capped = ChallengeGrid(n_seeds=args.seeds, crowd_max_neighbors=10).episodes()
-    runs = [("ours, default grid, all five", grid, ctrls, (2,))]
-    runs += [(label, sp, cs, (1, 2)) for label, sp, cs in (
-        ("ours, all five", specs, ctrls),
-        ("ours, straight/dwa/rvo at the previous sizes", specs, small),
-        ("ours, all five, crowd heeding its 10 nearest", capped, ctrls))]
+    runs = [("ours, all five", specs, ctrls),
+            ("ours, straight/dwa/rvo at the previous sizes", specs, small),
+            ("ours, all five, crowd heeding its 10 nearest", capped, ctrls)]
     tables = {}
-    for label, sp, cs, counts in runs:
-        for workers in counts:
+    for label, sp, cs in runs:
+        for workers in (1, 2):
             t0 = time.perf_counter()
             tables[label, workers] = run_grid(sp, cs, workers=workers)
             wall = time.perf_counter() - t0
             n = len(tables[label, workers])
             rows.append({"run": label, "seeds": len(sp) // 16, "workers": workers, "episodes": n,
                          "wall_s": round(wall, 1), "episodes_per_h": round(n / wall * 3600)})
+    label = f"ours, default grid, {'/'.join(c.name for c in grid_ctrls)}"
+    t0 = time.perf_counter()
+    tables["grid"] = run_grid(grid, grid_ctrls, workers=2)
+    wall = time.perf_counter() - t0
+    rows.append({"run": label, "seeds": args.grid_seeds, "workers": 2,
+                 "episodes": len(tables["grid"]), "wall_s": round(wall, 1),
+                 "episodes_per_h": round(len(tables["grid"]) / wall * 3600)})
     _, wall_last = baseline(args.baseline_rev)
     wall_old = min(wall_first, wall_last)
-    rows.insert(0, {"run": f"previous serial loop ({args.baseline_rev}, straight/dwa/rvo, 60 s)",
-                    "seeds": 1, "workers": 1, "episodes": n_old, "wall_s": round(wall_old, 1),
-                    "episodes_per_h": round(n_old / wall_old * 3600)})
     tab = pd.DataFrame(rows)
-    tab["vs previous"] = (tab["episodes_per_h"] / tab["episodes_per_h"].iloc[0]).round(1)
+    serial = pd.concat([pd.DataFrame([{
+        "run": f"previous serial loop ({args.baseline_rev}, straight/dwa/rvo, 60 s)", "seeds": 1,
+        "workers": 1, "episodes": n_old, "wall_s": round(wall_old, 1),
+        "episodes_per_h": round(n_old / wall_old * 3600)}]), tab[tab.workers == 1]],
+        ignore_index=True)
+    serial["vs previous"] = (serial["episodes_per_h"] / serial["episodes_per_h"].iloc[0]).round(1)
     g = ChallengeGrid()
-    print("against the previous serial loop (its own protocol), serial and parallel rows:")
-    print(f"grid: 16 cells × seeds (12 × 8 m, Δt 0.1 s, 3 × ideal time, end on collision, "
-          f"crowd {g.policy} (open) / {g.wall_policy} (walls, τ_O {g.obstacle_horizon_s} s), "
-          f"crowd sees the robot)")
-    print(tab.to_string(index=False))
-    print(f"previous serial loop: {wall_first:.1f} s before our rows, {wall_last:.1f} s after "
-          f"(the faster is the reference)")
+    emit(f"Serial rows against the previous serial loop (its own protocol; {wall_first:.1f} s "
+         f"before our rows, {wall_last:.1f} s after, the faster is the reference). Grid: 16 cells "
+         f"× seeds (12 × 8 m, Δt 0.1 s, 3 × ideal time, end on collision, crowd {g.policy} "
+         f"(open) / {g.wall_policy} (walls, τ_O {g.obstacle_horizon_s} s), crowd sees the robot)",
+         serial, index=False)
+    parallel = tab[tab.workers == 2].reset_index(drop=True)
+    by_run = tab[tab.workers == 1].set_index("run")["episodes_per_h"]
+    parallel["vs serial"] = (parallel["episodes_per_h"] / parallel["run"].map(by_run)).round(2)
     a, b = tables["ours, all five", 1], tables["ours, all five", 2]
     same = a.drop(columns="wall_time_s").equals(b.drop(columns="wall_time_s"))
-    print(f"serial and parallel metrics identical: {same}")
+    emit("Parallel rows, 2 worker processes, against the same run serial (the default grid "
+         f"runs on 2 workers only; serial and parallel metrics identical: {same})", parallel,
+         index=False)
     cols = ["n", "success", "success_lo", "success_hi", "collision", "obstacle_collision",
             "timeout", "time_to_goal_s"]
-    for label in ("ours, default grid, all five", "ours, all five, crowd heeding its 10 nearest"):
-        key = (label, 2 if label.startswith("ours, default") else 1)
-        print(f"{label}:")
-        print(outcome_table(tables[key])[cols].to_string(float_format="{:.2f}".format))
+    grid_caption = (f"Outcomes of the default grid ({args.grid_seeds} seeds per cell, the "
+                    "controllers of conf/challenge/default.yaml):")
+    capped_caption = (f"Outcomes, all five, crowd heeding its 10 nearest ({args.seeds} seeds "
+                      "per cell):")
+    for caption, key in ((grid_caption, "grid"),
+                         (capped_caption, ("ours, all five, crowd heeding its 10 nearest", 1))):
+        emit(caption, outcome_table(tables[key])[cols].round(2).sort_values(
+            "success", ascending=False, kind="stable"), float_format="{:.2f}".format)
     with kernel_clock() as acc:  # after every row: all kernels compiled for every layout
         t0 = time.perf_counter()
         run_grid(specs, ctrls)
         wall = time.perf_counter() - t0
     share = sum(s for s, _ in acc.values()) / wall
-    grid_ratio = tab["episodes_per_h"].iloc[1] / tab["episodes_per_h"].iloc[0]
+    ratio = serial.loc[serial.run == "ours, all five", "vs previous"].iloc[0]
     print(f"all five, {args.seeds} seeds, serial, kernels timed: {wall:.1f} s, of which "
           f"{share:.0%} inside {sum(n for _, n in acc.values()):,} kernel calls; removing all "
-          f"Python around them would give the grid at most about {grid_ratio / share:.1f}x the "
-          f"previous loop")
+          f"Python around them would give the serial run at most about {ratio / share:.1f}x "
+          "the previous loop")
     for name, (s, n) in sorted(acc.items(), key=lambda kv: -kv[1][0])[:6]:
         print(f"  {name:55s} {s / wall:5.1%} {n:9,d} calls")
+    if args.docs:
+        write_docs(DOCS, "python benchmarks/bench_challenge.py " + " ".join(sys.argv[1:]), blocks)
+        print(f"wrote {DOCS}")
 
 
 if __name__ == "__main__":
