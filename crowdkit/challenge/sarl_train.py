@@ -113,6 +113,7 @@ def train(out: Path, params: TrainParams = TrainParams(), log=print) -> Path:
     env = crowdnav_env().unwrapped
     dt, v_pref = 0.25, 1.0
     gamma_bar = GAMMA ** (dt * v_pref)
+    torch.manual_seed(params.seed)  # before the network: its initial weights come from it
     net = value_network()
     actions = action_set(v_pref)
     if ckpt.is_file():
@@ -124,7 +125,6 @@ def train(out: Path, params: TrainParams = TrainParams(), log=print) -> Path:
         torch.set_rng_state(state["torch_rng"])
         log(f"resumed at RL episode {episode} ({len(memory)} samples)")
     else:
-        torch.manual_seed(params.seed)
         rng = np.random.default_rng(params.seed)
         t0 = time.perf_counter()
         demo = OptimalReciprocal(goal_slowdown_m=1.0,

@@ -1,5 +1,5 @@
 """SARL: the value network's shapes, CrowdNav's action set, a tiny training that resumes and
-writes its card."""
+writes its card, the lookahead's reward, the same seed's weights."""
 
 import numpy as np
 import pandas as pd
@@ -50,6 +50,17 @@ def test_tiny_training_resumes_and_its_weights_drive_the_robot(tmp_path):
     assert len(pd.read_csv(tmp_path / CASES)) == 2
 
 
+def test_the_same_seed_gives_the_same_weights(tmp_path):
+    import torch
+
+    small = {"il_episodes": 2, "il_epochs": 1, "rl_episodes": 1, "train_batches": 2,
+             "batch_size": 8, "checkpoint_every": 1}
+    for run in ("a", "b"):
+        train(tmp_path / run, TrainParams(**small), log=lambda m: None)
+    a, b = (torch.load(tmp_path / run / "sarl.pt", weights_only=True) for run in ("a", "b"))
+    assert all(torch.equal(a[k], b[k]) for k in a)
+
+
 def test_lookahead_rewards_the_closest_approach_within_the_step():
     """CrowdNav's simulator rewards a step by the closest approach during it: a person crossing
     the robot's path inside the step is a collision though both are apart at the step's end."""
@@ -69,3 +80,4 @@ def test_lookahead_rewards_the_closest_approach_within_the_step():
     # ahead: 0.575 m between centres when the person passes x = 0 (and 1.1 m at the step's end)
     assert r[ahead] == -0.25
     assert r[0] == pytest.approx((0.1 - 0.2) * 0.5 * 0.25)  # stop: it passes 0.1 m away
+
