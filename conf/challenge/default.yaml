@@ -1,5 +1,5 @@
 # Robot-navigation challenge (crowdkit.challenge). The default is the small grid (16 cells
-# x 20 seeds x 5 controllers); the full 160-scenario grid (any n_seeds):
+# x 20 seeds x 6 controllers); the full 160-scenario grid (any n_seeds):
 #   python -m pipelines.run -m +experiment=umans_challenge hydra/launcher=joblib \
 #     challenge.flows=[facing],[same],[crossing],[random] challenge.n_seeds=5
 # Outcomes as CrowdNav/SocNavBench count them: success / collision / obstacle_collision / timeout.
@@ -13,7 +13,7 @@ wall_policy: ORCA                 # crowd policy in layouts with walls or pillar
 obstacle_horizon_s: 2.0           # s; ORCA people avoid walls as RVO2 (timeHorizonObst); 0: UMANS's, blind
 crowd_max_neighbors: 0            # ORCA people heed all within 5 m (UMANS's); k: only the k nearest (RVO2's maxNeighbors, CrowdNav 10)
 crowd_reacts: true                # the crowd sees (and reacts to) the robot; false: invisible
-controllers: [straight, dwa, rvo, orca, sf]  # names, package.module:Class, or
+controllers: [straight, dwa, rvo, orca, sf, sarl]  # names, package.module:Class, or
                                   # {controller: <name or path>, <parameter>: <value>, ...}
 end_on_collision: true            # CrowdNav; false: run on and count contacts (1 s cooldown, SocNavBench)
 time_limit_s: null                # null: time_limit_factor x ideal time (L_ref / v_max)

@@ -17,7 +17,7 @@ challenge:
   n_seeds: 500
   policy: ORCA
   crowd_reacts: false
-  controllers: [{controller: orca, goal_slowdown_m: 1.0}, straight, dwa, rvo, sf]
+  controllers: [{controller: orca, goal_slowdown_m: 1.0}, straight, dwa, rvo, sf, sarl]
   time_limit_s: 24.0
   time_convention: steps
   dt_s: 0.25

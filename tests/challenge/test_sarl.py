@@ -1,12 +1,15 @@
 """SARL: the value network's shapes, CrowdNav's action set, a tiny training that resumes and
-writes its card, the lookahead's reward, the same seed's weights."""
+writes its card, the lookahead's reward, the same seed's weights, the shipped weights."""
+
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from crowdkit.challenge import make_controller
-from crowdkit.challenge.controllers.sarl import SARL, action_set, joint_states
+from crowdkit.challenge import EpisodeSpec, make_controller, run_grid
+from crowdkit.challenge.controllers.sarl import DEFAULT_WEIGHTS, SARL, action_set, joint_states
+from crowdkit.challenge.env import CROWDNAV_SPEC
 from crowdkit.challenge.sarl_train import CASES, TrainParams, train, write_card
 from crowdkit.errors import InputError
 
@@ -81,3 +84,13 @@ def test_lookahead_rewards_the_closest_approach_within_the_step():
     assert r[ahead] == -0.25
     assert r[0] == pytest.approx((0.1 - 0.2) * 0.5 * 0.25)  # stop: it passes 0.1 m away
 
+
+def test_the_shipped_weights_reproduce_their_card():
+    """The shipped weights load as the default and repeat the card's first test cases."""
+    shipped = pd.read_csv(Path(DEFAULT_WEIGHTS).parent / CASES).set_index("episode")
+    assert len(shipped) == 500
+    specs = [EpisodeSpec(**{**CROWDNAV_SPEC.__dict__, "seed": s}) for s in range(4)]
+    ours = run_grid(specs, [SARL()]).set_index("episode")
+    assert ours["outcome"].equals(shipped.loc[ours.index, "outcome"])
+    np.testing.assert_allclose(ours["time_to_goal_s"], shipped.loc[ours.index, "time_to_goal_s"],
+                               rtol=1e-5)
