@@ -11,8 +11,9 @@ headings in [0, 2π), and stop. The command maximises R(s, a) + γ^{Δt·v_pref}
 robot moved by a and the humans **at constant velocity** one step on (CrowdNav's ``query_env``
 asks its simulator for the humans' true next states instead), R CrowdNav's reward of the step
 as its simulator gives it (success 1, collision −0.25, discomfort (d − 0.2)·0.5·Δt below 0.2 m,
-d the closest approach within the step, humans at their current velocity), γ = 0.9. Weights: ``weights`` (a
-torch state_dict, default models/sarl/sarl.pt, made by ``python -m crowdkit.challenge.sarl_train``).
+d the closest approach within the step, humans at their current velocity), γ = 0.9. Weights:
+``weights`` (a torch state_dict, default models/sarl/sarl.pt, made by
+``python -m crowdkit.challenge.sarl_train``).
 """
 
 from __future__ import annotations
