@@ -131,38 +131,25 @@ def _blocks(cell, ncx, ncy, toric):
 @njit(cache=True)
 def _row(i, pos, spos, order, start, blocks, nblock, toric, width, height, r2, nbr, rel, w):
     """Agent i's neighbours within √r2 (cell order, then index), written to nbr, rel from slot
-    w on; → their number."""
+    w on; → their number. Every candidate is written and the slot advances only for a neighbour
+    (no branch to mispredict), so slot w + (candidates examined) must exist: it does, as agent i
+    itself is among them."""
     xi = pos[i, 0]
     yi = pos[i, 1]
     w0 = w
     for b in range(nblock[i]):
         c = blocks[i, b]
-        if toric:
-            for q in range(start[c], start[c + 1]):
-                j = order[q]
-                if j == i:
-                    continue
-                dx = spos[q, 0] - xi
-                dy = spos[q, 1] - yi
+        for q in range(start[c], start[c + 1]):
+            j = order[q]
+            dx = spos[q, 0] - xi
+            dy = spos[q, 1] - yi
+            if toric:
                 dx -= width * np.round(dx / width)
                 dy -= height * np.round(dy / height)
-                if dx * dx + dy * dy <= r2:
-                    nbr[w] = j
-                    rel[w, 0] = dx
-                    rel[w, 1] = dy
-                    w += 1
-        else:
-            for q in range(start[c], start[c + 1]):
-                dx = spos[q, 0] - xi
-                dy = spos[q, 1] - yi
-                if dx * dx + dy * dy <= r2:
-                    j = order[q]
-                    if j == i:
-                        continue
-                    nbr[w] = j
-                    rel[w, 0] = dx
-                    rel[w, 1] = dy
-                    w += 1
+            nbr[w] = j
+            rel[w, 0] = dx
+            rel[w, 1] = dy
+            w += (dx * dx + dy * dy <= r2) & (j != i)
     return w - w0
 
 
@@ -227,32 +214,42 @@ def _compact(upper, counts, nbr, rel):
 
 @njit(cache=True)
 def _sort_by_distance(indptr, nbr, rel):
-    """Order each agent's slice of (nbr, rel) by ‖rel‖², ties by neighbour index (in place;
-    insertion sort: the slices are short)."""
-    m = nbr.shape[0]
-    key = np.empty(m)
-    for k in range(m):
-        key[k] = rel[k, 0] * rel[k, 0] + rel[k, 1] * rel[k, 1]
-    for i in range(indptr.shape[0] - 1):
+    """Order each agent's slice of (nbr, rel) by ‖rel‖², ties by neighbour index (in place).
+
+    Rank sort: an entry's place is the number of entries of its slice that come before it,
+    counted without branches (the slices are short; ties by index only where a distance repeats);
+    each slice is copied out first."""
+    n = indptr.shape[0] - 1
+    longest = 0
+    for i in range(n):
+        longest = max(longest, indptr[i + 1] - indptr[i])
+    key = np.empty(longest)
+    jj = np.empty(longest, dtype=np.int64)
+    rr = np.empty((longest, 2))
+    for i in range(n):
         lo = indptr[i]
-        for k in range(lo + 1, indptr[i + 1]):
-            d = key[k]
-            j = nbr[k]
-            q = k - 1
-            if key[q] < d or (key[q] == d and nbr[q] < j):
-                continue
-            rx = rel[k, 0]
-            ry = rel[k, 1]
-            while q >= lo and (key[q] > d or (key[q] == d and nbr[q] > j)):
-                key[q + 1] = key[q]
-                nbr[q + 1] = nbr[q]
-                rel[q + 1, 0] = rel[q, 0]
-                rel[q + 1, 1] = rel[q, 1]
-                q -= 1
-            key[q + 1] = d
-            nbr[q + 1] = j
-            rel[q + 1, 0] = rx
-            rel[q + 1, 1] = ry
+        m = indptr[i + 1] - lo
+        if m < 2:
+            continue
+        for e in range(m):
+            rr[e, 0] = rel[lo + e, 0]
+            rr[e, 1] = rel[lo + e, 1]
+            key[e] = rr[e, 0] * rr[e, 0] + rr[e, 1] * rr[e, 1]
+            jj[e] = nbr[lo + e]
+        for e in range(m):
+            ke = key[e]
+            before = 0
+            same = 0
+            for f in range(m):
+                before += key[f] < ke
+                same += key[f] == ke
+            je = jj[e]
+            if same > 1:
+                for f in range(m):
+                    before += (key[f] == ke) & (jj[f] < je)
+            nbr[lo + before] = je
+            rel[lo + before, 0] = rr[e, 0]
+            rel[lo + before, 1] = rr[e, 1]
 
 
 def neighbour_csr(pos: np.ndarray, radius_m: float, *, toric: bool = False,
