@@ -11,6 +11,7 @@ from crowdkit import schema as S
 from crowdkit.sim import load_scenario
 from crowdkit.sim._geometry import (angle_below, angle_between, collides_before, ttc_fast, ttc_first,
                                     ttc_prepare)
+from crowdkit.sim.costs._kernels import angle_below_norms
 from crowdkit.sim.neighbours import neighbour_csr
 
 SCEN = Path(__file__).resolve().parents[2] / "crowdkit" / "sim" / "scenarios"
@@ -27,6 +28,24 @@ def test_angle_below_equals_acos_comparison():
             assert angle_below(a[0], a[1], a[2], a[3], limit, math.cos(limit)) == want
     # exactly at the boundary the acos path decides: perpendicular vectors have angle π/2
     assert not angle_below(1.0, 0.0, 0.0, 1.0, math.pi / 2, math.cos(math.pi / 2))
+
+
+def test_angle_below_with_known_norms_is_angle_below():
+    rng = np.random.default_rng(5)
+    v = rng.normal(size=(3000, 4))
+    v[:30, :2] = 0.0
+    for limit in (np.nextafter(math.pi / 2, 4.0), 100 * math.pi / 180, 0.05, -0.2, 4.0):
+        c = math.cos(limit)
+        w = v.copy()  # b at angles whose cosine is within a few 1e−9 of cos(limit)
+        phi = np.arctan2(w[:, 1], w[:, 0]) + math.acos(max(min(c, 1.0), -1.0)) \
+            + rng.uniform(-5e-9, 5e-9, len(w))
+        w[1000:2000, 2] = np.cos(phi[1000:2000]) * 2.0
+        w[1000:2000, 3] = np.sin(phi[1000:2000]) * 2.0
+        for a in w:
+            na = math.sqrt(a[0] * a[0] + a[1] * a[1])
+            nb = math.sqrt(a[2] * a[2] + a[3] * a[3])
+            assert angle_below_norms(a[0], a[1], na, a[2], a[3], nb, limit, c) == \
+                angle_below(a[0], a[1], a[2], a[3], limit, c)
 
 
 def test_prepared_ttc_matches_ttc_first():
@@ -98,3 +117,77 @@ def test_fused_orca_policy_equals_the_general_path():
         general = _new_velocity(np.ascontiguousarray(pol.acceleration(ctx, sel, kick)), ctx.vel,
                                 ctx.vpref, ctx.max_acc, ctx.max_speed, sel, ctx.dt)
         np.testing.assert_array_equal(fused, general)
+
+
+def _next_context(sim):
+    """(context, agents) that the next step hands to the first policy (the step is taken)."""
+    pol = sim.policies[0]
+    captured = {}
+
+    def capture(ctx, sel, _orig=pol.new_velocity):
+        captured["ctx"], captured["sel"] = ctx, sel
+        return _orig(ctx, sel)
+
+    object.__setattr__(pol, "new_velocity", capture)
+    sim.step()
+    object.__delattr__(pol, "new_velocity")
+    return captured["ctx"], captured["sel"]
+
+
+def _ttca_dca_cost(ctx, i, v, f):
+    """TtcaDca's C(v) for agent i written from the formula (module docstring), one pair at a time."""
+    from crowdkit.sim.costs.ttca_dca import COS_VIEW_HALF_UP, VIEW_HALF_UP
+
+    num = den = 0.0
+    vi = ctx.vel[i]
+    for k in range(ctx.indptr[i], ctx.indptr[i + 1]):
+        c = ctx.rel[k]
+        if c @ c >= f.range ** 2 or not angle_below(c[0], c[1], vi[0], vi[1], VIEW_HALF_UP, COS_VIEW_HALF_UP):
+            continue
+        j = ctx.nbr[k]
+        dm = math.sqrt(c[0] * c[0] + c[1] * c[1])
+        gap = dm - ctx.rad[i] - ctx.rad[j]
+        px, py = c[0] / dm * gap, c[1] / dm * gap
+        g = gap if abs(gap) > 1e-6 else 1e-6
+        ux, uy = ctx.vel[j, 0] - v[0], ctx.vel[j, 1] - v[1]
+        u2 = ux * ux + uy * uy
+        ttca = max(0.0, -(px * ux + py * uy) / u2) if u2 else 0.0
+        dca = math.sqrt((px + ux * ttca) ** 2 + (py + uy * ttca) ** 2)
+        num += 1.0 / (g * g) * math.exp(-0.5 * ((ttca / f.sigmaTtca) ** 2 + (dca / f.sigmaDca) ** 2))
+        den += 1.0 / (g * g)
+    alpha = angle_between(v[0], v[1], ctx.vpref[i, 0], ctx.vpref[i, 1])
+    ds = math.sqrt(v[0] * v[0] + v[1] * v[1]) - ctx.pref_speed[i]
+    cm = 1.0 - (math.exp(-0.5 * (alpha / f.sigmaAngle_goal) ** 2)
+                + math.exp(-0.5 * (ds / f.sigmaSpeed_goal) ** 2)) / 2.0
+    return cm + (num / den if den > 0.0 else 0.0)
+
+
+def test_ttca_dca_kernels_equal_the_formula_and_the_ridge_rule():
+    """The compiled cost is the pairwise formula bit for bit, and the compiled gradient is its
+    central difference plus the ridge rule (TtcaDca docstring) in NumPy, on a crowded state with
+    a few agents walking exactly away from their goals (the ridge α = π)."""
+    from crowdkit.sim.costs import REGISTRY
+    from crowdkit.sim.costs._base import CostFunction, FD_DELTA
+
+    sim = load_scenario(SCEN / "Circle25-Dutra.xml")
+    for _ in range(30):
+        sim.step()
+    ctx, sel = _next_context(sim)
+    ctx.vel[:4] = -0.7 * ctx.vpref[:4]
+    f = REGISTRY["TtcaDca"]()
+    cand = ctx.vel[sel][:, None, :] + np.array([[0.0, 0.0], [0.3, -0.2], [-1.0, 0.4]])
+    got = f.cost(ctx, sel, cand)
+    want = [[_ttca_dca_cost(ctx, i, v, f) for v in cand[ii]] for ii, i in enumerate(sel)]
+    np.testing.assert_array_equal(got, want)
+
+    g = CostFunction.gradient(f, ctx, sel)  # central difference of the cost
+    v, vp = ctx.vel[sel], ctx.vpref[sel]
+    nv = np.linalg.norm(v, axis=1)
+    cross = v[:, 0] * vp[:, 1] - v[:, 1] * vp[:, 0]
+    dot = np.einsum("nk,nk->n", v, vp)
+    ridge = np.flatnonzero((nv > 0) & (dot < 0) & (np.abs(cross) <= 1e-12 * nv * np.abs(dot)))
+    assert set(ridge) >= {0, 1, 2, 3}
+    n = np.stack([-v[ridge, 1], v[ridge, 0]], axis=1) / nv[ridge, None]
+    c = f.cost(ctx, sel[ridge], np.stack([v[ridge], v[ridge] + FD_DELTA * n], axis=1))
+    g[ridge] += ((c[:, 1] - c[:, 0]) / FD_DELTA - np.einsum("nk,nk->n", g[ridge], n))[:, None] * n
+    np.testing.assert_array_equal(f.gradient(ctx, sel), g)
