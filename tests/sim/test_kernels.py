@@ -191,3 +191,61 @@ def test_ttca_dca_kernels_equal_the_formula_and_the_ridge_rule():
     c = f.cost(ctx, sel[ridge], np.stack([v[ridge], v[ridge] + FD_DELTA * n], axis=1))
     g[ridge] += ((c[:, 1] - c[:, 0]) / FD_DELTA - np.einsum("nk,nk->n", g[ridge], n))[:, None] * n
     np.testing.assert_array_equal(f.gradient(ctx, sel), g)
+
+
+def _social_force(ctx, i, f):
+    """SocialForcesAvoidance's force on agent i written from its docstring, one pair at a time."""
+    from crowdkit.sim._geometry import nearest_on_segment
+
+    fx = fy = 0.0
+    for k in range(ctx.indptr[i], ctx.indptr[i + 1]):
+        rx, ry = -ctx.rel[k, 0], -ctx.rel[k, 1]
+        j = ctx.nbr[k]
+        m1 = math.sqrt(rx * rx + ry * ry)
+        if m1 * m1 > f.range ** 2 or m1 <= ctx.rad[i] + ctx.rad[j]:
+            continue
+        vb = math.sqrt(ctx.vel[j, 0] ** 2 + ctx.vel[j, 1] ** 2)
+        pn = math.sqrt(ctx.vpref[j, 0] ** 2 + ctx.vpref[j, 1] ** 2)
+        ex, ey = (ctx.vpref[j, 0] / pn, ctx.vpref[j, 1] / pn) if pn > 0 else (0.0, 0.0)
+        yx, yy = vb * f.dt * ex, vb * f.dt * ey
+        m2 = math.sqrt((rx - yx) ** 2 + (ry - yy) ** 2)
+        bsq = (m1 + m2) ** 2 - (vb * f.dt) ** 2
+        if bsq <= 0 or m2 <= 1e-12 or 0.5 * math.sqrt(bsq) < 0.001:
+            continue
+        b = 0.5 * math.sqrt(bsq)
+        dvdb = f.V0 / f.sigma * math.exp(-b / f.sigma)
+        if f.umans_bugs:
+            ym = math.sqrt(yx * yx + yy * yy)
+            cosry = (rx * yx + ry * yy) / (m1 * ym) if ym > 0 else 0.0
+            db = 2.0 * (m1 + m2) * (1.0 + (2.0 * m1 - 2.0 * ym * cosry) / (2.0 * m2)) / (8.0 * b)
+            gx, gy = rx * dvdb * db, ry * dvdb * db
+        else:
+            s = dvdb * (m1 + m2) / (4.0 * b)
+            gx, gy = s * (rx / m1 + (rx - yx) / m2), s * (ry / m1 + (ry - yy) / m2)
+        half = 100 * math.pi / 180
+        scale = 1.0 if angle_below(ctx.vel[i, 0], ctx.vel[i, 1], -rx, -ry, half, math.cos(half)) else 0.5
+        fx += scale * gx
+        fy += scale * gy
+    for a in ctx.segs:
+        cx, cy = nearest_on_segment(ctx.pos[i, 0], ctx.pos[i, 1], *a)
+        dx, dy = ctx.pos[i, 0] - cx, ctx.pos[i, 1] - cy
+        d = math.sqrt(dx * dx + dy * dy)
+        if d < 0.001 or d * d > f.range ** 2:
+            continue
+        mag = f.U0 / f.R * math.exp(-d / f.R)
+        fx, fy = (fx + dx * mag, fy + dy * mag) if f.umans_bugs else (fx + dx / d * mag, fy + dy / d * mag)
+    return fx, fy
+
+
+def test_social_forces_kernel_equals_the_formula():
+    """The compiled force (vector loops, view test without division) is the pairwise formula
+    bit for bit, in both modes, in a crowded corridor with walls."""
+    for bugs in (False, True):
+        sim = load_scenario(SCEN / "Corridor-SocialForces.xml", umans_bugs=bugs)
+        for _ in range(40):
+            sim.step()
+        ctx, sel = _next_context(sim)
+        f = sim.policies[0].costs[0]
+        assert type(f).__name__ == "SocialForcesAvoidance" and ctx.segs.size
+        want = [_social_force(ctx, i, f) for i in sel]
+        np.testing.assert_array_equal(f.force(ctx, sel), want)
