@@ -182,18 +182,12 @@ def _symmetry_kick(sel, vpref, indptr, rel, range2, eps, uniform):
     return out
 
 
-_orca_global = _global.serial  # a global name, so that the kernel below can call it
-
-
 @njit(cache=True)
-def _orca_new_velocity(sel, uniform, eps, relax, pos, vel, vpref, rad, max_speed, max_acc,
-                       indptr, rel, o_indptr, o_nbr, o_rel, range2, th, dt, umans, tau_o, opt,
-                       onext, oprev, odir, oconvex):
-    """:meth:`Policy.new_velocity` of a ``global`` policy of one ORCA cost, in one call: v*
-    (over the neighbours ``o_*``), the symmetry kick from ``uniform`` (no rows: no kick), a*,
-    the clamps; the same arithmetic as the general path."""
-    best = _orca_global(sel, pos, vel, vpref, rad, max_speed, o_indptr, o_nbr, o_rel, range2, th,
-                        dt, umans, tau_o, opt, onext, oprev, odir, oconvex)
+def _toward_best(sel, best, uniform, eps, range2, relax, indptr, rel, vel, vpref, max_acc,
+                 max_speed, dt):
+    """v_new of a sampling or global policy from its v* ``best``: the symmetry kick d from
+    ``uniform`` (no rows: no kick), a* = (v* + d·relax/Δt − v_c)/relax, the clamps; the
+    arithmetic of :meth:`Policy.acceleration` and :func:`_new_velocity`."""
     n = sel.shape[0]
     kicked = uniform.shape[0] > 0
     kick = _symmetry_kick(sel, vpref, indptr, rel, range2, eps, uniform) if kicked else best
@@ -209,6 +203,42 @@ def _orca_new_velocity(sel, uniform, eps, relax, pos, vel, vpref, rad, max_speed
         acc[ii, 0] = (bx - vel[i, 0]) / relax
         acc[ii, 1] = (by - vel[i, 1]) / relax
     return _new_velocity(acc, vel, vpref, max_acc, max_speed, sel, dt)
+
+
+@njit(cache=True)
+def _down_gradient(sel, grads, coeffs, uniform, eps, range2, indptr, rel, vel, vpref, max_acc,
+                   max_speed, dt):
+    """v_new of a gradient policy from its costs' gradients ``grads`` (a tuple of (ns, 2)): the
+    symmetry kick d from ``uniform`` (no rows: no kick), a* = d/Δt − Σ_k coeff_k ∇C_k, the
+    clamps; the arithmetic of :meth:`Policy.acceleration` and :func:`_new_velocity`."""
+    n = sel.shape[0]
+    kicked = uniform.shape[0] > 0
+    kick = _symmetry_kick(sel, vpref, indptr, rel, range2, eps, uniform) if kicked else grads[0]
+    acc = np.empty((n, 2))
+    for ii in range(n):
+        gx = 0.0
+        gy = 0.0
+        for c in range(len(grads)):
+            gx += coeffs[c] * grads[c][ii, 0]
+            gy += coeffs[c] * grads[c][ii, 1]
+        acc[ii, 0] = kick[ii, 0] / dt - gx if kicked else -gx
+        acc[ii, 1] = kick[ii, 1] / dt - gy if kicked else -gy
+    return _new_velocity(acc, vel, vpref, max_acc, max_speed, sel, dt)
+
+
+_orca_global = _global.serial  # a global name, so that the kernel below can call it
+
+
+@njit(cache=True)
+def _orca_new_velocity(sel, uniform, eps, relax, pos, vel, vpref, rad, max_speed, max_acc,
+                       indptr, rel, o_indptr, o_nbr, o_rel, range2, th, dt, umans, tau_o, opt,
+                       onext, oprev, odir, oconvex):
+    """:meth:`Policy.new_velocity` of a ``global`` policy of one ORCA cost, in one call: v*
+    (over the neighbours ``o_*``), then :func:`_toward_best`."""
+    best = _orca_global(sel, pos, vel, vpref, rad, max_speed, o_indptr, o_nbr, o_rel, range2, th,
+                        dt, umans, tau_o, opt, onext, oprev, odir, oconvex)
+    return _toward_best(sel, best, uniform, eps, range2, relax, indptr, rel, vel, vpref, max_acc,
+                        max_speed, dt)
 
 
 def _unit_or(d: np.ndarray, fallback: np.ndarray) -> np.ndarray:
@@ -268,6 +298,17 @@ class Policy:
         return _symmetry_kick(sel, ctx.vpref, ctx.indptr, ctx.rel, self.interaction_range ** 2,
                               eps, uniform)
 
+    def best_velocity(self, ctx: StepContext, sel: np.ndarray) -> np.ndarray:
+        """v* of a ``sampling`` or ``global`` policy for agents ``sel`` (module docstring)."""
+        ctx.tau = self.relaxation_time_s
+        best = None
+        if self.method == "global" and len(self.costs) == 1:
+            best = self.costs[0].global_minimum(ctx, sel)
+        if best is None:
+            params = self.sampling if self.method == "sampling" else SamplingParameters.approximate_global()
+            best = self.best_velocity_sampling(ctx, sel, params)
+        return best
+
     def acceleration(self, ctx: StepContext, sel: np.ndarray,
                      kick: np.ndarray | None = None) -> np.ndarray:
         """a* (before clamping) for agents ``sel``, plus kick/Δt (see :meth:`symmetry_kick`)."""
@@ -277,12 +318,7 @@ class Policy:
             for c in self.costs:
                 g += c.coeff * c.gradient(ctx, sel)
             return -g if kick is None else kick / ctx.dt - g
-        best = None
-        if self.method == "global" and len(self.costs) == 1:
-            best = self.costs[0].global_minimum(ctx, sel)
-        if best is None:
-            params = self.sampling if self.method == "sampling" else SamplingParameters.approximate_global()
-            best = self.best_velocity_sampling(ctx, sel, params)
+        best = self.best_velocity(ctx, sel)
         relax = max(self.relaxation_time_s, ctx.dt)
         if kick is not None:  # the same a ← a + d/Δt, written so that d adds to v* for τ ≤ Δt
             best = best + kick * (relax / ctx.dt)
@@ -294,18 +330,35 @@ class Policy:
         one = self.method == "global" and len(self.costs) == 1
         return self.costs[0] if one and type(self.costs[0]) is ORCA else None
 
+    @functools.cached_property
+    def _coeffs(self) -> np.ndarray:
+        return np.array([c.coeff for c in self.costs], dtype=np.float64)
+
     def new_velocity(self, ctx: StepContext, sel: np.ndarray) -> np.ndarray:
-        """v_new = clamp(v_c + clamp(a* + d/Δt, a_max) Δt, v_max); 0 for agents at their goal."""
+        """v_new = clamp(v_c + clamp(a* + d/Δt, a_max) Δt, v_max); 0 for agents at their goal.
+
+        The same arithmetic as :meth:`symmetry_kick`, :meth:`acceleration` and
+        :func:`_new_velocity` one after the other, with the parts after the costs compiled into
+        one call (:func:`_down_gradient`, :func:`_toward_best`)."""
+        eps = ctx.symmetry_breaking_mps
+        draw = eps > 0.0 and self.interaction_range > 0.0  # as symmetry_kick
+        uniform = ctx.rng.random((sel.size, 2)) if draw else np.zeros((0, 2))
+        tail = (uniform, eps, self.interaction_range ** 2)
+        state = (ctx.indptr, ctx.rel, ctx.vel, ctx.vpref, ctx.max_acc, ctx.max_speed, ctx.dt)
+        relax = max(self.relaxation_time_s, ctx.dt)
         orca = self._orca
         if orca is not None and not _jit.is_parallel():
-            eps = ctx.symmetry_breaking_mps
-            draw = eps > 0.0 and self.interaction_range > 0.0  # as symmetry_kick
-            uniform = ctx.rng.random((sel.size, 2)) if draw else np.zeros((0, 2))
             return _orca_new_velocity(
-                sel, uniform, eps, max(self.relaxation_time_s, ctx.dt), ctx.pos, ctx.vel,
-                ctx.vpref, ctx.rad, ctx.max_speed, ctx.max_acc, ctx.indptr, ctx.rel,
-                *orca.neighbours(ctx), orca.range ** 2, orca.timeHorizon, ctx.dt,
-                orca.umans_bugs, *obstacle_args(ctx, orca.timeHorizonObst))
-        kick = self.symmetry_kick(ctx, sel)
-        return _new_velocity(np.ascontiguousarray(self.acceleration(ctx, sel, kick)), ctx.vel,
-                             ctx.vpref, ctx.max_acc, ctx.max_speed, sel, ctx.dt)
+                sel, uniform, eps, relax, ctx.pos, ctx.vel, ctx.vpref, ctx.rad, ctx.max_speed,
+                ctx.max_acc, ctx.indptr, ctx.rel, *orca.neighbours(ctx), orca.range ** 2,
+                orca.timeHorizon, ctx.dt, orca.umans_bugs,
+                *obstacle_args(ctx, orca.timeHorizonObst))
+        if self.method == "gradient":
+            if not self.costs:  # a* = −0
+                return _new_velocity(-np.zeros((sel.size, 2)), *state[2:6], sel, ctx.dt)
+            ctx.tau = self.relaxation_time_s
+            grads = tuple(np.ascontiguousarray(c.gradient(ctx, sel), dtype=np.float64)
+                          for c in self.costs)
+            return _down_gradient(sel, grads, self._coeffs, *tail, *state)
+        return _toward_best(sel, np.ascontiguousarray(self.best_velocity(ctx, sel)), *tail, relax,
+                            *state)

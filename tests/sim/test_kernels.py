@@ -81,12 +81,30 @@ def test_two_threads_give_the_same_trajectories():
         np.testing.assert_array_equal(a, b)
 
 
+def _fused_equals_general(sim):
+    """Policy.new_velocity on the next step's context gives bit for bit the general path's
+    velocities (symmetry kick, acceleration, clamps one after the other), from the same draws."""
+    from crowdkit.sim.policy import _new_velocity
+
+    ctx, sel = _next_context(sim)
+    pol = sim.policies[0]
+    assert sel.size > 20
+    state = sim.rng.bit_generator.state
+    ctx.rng = np.random.default_rng()
+    ctx.rng.bit_generator.state = state
+    fused = pol.new_velocity(ctx, sel)
+    ctx.rng.bit_generator.state = state
+    kick = pol.symmetry_kick(ctx, sel)
+    assert kick is not None and np.abs(kick).max() > 0
+    general = _new_velocity(np.ascontiguousarray(pol.acceleration(ctx, sel, kick)), ctx.vel,
+                            ctx.vpref, ctx.max_acc, ctx.max_speed, sel, ctx.dt)
+    np.testing.assert_array_equal(fused, general)
+
+
 def test_fused_orca_policy_equals_the_general_path():
-    """Policy.new_velocity's one-call ORCA path (serial) gives bit for bit the general path's
-    velocities (v*, symmetry kick, a*, clamps), with walls (τ_O > 0) and with maxNeighbors."""
+    """The one-call ORCA path (serial), with walls (τ_O > 0) and with maxNeighbors."""
     from crowdkit.challenge.scenarios import EpisodeSpec, build_scenario
     from crowdkit.sim import Simulation
-    from crowdkit.sim.policy import _new_velocity
 
     for k in (0, 10):
         spec = EpisodeSpec(layout="s_corridor", flow="crossing", density_ppm2=1.5,
@@ -94,29 +112,17 @@ def test_fused_orca_policy_equals_the_general_path():
         sim = Simulation(build_scenario(spec).crowd, seed=3)
         for _ in range(60):
             sim.step()
-        pol = sim.policies[0]
-        assert pol._orca is not None and pol._orca.timeHorizonObst > 0
-        captured = {}
+        assert sim.policies[0]._orca is not None and sim.policies[0]._orca.timeHorizonObst > 0
+        _fused_equals_general(sim)
 
-        def capture(ctx, sel, _orig=pol.new_velocity):
-            captured["ctx"], captured["sel"] = ctx, sel
-            return _orig(ctx, sel)
 
-        object.__setattr__(pol, "new_velocity", capture)  # the next step's context
-        sim.step()
-        object.__delattr__(pol, "new_velocity")
-        ctx, sel = captured["ctx"], captured["sel"]
-        assert sel.size > 50
-        state = sim.rng.bit_generator.state
-        ctx.rng = np.random.default_rng()
-        ctx.rng.bit_generator.state = state
-        fused = pol.new_velocity(ctx, sel)
-        ctx.rng.bit_generator.state = state
-        kick = pol.symmetry_kick(ctx, sel)
-        assert kick is not None and np.abs(kick).max() > 0
-        general = _new_velocity(np.ascontiguousarray(pol.acceleration(ctx, sel, kick)), ctx.vel,
-                                ctx.vpref, ctx.max_acc, ctx.max_speed, sel, ctx.dt)
-        np.testing.assert_array_equal(fused, general)
+def test_compiled_policy_tails_equal_the_general_path():
+    """Gradient policies of one and two costs, and sampling with random candidates."""
+    for name in ("Circle25-PowerLaw.xml", "Circle25-Dutra.xml", "Circle25-RVO.xml"):
+        sim = load_scenario(SCEN / name, seed=2)
+        for _ in range(20):
+            sim.step()
+        _fused_equals_general(sim)
 
 
 def _next_context(sim):
