@@ -9,7 +9,20 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+from numba import njit
+
 from crowdkit.sim.costs._base import ForceBasedFunction
+
+
+@njit(cache=True)
+def _force(sel, vpref, vel, relax):
+    out = np.empty((sel.shape[0], 2))
+    for ii in range(sel.shape[0]):
+        i = sel[ii]
+        out[ii, 0] = (vpref[i, 0] - vel[i, 0]) / relax
+        out[ii, 1] = (vpref[i, 1] - vel[i, 1]) / relax
+    return out
 
 
 @dataclass(frozen=True)
@@ -18,4 +31,4 @@ class GoalReachingForce(ForceBasedFunction):
     name = "GoalReachingForce"
 
     def force(self, ctx, sel):
-        return (ctx.vpref[sel] - ctx.vel[sel]) / max(ctx.tau, ctx.dt)
+        return _force(sel, ctx.vpref, ctx.vel, float(max(ctx.tau, ctx.dt)))
