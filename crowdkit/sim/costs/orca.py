@@ -542,9 +542,13 @@ def _global(sel, pos, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, u
         b = indptr[i + 1] + (i + 1) * m
         lines = lines_all[a:b]
         keys = keys_all[a:b]
-        n_o, cnt = agent_lines(i, pos, vel, rad, vmax, indptr, nbr, rel, range2, th, dt, umans,
-                                tau_o, opt, onext, oprev, odir, oconvex, lines, keys,
-                                order_all[i], dist_all[i])
+        if m:
+            n_o, cnt = agent_lines(i, pos, vel, rad, vmax, indptr, nbr, rel, range2, th, dt,
+                                   umans, tau_o, opt, onext, oprev, odir, oconvex, lines, keys,
+                                   order_all[i], dist_all[i])
+        else:  # the same lines; this call is inlined (through agent_lines it took 2× the time)
+            n_o = 0
+            cnt = _orca_lines(i, vel, rad, indptr, nbr, rel, range2, th, dt, lines, keys, umans)
         rx, ry = solve_orca_hard(lines[:cnt], keys[:cnt], n_o, vmax[i], vpref[i, 0], vpref[i, 1],
                                  proj_all[a:b])
         out[ii, 0] = rx
