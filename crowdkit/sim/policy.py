@@ -111,24 +111,60 @@ class SamplingParameters:
         if self.type == "random":
             half = self.angle_deg / 360.0 * np.pi
             ang = ctx.rng.uniform(-half, half, size=(ns, self.random_samples))
-            length = ctx.rng.uniform(0.0, 1.0, size=(ns, self.random_samples)) * rad[:, None]
+            length = ctx.rng.uniform(0.0, 1.0, size=(ns, self.random_samples))
         else:
-            grid = self.regular_grid()
-            ang = np.broadcast_to(grid[:, 1], (ns, grid.shape[0]))
-            length = grid[None, :, 0] * rad[:, None]
-        th = theta0[:, None] + ang
-        return _polar_to_candidates(base, np.ascontiguousarray(length), np.cos(th), np.sin(th))
+            length, ang = self._grid
+        return _polar_candidates(base, rad, theta0, length, ang)
+
+    @functools.cached_property
+    def _grid(self) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`regular_grid` as rows (1, S) of relative lengths and of angles (computed once:
+        the parameters are frozen)."""
+        grid = self.regular_grid()
+        return np.ascontiguousarray(grid[None, :, 0]), np.ascontiguousarray(grid[None, :, 1])
 
 
 @njit(cache=True)
-def _polar_to_candidates(base, length, cos_th, sin_th):
-    """(ns, S, 2) candidates base + length·(cos θ, sin θ), written in one pass."""
-    ns, m = length.shape
+def _polar_candidates(base, rad, theta0, length, ang):
+    """(ns, S, 2) candidates base + length·rad·(cos θ, sin θ), θ = θ0 + ang, written in one pass;
+    ``length`` and ``ang`` have one row per agent (random sampling) or one row for all."""
+    ns = base.shape[0]
+    m = length.shape[1]
     out = np.empty((ns, m, 2))
-    for i in range(ns):
+    for ii in range(ns):
+        row = ii if length.shape[0] > 1 else 0
         for k in range(m):
-            out[i, k, 0] = base[i, 0] + length[i, k] * cos_th[i, k]
-            out[i, k, 1] = base[i, 1] + length[i, k] * sin_th[i, k]
+            th = theta0[ii] + ang[row, k]
+            r = length[row, k] * rad[ii]
+            out[ii, k, 0] = base[ii, 0] + r * math.cos(th)
+            out[ii, k, 1] = base[ii, 1] + r * math.sin(th)
+    return out
+
+
+@njit(cache=True)
+def _best_candidate(cand, costs, coeffs):
+    """v* = the candidate of least total cost Σ_k coeff_k C_k (the first one on ties, a NaN
+    counting as least, as np.argmin), or 0 when that cost is not finite; ``costs`` a tuple of
+    (ns, S) arrays."""
+    ns, m = cand.shape[0], cand.shape[1]
+    out = np.empty((ns, 2))
+    for ii in range(ns):
+        best = 0
+        low = np.inf
+        for k in range(m):
+            total = 0.0
+            for c in range(len(costs)):
+                total += coeffs[c] * costs[c][ii, k]
+            if np.isnan(total):
+                best = k
+                low = total
+                break
+            if total < low or k == 0:
+                best = k
+                low = total
+        ok = np.isfinite(low)
+        out[ii, 0] = cand[ii, best, 0] if ok else 0.0
+        out[ii, 1] = cand[ii, best, 1] if ok else 0.0
     return out
 
 
@@ -273,20 +309,15 @@ class Policy:
         the policy is frozen)."""
         return max((c.range for c in self.costs), default=0.0)
 
-    def total_cost(self, ctx: StepContext, sel: np.ndarray, cand: np.ndarray) -> np.ndarray:
-        ctx.tau = self.relaxation_time_s
-        total = np.zeros(cand.shape[:2])
-        for c in self.costs:
-            total += c.coeff * c.cost(ctx, sel, cand)
-        return total
-
     def best_velocity_sampling(self, ctx, sel, params: SamplingParameters) -> np.ndarray:
+        """The candidate of least total cost C = Σ_k coeff_k C_k (0 when that is not finite)."""
         cand = params.candidates(ctx, sel)
-        total = self.total_cost(ctx, sel, cand)
-        best = np.argmin(total, axis=1)
-        v = cand[np.arange(sel.shape[0]), best]
-        v[~np.isfinite(total[np.arange(sel.shape[0]), best])] = 0.0
-        return v
+        ctx.tau = self.relaxation_time_s
+        if not self.costs:  # C = 0 everywhere: the first candidate
+            return _best_candidate(cand, (np.zeros(cand.shape[:2]),), np.ones(1))
+        costs = tuple(np.ascontiguousarray(c.cost(ctx, sel, cand), dtype=np.float64)
+                      for c in self.costs)
+        return _best_candidate(cand, costs, self._coeffs)
 
     def symmetry_kick(self, ctx: StepContext, sel: np.ndarray) -> np.ndarray | None:
         """The symmetry-breaking draws d (ns, 2) of agents ``sel`` (module docstring), or None

@@ -255,3 +255,48 @@ def test_social_forces_kernel_equals_the_formula():
         assert type(f).__name__ == "SocialForcesAvoidance" and ctx.segs.size
         want = [_social_force(ctx, i, f) for i in sel]
         np.testing.assert_array_equal(f.force(ctx, sel), want)
+
+
+def test_sampling_candidates_and_choice_equal_the_numpy_formulas():
+    """Regular (Karamouzas's grid) and random candidates, and the least-cost choice with ties,
+    forbidden candidates and NaN, are the NumPy expressions they replace, bit for bit."""
+    from crowdkit.sim.policy import SamplingParameters, _best_candidate
+
+    sim = load_scenario(SCEN / "Circle25-Karamouzas.xml")
+    for _ in range(15):
+        sim.step()
+    ctx, sel = _next_context(sim)
+    rand = SamplingParameters(type="random", random_samples=40, base_direction="unit",
+                              radius="maximum acceleration")
+    for params in (sim.policies[0].sampling, rand):
+        state = ctx.rng.bit_generator.state
+        got = params.candidates(ctx, sel)
+        ctx.rng.bit_generator.state = state
+        d = np.tile([1.0, 0.0], (len(sel), 1))
+        if params.base_direction == "preferred velocity":  # every agent is still on its way
+            d = ctx.vpref[sel] / np.linalg.norm(ctx.vpref[sel], axis=1)[:, None]
+        theta0 = np.arctan2(d[:, 1], d[:, 0])
+        if params.type == "random":
+            half = params.angle_deg / 360.0 * np.pi
+            ang = ctx.rng.uniform(-half, half, size=(len(sel), 40))
+            length = ctx.rng.uniform(0.0, 1.0, size=(len(sel), 40)) * np.minimum(
+                2 * ctx.max_speed[sel], ctx.max_acc[sel] * ctx.dt)[:, None]
+        else:
+            grid = params.regular_grid()
+            ang = np.broadcast_to(grid[:, 1], (len(sel), len(grid)))
+            length = grid[None, :, 0] * ctx.max_speed[sel][:, None]
+        th = theta0[:, None] + ang
+        want = 0.0 + np.stack([length * np.cos(th), length * np.sin(th)], axis=2)  # base 0
+        np.testing.assert_array_equal(got, want)
+    rng = np.random.default_rng(0)
+    cand = rng.normal(size=(6, 5, 2))
+    cost = rng.normal(size=(6, 5))
+    cost[1, 2:] = cost[1, 1]  # ties: the first
+    cost[2] = np.inf  # nothing allowed: v* = 0
+    cost[3, 3] = np.nan  # a NaN counts as least (np.argmin), and is not finite: v* = 0
+    other = rng.normal(size=(6, 5))
+    total = 0.0 + 2.0 * cost + 0.5 * other
+    best = np.argmin(total, axis=1)
+    want = cand[np.arange(6), best]
+    want[~np.isfinite(total[np.arange(6), best])] = 0.0
+    np.testing.assert_array_equal(_best_candidate(cand, (cost, other), np.array([2.0, 0.5])), want)
