@@ -286,7 +286,8 @@ def test_sampling_candidates_and_choice_equal_the_numpy_formulas():
             ang = np.broadcast_to(grid[:, 1], (len(sel), len(grid)))
             length = grid[None, :, 0] * ctx.max_speed[sel][:, None]
         th = theta0[:, None] + ang
-        want = 0.0 + np.stack([length * np.cos(th), length * np.sin(th)], axis=2)  # base 0
+        cos, sin = np.vectorize(math.cos)(th), np.vectorize(math.sin)(th)  # libm's, as numba's
+        want = 0.0 + np.stack([length * cos, length * sin], axis=2)  # base 0
         np.testing.assert_array_equal(got, want)
     rng = np.random.default_rng(0)
     cand = rng.normal(size=(6, 5, 2))
