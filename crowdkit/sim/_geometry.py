@@ -107,7 +107,7 @@ def ttc_first(i, ux, uy, px, py, rad, vel, indptr, nbr, rel, segs, range2, ignor
     return min(best, ttc_obstacles(px, py, ux, uy, ri, segs, range2, ignore_current))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def ttc_prepare(i, rad, vel, indptr, nbr, rel, range2, ignore_current, out):
     """Candidate-independent part of :func:`ttc_first` for agent i's neighbours.
 
@@ -152,7 +152,7 @@ def ttc_prepare(i, rad, vel, indptr, nbr, rel, range2, ignore_current, out):
     return cnt, touching and not ignore_current, vnb
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _prepared_disk_ttc(q, vx, vy, prep):
     """TTC with prepared neighbour q at velocity (vx, vy) (ttc_disks on a ``prep`` row); INF if none."""
     ux = vx - prep[q, 3]
@@ -167,7 +167,7 @@ def _prepared_disk_ttc(q, vx, vy, prep):
     return (-b - math.sqrt(d)) / a
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def ttc_prepared(vx, vy, prep, cnt, skip_zero, vnb):
     """min over the prepared neighbours of the disk TTC at velocity (vx, vy) (as ttc_disks);
     ``skip_zero`` drops a TTC that rounds to 0, as ttc_first's ``ignore_current`` does.
@@ -190,7 +190,7 @@ def ttc_prepared(vx, vy, prep, cnt, skip_zero, vnb):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def collides_before(i, vx, vy, px, py, rad, prep, cnt, touching, segs, range2, ignore_current,
                     limit, vnb):
     """``ttc_fast(...) < limit``, stopping at the first neighbour that collides that early (or
@@ -213,7 +213,7 @@ def collides_before(i, vx, vy, px, py, rad, prep, cnt, touching, segs, range2, i
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def ttc_obstacles(px, py, ux, uy, ri, segs, range2, ignore_current):
     """min TTC against the obstacle segments within range (the second half of ttc_first)."""
     best = INF
@@ -233,7 +233,7 @@ def ttc_obstacles(px, py, ux, uy, ri, segs, range2, ignore_current):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def ttc_fast(i, vx, vy, px, py, rad, prep, cnt, touching, segs, range2, ignore_current, vnb):
     """Same value as :func:`ttc_first` from a :func:`ttc_prepare` table."""
     if touching:
