@@ -128,7 +128,7 @@ def _blocks(cell, ncx, ncy, toric):
     return blocks, nblock
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _row(i, pos, spos, order, start, blocks, nblock, toric, width, height, r2, nbr, rel, w):
     """Agent i's neighbours within √r2 (cell order, then index), written to nbr, rel from slot
     w on; → their number. Every candidate is written and the slot advances only for a neighbour

@@ -15,7 +15,7 @@ from numba import njit
 CHUNK = 32  # agents per work-space allocation in the kernels
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def angle_below_norms(ax, ay, na, bx, by, nb, limit, cos_limit):
     """``angle_below(a, b, limit, cos_limit)`` given na = ‖a‖, nb = ‖b‖ (as sqrt(x·x + y·y)).
 

@@ -69,7 +69,7 @@ def _exponents(m, px, py, ux, uy, s_ttca, s_dca, arg):
         arg[e] = -0.5 * (a * a + b * b)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _agent_cost(i, ns, work, out, vel, vpref, rad, pspeed, indptr, nbr, rel, range2, s_ttca,
                 s_dca, s_angle, s_speed, umans):
     """C(v) of agent i at the ns candidates in rows 0–1 of ``work`` → out[:ns].
