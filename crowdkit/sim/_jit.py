@@ -37,12 +37,12 @@ def is_parallel() -> bool:
 class _Dual:
     __slots__ = ("serial", "parallel", "__wrapped__", "__doc__")
 
-    def __init__(self, fn):
+    def __init__(self, fn, options):
         twin = types.FunctionType(fn.__code__, fn.__globals__, fn.__name__ + "_serial",
                                   fn.__defaults__, fn.__closure__)
         twin.__qualname__ = fn.__qualname__ + "_serial"  # its own numba cache entry
-        self.serial = njit(cache=True)(twin)
-        self.parallel = njit(cache=True, parallel=True)(fn)
+        self.serial = njit(cache=True, **options)(twin)
+        self.parallel = njit(cache=True, parallel=True, **options)(fn)
         self.__wrapped__ = fn
         self.__doc__ = fn.__doc__
 
@@ -50,6 +50,10 @@ class _Dual:
         return (self.parallel if _STATE["parallel"] else self.serial)(*args)
 
 
-def kernel(fn) -> _Dual:
-    """Decorator: a function using ``prange`` → serial and parallel compiled variants."""
-    return _Dual(fn)
+def kernel(fn=None, **options):
+    """Decorator: a function using ``prange`` → serial and parallel compiled variants; ``options``
+    go to both (e.g. ``error_model="numpy"``: divisions are not checked for zero, for kernels
+    whose divisions are all guarded; that check costs ~10 % in the densest ones)."""
+    if fn is None:
+        return lambda f: _Dual(f, options)
+    return _Dual(fn, options)

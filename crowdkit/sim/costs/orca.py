@@ -385,7 +385,7 @@ def _sort_by_distance(lines, keys, tmp):
         keys[a] = sk[a]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lp1(lines, no, radius, ox, oy, dir_opt, rx, ry):
     px = lines[no, 0]
     py = lines[no, 1]
@@ -420,7 +420,7 @@ def _lp1(lines, no, radius, ox, oy, dir_opt, rx, ry):
     return True, px + t * dx, py + t * dy
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lp2(lines, radius, ox, oy, dir_opt):
     if dir_opt:
         rx = ox * radius
@@ -523,7 +523,7 @@ def agent_lines(i, pos, vel, rad, vmax, indptr, nbr, rel, range2, th, dt, umans,
     return n_o, n_o + cnt
 
 
-@kernel
+@kernel(error_model="numpy")
 def _global(sel, pos, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, dt, umans,
             tau_o, opt, onext, oprev, odir, oconvex):
     """v* of agents ``sel``."""

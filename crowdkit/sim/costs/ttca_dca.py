@@ -69,7 +69,7 @@ def _exponents(m, px, py, ux, uy, s_ttca, s_dca, arg):
         arg[e] = -0.5 * (a * a + b * b)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _agent_cost(i, ns, work, out, vel, vpref, rad, pspeed, indptr, nbr, rel, range2, s_ttca,
                 s_dca, s_angle, s_speed, umans):
     """C(v) of agent i at the ns candidates in rows 0–1 of ``work`` → out[:ns].
@@ -150,7 +150,7 @@ def _agent_cost(i, ns, work, out, vel, vpref, rad, pspeed, indptr, nbr, rel, ran
         out[s] = cm + (out[s] / den if den > 0.0 else 0.0)
 
 
-@kernel
+@kernel(error_model="numpy")
 def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr, rel, segs,
           range2, s_ttca, s_dca, s_angle, s_speed, umans):
     n = sel.shape[0]
@@ -168,7 +168,7 @@ def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr
     return out
 
 
-@kernel
+@kernel(error_model="numpy")
 def _gradient(sel, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr, rel, segs,
               range2, s_ttca, s_dca, s_angle, s_speed, umans):
     """The default gradient at v_c (class docstring): the central difference of :func:`_cost`
