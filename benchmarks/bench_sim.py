@@ -21,7 +21,7 @@ one UMANS scenario file per policy and size and runs that same file in both simu
 
     python benchmarks/bench_sim.py [--umans PATH] [--repeats 3] [--threads 1 2]
         [--policies ORCA PowerLaw] [--agents 500] [--steps 200]
-        [--scaling 100 500 2000 5000] [--scaling-steps 50] [--jupedsim] [--fix-costs]
+        [--scaling 100 500 2000 5000] [--scaling-steps 50] [--no-jupedsim] [--fix-costs]
         [--write-docs]
 
 ``--write-docs`` rewrites the marked section of docs/simulator.md with the tables of this run.
@@ -41,6 +41,7 @@ import re
 import resource
 import statistics
 import subprocess
+import sys
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -48,8 +49,8 @@ from pathlib import Path
 
 import numpy as np
 
-import crowdkit.sim._jit  # noqa: F401  (sets OMP_WAIT_POLICY before UMANS inherits the environment)
-from crowdkit.sim import load_scenario, load_scenario_spec
+from crowdkit.sim import load_scenario, load_scenario_spec  # sets OMP_WAIT_POLICY (PASSIVE
+# unless set), which the UMANS runs inherit
 
 ROOT = Path(__file__).resolve().parents[1]
 POLICY_DIR = ROOT / "crowdkit" / "sim" / "scenarios" / "policies"
@@ -151,6 +152,16 @@ class Case:
         return float(RECORDED_UMANS_KSTEPS.get(self.policy, math.nan)) if single else math.nan
 
 
+def cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
 class LoadMeter:
     """CPU time used by other processes (in cores) between start and read, from /proc/stat."""
 
@@ -201,15 +212,24 @@ def fmt(x: float, spec: str) -> str:
     return "–" if not math.isfinite(x) else format(x, spec)
 
 
+GOALS = {1: 1.5, "all": 1.2}  # ours/UMANS to reach at 500 agents: one thread, all cores
+
+
 def goal_table(cases: list[Case], umans: str | None) -> list[str]:
-    src = "UMANS C++ in this run" if umans else "UMANS C++ recorded on a quiet machine (not run here)"
-    lines = [f"| policy | threads | ours k agent-steps/s | `--umans-bugs` k/s | UMANS k/s | ours/UMANS "
-             f"| `--umans-bugs`/UMANS |", "|---|---|---|---|---|---|---|"]
+    src = ("UMANS C++ built from its sources, run in this benchmark" if umans else
+           "UMANS C++ as recorded on a quiet machine (500 agents, 200 steps, 1 thread; not run here)")
+    lines = ["| policy | threads | ours k agent-steps/s | `--umans-bugs` k/s | UMANS k/s | ours/UMANS "
+             "| `--umans-bugs`/UMANS | goal |", "|---|---|---|---|---|---|---|---|"]
+    top = max(c.threads for c in cases)
     for c in cases:
+        want = GOALS[1] if c.threads == 1 else GOALS["all"] if c.threads == top else math.nan
+        r = c.ratio(c.ours)
+        mark = "–" if not (math.isfinite(want) and math.isfinite(r)) else \
+            f"≥ {want}x {'met' if r >= want else 'MISSED'}"
         lines.append(f"| {c.policy} | {c.threads} | {fmt(c.rate(c.ours), '.1f')} | "
                      f"{fmt(c.rate(c.bugs), '.1f')} | {fmt(c.umans_rate(), '.1f')} | "
-                     f"{fmt(c.ratio(c.ours), '.2f')}x | {fmt(c.ratio(c.bugs), '.2f')}x |")
-    return lines + [f"\nUMANS: {src}."]
+                     f"{fmt(r, '.2f')}x | {fmt(c.ratio(c.bugs), '.2f')}x | {mark} |")
+    return lines + ["", f"UMANS: {src}."]
 
 
 def growth(sizes: list[int], rates: list[float]) -> float:
@@ -328,7 +348,7 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--scaling", nargs="*", type=int, default=[100, 500, 2000, 5000])
     ap.add_argument("--scaling-steps", type=int, default=50)
-    ap.add_argument("--jupedsim", action="store_true", help="also time JuPedSim's models (1 thread)")
+    ap.add_argument("--no-jupedsim", action="store_true", help="skip JuPedSim's models (1 thread)")
     ap.add_argument("--fix-costs", action="store_true")
     ap.add_argument("--write-docs", action="store_true")
     a = ap.parse_args()
@@ -348,11 +368,15 @@ def main() -> None:
             log(f"scaling: {a.scaling} agents, {a.scaling_steps} steps")
             measure(scale, a.umans, a.repeats, Path(tmp), False, log)
     others = meter.others_cores()
-    cpu = platform.processor() or platform.machine()
-    out = [f"Machine: {platform.system()} {platform.machine()} ({cpu}), {os.cpu_count()} cores; "
-           f"other processes' load during the run: {others:.2f} cores on average "
-           f"({datetime.date.today().isoformat()}). OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY')} "
-           f"for both simulators.", "",
+    loaded = ""
+    if others > 0.2:
+        loaded = (" The absolute rates are those of a machine that busy, not quiet-machine figures; "
+                  + ("the ratios compare runs made back to back." if a.umans else
+                     "against UMANS's quiet-machine figures the ratios understate ours."))
+    waits = f" OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY')} for both simulators." if a.umans else ""
+    out = [f"Machine: {platform.system()} {platform.machine()}, {cpu_model()}, {os.cpu_count()} "
+           f"cores; other processes used {others:.2f} cores on average during the run "
+           f"({datetime.date.today().isoformat()}).{loaded}{waits}", "",
            f"**{a.agents} agents, {a.steps} steps** (Δt {DT} s, density {DENSITY:.4f} /m²), "
            f"median of {a.repeats} interleaved repeats; ours = the default mode (symmetry-breaking "
            f"draw included):", ""]
@@ -363,14 +387,20 @@ def main() -> None:
         for t in a.threads:
             out += scaling_table(scale, a.scaling, t) + [""]
     text = "\n".join(out).rstrip()
-    command = "python benchmarks/bench_sim.py " + " ".join(
-        x for x in os.sys.argv[1:] if x != "--write-docs")
+    argv = [x for x in sys.argv[1:] if x != "--write-docs"]
+    if a.umans:  # the binary's name only, not where it lies
+        argv = [Path(x).name if x == a.umans else x for x in argv]
+    command = "python benchmarks/bench_sim.py " + " ".join(argv)
     print("\n" + text)
-    if a.jupedsim:
+    if not a.no_jupedsim:
         print(f"\nJuPedSim (1 thread, {a.agents} agents, {a.steps} steps):")
         for m in ("CollisionFreeSpeedModel", "CollisionFreeSpeedModelV2", "SocialForceModel",
                   "AnticipationVelocityModel", "GeneralizedCentrifugalForceModel"):
-            s = time_jupedsim(m, a.agents, a.steps)
+            try:
+                s = time_jupedsim(m, a.agents, a.steps)
+            except Exception as exc:  # report and go on: the peer is optional
+                print(f"  {m:36s} failed: {type(exc).__name__}: {exc}")
+                continue
             print(f"  {m:36s} {s:8.3f} s {a.agents * a.steps / s / 1e3:10.1f} k agent-steps/s")
     if a.fix_costs:
         fix_costs(a.agents)
