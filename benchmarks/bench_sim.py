@@ -289,8 +289,7 @@ def fix_costs(agents: int) -> None:
 
     from crowdkit.sim import Simulation
     from crowdkit.sim.context import StepContext
-    from crowdkit.sim.costs import REGISTRY
-    from crowdkit.sim.costs._base import CostFunction
+    from crowdkit.sim.costs import REGISTRY, CostFunction
     from crowdkit.sim.simulation import _preferred_velocity
 
     with tempfile.TemporaryDirectory() as tmp:

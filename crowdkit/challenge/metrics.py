@@ -1,4 +1,4 @@
-"""Navigation metrics of one episode, and the profiles and outcome rates per controller.
+"""Navigation metrics of one episode, and the outcome rates and profiles per controller.
 
 Every metric is read from the episode's canonical table (robot rows: ``is_robot``). Motion within
 a step is linear (x ← x + vΔt), so contacts are found by a **swept** check: for each step and
@@ -21,7 +21,8 @@ Robot efficiency (success only, NaN otherwise)
     ``path_ratio`` = path_length / L_ref with L_ref the reference path to the goal disk (straight
     line or corridor centre line, minus the tolerance). (In the corridor, switching waypoints
     0.6 m early cuts corners, so a path ratio slightly below 1 is possible there.)
-    ``goal_traversal_ratio`` = 1 − d_end/d_start of the distances to the goal (SocNavBench);
+    ``goal_traversal_ratio`` = d_end/d_start of the distances to the goal (SocNavBench's, 0 at
+    the goal) and ours, ``goal_progress`` = 1 − d_end/d_start;
     ``path_irregularity_rad``: mean angle between the robot's motion and the direction to its goal
     over the steps it moves (SocNavBench).
 Safety and comfort (clearance = centre distance − both radii, i.e. body to body)
@@ -35,7 +36,15 @@ Safety and comfort (clearance = centre distance − both radii, i.e. body to bod
     < 1.2 m (cumulative; Hall's distances as in HuNavSim/SEAN); ``obstacle_contact_time_s``.
 Smoothness and energy (finite differences of the robot's positions)
     ``jerk_ms`` = mean ‖d³x/dt³‖² (m²/s⁶), ``accel_ms`` = mean ‖d²x/dt²‖² (m²/s⁴),
-    ``motion_energy`` = Σ ‖v‖² Δt (m²/s, SocNavBench's motion energy).
+    ``motion_energy`` = Σ_steps ‖v‖² (m²/s², SocNavBench's: no Δt) and ours,
+    ``speed_sq_integral_m2ps`` = Σ ‖v‖² Δt (m²/s).
+CrowdNav's (Chen et al. 2019, its explorer), over the steps up to the outcome
+    ``discounted_reward`` = Σ_t γ^{t Δt v_pref} r_t with γ = 0.9, v_pref the robot's top speed and
+    r_t CrowdNav's reward (success 1, collision with a person or an obstacle −0.25, otherwise
+    (d_t − 0.2)·0.5·Δt when the step's swept clearance d_t < 0.2 m); ``danger_steps``: the steps
+    before the last with d_t < 0.2 m, ``n_steps`` all of them, ``danger_separation_m`` the mean
+    d_t over the danger steps; :func:`outcome_table` pools them as CrowdNav does (danger
+    frequency Σ danger steps / Σ steps; average minimum separation in danger).
 The crowd's disturbance, against the **same episode without the robot** (same seed; the
 counterfactual isolates the robot's effect, whereas a deficit against the preferred speed would
 also count the crowd's own congestion)
@@ -45,27 +54,22 @@ also count the crowd's own congestion)
     people of ½ m (⟨‖v‖²⟩ without − with), m = 80 kg. All over the (frame, person) pairs present
     in both runs. Zero when the crowd does not react to the robot.
 
-Rates (:func:`outcome_table`) come with Wilson 95 % score intervals. Profiles (D4.3 Figures 35-36
-show only their captions in our text; the ICRA paper's figures could not be read, see umans.md
-§4): the general profile has the four outcome rates (bars with Wilson intervals) and the
-efficiency and safety metrics, the energetic profile the robot's smoothness and energy and the
-crowd's disturbance; metric bars are means with 95 % intervals of the mean (± 1.96 s/√n).
+Rates (:func:`outcome_table`) come with Wilson 95 % score intervals; :func:`profile_table` gives
+the profiles' means (plotted by :mod:`crowdkit.challenge.plot`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-
 import math
+from collections.abc import Mapping
 
 import numpy as np
 import pandas as pd
 from numba import njit
 
 from crowdkit import schema as S
-from crowdkit.challenge.geometry import (first_touch, seg_dist, swept_distance, time_to_collision,
-                                       wilson_interval)
 from crowdkit.errors import InputError
+from crowdkit.geometry import first_touch, seg_dist, swept_distance, time_to_collision
 
 INTIMATE_M = 0.45
 PERSONAL_M = 1.2
@@ -75,25 +79,11 @@ COOLDOWN_S = 1.0
 WALL_TOUCH_M = 1e-6
 OUTCOMES = ("success", "collision", "obstacle_collision", "timeout")
 
-RATES = OUTCOMES
 GENERAL_PROFILE = OUTCOMES + ("time_ratio", "path_ratio", "min_distance_m", "discomfort_freq",
-                              "min_ttc_s", "path_irregularity_rad", "goal_traversal_ratio",
+                              "min_ttc_s", "path_irregularity_rad", "goal_progress",
                               "time_personal_s")
-ENERGETIC_PROFILE = ("jerk_ms", "accel_ms", "motion_energy", "crowd_speed_loss_mps",
+ENERGETIC_PROFILE = ("jerk_ms", "accel_ms", "speed_sq_integral_m2ps", "crowd_speed_loss_mps",
                      "crowd_extra_path_m", "crowd_energy_loss_j")
-LABELS = {
-    "success": "success rate", "collision": "collision rate",
-    "obstacle_collision": "obstacle collision rate", "timeout": "timeout rate",
-    "time_ratio": "time / ideal time", "path_ratio": "path / reference",
-    "collisions": "collisions per episode", "contact_time_s": "contact time (s)",
-    "min_distance_m": "min clearance to people (m)", "discomfort_freq": "steps < 0.2 m (share)",
-    "min_ttc_s": "min time to collision (s)", "path_irregularity_rad": "path irregularity (rad)",
-    "goal_traversal_ratio": "goal traversal ratio", "time_intimate_s": "time < 0.45 m (s)",
-    "time_personal_s": "time < 1.2 m (s)", "jerk_ms": "mean squared jerk (m²/s⁶)",
-    "accel_ms": "mean squared accel. (m²/s⁴)", "motion_energy": "∫‖v‖² dt (m²/s)",
-    "crowd_speed_loss_mps": "crowd speed loss (m/s)", "crowd_extra_path_m": "crowd extra path (m)",
-    "crowd_energy_loss_j": "crowd kinetic energy loss (J)",
-}
 
 
 def _goal_crossing(xy: np.ndarray, goal: np.ndarray, tol: float) -> tuple[int | None, float]:
@@ -171,12 +161,13 @@ def episode_metrics(traj: pd.DataFrame, *, goal, reference_length_m: float, robo
                     person_radius_m: float | Mapping[int, float] = 0.24, segments=None,
                     torus: tuple[float, float] | None = None,
                     baseline: pd.DataFrame | None = None,
-                    time_limit_s: float | None = None) -> dict:
+                    time_limit_s: float | None = None, time_convention: str = "exact") -> dict:
     """The metrics of the module docstring for one episode table (``is_robot`` marks the robot).
 
     ``baseline``: the crowd of the same episode without the robot (canonical table), for the
     disturbance metrics (NaN without it). ``torus``: (width, height) for nearest-image distances.
-    ``time_limit_s`` is only recorded.
+    ``time_limit_s`` is only recorded. ``time_convention`` "steps" counts the time to goal in whole
+    steps, up to the end of the step that enters the goal disk (CrowdNav's); "exact" interpolates.
     """
     if S.IS_ROBOT not in traj.columns:
         raise InputError("episode table lacks the boolean column 'is_robot'")
@@ -256,7 +247,10 @@ def episode_metrics(traj: pd.DataFrame, *, goal, reference_length_m: float, robo
     seg = np.hypot(*np.diff(rxy, axis=0).T)
     if outcome == "success":
         length = float(seg[:k_goal - 1].sum() + s_goal * seg[k_goal - 1]) if k_goal > 0 else 0.0
-        ttg = float((k_goal - 1 + s_goal) * dt) if k_goal > 0 else 0.0
+        if time_convention == "steps":
+            ttg = float(k_goal * dt)
+        else:
+            ttg = float((k_goal - 1 + s_goal) * dt) if k_goal > 0 else 0.0
         out.update(time_to_goal_s=ttg, path_length_m=length,
                    time_ratio=ttg / (reference_length_m / max_speed_mps),
                    path_ratio=length / reference_length_m)
@@ -266,7 +260,9 @@ def episode_metrics(traj: pd.DataFrame, *, goal, reference_length_m: float, robo
     out["duration_s"] = float(end * dt)
     out["time_limit_s"] = np.nan if time_limit_s is None else float(time_limit_s)
     d_goal = np.hypot(*(rxy - g).T)
-    out["goal_traversal_ratio"] = float(1 - d_goal[end] / d_goal[0]) if d_goal[0] > 0 else 1.0
+    ratio = float(d_goal[end] / d_goal[0]) if d_goal[0] > 0 else 0.0
+    out["goal_traversal_ratio"] = ratio  # SocNavBench's
+    out["goal_progress"] = 1.0 - ratio
     mv = seg[:end] > 1e-6
     if mv.any():
         dirs = np.diff(rxy[:end + 1], axis=0)[mv]
@@ -318,10 +314,33 @@ def episode_metrics(traj: pd.DataFrame, *, goal, reference_length_m: float, robo
     j = np.diff(p, n=3, axis=0) / dt ** 3
     out["jerk_ms"] = float(np.mean(np.einsum("ij,ij->i", j, j))) if len(j) else np.nan
     out["accel_ms"] = float(np.mean(np.einsum("ij,ij->i", acc, acc))) if len(acc) else np.nan
-    out["motion_energy"] = float(np.einsum("ij,ij->", v, v) * dt)
+    out["motion_energy"] = float(np.einsum("ij,ij->", v, v))  # SocNavBench's, no Δt
+    out["speed_sq_integral_m2ps"] = float(np.einsum("ij,ij->", v, v) * dt)
+    out.update(_crowdnav_reward(per_step, outcome, end, first_c, first_w, k_goal, dt,
+                                max_speed_mps))
     out.update(dict(_NO_DISTURBANCE) if baseline is None else _disturbance(
         _keyed_speeds(people, rf[:end + 1]), _keyed_speeds(baseline, rf[:end + 1]), dt))
     return out
+
+
+GAMMA = 0.9  # CrowdNav's discount
+SUCCESS_REWARD, COLLISION_PENALTY, DISCOMFORT_FACTOR = 1.0, -0.25, 0.5
+
+
+def _crowdnav_reward(per_step, outcome, end, first_c, first_w, k_goal, dt, v_pref) -> dict:
+    """CrowdNav's discounted reward and danger counts (module docstring) from the steps' swept
+    clearances ``per_step`` (index = step, 0 = the initial frame)."""
+    last = {"success": k_goal, "collision": first_c, "obstacle_collision": first_w}.get(outcome, end)
+    last = max(int(last), 0)
+    d = per_step[1:last + 1]
+    r = np.where(d < DISCOMFORT_M, (d - DISCOMFORT_M) * DISCOMFORT_FACTOR * dt, 0.0)
+    danger = d[:-1] < DISCOMFORT_M  # the last step reports its outcome instead
+    if last:
+        r[-1] = {"success": SUCCESS_REWARD, "timeout": r[-1]}.get(outcome, COLLISION_PENALTY)
+    disc = GAMMA ** (np.arange(last) * dt * v_pref)
+    return {"discounted_reward": float(disc @ r), "danger_steps": float(danger.sum()),
+            "n_steps": float(last),
+            "danger_separation_m": float(d[:-1][danger].mean()) if danger.any() else np.nan}
 
 
 def crowd_disturbance(crowd: pd.DataFrame, *, baseline: pd.DataFrame | None, frames, dt_s: float
@@ -372,9 +391,22 @@ def _disturbance(with_robot, without, dt_s: float) -> dict[str, float]:
     )
 
 
+def wilson_interval(k, n, z: float = 1.959964) -> tuple[np.ndarray, np.ndarray]:
+    """Wilson score 95 % interval of a rate k/n (arrays broadcast); inside [0, 1]."""
+    k = np.asarray(k, dtype=np.float64)
+    n = np.asarray(n, dtype=np.float64)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        p = k / n
+        den = 1 + z * z / n
+        c = (p + z * z / (2 * n)) / den
+        h = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return np.clip(c - h, 0.0, 1.0), np.clip(c + h, 0.0, 1.0)
+
+
 def outcome_table(metrics: pd.DataFrame, *, by: str = "controller") -> pd.DataFrame:
     """Per ``by``: episodes n, each outcome's rate with its Wilson 95 % interval (``<o>_lo``,
-    ``<o>_hi``), and the mean time to goal over successes (s)."""
+    ``<o>_hi``), the mean time to goal over successes (s) and CrowdNav's figures: the mean
+    discounted reward, the danger frequency and the average minimum separation in danger (m)."""
     missing = [c for c in (by, *OUTCOMES, "time_to_goal_s") if c not in metrics.columns]
     if missing:
         raise InputError(f"metrics table lacks columns {missing}")
@@ -387,10 +419,16 @@ def outcome_table(metrics: pd.DataFrame, *, by: str = "controller") -> pd.DataFr
         out[o] = k / n
         out[f"{o}_lo"], out[f"{o}_hi"] = lo, hi
     out["time_to_goal_s"] = g["time_to_goal_s"].mean()
+    if {"danger_steps", "n_steps", "danger_separation_m", "discounted_reward"} <= set(metrics):
+        sep = (metrics["danger_separation_m"].fillna(0.0) * metrics["danger_steps"]).groupby(
+            metrics[by], sort=False).sum()
+        out["discounted_reward"] = g["discounted_reward"].mean()
+        out["danger_frequency"] = g["danger_steps"].sum() / g["n_steps"].sum()
+        out["danger_min_separation_m"] = sep / g["danger_steps"].sum()
     return out
 
 
-def _finite(metrics: pd.DataFrame, columns) -> pd.DataFrame:
+def finite_values(metrics: pd.DataFrame, columns) -> pd.DataFrame:
     return metrics.assign(**{c: metrics[c].where(np.isfinite(metrics[c].astype(float)))
                              for c in columns})
 
@@ -402,50 +440,5 @@ def profile_table(metrics: pd.DataFrame, *, by: str = "controller",
     missing = [c for c in (by, *columns) if c not in metrics.columns]
     if missing:
         raise InputError(f"metrics table lacks columns {missing}")
-    return _finite(metrics, columns).groupby(by, sort=False)[list(columns)].agg(
+    return finite_values(metrics, columns).groupby(by, sort=False)[list(columns)].agg(
         ["mean", "std", "count"])
-
-
-def _plot_profile(metrics: pd.DataFrame, columns, *, by: str, title: str):
-    from matplotlib.figure import Figure
-
-    missing = [c for c in (by, *columns) if c not in metrics.columns]
-    if missing:
-        raise InputError(f"metrics table lacks columns {missing}")
-    groups = list(dict.fromkeys(metrics[by]))
-    if not groups:
-        raise InputError("metrics table is empty")
-    ncols = 4
-    nrows = int(np.ceil(len(columns) / ncols))
-    fig = Figure(figsize=(3.2 * ncols, 2.6 * nrows), layout="constrained")
-    axes = fig.subplots(nrows, ncols, squeeze=False).ravel()
-    colours = [f"C{i}" for i in range(len(groups))]
-    fin = _finite(metrics, columns)
-    for ax, col in zip(axes, columns):
-        g = fin.groupby(by, sort=False)[col]
-        mean = g.mean().reindex(groups).to_numpy(float)
-        if col in RATES:  # a rate: Wilson interval, inside [0, 1]
-            lo, hi = wilson_interval(g.sum().reindex(groups), g.count().reindex(groups))
-            err = np.clip(np.vstack([mean - lo, hi - mean]), 0.0, None)  # rounding at 0 and 1
-            ax.set_ylim(0, 1.05)
-        else:
-            half = 1.96 * (g.std() / np.sqrt(g.count())).reindex(groups).fillna(0.0).to_numpy()
-            err = np.vstack([half, half])
-        ax.bar(range(len(groups)), np.nan_to_num(mean), yerr=np.nan_to_num(err), color=colours,
-               capsize=3)
-        ax.set_xticks(range(len(groups)), groups)
-        ax.set_title(LABELS.get(col, col), fontsize=9)
-    for ax in axes[len(columns):]:
-        ax.set_visible(False)
-    fig.suptitle(f"{title} ({len(metrics)} episodes; rates: Wilson 95 %, others: 95 % of the mean)")
-    return fig
-
-
-def plot_general_profile(metrics: pd.DataFrame, *, by: str = "controller"):
-    """Figure 35-like: outcomes, efficiency and safety per controller → matplotlib Figure (Agg)."""
-    return _plot_profile(metrics, GENERAL_PROFILE, by=by, title="General profiles")
-
-
-def plot_energetic_profile(metrics: pd.DataFrame, *, by: str = "controller"):
-    """Figure 36-like: robot smoothness/energy and crowd disturbance per controller → Figure."""
-    return _plot_profile(metrics, ENERGETIC_PROFILE, by=by, title="Energetic profiles")

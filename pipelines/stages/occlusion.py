@@ -24,11 +24,15 @@ from pipelines.stages import ingest
 
 OCCLUSION = "occlusion.parquet"
 SUMMARY = "summary.csv"
+MIN_AGENTS = 2  # the fewest agents this stage can work with (named by schema.require_agents)
 
 
 def build(cfg: DictConfig) -> list[Stage]:
     params = {**stage_params(cfg, "occlusion"), "sensor": stage_params(cfg, "sensor")}
     params_of(LidarSensor, params["sensor"], "sensor")  # refuse bad values before anything runs
+    with config_keys("occlusion"):  # the robot choice's arguments, on a table of no agents
+        choose_robots(pd.DataFrame({S.AGENT_ID: [], S.FRAME: []}), robots=params["robots"],
+                      max_robots=params["max_robots"])
     stages, names = [], []
     for ds in selected_datasets(cfg, "occlusion"):
         names.append(str(ds.name))
@@ -51,6 +55,7 @@ def run(ctx: StageContext) -> dict[str, float]:
     p = ctx.params
     sensor = params_of(LidarSensor, p["sensor"], "sensor")
     traj = io.read_parquet(ctx.input("traj") / io.TRAJECTORIES)
+    S.require_agents(traj, MIN_AGENTS, what="a robot replacing one pedestrian and someone to occlude")
     with config_keys("occlusion"):
         robots = choose_robots(traj, robots=p["robots"], max_robots=p["max_robots"],
                                seed=p["seed"])

@@ -201,7 +201,7 @@ def test_ttca_dca_kernels_equal_the_formula_and_the_ridge_rule():
 
 def _social_force(ctx, i, f):
     """SocialForcesAvoidance's force on agent i written from its docstring, one pair at a time."""
-    from crowdkit.sim._geometry import nearest_on_segment
+    from crowdkit.geometry import nearest_on_segment
 
     fx = fy = 0.0
     for k in range(ctx.indptr[i], ctx.indptr[i + 1]):

@@ -26,8 +26,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from crowdkit.geometry import nearest_on_segment
 from crowdkit.sim._jit import kernel
-from crowdkit.sim._geometry import nearest_on_segment
 from crowdkit.sim.costs._base import ForceBasedFunction
 from crowdkit.sim.costs._kernels import CHUNK, angle_below_norms, longest_list
 
