@@ -33,7 +33,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from crowdkit.sim import _jit
 from crowdkit.sim.context import StepContext
@@ -124,15 +124,15 @@ class SamplingParameters:
         return np.ascontiguousarray(grid[None, :, 0]), np.ascontiguousarray(grid[None, :, 1])
 
 
-@njit(cache=True)
+@_jit.kernel
 def _polar_candidates(base, rad, theta0, length, ang):
     """(ns, S, 2) candidates base + length·rad·(cos θ, sin θ), θ = θ0 + ang, written in one pass;
     ``length`` and ``ang`` have one row per agent (random sampling) or one row for all."""
     ns = base.shape[0]
     m = length.shape[1]
     out = np.empty((ns, m, 2))
-    for ii in range(ns):
-        row = ii if length.shape[0] > 1 else 0
+    for ii in prange(ns):
+        row = np.int64(ii) if length.shape[0] > 1 else np.int64(0)
         for k in range(m):
             th = theta0[ii] + ang[row, k]
             r = length[row, k] * rad[ii]
