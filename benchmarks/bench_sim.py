@@ -21,7 +21,7 @@ one UMANS scenario file per policy and size and runs that same file in both simu
 
     python benchmarks/bench_sim.py [--umans PATH] [--repeats 3] [--threads 1 2]
         [--policies ORCA PowerLaw] [--agents 500] [--steps 200]
-        [--scaling 100 500 2000 5000] [--scaling-steps 50] [--no-jupedsim] [--fix-costs]
+        [--scaling 100 500 2000 5000] [--scaling-steps 20 20 10 10] [--no-jupedsim] [--fix-costs]
         [--write-docs]
 
 ``--write-docs`` rewrites the marked section of docs/simulator.md with the tables of this run.
@@ -212,7 +212,8 @@ def fmt(x: float, spec: str) -> str:
     return "–" if not math.isfinite(x) else format(x, spec)
 
 
-GOALS = {1: 1.5, "all": 1.2}  # ours/UMANS to reach at 500 agents: one thread, all cores
+GOALS = {1: 1.5, "all": 1.2}  # ours/UMANS to reach at GOAL_AGENTS: one thread, all cores
+GOAL_AGENTS = 500
 
 
 def goal_table(cases: list[Case], umans: str | None) -> list[str]:
@@ -223,6 +224,7 @@ def goal_table(cases: list[Case], umans: str | None) -> list[str]:
     top = max(c.threads for c in cases)
     for c in cases:
         want = GOALS[1] if c.threads == 1 else GOALS["all"] if c.threads == top else math.nan
+        want = want if c.agents == GOAL_AGENTS else math.nan
         r = c.ratio(c.ours)
         mark = "–" if not (math.isfinite(want) and math.isfinite(r)) else \
             f"≥ {want}x {'met' if r >= want else 'MISSED'}"
@@ -242,8 +244,9 @@ def growth(sizes: list[int], rates: list[float]) -> float:
     return float(np.polyfit(x, y, 1)[0])
 
 
-def scaling_table(cases: list[Case], sizes: list[int], threads: int) -> list[str]:
-    head = " | ".join(f"{n:,}" for n in sizes)
+def scaling_table(cases: list[Case], sizes: list[int], steps_of: dict[int, int],
+                  threads: int) -> list[str]:
+    head = " | ".join(f"{n:,} ({steps_of[n]} steps)" for n in sizes)
     lines = [f"| policy ({threads} thread{'s' if threads > 1 else ''}) | | {head} | growth α |",
              "|---|---|" + "---|" * len(sizes) + "---|"]
     for pol in dict.fromkeys(c.policy for c in cases):
@@ -346,7 +349,8 @@ def main() -> None:
     ap.add_argument("--agents", type=int, default=500)
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--scaling", nargs="*", type=int, default=[100, 500, 2000, 5000])
-    ap.add_argument("--scaling-steps", type=int, default=50)
+    ap.add_argument("--scaling-steps", nargs="+", type=int, default=[20, 20, 10, 10],
+                    help="steps of each scaling size, or one number for all")
     ap.add_argument("--no-jupedsim", action="store_true", help="skip JuPedSim's models (1 thread)")
     ap.add_argument("--fix-costs", action="store_true")
     ap.add_argument("--write-docs", action="store_true")
@@ -359,12 +363,16 @@ def main() -> None:
 
     meter = LoadMeter()
     goal = [Case(p, a.agents, a.steps, t) for t in a.threads for p in a.policies]
-    scale = [Case(p, n, a.scaling_steps, t) for t in a.threads for p in a.policies for n in a.scaling]
+    if len(a.scaling_steps) not in (1, len(a.scaling)):
+        raise SystemExit("--scaling-steps: one number, or one per --scaling size")
+    steps_of = dict(zip(a.scaling, a.scaling_steps * len(a.scaling) if len(a.scaling_steps) == 1
+                        else a.scaling_steps))
+    scale = [Case(p, n, steps_of[n], t) for t in a.threads for p in a.policies for n in a.scaling]
     with tempfile.TemporaryDirectory() as tmp:
         log(f"{a.agents} agents, {a.steps} steps, threads {a.threads}, {a.repeats} repeats")
         measure(goal, a.umans, a.repeats, Path(tmp), True, log)
         if scale:
-            log(f"scaling: {a.scaling} agents, {a.scaling_steps} steps")
+            log(f"scaling: agents: steps {steps_of}")
             measure(scale, a.umans, a.repeats, Path(tmp), False, log)
     others = meter.others_cores()
     loaded = ""
@@ -381,10 +389,10 @@ def main() -> None:
            f"draw included):", ""]
     out += goal_table(goal, a.umans)
     if scale:
-        out += ["", f"**Scaling** at constant density, {a.scaling_steps} steps; k agent-steps/s, "
-                "growth α: time per step ∝ n^α over the sizes (1 = linear):", ""]
+        out += ["", "**Scaling** at constant density (steps per size in the header); "
+                "k agent-steps/s, growth α: time per step ∝ n^α over the sizes (1 = linear):", ""]
         for t in a.threads:
-            out += scaling_table(scale, a.scaling, t) + [""]
+            out += scaling_table(scale, a.scaling, steps_of, t) + [""]
     text = "\n".join(out).rstrip()
     argv = [x for x in sys.argv[1:] if x != "--write-docs"]
     if a.umans:  # the binary's name only, not where it lies
