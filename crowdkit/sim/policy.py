@@ -315,6 +315,10 @@ class Policy:
         ctx.tau = self.relaxation_time_s
         if not self.costs:  # C = 0 everywhere: the first candidate
             return _best_candidate(cand, (np.zeros(cand.shape[:2]),), np.ones(1))
+        if len(self.costs) == 1:
+            best = self.costs[0].least_cost_candidate(ctx, sel, cand, float(self._coeffs[0]))
+            if best is not None:
+                return best
         costs = tuple(np.ascontiguousarray(c.cost(ctx, sel, cand), dtype=np.float64)
                       for c in self.costs)
         return _best_candidate(cand, costs, self._coeffs)

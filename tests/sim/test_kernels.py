@@ -301,3 +301,32 @@ def test_sampling_candidates_and_choice_equal_the_numpy_formulas():
     want = cand[np.arange(6), best]
     want[~np.isfinite(total[np.arange(6), best])] = 0.0
     np.testing.assert_array_equal(_best_candidate(cand, (cost, other), np.array([2.0, 0.5])), want)
+
+
+def test_rvo_least_cost_candidate_is_the_sampling_choice():
+    """RVO's bound-pruned minimum is _best_candidate of its costs, bit for bit: in a crowd and by
+    walls, with ties, candidates beyond v_max, w = 0 and other coefficients; none for a NaN
+    candidate or a coefficient of 0 (the policy then costs every candidate)."""
+    import dataclasses
+
+    from crowdkit.sim.policy import _best_candidate
+
+    for name, steps in (("Circle25-RVO.xml", 40), ("Corridor-RVO.xml", 20)):
+        sim = load_scenario(SCEN / name)
+        for _ in range(steps):
+            sim.step()
+        ctx, sel = _next_context(sim)
+        cand = sim.policies[0].sampling.candidates(ctx, sel)
+        cand[:, 1::7] = cand[:, 0:1]  # ties with the first candidate
+        cand[:5, 3] = 10.0  # beyond v_max
+        cand[5:12] = 10.0  # every candidate beyond v_max: v* = 0
+        f = sim.policies[0].costs[0]
+        assert name.startswith("Corridor") == bool(ctx.segs.size)
+        for g, coeff in ((f, 1.0), (f, 2.5), (dataclasses.replace(f, w=0.0), 1.0)):
+            got = g.least_cost_candidate(ctx, sel, cand, coeff)
+            want = _best_candidate(cand, (g.cost(ctx, sel, cand),), np.array([coeff]))
+            np.testing.assert_array_equal(got, want)
+        assert np.all(got[5:12] == 0.0) and np.any(got[12:] != 0.0)
+        assert f.least_cost_candidate(ctx, sel, cand, 0.0) is None
+        cand[12, 4] = np.nan
+        assert f.least_cost_candidate(ctx, sel, cand, 1.0) is None

@@ -62,6 +62,13 @@ class CostFunction:
         """Closed-form argmin of C_k (ns, 2), or None when there is none (then sampling is used)."""
         return None
 
+    def least_cost_candidate(self, ctx: StepContext, sel: np.ndarray, cand: np.ndarray,
+                             coeff: float) -> np.ndarray | None:
+        """v* (ns, 2) of a sampling policy whose only cost is coeff·C_k: the candidate of least
+        cost, first on ties, 0 when that cost is not finite (the policy's choice from
+        :meth:`cost`), found faster; None where there is no such shortcut."""
+        return None
+
 
 @dataclass(frozen=True)
 class ForceBasedFunction(CostFunction):
