@@ -102,11 +102,13 @@ def test_main_job_ends_with_its_mse_table(compose, shared_out, capsys, mlflow_ur
     table = lines[:runs]
     title = max(i for i, line in enumerate(table) if line.startswith("impute/hermes_bo_360_090_090"))
     assert f"{int(res['robots'])} robots, {int(res['robot_frames'])} robot-frames" in table[title]
-    rows = {line.split()[0]: line.split()[1:] for line in table[title + 3:title + 6]}
-    assert sorted(rows) == ["PCF", "Vanilla-MOT", "ours"]
-    assert float(rows["ours"][0]) == pytest.approx(res["mse_ours"], rel=1e-3)
-    assert float(rows["Vanilla-MOT"][0]) == pytest.approx(res["mse_vanilla_mot"], rel=1e-3)
-    assert float(rows["PCF"][1]) == pytest.approx(100 * res["improvement_pcf_over_vanilla"], abs=0.06)
+    # one row per setting: "MSE [lo, hi]" of ours, PCF, Vanilla-MOT, then "+x % [lo, hi]" gains
+    rows = {line.split()[0]: line.split() for line in table[title + 3:title + 5]}
+    assert sorted(rows) == ["ground_truth", "tracked"]
+    cells = rows["tracked"]
+    assert float(cells[1]) == pytest.approx(res["mse_ours"], rel=1e-3)
+    assert float(cells[7]) == pytest.approx(res["mse_vanilla_mot"], rel=1e-3)
+    assert float(cells[14]) == pytest.approx(100 * res["improvement_pcf_over_vanilla"], abs=0.06)
 
 
 def test_challenge_lidar_uses_the_shared_sensor_group(compose, shared_out):
