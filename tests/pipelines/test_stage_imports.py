@@ -1,4 +1,5 @@
-"""Stages are thin: a stage module may use another stage's ``stage_name`` and nothing else of it."""
+"""Stages are thin: a stage module may use another stage's ``stage_name`` and the names of the
+files it writes (its upper-case constants, e.g. ``TRACKS``), and nothing else of it."""
 
 from __future__ import annotations
 
@@ -10,6 +11,11 @@ import pytest
 STAGES = Path(__file__).resolve().parents[2] / "pipelines" / "stages"
 KINDS = sorted(p.stem for p in STAGES.glob("*.py") if p.stem != "__init__")
 ALLOWED = {"stage_name"}
+
+
+def allowed(name: str) -> bool:
+    """``stage_name``, or an output file's name constant (upper case)."""
+    return name in ALLOWED or name.isupper()
 
 
 def foreign_uses(source: str, own: str) -> list[str]:
@@ -27,7 +33,7 @@ def foreign_uses(source: str, own: str) -> list[str]:
             elif node.module.startswith("pipelines.stages."):
                 kind = node.module.split(".")[2]
                 if kind in others:
-                    bad += [f"{kind}.{a.name}" for a in node.names if a.name not in ALLOWED]
+                    bad += [f"{kind}.{a.name}" for a in node.names if not allowed(a.name)]
         elif isinstance(node, ast.Import):
             for a in node.names:
                 parts = a.name.split(".")
@@ -38,7 +44,7 @@ def foreign_uses(source: str, own: str) -> list[str]:
         if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) \
                 and node.value.id in aliases:
             used_as_attribute.add(id(node.value))
-            if node.attr not in ALLOWED:
+            if not allowed(node.attr):
                 bad.append(f"{aliases[node.value.id]}.{node.attr}")
     for node in ast.walk(tree):   # the module itself handed around counts as taking all of it
         if isinstance(node, ast.Name) and node.id in aliases and id(node) not in used_as_attribute:
