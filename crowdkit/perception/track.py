@@ -12,7 +12,9 @@ Per step of dt seconds, all tracks at once as stacked arrays:
 - gating and association: innovation y = z - H s, S = H P H^T + sigma_z^2 I; a pair is
   admissible when y^T S^-1 y <= ``gate_chi2`` (2 dof; 9.21 = 99 %); Hungarian assignment on the
   negative log-likelihood y^T S^-1 y + ln det S (an uncertain track does not take a detection
-  from a well-localised one); sigma_z = ``measurement_sigma_m``, or
+  from a well-localised one), first of the confirmed tracks, then of the tentative ones to the
+  detections left (a track being born never takes a person's detection from its track, as in
+  SORT-style matching cascades); sigma_z = ``measurement_sigma_m``, or
   ``single_leg_sigma_m`` for a detection made of one leg (its centre is off by up to a leg's
   spacing and swing);
 - update: K = P H^T S^-1, s <- s + K y, P <- (I - K H) P;
@@ -29,7 +31,8 @@ Per step of dt seconds, all tracks at once as stacked arrays:
 
 :meth:`Tracker.step` returns every confirmed track after the step, reported or kept;
 :func:`track_sequence` runs a sequence into a table: each track's internal history (its
-predicted spans included), with the ``reported`` flag.
+predicted spans included), with the ``reported`` flag. Defaults and their measurement:
+docs/perception.md.
 """
 
 from __future__ import annotations
@@ -67,8 +70,8 @@ class TrackerParams:
     death_after_s: float = 1.0
     report_coast_s: float = 0.25
     report_sigma_m: float | None = None
-    birth_separation_m: float = 0.4
-    merge_m: float = 0.3
+    birth_separation_m: float = 0.6
+    merge_m: float = 0.2
 
     def __post_init__(self) -> None:
         if self.motion_model not in MOTION_MODELS:
@@ -190,7 +193,13 @@ class Tracker:
         if n:
             self._predict(float(dt))
         if n and m:
-            det_of[:] = self._associate(np.arange(n), z, r2, np.arange(m))
+            # confirmed tracks first; tentative ones get the detections that are left
+            conf, tent = np.flatnonzero(self.confirmed), np.flatnonzero(~self.confirmed)
+            if conf.size:
+                det_of[conf] = self._associate(conf, z, r2, np.arange(m))
+            free = np.setdiff1d(np.arange(m), det_of[conf])
+            if tent.size and free.size:
+                det_of[tent] = self._associate(tent, z, r2, free)
         hit = det_of >= 0
         self.hits[hit] += 1
         self.misses[hit] = 0

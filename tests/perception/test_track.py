@@ -71,3 +71,45 @@ def test_bad_input_is_refused():
         Tracker().step([[np.nan, 0.0]], dt=DT)
     with pytest.raises(InputError, match="increase"):
         track_sequence([0, 1], [0.0, 0.0], [np.zeros((0, 2))] * 2)
+
+
+def test_a_person_walking_behind_another_keeps_one_identity_and_is_reported_only_within_the_span():
+    # The robot at the origin; A walks along y = 1.5, B overtakes it farther away along y = 3.0:
+    # B is hidden behind A while their bearings are close (0.8 s here), A is seen throughout.
+    p = TrackerParams()
+    t = np.arange(0.0, 5.0, DT)
+    a = np.column_stack((-3.0 + 1.2 * t, np.full(t.size, 1.5)))
+    b = np.column_stack((-4.0 + 1.6 * t, np.full(t.size, 3.0)))
+    behind = np.abs(np.arctan2(b[:, 1], b[:, 0]) - np.arctan2(a[:, 1], a[:, 0])) < 0.1
+    assert 0.5 < behind.sum() * DT <= p.death_after_s      # hidden for longer than it is reported
+    dets = [np.vstack([pa] + ([] if h else [pb])) for pa, pb, h in zip(a, b, behind)]
+    tracks = track_sequence(np.arange(t.size), t, dets, p)
+    assert tracks["track_id"].nunique() == 2                # no new track when B reappears
+    nearest_b = tracks.assign(gap=np.hypot(tracks["x"] - b[tracks["frame"], 0],
+                                           tracks["y"] - b[tracks["frame"], 1]))
+    tb = nearest_b[nearest_b["gap"] < 0.5]
+    tb = tb[tb["track_id"] == tb["track_id"].mode()[0]]
+    hidden = tb[behind[tb["frame"]]]
+    assert len(hidden) == behind.sum()                      # kept all through the occlusion ...
+    coast_s = DT * (tb["frame"].to_numpy() - np.flatnonzero(behind)[0] + 1)
+    in_span = behind[tb["frame"]] & (coast_s <= p.report_coast_s + 1e-9)
+    np.testing.assert_array_equal(hidden["reported"], in_span[behind[tb["frame"]]])
+    assert tb.loc[~behind[tb["frame"]], "reported"].all()   # ... reported again once seen
+
+
+def test_a_coasting_duplicate_of_a_tracked_person_is_deleted():
+    # two detections per frame of one walker (no birth separation: both become tracks); when
+    # the second stops, its coasting track lies on the first and is deleted at once (merge_m),
+    # where without the merge it is reported for report_coast_s.
+    t = np.arange(0.0, 2.0, DT)
+    walker = np.column_stack((1.0 * t, np.zeros(t.size)))
+    dets = [np.vstack([w, w + [0.08, 0.0]]) if k < 16 else w[None] for k, w in enumerate(walker)]
+
+    def reported_per_frame(merge_m):
+        p = TrackerParams(birth_separation_m=0.0, merge_m=merge_m)
+        tr = track_sequence(np.arange(t.size), t, dets, p)
+        return tr[tr["reported"]].groupby("frame").size().reindex(range(t.size), fill_value=0)
+
+    merged, kept = reported_per_frame(0.2), reported_per_frame(0.0)
+    assert (merged.iloc[2:16] == 2).all() and (merged.iloc[16:] == 1).all()
+    assert (kept.iloc[16:20] == 2).all()                    # the duplicate, reported while coasting
