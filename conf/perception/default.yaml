@@ -20,7 +20,8 @@ detector:
   leg_radius_m: 0.06      # m; radius of the circle fitted to a leg segment
   max_leg_width_m: 0.25   # m; widest chord of a leg segment
   max_person_width_m: 0.6 # m; a wider segment is no person (walls, merged groups)
-  max_leg_pair_m: 0.55    # m; two legs of one person are at most this far apart
+  max_leg_pair_m: 0.45    # m; two legs of one person are at most this far apart (sensor legs: <= 0.39)
+  repair_pairs: true      # a pair of two persons' inner legs, each with an unpaired neighbour, becomes two pairs
   single_legs: true       # an unpaired leg is a person (its other leg hidden)
   single_leg_weight: 0.5  # confidence factor of an unpaired leg
   wide_segment_weight: 0.75

@@ -18,8 +18,11 @@ segments, leg pairing), written for a scan at 40 cm height where a person is two
    A segment wider than a leg but at most ``max_person_width_m`` (two legs side by side
    without a gap, or a circle body) is a person by itself, fitted the same way.
 4. **Persons.** Two legs that are each other's nearest leg and at most ``max_leg_pair_m``
-   apart are one person at their midpoint; with ``single_legs`` an unpaired leg (its partner
-   hidden) is a person at the leg's centre.
+   apart are one person at their midpoint. With ``repair_pairs``, such a pair whose legs each
+   have an unpaired leg within ``max_leg_pair_m`` joined the inner legs of two persons side by
+   side: it becomes two pairs, each leg with its unpaired neighbour (one augmenting step of a
+   maximum matching). With ``single_legs`` an unpaired leg (its partner hidden) is a person at
+   the leg's centre.
 5. **Confidence** in [0, 1]: per leg, the fraction of the rays a lone leg at that distance
    would return, n / (2 asin(r_L / rho) / step), capped at 1; a pair scores the mean of its
    legs, a single leg ``single_leg_weight`` times its own, a wide segment
@@ -49,7 +52,8 @@ class DetectorParams:
     leg_radius_m: float = 0.06
     max_leg_width_m: float = 0.25
     max_person_width_m: float = 0.6
-    max_leg_pair_m: float = 0.55
+    max_leg_pair_m: float = 0.45
+    repair_pairs: bool = True
     single_legs: bool = True
     single_leg_weight: float = 0.5
     wide_segment_weight: float = 0.75
@@ -163,6 +167,8 @@ def detect_persons(scan, params: DetectorParams = DetectorParams()) -> Detection
                            & (d[np.arange(n), nn] <= params.max_leg_pair_m))
         j = nn[i]
         paired[i] = paired[j] = True
+        if params.repair_pairs and i.size:
+            i, j = _repair_pairs(d, i, j, paired, params.max_leg_pair_m)
         xy_parts.append(0.5 * (legs[i] + legs[j]))
         conf_parts.append(0.5 * (leg_conf[i] + leg_conf[j]))
         kind_parts.append(np.full(i.size, PAIR, np.int8))
@@ -176,3 +182,19 @@ def detect_persons(scan, params: DetectorParams = DetectorParams()) -> Detection
     xy, cf, kd = np.vstack(xy_parts), np.concatenate(conf_parts), np.concatenate(kind_parts)
     keep = cf >= params.min_confidence
     return Detections(xy=xy[keep], confidence=cf[keep], kind=kd[keep])
+
+
+def _repair_pairs(d, i, j, paired, max_pair_m):
+    """Legs i[k], j[k] paired as mutual nearest, each with an unpaired leg within max_pair_m
+    (distinct, claimed by no other pair): the pair joined two persons' inner legs, so pair
+    each with its unpaired neighbour instead. Updates ``paired``; returns the new (i, j)."""
+    free = np.where(paired[None, :], np.inf, d)
+    ki, kj = free[i].argmin(axis=1), free[j].argmin(axis=1)
+    ok = ((free[i, ki] <= max_pair_m) & (free[j, kj] <= max_pair_m) & (ki != kj))
+    claimed = np.concatenate([ki[ok], kj[ok]])
+    once = np.bincount(claimed, minlength=d.shape[0]) == 1
+    ok &= once[ki] & once[kj]
+    if not ok.any():
+        return i, j
+    paired[ki[ok]] = paired[kj[ok]] = True
+    return np.concatenate([i[~ok], i[ok], j[ok]]), np.concatenate([j[~ok], ki[ok], kj[ok]])

@@ -45,6 +45,20 @@ def test_two_people_side_by_side_and_a_wall_segment():
     assert len(det) == 3 and (d.min(axis=1) < 0.05).all()   # the wall is no person
 
 
+def test_two_persons_inner_legs_are_not_one_person():
+    # two persons side by side 0.5 m apart walking along x, in the same swing phase: their
+    # inner legs (0.25 m apart) are each other's nearest, each 0.39 m from its own outer leg;
+    # mutual nearest pairing puts a person between the two and leaves two single legs
+    people = np.array([[3.0, -0.25], [3.0, 0.25]])
+    scan = _scan(people, [0.0, 0.0], [0.35, 1.05])
+    repaired = detect_persons(scan)
+    plain = detect_persons(scan, DetectorParams(repair_pairs=False))
+    err = lambda det: np.hypot(people[:, None, 0] - det.xy[None, :, 0],
+                               people[:, None, 1] - det.xy[None, :, 1]).min(axis=1)
+    assert len(repaired) == 2 and (repaired.kind == PAIR).all() and (err(repaired) < 0.05).all()
+    assert len(plain) == 3 and np.hypot(*(plain.xy - [3.15, 0.0]).T).min() < 0.05
+
+
 def test_noise_and_dropped_returns_keep_the_person_close():
     rng = np.random.default_rng(0)
     errs = []
