@@ -136,6 +136,13 @@ def transition(dt: float, motion_model: str = "cv") -> tuple[np.ndarray, np.ndar
     return np.kron(f1, np.eye(2)), np.kron(q1, np.eye(2))
 
 
+def _unused(m: int, det_of: np.ndarray) -> np.ndarray:
+    """Indices 0..m-1 not in det_of (-1: none), ascending."""
+    used = np.zeros(m + 1, bool)
+    used[det_of] = True                            # -1 marks the extra last entry
+    return np.flatnonzero(~used[:m])
+
+
 def position_sigma(P: np.ndarray) -> np.ndarray:
     """sqrt of the largest eigenvalue of each 2 x 2 position block of P (n, d, d), m."""
     a, b, c = P[:, 0, 0], P[:, 0, 1], P[:, 1, 1]
@@ -197,7 +204,7 @@ class Tracker:
             conf, tent = np.flatnonzero(self.confirmed), np.flatnonzero(~self.confirmed)
             if conf.size:
                 det_of[conf] = self._associate(conf, z, r2, np.arange(m))
-            free = np.setdiff1d(np.arange(m), det_of[conf])
+            free = _unused(m, det_of[conf])
             if tent.size and free.size:
                 det_of[tent] = self._associate(tent, z, r2, free)
         hit = det_of >= 0
@@ -213,7 +220,7 @@ class Tracker:
         det_of = det_of[alive]
         if p.merge_m > 0:
             det_of = self._merge(det_of)
-        new = np.setdiff1d(np.arange(m), det_of)
+        new = _unused(m, det_of)
         if p.birth_separation_m > 0 and new.size and self.confirmed.any():
             # no new track on top of a live confirmed one (a second detection of one person)
             c = self.s[self.confirmed, :2]
