@@ -77,19 +77,27 @@ def crowd_scans(n_people: int, n_frames: int, seed: int = 0):
     return [(np.arange(n_frames) * DT, scans)]
 
 
-def baseline_tracker():
-    """(name, Tracker class, its default params) of the baseline (module docstring)."""
+def tracker_at(revision: str):
+    """crowdkit/perception/track.py of a git revision as a module, or None outside a checkout."""
     try:
-        src = subprocess.run(["git", "-C", str(ROOT), "show", f"{BASELINE}:crowdkit/perception/track.py"],
+        src = subprocess.run(["git", "-C", str(ROOT), "show", f"{revision}:crowdkit/perception/track.py"],
                              check=True, capture_output=True, text=True).stdout
     except (OSError, subprocess.CalledProcessError):
-        return "this tracker, motion_model=ca", Tracker, TrackerParams(motion_model="ca")
-    path = Path(tempfile.mkdtemp()) / "baseline_track.py"
+        return None
+    path = Path(tempfile.mkdtemp()) / f"track_{revision}.py"
     path.write_text(src)
-    spec = importlib.util.spec_from_file_location("baseline_track", path)
+    spec = importlib.util.spec_from_file_location(path.stem, path)
     mod = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = mod           # dataclasses look their module up
     spec.loader.exec_module(mod)
+    return mod
+
+
+def baseline_tracker():
+    """(name, Tracker class, its default params) of the baseline (module docstring)."""
+    mod = tracker_at(BASELINE)
+    if mod is None:
+        return "this tracker, motion_model=ca", Tracker, TrackerParams(motion_model="ca")
     return f"tracker of {BASELINE} (CA)", mod.Tracker, mod.TrackerParams()
 
 

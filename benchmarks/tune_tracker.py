@@ -1,0 +1,92 @@
+"""The tracker's ID switches and CLEAR-MOT before and after its rework, on HERMES test robots.
+
+    python benchmarks/tune_tracker.py [--runs bot-360-075-075 bo-360-090-090] [--robots 20]
+
+Per run (datasets/hermes/corridor_bidirectional/<run>.txt) the first ``--robots`` test robots
+(the perception stage's choice; all if omitted) are perceived as the stage does (legs, 2 cm
+range noise, 1 % dropped returns, seed 0), and their detections tracked three ways:
+
+- ``before``: the detector of revision ``BEFORE`` (``max_leg_pair_m=0.55``, no pair repair) and
+  its tracker (``git show``);
+- ``detector``: this detector, the tracker of ``BEFORE``;
+- ``after``: this detector and this tracker (the defaults).
+
+Scored with ``count_mot`` (the same counts as motmetrics) over the reported tracks, occluded
+persons as don't-care (``dontcare``) and visible only (``visible``); switches per person are
+the dontcare ID switches over the distinct persons each robot saw, summed over robots. Prints
+a markdown table (docs/perception.md).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from bench_perception import tracker_at  # noqa: E402
+from crowdkit.io import read_trajectories  # noqa: E402
+from crowdkit.perception import DetectorParams, PerceptionParams, TrackerParams  # noqa: E402
+from crowdkit.perception.chain import (RobotPerception, mot_sequences, perceive_robot,  # noqa: E402
+                                       perception_schedule)
+from crowdkit.perception.evaluation import clear_mot  # noqa: E402
+from crowdkit.perception.mot import count_mot  # noqa: E402
+from crowdkit.perception.track import track_sequence  # noqa: E402
+from crowdkit.sensing.robot import LidarSensor  # noqa: E402
+
+BEFORE = "85f52f4"
+OLD_DETECTOR = DetectorParams(max_leg_pair_m=0.55, repair_pairs=False)
+
+
+def perceive(run: str, n_robots: int | None, detector: DetectorParams):
+    traj = read_trajectories(ROOT / f"datasets/hermes/corridor_bidirectional/{run}.txt",
+                             format="hermes_txt")
+    params = PerceptionParams(range_noise_m=0.02, dropout=0.01, detector=detector)
+    return [perceive_robot(traj, robot_id=rid, frames=frames, sensor=LidarSensor().sense_kwargs(),
+                           params=params)
+            for rid, frames in perception_schedule(traj, robots="test")[:n_robots]]
+
+
+def score(runs, track, params) -> dict[str, dict]:
+    counts = {"dontcare": [], "visible": []}
+    for r in runs:
+        det = r.detections
+        frames = r.frames["frame"].to_numpy()
+        groups = dict(tuple(det.groupby("frame")))
+        z = [groups[f][["x", "y"]].to_numpy(float) if f in groups else [] for f in frames]
+        tr = track(frames, r.frames["t"].to_numpy(), z, params)
+        p = RobotPerception(r.robot_id, r.frames, det, tr, r.truth)
+        for c in counts:
+            counts[c].append(count_mot(*mot_sequences(p, counting=c, match_m=0.5), match_m=0.5))
+    return {c: clear_mot(v) for c, v in counts.items()}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--runs", nargs="+", default=["bot-360-075-075", "bo-360-090-090"])
+    ap.add_argument("--robots", type=int, default=None)
+    args = ap.parse_args()
+    old = tracker_at(BEFORE)
+    if old is None:
+        sys.exit(f"needs a git checkout with revision {BEFORE}")
+    print("| run | robots | frames | persons | variant | MOTA dontcare | IDF1 dontcare | "
+          "switches / person | MOTA visible | IDF1 visible |\n|---|---|---|---|---|---|---|---|---|---|")
+    for run in args.runs:
+        before_runs = perceive(run, args.robots, OLD_DETECTOR)
+        after_runs = perceive(run, args.robots, DetectorParams())
+        for name, runs, track, params in (
+                ("before", before_runs, old.track_sequence, old.TrackerParams()),
+                ("detector", after_runs, old.track_sequence, old.TrackerParams()),
+                ("after", after_runs, track_sequence, TrackerParams())):
+            m = score(runs, track, params)
+            dc, vis = m["dontcare"], m["visible"]
+            print(f"| {run} | {len(runs)} | {sum(len(r.frames) for r in runs)} | "
+                  f"{dc['unique_objects']:.0f} | {name} | {dc['mota']:.3f} | {dc['idf1']:.3f} | "
+                  f"{dc['id_switches'] / dc['unique_objects']:.3f} | {vis['mota']:.3f} | "
+                  f"{vis['idf1']:.3f} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
