@@ -5,8 +5,9 @@ the range scan (DR-SPAAM) and a constant-acceleration Kalman tracker.
 
 - :mod:`~crowdkit.perception.detect`: ``detect_persons``, a classical geometric leg detector
   (jump segmentation, leg-sized segments, leg pairing); a stand-in for DR-SPAAM, not DR-SPAAM.
-- :mod:`~crowdkit.perception.track`: ``Tracker`` / ``track_sequence``, constant-acceleration
-  Kalman filters with gating, Hungarian association, birth after n hits, death after m misses.
+- :mod:`~crowdkit.perception.track`: ``Tracker`` / ``track_sequence``, constant-velocity (or
+  D4.3's constant-acceleration) Kalman filters with gating, Hungarian association (confirmed
+  tracks first), birth after n hits, kept 1 s and reported 0.25 s after the last hit.
 - :mod:`~crowdkit.perception.evaluation`: detector precision/recall/centre error by distance,
   CLEAR-MOT and IDF1 counted by ``motmetrics``.
 - :mod:`~crowdkit.perception.mot`: ``count_mot``, the same counts as motmetrics' (identical
