@@ -20,7 +20,8 @@ detector:
   leg_radius_m: 0.06      # m; radius of the circle fitted to a leg segment
   max_leg_width_m: 0.25   # m; widest chord of a leg segment
   max_person_width_m: 0.6 # m; a wider segment is no person (walls, merged groups)
-  max_leg_pair_m: 0.55    # m; two legs of one person are at most this far apart
+  max_leg_pair_m: 0.45    # m; two legs of one person are at most this far apart (sensor legs: <= 0.39)
+  repair_pairs: true      # a pair of two persons' inner legs, each with an unpaired neighbour, becomes two pairs
   single_legs: true       # an unpaired leg is a person (its other leg hidden)
   single_leg_weight: 0.5  # confidence factor of an unpaired leg
   wide_segment_weight: 0.75
@@ -38,7 +39,7 @@ tracker:
   death_after_s: 1.0      # s; a confirmed track is kept (for re-association) until it coasted this long
   report_coast_s: 0.25    # s; ... and reported only while it coasted at most this long (<= death_after_s)
   report_sigma_m: null    # m; ... and, if set, while its position sigma is at most this
-  birth_separation_m: 0.4 # m; no new track this close to a confirmed one
-  merge_m: 0.3            # m; of two confirmed tracks closer than this, the weaker is deleted
+  birth_separation_m: 0.6 # m; no new track this close to a confirmed one (a second leg, a coasting track's person)
+  merge_m: 0.2            # m; a coasting track closer than this to another confirmed one is deleted
 distance_bin_m: 1.0       # m; detector table bins
 density_edges_per_m2: [0.0, 0.25, 0.5, 0.75, 1.0, 4.0]   # 1/m^2, local density at the robot
