@@ -25,7 +25,7 @@ files written). Then the outcome rates of the default grid and of the 10-nearest
 share of a serial run's time spent inside the compiled kernels (each call from Python timed,
 its dispatch included): the floor of any change that only removes the Python around them.
 ``--docs`` also writes these tables into docs/challenge.md, between its
-``<!-- bench_challenge.py: begin -->`` and ``<!-- bench_challenge.py: end -->`` lines.
+``<!-- bench_challenge: begin -->`` and ``<!-- bench_challenge: end -->`` lines.
 
     python benchmarks/bench_challenge.py [--grid-seeds N] [--seeds N] [--baseline-rev REV]
                                          [--same-rev REV] [--docs]
@@ -139,23 +139,19 @@ def kernel_clock():
 
 
 DOCS = ROOT / "docs" / "challenge.md"
-BEGIN, END = "<!-- bench_challenge.py: begin -->", "<!-- bench_challenge.py: end -->"
 
 
 def write_docs(path: Path, command: str, blocks: list[tuple[str, pd.DataFrame | None]]) -> None:
-    """Replace the section between BEGIN and END of ``path`` by ``blocks`` (caption, table)."""
+    """Replace the bench_challenge section of ``path`` by ``blocks`` (caption, table)."""
     from pipelines.compare import to_markdown
+    from pipelines.docsection import replace_section
 
-    text = path.read_text()
-    if text.count(BEGIN) != 1 or text.count(END) != 1 or text.index(BEGIN) > text.index(END):
-        raise SystemExit(f"{path}: needs one {BEGIN} line before one {END} line")
     body = [f"Written by `{command}`:", ""]
     for caption, frame in blocks:
         if frame is not None and isinstance(frame.index, pd.RangeIndex):
             frame = frame.set_index(frame.columns[0])  # the rows printed without their index
         body += [caption, ""] + ([to_markdown(frame, digits=4)] if frame is not None else [])
-    head, rest = text.split(BEGIN, 1)
-    path.write_text(head + BEGIN + "\n" + "\n".join(body) + "\n" + END + rest.split(END, 1)[1])
+    replace_section(path, "bench_challenge", "\n".join(body))
 
 
 def default_controllers() -> list[str]:

@@ -44,8 +44,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from pipelines.docsection import replace_section  # noqa: E402
+
 DOCS = ROOT / "docs" / "imputation.md"
-BEGIN, END = "<!-- bench_impute: begin -->", "<!-- bench_impute: end -->"
 PARTS = ("known agents and ties", "blind spot", "communities", "algorithm 1", "pcf", "kde maps",
          "mse")
 
@@ -218,9 +219,7 @@ def main() -> None:
                             *against_main_job(args.baseline_rev, args.repeats)])
     print(text)
     if args.docs:
-        doc = DOCS.read_text()
-        a, b = doc.index(BEGIN) + len(BEGIN), doc.index(END)
-        DOCS.write_text(doc[:a] + "\n" + text + "\n" + doc[b:])
+        replace_section(DOCS, "bench_impute", text)
 
 
 if __name__ == "__main__":

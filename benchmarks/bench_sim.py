@@ -51,12 +51,11 @@ import numpy as np
 
 from crowdkit.sim import load_scenario, load_scenario_spec  # sets OMP_WAIT_POLICY (PASSIVE
 # unless set), which the UMANS runs inherit
+from pipelines.docsection import replace_section
 
 ROOT = Path(__file__).resolve().parents[1]
 POLICY_DIR = ROOT / "crowdkit" / "sim" / "scenarios" / "policies"
 DOCS = ROOT / "docs" / "simulator.md"
-BEGIN = "<!-- bench_sim: begin (written by benchmarks/bench_sim.py --write-docs) -->"
-END = "<!-- bench_sim: end -->"
 POLICIES = ("PowerLaw", "ORCA", "SocialForces", "Dutra", "Moussaid", "PLEdestrians", "Karamouzas",
             "RVO")
 # UMANS C++, -t 1, 500 agents, 200 steps, quiet 2-core machine (reference notes), k agent-steps/s
@@ -332,11 +331,7 @@ def fix_costs(agents: int) -> None:
 
 
 def write_docs(text: str) -> None:
-    doc = DOCS.read_text()
-    if BEGIN not in doc or END not in doc:
-        raise SystemExit(f"{DOCS}: the markers {BEGIN!r} … {END!r} are missing")
-    head, rest = doc.split(BEGIN, 1)
-    DOCS.write_text(head + BEGIN + "\n" + text + "\n" + END + rest.split(END, 1)[1])
+    replace_section(DOCS, "bench_sim", text)
     print(f"wrote the tables into {DOCS.relative_to(ROOT)}")
 
 

@@ -24,8 +24,9 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from pipelines.docsection import replace_section  # noqa: E402
+
 DOCS = ROOT / "docs" / "imputation.md"
-BEGIN, END = "<!-- tune_impute: begin -->", "<!-- tune_impute: end -->"
 VARIANTS = {
     "defaults": [],
     "P0 from a body's disk": ["impute.prior_occupancy=density"],
@@ -113,9 +114,7 @@ def main() -> None:
                       " robots / robot-frames |", "|---|---|---|---|---|---|---|---|---|", *rows])
     print(text)
     if args.docs:
-        doc = DOCS.read_text()
-        a, b = doc.index(BEGIN) + len(BEGIN), doc.index(END)
-        DOCS.write_text(doc[:a] + "\n" + text + "\n" + doc[b:])
+        replace_section(DOCS, "tune_impute", text)
 
 
 if __name__ == "__main__":

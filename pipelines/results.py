@@ -19,6 +19,7 @@ from hydra import compose, initialize_config_dir
 
 from pipelines.config import CONF_DIR, PROJECT_ROOT
 from pipelines.dag import MANIFEST, Runner, StageResult
+from pipelines.docsection import replace_section
 from pipelines.headline import Table
 from pipelines.run import headline_tables, stages_by_kind
 from pipelines.tracking import git_revision
@@ -113,17 +114,10 @@ def section_text(name: str, extra: list[str]) -> str:
 
 def write_section(name: str, extra: list[str], path: Path = RESULTS_MD) -> str:
     """Replace section ``name``'s marked block of ``path`` (appended if absent)."""
-    begin, end = f"<!-- results:{name} begin -->", f"<!-- results:{name} end -->"
     text = section_text(name, extra)
-    doc = path.read_text() if path.exists() else "# Results\n"
-    if begin in doc:
-        a, b = doc.index(begin) + len(begin), doc.index(end)
-        doc = doc[:a] + "\n" + text + "\n" + doc[b:]
-    else:
-        doc = doc.rstrip("\n") + f"\n\n## {name}\n\n{begin}\n{text}\n{end}\n"
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(doc)
-    tmp.replace(path)
+    if not path.exists():
+        path.write_text("# Results\n")
+    replace_section(path, f"results.{name}", text, heading=name)
     return text
 
 

@@ -193,6 +193,6 @@ def test_results_md_is_written_from_the_cache(compose, shared_out, tmp_path, mon
     assert ours.split(" | ")[1].startswith(f"{res['mse_ours']:.4g} [")
     assert "what each method did" in text
     results_md.write_section("imputation", extra, doc)             # rewritten, not appended
-    assert doc.read_text().count("results:imputation begin") == 1
+    assert doc.read_text().count("<!-- results.imputation: begin -->") == 1
     with pytest.raises(SystemExit, match="not in the cache"):      # nothing typed: no cache, no table
         results_md.write_section("imputation", [f"paths.output_dir={tmp_path / 'empty'}"], doc)

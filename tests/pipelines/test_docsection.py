@@ -1,0 +1,21 @@
+import pytest
+
+from pipelines.docsection import replace_section
+
+
+def test_a_section_is_replaced_and_the_rest_kept(tmp_path):
+    doc = tmp_path / "d.md"
+    doc.write_text("intro\n<!-- t: begin -->\nold 1.0\n<!-- t: end -->\nafter\n")
+    replace_section(doc, "t", "new 2.0\n")
+    assert doc.read_text() == "intro\n<!-- t: begin -->\nnew 2.0\n<!-- t: end -->\nafter\n"
+
+
+def test_a_missing_section_is_appended_under_its_heading_or_refused(tmp_path):
+    doc = tmp_path / "d.md"
+    doc.write_text("# Results\n")
+    replace_section(doc, "r.x", "table", heading="x")
+    assert doc.read_text() == "# Results\n\n## x\n\n<!-- r.x: begin -->\ntable\n<!-- r.x: end -->\n"
+    doc.write_text("one marker only\n<!-- t: begin -->\n")
+    with pytest.raises(SystemExit, match=r"d\.md: needs one line '<!-- t: begin -->'"):
+        replace_section(doc, "t", "x")
+    assert doc.read_text() == "one marker only\n<!-- t: begin -->\n"
