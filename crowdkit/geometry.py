@@ -19,7 +19,21 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from crowdkit.errors import InputError
+
 INF = np.inf
+
+
+def as_points(xy, name: str) -> np.ndarray:
+    """``xy`` as finite positions (n, 2) in metres (empty: (0, 2)); InputError naming ``name``."""
+    p = np.asarray(xy, dtype=float)
+    if p.size == 0:
+        return np.empty((0, 2))
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise InputError(f"{name} must have shape (n, 2), got {p.shape}")
+    if not np.isfinite(p).all():
+        raise InputError(f"{name} has non-finite positions")
+    return p
 
 
 def nearest_on_segments(p: np.ndarray, segs: np.ndarray) -> np.ndarray:

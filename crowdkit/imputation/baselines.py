@@ -41,6 +41,7 @@ from scipy.spatial.distance import pdist
 
 from crowdkit.errors import InputError
 from crowdkit.grid import Grid
+from crowdkit.geometry import as_points
 
 __all__ = ["PCF_RADII_M", "PCFPrior", "PCFParams", "annulus_area", "pair_correlation",
            "learn_pcf_prior", "impute_pcf", "impute_vanilla_mot"]
@@ -48,18 +49,9 @@ __all__ = ["PCF_RADII_M", "PCFPrior", "PCFParams", "annulus_area", "pair_correla
 PCF_RADII_M = np.round(np.arange(0.2, 5.0, 0.1), 10)
 
 
-def _points(xy, name: str) -> np.ndarray:
-    p = np.asarray(xy, dtype=float)
-    if p.size == 0:
-        return np.empty((0, 2))
-    if p.ndim != 2 or p.shape[1] != 2 or not np.isfinite(p).all():
-        raise InputError(f"{name} must be finite positions of shape (n, 2), got {p.shape}")
-    return p
-
-
 def impute_vanilla_mot(*, agents_xy) -> np.ndarray:
     """Vanilla-MOT: the tracked set itself, so no virtual agent: an empty (0, 2) array."""
-    _points(agents_xy, "agents_xy")
+    as_points(agents_xy, "agents_xy")
     return np.empty((0, 2))
 
 
@@ -79,7 +71,7 @@ def _kernel_sum(d: np.ndarray, radii_m: np.ndarray, sigma_m: float,
 def pair_correlation(*, points, radii_m: np.ndarray = PCF_RADII_M,
                      sigma_m: float = 0.25) -> np.ndarray:
     """g(r) of a point set (n, 2) at ``radii_m``; 0 for fewer than two points."""
-    p = _points(points, "points")
+    p = as_points(points, "points")
     r = np.asarray(radii_m, dtype=float)
     if len(p) < 2:
         return np.zeros(r.size)
@@ -105,7 +97,7 @@ def learn_pcf_prior(*, frames: Iterable, radii_m: np.ndarray = PCF_RADII_M,
     hist = np.zeros(edges.size - 1)
     counts = []
     for f in frames:
-        p = _points(f, "frame")
+        p = as_points(f, "frame")
         counts.append(len(p))
         if len(p) >= 2:
             hist += np.histogram(pdist(p), bins=edges)[0]
@@ -145,7 +137,7 @@ def impute_pcf(*, grid: Grid, blind, known_xy, prior: PCFPrior, params: PCFParam
     b = np.asarray(blind)
     if b.shape != grid.shape or b.dtype != bool:
         raise InputError(f"blind must be a boolean map of shape {grid.shape}, got {b.shape} {b.dtype}")
-    known = _points(known_xy, "known_xy")
+    known = as_points(known_xy, "known_xy")
     rng = np.random.default_rng(seed)
     r, sigma = prior.radii_m, prior.sigma_m
     g = pair_correlation(points=known, radii_m=r, sigma_m=sigma)

@@ -16,19 +16,9 @@ import numpy as np
 
 from crowdkit.errors import InputError
 from crowdkit.grid import Grid
+from crowdkit.geometry import as_points
 
 __all__ = ["occupancy_map", "occupancy_mse"]
-
-
-def _points(xy, name: str) -> np.ndarray:
-    p = np.asarray(xy, dtype=float)
-    if p.size == 0:
-        return np.empty((0, 2))
-    if p.ndim != 2 or p.shape[1] != 2:
-        raise InputError(f"{name} must have shape (n, 2), got {p.shape}")
-    if not np.isfinite(p).all():
-        raise InputError(f"{name} has non-finite positions")
-    return p
 
 
 def occupancy_map(*, grid: Grid, agents_xy, sigma_m: float = 0.5,
@@ -38,7 +28,7 @@ def occupancy_map(*, grid: Grid, agents_xy, sigma_m: float = 0.5,
         raise InputError(f"sigma_m must be > 0, got {sigma_m}")
     if normaliser not in ("2d", "1d"):
         raise InputError(f"normaliser must be '2d' or '1d', got {normaliser!r}")
-    p = _points(agents_xy, "agents_xy")
+    p = as_points(agents_xy, "agents_xy")
     xs = grid.x_min_m + (np.arange(grid.nx) + 0.5) * grid.cell_m
     ys = grid.y_min_m + (np.arange(grid.ny) + 0.5) * grid.cell_m
     gx = np.exp(-((xs[None, :] - p[:, 0, None]) ** 2) / (2 * sigma_m ** 2))   # (n, nx)

@@ -12,19 +12,9 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from crowdkit.errors import InputError
+from crowdkit.geometry import as_points
 
 __all__ = ["local_density"]
-
-
-def _points(xy, name: str) -> np.ndarray:
-    p = np.asarray(xy, dtype=float)
-    if p.size == 0:
-        return np.empty((0, 2))
-    if p.ndim != 2 or p.shape[1] != 2:
-        raise InputError(f"{name} must have shape (n, 2), got {p.shape}")
-    if not np.isfinite(p).all():
-        raise InputError(f"{name} has non-finite positions")
-    return p
 
 
 def local_density(*, at_xy, agents_xy, lam: float = 1.0) -> np.ndarray | float:
@@ -36,8 +26,8 @@ def local_density(*, at_xy, agents_xy, lam: float = 1.0) -> np.ndarray | float:
     if not lam > 0:
         raise InputError(f"lam must be > 0, got {lam}")
     single = np.ndim(at_xy) == 1
-    q = _points(np.reshape(at_xy, (-1, 2)), "at_xy")
-    p = _points(agents_xy, "agents_xy")
+    q = as_points(np.reshape(at_xy, (-1, 2)), "at_xy")
+    p = as_points(agents_xy, "agents_xy")
     out = np.zeros(len(q))
     if len(p) == 0:
         return float(out[0]) if single else out
