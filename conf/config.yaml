@@ -26,6 +26,7 @@ dag:
   dry_run: false         # print the plan (stages, keys, cached or not) and exit
 report:
   index: false           # write reports/index.html (paper_figures does)
+  results_md: null       # a results.md to rewrite: its sections whose runs are cached (paper_figures: docs/results.md)
   ui_url: http://127.0.0.1:5000   # where `mlflow ui` serves the runs the report links to
 
 sweep:

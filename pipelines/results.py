@@ -1,6 +1,6 @@
 """Result tables in docs/results.md, written from the cache, never typed.
 
-    python -m pipelines.results imputation [override ...]
+    python -m pipelines.results SECTION [override ...]     (SECTION: imputation, occlusion, ...)
 
 A section is a list of jobs (an experiment and its overrides). For each job the stages are
 planned as a run would plan them (nothing runs); every stage must be cached, else the command
@@ -16,6 +16,7 @@ import json
 from pathlib import Path
 
 from hydra import compose, initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
 
 from pipelines.config import CONF_DIR, PROJECT_ROOT
 from pipelines.dag import MANIFEST, Runner, StageResult
@@ -57,12 +58,16 @@ def imputation_diagnostics(results: dict[str, StageResult]) -> list[Table]:
     return tables
 
 
-# section -> (experiment, the sweep's override that varies, its values, fixed overrides,
-#             tables beyond the stages' headline ones)
+# section -> (experiment, the sweep's override that varies (None: one job), its values, fixed
+#             overrides, tables beyond the stages' headline ones)
 SECTIONS = {
     "imputation": ("hermes_impute", "dataset",
                    ["hermes_bo_360_050_050", "hermes_bo_360_090_090", "hermes_bo_360_160_160",
                     "eth_univ"], ["impute.ablation=true"], imputation_diagnostics),
+    "occlusion": ("occlusion_severity", None, [], [], None),
+    "ties": ("tie_patterns", None, [], [], None),
+    "simulator": ("umans_scenario", None, [], [], None),
+    "challenge": ("crowdnav_circle", None, [], [], None),
 }
 
 
@@ -77,8 +82,11 @@ def markdown(table: Table) -> str:
 def cached_tables(overrides: list[str], extra=None) -> list[Table]:
     """The headline tables of one job, from its cached stages (SystemExit naming the run to do
     when a stage is not cached)."""
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+    if GlobalHydra.instance().is_initialized():           # called from a run (paper_figures)
         cfg = compose("config", overrides=overrides)
+    else:
+        with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+            cfg = compose("config", overrides=overrides)
     by_kind = stages_by_kind(cfg)
     runner = Runner(Path(cfg.paths.cache_dir))
     results: dict[str, StageResult] = {}
@@ -101,14 +109,15 @@ def by_kind_shown(cfg) -> str:
 def section_text(name: str, extra: list[str]) -> str:
     experiment, varied, values, fixed, tables = SECTIONS[name]
     shown = [*fixed, *(o for o in extra if not o.startswith("paths."))]
-    command = " ".join(["python -m pipelines.run -m", f"+experiment={experiment}",
-                        f"{varied}={','.join(values)}", *shown])
-    fixed = [*fixed, *extra]
+    jobs = [[f"{varied}={v}"] for v in values] if varied else [[]]
+    sweep = ["-m", f"{varied}={','.join(values)}"] if varied else []
+    command = " ".join(["python -m pipelines.run", *sweep[:1], f"+experiment={experiment}",
+                        *sweep[1:], *shown])
     parts = [f"Made by `{command}`, written by `python -m pipelines.results {name}` at git "
              f"revision {git_revision(PROJECT_ROOT)}."]
-    for value in values:
+    for job in jobs:
         parts += [markdown(t) for t in cached_tables(
-            [f"+experiment={experiment}", f"{varied}={value}", *fixed], tables)]
+            [f"+experiment={experiment}", *job, *fixed, *extra], tables)]
     return "\n\n".join(parts)
 
 
@@ -119,6 +128,21 @@ def write_section(name: str, extra: list[str], path: Path = RESULTS_MD) -> str:
         path.write_text("# Results\n")
     replace_section(path, f"results.{name}", text, heading=name)
     return text
+
+
+def write_cached_sections(extra: list[str], path: Path = RESULTS_MD) -> list[str]:
+    """Rewrite every section whose jobs are all cached (``extra``: overrides of every job, e.g.
+    the paths); print one line per section; the names of the sections written."""
+    written = []
+    for name in SECTIONS:
+        try:
+            write_section(name, extra, path)
+        except SystemExit as missing:
+            print(f"{path.name}: section {name} kept as it is ({missing})")
+            continue
+        print(f"{path.name}: section {name} rewritten from the cache")
+        written.append(name)
+    return written
 
 
 def main(argv: list[str] | None = None) -> None:

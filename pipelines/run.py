@@ -127,6 +127,11 @@ def run(cfg: DictConfig) -> dict[str, StageResult]:
                                        ui_url=str(cfg.report.ui_url),
                                        experiment_id=tracker.experiment_id)
             tracker.log_parent_artifact(index)
+        if OmegaConf.select(cfg, "report.results_md", default=None):
+            from pipelines.results import write_cached_sections
+            write_cached_sections([f"paths.output_dir={cfg.paths.output_dir}",
+                                   f"paths.cache_dir={cfg.paths.cache_dir}"],
+                                  Path(cfg.report.results_md))
     n_cached = sum(r.cached for r in results.values())
     print(f"done: {len(results)} stages, {n_cached} cached\n")
     print(result_block(headline_tables(cfg, results, by_kind),

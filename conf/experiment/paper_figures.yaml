@@ -33,3 +33,4 @@ toy:                      # D4.3's toy study needs long runs (the reference trai
   eval_every: 200
 report:
   index: true
+  results_md: ${paths.root_dir}/docs/results.md

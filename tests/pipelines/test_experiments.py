@@ -196,3 +196,13 @@ def test_results_md_is_written_from_the_cache(compose, shared_out, tmp_path, mon
     assert doc.read_text().count("<!-- results.imputation: begin -->") == 1
     with pytest.raises(SystemExit, match="not in the cache"):      # nothing typed: no cache, no table
         results_md.write_section("imputation", [f"paths.output_dir={tmp_path / 'empty'}"], doc)
+    # a run with report.results_md (paper_figures sets it) rewrites the sections it finds cached
+    cfg = compose(["+experiment=hermes_impute", "+debug=smoke", f"report.results_md={doc}"],
+                  out=shared_out)
+    doc.write_text("# Results\n\n<!-- results.imputation: begin -->\nstale\n"
+                   "<!-- results.imputation: end -->\n")
+    run(cfg)
+    out = capsys.readouterr().out
+    assert "stale" not in doc.read_text() and "what each method did" in doc.read_text()
+    assert "section imputation rewritten from the cache" in out
+    assert "section occlusion kept as it is" in out and "results.occlusion" not in doc.read_text()
