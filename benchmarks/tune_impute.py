@@ -31,7 +31,7 @@ VARIANTS = {
     "defaults": [],
     "P0 from a body's disk": ["impute.prior_occupancy=density"],
     "unknown ties: own community": ["impute.unknown_ties=own_community"],
-    "ours starts from the kept tracks": ["impute.track_memory=true"],
+    "ours starts from the kept tracks": ["+impute.track_memory=true"],
     "stop at max q < eps_s x its initial max": ["+impute.algorithm.eps_scale=relative"],
     "stop after rho_bar A agents": ["impute.stop_rule=expected_count"],
 }
