@@ -73,8 +73,11 @@ SECTIONS = {
 
 def markdown(table: Table) -> str:
     """``table`` as a markdown table under its title."""
+    def cell(c) -> str:
+        return f"{c:.4g}" if isinstance(c, float) else str(c)
+
     def row(cells) -> str:
-        return "| " + " | ".join(str(c) for c in cells) + " |"
+        return "| " + " | ".join(cell(c) for c in cells) + " |"
     return "\n".join([f"{table.title}:", "", row(table.header),
                       row(["---"] * len(table.header)), *(row(r) for r in table.rows)])
 
