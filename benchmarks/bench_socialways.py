@@ -44,8 +44,8 @@ if str(ROOT) not in sys.path:  # runnable from a checkout without `pip install -
 
 from crowdkit.prediction.baselines import constant_velocity_samples  # noqa: E402
 from crowdkit.prediction.socialways import SocialWays, SocialWaysConfig  # noqa: E402
-from crowdkit.prediction.train import FrameTensors, batch_indices, make_optimizers, train_step  # noqa: E402
-from crowdkit.prediction.windows import build_benchmark, neighbour_index  # noqa: E402
+from crowdkit.prediction.train import FrameTensors, make_optimizers, train_step  # noqa: E402
+from crowdkit.prediction.windows import batch_indices, build_benchmark, neighbour_index  # noqa: E402
 
 LEGACY_REV = "530b1e8"  # the last revision with the previous training loop
 

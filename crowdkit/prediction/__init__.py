@@ -1,7 +1,8 @@
-"""Trajectory prediction: windows and benchmarks, baselines, Social Ways (torch), training, plots.
+"""Trajectory prediction: windows and benchmarks, baselines, Social Ways (torch), training,
+evaluation, published numbers, the toy study and plots (docs/prediction.md).
 
-torch is imported only by ``socialways`` and ``train``; import them explicitly
-(``from crowdkit.prediction.train import train, predict``).
+torch is imported only by ``socialways`` and ``train``; import them and ``evaluation``, ``toy``,
+``plot`` explicitly (``from crowdkit.prediction.train import train, predict``).
 """
 
 from crowdkit.prediction.baselines import (
@@ -17,6 +18,7 @@ from crowdkit.prediction.windows import (
     Benchmark,
     WindowSet,
     WindowSpec,
+    batch_indices,
     build_benchmark,
     build_temporal_benchmark,
     build_windows,
@@ -29,7 +31,7 @@ from crowdkit.prediction.windows import (
 
 __all__ = [
     "ResidualAnchors", "constant_velocity", "constant_velocity_samples", "fit_anchors", "linear_fit",
-    "BENCHMARKS", "SEQUENCES", "Benchmark", "WindowSet", "WindowSpec", "build_benchmark",
+    "BENCHMARKS", "SEQUENCES", "Benchmark", "WindowSet", "WindowSpec", "batch_indices", "build_benchmark",
     "build_temporal_benchmark", "build_windows", "concat_windows", "neighbour_index", "observed_states",
     "temporal_split", "windows_from_arrays",
 ]

@@ -35,7 +35,7 @@ import torch
 from crowdkit.errors import InputError
 from crowdkit.metrics import ade_fde
 from crowdkit.prediction.socialways import SocialWays, SocialWaysConfig, discriminator_loss, generator_loss
-from crowdkit.prediction.windows import WindowSet, neighbour_index
+from crowdkit.prediction.windows import WindowSet, batch_indices, neighbour_index
 
 LAST = "last.pt"
 BEST = "best.pt"
@@ -61,30 +61,6 @@ def resolve_device(device: str) -> torch.device:
     if device == "cuda" and not torch.cuda.is_available():
         raise InputError("device 'cuda' requested but CUDA is not available", argument="device")
     return torch.device(device)
-
-
-def _group_ranges(group: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    if np.any(np.diff(group) < 0):
-        raise InputError("WindowSet agents must be sorted by window (group)")
-    _, start, size = np.unique(group, return_index=True, return_counts=True)
-    return start, size
-
-
-def batch_indices(ws: WindowSet, *, batch_size: int, rng: np.random.Generator | None) -> list[np.ndarray]:
-    """Agent indices of each batch: whole windows, shuffled by ``rng`` (None: time order), packed
-    up to ``batch_size`` agents (a larger window is a batch of its own)."""
-    start, size = _group_ranges(ws.group)
-    order = rng.permutation(start.size) if rng is not None else np.arange(start.size)
-    batches, cur, n_cur = [], [], 0
-    for g in order:
-        if cur and n_cur + size[g] > batch_size:
-            batches.append(np.concatenate(cur))
-            cur, n_cur = [], 0
-        cur.append(np.arange(start[g], start[g] + size[g]))
-        n_cur += int(size[g])
-    if cur:
-        batches.append(np.concatenate(cur))
-    return batches
 
 
 class FrameTensors:

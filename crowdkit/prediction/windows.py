@@ -261,6 +261,30 @@ def neighbour_index(group: np.ndarray) -> np.ndarray:
     return idx.astype(np.int64)
 
 
+def _group_ranges(group: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    if np.any(np.diff(group) < 0):
+        raise InputError("WindowSet agents must be sorted by window (group)")
+    _, start, size = np.unique(group, return_index=True, return_counts=True)
+    return start, size
+
+
+def batch_indices(ws: WindowSet, *, batch_size: int, rng: np.random.Generator | None) -> list[np.ndarray]:
+    """Agent indices of each batch: whole windows, shuffled by ``rng`` (None: time order), packed
+    up to ``batch_size`` agents (a larger window is a batch of its own)."""
+    start, size = _group_ranges(ws.group)
+    order = rng.permutation(start.size) if rng is not None else np.arange(start.size)
+    batches, cur, n_cur = [], [], 0
+    for g in order:
+        if cur and n_cur + size[g] > batch_size:
+            batches.append(np.concatenate(cur))
+            cur, n_cur = [], 0
+        cur.append(np.arange(start[g], start[g] + size[g]))
+        n_cur += int(size[g])
+    if cur:
+        batches.append(np.concatenate(cur))
+    return batches
+
+
 def observed_states(obs: np.ndarray, *, dt_s: float) -> np.ndarray:
     """[x, y, vx, vy] (m, m/s) of observed positions (..., n_obs, 2) by backward differences.
 

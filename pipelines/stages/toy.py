@@ -24,6 +24,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from crowdkit.errors import ConfigError
 from crowdkit.prediction import toy as T
+from crowdkit.prediction.plot import plot_toy, plot_toy_curves, plot_toy_samples
 from pipelines.config import config_keys, stage_params
 from pipelines.dag import Stage, StageContext
 
@@ -153,9 +154,9 @@ def run_summary(ctx: StageContext) -> dict[str, float]:
     for v in p["variants"]:
         with np.load(ctx.input(stage_name(v, first_seed)) / SAMPLES) as z:
             samples[v] = {int(it): z[f"it{int(it)}"] for it in z["iterations"]}
-    ctx.save_figure(T.plot_toy(toy), "fig09_toy_set.png")
-    ctx.save_figure(T.plot_toy_samples(toy, samples), "fig12_toy_samples.png")
-    ctx.save_figure(T.plot_toy_curves(curves, spread=p["spread"]), "fig13_toy_metrics.png")
+    ctx.save_figure(plot_toy(toy), "fig09_toy_set.png")
+    ctx.save_figure(plot_toy_samples(toy, samples), "fig12_toy_samples.png")
+    ctx.save_figure(plot_toy_curves(curves, spread=p["spread"]), "fig13_toy_metrics.png")
 
     emd_key = "emd_" + str(pd.read_json(ctx.input(p["stages"][0]) / FINAL, typ="series")["emd_metric"])
     out: dict[str, float] = {}

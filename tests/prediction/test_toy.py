@@ -5,14 +5,12 @@ import pandas as pd
 import pytest
 
 from crowdkit.errors import InputError
+from crowdkit.prediction.plot import plot_toy, plot_toy_curves, plot_toy_samples
 from crowdkit.prediction.toy import (
     TOY_VARIANTS,
     ToyParams,
     eval_iterations,
     generate_toy,
-    plot_toy,
-    plot_toy_curves,
-    plot_toy_samples,
     score_samples,
     snapshot_iterations,
     summary_table,

@@ -4,7 +4,8 @@ import torch
 
 from crowdkit.errors import InputError
 from crowdkit.prediction.socialways import SocialWaysConfig
-from crowdkit.prediction.train import LAST, batch_indices, load_model, predict, train
+from crowdkit.prediction.train import LAST, load_model, predict, train
+from crowdkit.prediction.windows import batch_indices
 
 # A small real slice: the first windows of the hotel benchmark's training and validation sets.
 SMALL = SocialWaysConfig(embed_size=32, encoder_size=32, decoder_size=32, decoder_fc=(16, 8), feature_hidden=8,
