@@ -15,6 +15,7 @@ import json
 import shutil
 from pathlib import Path
 
+from crowdkit.prediction.published import PUBLISHED as PUBLISHED_PREDICTION
 from pipelines.dag import FIGURES, Stage, StageResult
 
 # file-name prefix -> (D4.3 figure, caption)
@@ -46,12 +47,9 @@ CATALOG = {
 
 # What D4.3 or the reference notes publish, beside which our numbers are shown.
 PUBLISHED = {
-    "evaluate": "Social-Ways (paper, best-of-20 ADE/FDE m): eth 0.39/0.64, hotel 0.39/0.66, "
-                "univ 0.55/1.31, zara1 0.44/0.64, zara2 0.51/0.92, avg 0.46/0.83; constant "
-                "velocity 0.39/0.83 avg (deterministic), 0.28/0.56 (K=20). Protocol of the "
-                "published Social-Ways numbers: its code trains and tests inside one scene (first "
-                "4/5 of the frames / last 1/5, min/max normalisation over the whole file), not "
-                "leave-one-out as ours, so they may not be comparable.",
+    "evaluate": " ".join(
+        f"{p.method}: {p.average[0]:.2f}/{p.average[1]:.2f} m (best-of-{p.k} average per {p.counting}; "
+        f"protocol difference: {p.difference})." for p in PUBLISHED_PREDICTION),
     "occlusion": "D4.3: HERMES sequences show severe occlusion, ETH and Zara do not.",
     "ties": "D4.3: strong ties are more structured (lower entropy) than absent ties.",
     "impute": "D4.3: ours improves on Vanilla-MOT and PCF on HERMES, not on ETH.",

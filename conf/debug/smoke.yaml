@@ -13,6 +13,8 @@ impute:
 prediction:
   iterations: 3
   plot_samples: 8
+  nll_samples: 20
+  nll_agents: 20
 sim:
   max_steps: 20
 challenge:

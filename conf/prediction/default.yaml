@@ -29,5 +29,7 @@ torch_threads: 1          # torch CPU threads per process (a multirun runs bench
 protocols: [sgan, socialways]   # evaluation protocols (conf/protocol/), all on the same checkpoint
 pretrained: null          # a state_dict file (e.g. models/socialways/{benchmark}.pt): evaluate it, no training
 cv_sigma_deg: 25.0        # heading noise of the K-sample constant-velocity baseline (CV-K20)
+nll_samples: 2000         # samples per agent for the KDE-NLL (Trajectron++'s count)
+nll_agents: 500           # the KDE-NLL on the agents of random whole test windows up to this count (null: all)
 anchor_bins: 6            # speed bins of the anchors_k<K> baseline (k-means on the training split)
 plot_samples: 128

@@ -3,20 +3,16 @@
 windows: the observation/prediction windows (8 + 12 steps at 0.4 s) of one ETH/UCY benchmark,
 built from the Social-GAN files (leave-one-out by default, the reference code's within-scene
 temporal split as ``prediction.split=temporal``), saved as ``benchmark.npz``.
-train: Social-Ways (crowdkit.prediction.socialways) trained with its seed and the
-``prediction.recipe`` (SocialWaysConfig fields and window augmentation, then
-``model_overrides``), on ``torch_threads`` threads; per-epoch losses and validation ADE/FDE go
-to MLflow; checkpoints live in the stage's work folder, so a killed training resumes; the model
-kept is the best on validation (``best.pt``, a state_dict file).
-evaluate: best-of-K and mean-of-K ADE/FDE (m) and the KDE-NLL (crowdkit.metrics.kde_nll) of
-Social-Ways and of the baselines (constant velocity; CV-K20 = K samples with heading noise,
-``cv_k``; the anchors_k<K> residual set fitted on the training split; linear fit), per scene and
-averaged,
-under each evaluation protocol of ``prediction.protocols`` (conf/protocol/: which windows count,
-best of K per agent or per window, the constant-velocity lag), all on the same checkpoint and
-the same samples (``results.csv`` with a protocol column, the records in ``protocols.json``),
-and a Figure 8-like plot. ``prediction.pretrained`` evaluates a shipped state_dict instead of
-training (stage ``pretrained/<benchmark>``).
+train: Social-Ways (crowdkit.prediction.train) with its seed and the ``prediction.recipe``
+(SocialWaysConfig fields and window augmentation, then ``model_overrides``) on ``torch_threads``
+threads; per-epoch losses and validation metrics go to MLflow; checkpoints live in the stage's
+work folder (a killed training resumes); the model kept is the best epoch on validation
+(``best.pt``, with the facts of its training). ``prediction.pretrained`` takes a shipped file
+instead (stage ``pretrained/<benchmark>``).
+evaluate: crowdkit.prediction.evaluation on the test windows, every method under every protocol
+of ``prediction.protocols`` (conf/protocol/) on the same samples: ``results.csv`` (best-of-K per
+agent and per window, mean-of-K, KDE-NLL from ``nll_samples`` samples), the protocol records in
+``protocols.json`` and a Figure 8-like plot.
 """
 
 from __future__ import annotations
@@ -26,11 +22,9 @@ import os
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
 from crowdkit.errors import ConfigError
-from crowdkit.metrics import ade_fde, kde_nll
 from crowdkit.prediction import (
     BENCHMARKS,
     Benchmark,
@@ -38,10 +32,9 @@ from crowdkit.prediction import (
     build_benchmark,
     build_temporal_benchmark,
     constant_velocity,
-    constant_velocity_samples,
     fit_anchors,
-    linear_fit,
 )
+from crowdkit.prediction.evaluation import Method, baseline_methods, evaluate_benchmark
 from crowdkit.prediction.plot import plot_predictions
 from pipelines.config import config_keys, plain, stage_params
 from pipelines.dag import Stage, StageContext
@@ -78,7 +71,7 @@ def build(cfg: DictConfig) -> list[Stage]:
     if p["recipe"] not in p["recipes"]:
         raise ConfigError(f"unknown recipe {p['recipe']!r}; known: {sorted(p['recipes'])}",
                           key="prediction.recipe")
-    train_params = {"model": p["model"], "recipe": p["recipes"][p["recipe"]],
+    train_params = {"model": p["model"], "recipe": p["recipes"][p["recipe"]], "recipe_name": p["recipe"],
                     "model_overrides": p["model_overrides"], "epochs": p["epochs"],
                     "iterations": p["iterations"], "device": p["device"],
                     "torch_threads": int(p["torch_threads"]), "seed": int(cfg.seed)}
@@ -95,9 +88,14 @@ def build(cfg: DictConfig) -> list[Stage]:
                 raise ConfigError(f"protocol {name} has {key}={record[key]}, the windows {ours}",
                                   key=f"protocols.{name}.{key}")
         protocols[name] = record
+    if int(p["nll_samples"]) < 2:
+        raise ConfigError(f"{p['nll_samples']} must be >= 2", key="prediction.nll_samples")
+    if p["nll_agents"] is not None and int(p["nll_agents"]) < 1:
+        raise ConfigError(f"{p['nll_agents']} must be >= 1 or null", key="prediction.nll_agents")
     eval_params = {"protocols": protocols, "cv_sigma_deg": p["cv_sigma_deg"],
                    "anchor_bins": int(p["anchor_bins"]), "torch_threads": int(p["torch_threads"]),
-                   "plot_samples": p["plot_samples"], "seed": int(cfg.seed)}
+                   "nll_samples": int(p["nll_samples"]), "nll_agents": p["nll_agents"],
+                   "device": p["device"], "plot_samples": p["plot_samples"], "seed": int(cfg.seed)}
     if p["pretrained"]:
         weights = Path(str(p["pretrained"]).format(benchmark=bid))
         if not weights.is_file():
@@ -167,8 +165,13 @@ def run_train(ctx: StageContext) -> dict[str, float]:
                        seed=p["seed"], checkpoint_dir=ctx.work_dir, device=p["device"],
                        on_epoch=on_epoch, progress=True,
                        augment_windows=bool(p["recipe"].get("augment", False)))
-    torch.save({"config": cfg.to_dict(), "model": result.model.state_dict(),
-                "epoch": result.best_epoch}, ctx.out_dir / BEST)
+    best = next((h for h in result.history if h["epoch"] == result.best_epoch), {})
+    training = {"seed": p["seed"], "recipe_name": p["recipe_name"], "augment": bool(p["recipe"].get("augment", False)),
+                "epochs": len(result.history), "iterations": result.iterations, "best_epoch": result.best_epoch,
+                "val_ade": best.get("val_ade"), "val_fde": best.get("val_fde"),
+                "train_seconds": float(sum(h.get("seconds", 0.0) for h in result.history))}
+    torch.save({"config": cfg.to_dict(), "model": result.model.state_dict(), "epoch": result.best_epoch,
+                "training": training}, ctx.out_dir / BEST)
     ctx.save_json(result.history, HISTORY)
     last = result.history[-1] if result.history else {}
     return {"iterations": float(result.iterations), "epochs": float(len(result.history)),
@@ -187,73 +190,33 @@ def run_pretrained(ctx: StageContext) -> dict[str, float]:
     return {}
 
 
-def _rows(protocol: str, method: str, reduce: str, err) -> list[dict]:
-    base = {"protocol": protocol, "method": method, "reduce": reduce}
-    rows = [{**base, "scene": "all", "ade": err.ade, "fde": err.fde, "agents": len(err.ade_per_agent)}]
-    rows += [{**base, "scene": s, "ade": a, "fde": f, "agents": None}
-             for s, (a, f) in sorted(err.per_scene.items())]
-    return rows
-
-
-def evaluate_protocol(name: str, record: dict, test, samples: np.ndarray, *, sigma_deg: float,
-                      seed: int, anchors=None) -> list[dict]:
-    """ADE/FDE rows (and KDE-NLL rows for sampled methods) of every method under one protocol
-    record (conf/protocol/); ``anchors``: a fitted ResidualAnchors (the anchors_k<K> method)."""
-    _, inverse, size = np.unique(test.group, return_inverse=True, return_counts=True)
-    keep = size[inverse] >= record["min_agents"]
-    sub = test.subset(keep)
-    k, n_pred = record["k"], sub.fut.shape[1]
-    best = "best_of_k" if record["min_over"] == "agent" else "best_of_k_window"
-    predictions = {
-        "socialways": samples[:k, keep],
-        "cv": constant_velocity(sub.obs, n_pred=n_pred, lag=record["cv_lag"]),
-        "cv_k": constant_velocity_samples(sub.obs, n_pred=n_pred, k=k, sigma_deg=sigma_deg,
-                                          seed=seed),
-        "linear": linear_fit(sub.obs, n_pred=n_pred),
-    }
-    if anchors is not None and anchors.anchors.shape[1] == k:
-        predictions[f"anchors_k{k}"] = anchors.predict(sub.obs)
-    rows = []
-    for method, pred in predictions.items():
-        for reduce in (best, "mean_of_k") if np.ndim(pred) == 4 else ("best_of_k",):
-            err = ade_fde(pred, sub.fut, reduce=reduce, scene=sub.scene, group=sub.group)
-            rows += _rows(name, method, reduce, err)
-        if np.ndim(pred) == 4 and pred.shape[0] >= 2:
-            nll = kde_nll(pred, sub.fut, scene=sub.scene)
-            base = {"protocol": name, "method": method, "reduce": "kde_nll", "fde": np.nan}
-            rows.append({**base, "scene": "all", "ade": np.nan, "nll": nll.value, "agents": len(sub)})
-            rows += [{**base, "scene": sc, "ade": np.nan, "nll": v, "agents": None}
-                     for sc, v in sorted(nll.per_scene.items())]
-    return rows
-
-
 def run_evaluate(ctx: StageContext) -> dict[str, float]:
-    from crowdkit.prediction.train import load_model, predict
-
     import torch
+
+    from crowdkit.prediction.train import load_model, predict
 
     p = ctx.params
     torch.set_num_threads(p["torch_threads"])
     bench = Benchmark.from_npz(ctx.input("windows") / BENCHMARK)
-    test = bench.test
-    model = load_model(ctx.input("model") / BEST)
-    k = max(r["k"] for r in p["protocols"].values())
-    samples = predict(model, test, k=k, seed=p["seed"])
-    anchors = {kk: fit_anchors(bench.train.obs, bench.train.fut, k=kk, n_bins=p["anchor_bins"], seed=p["seed"])
-               for kk in sorted({r["k"] for r in p["protocols"].values()})}
-    rows = []
-    for name, record in p["protocols"].items():
-        rows += evaluate_protocol(name, record, test, samples, sigma_deg=p["cv_sigma_deg"],
-                                  seed=p["seed"], anchors=anchors[record["k"]])
-    table = pd.DataFrame(rows)
+    with config_keys("prediction", {"device": "device"}):
+        model = load_model(ctx.input("model") / BEST, device=p["device"])
+    anchors = {k: fit_anchors(bench.train.obs, bench.train.fut, k=k, n_bins=p["anchor_bins"], seed=p["seed"])
+               for k in sorted({int(r["k"]) for r in p["protocols"].values()})}
+    socialways = Method("socialways", lambda ws, k, seed: predict(model, ws, k=k, seed=seed))
+    table = evaluate_benchmark(
+        bench.test, p["protocols"],
+        lambda record: [socialways, *baseline_methods(record, sigma_deg=p["cv_sigma_deg"],
+                                                      anchors=anchors[int(record["k"])])],
+        nll_samples=p["nll_samples"], nll_agents=p["nll_agents"], seed=p["seed"])
     table.to_csv(ctx.out_dir / RESULTS, index=False, float_format="%.6g")
     ctx.save_json(p["protocols"], PROTOCOLS)
-    _plot_example(ctx, model, test, constant_velocity(test.obs, n_pred=test.fut.shape[1]), p)
+    _plot_example(ctx, model, bench.test, constant_velocity(bench.test.obs, n_pred=bench.test.fut.shape[1]), p)
     overall = table[table["scene"] == "all"]
     out = {f"{r.protocol}.{r.method}.{r.reduce}.{m}": float(getattr(r, m))
            for r in overall.itertuples() if r.reduce != "kde_nll" for m in ("ade", "fde")}
-    out |= {f"{r.protocol}.{r.method}.kde_nll": float(r.nll) for r in overall.itertuples() if r.reduce == "kde_nll"}
-    return out | {"test_agents": float(len(test))}
+    out |= {f"{r.protocol}.{r.method}.kde_nll": float(r.nll) for r in overall.itertuples()
+            if r.reduce == "kde_nll" and np.isfinite(r.nll)}
+    return out | {"test_agents": float(len(bench.test))}
 
 
 def _plot_example(ctx: StageContext, model, test, cv: np.ndarray, p: dict) -> None:
