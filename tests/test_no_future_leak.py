@@ -68,12 +68,15 @@ def test_baselines_use_the_past_only(windows, baseline):
     assert_past_only(baseline, windows.obs, windows.fut)
 
 
-@pytest.mark.parametrize("changes", [{}, {"frame": "heading", "residual": True, "variety_k": 8}])
+@pytest.mark.parametrize("changes", [{}, {"frame": "heading", "residual": True, "variety_k": 8},
+                                     {"frame": "heading", "residual": True, "anchors": 5, "anchor_bins": 2}])
 def test_social_ways_inputs_and_samples_use_the_past_only(windows, changes):
-    """Every model input (states, heading frame, neighbours, social features) through the
-    generator's output, for the D4.3 world-frame inputs and the default recipe's heading frame."""
+    """Every model input (states, heading frame, neighbours, social features, and with anchors the
+    speed bin, the anchor probabilities and their allocation to samples) through the generator's
+    output, for the D4.3 world-frame inputs, the variety recipe and the anchors recipe."""
     import dataclasses
 
+    from crowdkit.prediction import fit_anchors
     from crowdkit.prediction.socialways import SocialWays, SocialWaysConfig
     from crowdkit.prediction.train import predict
 
@@ -81,6 +84,9 @@ def test_social_ways_inputs_and_samples_use_the_past_only(windows, changes):
 
     torch.manual_seed(0)
     model = SocialWays(SocialWaysConfig(**changes))
+    if changes.get("anchors"):  # fitted once, on "training" windows
+        fitted = fit_anchors(windows.obs, windows.fut, k=5, n_bins=2, seed=0)
+        model.generator.set_anchors(fitted.edges, fitted.anchors)
 
     def samples(obs, fut):
         return predict(model, dataclasses.replace(windows, obs=obs, fut=fut), k=3, seed=1)

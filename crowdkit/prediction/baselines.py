@@ -13,8 +13,9 @@ All take observed positions obs (N, n_obs, 2) in metres and return world positio
   futures. In each agent's heading frame (origin at p_0, +x along p_0 - p_{-1}) the future minus
   the constant-velocity one is a (n_pred x 2) residual; the training windows (and their mirror
   images y -> -y) are split into ``n_bins`` speed bins at the quantiles of |p_0 - p_{-1}|, and
-  k-means (K centres, seeded) in each bin gives the anchors. A test agent gets constant velocity
-  plus the K anchors of its speed bin, turned back to the world. Fitted on the training split
+  k-means (K centres, seeded) in each bin gives the anchors, ordered by cluster size (anchor 0 is
+  the bin's most common future, so sample k has the same rank for every agent of a window). A
+  test agent gets constant velocity plus the K anchors of its speed bin, turned back to the world. Fitted on the training split
   only, it measures how far a well-spread guess goes under best-of-K.
 """
 
@@ -129,5 +130,6 @@ def fit_anchors(obs: np.ndarray, fut: np.ndarray, *, k: int = 20, n_bins: int = 
         if len(x) < k:
             raise InputError(f"speed bin {b} has {len(x)} training windows, fewer than k={k}")
         km = KMeans(n_clusters=k, n_init=3, random_state=seed).fit(x)
-        anchors.append(km.cluster_centers_.reshape(k, *fut.shape[1:]))
+        by_size = np.argsort(-np.bincount(km.labels_, minlength=k), kind="stable")
+        anchors.append(km.cluster_centers_[by_size].reshape(k, *fut.shape[1:]))
     return ResidualAnchors(edges=edges, anchors=np.stack(anchors))

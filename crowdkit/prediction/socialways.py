@@ -1,61 +1,24 @@
 """Social Ways: a GAN trajectory predictor with social attention and an InfoGAN code (D4.3 2.1.2-2.1.3).
 
-Generator (D4.3 defaults, ``SocialWaysConfig()``):
+Generator (D4.3 sizes, ``SocialWaysConfig()``): states [x, y, vx, vy] of the observed steps,
+relative to the last observed position (m; backward-difference velocities, m/s), optionally in the
+agent's heading frame (``frame="heading"``); mu: FC 4 -> 128 and LSTM-E (128) over the n_obs states;
+social features delta_ij = [distance, bearing, DCA] to each neighbour j of the window, attention
+pooling s_i = sum_j softmax_j(f(delta_ij) . W h_j / sqrt(64)) W h_j (64-d); noise z (62) and code c
+(2); LSTM-D (128) over [h_t, s, z, c] (256-d, as D4.3 counts) and FC 64 -> 32 -> 2 giving dp,
+p_{t+1} = p_t + dp, the new state fed back through the same mu and LSTM-E. ``residual`` adds the
+last observed displacement to dp (constant velocity plus a learned residual); ``anchors`` (K_a per
+speed bin, ``set_anchors``) adds anchor a's increment too and feeds the anchor to LSTM-D, with
+sampling probabilities over anchors from [h, s] (MultiPath-style learned residuals on anchors).
 
-- input states [x, y, vx, vy] per observed step: positions relative to the agent's last observed
-  position (m), velocities by backward differences within the observation (m/s, v_0 := v_1);
-  with ``frame="heading"`` the axes are also turned so that the last observed displacement
-  points along +x (each agent's heading frame; predictions are turned back), and with
-  ``residual=True`` each decoded dp is added to that last displacement (a residual on constant
-  velocity). Both are off in D4.3 and on in the default training recipe (conf/prediction);
-- embedding mu: FC 4 -> 128, then LSTM-E (128 units) over the n_obs = 8 observed states;
-- social features delta_ij in R^3 between agent i and each neighbour j of its window, from the
-  last observed positions/velocities: distance ||p_j - p_i||, bearing angle of j seen from i
-  relative to i's heading, and the distance of closest approach DCA (``social_features``);
-- attention pooling: f_ij = MLP(delta_ij) (3 -> 32 -> 64), score sigma_ij = f_ij . W h_j / sqrt(64),
-  a_i = softmax_j(sigma_i) over real neighbours (padding masked), pooled s_i = sum_j a_ij W h_j (64-d);
-  s_i = 0 without neighbours or with ``use_social=False``;
-- noise z (62) and latent code c (2): 128 + 64 + 62 + 2 = 256-d decoder input, as D4.3 counts;
-- LSTM-D (128 units) and FC 64 -> 32 -> 2 giving a displacement dp; p_{t+1} = p_t + dp. The new
-  state [p_{t+1}, dp/dt] is fed back through the *same* embedding and LSTM-E (D4.3: "weights are
-  shared among LSTM layers with the same function"), which updates the encoder part of the input.
+Discriminator: LSTM-OE and LSTM-PE (128) over the observed and future states, FC 64 layers, a
+real/fake logit and a code head Q (2); LeakyReLU(0.1). Losses: BCE (or least squares); InfoGAN
+``info_weight * MSE(Q(x, y_hat), c)``; optional L2, variety (``min_k mean_t ||y_hat_k - y||^2``,
+K samples each with its own noise) and anchor terms (``anchor_loss``).
 
-Discriminator: LSTM-OE and LSTM-PE (128 units) over the observed and the future 4-d states (in
-the generator's input frame), each
-followed by two FC 64 layers; the concatenation feeds a real/fake head (logit, 1) and a latent-code
-head Q (2). All internal FC layers use LeakyReLU(0.1).
-
-Losses: BCE (on logits) for D and G; InfoGAN term ``info_weight * MSE(Q(x, y_hat), c)`` (a fixed-
-variance Gaussian Q, the reference code's choice) for G and D; optional ``l2_weight * MSE(y_hat, y)``;
-optional variety loss: K samples *each with its own noise*, ``min_k mean_t ||y_hat_k - y||^2`` per agent.
-
-Choices where D4.3 and the reference code (``crowdbotp/socialways`` HEAD) differ; D4.3 is the default,
-``SocialWaysConfig.reference()`` gives the code's values:
-
-==========================  ==========================  =================================
-item                        default (D4.3)              reference()
-==========================  ==========================  =================================
-sizes (embed/LSTM/noise)    128 / 128 / z 62 + c 2       64 / 64 / z 32 with c = z[:, :2]
-noise distribution          z ~ N(0, 1), c ~ U(-1, 1)   U(0, 1) (code inside z)
-LeakyReLU slope             0.1                         0.2
-adversarial loss            BCE, hard labels            least squares on soft labels
-                                                        (0 ~ U(0, .1), 1 ~ U(.9, 1))
-info weight                 0.5 (D4.3 gives none)       0.5
-batch                       64                          256
-lr G / lr D, unrolled D     1e-3 / 1e-4, 0              1e-4 / 1e-3, 1 (argparse at HEAD)
-social attention            on                          off (``use_social=False``)
-bearing feature             signed angle (rad), i->j    cos of angle to j->i
-DCA                         future only (t_ca >= 0)     t_ca unclamped
-==========================  ==========================  =================================
-
-Not reproduced from the reference code (the D4.3 architecture is kept in both modes): its FC
-decoder without LSTM-D, its MLP prediction encoder in D, and its whole-file min/max normalisation
-(which reads test-set extents and does not transfer across leave-one-out scenes). Its broken
-variety loss (one noise for all K samples) is replaced by a correct one.
-
-Computation (the same function as the step-by-step description above): the observation is
-encoded once per agent and shared by its K samples, in one LSTM call with mu folded into LSTM-E's
-input weights; LSTM-D's gates from the constant [s, z, c] are computed once per sample.
+Where D4.3 and the reference code (``crowdbotp/socialways``) differ, D4.3 is the default and
+``SocialWaysConfig.reference()`` the code's values; the list, the parts not reproduced and the
+computation shortcuts (same function): docs/prediction.md.
 """
 
 from __future__ import annotations
@@ -106,6 +69,10 @@ class SocialWaysConfig:
     l2_weight: float = 0.0
     variety_k: int = 0
     variety_weight: float = 1.0
+    anchors: int = 0
+    anchor_bins: int = 6
+    anchor_weight: float = 1.0
+    anchor_mix: float = 0.0
     unroll_steps: int = 0
     batch_size: int = 64
     lr_g: float = 1e-3
@@ -122,7 +89,12 @@ class SocialWaysConfig:
             "variety_k": self.variety_k == 0 or self.variety_k >= 2,
             "unroll_steps": self.unroll_steps >= 0, "batch_size": self.batch_size >= 1,
             "info_weight": self.info_weight >= 0 and (self.info_weight == 0 or self.code_size > 0),
+            "anchors": self.anchors >= 0 and (self.anchors == 0 or (self.frame == "heading" and self.residual)),
+            "anchor_bins": self.anchor_bins >= 1, "anchor_weight": self.anchor_weight >= 0,
+            "anchor_mix": 0.0 <= self.anchor_mix <= 1.0,
         }
+        if self.anchors and self.variety_k:
+            checks["variety_k"] = False  # the anchors' regression replaces the variety loss
         for key, ok in checks.items():
             if not ok:
                 raise InputError(f"invalid value {getattr(self, key)!r}", argument=key)
@@ -258,7 +230,8 @@ def agent_frame(obs: torch.Tensor, *, heading: bool) -> tuple[torch.Tensor, torc
 @dataclass(frozen=True, eq=False)
 class Encoded:
     """What the generator computes once per agent, before any noise: the LSTM-E state after the
-    observation, the pooled vector s, the agent frame, and the constant-velocity step (local, m)."""
+    observation, the pooled vector s, the agent frame, the constant-velocity step (local, m) and,
+    with anchors, the agent's speed bin and its anchor logits."""
 
     h: torch.Tensor
     cell: torch.Tensor
@@ -266,6 +239,8 @@ class Encoded:
     origin: torch.Tensor
     rot: torch.Tensor
     cv_step: torch.Tensor
+    anchor_bin: torch.Tensor | None = None
+    anchor_logits: torch.Tensor | None = None
 
 
 class Generator(nn.Module):
@@ -283,8 +258,57 @@ class Generator(nn.Module):
         self.encoder = nn.LSTMCell(cfg.embed_size, cfg.encoder_size)
         self.pool = AttentionPooling(cfg) if cfg.use_social else None
         latent = cfg.noise_size + (0 if cfg.code_from_noise else cfg.code_size)
-        self.decoder = nn.LSTMCell(cfg.encoder_size + cfg.pool_size + latent, cfg.decoder_size)
+        anchor_in = 2 * cfg.n_pred if cfg.anchors else 0
+        self.decoder = nn.LSTMCell(cfg.encoder_size + cfg.pool_size + latent + anchor_in, cfg.decoder_size)
         self.head = _mlp([cfg.decoder_size, *cfg.decoder_fc, 2], cfg.leaky_slope, last_act=False)
+        if cfg.anchors:
+            # Filled by set_anchors (fitted on the training split); saved with the weights.
+            self.register_buffer("anchor_edges", torch.zeros(cfg.anchor_bins - 1))
+            self.register_buffer("anchor_set", torch.zeros(cfg.anchor_bins, cfg.anchors, cfg.n_pred, 2))
+            self.anchor_head = _mlp([cfg.encoder_size + cfg.pool_size, cfg.decoder_fc[0], cfg.anchors],
+                                    cfg.leaky_slope, last_act=False)
+
+    def set_anchors(self, edges, anchors) -> None:
+        """The residual anchors (``crowdkit.prediction.fit_anchors``: edges (bins - 1,) in m per
+        step, anchors (bins, K_a, n_pred, 2) in m, heading frame) this generator refines."""
+        edges = torch.as_tensor(edges, dtype=self.anchor_edges.dtype)
+        anchors = torch.as_tensor(anchors, dtype=self.anchor_set.dtype)
+        if edges.shape != self.anchor_edges.shape or anchors.shape != self.anchor_set.shape:
+            raise InputError(f"anchors of shape {tuple(anchors.shape)} (edges {tuple(edges.shape)}) do not fit "
+                             f"{tuple(self.anchor_set.shape)}", argument="anchors")
+        self.anchor_edges.copy_(edges)
+        self.anchor_set.copy_(anchors)
+
+    def anchor_probabilities(self, enc: Encoded) -> torch.Tensor:
+        """(N, K_a) sampling probabilities: softmax of the logits mixed with the uniform by ``anchor_mix``."""
+        mix = self.cfg.anchor_mix
+        return (1.0 - mix) * torch.softmax(enc.anchor_logits, dim=-1) + mix / self.cfg.anchors
+
+    def allocate_anchors(self, enc: Encoded, k: int) -> torch.Tensor:
+        """(k, N) anchor of each sample, by systematic sampling of the agent's anchor distribution:
+        sample j takes the anchor at the (j + 1/2)/k quantile of its anchors sorted by probability,
+        so sample j has the same rank for every agent (sample 0 is each agent's likeliest anchor)."""
+        p = self.anchor_probabilities(enc)
+        order = torch.argsort(p, dim=-1, descending=True, stable=True)
+        cum = torch.cumsum(torch.gather(p, -1, order), dim=-1)
+        u = ((torch.arange(k, dtype=p.dtype, device=p.device) + 0.5) / k).expand(p.shape[0], k)
+        rank = torch.searchsorted(cum.contiguous(), u.contiguous()).clamp(max=p.shape[1] - 1)
+        return torch.gather(order, -1, rank).T
+
+    def draw_anchors(self, enc: Encoded, generator: torch.Generator) -> torch.Tensor:
+        """(N,) one anchor per agent drawn from its anchor distribution (``generator`` on the CPU)."""
+        p = self.anchor_probabilities(enc).detach()
+        u = torch.rand(p.shape[0], 1, generator=generator).to(p.device, p.dtype)
+        return torch.searchsorted(torch.cumsum(p, -1), u).clamp(max=p.shape[1] - 1)[:, 0]
+
+    def closest_anchor(self, enc: Encoded, fut: torch.Tensor) -> torch.Tensor:
+        """(N,) the anchor of each agent's speed bin closest to its future (N, n_pred, 2), by the
+        mean squared distance of the residual futures (MultiPath's assignment)."""
+        local = (fut - enc.origin[:, None]) @ enc.rot
+        steps = torch.arange(1, fut.shape[1] + 1, dtype=fut.dtype, device=fut.device)
+        res = local - steps[None, :, None] * enc.cv_step[:, None]
+        d = ((self.anchor_set[enc.anchor_bin] - res[:, None]) ** 2).sum(-1).mean(-1)
+        return d.argmin(dim=-1)
 
     def _folded_encoder(self) -> tuple[torch.Tensor, torch.Tensor]:
         """LSTM-E's input weights with the embedding mu folded in: W_ih (W_e x + b_e) + b_ih =
@@ -308,22 +332,34 @@ class Generator(nn.Module):
             s = self.pool(h, obs[:, -1], (obs[:, -1] - obs[:, -2]) / cfg.dt_s, nbr)
         else:
             s = obs.new_zeros(n, cfg.pool_size)
-        return Encoded(h, cell, s, origin, rot, rel[:, -1] - rel[:, -2])
+        cv_step = rel[:, -1] - rel[:, -2]
+        if not cfg.anchors:
+            return Encoded(h, cell, s, origin, rot, cv_step)
+        anchor_bin = torch.bucketize(cv_step.norm(dim=-1), self.anchor_edges)
+        return Encoded(h, cell, s, origin, rot, cv_step, anchor_bin, self.anchor_head(torch.cat([h, s], -1)))
 
-    def decode(self, enc: Encoded, z: torch.Tensor, c: torch.Tensor) -> torch.Tensor:
+    def decode(self, enc: Encoded, z: torch.Tensor, c: torch.Tensor, a: torch.Tensor | None = None) -> torch.Tensor:
         """K samples (K, N, n_pred, 2) in world coordinates from z (K, N, dz) and c (K, N, dc).
 
-        LSTM-D's input is [h_t, s, z, c]; the part of its gates from the constant [s, z, c] is
-        computed once per sample, not at every step.
+        LSTM-D's input is [h_t, s, z, c] (with anchors also the anchor a (K, N), as its n_pred x 2
+        residual); the part of its gates from the constant [s, z, c] is computed once per sample,
+        not at every step. With anchors each step adds the anchor's increment to dp.
         """
         cfg = self.cfg
         k, n = z.shape[:2]
         hs = cfg.encoder_size
         h, cell = enc.h.repeat(k, 1), enc.cell.repeat(k, 1)
         latent = z.reshape(k * n, -1) if cfg.code_from_noise else torch.cat([z, c], -1).reshape(k * n, -1)
+        const_in = [enc.s.repeat(k, 1), latent]
+        anchor_steps = None
+        if cfg.anchors:
+            if a is None or a.shape != (k, n):
+                raise InputError(f"anchor indices of shape ({k}, {n}) are needed", argument="a")
+            anchor = self.anchor_set[enc.anchor_bin[None].expand(k, n), a].reshape(k * n, cfg.n_pred, 2)
+            anchor_steps = torch.diff(anchor, dim=1, prepend=anchor.new_zeros(k * n, 1, 2))
+            const_in.append(anchor.reshape(k * n, -1))
         dec = self.decoder
-        const = torch.addmm(dec.bias_ih + dec.bias_hh, torch.cat([enc.s.repeat(k, 1), latent], dim=-1),
-                            dec.weight_ih[:, hs:].T)
+        const = torch.addmm(dec.bias_ih + dec.bias_hh, torch.cat(const_in, dim=-1), dec.weight_ih[:, hs:].T)
         w_h, w_hh = dec.weight_ih[:, :hs].T, dec.weight_hh.T
         w_e, b_e = self._folded_encoder()
         cv = enc.cv_step.repeat(k, 1) if cfg.residual else None
@@ -338,6 +374,8 @@ class Generator(nn.Module):
             cd = i_f[:, d:] * cd + i_f[:, :d] * torch.tanh(gates[:, 2 * d: 3 * d])
             hd = torch.sigmoid(gates[:, 3 * d:]) * torch.tanh(cd)
             dp = self.head(hd) if cv is None else self.head(hd) + cv
+            if anchor_steps is not None:
+                dp = dp + anchor_steps[:, t]
             p = p + dp
             out.append(p)
             if t + 1 < cfg.n_pred:  # the state after the last step feeds nothing
@@ -346,9 +384,11 @@ class Generator(nn.Module):
         local = torch.stack(out, dim=1).reshape(k, n, cfg.n_pred, 2)
         return local @ enc.rot.transpose(-1, -2) + enc.origin[:, None]
 
-    def forward(self, obs: torch.Tensor, nbr: torch.Tensor, z: torch.Tensor, c: torch.Tensor) -> torch.Tensor:
+    def forward(self, obs: torch.Tensor, nbr: torch.Tensor, z: torch.Tensor, c: torch.Tensor,
+                a: torch.Tensor | None = None) -> torch.Tensor:
         one = z.ndim == 2
-        out = self.decode(self.encode(obs, nbr), z[None] if one else z, c[None] if one else c)
+        out = self.decode(self.encode(obs, nbr), z[None] if one else z, c[None] if one else c,
+                          None if a is None else (a[None] if one else a))
         return out[0] if one else out
 
 
@@ -430,7 +470,9 @@ class SocialWays(nn.Module):
         n = obs.shape[0]
         z, c = self.sample_latent(k * n, generator=generator)
         z, c = z.reshape(k, n, -1), c.reshape(k, n, -1)
-        out = self.generator.decode(self.generator.encode(obs, nbr), z, c)
+        enc = self.generator.encode(obs, nbr)
+        a = self.generator.allocate_anchors(enc, k) if self.cfg.anchors else None
+        out = self.generator.decode(enc, z, c, a)
         return (out, c) if return_codes else out
 
 
@@ -478,3 +520,11 @@ def generator_loss(model: SocialWays, obs, fut, fake, c, *, generator: torch.Gen
         variety = per_k.min(dim=0).values.mean()
     total = adv + cfg.info_weight * info + cfg.l2_weight * l2 + cfg.variety_weight * variety
     return {"loss_g": total, "loss_g_adv": adv, "loss_g_info": info, "loss_g_l2": l2, "loss_g_variety": variety}
+
+
+def anchor_loss(logits: torch.Tensor, target: torch.Tensor, refined: torch.Tensor, fut: torch.Tensor) -> dict[str, torch.Tensor]:
+    """MultiPath's terms: cross-entropy of the closest anchor ``target`` (N,) under ``logits``
+    (N, K_a), and mean_t ||y_hat - y||^2 of the sample ``refined`` (N, T, 2) decoded on it."""
+    ce = nn.functional.cross_entropy(logits, target)
+    reg = ((refined - fut) ** 2).sum(-1).mean()
+    return {"loss_anchor": ce + reg, "loss_anchor_ce": ce, "loss_anchor_reg": reg}

@@ -34,7 +34,13 @@ import torch
 
 from crowdkit.errors import InputError
 from crowdkit.metrics import ade_fde
-from crowdkit.prediction.socialways import SocialWays, SocialWaysConfig, discriminator_loss, generator_loss
+from crowdkit.prediction.socialways import (
+    SocialWays,
+    SocialWaysConfig,
+    anchor_loss,
+    discriminator_loss,
+    generator_loss,
+)
 from crowdkit.prediction.windows import WindowSet, batch_indices, neighbour_index
 
 LAST = "last.pt"
@@ -166,10 +172,16 @@ def train_step(model: SocialWays, opt_g, opt_d, obs, fut, nbr, gen: torch.Genera
     variety = the best of the K per agent) is then backpropagated through that one pass.
     """
     cfg = model.cfg
-    n, k = obs.shape[0], max(cfg.variety_k, 1)
+    n, k = obs.shape[0], max(cfg.variety_k, 1, 2 * bool(cfg.anchors))
     z, c = model.sample_latent(k * n, generator=gen)
     z, c = z.reshape(k, n, -1), c.reshape(k, n, -1)
     enc = model.generator.encode(obs, nbr)
+    a = target = None
+    if cfg.anchors:
+        # Sample 0 (the fake) on an anchor drawn from the model's distribution, sample 1 on the
+        # anchor closest to the truth (MultiPath's regression target).
+        target = model.generator.closest_anchor(enc, fut)
+        a = torch.stack([model.generator.draw_anchors(enc, gen), target])
     if cfg.variety_k:
         # min_k of the variety loss: its gradient is the best sample's, so the K rollouts run
         # without a graph and only sample 0 (adversarial/info) and each agent's best are redone.
@@ -178,7 +190,7 @@ def train_step(model: SocialWays, opt_g, opt_d, obs, fut, nbr, gen: torch.Genera
         best = err.argmin(dim=0)
         rows = torch.arange(n, device=obs.device)
         z, c = torch.stack([z[0], z[best, rows]]), torch.stack([c[0], c[best, rows]])
-    samples = model.generator.decode(enc, z, c)  # (1 or 2, N, T, 2), with gradients
+    samples = model.generator.decode(enc, z, c, a)  # (1 or 2, N, T, 2), with gradients
     fake = samples[0].detach()
     logs: dict[str, float] = {}
     backup = None
@@ -198,6 +210,9 @@ def train_step(model: SocialWays, opt_g, opt_d, obs, fut, nbr, gen: torch.Genera
     try:
         lg = generator_loss(model, obs, fut, samples[0], c[0], generator=gen,
                             samples=samples[1:] if cfg.variety_k else None)
+        if cfg.anchors:
+            la = anchor_loss(enc.anchor_logits, target, samples[1], fut)
+            lg = {**lg, **la, "loss_g": lg["loss_g"] + cfg.anchor_weight * la["loss_anchor"]}
         lg["loss_g"].backward()
     finally:
         for q in d_params:
@@ -247,6 +262,11 @@ def train(
     dev = resolve_device(device)
     torch.manual_seed(seed)  # weight initialisation
     model = SocialWays(model_cfg).to(dev)
+    if model_cfg.anchors:  # the anchors the generator refines, from the training split only
+        from crowdkit.prediction.baselines import fit_anchors
+
+        fitted = fit_anchors(train_ws.obs, train_ws.fut, k=model_cfg.anchors, n_bins=model_cfg.anchor_bins, seed=seed)
+        model.generator.set_anchors(fitted.edges, fitted.anchors)
     opt_g, opt_d = make_optimizers(model)
     gen = torch.Generator().manual_seed(int(seed))
     n_batches = len(batch_indices(train_ws, batch_size=model_cfg.batch_size, rng=None))
@@ -326,6 +346,7 @@ def train(
                 best_state = copy.deepcopy(model.state_dict())
                 if ckpt is not None:
                     _atomic_save({"config": model_cfg.to_dict(), "model": best_state, "epoch": epoch}, ckpt / BEST)
+        metrics["seconds"] = time.perf_counter() - t0
         history.append(metrics)
         epoch, batch_pos = epoch + 1, 0
         save_last()

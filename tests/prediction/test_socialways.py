@@ -201,3 +201,64 @@ def test_bad_config_is_config_error(bad):
     with pytest.raises(InputError) as err:  # names the field; pipelines maps it to its config key
         SocialWaysConfig(**bad)
     assert err.value.argument in bad
+
+
+def _anchored(n_agents=40, seed=0):
+    """A small anchors model with anchors fitted on real-looking random walks, and a batch."""
+    from crowdkit.prediction.baselines import fit_anchors
+
+    rng = np.random.default_rng(seed)
+    heading = rng.uniform(0, 2 * np.pi, (400, 1))
+    speed = rng.uniform(0.1, 0.6, (400, 1))
+    turn = rng.normal(0, 0.05, (400, 1)) * np.arange(20)[None]
+    ang = heading + np.cumsum(turn, axis=1)
+    traj = np.cumsum(speed[..., None] * np.stack([np.cos(ang), np.sin(ang)], -1), axis=1)
+    fitted = fit_anchors(traj[:, :8], traj[:, 8:], k=4, n_bins=2, seed=0)
+    torch.manual_seed(0)
+    model = SocialWays(SMALL.with_(frame="heading", residual=True, anchors=4, anchor_bins=2))
+    model.generator.set_anchors(fitted.edges, fitted.anchors)
+    obs = torch.tensor(traj[:n_agents, :8], dtype=torch.float32)
+    fut = torch.tensor(traj[:n_agents, 8:], dtype=torch.float32)
+    return model, fitted, obs, fut, torch.as_tensor(neighbour_index(np.arange(n_agents) // 4))
+
+
+def test_anchors_with_a_zero_head_are_the_anchors_baseline():
+    """Generator output = constant velocity + anchor + learned residual: with the residual head
+    zeroed, sample a of every agent is exactly anchor a of the non-learned anchors_k baseline."""
+    model, fitted, obs, _, nbr = _anchored()
+    for q in model.generator.head[-1].parameters():
+        torch.nn.init.zeros_(q)
+    g = model.generator
+    z, c = model.sample_latent(4 * 40, generator=torch.Generator().manual_seed(0))
+    a = torch.arange(4)[:, None].expand(4, 40)
+    out = g.decode(g.encode(obs, nbr), z.reshape(4, 40, -1), c.reshape(4, 40, -1), a)
+    np.testing.assert_allclose(out.detach().numpy(), fitted.predict(obs.double().numpy()), atol=1e-4)
+
+
+def test_anchor_allocation_is_systematic_and_ranked():
+    model, _, obs, fut, nbr = _anchored()
+    g = model.generator
+    enc = g.encode(obs, nbr)
+    p = g.anchor_probabilities(enc)
+    torch.testing.assert_close(p.sum(-1), torch.ones(40))
+    a = g.allocate_anchors(enc, 200)  # (k, N)
+    counts = torch.stack([(a == j).sum(0) for j in range(4)], -1).double() / 200
+    assert (counts - p).abs().max() < 1.0 / 200 + 1e-6  # each anchor gets its share of the samples
+    assert torch.equal(a[0], p.argmax(-1))  # sample 0: every agent's likeliest anchor
+    mixed = SocialWays(model.cfg.with_(anchor_mix=1.0))
+    mixed.load_state_dict(model.state_dict())
+    assert torch.allclose(mixed.generator.anchor_probabilities(enc), torch.full((40, 4), 0.25))
+    # The target of the regression: the anchor nearest to the residual future.
+    target = g.closest_anchor(enc, fut)
+    res = (fut - enc.origin[:, None]) @ enc.rot - torch.arange(1, 13)[None, :, None] * enc.cv_step[:, None]
+    d = ((g.anchor_set[enc.anchor_bin] - res[:, None]) ** 2).sum(-1).mean(-1)
+    assert torch.equal(target, d.argmin(-1)) and len(torch.unique(target)) > 1
+
+
+def test_anchor_config_needs_the_heading_frame_and_no_variety_loss():
+    with pytest.raises(InputError) as err:
+        SocialWaysConfig(anchors=20)
+    assert err.value.argument == "anchors"
+    with pytest.raises(InputError) as err:
+        SocialWaysConfig(anchors=20, frame="heading", residual=True, variety_k=8)
+    assert err.value.argument == "variety_k"
