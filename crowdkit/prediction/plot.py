@@ -24,6 +24,16 @@ def _new_figure(figsize_in) -> Figure:
     return fig
 
 
+def turning_agent(ws) -> int:
+    """Index of the walking agent (> 1 m observed, > 2 m predicted) of a WindowSet whose heading
+    turns most between the observation and the future: Figure 8's kind of example."""
+    d_obs = ws.obs[:, -1] - ws.obs[:, 0]
+    d_fut = ws.fut[:, -1] - ws.fut[:, 0]
+    turn = np.abs(np.angle(np.exp(1j * (np.arctan2(d_fut[:, 1], d_fut[:, 0]) - np.arctan2(d_obs[:, 1], d_obs[:, 0])))))
+    walking = (np.hypot(*d_obs.T) > 1.0) & (np.hypot(*d_fut.T) > 2.0)
+    return int(np.argmax(np.where(walking, turn, -1.0)))
+
+
 def plot_predictions(*, obs: np.ndarray, truth: np.ndarray, samples: np.ndarray, cv: np.ndarray | None = None,
                      title: str = "", figsize_in: tuple[float, float] = (6.0, 6.0)) -> Figure:
     """One panel: obs (N, n_obs, 2), truth (N, n_pred, 2), samples (K, N, n_pred, 2), cv (N, n_pred, 2) in m."""

@@ -14,7 +14,8 @@ sampling probabilities over anchors from [h, s] (MultiPath-style learned residua
 Discriminator: LSTM-OE and LSTM-PE (128) over the observed and future states, FC 64 layers, a
 real/fake logit and a code head Q (2); LeakyReLU(0.1). Losses: BCE (or least squares); InfoGAN
 ``info_weight * MSE(Q(x, y_hat), c)``; optional L2, variety (``min_k mean_t ||y_hat_k - y||^2``,
-K samples each with its own noise) and anchor terms (``anchor_loss``).
+K samples each with its own noise; with anchors, on the anchors allocated as at test time) and
+anchor terms (``anchor_loss``).
 
 Where D4.3 and the reference code (``crowdbotp/socialways``) differ, D4.3 is the default and
 ``SocialWaysConfig.reference()`` the code's values; the list, the parts not reproduced and the
@@ -93,8 +94,6 @@ class SocialWaysConfig:
             "anchor_bins": self.anchor_bins >= 1, "anchor_weight": self.anchor_weight >= 0,
             "anchor_mix": 0.0 <= self.anchor_mix <= 1.0,
         }
-        if self.anchors and self.variety_k:
-            checks["variety_k"] = False  # the anchors' regression replaces the variety loss
         for key, ok in checks.items():
             if not ok:
                 raise InputError(f"invalid value {getattr(self, key)!r}", argument=key)
@@ -522,9 +521,11 @@ def generator_loss(model: SocialWays, obs, fut, fake, c, *, generator: torch.Gen
     return {"loss_g": total, "loss_g_adv": adv, "loss_g_info": info, "loss_g_l2": l2, "loss_g_variety": variety}
 
 
-def anchor_loss(logits: torch.Tensor, target: torch.Tensor, refined: torch.Tensor, fut: torch.Tensor) -> dict[str, torch.Tensor]:
+def anchor_loss(logits: torch.Tensor, target: torch.Tensor, refined: torch.Tensor | None,
+                fut: torch.Tensor) -> dict[str, torch.Tensor]:
     """MultiPath's terms: cross-entropy of the closest anchor ``target`` (N,) under ``logits``
-    (N, K_a), and mean_t ||y_hat - y||^2 of the sample ``refined`` (N, T, 2) decoded on it."""
+    (N, K_a), and mean_t ||y_hat - y||^2 of the sample ``refined`` (N, T, 2) decoded on it
+    (None: no regression term, the variety loss trains the samples)."""
     ce = nn.functional.cross_entropy(logits, target)
-    reg = ((refined - fut) ** 2).sum(-1).mean()
+    reg = ((refined - fut) ** 2).sum(-1).mean() if refined is not None else ce.new_zeros(())
     return {"loss_anchor": ce + reg, "loss_anchor_ce": ce, "loss_anchor_reg": reg}

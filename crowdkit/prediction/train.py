@@ -10,8 +10,9 @@ in an order shuffled per epoch (the reference walks frames in time order without
 
 Determinism: the batch order of epoch e comes from ``np.random.default_rng([seed, e])``; all noise
 and soft labels come from one CPU ``torch.Generator`` seeded with ``seed``, whose state is saved in
-the checkpoint. Same seed, same data and same device give the same numbers, and a resumed run
-continues exactly like an uninterrupted one.
+the checkpoint; training runs under torch's deterministic settings (``deterministic``). Same seed,
+data, code, thread count and machine give the same weights bit for bit, and a resumed run
+continues exactly like an uninterrupted one (what changes the last bits: docs/prediction.md).
 
 Checkpoints (``checkpoint_dir``): ``last.pt`` (model, both Adam states, the noise generator state,
 torch's global RNG state, epoch/batch position, history) after every epoch and at the end, and
@@ -21,11 +22,12 @@ values and are read with ``torch.load(weights_only=True)``; files are replaced a
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import math
 import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -176,20 +178,24 @@ def train_step(model: SocialWays, opt_g, opt_d, obs, fut, nbr, gen: torch.Genera
     z, c = model.sample_latent(k * n, generator=gen)
     z, c = z.reshape(k, n, -1), c.reshape(k, n, -1)
     enc = model.generator.encode(obs, nbr)
-    a = target = None
+    a = a_k = target = None
     if cfg.anchors:
         # Sample 0 (the fake) on an anchor drawn from the model's distribution, sample 1 on the
-        # anchor closest to the truth (MultiPath's regression target).
+        # anchor closest to the truth (MultiPath's regression target) or, with the variety
+        # loss, on the best of the model's own K samples (anchors allocated as at test time).
         target = model.generator.closest_anchor(enc, fut)
         a = torch.stack([model.generator.draw_anchors(enc, gen), target])
+        a_k = model.generator.allocate_anchors(enc, k) if cfg.variety_k else None
     if cfg.variety_k:
         # min_k of the variety loss: its gradient is the best sample's, so the K rollouts run
         # without a graph and only sample 0 (adversarial/info) and each agent's best are redone.
         with torch.no_grad():
-            err = ((model.generator.decode(enc, z, c) - fut[None]) ** 2).sum(-1).mean(-1)  # (K, N)
+            err = ((model.generator.decode(enc, z, c, a_k if cfg.anchors else None) - fut[None]) ** 2).sum(-1).mean(-1)
         best = err.argmin(dim=0)
         rows = torch.arange(n, device=obs.device)
         z, c = torch.stack([z[0], z[best, rows]]), torch.stack([c[0], c[best, rows]])
+        if cfg.anchors:
+            a = torch.stack([a[0], a_k[best, rows]])
     samples = model.generator.decode(enc, z, c, a)  # (1 or 2, N, T, 2), with gradients
     fake = samples[0].detach()
     logs: dict[str, float] = {}
@@ -210,8 +216,8 @@ def train_step(model: SocialWays, opt_g, opt_d, obs, fut, nbr, gen: torch.Genera
     try:
         lg = generator_loss(model, obs, fut, samples[0], c[0], generator=gen,
                             samples=samples[1:] if cfg.variety_k else None)
-        if cfg.anchors:
-            la = anchor_loss(enc.anchor_logits, target, samples[1], fut)
+        if cfg.anchors:  # with the variety loss the regression is its term already
+            la = anchor_loss(enc.anchor_logits, target, None if cfg.variety_k else samples[1], fut)
             lg = {**lg, **la, "loss_g": lg["loss_g"] + cfg.anchor_weight * la["loss_anchor"]}
         lg["loss_g"].backward()
     finally:
@@ -226,7 +232,38 @@ def train_step(model: SocialWays, opt_g, opt_d, obs, fut, nbr, gen: torch.Genera
     return {key: float(v) for key, v in logs.items()}
 
 
-def train(
+@contextlib.contextmanager
+def deterministic(device: torch.device) -> Iterator[None]:
+    """torch's deterministic algorithms (an op without one warns), cuDNN without autotuning and,
+    on CUDA, cuBLAS's fixed workspace; the previous settings are restored afterwards."""
+    if device.type == "cuda":
+        os.environ.setdefault("CUBLAS_WORKSPACE_CONFIG", ":4096:8")
+    before = (torch.are_deterministic_algorithms_enabled(), torch.is_deterministic_algorithms_warn_only_enabled(),
+              torch.backends.cudnn.deterministic, torch.backends.cudnn.benchmark)
+    torch.use_deterministic_algorithms(True, warn_only=True)
+    torch.backends.cudnn.deterministic, torch.backends.cudnn.benchmark = True, False
+    try:
+        yield
+    finally:
+        torch.use_deterministic_algorithms(before[0], warn_only=before[1])
+        torch.backends.cudnn.deterministic, torch.backends.cudnn.benchmark = before[2], before[3]
+
+
+def train(model_cfg: SocialWaysConfig, data, *, device: str = "cpu", **kwargs) -> TrainResult:
+    """Train Social Ways on ``data`` (a Benchmark or (train, val) WindowSets) on ``device``.
+
+    Keyword arguments (``_train``): stops after ``epochs`` passes or ``iterations`` generator
+    updates, whichever comes first; ``seed``; each epoch ends with best-of-``val_k`` ADE/FDE (m)
+    on the validation set (fixed ``val_seed`` noise, so epochs are comparable), then
+    ``on_epoch(epoch, metrics)``; with ``checkpoint_dir`` an existing ``last.pt`` of the same
+    config is resumed; ``augment_windows`` turns and mirrors every training window (``augment``).
+    """
+    dev = resolve_device(device)
+    with deterministic(dev):
+        return _train(model_cfg, data, dev=dev, **kwargs)
+
+
+def _train(
     model_cfg: SocialWaysConfig,
     data,
     *,
@@ -234,21 +271,14 @@ def train(
     iterations: int | None = None,
     seed: int = 0,
     checkpoint_dir: str | Path | None = None,
-    device: str = "cpu",
+    dev: torch.device,
     on_epoch: Callable[[int, dict], None] | None = None,
     progress: bool = True,
     val_k: int = 20,
     val_seed: int = 12345,
     augment_windows: bool = False,
 ) -> TrainResult:
-    """Train Social Ways on ``data`` (a Benchmark or (train, val) WindowSets).
-
-    Stops after ``epochs`` passes or ``iterations`` generator updates, whichever comes first.
-    Each epoch ends with best-of-``val_k`` ADE/FDE (m) on the validation set (fixed ``val_seed``
-    noise, so epochs are comparable); ``on_epoch(epoch, metrics)`` is then called. With
-    ``checkpoint_dir``, an existing ``last.pt`` of the same config is resumed.
-    ``augment_windows``: every training window randomly turned and mirrored (``augment``).
-    """
+    """The body of ``train``, under deterministic settings."""
     if epochs is None and iterations is None:
         raise InputError("give epochs= or iterations=")
     if (epochs is not None and epochs < 1) or (iterations is not None and iterations < 1):
@@ -259,7 +289,6 @@ def train(
     _check_data(model_cfg, train_ws, "training")
     if val_ws is not None and len(val_ws):
         _check_data(model_cfg, val_ws, "validation")
-    dev = resolve_device(device)
     torch.manual_seed(seed)  # weight initialisation
     model = SocialWays(model_cfg).to(dev)
     if model_cfg.anchors:  # the anchors the generator refines, from the training split only

@@ -35,9 +35,10 @@ from crowdkit.prediction import (
     fit_anchors,
 )
 from crowdkit.prediction.evaluation import Method, baseline_methods, evaluate_benchmark
-from crowdkit.prediction.plot import plot_predictions
+from crowdkit.prediction.plot import plot_predictions, turning_agent
 from pipelines.config import config_keys, plain, stage_params
 from pipelines.dag import Stage, StageContext
+from pipelines.headline import Table
 
 BENCHMARK = "benchmark.npz"
 BEST = "best.pt"
@@ -220,15 +221,10 @@ def run_evaluate(ctx: StageContext) -> dict[str, float]:
 
 
 def _plot_example(ctx: StageContext, model, test, cv: np.ndarray, p: dict) -> None:
-    """Figure 8-like: among walking test agents, the one whose path turns most; 128 samples."""
+    """Figure 8-like: the test agent whose walk turns most (``turning_agent``), 128 samples."""
     from crowdkit.prediction.train import predict
 
-    d_obs = test.obs[:, -1] - test.obs[:, 0]
-    d_fut = test.fut[:, -1] - test.fut[:, 0]
-    turn = np.abs(np.angle(np.exp(1j * (np.arctan2(d_fut[:, 1], d_fut[:, 0])
-                                        - np.arctan2(d_obs[:, 1], d_obs[:, 0])))))
-    walking = (np.hypot(*d_obs.T) > 1.0) & (np.hypot(*d_fut.T) > 2.0)
-    i = int(np.argmax(np.where(walking, turn, -1.0)))
+    i = turning_agent(test)
     window = test.subset(test.group == test.group[i])
     j = int(np.flatnonzero(window.agent_id == test.agent_id[i])[0])
     many = predict(model, window, k=p["plot_samples"], seed=p["seed"])[:, j]
@@ -236,6 +232,28 @@ def _plot_example(ctx: StageContext, model, test, cv: np.ndarray, p: dict) -> No
                                      samples=many[:, None], cv=cv[i:i + 1],
                                      title=f"{test.scene[i]}, agent {test.agent_id[i]}"),
                     "fig08_predictions.png")
+
+
+def headline(cfg: DictConfig, results) -> list[Table]:
+    """Per evaluated benchmark: every method's best-of-K per agent and per window, mean-of-K and
+    KDE-NLL (crowdkit.prediction.evaluation); the five-benchmark tables: docs/prediction.md."""
+    import pandas as pd
+
+    from crowdkit.prediction.evaluation import benchmark_table, format_cells
+
+    tables = []
+    for name, res in results.items():
+        if not name.startswith("evaluate/") or not (res.out_dir / RESULTS).is_file():
+            continue
+        bench = name[len("evaluate/"):]
+        t = {bench: pd.read_csv(res.out_dir / RESULTS)}
+        columns = [(f"{reduce} ({protocol})", format_cells(benchmark_table(t, protocol=protocol, reduce=reduce))[bench])
+                   for protocol in sorted(set(t[bench]["protocol"]))
+                   for reduce in ("best_of_k", "best_of_k_window", "mean_of_k", "kde_nll")]
+        methods = list(columns[0][1].index)
+        tables.append(Table(f"{name}: ADE/FDE (m) and KDE-NLL on the test windows", ("method", *(c for c, _ in columns)),
+                            tuple((m, *(col[m] for _, col in columns)) for m in methods)))
+    return tables
 
 
 def summarize(cfg: DictConfig, results) -> dict[str, float]:

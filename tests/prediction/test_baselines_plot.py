@@ -79,3 +79,15 @@ def test_anchors_reject_too_few_windows():
     obs[:, :, 0] = np.arange(8)
     with pytest.raises(InputError, match="fewer than k"):
         fit_anchors(obs, np.zeros((5, 12, 2)), k=20, n_bins=1)
+
+
+def test_turning_agent_is_the_walker_that_turns_most():
+    from crowdkit.prediction import windows_from_arrays
+    from crowdkit.prediction.plot import turning_agent
+
+    t_obs, t_fut = np.arange(8.0)[:, None], np.arange(1.0, 13.0)[:, None]
+    straight = (np.hstack([t_obs, 0 * t_obs]) * 0.5, np.hstack([t_fut + 7, 0 * t_fut]) * 0.5)
+    turning = (straight[0], np.hstack([0 * t_fut + 3.5, t_fut * 0.5]))  # 90 deg to the left
+    standing = (np.zeros((8, 2)), np.zeros((12, 2)) + [0.0, 0.01])  # would "turn" most, but stands
+    obs, fut = (np.stack([a[i] for a in (straight, turning, standing)]) for i in (0, 1))
+    assert turning_agent(windows_from_arrays(obs, fut, dt_s=0.4)) == 1

@@ -12,7 +12,8 @@ import torch
 from pipelines.config import CONF_DIR, PROJECT_ROOT
 
 DOCS = [CONF_DIR / "prediction" / "default.yaml", *sorted((CONF_DIR / "experiment").glob("*.yaml")),
-        *sorted((CONF_DIR / "protocol").glob("*.yaml")), PROJECT_ROOT / "README.md"]
+        *sorted((CONF_DIR / "protocol").glob("*.yaml")), PROJECT_ROOT / "README.md",
+        PROJECT_ROOT / "docs" / "prediction.md"]
 # key=value up to a space or backquote; braces/brackets kept whole.
 PATTERN = re.compile(r"(\+{0,2}prediction\.[a-z_]+)=(\{[^}]*\}|\[[^\]]*\]|[^\s`|\\)]+)")
 

@@ -255,10 +255,10 @@ def test_anchor_allocation_is_systematic_and_ranked():
     assert torch.equal(target, d.argmin(-1)) and len(torch.unique(target)) > 1
 
 
-def test_anchor_config_needs_the_heading_frame_and_no_variety_loss():
+def test_anchor_config_needs_the_heading_frame_and_residuals():
     with pytest.raises(InputError) as err:
         SocialWaysConfig(anchors=20)
     assert err.value.argument == "anchors"
     with pytest.raises(InputError) as err:
-        SocialWaysConfig(anchors=20, frame="heading", residual=True, variety_k=8)
-    assert err.value.argument == "variety_k"
+        SocialWaysConfig(anchors=20, frame="heading", residual=True, anchor_mix=1.5)
+    assert err.value.argument == "anchor_mix"

@@ -183,3 +183,49 @@ def test_unrolled_discriminator_steps_are_undone_exactly(data):
             sa, sb = opt_a[1].state[pa], opt_b[1].state[pb]
             assert all(torch.equal(sa[k], sb[k]) for k in ("step", "exp_avg", "exp_avg_sq")), (it, name)
         b.generator.load_state_dict(a.generator.state_dict())  # the same fake for the next D update
+
+
+REPRO_SCRIPT = """
+import hashlib, sys, torch
+from crowdkit.prediction.socialways import SocialWaysConfig
+from crowdkit.prediction.train import train
+from crowdkit.prediction.windows import build_benchmark
+b = build_benchmark("hotel", data_dir=sys.argv[1])
+data = b.train.subset(b.train.group < 200), b.val.subset(b.val.group < 10)
+cfg = SocialWaysConfig(embed_size=32, encoder_size=32, decoder_size=32, decoder_fc=(16, 8), feature_hidden=8,
+                       pool_size=16, noise_size=14, disc_size=32, disc_fc=16, frame="heading", residual=True,
+                       anchors=4, anchor_bins=2)
+r = train(cfg, data, iterations=6, seed=5, progress=False, val_k=2, augment_windows=True)
+h = hashlib.sha256(b"".join(v.numpy().tobytes() for v in r.model.state_dict().values()))
+print(h.hexdigest())
+"""
+
+
+def test_two_processes_train_the_same_weights_bit_for_bit(tmp_path):
+    """Same seed and config in two fresh processes (the anchors recipe: k-means, augmentation,
+    anchor draws, fused Adam): the same weights to the last bit."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from tests.prediction.conftest import DATA
+
+    root = Path(__file__).resolve().parents[2]
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    runs = [subprocess.run([sys.executable, "-c", REPRO_SCRIPT, str(DATA)], capture_output=True, text=True,
+                           env=env, check=True).stdout.strip() for _ in range(2)]
+    assert len(runs[0]) == 64 and runs[0] == runs[1]
+
+
+@pytest.mark.parametrize("variety_k", [0, 4])
+def test_anchor_recipe_learns_the_closest_anchor(data, variety_k):
+    """The anchors recipe (closest-anchor regression, or the variety loss over the model's own
+    allocated samples): the anchors are fitted on the training split and saved with the weights,
+    and the cross-entropy of the closest anchor falls below its uniform value ln K_a."""
+    cfg = SMALL.with_(frame="heading", residual=True, anchors=5, anchor_bins=2, variety_k=variety_k, lr_g=5e-3)
+    r = train(cfg, data, epochs=3, seed=0, progress=False, val_k=3)
+    assert r.model.generator.anchor_set.abs().sum() > 0
+    assert r.history[-1]["loss_anchor_ce"] < 0.95 * np.log(5)
+    assert (r.history[-1]["loss_anchor_reg"] == 0.0) is bool(variety_k)
+    assert (r.history[-1]["loss_g_variety"] > 0.0) is bool(variety_k)

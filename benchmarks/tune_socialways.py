@@ -1,0 +1,154 @@
+"""Social-Ways recipe candidates compared on the validation splits only (never on a test set):
+
+    python benchmarks/tune_socialways.py --benchmarks zara1,eth --epochs 3 variety anchors \\
+        anchors:anchor_mix=0.5
+
+A candidate is ``recipe[:field=value,...]``: a recipe of conf/prediction/default.yaml (its
+SocialWaysConfig fields on the D4.3 model and its augmentation) with fields changed. Each is
+trained on a benchmark's training split as the train stage does (seed, epochs, the epoch kept by
+validation best-of-20 ADE; checkpoints under --work-dir, so a rerun resumes or reuses), then
+scored on the validation split by crowdkit.prediction.evaluation beside cv, cv_k and anchors_k20
+(fitted on the training split). Prints, per candidate, each measure over the benchmarks and the
+goals of docs/prediction.md counted on validation. ``--frontier`` instead prints, on the validation
+splits, best-of-20 per agent and mean-of-20 of constant velocity plus the anchors' residuals
+scaled by alpha (alpha = 0: deterministic cv; 1: anchors_k20): how much spread best-of-20 needs
+and what it costs mean-of-20.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:  # runnable from a checkout
+    sys.path.insert(0, str(ROOT))
+
+from crowdkit.prediction import BENCHMARKS, build_benchmark, fit_anchors  # noqa: E402
+from crowdkit.prediction.evaluation import (  # noqa: E402
+    Method,
+    baseline_methods,
+    benchmark_table,
+    evaluate_benchmark,
+    format_cells,
+    goals,
+)
+
+MEASURES = (("socialways", "best_of_k"), ("sgan", "best_of_k_window"), ("socialways", "mean_of_k"),
+            ("socialways", "kde_nll"))
+
+
+def protocols() -> dict[str, dict]:
+    """The sgan and socialways records of conf/protocol/."""
+    from omegaconf import OmegaConf
+
+    return {n: OmegaConf.to_container(OmegaConf.load(ROOT / f"conf/protocol/{n}.yaml")) for n in ("socialways", "sgan")}
+
+
+def candidate(text: str) -> tuple[dict, bool]:
+    """``recipe:field=value,...`` -> (SocialWaysConfig fields, augment)."""
+    from omegaconf import OmegaConf
+
+    name, _, kv = text.partition(":")
+    recipes = OmegaConf.to_container(OmegaConf.load(ROOT / "conf/prediction/default.yaml").recipes)
+    if name not in recipes:
+        raise SystemExit(f"unknown recipe {name!r}; known: {sorted(recipes)}")
+    fields = dict(recipes[name].get("model") or {})
+    for item in filter(None, kv.split(",")):
+        key, _, value = item.partition("=")
+        fields[key] = json.loads(value)
+    return fields, bool(recipes[name].get("augment", False))
+
+
+def run_one(text: str, bench: str, *, epochs: int, seed: int, work_dir: Path, nll_samples: int,
+            nll_agents: int) -> pd.DataFrame:
+    import torch
+
+    from crowdkit.prediction.socialways import SocialWaysConfig
+    from crowdkit.prediction.train import predict, train
+
+    torch.set_num_threads(1)
+    fields, augment = candidate(text)
+    out = work_dir / text.replace("/", "_") / bench
+    cached = out / "val_results.csv"
+    if cached.is_file():
+        return pd.read_csv(cached)
+    b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan")
+    t0 = time.perf_counter()
+    res = train(SocialWaysConfig(**fields), b, epochs=epochs, seed=seed, checkpoint_dir=out / "checkpoints",
+                progress=False, augment_windows=augment)
+    anchors = fit_anchors(b.train.obs, b.train.fut, k=20, n_bins=6, seed=seed)
+    model = Method("socialways", lambda ws, k, s: predict(res.model, ws, k=k, seed=s))
+    table = evaluate_benchmark(b.val, protocols(), lambda r: [model, *baseline_methods(r, sigma_deg=25.0, anchors=anchors)],
+                               nll_samples=nll_samples, nll_agents=nll_agents, seed=seed)
+    table["best_epoch"], table["train_s"] = res.best_epoch, time.perf_counter() - t0
+    out.mkdir(parents=True, exist_ok=True)
+    table.to_csv(cached, index=False)
+    return table
+
+
+def frontier(benches: list[str], seed: int) -> None:
+    import numpy as np
+
+    from crowdkit.metrics import ade_fde
+    from crowdkit.prediction import constant_velocity
+
+    alphas = (0.0, 0.25, 0.5, 0.75, 1.0)
+    rows = []
+    for bench in benches:
+        b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan")
+        cv = constant_velocity(b.val.obs, n_pred=b.val.fut.shape[1])[None]
+        anchors = fit_anchors(b.train.obs, b.train.fut, k=20, n_bins=6, seed=seed).predict(b.val.obs)
+        for alpha in alphas:
+            pred = cv + alpha * (anchors - cv)
+            best, mean = ade_fde(pred, b.val.fut), ade_fde(pred, b.val.fut, reduce="mean_of_k")
+            rows.append({"benchmark": bench, "alpha": alpha, "best of 20": f"{best.ade:.3f}/{best.fde:.3f}",
+                         "mean of 20": f"{mean.ade:.3f}/{mean.fde:.3f}"})
+    print("validation splits: constant velocity + alpha x (anchors_k20 - constant velocity)")
+    print(pd.DataFrame(rows).pivot(index="alpha", columns="benchmark").to_string())
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("candidates", nargs="*")
+    ap.add_argument("--frontier", action="store_true", help="print the spread frontier of the anchors and stop")
+    ap.add_argument("--benchmarks", default=",".join(BENCHMARKS))
+    ap.add_argument("--epochs", type=int, default=3)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--jobs", type=int, default=2, help="parallel trainings (one torch thread each)")
+    ap.add_argument("--nll-samples", type=int, default=2000)
+    ap.add_argument("--nll-agents", type=int, default=300)
+    ap.add_argument("--work-dir", type=Path, default=ROOT / "outputs" / "tune_socialways")
+    args = ap.parse_args()
+    from joblib import Parallel, delayed
+
+    benches = args.benchmarks.split(",")
+    if args.frontier:
+        frontier(benches, args.seed)
+        return
+    jobs = [(c, b) for c in args.candidates for b in benches]
+    tables = Parallel(n_jobs=args.jobs)(delayed(run_one)(
+        c, b, epochs=args.epochs, seed=args.seed, work_dir=args.work_dir, nll_samples=args.nll_samples,
+        nll_agents=args.nll_agents) for c, b in jobs)
+    by_candidate: dict[str, dict[str, pd.DataFrame]] = {}
+    for (c, b), t in zip(jobs, tables):
+        by_candidate.setdefault(c, {})[b] = t
+    print(f"validation splits, {args.epochs} epochs, seed {args.seed}, KDE-NLL from {args.nll_samples} samples "
+          f"on {args.nll_agents} agents")
+    for c, results in by_candidate.items():
+        epochs = {b: int(t["best_epoch"].iloc[0]) for b, t in results.items()}
+        print(f"\n== {c}  (epoch kept: {epochs}; training s: "
+              f"{ {b: round(float(t['train_s'].iloc[0])) for b, t in results.items()} })")
+        for protocol, reduce in MEASURES:
+            print(f"-- {reduce} ({protocol} protocol)")
+            print(format_cells(benchmark_table(results, protocol=protocol, reduce=reduce), digits=3).to_string())
+        print(goals(results).to_string(index=False))
+
+
+if __name__ == "__main__":
+    main()

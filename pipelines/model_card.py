@@ -1,0 +1,151 @@
+"""``python -m pipelines.model_card [--ship] [override ...]``: models/socialways/README.md, written
+from the checkpoints and their evaluation (no number typed by hand).
+
+``--ship`` first takes the weights that ``+experiment=eth_socialways`` trained (each benchmark's
+train stage, from the cache or run now) into models/socialways/<benchmark>.pt, with the training
+record of the stage, the git revision and the command. Then the shipped weights are evaluated by
+``+experiment=eth_socialways_pretrained`` (cached stages are reused, so running that multirun first
+uses both cores) and the README is written: the training record of every checkpoint and the
+test tables of crowdkit.prediction.evaluation. Overrides (``paths.output_dir=...``) go to every run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+from pipelines.compare import to_markdown
+from pipelines.config import CONF_DIR, PROJECT_ROOT
+
+README = "README.md"
+MEASURES = (("socialways", "best_of_k", "best of 20 per agent (Trajectron++'s and AgentFormer's counting)"),
+            ("sgan", "best_of_k_window", "best of 20 per window (Social-GAN's counting)"),
+            ("socialways", "mean_of_k", "mean of 20 (the mean over the 20 samples, then over agents)"),
+            ("socialways", "kde_nll", "KDE-NLL (nats; Trajectron++'s, from `nll_samples` samples)"))
+
+
+def compose(overrides: list[str]):
+    from hydra import compose as hydra_compose, initialize_config_dir
+
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return hydra_compose("config", overrides=overrides)
+
+
+def run_benchmark(experiment: str, benchmark: str, overrides: list[str]):
+    from pipelines.run import run
+
+    return run(compose([f"+experiment={experiment}", f"prediction.benchmark={benchmark}", *overrides]))
+
+
+def ship(models_dir: Path, overrides: list[str]) -> None:
+    """Copy each benchmark's trained best.pt into ``models_dir`` with its provenance."""
+    import torch
+
+    from crowdkit.prediction import BENCHMARKS
+    from pipelines.tracking import git_revision
+
+    command = "python -m pipelines.run -m +experiment=eth_socialways prediction.benchmark=" + ",".join(BENCHMARKS)
+    models_dir.mkdir(parents=True, exist_ok=True)
+    for bench in BENCHMARKS:
+        results = run_benchmark("eth_socialways", bench, overrides)
+        st = torch.load(results[f"train/{bench}"].out_dir / "best.pt", map_location="cpu", weights_only=True)
+        st["training"] = {**st.get("training", {}), "command": command, "git_revision": git_revision(PROJECT_ROOT),
+                          "cache_key": results[f"train/{bench}"].key}
+        torch.save(st, models_dir / f"{bench}.pt")
+
+
+def training_table(models_dir: Path) -> pd.DataFrame:
+    """One row per checkpoint: its training record (kept epoch, validation best-of-20, budget)."""
+    import torch
+
+    from crowdkit.prediction import BENCHMARKS
+
+    rows = []
+    for bench in BENCHMARKS:
+        st = torch.load(models_dir / f"{bench}.pt", map_location="cpu", weights_only=True)
+        t = st.get("training", {})
+        rows.append({"benchmark": bench, "epochs": t.get("epochs"), "generator updates": t.get("iterations"),
+                     "epoch kept": st.get("epoch"),
+                     "validation best of 20 ADE/FDE (m)": _pair(t.get("val_ade"), t.get("val_fde")),
+                     "training time (s)": None if t.get("train_seconds") is None else round(t["train_seconds"])})
+    return pd.DataFrame(rows).set_index("benchmark")
+
+
+def _pair(a, b) -> str:
+    return "" if a is None or b is None else f"{a:.2f}/{b:.2f}"
+
+
+def provenance(models_dir: Path) -> dict:
+    """The training record shared by the checkpoints (command, revision, seed, recipe), from eth's."""
+    import torch
+
+    st = torch.load(models_dir / "eth.pt", map_location="cpu", weights_only=True)
+    return {"config": st["config"], **st.get("training", {})}
+
+
+def card(models_dir: Path, results: dict[str, pd.DataFrame]) -> str:
+    """The README text: the checkpoints' records and the evaluation tables."""
+    from crowdkit.prediction.evaluation import benchmark_table, format_cells, goals, published_table
+
+    prov = provenance(models_dir)
+    cfg = prov["config"]
+    lines = [
+        "# Social-Ways weights for the five ETH/UCY leave-one-out benchmarks",
+        "",
+        "Written by `python -m pipelines.model_card` from the checkpoints and their evaluation; do not "
+        "edit by hand. `<benchmark>.pt` (eth, hotel, univ, zara1, zara2) is a torch file "
+        "`{\"config\", \"model\", \"epoch\", \"training\"}` (the `SocialWaysConfig`, the state_dict with "
+        "the anchors the generator refines, the epoch kept, the training record), loaded by "
+        "`crowdkit.prediction.train.load_model` with `torch.load(..., weights_only=True)`. Recipe and "
+        "protocols: docs/prediction.md.",
+        "",
+        f"- training command: `{prov.get('command', 'unknown')}` at git revision "
+        f"`{prov.get('git_revision', 'unknown')}`, seed {prov.get('seed')}, recipe `{prov.get('recipe_name')}`; "
+        "the epoch kept is the best on the validation split (best of 20 ADE);",
+        f"- model: {cfg['encoder_size']}-unit LSTM encoder and decoder, noise {cfg['noise_size']} + code "
+        f"{cfg['code_size']}, attention pooling {'on' if cfg['use_social'] else 'off'}, "
+        f"{cfg['anchors']} anchors per speed bin ({cfg['anchor_bins']} bins), batch {cfg['batch_size']}, "
+        f"Adam lr G {cfg['lr_g']:g} / D {cfg['lr_d']:g};",
+        "- the training time is the stage's own (epochs and validation), one torch thread per benchmark; "
+        "the five-benchmark wall time on two cores is measured by benchmarks/bench_training_budget.py.",
+        "",
+        to_markdown(training_table(models_dir)),
+        "",
+        "Test sets, from `python -m pipelines.run -m +experiment=eth_socialways_pretrained "
+        "prediction.benchmark=eth,hotel,univ,zara1,zara2` (ADE/FDE in m; avg = mean over benchmarks):",
+    ]
+    for protocol, reduce, title in MEASURES:
+        table = format_cells(benchmark_table(results, protocol=protocol, reduce=reduce))
+        lines += ["", f"**{title}**, `{protocol}` protocol:", "", to_markdown(table)]
+    lines += ["", "Goals (crowdkit.prediction.evaluation.goals):", "",
+              to_markdown(goals(results).set_index("goal")), "",
+              "Published numbers beside ours on the same counting (ours: the five-benchmark average):", "",
+              to_markdown(format_cells(published_table(results).set_index("published")))]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--ship", action="store_true", help="copy the trained weights into models/ first")
+    parser.add_argument("--models-dir", type=Path, default=PROJECT_ROOT / "models" / "socialways")
+    parser.add_argument("overrides", nargs="*", help="Hydra overrides for every run")
+    args = parser.parse_args(argv)
+    from crowdkit.prediction import BENCHMARKS
+
+    if args.ship:
+        ship(args.models_dir, args.overrides)
+    results = {}
+    weights = [f"prediction.pretrained={args.models_dir.resolve()}/{{benchmark}}.pt"]
+    for bench in BENCHMARKS:
+        out = run_benchmark("eth_socialways_pretrained", bench, [*weights, *args.overrides])
+        results[bench] = pd.read_csv(out[f"evaluate/{bench}"].out_dir / "results.csv")
+    (args.models_dir / README).write_text(card(args.models_dir, results))
+    print(f"wrote {args.models_dir / README}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,35 @@
+"""models/socialways/README.md is written by `python -m pipelines.model_card`: its training table is
+what the shipped checkpoints hold, and the card is regenerated identically from given results."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from pipelines.compare import to_markdown
+from pipelines.config import PROJECT_ROOT
+from pipelines.model_card import card, training_table
+
+MODELS = PROJECT_ROOT / "models" / "socialways"
+
+
+def test_readme_training_table_is_the_checkpoints():
+    readme = (MODELS / "README.md").read_text()
+    assert to_markdown(training_table(MODELS)) in readme
+    assert "Written by `python -m pipelines.model_card`" in readme
+
+
+def test_card_tables_come_from_the_results(tmp_path):
+    rows = []
+    for protocol in ("socialways", "sgan"):
+        for method, ade in (("socialways", 0.2), ("cv", 0.5), ("cv_k", 0.4), ("anchors_k20", 0.25)):
+            for reduce in ("best_of_k", "best_of_k_window", "mean_of_k"):
+                rows.append({"protocol": protocol, "method": method, "reduce": reduce, "scene": "all",
+                             "ade": ade, "fde": 2 * ade, "nll": np.nan})
+            rows.append({"protocol": protocol, "method": method, "reduce": "kde_nll", "scene": "all",
+                         "ade": np.nan, "fde": np.nan, "nll": 10 * ade})
+    results = {b: pd.DataFrame(rows) for b in ("eth", "hotel", "univ", "zara1", "zara2")}
+    text = card(MODELS, results)
+    assert "| socialways | 0.20/0.40 | 0.20/0.40 | 0.20/0.40 | 0.20/0.40 | 0.20/0.40 | 0.20/0.40 |" in text
+    assert text == card(MODELS, results)
+    with pytest.raises(KeyError):
+        card(MODELS, {b: t[t["method"] != "cv"] for b, t in results.items()})
