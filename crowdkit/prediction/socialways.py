@@ -9,7 +9,8 @@ pooling s_i = sum_j softmax_j(f(delta_ij) . W h_j / sqrt(64)) W h_j (64-d); nois
 p_{t+1} = p_t + dp, the new state fed back through the same mu and LSTM-E. ``residual`` adds the
 last observed displacement to dp (constant velocity plus a learned residual); ``anchors`` (K_a per
 speed bin, ``set_anchors``) adds anchor a's increment too and feeds the anchor to LSTM-D, with
-sampling probabilities over anchors from [h, s] (MultiPath-style learned residuals on anchors).
+sampling probabilities over anchors from [h, s] (MultiPath-style learned residuals on anchors;
+the residual head starts at zero, i.e. as the anchors baseline).
 
 Discriminator: LSTM-OE and LSTM-PE (128) over the observed and future states, FC 64 layers, a
 real/fake logit and a code head Q (2); LeakyReLU(0.1). Losses: BCE (or least squares); InfoGAN
@@ -266,6 +267,8 @@ class Generator(nn.Module):
             self.register_buffer("anchor_set", torch.zeros(cfg.anchor_bins, cfg.anchors, cfg.n_pred, 2))
             self.anchor_head = _mlp([cfg.encoder_size + cfg.pool_size, cfg.decoder_fc[0], cfg.anchors],
                                     cfg.leaky_slope, last_act=False)
+            for q in self.head[-1].parameters():  # start as the anchors baseline: zero residual
+                nn.init.zeros_(q)
 
     def set_anchors(self, edges, anchors) -> None:
         """The residual anchors (``crowdkit.prediction.fit_anchors``: edges (bins - 1,) in m per
@@ -295,8 +298,9 @@ class Generator(nn.Module):
         return torch.gather(order, -1, rank).T
 
     def draw_anchors(self, enc: Encoded, generator: torch.Generator) -> torch.Tensor:
-        """(N,) one anchor per agent drawn from its anchor distribution (``generator`` on the CPU)."""
-        p = self.anchor_probabilities(enc).detach()
+        """(N,) one anchor per agent drawn from its learned probabilities (``generator`` on the CPU;
+        not mixed with the uniform: the adversarial sample meets anchors as often as they occur)."""
+        p = torch.softmax(enc.anchor_logits, dim=-1).detach()
         u = torch.rand(p.shape[0], 1, generator=generator).to(p.device, p.dtype)
         return torch.searchsorted(torch.cumsum(p, -1), u).clamp(max=p.shape[1] - 1)[:, 0]
 
@@ -522,10 +526,11 @@ def generator_loss(model: SocialWays, obs, fut, fake, c, *, generator: torch.Gen
 
 
 def anchor_loss(logits: torch.Tensor, target: torch.Tensor, refined: torch.Tensor | None,
-                fut: torch.Tensor) -> dict[str, torch.Tensor]:
-    """MultiPath's terms: cross-entropy of the closest anchor ``target`` (N,) under ``logits``
-    (N, K_a), and mean_t ||y_hat - y||^2 of the sample ``refined`` (N, T, 2) decoded on it
-    (None: no regression term, the variety loss trains the samples)."""
+                fut: torch.Tensor, cfg: SocialWaysConfig) -> dict[str, torch.Tensor]:
+    """MultiPath's terms: ``anchor_weight`` x the cross-entropy of the closest anchor ``target``
+    (N,) under ``logits`` (N, K_a), plus ``variety_weight`` x mean_t ||y_hat - y||^2 of the sample
+    ``refined`` (N, T, 2) decoded on it (None: no such term, the variety loss trains the samples)."""
     ce = nn.functional.cross_entropy(logits, target)
     reg = ((refined - fut) ** 2).sum(-1).mean() if refined is not None else ce.new_zeros(())
-    return {"loss_anchor": ce + reg, "loss_anchor_ce": ce, "loss_anchor_reg": reg}
+    return {"loss_anchor": cfg.anchor_weight * ce + cfg.variety_weight * reg, "loss_anchor_ce": ce,
+            "loss_anchor_reg": reg}

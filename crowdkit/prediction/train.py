@@ -217,8 +217,8 @@ def train_step(model: SocialWays, opt_g, opt_d, obs, fut, nbr, gen: torch.Genera
         lg = generator_loss(model, obs, fut, samples[0], c[0], generator=gen,
                             samples=samples[1:] if cfg.variety_k else None)
         if cfg.anchors:  # with the variety loss the regression is its term already
-            la = anchor_loss(enc.anchor_logits, target, None if cfg.variety_k else samples[1], fut)
-            lg = {**lg, **la, "loss_g": lg["loss_g"] + cfg.anchor_weight * la["loss_anchor"]}
+            la = anchor_loss(enc.anchor_logits, target, None if cfg.variety_k else samples[1], fut, cfg)
+            lg = {**lg, **la, "loss_g": lg["loss_g"] + la["loss_anchor"]}
         lg["loss_g"].backward()
     finally:
         for q in d_params:

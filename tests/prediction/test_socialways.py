@@ -222,12 +222,10 @@ def _anchored(n_agents=40, seed=0):
     return model, fitted, obs, fut, torch.as_tensor(neighbour_index(np.arange(n_agents) // 4))
 
 
-def test_anchors_with_a_zero_head_are_the_anchors_baseline():
-    """Generator output = constant velocity + anchor + learned residual: with the residual head
-    zeroed, sample a of every agent is exactly anchor a of the non-learned anchors_k baseline."""
+def test_an_untrained_anchors_model_is_the_anchors_baseline():
+    """Generator output = constant velocity + anchor + learned residual, the residual head starting
+    at zero: before training, sample a of every agent is exactly anchor a of anchors_k."""
     model, fitted, obs, _, nbr = _anchored()
-    for q in model.generator.head[-1].parameters():
-        torch.nn.init.zeros_(q)
     g = model.generator
     z, c = model.sample_latent(4 * 40, generator=torch.Generator().manual_seed(0))
     a = torch.arange(4)[:, None].expand(4, 40)
