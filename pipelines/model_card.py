@@ -40,6 +40,23 @@ def run_benchmark(experiment: str, benchmark: str, overrides: list[str]):
     return run(compose([f"+experiment={experiment}", f"prediction.benchmark={benchmark}", *overrides]))
 
 
+def trained_stage_dir(benchmark: str, overrides: list[str]) -> tuple[Path, str]:
+    """(folder, key) of the cached ``train/<benchmark>`` stage of ``+experiment=eth_socialways``
+    (nothing is run: the training multirun must have run with the same overrides)."""
+    from pipelines.dag import Runner
+    from pipelines.run import build_stages
+
+    cfg = compose(["+experiment=eth_socialways", f"prediction.benchmark={benchmark}", *overrides])
+    runner = Runner(Path(cfg.paths.cache_dir))
+    for stage, key, cached in runner.plan(build_stages(cfg)):
+        if stage.name == f"train/{benchmark}":
+            if not cached:
+                raise SystemExit(f"train/{benchmark} is not in the cache {cfg.paths.cache_dir}: run "
+                                 f"python -m pipelines.run -m +experiment=eth_socialways ... first")
+            return runner.stage_dir(stage, key), key
+    raise SystemExit(f"no train/{benchmark} stage (is prediction.pretrained set?)")
+
+
 def ship(models_dir: Path, overrides: list[str]) -> None:
     """Copy each benchmark's trained best.pt into ``models_dir`` with its provenance."""
     import torch
@@ -47,13 +64,14 @@ def ship(models_dir: Path, overrides: list[str]) -> None:
     from crowdkit.prediction import BENCHMARKS
     from pipelines.tracking import git_revision
 
-    command = "python -m pipelines.run -m +experiment=eth_socialways prediction.benchmark=" + ",".join(BENCHMARKS)
+    command = " ".join(["python -m pipelines.run -m +experiment=eth_socialways",
+                        "prediction.benchmark=" + ",".join(BENCHMARKS), *overrides])
     models_dir.mkdir(parents=True, exist_ok=True)
     for bench in BENCHMARKS:
-        results = run_benchmark("eth_socialways", bench, overrides)
-        st = torch.load(results[f"train/{bench}"].out_dir / "best.pt", map_location="cpu", weights_only=True)
+        folder, key = trained_stage_dir(bench, overrides)
+        st = torch.load(folder / "best.pt", map_location="cpu", weights_only=True)
         st["training"] = {**st.get("training", {}), "command": command, "git_revision": git_revision(PROJECT_ROOT),
-                          "cache_key": results[f"train/{bench}"].key}
+                          "cache_key": key}
         torch.save(st, models_dir / f"{bench}.pt")
 
 
