@@ -9,7 +9,11 @@ trained on a benchmark's training split as the train stage does (seed, epochs, t
 validation best-of-20 ADE; checkpoints under --work-dir, so a rerun resumes or reuses), then
 scored on the validation split by crowdkit.prediction.evaluation beside cv, cv_k and anchors_k20
 (fitted on the training split). Prints, per candidate, each measure over the benchmarks and the
-goals of docs/prediction.md counted on validation. ``--frontier`` instead prints, on the validation
+goals of docs/prediction.md counted on validation. ``--weights DIR`` instead scores trained
+checkpoints ``DIR/<benchmark>.pt`` (e.g. models/socialways, the shipped weights) on the validation
+splits the same way, without training; candidates are then ``field=value,...`` changes of
+sampling on the same weights, e.g. ``anchor_mix=1.0`` (their epoch was kept by validation best-of-20 ADE, so
+that measure is slightly optimistic for them). ``--frontier`` instead prints, on the validation
 splits, best-of-20 per agent and mean-of-20 of constant velocity plus the anchors' residuals
 scaled by alpha (alpha = 0: deterministic cv; 1: anchors_k20): how much spread best-of-20 needs
 and what it costs mean-of-20.
@@ -38,6 +42,7 @@ from crowdkit.prediction.evaluation import (  # noqa: E402
     format_cells,
     goals,
 )
+from pipelines.compare import to_markdown  # noqa: E402
 
 MEASURES = (("socialways", "best_of_k"), ("sgan", "best_of_k_window"), ("socialways", "mean_of_k"),
             ("socialways", "kde_nll"))
@@ -58,11 +63,12 @@ def candidate(text: str) -> tuple[dict, bool]:
     recipes = OmegaConf.to_container(OmegaConf.load(ROOT / "conf/prediction/default.yaml").recipes)
     if name not in recipes:
         raise SystemExit(f"unknown recipe {name!r}; known: {sorted(recipes)}")
-    fields = dict(recipes[name].get("model") or {})
-    for item in filter(None, kv.split(",")):
-        key, _, value = item.partition("=")
-        fields[key] = json.loads(value)
-    return fields, bool(recipes[name].get("augment", False))
+    return {**(recipes[name].get("model") or {}), **assignments(kv)}, bool(recipes[name].get("augment", False))
+
+
+def assignments(kv: str) -> dict:
+    """``field=value,...`` (values in JSON) -> {field: value}."""
+    return {key: json.loads(value) for key, _, value in (item.partition("=") for item in filter(None, kv.split(",")))}
 
 
 def run_one(text: str, bench: str, *, epochs: int, seed: int, work_dir: Path, nll_samples: int,
@@ -70,7 +76,7 @@ def run_one(text: str, bench: str, *, epochs: int, seed: int, work_dir: Path, nl
     import torch
 
     from crowdkit.prediction.socialways import SocialWaysConfig
-    from crowdkit.prediction.train import predict, train
+    from crowdkit.prediction.train import train
 
     torch.set_num_threads(1)
     fields, augment = candidate(text)
@@ -81,20 +87,46 @@ def run_one(text: str, bench: str, *, epochs: int, seed: int, work_dir: Path, nl
     b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan")
     t0 = time.perf_counter()
     res = train(SocialWaysConfig(**fields), b, epochs=epochs, seed=seed, checkpoint_dir=out / "checkpoints",
-                progress=False, augment_windows=augment)
-    anchors = fit_anchors(b.train.obs, b.train.fut, k=20, n_bins=6, seed=seed)
-    model = Method("socialways", lambda ws, k, s: predict(res.model, ws, k=k, seed=s))
-    table = evaluate_benchmark(b.val, protocols(), lambda r: [model, *baseline_methods(r, sigma_deg=25.0, anchors=anchors)],
-                               nll_samples=nll_samples, nll_agents=nll_agents, seed=seed)
+                progress=False, augment_windows=augment,
+                on_epoch=lambda e, m: print(f"{text} {bench} epoch {e}: validation best-of-20 "
+                                            f"{m.get('val_ade', float('nan')):.3f}/{m.get('val_fde', float('nan')):.3f}, "
+                                            f"{m['seconds']:.0f} s", flush=True))
+    table = score_on_validation(res.model, b, seed=seed, nll_samples=nll_samples, nll_agents=nll_agents)
     table["best_epoch"], table["train_s"] = res.best_epoch, time.perf_counter() - t0
     out.mkdir(parents=True, exist_ok=True)
     table.to_csv(cached, index=False)
     return table
 
 
-def frontier(benches: list[str], seed: int) -> None:
-    import numpy as np
+def score_on_validation(model, b, *, seed: int, nll_samples: int, nll_agents: int) -> pd.DataFrame:
+    """crowdkit.prediction.evaluation on ``b.val``: ``model`` beside cv, cv_k and anchors_k20."""
+    from crowdkit.prediction.train import predict
 
+    anchors = fit_anchors(b.train.obs, b.train.fut, k=20, n_bins=6, seed=seed)
+    method = Method("socialways", lambda ws, k, s: predict(model, ws, k=k, seed=s))
+    return evaluate_benchmark(b.val, protocols(), lambda r: [method, *baseline_methods(r, sigma_deg=25.0, anchors=anchors)],
+                              nll_samples=nll_samples, nll_agents=nll_agents, seed=seed)
+
+
+def score_weights(weights: Path, bench: str, changes: dict, *, seed: int, nll_samples: int,
+                  nll_agents: int) -> pd.DataFrame:
+    """``score_on_validation`` of the checkpoint ``weights/<bench>.pt`` with the sampling fields
+    ``changes`` (e.g. anchor_mix) set, its kept epoch as best_epoch."""
+    import torch
+
+    from crowdkit.prediction.socialways import SocialWays, SocialWaysConfig
+
+    torch.set_num_threads(1)
+    st = torch.load(weights / f"{bench}.pt", map_location="cpu", weights_only=True)
+    model = SocialWays(SocialWaysConfig.from_dict(st["config"]).with_(**changes))
+    model.load_state_dict(st["model"])
+    b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan")
+    table = score_on_validation(model.eval(), b, seed=seed, nll_samples=nll_samples, nll_agents=nll_agents)
+    table["best_epoch"], table["train_s"] = int(st["epoch"]), 0.0
+    return table
+
+
+def frontier(benches: list[str], seed: int) -> None:
     from crowdkit.metrics import ade_fde
     from crowdkit.prediction import constant_velocity
 
@@ -113,7 +145,7 @@ def frontier(benches: list[str], seed: int) -> None:
     print(pd.DataFrame(rows).pivot(index="alpha", columns="benchmark").to_string())
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("candidates", nargs="*")
     ap.add_argument("--frontier", action="store_true", help="print the spread frontier of the anchors and stop")
@@ -123,32 +155,46 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2, help="parallel trainings (one torch thread each)")
     ap.add_argument("--nll-samples", type=int, default=2000)
     ap.add_argument("--nll-agents", type=int, default=300)
+    ap.add_argument("--weights", type=Path, help="score DIR/<benchmark>.pt on validation instead of training")
+    ap.add_argument("--write", type=Path, help="also write the tables (markdown) to this file")
     ap.add_argument("--work-dir", type=Path, default=ROOT / "outputs" / "tune_socialways")
-    args = ap.parse_args()
+    argv = sys.argv[1:] if argv is None else argv
+    args = ap.parse_args(argv)
     from joblib import Parallel, delayed
 
     benches = args.benchmarks.split(",")
     if args.frontier:
         frontier(benches, args.seed)
         return
-    jobs = [(c, b) for c in args.candidates for b in benches]
-    tables = Parallel(n_jobs=args.jobs)(delayed(run_one)(
-        c, b, epochs=args.epochs, seed=args.seed, work_dir=args.work_dir, nll_samples=args.nll_samples,
-        nll_agents=args.nll_agents) for c, b in jobs)
+    nll = {"seed": args.seed, "nll_samples": args.nll_samples, "nll_agents": args.nll_agents}
+    if args.weights is not None:
+        settings = args.candidates or [""]  # field=value,... of sampling, on the same weights
+        jobs = [(f"{args.weights} {c}".strip(), b) for c in settings for b in benches]
+        tables = Parallel(n_jobs=args.jobs)(delayed(score_weights)(args.weights, b, assignments(c), **nll)
+                                            for c in settings for b in benches)
+    else:
+        jobs = [(c, b) for c in args.candidates for b in benches]
+        tables = Parallel(n_jobs=args.jobs)(delayed(run_one)(c, b, epochs=args.epochs, work_dir=args.work_dir, **nll)
+                                            for c, b in jobs)
     by_candidate: dict[str, dict[str, pd.DataFrame]] = {}
     for (c, b), t in zip(jobs, tables):
         by_candidate.setdefault(c, {})[b] = t
-    print(f"validation splits, {args.epochs} epochs, seed {args.seed}, KDE-NLL from {args.nll_samples} samples "
-          f"on {args.nll_agents} agents")
+    trained = "" if args.weights is not None else f"{args.epochs} epochs, "
+    lines = [f"Validation splits, {trained}seed {args.seed}, KDE-NLL from {args.nll_samples} samples on "
+             f"{args.nll_agents} agents; written by `python benchmarks/tune_socialways.py {' '.join(argv)}`."]
     for c, results in by_candidate.items():
         epochs = {b: int(t["best_epoch"].iloc[0]) for b, t in results.items()}
-        print(f"\n== {c}  (epoch kept: {epochs}; training s: "
-              f"{ {b: round(float(t['train_s'].iloc[0])) for b, t in results.items()} })")
+        seconds = {b: float(t["train_s"].iloc[0]) for b, t in results.items()}
+        spent = "" if args.weights is not None else f"; training s: { {b: round(v) for b, v in seconds.items()} }"
+        lines += ["", f"## {c} (epoch kept: {epochs}{spent})"]
         for protocol, reduce in MEASURES:
-            print(f"-- {reduce} ({protocol} protocol)")
-            print(format_cells(benchmark_table(results, protocol=protocol, reduce=reduce), digits=3).to_string())
-        print(goals(results).to_string(index=False))
-
+            table = format_cells(benchmark_table(results, protocol=protocol, reduce=reduce), digits=3)
+            lines += ["", f"{reduce} ({protocol} protocol):", "", to_markdown(table)]
+        lines += ["", to_markdown(goals(results).set_index("goal"))]
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if args.write is not None:
+        args.write.write_text(text)
 
 if __name__ == "__main__":
     main()
