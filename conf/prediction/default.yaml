@@ -7,22 +7,28 @@ step_s: 0.4
 time: published           # published: biwi_eth at 0.4 s as the published tables | physical: 0.667 s
 min_agents: 1             # windows with at least this many fully tracked agents (Social-GAN's loader: 2)
 model: d43                # d43 (D4.3 sizes and losses) | reference (the reference code's)
-recipe: variety           # the training recipe (below); prediction.recipe=gan is D4.3's pure-GAN objective
+recipe: anchors           # the training recipe (below); prediction.recipe=gan is D4.3's pure-GAN objective
 recipes:
-  variety:                # default: GAN + info terms + variety loss (best of K per agent), inputs in each
-    model:                # agent's heading frame, a residual on constant velocity, augmented windows
-      variety_k: 8
-      variety_weight: 1.0
+  anchors:                # default: GAN + info terms + learned residuals on 20 anchors per speed bin
+    model:                # (MultiPath-style), inputs in each agent's heading frame, augmented windows
+      anchors: 20
+      anchor_bins: 6
+      anchor_weight: 1.0  # cross-entropy of the anchor closest to the truth (its regression: variety_weight)
+      anchor_mix: 0.5     # sampling: anchor probabilities mixed with the uniform (1: each anchor once in 20)
+      variety_k: 0
       info_weight: 0.5
       frame: heading
       residual: true
     augment: true         # each training window turned by U(0, 2 pi) and mirrored with probability 1/2
+  variety:                # the previous default: GAN + info terms + variety loss (best of K = 8 per agent)
+    model: {variety_k: 8, variety_weight: 1.0, info_weight: 0.5, frame: heading, residual: true}
+    augment: true
   gan:                    # D4.3 2.1.3 as written: BCE + InfoGAN term only, world-aligned inputs, no augmentation
     model: {variety_k: 0, frame: world, residual: false}
     augment: false
 model_overrides: {}       # any SocialWaysConfig field, after the recipe, e.g.
                           # ++prediction.model_overrides={l2_weight:0.5,unroll_steps:5}
-epochs: 3                 # passes over the training windows; the best epoch on validation is kept
+epochs: 1                 # passes over the training windows (the shipped weights: 1); the best epoch on validation is kept
 iterations: null          # a cap on generator updates (null: epochs decide)
 device: auto              # cpu | cuda | auto (CUDA when present)
 torch_threads: 1          # torch CPU threads per process (a multirun runs benchmarks in parallel processes)
