@@ -190,7 +190,8 @@ def main(argv: list[str] | None = None) -> None:
         for protocol, reduce in MEASURES:
             table = format_cells(benchmark_table(results, protocol=protocol, reduce=reduce), digits=3)
             lines += ["", f"{reduce} ({protocol} protocol):", "", to_markdown(table)]
-        lines += ["", to_markdown(goals(results).set_index("goal"))]
+        if len(results) > 1:  # the goals count averages over benchmarks
+            lines += ["", to_markdown(goals(results).set_index("goal"))]
     text = "\n".join(lines) + "\n"
     print(text)
     if args.write is not None:

@@ -2,11 +2,11 @@
 from the checkpoints and their evaluation (no number typed by hand).
 
 ``--ship`` first takes the weights that ``+experiment=eth_socialways`` trained (each benchmark's
-train stage, from the cache or run now) into models/socialways/<benchmark>.pt, with the training
-record of the stage, the git revision and the command. Then the shipped weights are evaluated by
-``+experiment=eth_socialways_pretrained`` (cached stages are reused, so running that multirun first
-uses both cores) and the README is written: the training record of every checkpoint and the
-test tables of crowdkit.prediction.evaluation. Overrides (``paths.output_dir=...``) go to every run.
+train stage, from the cache of that multirun) into models/socialways/<benchmark>.pt, with the
+training record of the stage, the git revision and the command. Then the shipped weights are
+evaluated by ``+experiment=eth_socialways_pretrained`` (cached stages are reused; the benchmarks
+in ``--jobs`` parallel processes, one per core by default) and the README is written: the
+training record of every checkpoint and the test tables of crowdkit.prediction.evaluation. Overrides (``paths.output_dir=...``) go to every run.
 """
 
 from __future__ import annotations
@@ -58,7 +58,8 @@ def trained_stage_dir(benchmark: str, overrides: list[str]) -> tuple[Path, str]:
 
 
 def ship(models_dir: Path, overrides: list[str]) -> None:
-    """Copy each benchmark's trained best.pt into ``models_dir`` with its provenance."""
+    """Copy each benchmark's trained best.pt into ``models_dir`` with its provenance (the git
+    revision read once, before any file is written: the new weights do not make it dirty)."""
     import torch
 
     from crowdkit.prediction import BENCHMARKS
@@ -66,12 +67,12 @@ def ship(models_dir: Path, overrides: list[str]) -> None:
 
     command = " ".join(["python -m pipelines.run -m +experiment=eth_socialways",
                         "prediction.benchmark=" + ",".join(BENCHMARKS), *overrides])
+    revision = git_revision(PROJECT_ROOT)
+    trained = {bench: trained_stage_dir(bench, overrides) for bench in BENCHMARKS}  # all present, or none written
     models_dir.mkdir(parents=True, exist_ok=True)
-    for bench in BENCHMARKS:
-        folder, key = trained_stage_dir(bench, overrides)
+    for bench, (folder, key) in trained.items():
         st = torch.load(folder / "best.pt", map_location="cpu", weights_only=True)
-        st["training"] = {**st.get("training", {}), "command": command, "git_revision": git_revision(PROJECT_ROOT),
-                          "cache_key": key}
+        st["training"] = {**st.get("training", {}), "command": command, "git_revision": revision, "cache_key": key}
         torch.save(st, models_dir / f"{bench}.pt")
 
 
@@ -145,21 +146,28 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def evaluation(benchmark: str, overrides: list[str]) -> pd.DataFrame:
+    """results.csv of ``+experiment=eth_socialways_pretrained``'s evaluate stage (run or cached)."""
+    out = run_benchmark("eth_socialways_pretrained", benchmark, overrides)
+    return pd.read_csv(out[f"evaluate/{benchmark}"].out_dir / "results.csv")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--ship", action="store_true", help="copy the trained weights into models/ first")
     parser.add_argument("--models-dir", type=Path, default=PROJECT_ROOT / "models" / "socialways")
+    parser.add_argument("--jobs", type=int, default=-1, help="benchmarks evaluated in parallel (-1: one per core)")
     parser.add_argument("overrides", nargs="*", help="Hydra overrides for every run")
     args = parser.parse_args(argv)
     from crowdkit.prediction import BENCHMARKS
 
     if args.ship:
         ship(args.models_dir, args.overrides)
-    results = {}
-    weights = [f"prediction.pretrained={args.models_dir.resolve()}/{{benchmark}}.pt"]
-    for bench in BENCHMARKS:
-        out = run_benchmark("eth_socialways_pretrained", bench, [*weights, *args.overrides])
-        results[bench] = pd.read_csv(out[f"evaluate/{bench}"].out_dir / "results.csv")
+    from joblib import Parallel, delayed
+
+    weights = [f"prediction.pretrained={args.models_dir.resolve()}/{{benchmark}}.pt", *args.overrides]
+    tables = Parallel(n_jobs=args.jobs)(delayed(evaluation)(bench, weights) for bench in BENCHMARKS)
+    results = dict(zip(BENCHMARKS, tables))
     (args.models_dir / README).write_text(card(args.models_dir, results))
     print(f"wrote {args.models_dir / README}")
     return 0
