@@ -146,9 +146,11 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def evaluation(benchmark: str, overrides: list[str]) -> pd.DataFrame:
-    """results.csv of ``+experiment=eth_socialways_pretrained``'s evaluate stage (run or cached)."""
-    out = run_benchmark("eth_socialways_pretrained", benchmark, overrides)
+def evaluation(models_dir: Path, benchmark: str, overrides: list[str]) -> pd.DataFrame:
+    """results.csv of ``+experiment=eth_socialways_pretrained``'s evaluate stage on
+    ``models_dir/<benchmark>.pt`` (run or cached)."""
+    weights = f"prediction.pretrained={models_dir.resolve() / f'{benchmark}.pt'}"
+    out = run_benchmark("eth_socialways_pretrained", benchmark, [weights, *overrides])
     return pd.read_csv(out[f"evaluate/{benchmark}"].out_dir / "results.csv")
 
 
@@ -165,8 +167,8 @@ def main(argv: list[str] | None = None) -> int:
         ship(args.models_dir, args.overrides)
     from joblib import Parallel, delayed
 
-    weights = [f"prediction.pretrained={args.models_dir.resolve()}/{{benchmark}}.pt", *args.overrides]
-    tables = Parallel(n_jobs=args.jobs)(delayed(evaluation)(bench, weights) for bench in BENCHMARKS)
+    tables = Parallel(n_jobs=args.jobs)(delayed(evaluation)(args.models_dir, bench, args.overrides)
+                                        for bench in BENCHMARKS)
     results = dict(zip(BENCHMARKS, tables))
     (args.models_dir / README).write_text(card(args.models_dir, results))
     print(f"wrote {args.models_dir / README}")
