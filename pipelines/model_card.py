@@ -105,8 +105,10 @@ def provenance(models_dir: Path) -> dict:
     return {"config": st["config"], **st.get("training", {})}
 
 
-def card(models_dir: Path, results: dict[str, pd.DataFrame]) -> str:
-    """The README text: the checkpoints' records and the evaluation tables."""
+def card(models_dir: Path, results: dict[str, pd.DataFrame] | None, overrides: tuple[str, ...] = ()) -> str:
+    """The README text: the checkpoints' records and the evaluation tables (evaluated with the
+    Hydra ``overrides``, named in the text; ``results`` None: a note that the test evaluation is
+    still to be run)."""
     from crowdkit.prediction.evaluation import benchmark_table, format_cells, goals, published_table
 
     prov = provenance(models_dir)
@@ -133,16 +135,26 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame]) -> str:
         "",
         to_markdown(training_table(models_dir)),
         "",
-        "Test sets, from `python -m pipelines.run -m +experiment=eth_socialways_pretrained "
-        "prediction.benchmark=eth,hotel,univ,zara1,zara2` (ADE/FDE in m; avg = mean over benchmarks):",
+    ]
+    if results is None:
+        lines += ["The test-set evaluation of these weights has not been written yet: "
+                  "`python -m pipelines.model_card` runs it and rewrites this file."]
+        return "\n".join(lines) + "\n"
+    lines += [
+        "Test sets, from `" + " ".join(["python -m pipelines.run -m +experiment=eth_socialways_pretrained",
+                                        "prediction.benchmark=eth,hotel,univ,zara1,zara2", *overrides])
+        + "` (ADE/FDE in m; avg = mean over benchmarks):",
     ]
     for protocol, reduce, title in MEASURES:
         table = format_cells(benchmark_table(results, protocol=protocol, reduce=reduce))
         lines += ["", f"**{title}**, `{protocol}` protocol:", "", to_markdown(table)]
+    published = published_table(results).set_index("published")
+    numbers = ["published avg", "ours avg"]  # the other columns are text
+    published[numbers] = format_cells(published[numbers])
     lines += ["", "Goals (crowdkit.prediction.evaluation.goals):", "",
               to_markdown(goals(results).set_index("goal")), "",
               "Published numbers beside ours on the same counting (ours: the five-benchmark average):", "",
-              to_markdown(format_cells(published_table(results).set_index("published")))]
+              to_markdown(published)]
     return "\n".join(lines) + "\n"
 
 
@@ -158,6 +170,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--ship", action="store_true", help="copy the trained weights into models/ first")
     parser.add_argument("--models-dir", type=Path, default=PROJECT_ROOT / "models" / "socialways")
+    parser.add_argument("--training-only", action="store_true",
+                        help="write the checkpoints' records without the test evaluation")
     parser.add_argument("--jobs", type=int, default=-1, help="benchmarks evaluated in parallel (-1: one per core)")
     parser.add_argument("overrides", nargs="*", help="Hydra overrides for every run")
     args = parser.parse_args(argv)
@@ -165,12 +179,14 @@ def main(argv: list[str] | None = None) -> int:
 
     if args.ship:
         ship(args.models_dir, args.overrides)
-    from joblib import Parallel, delayed
+    results = None
+    if not args.training_only:
+        from joblib import Parallel, delayed
 
-    tables = Parallel(n_jobs=args.jobs)(delayed(evaluation)(args.models_dir, bench, args.overrides)
-                                        for bench in BENCHMARKS)
-    results = dict(zip(BENCHMARKS, tables))
-    (args.models_dir / README).write_text(card(args.models_dir, results))
+        tables = Parallel(n_jobs=args.jobs)(delayed(evaluation)(args.models_dir, bench, args.overrides)
+                                            for bench in BENCHMARKS)
+        results = dict(zip(BENCHMARKS, tables))
+    (args.models_dir / README).write_text(card(args.models_dir, results, tuple(args.overrides)))
     print(f"wrote {args.models_dir / README}")
     return 0
 
