@@ -63,23 +63,25 @@ PUBLISHED = {
 
 
 def publish_figures(results: dict[str, StageResult], stages: dict[str, Stage], *,
-                    reports_dir: Path, experiment_id: str | None, git_revision: str) -> list[Path]:
-    """Copy each stage's figures to ``<reports_dir>/figures/<stage name>/`` with provenance."""
+                    reports_dir: Path, experiment_id: str | None, git_revision: str,
+                    run_exists=lambda run_id: True) -> list[Path]:
+    """Copy each stage's figures to ``<reports_dir>/figures/<stage name>/`` with provenance
+    (the MLflow run only where ``run_exists(run_id)``: no link to a run that is not there)."""
     written = []
     for res in results.values():
         src = res.out_dir / FIGURES
         if not src.is_dir():
             continue
-        manifest = json.loads((res.out_dir / "manifest.json").read_text())
+        run_id = res.run_id if run_exists(res.run_id) else None
         dst = reports_dir / FIGURES / res.name
         dst.mkdir(parents=True, exist_ok=True)
-        for fig in sorted(src.glob("*.png")):
+        for fig in sorted([*src.glob("*.png"), *src.glob("*.gif")]):
             shutil.copyfile(fig, dst / fig.name)
             if fig.with_suffix(".csv").is_file():  # a table shown beside the figure
                 shutil.copyfile(fig.with_suffix(".csv"), dst / (fig.stem + ".csv"))
             provenance = {
                 "figure": fig.name, "stage": res.name, "cache_key": res.key,
-                "mlflow_run_id": manifest.get("mlflow_run_id"),
+                "mlflow_run_id": run_id,
                 "mlflow_experiment_id": experiment_id, "git_revision": git_revision,
                 "params": dict(stages[res.name].params) if res.name in stages else None,
             }
@@ -128,6 +130,14 @@ def write_index(results: dict[str, StageResult], *, reports_dir: Path, title: st
                 + (f'<div class="nums"><b>published</b><br>{html.escape(published)}</div>'
                    if published else "")
                 + f"<p>{link} &middot; cache key <code>{res.key}</code></p></section>"))
+        anims = sorted(src.glob("anim_*.gif")) if src.is_dir() else []
+        if anims:  # episode animations (the challenge's best and worst episodes)
+            blocks.append((100, res.name, f"<section><h2>Episodes &middot; {html.escape(res.name)}"
+                           "</h2>" + "".join(
+                               f'<figure style="display:inline-block;width:32%;margin:0">'
+                               f'<img src="{FIGURES}/{html.escape(res.name)}/{a.name}" '
+                               f'alt="{a.name}"><figcaption>{html.escape(a.stem[5:])}'
+                               "</figcaption></figure>" for a in anims) + "</section>"))
     page = f"""<!doctype html>
 <html><head><meta charset="utf-8"><title>{html.escape(title)}</title>
 <style>body{{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}}

@@ -12,11 +12,13 @@ policy: ORCA                      # crowd policy on the open plane (any shipped 
 wall_policy: ORCA                 # crowd policy in layouts with walls or pillars
 obstacle_horizon_s: 2.0           # s; ORCA people avoid walls as RVO2 (timeHorizonObst); 0: UMANS's, blind
 crowd_max_neighbors: 0            # ORCA people heed all within 5 m (UMANS's); k: only the k nearest (RVO2's maxNeighbors, CrowdNav 10)
-robot_visible: true               # does the crowd see (and react to) the robot?
-controllers: [straight, dwa, rvo, orca, sf]
+crowd_reacts: true                # the crowd sees (and reacts to) the robot; false: invisible
+controllers: [straight, dwa, rvo, orca, sf]  # names, package.module:Class, or
+                                  # {controller: <name or path>, <parameter>: <value>, ...}
 end_on_collision: true            # CrowdNav; false: run on and count contacts (1 s cooldown, SocNavBench)
 time_limit_s: null                # null: time_limit_factor x ideal time (L_ref / v_max)
 time_limit_factor: 3.0
+time_convention: exact            # time to goal: exact (the goal crossing inside the step) | steps (CrowdNav's)
 dt_s: 0.1
 crowd_speed_mps: 1.3              # mean preferred speed of the people, N(mean, 0.15) clipped to +-0.4
 n_people: 5                       # people of the circle layout
@@ -24,3 +26,4 @@ robot: {radius_m: 0.35, max_speed_mps: 1.0, max_accel_mps2: 1.0, goal_tolerance_
 workers: 0                        # processes for the episodes of this job; 0: one per CPU core
                                   # (an episode's result depends only on its seed, not on this)
 lidar_every: 0                    # store a simulated LiDAR scan every n steps (0: none)
+animate: 0                        # GIFs of each controller's best and worst episodes (n per controller)
