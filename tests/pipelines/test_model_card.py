@@ -1,6 +1,8 @@
 """models/socialways/README.md is written by `python -m pipelines.model_card`: its training table is
 what the shipped checkpoints hold, and the card is regenerated identically from given results."""
 
+import re
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -29,7 +31,7 @@ def test_card_tables_come_from_the_results(tmp_path):
                          "ade": np.nan, "fde": np.nan, "nll": 10 * ade})
     results = {b: pd.DataFrame(rows) for b in ("eth", "hotel", "univ", "zara1", "zara2")}
     text = card(MODELS, results)
-    assert "| socialways | 0.20/0.40 | 0.20/0.40 | 0.20/0.40 | 0.20/0.40 | 0.20/0.40 | 0.20/0.40 |" in text
+    assert re.search(r"\| socialways +\|( 0\.20/0\.40 \|){6}", text)  # five benchmarks and avg
     assert text == card(MODELS, results)
     with pytest.raises(KeyError):
         card(MODELS, {b: t[t["method"] != "cv"] for b, t in results.items()})
