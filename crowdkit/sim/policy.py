@@ -33,7 +33,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from crowdkit.sim import _jit
 from crowdkit.sim.context import StepContext
@@ -111,24 +111,60 @@ class SamplingParameters:
         if self.type == "random":
             half = self.angle_deg / 360.0 * np.pi
             ang = ctx.rng.uniform(-half, half, size=(ns, self.random_samples))
-            length = ctx.rng.uniform(0.0, 1.0, size=(ns, self.random_samples)) * rad[:, None]
+            length = ctx.rng.uniform(0.0, 1.0, size=(ns, self.random_samples))
         else:
-            grid = self.regular_grid()
-            ang = np.broadcast_to(grid[:, 1], (ns, grid.shape[0]))
-            length = grid[None, :, 0] * rad[:, None]
-        th = theta0[:, None] + ang
-        return _polar_to_candidates(base, np.ascontiguousarray(length), np.cos(th), np.sin(th))
+            length, ang = self._grid
+        return _polar_candidates(base, rad, theta0, length, ang)
+
+    @functools.cached_property
+    def _grid(self) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`regular_grid` as rows (1, S) of relative lengths and of angles (computed once:
+        the parameters are frozen)."""
+        grid = self.regular_grid()
+        return np.ascontiguousarray(grid[None, :, 0]), np.ascontiguousarray(grid[None, :, 1])
+
+
+@_jit.kernel
+def _polar_candidates(base, rad, theta0, length, ang):
+    """(ns, S, 2) candidates base + length·rad·(cos θ, sin θ), θ = θ0 + ang, written in one pass;
+    ``length`` and ``ang`` have one row per agent (random sampling) or one row for all."""
+    ns = base.shape[0]
+    m = length.shape[1]
+    out = np.empty((ns, m, 2))
+    for ii in prange(ns):
+        row = np.int64(ii) if length.shape[0] > 1 else np.int64(0)
+        for k in range(m):
+            th = theta0[ii] + ang[row, k]
+            r = length[row, k] * rad[ii]
+            out[ii, k, 0] = base[ii, 0] + r * math.cos(th)
+            out[ii, k, 1] = base[ii, 1] + r * math.sin(th)
+    return out
 
 
 @njit(cache=True)
-def _polar_to_candidates(base, length, cos_th, sin_th):
-    """(ns, S, 2) candidates base + length·(cos θ, sin θ), written in one pass."""
-    ns, m = length.shape
-    out = np.empty((ns, m, 2))
-    for i in range(ns):
+def _best_candidate(cand, costs, coeffs):
+    """v* = the candidate of least total cost Σ_k coeff_k C_k (the first one on ties, a NaN
+    counting as least, as np.argmin), or 0 when that cost is not finite; ``costs`` a tuple of
+    (ns, S) arrays."""
+    ns, m = cand.shape[0], cand.shape[1]
+    out = np.empty((ns, 2))
+    for ii in range(ns):
+        best = 0
+        low = np.inf
         for k in range(m):
-            out[i, k, 0] = base[i, 0] + length[i, k] * cos_th[i, k]
-            out[i, k, 1] = base[i, 1] + length[i, k] * sin_th[i, k]
+            total = 0.0
+            for c in range(len(costs)):
+                total += coeffs[c] * costs[c][ii, k]
+            if np.isnan(total):
+                best = k
+                low = total
+                break
+            if total < low or k == 0:
+                best = k
+                low = total
+        ok = np.isfinite(low)
+        out[ii, 0] = cand[ii, best, 0] if ok else 0.0
+        out[ii, 1] = cand[ii, best, 1] if ok else 0.0
     return out
 
 
@@ -182,18 +218,12 @@ def _symmetry_kick(sel, vpref, indptr, rel, range2, eps, uniform):
     return out
 
 
-_orca_global = _global.serial  # a global name, so that the kernel below can call it
-
-
 @njit(cache=True)
-def _orca_new_velocity(sel, uniform, eps, relax, pos, vel, vpref, rad, max_speed, max_acc,
-                       indptr, rel, o_indptr, o_nbr, o_rel, range2, th, dt, umans, tau_o, opt,
-                       onext, oprev, odir, oconvex):
-    """:meth:`Policy.new_velocity` of a ``global`` policy of one ORCA cost, in one call: v*
-    (over the neighbours ``o_*``), the symmetry kick from ``uniform`` (no rows: no kick), a*,
-    the clamps; the same arithmetic as the general path."""
-    best = _orca_global(sel, pos, vel, vpref, rad, max_speed, o_indptr, o_nbr, o_rel, range2, th,
-                        dt, umans, tau_o, opt, onext, oprev, odir, oconvex)
+def _toward_best(sel, best, uniform, eps, range2, relax, indptr, rel, vel, vpref, max_acc,
+                 max_speed, dt):
+    """v_new of a sampling or global policy from its v* ``best``: the symmetry kick d from
+    ``uniform`` (no rows: no kick), a* = (v* + d·relax/Δt − v_c)/relax, the clamps; the
+    arithmetic of :meth:`Policy.acceleration` and :func:`_new_velocity`."""
     n = sel.shape[0]
     kicked = uniform.shape[0] > 0
     kick = _symmetry_kick(sel, vpref, indptr, rel, range2, eps, uniform) if kicked else best
@@ -209,6 +239,42 @@ def _orca_new_velocity(sel, uniform, eps, relax, pos, vel, vpref, rad, max_speed
         acc[ii, 0] = (bx - vel[i, 0]) / relax
         acc[ii, 1] = (by - vel[i, 1]) / relax
     return _new_velocity(acc, vel, vpref, max_acc, max_speed, sel, dt)
+
+
+@njit(cache=True)
+def _down_gradient(sel, grads, coeffs, uniform, eps, range2, indptr, rel, vel, vpref, max_acc,
+                   max_speed, dt):
+    """v_new of a gradient policy from its costs' gradients ``grads`` (a tuple of (ns, 2)): the
+    symmetry kick d from ``uniform`` (no rows: no kick), a* = d/Δt − Σ_k coeff_k ∇C_k, the
+    clamps; the arithmetic of :meth:`Policy.acceleration` and :func:`_new_velocity`."""
+    n = sel.shape[0]
+    kicked = uniform.shape[0] > 0
+    kick = _symmetry_kick(sel, vpref, indptr, rel, range2, eps, uniform) if kicked else grads[0]
+    acc = np.empty((n, 2))
+    for ii in range(n):
+        gx = 0.0
+        gy = 0.0
+        for c in range(len(grads)):
+            gx += coeffs[c] * grads[c][ii, 0]
+            gy += coeffs[c] * grads[c][ii, 1]
+        acc[ii, 0] = kick[ii, 0] / dt - gx if kicked else -gx
+        acc[ii, 1] = kick[ii, 1] / dt - gy if kicked else -gy
+    return _new_velocity(acc, vel, vpref, max_acc, max_speed, sel, dt)
+
+
+_orca_global = _global.serial  # a global name, so that the kernel below can call it
+
+
+@njit(cache=True)
+def _orca_new_velocity(sel, uniform, eps, relax, pos, vel, vpref, rad, max_speed, max_acc,
+                       indptr, rel, o_indptr, o_nbr, o_rel, range2, th, dt, umans, tau_o, opt,
+                       onext, oprev, odir, oconvex):
+    """:meth:`Policy.new_velocity` of a ``global`` policy of one ORCA cost, in one call: v*
+    (over the neighbours ``o_*``), then :func:`_toward_best`."""
+    best = _orca_global(sel, pos, vel, vpref, rad, max_speed, o_indptr, o_nbr, o_rel, range2, th,
+                        dt, umans, tau_o, opt, onext, oprev, odir, oconvex)
+    return _toward_best(sel, best, uniform, eps, range2, relax, indptr, rel, vel, vpref, max_acc,
+                        max_speed, dt)
 
 
 def _unit_or(d: np.ndarray, fallback: np.ndarray) -> np.ndarray:
@@ -243,20 +309,19 @@ class Policy:
         the policy is frozen)."""
         return max((c.range for c in self.costs), default=0.0)
 
-    def total_cost(self, ctx: StepContext, sel: np.ndarray, cand: np.ndarray) -> np.ndarray:
-        ctx.tau = self.relaxation_time_s
-        total = np.zeros(cand.shape[:2])
-        for c in self.costs:
-            total += c.coeff * c.cost(ctx, sel, cand)
-        return total
-
     def best_velocity_sampling(self, ctx, sel, params: SamplingParameters) -> np.ndarray:
+        """The candidate of least total cost C = Σ_k coeff_k C_k (0 when that is not finite)."""
         cand = params.candidates(ctx, sel)
-        total = self.total_cost(ctx, sel, cand)
-        best = np.argmin(total, axis=1)
-        v = cand[np.arange(sel.shape[0]), best]
-        v[~np.isfinite(total[np.arange(sel.shape[0]), best])] = 0.0
-        return v
+        ctx.tau = self.relaxation_time_s
+        if not self.costs:  # C = 0 everywhere: the first candidate
+            return _best_candidate(cand, (np.zeros(cand.shape[:2]),), np.ones(1))
+        if len(self.costs) == 1:
+            best = self.costs[0].least_cost_candidate(ctx, sel, cand, float(self._coeffs[0]))
+            if best is not None:
+                return best
+        costs = tuple(np.ascontiguousarray(c.cost(ctx, sel, cand), dtype=np.float64)
+                      for c in self.costs)
+        return _best_candidate(cand, costs, self._coeffs)
 
     def symmetry_kick(self, ctx: StepContext, sel: np.ndarray) -> np.ndarray | None:
         """The symmetry-breaking draws d (ns, 2) of agents ``sel`` (module docstring), or None
@@ -268,6 +333,17 @@ class Policy:
         return _symmetry_kick(sel, ctx.vpref, ctx.indptr, ctx.rel, self.interaction_range ** 2,
                               eps, uniform)
 
+    def best_velocity(self, ctx: StepContext, sel: np.ndarray) -> np.ndarray:
+        """v* of a ``sampling`` or ``global`` policy for agents ``sel`` (module docstring)."""
+        ctx.tau = self.relaxation_time_s
+        best = None
+        if self.method == "global" and len(self.costs) == 1:
+            best = self.costs[0].global_minimum(ctx, sel)
+        if best is None:
+            params = self.sampling if self.method == "sampling" else SamplingParameters.approximate_global()
+            best = self.best_velocity_sampling(ctx, sel, params)
+        return best
+
     def acceleration(self, ctx: StepContext, sel: np.ndarray,
                      kick: np.ndarray | None = None) -> np.ndarray:
         """a* (before clamping) for agents ``sel``, plus kick/Δt (see :meth:`symmetry_kick`)."""
@@ -277,12 +353,7 @@ class Policy:
             for c in self.costs:
                 g += c.coeff * c.gradient(ctx, sel)
             return -g if kick is None else kick / ctx.dt - g
-        best = None
-        if self.method == "global" and len(self.costs) == 1:
-            best = self.costs[0].global_minimum(ctx, sel)
-        if best is None:
-            params = self.sampling if self.method == "sampling" else SamplingParameters.approximate_global()
-            best = self.best_velocity_sampling(ctx, sel, params)
+        best = self.best_velocity(ctx, sel)
         relax = max(self.relaxation_time_s, ctx.dt)
         if kick is not None:  # the same a ← a + d/Δt, written so that d adds to v* for τ ≤ Δt
             best = best + kick * (relax / ctx.dt)
@@ -294,18 +365,35 @@ class Policy:
         one = self.method == "global" and len(self.costs) == 1
         return self.costs[0] if one and type(self.costs[0]) is ORCA else None
 
+    @functools.cached_property
+    def _coeffs(self) -> np.ndarray:
+        return np.array([c.coeff for c in self.costs], dtype=np.float64)
+
     def new_velocity(self, ctx: StepContext, sel: np.ndarray) -> np.ndarray:
-        """v_new = clamp(v_c + clamp(a* + d/Δt, a_max) Δt, v_max); 0 for agents at their goal."""
+        """v_new = clamp(v_c + clamp(a* + d/Δt, a_max) Δt, v_max); 0 for agents at their goal.
+
+        The same arithmetic as :meth:`symmetry_kick`, :meth:`acceleration` and
+        :func:`_new_velocity` one after the other, with the parts after the costs compiled into
+        one call (:func:`_down_gradient`, :func:`_toward_best`)."""
+        eps = ctx.symmetry_breaking_mps
+        draw = eps > 0.0 and self.interaction_range > 0.0  # as symmetry_kick
+        uniform = ctx.rng.random((sel.size, 2)) if draw else np.zeros((0, 2))
+        tail = (uniform, eps, self.interaction_range ** 2)
+        state = (ctx.indptr, ctx.rel, ctx.vel, ctx.vpref, ctx.max_acc, ctx.max_speed, ctx.dt)
+        relax = max(self.relaxation_time_s, ctx.dt)
         orca = self._orca
         if orca is not None and not _jit.is_parallel():
-            eps = ctx.symmetry_breaking_mps
-            draw = eps > 0.0 and self.interaction_range > 0.0  # as symmetry_kick
-            uniform = ctx.rng.random((sel.size, 2)) if draw else np.zeros((0, 2))
             return _orca_new_velocity(
-                sel, uniform, eps, max(self.relaxation_time_s, ctx.dt), ctx.pos, ctx.vel,
-                ctx.vpref, ctx.rad, ctx.max_speed, ctx.max_acc, ctx.indptr, ctx.rel,
-                *orca.neighbours(ctx), orca.range ** 2, orca.timeHorizon, ctx.dt,
-                orca.umans_bugs, *obstacle_args(ctx, orca.timeHorizonObst))
-        kick = self.symmetry_kick(ctx, sel)
-        return _new_velocity(np.ascontiguousarray(self.acceleration(ctx, sel, kick)), ctx.vel,
-                             ctx.vpref, ctx.max_acc, ctx.max_speed, sel, ctx.dt)
+                sel, uniform, eps, relax, ctx.pos, ctx.vel, ctx.vpref, ctx.rad, ctx.max_speed,
+                ctx.max_acc, ctx.indptr, ctx.rel, *orca.neighbours(ctx), orca.range ** 2,
+                orca.timeHorizon, ctx.dt, orca.umans_bugs,
+                *obstacle_args(ctx, orca.timeHorizonObst))
+        if self.method == "gradient":
+            if not self.costs:  # a* = −0
+                return _new_velocity(-np.zeros((sel.size, 2)), *state[2:6], sel, ctx.dt)
+            ctx.tau = self.relaxation_time_s
+            grads = tuple(np.ascontiguousarray(c.gradient(ctx, sel), dtype=np.float64)
+                          for c in self.costs)
+            return _down_gradient(sel, grads, self._coeffs, *tail, *state)
+        return _toward_best(sel, np.ascontiguousarray(self.best_velocity(ctx, sel)), *tail, relax,
+                            *state)

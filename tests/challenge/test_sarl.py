@@ -1,11 +1,16 @@
-"""SARL: the value network's shapes, CrowdNav's action set, a tiny training that resumes."""
+"""SARL: the value network's shapes, CrowdNav's action set, a tiny training that resumes and
+writes its card, the lookahead's reward, the same seed's weights, the shipped weights."""
+
+from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
-from crowdkit.challenge import make_controller
-from crowdkit.challenge.controllers.sarl import SARL, action_set, joint_states
-from crowdkit.challenge.sarl_train import TrainParams, train
+from crowdkit.challenge import EpisodeSpec, make_controller, run_grid
+from crowdkit.challenge.controllers.sarl import DEFAULT_WEIGHTS, SARL, action_set, joint_states
+from crowdkit.challenge.env import CROWDNAV_SPEC
+from crowdkit.challenge.sarl_train import CASES, TrainParams, train, write_card
 from crowdkit.errors import InputError
 
 
@@ -42,3 +47,50 @@ def test_tiny_training_resumes_and_its_weights_drive_the_robot(tmp_path):
     assert any(np.allclose(v, a) for a in action_set(1.0))
     with pytest.raises(InputError, match="weights"):
         SARL(weights=str(tmp_path / "none.pt")).act(env.robot_observation)
+    card = write_card(tmp_path, n_cases=2, workers=1).read_text()
+    assert f"train --out {tmp_path} --il-episodes 2 --il-epochs 1 --rl-episodes 2" in card
+    assert "| sarl |" in card and "| orca |" in card and "Goals:" in card
+    assert len(pd.read_csv(tmp_path / CASES)) == 2
+
+
+def test_the_same_seed_gives_the_same_weights(tmp_path):
+    import torch
+
+    small = {"il_episodes": 2, "il_epochs": 1, "rl_episodes": 1, "train_batches": 2,
+             "batch_size": 8, "checkpoint_every": 1}
+    for run in ("a", "b"):
+        train(tmp_path / run, TrainParams(**small), log=lambda m: None)
+    a, b = (torch.load(tmp_path / run / "sarl.pt", weights_only=True) for run in ("a", "b"))
+    assert all(torch.equal(a[k], b[k]) for k in a)
+
+
+def test_lookahead_rewards_the_closest_approach_within_the_step():
+    """CrowdNav's simulator rewards a step by the closest approach during it: a person crossing
+    the robot's path inside the step is a collision though both are apart at the step's end."""
+    import torch
+
+    from crowdkit.challenge.controllers.base import Observation
+    from crowdkit.challenge.controllers.sarl import lookahead
+
+    obs = Observation(t_s=0.0, dt_s=0.25, position=np.zeros(2), velocity=np.zeros(2),
+                      goal=np.array([0.0, 10.0]), is_final_goal=True, radius_m=0.3,
+                      max_speed_mps=1.0, max_accel_mps2=np.inf,
+                      people_xy=np.array([[1.0, 0.7]]), people_v=np.array([[-8.0, 0.0]]),
+                      people_radius_m=np.array([0.3]), segments=np.zeros((0, 4)))
+    actions = action_set(1.0)
+    ahead = int(np.argmin(np.hypot(actions[:, 0], actions[:, 1] - 1.0)))  # (0, 1) m/s
+    r = lookahead(lambda x: torch.zeros(len(x), 1), obs, actions)
+    # ahead: 0.575 m between centres when the person passes x = 0 (and 1.1 m at the step's end)
+    assert r[ahead] == -0.25
+    assert r[0] == pytest.approx((0.1 - 0.2) * 0.5 * 0.25)  # stop: it passes 0.1 m away
+
+
+def test_the_shipped_weights_reproduce_their_card():
+    """The shipped weights load as the default and repeat the card's first test cases."""
+    shipped = pd.read_csv(Path(DEFAULT_WEIGHTS).parent / CASES).set_index("episode")
+    assert len(shipped) == 500
+    specs = [EpisodeSpec(**{**CROWDNAV_SPEC.__dict__, "seed": s}) for s in range(4)]
+    ours = run_grid(specs, [SARL()]).set_index("episode")
+    assert ours["outcome"].equals(shipped.loc[ours.index, "outcome"])
+    np.testing.assert_allclose(ours["time_to_goal_s"], shipped.loc[ours.index, "time_to_goal_s"],
+                               rtol=1e-5)

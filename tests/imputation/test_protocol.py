@@ -3,7 +3,6 @@ per-frame parameters and one real HERMES robot-frame scored end to end."""
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -14,8 +13,9 @@ from crowdkit.errors import InputError
 from crowdkit.grid import Grid
 from crowdkit.imputation.protocol import (
     Calibration, ProtocolParams, WalkableFloor, calibrate, evaluate_robot_frame, expected_count,
-    frame_params, frame_seed, mean_density, prior_occupancy, robot_frames, robot_schedule,
+    frame_params, frame_seed, kernel_occupancy, mean_density, prior_occupancy, robot_schedule,
     rsa_separation_m, walkable_floor)
+from crowdkit.imputation.knowledge import ground_truth_frames
 from crowdkit.imputation.sampling import ImputationParams
 from crowdkit.sensing.robot import LidarSensor
 
@@ -149,8 +149,13 @@ def test_calibration_on_hermes(hermes, train):
     assert 0.3 < cal.floor.mask.mean() < 1.0
     assert cal.scene.x_min_m <= hermes["x"].min() - 0.5
     assert cal.rho_bar_per_m2 > 0
-    assert cal.prior_occupancy == pytest.approx(prior_occupancy(cal.rho_bar_per_m2,
-                                                                body_radius_m=0.25))
+    assert cal.prior_occupancy == pytest.approx(kernel_occupancy(cal.rho_bar_per_m2,
+                                                                 kde_sigma_m=0.5))
+    density = calibrate(hermes, train, protocol=ProtocolParams(prior_occupancy="density"),
+                        body_radius_m=0.25)
+    assert density.prior_occupancy == pytest.approx(prior_occupancy(cal.rho_bar_per_m2,
+                                                                    body_radius_m=0.25))
+    assert density.prior_occupancy < cal.prior_occupancy
     assert cal.min_separation_m == pytest.approx(rsa_separation_m(cal.rho_bar_per_m2))
     fixed = calibrate(hermes, train, protocol=ProtocolParams(min_separation_m=0.5,
                                                              prior_occupancy="none"),
@@ -187,9 +192,9 @@ def test_one_hermes_robot_frame_scores_three_methods(hermes, train):
     (rid, frames), = robot_schedule(hermes, protocol=protocol)
     window = hermes[hermes["frame"].between(frames[0] - 32, frames[0])]
     strong = strong_pairs_by_frame(compute_ties(window, frames=[frames[0]]))
-    rf, = robot_frames(hermes, robot_id=rid, frames=frames, sensor=LidarSensor(),
-                       strong_pairs=strong)
-    assert rf.is_robot.sum() == 1 and not rf.detected[rf.is_robot].any()
+    rf, = ground_truth_frames(hermes, robot_id=rid, frames=frames, sensor=LidarSensor(),
+                              strong_pairs=strong, complete={})
+    assert rid not in rf.known_ids and rf.unknown.all()       # no complete window given
     res = evaluate_robot_frame(rf, calibration=cal, protocol=protocol, algorithm=algo,
                                histograms=hist, pcf_prior=prior, seed=0)
     table = pd.DataFrame(res.rows)
@@ -202,9 +207,9 @@ def test_one_hermes_robot_frame_scores_three_methods(hermes, train):
     again = evaluate_robot_frame(rf, calibration=cal, protocol=protocol, algorithm=algo,
                                  histograms=hist, pcf_prior=prior, seed=0)
     assert again.rows == res.rows
-    with pytest.raises(InputError):
-        evaluate_robot_frame(replace(rf, robot_id=-5), calibration=cal, protocol=protocol,
-                             algorithm=algo, histograms=hist, pcf_prior=prior)
+    other = evaluate_robot_frame(rf, calibration=cal, protocol=protocol, algorithm=algo,
+                                 histograms=hist, pcf_prior=prior, seed=1)
+    assert other.rows != res.rows
 
 
 def test_calibration_refuses_a_recording_whose_crowd_density_is_zero():

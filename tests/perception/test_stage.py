@@ -34,7 +34,9 @@ def test_perception_stage_runs_and_is_cached(compose):
     ("perception.detector.jump_m=0", "perception.detector.jump_m"),
     ("perception.tracker.birth_hits=0", "perception.tracker.birth_hits"),
     ("perception.tracker.death_after_s=-1", "perception.tracker.death_after_s"),
-    ("perception.eval_gt=all", "perception.eval_gt"),
+    ("perception.tracker.report_coast_s=2", "perception.tracker.report_coast_s"),
+    ("perception.tracker.motion_model=jerk", "perception.tracker.motion_model"),
+    ("perception.tracker.accel_psd_m2_s3=-1", "perception.tracker.accel_psd_m2_s3"),
     ("+perception.detector.jump_cm=10", "perception.detector.jump_cm"),
     ("sensor.swing_m=-0.1", "sensor.swing_m"),
     ("sensor.body=blob", "sensor.body"),
@@ -63,6 +65,26 @@ def test_impute_scores_both_settings_on_the_same_robot_frames(compose):
     pd.testing.assert_frame_equal(
         solo.reset_index(drop=True),
         table[table["perception"] == "ground_truth"].reset_index(drop=True))
+
+
+def test_the_ablation_scores_four_settings_on_the_same_robot_frames(compose):
+    res = run(compose(["+experiment=hermes_impute", "+debug=smoke", "impute.ablation=true"]))
+    imp = res["impute/hermes_bo_360_090_090"]
+    table = pd.read_parquet(imp.out_dir / "results.parquet")
+    assert list(dict.fromkeys(table["perception"])) == [
+        "tracked", "ground_truth", "oracle", "tracked_noise_free"]
+    frames = {s: set(map(tuple, g[["robot_id", "frame"]].to_numpy()))
+              for s, g in table.groupby("perception")}
+    assert len({frozenset(f) for f in frames.values()}) == 1
+    for s in frames:
+        m = imp.metrics
+        assert m[f"{s}.improvement_ours_over_pcf_lo"] <= m[f"{s}.improvement_ours_over_pcf"] \
+            <= m[f"{s}.improvement_ours_over_pcf_hi"]
+    assert (res["perception/hermes_bo_360_090_090"].out_dir / "tracks_noise_free.parquet").is_file()
+    with pytest.raises(ConfigError) as exc:
+        build_stages(compose(["+experiment=hermes_impute", "+debug=smoke", "impute.ablation=true",
+                              "perception.noise_free_tracks=false"]))
+    assert exc.value.key == "perception.noise_free_tracks"
 
 
 def test_tracked_imputation_needs_the_perception_stage(compose):

@@ -102,11 +102,13 @@ def test_main_job_ends_with_its_mse_table(compose, shared_out, capsys, mlflow_ur
     table = lines[:runs]
     title = max(i for i, line in enumerate(table) if line.startswith("impute/hermes_bo_360_090_090"))
     assert f"{int(res['robots'])} robots, {int(res['robot_frames'])} robot-frames" in table[title]
-    rows = {line.split()[0]: line.split()[1:] for line in table[title + 3:title + 6]}
-    assert sorted(rows) == ["PCF", "Vanilla-MOT", "ours"]
-    assert float(rows["ours"][0]) == pytest.approx(res["mse_ours"], rel=1e-3)
-    assert float(rows["Vanilla-MOT"][0]) == pytest.approx(res["mse_vanilla_mot"], rel=1e-3)
-    assert float(rows["PCF"][1]) == pytest.approx(100 * res["improvement_pcf_over_vanilla"], abs=0.06)
+    # one row per setting: "MSE [lo, hi]" of ours, PCF, Vanilla-MOT, then "+x % [lo, hi]" gains
+    rows = {line.split()[0]: line.split() for line in table[title + 3:title + 5]}
+    assert sorted(rows) == ["ground_truth", "tracked"]
+    cells = rows["tracked"]
+    assert float(cells[1]) == pytest.approx(res["mse_ours"], rel=1e-3)
+    assert float(cells[7]) == pytest.approx(res["mse_vanilla_mot"], rel=1e-3)
+    assert float(cells[14]) == pytest.approx(100 * res["improvement_pcf_over_vanilla"], abs=0.06)
 
 
 def test_challenge_lidar_uses_the_shared_sensor_group(compose, shared_out):
@@ -171,3 +173,26 @@ def test_the_docs_controller_runs_through_the_pipeline_and_is_animated(compose, 
     page = report.write_index({res.name: res}, reports_dir=reports, title="t", ui_url="u",
                               experiment_id=None).read_text()
     assert all(f"{res.name}/{g}" in page for g in gifs)
+
+
+def test_results_md_is_written_from_the_cache(compose, shared_out, tmp_path, monkeypatch, capsys):
+    from pipelines import results as results_md
+
+    cfg = compose(["+experiment=hermes_impute", "+debug=smoke"], out=shared_out)
+    res = run(cfg)["impute/hermes_bo_360_090_090"].metrics
+    monkeypatch.setitem(results_md.SECTIONS, "imputation",
+                        ("hermes_impute", "dataset", ["hermes_bo_360_090_090"], ["+debug=smoke"],
+                         results_md.imputation_diagnostics))
+    doc = tmp_path / "results.md"
+    extra = [f"paths.output_dir={shared_out}"]
+    results_md.write_section("imputation", extra, doc)
+    text = doc.read_text()
+    assert "python -m pipelines.run -m +experiment=hermes_impute dataset=hermes_bo_360_090_090 " \
+           "+debug=smoke" in text and str(shared_out) not in text
+    ours = next(line for line in text.splitlines() if line.startswith("| tracked |"))
+    assert ours.split(" | ")[1].startswith(f"{res['mse_ours']:.4g} [")
+    assert "what each method did" in text
+    results_md.write_section("imputation", extra, doc)             # rewritten, not appended
+    assert doc.read_text().count("results:imputation begin") == 1
+    with pytest.raises(SystemExit, match="not in the cache"):      # nothing typed: no cache, no table
+        results_md.write_section("imputation", [f"paths.output_dir={tmp_path / 'empty'}"], doc)
