@@ -53,8 +53,11 @@ def test_two_persons_inner_legs_are_not_one_person():
     scan = _scan(people, [0.0, 0.0], [0.35, 1.05])
     repaired = detect_persons(scan)
     plain = detect_persons(scan, DetectorParams(repair_pairs=False))
-    err = lambda det: np.hypot(people[:, None, 0] - det.xy[None, :, 0],
-                               people[:, None, 1] - det.xy[None, :, 1]).min(axis=1)
+
+    def err(det):
+        return np.hypot(people[:, None, 0] - det.xy[None, :, 0],
+                        people[:, None, 1] - det.xy[None, :, 1]).min(axis=1)
+
     assert len(repaired) == 2 and (repaired.kind == PAIR).all() and (err(repaired) < 0.05).all()
     assert len(plain) == 3 and np.hypot(*(plain.xy - [3.15, 0.0]).T).min() < 0.05
 
