@@ -107,8 +107,10 @@ def evaluate_benchmark(test: WindowSet, protocols: Mapping[str, Mapping], method
     """The table (``COLUMNS``) of every method under every protocol record, on the same samples.
 
     ``methods``: a list, or ``methods(record)`` giving the list of a record (the CV lag differs).
-    Each method's K = max(record k) samples are drawn once on all test windows and each record
-    takes its first k on its windows; the KDE-NLL samples are drawn once on ``nll_subset``.
+    Each Method object's K = max(record k) samples are drawn once on all test windows and each
+    record takes its first k on its windows; the KDE-NLL samples are drawn once on ``nll_subset``.
+    Samples are shared between records only by the same object: a method built from a record is
+    drawn for that record.
     """
     if nll_samples < 2:
         raise InputError(f"nll_samples={nll_samples} must be >= 2", argument="nll_samples")
@@ -116,19 +118,18 @@ def evaluate_benchmark(test: WindowSet, protocols: Mapping[str, Mapping], method
     _, inverse, size = np.unique(test.group, return_inverse=True, return_counts=True)
     counted = nll_subset(test, n_agents=nll_agents, seed=seed)
     nll_ws = test.subset(counted)
-    cache: dict[tuple, np.ndarray] = {}
+    cache: dict[Method, tuple[np.ndarray, np.ndarray]] = {}  # the key holds the object: no id reuse
     rows: list[dict] = []
     for name, record in protocols.items():
         keep = size[inverse] >= int(record["min_agents"])
         sub, k = test.subset(keep), int(record["k"])
         for m in methods(record) if callable(methods) else methods:
-            key = (m.name, m.deterministic and record.get("cv_lag"))
-            if key not in cache:
+            if m not in cache:
                 pred = np.asarray(m.draw(test, k_max, seed))
                 nll = np.full(len(test), np.nan)
                 nll[counted] = per_agent_nll(m, nll_ws, n_samples=nll_samples, seed=seed + 1)
-                cache[key] = (pred, nll)
-            pred, nll = cache[key]
+                cache[m] = (pred, nll)
+            pred, nll = cache[m]
             pred = pred[None, keep] if m.deterministic else pred[:k, keep]
             n = 1 if m.deterministic else pred.shape[0]
             for reduce in REDUCES[:3]:

@@ -106,7 +106,8 @@ def build(cfg: DictConfig) -> list[Stage]:
         weights = Path(str(p["pretrained"]).format(benchmark=bid))
         if not weights.is_file():
             raise ConfigError(f"no file {weights}", key="prediction.pretrained")
-        model_stage = Stage(f"pretrained/{bid}", run_pretrained, files=(weights,), tags=tags)
+        model_stage = Stage(f"pretrained/{bid}", run_pretrained, params={"model_overrides": p["model_overrides"]},
+                            files=(weights,), tags=tags)
     else:
         model_stage = Stage(f"train/{bid}", run_train, params=train_params,
                             inputs={"windows": f"windows/{bid}"}, code=("crowdkit.prediction",),
@@ -137,13 +138,17 @@ def run_windows(ctx: StageContext) -> dict[str, float]:
     return {f"{part}_agents": float(len(getattr(bench, part))) for part in ("train", "val", "test")}
 
 
-def model_config(p: dict):
-    """SocialWaysConfig of ``model`` (d43 | reference), then the recipe's fields, then overrides."""
+def model_config(p: dict, base=None):
+    """SocialWaysConfig of ``model`` (d43 | reference) or ``base``, then the recipe's fields, then
+    ``model_overrides``."""
     from crowdkit.prediction.socialways import SocialWaysConfig
 
-    if p["model"] not in ("d43", "reference"):
+    if base is not None:
+        cfg = base
+    elif p["model"] in ("d43", "reference"):
+        cfg = SocialWaysConfig() if p["model"] == "d43" else SocialWaysConfig.reference()
+    else:
         raise ConfigError(f"expected d43 or reference, got {p['model']!r}", key="prediction.model")
-    cfg = SocialWaysConfig() if p["model"] == "d43" else SocialWaysConfig.reference()
     for key, changes in (("recipes", (p.get("recipe") or {}).get("model")), ("model_overrides", p["model_overrides"])):
         try:
             cfg = cfg.with_(**(changes or {}))
@@ -186,13 +191,22 @@ def run_train(ctx: StageContext) -> dict[str, float]:
 
 
 def run_pretrained(ctx: StageContext) -> dict[str, float]:
-    """A shipped state_dict file as this benchmark's model (checked by loading it)."""
-    import shutil
+    """A shipped state_dict file as this benchmark's model, its config changed by
+    ``model_overrides`` (sampling fields such as ``anchor_mix``; checked by loading it)."""
+    import torch
 
+    from crowdkit.prediction.socialways import SocialWaysConfig
     from crowdkit.prediction.train import load_model
 
-    load_model(ctx.files[0])
-    shutil.copyfile(ctx.files[0], ctx.out_dir / BEST)
+    st = torch.load(ctx.files[0], map_location="cpu", weights_only=True)
+    with config_keys("prediction.model_overrides"):  # invalid values (anchor_mix=2)
+        cfg = model_config(ctx.params, base=SocialWaysConfig.from_dict(st["config"]))
+    torch.save({**st, "config": cfg.to_dict()}, ctx.out_dir / BEST)
+    try:
+        load_model(ctx.out_dir / BEST)
+    except RuntimeError as exc:  # an override that changes the architecture
+        raise ConfigError(f"{ctx.files[0]} does not load with these overrides: {exc}",
+                          key="prediction.model_overrides") from None
     return {}
 
 

@@ -52,3 +52,27 @@ def test_documented_override_runs(override, compose, hotel):
     obs, fut, nbr, _ = FrameTensors(hotel.train, torch.device("cpu")).batch(np.arange(16))
     logs = train_step(model, *make_optimizers(model), obs, fut, nbr, torch.Generator().manual_seed(0))
     assert all(np.isfinite(v) for v in logs.values())
+
+
+def test_pretrained_weights_take_the_sampling_overrides(compose, tmp_path):
+    """``model_overrides`` reach a shipped checkpoint (e.g. anchor_mix) and its cache key; one
+    that changes the architecture is refused, naming the key."""
+    from pipelines.dag import StageContext
+    from pipelines.stages import prediction as P
+
+    from crowdkit.errors import ConfigError
+    from crowdkit.prediction.train import load_model
+
+    def run(overrides):
+        cfg = compose(["+experiment=eth_socialways_pretrained", "prediction.benchmark=hotel", *overrides])
+        stage = next(s for s in P.build(cfg) if s.name.startswith("pretrained/"))
+        out = tmp_path / str(len(list(tmp_path.iterdir())))
+        out.mkdir()
+        stage.run(StageContext(stage.name, stage.params, out, {}, stage.files))
+        return stage.params, load_model(out / P.BEST).cfg
+
+    shipped, mixed = run([]), run(["++prediction.model_overrides={anchor_mix:1.0}"])
+    assert shipped[0] != mixed[0]  # the stage's cache key, and so the evaluation's, changes
+    assert shipped[1].anchor_mix == 0.5 and mixed[1] == shipped[1].with_(anchor_mix=1.0)
+    with pytest.raises(ConfigError, match="prediction.model_overrides"):
+        run(["++prediction.model_overrides={encoder_size:64}"])

@@ -4,6 +4,7 @@ import pytest
 
 from crowdkit.errors import InputError
 from crowdkit.prediction import windows_from_arrays
+from crowdkit.prediction.baselines import constant_velocity_samples
 from crowdkit.prediction.evaluation import (
     Method,
     baseline_methods,
@@ -141,3 +142,24 @@ def test_published_numbers_carry_source_and_counting():
     t = published_table(_results({b: {"socialways": (0.2, 0.3, 0.5), "cv": (0.5, 1.0, np.nan),
                                        "cv_k": (0.4, 0.8, 2.0)} for b in ("eth", "hotel")}))
     assert len(t) == len(PUBLISHED) and t["ours avg"].notna().all()
+
+
+def test_a_method_built_per_record_is_drawn_per_record_and_a_shared_one_once(hotel):
+    """Samples are reused across protocols only for the same Method object: a CV-K whose lag
+    follows the record scores under the second protocol as evaluated alone, and a method passed
+    to every record is drawn once (once for its best-of-K samples, once per NLL chunk)."""
+    test = hotel.test.subset(hotel.test.group < hotel.test.group[120])
+    calls = []
+    shared = Method("shared", lambda ws, k, s: calls.append(len(ws)) or
+                    constant_velocity_samples(ws.obs, n_pred=12, k=k, seed=s))
+
+    def methods(record):
+        lagged = Method("cv_k_lag", lambda ws, k, s: constant_velocity_samples(
+            ws.obs, n_pred=12, k=k, lag=int(record["cv_lag"]), seed=s))
+        return [shared, lagged]
+
+    both = evaluate_benchmark(test, {"socialways": SOCIALWAYS, "sgan": SGAN}, methods, nll_samples=20, nll_agents=30)
+    draws_both = len(calls)
+    alone = evaluate_benchmark(test, {"sgan": SGAN}, methods, nll_samples=20, nll_agents=30)
+    pd.testing.assert_frame_equal(both[both["protocol"] == "sgan"].reset_index(drop=True), alone)
+    assert calls[0] == len(test) and len(calls) == 2 * draws_both  # two protocols, one draw
