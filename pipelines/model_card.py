@@ -24,7 +24,7 @@ README = "README.md"
 MEASURES = (("socialways", "best_of_k", "best of 20 per agent (Trajectron++'s and AgentFormer's counting)"),
             ("sgan", "best_of_k_window", "best of 20 per window (Social-GAN's counting)"),
             ("socialways", "mean_of_k", "mean of 20 (the mean over the 20 samples, then over agents)"),
-            ("socialways", "kde_nll", "KDE-NLL (nats; Trajectron++'s, from `nll_samples` samples)"))
+            ("socialways", "kde_nll", "KDE-NLL (nats; Trajectron++'s)"))
 
 
 def compose(overrides: list[str]):
@@ -147,7 +147,8 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame] | None, overrides: t
     ]
     for protocol, reduce, title in MEASURES:
         table = format_cells(benchmark_table(results, protocol=protocol, reduce=reduce))
-        lines += ["", f"**{title}**, `{protocol}` protocol:", "", to_markdown(table)]
+        lines += ["", f"**{title}**, `{protocol}` protocol{nll_counts(results, protocol) if reduce == 'kde_nll' else ''}:",
+                  "", to_markdown(table)]
     published = published_table(results).set_index("published")
     numbers = ["published avg", "ours avg"]  # the other columns are text
     published[numbers] = format_cells(published[numbers])
@@ -156,6 +157,16 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame] | None, overrides: t
               "Published numbers beside ours on the same counting (ours: the five-benchmark average):", "",
               to_markdown(published)]
     return "\n".join(lines) + "\n"
+
+
+def nll_counts(results: dict[str, pd.DataFrame], protocol: str) -> str:
+    """The samples and agents of Social-Ways' KDE-NLL per benchmark, as results.csv records them."""
+    rows = {b: t[(t["protocol"] == protocol) & (t["method"] == "socialways") & (t["reduce"] == "kde_nll")
+                 & (t["scene"] == "all")].iloc[0] for b, t in results.items()}
+    samples = sorted({int(r["samples"]) for r in rows.values()})
+    agents = ", ".join(f"{b} {int(r['agents'])}" for b, r in rows.items())
+    return (f" ({'/'.join(map(str, samples))} samples per agent, anchors_k20 its 20 members; "
+            f"agents of whole test windows: {agents})")
 
 
 def evaluation(models_dir: Path, benchmark: str, overrides: list[str]) -> pd.DataFrame:

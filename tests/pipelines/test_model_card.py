@@ -26,12 +26,13 @@ def test_card_tables_come_from_the_results(tmp_path):
         for method, ade in (("socialways", 0.2), ("cv", 0.5), ("cv_k", 0.4), ("anchors_k20", 0.25)):
             for reduce in ("best_of_k", "best_of_k_window", "mean_of_k"):
                 rows.append({"protocol": protocol, "method": method, "reduce": reduce, "scene": "all",
-                             "ade": ade, "fde": 2 * ade, "nll": np.nan})
+                             "ade": ade, "fde": 2 * ade, "nll": np.nan, "agents": 900, "samples": 20})
             rows.append({"protocol": protocol, "method": method, "reduce": "kde_nll", "scene": "all",
-                         "ade": np.nan, "fde": np.nan, "nll": 10 * ade})
+                         "ade": np.nan, "fde": np.nan, "nll": 10 * ade, "agents": 501, "samples": 2000})
     results = {b: pd.DataFrame(rows) for b in ("eth", "hotel", "univ", "zara1", "zara2")}
     text = card(MODELS, results)
     assert re.search(r"\| socialways +\|( 0\.20/0\.40 \|){6}", text)  # five benchmarks and avg
+    assert "(2000 samples per agent, anchors_k20 its 20 members; agents of whole test windows: eth 501," in text
     assert text == card(MODELS, results)
     with pytest.raises(KeyError):
         card(MODELS, {b: t[t["method"] != "cv"] for b, t in results.items()})

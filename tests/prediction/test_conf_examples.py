@@ -63,16 +63,17 @@ def test_pretrained_weights_take_the_sampling_overrides(compose, tmp_path):
     from crowdkit.errors import ConfigError
     from crowdkit.prediction.train import load_model
 
-    def run(overrides):
-        cfg = compose(["+experiment=eth_socialways_pretrained", "prediction.benchmark=hotel", *overrides])
+    def run(changes):
+        cfg = compose(["+experiment=eth_socialways_pretrained", "prediction.benchmark=hotel",
+                       f"++prediction.model_overrides={changes}"])
         stage = next(s for s in P.build(cfg) if s.name.startswith("pretrained/"))
-        out = tmp_path / str(len(list(tmp_path.iterdir())))
+        out = tmp_path / changes
         out.mkdir()
         stage.run(StageContext(stage.name, stage.params, out, {}, stage.files))
         return stage.params, load_model(out / P.BEST).cfg
 
-    shipped, mixed = run([]), run(["++prediction.model_overrides={anchor_mix:1.0}"])
+    shipped, mixed = run("{}"), run("{anchor_mix:1.0}")
     assert shipped[0] != mixed[0]  # the stage's cache key, and so the evaluation's, changes
     assert shipped[1].anchor_mix == 0.5 and mixed[1] == shipped[1].with_(anchor_mix=1.0)
     with pytest.raises(ConfigError, match="prediction.model_overrides"):
-        run(["++prediction.model_overrides={encoder_size:64}"])
+        run("{encoder_size:64}")
