@@ -3,20 +3,16 @@
 windows: the observation/prediction windows (8 + 12 steps at 0.4 s) of one ETH/UCY benchmark,
 built from the Social-GAN files (leave-one-out by default, the reference code's within-scene
 temporal split as ``prediction.split=temporal``), saved as ``benchmark.npz``.
-train: Social-Ways (crowdkit.prediction.socialways) trained with its seed and the
-``prediction.recipe`` (SocialWaysConfig fields and window augmentation, then
-``model_overrides``), on ``torch_threads`` threads; per-epoch losses and validation ADE/FDE go
-to MLflow; checkpoints live in the stage's work folder, so a killed training resumes; the model
-kept is the best on validation (``best.pt``, a state_dict file).
-evaluate: best-of-K and mean-of-K ADE/FDE (m) and the KDE-NLL (crowdkit.metrics.kde_nll) of
-Social-Ways and of the baselines (constant velocity; CV-K20 = K samples with heading noise,
-``cv_k``; the anchors_k<K> residual set fitted on the training split; linear fit), per scene and
-averaged,
-under each evaluation protocol of ``prediction.protocols`` (conf/protocol/: which windows count,
-best of K per agent or per window, the constant-velocity lag), all on the same checkpoint and
-the same samples (``results.csv`` with a protocol column, the records in ``protocols.json``),
-and a Figure 8-like plot. ``prediction.pretrained`` evaluates a shipped state_dict instead of
-training (stage ``pretrained/<benchmark>``).
+train: Social-Ways (crowdkit.prediction.train) with its seed and the ``prediction.recipe``
+(SocialWaysConfig fields and window augmentation, then ``model_overrides``) on ``torch_threads``
+threads; per-epoch losses and validation metrics go to MLflow; checkpoints live in the stage's
+work folder (a killed training resumes); the model kept is the best epoch on validation
+(``best.pt``, with the facts of its training). ``prediction.pretrained`` takes a shipped file
+instead (stage ``pretrained/<benchmark>``).
+evaluate: crowdkit.prediction.evaluation on the test windows, every method under every protocol
+of ``prediction.protocols`` (conf/protocol/) on the same samples: ``results.csv`` (best-of-K per
+agent and per window, mean-of-K, KDE-NLL from ``nll_samples`` samples), the protocol records in
+``protocols.json`` and a Figure 8-like plot.
 """
 
 from __future__ import annotations
@@ -26,11 +22,9 @@ import os
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
 from crowdkit.errors import ConfigError
-from crowdkit.metrics import ade_fde, kde_nll
 from crowdkit.prediction import (
     BENCHMARKS,
     Benchmark,
@@ -38,13 +32,13 @@ from crowdkit.prediction import (
     build_benchmark,
     build_temporal_benchmark,
     constant_velocity,
-    constant_velocity_samples,
     fit_anchors,
-    linear_fit,
 )
-from crowdkit.prediction.plot import plot_predictions
+from crowdkit.prediction.evaluation import Method, baseline_methods, evaluate_benchmark
+from crowdkit.prediction.plot import plot_predictions, turning_agent
 from pipelines.config import config_keys, plain, stage_params
 from pipelines.dag import Stage, StageContext
+from pipelines.headline import Table
 
 BENCHMARK = "benchmark.npz"
 BEST = "best.pt"
@@ -78,7 +72,7 @@ def build(cfg: DictConfig) -> list[Stage]:
     if p["recipe"] not in p["recipes"]:
         raise ConfigError(f"unknown recipe {p['recipe']!r}; known: {sorted(p['recipes'])}",
                           key="prediction.recipe")
-    train_params = {"model": p["model"], "recipe": p["recipes"][p["recipe"]],
+    train_params = {"model": p["model"], "recipe": p["recipes"][p["recipe"]], "recipe_name": p["recipe"],
                     "model_overrides": p["model_overrides"], "epochs": p["epochs"],
                     "iterations": p["iterations"], "device": p["device"],
                     "torch_threads": int(p["torch_threads"]), "seed": int(cfg.seed)}
@@ -100,14 +94,20 @@ def build(cfg: DictConfig) -> list[Stage]:
                 raise ConfigError(f"protocol {name} has {key}={record[key]}, the windows {ours}",
                                   key=f"protocols.{name}.{key}")
         protocols[name] = record
+    if int(p["nll_samples"]) < 2:
+        raise ConfigError(f"{p['nll_samples']} must be >= 2", key="prediction.nll_samples")
+    if p["nll_agents"] is not None and int(p["nll_agents"]) < 1:
+        raise ConfigError(f"{p['nll_agents']} must be >= 1 or null", key="prediction.nll_agents")
     eval_params = {"protocols": protocols, "cv_sigma_deg": p["cv_sigma_deg"],
                    "anchor_bins": int(p["anchor_bins"]), "torch_threads": int(p["torch_threads"]),
-                   "plot_samples": p["plot_samples"], "seed": int(cfg.seed)}
+                   "nll_samples": int(p["nll_samples"]), "nll_agents": p["nll_agents"],
+                   "device": p["device"], "plot_samples": p["plot_samples"], "seed": int(cfg.seed)}
     if p["pretrained"]:
         weights = Path(str(p["pretrained"]).format(benchmark=bid))
         if not weights.is_file():
             raise ConfigError(f"no file {weights}", key="prediction.pretrained")
-        model_stage = Stage(f"pretrained/{bid}", run_pretrained, files=(weights,), tags=tags)
+        model_stage = Stage(f"pretrained/{bid}", run_pretrained, params={"model_overrides": p["model_overrides"]},
+                            files=(weights,), tags=tags)
     else:
         model_stage = Stage(f"train/{bid}", run_train, params=train_params,
                             inputs={"windows": f"windows/{bid}"}, code=("crowdkit.prediction",),
@@ -138,13 +138,17 @@ def run_windows(ctx: StageContext) -> dict[str, float]:
     return {f"{part}_agents": float(len(getattr(bench, part))) for part in ("train", "val", "test")}
 
 
-def model_config(p: dict):
-    """SocialWaysConfig of ``model`` (d43 | reference), then the recipe's fields, then overrides."""
+def model_config(p: dict, base=None):
+    """SocialWaysConfig of ``model`` (d43 | reference) or ``base``, then the recipe's fields, then
+    ``model_overrides``."""
     from crowdkit.prediction.socialways import SocialWaysConfig
 
-    if p["model"] not in ("d43", "reference"):
+    if base is not None:
+        cfg = base
+    elif p["model"] in ("d43", "reference"):
+        cfg = SocialWaysConfig() if p["model"] == "d43" else SocialWaysConfig.reference()
+    else:
         raise ConfigError(f"expected d43 or reference, got {p['model']!r}", key="prediction.model")
-    cfg = SocialWaysConfig() if p["model"] == "d43" else SocialWaysConfig.reference()
     for key, changes in (("recipes", (p.get("recipe") or {}).get("model")), ("model_overrides", p["model_overrides"])):
         try:
             cfg = cfg.with_(**(changes or {}))
@@ -172,8 +176,13 @@ def run_train(ctx: StageContext) -> dict[str, float]:
                        seed=p["seed"], checkpoint_dir=ctx.work_dir, device=p["device"],
                        on_epoch=on_epoch, progress=True,
                        augment_windows=bool(p["recipe"].get("augment", False)))
-    torch.save({"config": cfg.to_dict(), "model": result.model.state_dict(),
-                "epoch": result.best_epoch}, ctx.out_dir / BEST)
+    best = next((h for h in result.history if h["epoch"] == result.best_epoch), {})
+    training = {"seed": p["seed"], "recipe_name": p["recipe_name"], "augment": bool(p["recipe"].get("augment", False)),
+                "epochs": len(result.history), "iterations": result.iterations, "best_epoch": result.best_epoch,
+                "val_ade": best.get("val_ade"), "val_fde": best.get("val_fde"),
+                "train_seconds": float(sum(h.get("seconds", 0.0) for h in result.history))}
+    torch.save({"config": cfg.to_dict(), "model": result.model.state_dict(), "epoch": result.best_epoch,
+                "training": training}, ctx.out_dir / BEST)
     ctx.save_json(result.history, HISTORY)
     last = result.history[-1] if result.history else {}
     return {"iterations": float(result.iterations), "epochs": float(len(result.history)),
@@ -182,95 +191,59 @@ def run_train(ctx: StageContext) -> dict[str, float]:
 
 
 def run_pretrained(ctx: StageContext) -> dict[str, float]:
-    """A shipped state_dict file as this benchmark's model (checked by loading it)."""
-    import shutil
+    """A shipped state_dict file as this benchmark's model, its config changed by
+    ``model_overrides`` (sampling fields such as ``anchor_mix``; checked by loading it)."""
+    import torch
 
+    from crowdkit.prediction.socialways import SocialWaysConfig
     from crowdkit.prediction.train import load_model
 
-    load_model(ctx.files[0])
-    shutil.copyfile(ctx.files[0], ctx.out_dir / BEST)
+    st = torch.load(ctx.files[0], map_location="cpu", weights_only=True)
+    with config_keys("prediction.model_overrides"):  # invalid values (anchor_mix=2)
+        cfg = model_config(ctx.params, base=SocialWaysConfig.from_dict(st["config"]))
+    torch.save({**st, "config": cfg.to_dict()}, ctx.out_dir / BEST)
+    try:
+        load_model(ctx.out_dir / BEST)
+    except RuntimeError as exc:  # an override that changes the architecture
+        raise ConfigError(f"{ctx.files[0]} does not load with these overrides: {exc}",
+                          key="prediction.model_overrides") from None
     return {}
 
 
-def _rows(protocol: str, method: str, reduce: str, err) -> list[dict]:
-    base = {"protocol": protocol, "method": method, "reduce": reduce}
-    rows = [{**base, "scene": "all", "ade": err.ade, "fde": err.fde, "agents": len(err.ade_per_agent)}]
-    rows += [{**base, "scene": s, "ade": a, "fde": f, "agents": None}
-             for s, (a, f) in sorted(err.per_scene.items())]
-    return rows
-
-
-def evaluate_protocol(name: str, record: dict, test, samples: np.ndarray, *, sigma_deg: float,
-                      seed: int, anchors=None) -> list[dict]:
-    """ADE/FDE rows (and KDE-NLL rows for sampled methods) of every method under one protocol
-    record (conf/protocol/); ``anchors``: a fitted ResidualAnchors (the anchors_k<K> method)."""
-    _, inverse, size = np.unique(test.group, return_inverse=True, return_counts=True)
-    keep = size[inverse] >= record["min_agents"]
-    sub = test.subset(keep)
-    k, n_pred = record["k"], sub.fut.shape[1]
-    best = "best_of_k" if record["min_over"] == "agent" else "best_of_k_window"
-    predictions = {
-        "socialways": samples[:k, keep],
-        "cv": constant_velocity(sub.obs, n_pred=n_pred, lag=record["cv_lag"]),
-        "cv_k": constant_velocity_samples(sub.obs, n_pred=n_pred, k=k, sigma_deg=sigma_deg,
-                                          seed=seed),
-        "linear": linear_fit(sub.obs, n_pred=n_pred),
-    }
-    if anchors is not None and anchors.anchors.shape[1] == k:
-        predictions[f"anchors_k{k}"] = anchors.predict(sub.obs)
-    rows = []
-    for method, pred in predictions.items():
-        for reduce in (best, "mean_of_k") if np.ndim(pred) == 4 else ("best_of_k",):
-            err = ade_fde(pred, sub.fut, reduce=reduce, scene=sub.scene, group=sub.group)
-            rows += _rows(name, method, reduce, err)
-        if np.ndim(pred) == 4 and pred.shape[0] >= 2:
-            nll = kde_nll(pred, sub.fut, scene=sub.scene)
-            base = {"protocol": name, "method": method, "reduce": "kde_nll", "fde": np.nan}
-            rows.append({**base, "scene": "all", "ade": np.nan, "nll": nll.value, "agents": len(sub)})
-            rows += [{**base, "scene": sc, "ade": np.nan, "nll": v, "agents": None}
-                     for sc, v in sorted(nll.per_scene.items())]
-    return rows
-
-
 def run_evaluate(ctx: StageContext) -> dict[str, float]:
-    from crowdkit.prediction.train import load_model, predict
-
     import torch
+
+    from crowdkit.prediction.train import load_model, predict
 
     p = ctx.params
     torch.set_num_threads(p["torch_threads"])
     bench = Benchmark.from_npz(ctx.input("windows") / BENCHMARK)
-    test = bench.test
-    model = load_model(ctx.input("model") / BEST)
-    k = max(r["k"] for r in p["protocols"].values())
-    samples = predict(model, test, k=k, seed=p["seed"])
-    anchors = {kk: fit_anchors(bench.train.obs, bench.train.fut, k=kk, n_bins=p["anchor_bins"], seed=p["seed"])
-               for kk in sorted({r["k"] for r in p["protocols"].values()})}
-    rows = []
-    for name, record in p["protocols"].items():
-        rows += evaluate_protocol(name, record, test, samples, sigma_deg=p["cv_sigma_deg"],
-                                  seed=p["seed"], anchors=anchors[record["k"]])
-    table = pd.DataFrame(rows)
+    with config_keys("prediction", {"device": "device"}):
+        model = load_model(ctx.input("model") / BEST, device=p["device"])
+    anchors = {k: fit_anchors(bench.train.obs, bench.train.fut, k=k, n_bins=p["anchor_bins"], seed=p["seed"])
+               for k in sorted({int(r["k"]) for r in p["protocols"].values()})}
+    socialways = Method("socialways", lambda ws, k, seed: predict(model, ws, k=k, seed=seed))
+    table = evaluate_benchmark(
+        bench.test, p["protocols"],
+        lambda record: [socialways, *baseline_methods(record, sigma_deg=p["cv_sigma_deg"],
+                                                      anchors=anchors[int(record["k"])])],
+        nll_samples=p["nll_samples"], nll_agents=p["nll_agents"], seed=p["seed"])
     table.to_csv(ctx.out_dir / RESULTS, index=False, float_format="%.6g")
     ctx.save_json(p["protocols"], PROTOCOLS)
-    _plot_example(ctx, model, test, constant_velocity(test.obs, n_pred=test.fut.shape[1]), p)
+    _plot_example(ctx, model, bench.test, constant_velocity(bench.test.obs, n_pred=bench.test.fut.shape[1]), p)
     overall = table[table["scene"] == "all"]
     out = {f"{r.protocol}.{r.method}.{r.reduce}.{m}": float(getattr(r, m))
            for r in overall.itertuples() if r.reduce != "kde_nll" for m in ("ade", "fde")}
-    out |= {f"{r.protocol}.{r.method}.kde_nll": float(r.nll) for r in overall.itertuples() if r.reduce == "kde_nll"}
-    return out | {"test_agents": float(len(test))}
+    out |= {f"{r.protocol}.{r.method}.kde_nll": float(r.nll) for r in overall.itertuples()
+            if r.reduce == "kde_nll" and np.isfinite(r.nll)}
+    return out | {"test_agents": float(len(bench.test))}
 
 
 def _plot_example(ctx: StageContext, model, test, cv: np.ndarray, p: dict) -> None:
-    """Figure 8-like: among walking test agents, the one whose path turns most; 128 samples."""
+    """Figure 8-like: the test agent whose walk turns most (``turning_agent``), 128 samples."""
     from crowdkit.prediction.train import predict
 
-    d_obs = test.obs[:, -1] - test.obs[:, 0]
-    d_fut = test.fut[:, -1] - test.fut[:, 0]
-    turn = np.abs(np.angle(np.exp(1j * (np.arctan2(d_fut[:, 1], d_fut[:, 0])
-                                        - np.arctan2(d_obs[:, 1], d_obs[:, 0])))))
-    walking = (np.hypot(*d_obs.T) > 1.0) & (np.hypot(*d_fut.T) > 2.0)
-    i = int(np.argmax(np.where(walking, turn, -1.0)))
+    i = turning_agent(test)
     window = test.subset(test.group == test.group[i])
     j = int(np.flatnonzero(window.agent_id == test.agent_id[i])[0])
     many = predict(model, window, k=p["plot_samples"], seed=p["seed"])[:, j]
@@ -278,6 +251,28 @@ def _plot_example(ctx: StageContext, model, test, cv: np.ndarray, p: dict) -> No
                                      samples=many[:, None], cv=cv[i:i + 1],
                                      title=f"{test.scene[i]}, agent {test.agent_id[i]}"),
                     "fig08_predictions.png")
+
+
+def headline(cfg: DictConfig, results) -> list[Table]:
+    """Per evaluated benchmark: every method's best-of-K per agent and per window, mean-of-K and
+    KDE-NLL (crowdkit.prediction.evaluation); the five-benchmark tables: docs/prediction.md."""
+    import pandas as pd
+
+    from crowdkit.prediction.evaluation import benchmark_table, format_cells
+
+    tables = []
+    for name, res in results.items():
+        if not name.startswith("evaluate/") or not (res.out_dir / RESULTS).is_file():
+            continue
+        bench = name[len("evaluate/"):]
+        t = {bench: pd.read_csv(res.out_dir / RESULTS)}
+        columns = [(f"{reduce} ({protocol})", format_cells(benchmark_table(t, protocol=protocol, reduce=reduce))[bench])
+                   for protocol in sorted(set(t[bench]["protocol"]))
+                   for reduce in ("best_of_k", "best_of_k_window", "mean_of_k", "kde_nll")]
+        methods = list(columns[0][1].index)
+        tables.append(Table(f"{name}: ADE/FDE (m) and KDE-NLL on the test windows", ("method", *(c for c, _ in columns)),
+                            tuple((m, *(col[m] for _, col in columns)) for m in methods)))
+    return tables
 
 
 def summarize(cfg: DictConfig, results) -> dict[str, float]:
