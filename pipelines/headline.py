@@ -50,11 +50,13 @@ def percent(x: float) -> str:
     return "n/a" if not math.isfinite(x) else f"{100.0 * x:+.1f} %"
 
 
-def metrics_table(title: str, metrics: Mapping[str, float]) -> Table:
+def metrics_table(title: str, metrics: Mapping[str, float],
+                  max_rows: int | None = MAX_ROWS) -> Table:
+    """The metrics sorted by name, at most ``max_rows`` of them (None: all)."""
     items = sorted(metrics.items())
-    rows = tuple((k, v) for k, v in items[:MAX_ROWS])
+    rows = tuple((k, v) for k, v in items[:max_rows])
     more = len(items) - len(rows)
-    return Table(title + (f" (first {MAX_ROWS} of {len(items)} metrics)" if more else ""),
+    return Table(title + (f" (first {max_rows} of {len(items)} metrics)" if more else ""),
                  ("metric", "value"), rows)
 
 

@@ -58,16 +58,33 @@ def imputation_diagnostics(results: dict[str, StageResult]) -> list[Table]:
     return tables
 
 
+def by_prefix(results: dict[str, StageResult]) -> list[Table]:
+    """Each stage's metrics named ``<row>/<metric>`` or ``<row>.<metric>`` (a controller's, a
+    policy's) as one table: a row per prefix, a column per metric."""
+    tables = []
+    for name, res in results.items():
+        split = [k.replace("/", ".", 1).split(".", 1) for k in res.metrics]
+        split = [(r, m) for r, *m in split if m for m in m]
+        if not split:
+            continue
+        rows, cols = sorted({r for r, _ in split}), sorted({m for _, m in split})
+        tables.append(Table(name, ("", *cols), tuple(
+            (r, *(res.metrics.get(f"{r}/{c}", res.metrics.get(f"{r}.{c}", "")) for c in cols))
+            for r in rows)))
+    return tables
+
+
 # section -> (experiment, the sweep's override that varies (None: one job), its values, fixed
-#             overrides, tables beyond the stages' headline ones)
+#             overrides, tables beyond (or, with the last item False, instead of) the stages'
+#             headline ones, whether the headline tables are shown)
 SECTIONS = {
     "imputation": ("hermes_impute", "dataset",
                    ["hermes_bo_360_050_050", "hermes_bo_360_090_090", "hermes_bo_360_160_160",
-                    "eth_univ"], ["impute.ablation=true"], imputation_diagnostics),
-    "occlusion": ("occlusion_severity", None, [], [], None),
-    "ties": ("tie_patterns", None, [], [], None),
-    "simulator": ("umans_scenario", None, [], [], None),
-    "challenge": ("crowdnav_circle", None, [], [], None),
+                    "eth_univ"], ["impute.ablation=true"], imputation_diagnostics, True),
+    "occlusion": ("occlusion_severity", None, [], [], None, True),
+    "ties": ("tie_patterns", None, [], [], None, True),
+    "simulator": ("umans_scenario", None, [], [], by_prefix, False),
+    "challenge": ("crowdnav_circle", None, [], [], by_prefix, False),
 }
 
 
@@ -82,7 +99,7 @@ def markdown(table: Table) -> str:
                       row(["---"] * len(table.header)), *(row(r) for r in table.rows)])
 
 
-def cached_tables(overrides: list[str], extra=None) -> list[Table]:
+def cached_tables(overrides: list[str], extra=None, headline: bool = True) -> list[Table]:
     """The headline tables of one job, from its cached stages (SystemExit naming the run to do
     when a stage is not cached)."""
     if GlobalHydra.instance().is_initialized():           # called from a run (paper_figures)
@@ -101,7 +118,8 @@ def cached_tables(overrides: list[str], extra=None) -> list[Table]:
         manifest = json.loads((folder / MANIFEST).read_text())
         results[stage.name] = StageResult(stage.name, key, folder, True, manifest["metrics"], 0.0)
     shown = {k: v for k, v in by_kind.items() if k == by_kind_shown(cfg)}
-    return headline_tables(cfg, results, shown) + (extra(results) if extra else [])
+    tables = headline_tables(cfg, results, shown, max_rows=None) if headline else []
+    return tables + (extra(results) if extra else [])
 
 
 def by_kind_shown(cfg) -> str:
@@ -110,7 +128,7 @@ def by_kind_shown(cfg) -> str:
 
 
 def section_text(name: str, extra: list[str]) -> str:
-    experiment, varied, values, fixed, tables = SECTIONS[name]
+    experiment, varied, values, fixed, tables, headline = SECTIONS[name]
     shown = [*fixed, *(o for o in extra if not o.startswith("paths."))]
     jobs = [[f"{varied}={v}"] for v in values] if varied else [[]]
     sweep = ["-m", f"{varied}={','.join(values)}"] if varied else []
@@ -120,7 +138,7 @@ def section_text(name: str, extra: list[str]) -> str:
              f"revision {git_revision(PROJECT_ROOT)}."]
     for job in jobs:
         parts += [markdown(t) for t in cached_tables(
-            [f"+experiment={experiment}", *job, *fixed, *extra], tables)]
+            [f"+experiment={experiment}", *job, *fixed, *extra], tables, headline)]
     return "\n\n".join(parts)
 
 

@@ -22,7 +22,7 @@ from pipelines.config import (
     typed,
 )
 from pipelines.dag import Runner, Stage, StageResult
-from pipelines.headline import Table, metrics_table, result_block
+from pipelines.headline import MAX_ROWS, Table, metrics_table, result_block
 from pipelines.stages import module
 from pipelines.sweep import record_failure, sweep_parent_run
 from pipelines.tracking import Tracker, check_reachable, flatten, resolve_tracking_uri, run_tags
@@ -64,8 +64,9 @@ def headline_metrics(cfg: DictConfig, results: dict[str, StageResult]) -> dict[s
 
 
 def headline_tables(cfg: DictConfig, results: dict[str, StageResult],
-                    by_kind: dict[str, list[Stage]]) -> list[Table]:
-    """Each stage kind's ``headline`` tables, else its ``summarize`` metrics, else its stages'."""
+                    by_kind: dict[str, list[Stage]], max_rows: int | None = MAX_ROWS) -> list[Table]:
+    """Each stage kind's ``headline`` tables, else its ``summarize`` metrics, else its stages'
+    (at most ``max_rows`` metrics per table; None: all)."""
     tables: list[Table] = []
     for kind, stages in by_kind.items():
         mod = module(kind)
@@ -74,9 +75,9 @@ def headline_tables(cfg: DictConfig, results: dict[str, StageResult],
             continue
         summary = mod.summarize(cfg, results) if hasattr(mod, "summarize") else {}
         if summary:
-            tables.append(metrics_table(kind, summary))
+            tables.append(metrics_table(kind, summary, max_rows))
         else:
-            tables += [metrics_table(s.name, results[s.name].metrics) for s in stages
+            tables += [metrics_table(s.name, results[s.name].metrics, max_rows) for s in stages
                        if s.name in results and results[s.name].metrics]
     return tables
 
