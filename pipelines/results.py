@@ -1,6 +1,6 @@
 """Result tables in docs/results.md, written from the cache, never typed.
 
-    python -m pipelines.results SECTION [override ...]     (SECTION: imputation, occlusion, ...)
+    python -m pipelines.results SECTION [SECTION ...] [override ...]   (imputation, occlusion, ...)
 
 A section is a list of jobs (an experiment and its overrides). For each job the stages are
 planned as a run would plan them (nothing runs); every stage must be cached, else the command
@@ -12,6 +12,7 @@ of this checkout; they replace the section's marked block in docs/results.md.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 from pathlib import Path
 
@@ -127,6 +128,13 @@ def by_kind_shown(cfg) -> str:
     return str(list(cfg.pipeline)[-1])
 
 
+@functools.cache
+def revision() -> str:
+    """This checkout's git revision, read once: the sections written by one command name the
+    revision before the first of them changed results.md."""
+    return git_revision(PROJECT_ROOT)
+
+
 def section_text(name: str, extra: list[str]) -> str:
     experiment, varied, values, fixed, tables, headline = SECTIONS[name]
     shown = [*fixed, *(o for o in extra if not o.startswith("paths."))]
@@ -135,7 +143,7 @@ def section_text(name: str, extra: list[str]) -> str:
     command = " ".join(["python -m pipelines.run", *sweep[:1], f"+experiment={experiment}",
                         *sweep[1:], *shown])
     parts = [f"Made by `{command}`, written by `python -m pipelines.results {name}` at git "
-             f"revision {git_revision(PROJECT_ROOT)}."]
+             f"revision {revision()}."]
     for job in jobs:
         parts += [markdown(t) for t in cached_tables(
             [f"+experiment={experiment}", *job, *fixed, *extra], tables, headline)]
@@ -168,11 +176,18 @@ def write_cached_sections(extra: list[str], path: Path = RESULTS_MD) -> list[str
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("section", choices=sorted(SECTIONS))
-    ap.add_argument("overrides", nargs="*", help="Hydra overrides of every job (e.g. paths)")
+    ap.add_argument("words", nargs="+", metavar="SECTION|OVERRIDE",
+                    help=f"sections ({', '.join(SECTIONS)}), then Hydra overrides of every job "
+                         "(key=value, e.g. paths)")
     ap.add_argument("--out", type=Path, default=RESULTS_MD)
     args = ap.parse_args(argv)
-    print(write_section(args.section, args.overrides, args.out))
+    sections = [w for w in args.words if "=" not in w]
+    overrides = [w for w in args.words if "=" in w]
+    unknown = [w for w in sections if w not in SECTIONS]
+    if unknown or not sections:
+        ap.error(f"unknown section {unknown[0]!r}" if unknown else "no section named")
+    for name in sections:
+        print(write_section(name, overrides, args.out))
 
 
 if __name__ == "__main__":
