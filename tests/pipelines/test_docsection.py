@@ -19,3 +19,15 @@ def test_a_missing_section_is_appended_under_its_heading_or_refused(tmp_path):
     with pytest.raises(SystemExit, match=r"d\.md: needs one line '<!-- t: begin -->'"):
         replace_section(doc, "t", "x")
     assert doc.read_text() == "one marker only\n<!-- t: begin -->\n"
+
+
+def test_the_results_command_names_an_unknown_section(tmp_path, capsys):
+    from pipelines import results
+
+    doc = tmp_path / "results.md"
+    for argv in (["imputation", "occlusionn", "paths.output_dir=x"], ["paths.output_dir=x"]):
+        with pytest.raises(SystemExit):
+            results.main([*argv, "--out", str(doc)])
+    err = capsys.readouterr().err
+    assert "unknown section 'occlusionn'" in err and "no section named" in err
+    assert not doc.exists()                                      # refused before anything ran
