@@ -64,14 +64,16 @@ def by_prefix(results: dict[str, StageResult]) -> list[Table]:
     policy's) as one table: a row per prefix, a column per metric."""
     tables = []
     for name, res in results.items():
-        split = [k.replace("/", ".", 1).split(".", 1) for k in res.metrics]
-        split = [(r, m) for r, *m in split if m for m in m]
-        if not split:
+        cells = {}
+        for key, value in res.metrics.items():
+            row, sep, metric = key.replace("/", ".", 1).partition(".")
+            if sep:
+                cells[row, metric] = value
+        if not cells:
             continue
-        rows, cols = sorted({r for r, _ in split}), sorted({m for _, m in split})
-        tables.append(Table(name, ("", *cols), tuple(
-            (r, *(res.metrics.get(f"{r}/{c}", res.metrics.get(f"{r}.{c}", "")) for c in cols))
-            for r in rows)))
+        rows, cols = sorted({r for r, _ in cells}), sorted({c for _, c in cells})
+        tables.append(Table(name, ("", *cols),
+                            tuple((r, *(cells.get((r, c), "") for c in cols)) for r in rows)))
     return tables
 
 
