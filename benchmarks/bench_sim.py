@@ -52,6 +52,7 @@ import numpy as np
 from crowdkit.sim import load_scenario, load_scenario_spec  # sets OMP_WAIT_POLICY (PASSIVE
 # unless set), which the UMANS runs inherit
 from pipelines.docsection import replace_section
+from machine import cpu_model  # benchmarks/machine.py
 
 ROOT = Path(__file__).resolve().parents[1]
 POLICY_DIR = ROOT / "crowdkit" / "sim" / "scenarios" / "policies"
@@ -149,16 +150,6 @@ class Case:
             return self.rate(self.umans)
         single = self.threads == 1 and self.agents == 500 and self.steps == 200
         return float(RECORDED_UMANS_KSTEPS.get(self.policy, math.nan)) if single else math.nan
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 class LoadMeter:

@@ -25,6 +25,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from machine import cpu_model  # benchmarks/machine.py
 
 ROOT = Path(__file__).resolve().parents[1]
 BENCHMARKS = ("eth", "hotel", "univ", "zara1", "zara2")
@@ -40,16 +41,6 @@ def gemm_gflops(seconds: float = 2.0) -> float:
         a @ w
         n += 1
     return n * 2 * 416 * 128 * 512 / (time.perf_counter() - t0) / 1e9
-
-
-def cpu_name() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 def main() -> None:
@@ -76,7 +67,7 @@ def main() -> None:
         h = json.loads(history.read_text())
         train_end = max(train_end, history.stat().st_mtime)
         rows.append((bench, len(h), sum(e["seconds"] for e in h)))
-    print(f"machine: {cpu_name()}, {os.cpu_count()} cores, torch threads 1 per job, {platform.python_version()}")
+    print(f"machine: {cpu_model()}, {os.cpu_count()} cores, torch threads 1 per job, {platform.python_version()}")
     print(f"load average (1/5/15 min) before: {load0[0]:.1f}/{load0[1]:.1f}/{load0[2]:.1f}, "
           f"after: {load1[0]:.1f}/{load1[1]:.1f}/{load1[2]:.1f}")
     print(f"one-thread fp32 GEMM (machine-speed reference) before: {speed0:.1f} GFLOP/s, after: {speed1:.1f} GFLOP/s")
