@@ -4,7 +4,8 @@ A :class:`Stage` declares its inputs (names of earlier stages), its parameters (
 JSON-serialisable config subtree), the raw files it reads and the code it depends on.
 Its cache key is the sha256 of
 
-    stage code version (source of its module and of the ``code`` modules it names)
+    stage code version (code of its module and of the ``code`` modules it names,
+                        docstrings and comments left out)
     + resolved params + content hashes of its input stages' outputs and of its raw files.
 
 A long stage (training) keeps resumable state in ``ctx.work_dir`` =
@@ -21,6 +22,7 @@ removes. Nothing is pickled: stages write Parquet, JSON, npz, PNG or torch state
 
 from __future__ import annotations
 
+import ast
 import errno
 import hashlib
 import importlib.util
@@ -126,8 +128,22 @@ def canonical_json(obj: Any) -> str:
 _code_cache: dict[str, str] = {}
 
 
+def code_digest(source: bytes | str) -> str:
+    """sha256 of a module's code: its syntax tree without docstrings (comments and layout are
+    not in the tree), so editing documentation does not invalidate the stages that use it."""
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if (isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef))
+                and body and isinstance(body[0], ast.Expr)
+                and isinstance(body[0].value, ast.Constant) and isinstance(body[0].value.value, str)):
+            node.body = body[1:] or [ast.Pass()]
+    return sha256_bytes(ast.dump(tree).encode())
+
+
 def code_hash(module_names: tuple[str, ...]) -> str:
-    """sha256 over the source files of modules (a package counts all its .py files)."""
+    """sha256 over the code (:func:`code_digest`) of modules (a package counts all its .py
+    files)."""
     h = hashlib.sha256()
     for name in sorted(set(module_names)):
         if name not in _code_cache:
@@ -139,7 +155,7 @@ def code_hash(module_names: tuple[str, ...]) -> str:
             hm = hashlib.sha256()
             for f in files:
                 hm.update(f.relative_to(origin.parent).as_posix().encode())
-                hm.update(f.read_bytes())
+                hm.update(code_digest(f.read_bytes()).encode())
             _code_cache[name] = hm.hexdigest()
         h.update(name.encode())
         h.update(_code_cache[name].encode())

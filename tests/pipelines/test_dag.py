@@ -184,3 +184,16 @@ def test_commit_onto_a_valid_entry_keeps_it_and_onto_a_broken_one_replaces_it(tm
     runner._commit(copy, final)
     assert runner.load_manifest(final) is not None and not copy.exists()
     assert sorted(p.name for p in final.parent.iterdir()) == [final.name]
+
+
+def test_code_digest_ignores_documentation_not_code():
+    from pipelines.dag import code_digest
+
+    src = 'def f(x):\n    return x + 1\n'
+    documented = ('"""A module."""\n# a comment\n\ndef f(x):\n    """Add one."""\n\n'
+                  '    return x + 1  # one\n')
+    assert code_digest(documented) == code_digest(src)
+    assert code_digest('def f(x):\n    """Only a docstring."""\n') == code_digest(
+        'def f(x):\n    pass\n')
+    assert code_digest(src.replace("+ 1", "+ 2")) != code_digest(src)
+    assert code_digest(src.replace("x + 1", "'x' + 1")) != code_digest(src)  # strings count
