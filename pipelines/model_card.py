@@ -109,8 +109,6 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame] | None, overrides: t
     """The README text: the checkpoints' records and the evaluation tables (evaluated with the
     Hydra ``overrides``, named in the text; ``results`` None: a note that the test evaluation is
     still to be run)."""
-    from crowdkit.prediction.evaluation import benchmark_table, format_cells, goals, published_table
-
     prov = provenance(models_dir)
     cfg = prov["config"]
     lines = [
@@ -145,18 +143,27 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame] | None, overrides: t
                                         "prediction.benchmark=eth,hotel,univ,zara1,zara2", *overrides])
         + "` (ADE/FDE in m; avg = mean over benchmarks):",
     ]
+    for title, table in evaluation_tables(results):
+        lines += ["", title, "", to_markdown(table)]
+    return "\n".join(lines) + "\n"
+
+
+def evaluation_tables(results: dict[str, pd.DataFrame]) -> list[tuple[str, pd.DataFrame]]:
+    """(title, table) of the test evaluation (``results``: results.csv per benchmark): the four
+    measures over benchmarks, the goals, and the published numbers beside ours."""
+    from crowdkit.prediction.evaluation import benchmark_table, format_cells, goals, published_table
+
+    tables = []
     for protocol, reduce, title in MEASURES:
-        table = format_cells(benchmark_table(results, protocol=protocol, reduce=reduce))
-        lines += ["", f"**{title}**, `{protocol}` protocol{nll_counts(results, protocol) if reduce == 'kde_nll' else ''}:",
-                  "", to_markdown(table)]
+        counts = nll_counts(results, protocol) if reduce == "kde_nll" else ""
+        tables.append((f"**{title}**, `{protocol}` protocol{counts}:",
+                       format_cells(benchmark_table(results, protocol=protocol, reduce=reduce))))
     published = published_table(results).set_index("published")
     numbers = ["published avg", "ours avg"]  # the other columns are text
     published[numbers] = format_cells(published[numbers])
-    lines += ["", "Goals (crowdkit.prediction.evaluation.goals):", "",
-              to_markdown(goals(results).set_index("goal")), "",
-              "Published numbers beside ours on the same counting (ours: the five-benchmark average):", "",
-              to_markdown(published)]
-    return "\n".join(lines) + "\n"
+    return tables + [("Goals (crowdkit.prediction.evaluation.goals):", goals(results).set_index("goal")),
+                     ("Published numbers beside ours on the same counting (ours: the five-benchmark "
+                      "average):", published)]
 
 
 def nll_counts(results: dict[str, pd.DataFrame], protocol: str) -> str:

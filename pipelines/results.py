@@ -14,6 +14,8 @@ from __future__ import annotations
 import argparse
 import functools
 import json
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 from hydra import compose, initialize_config_dir
@@ -27,7 +29,6 @@ from pipelines.run import headline_tables, stages_by_kind
 from pipelines.tracking import git_revision
 
 RESULTS_MD = PROJECT_ROOT / "docs" / "results.md"
-
 
 
 def imputation_diagnostics(results: dict[str, StageResult]) -> list[Table]:
@@ -77,17 +78,48 @@ def by_prefix(results: dict[str, StageResult]) -> list[Table]:
     return tables
 
 
-# section -> (experiment, the sweep's override that varies (None: one job), its values, fixed
-#             overrides, tables beyond (or, with the last item False, instead of) the stages'
-#             headline ones, whether the headline tables are shown)
+def prediction_summary(results: dict[str, StageResult]) -> list[Table]:
+    """The model card's test tables (pipelines.model_card) from the evaluate stages of all
+    benchmarks: the four measures, the goals, the published numbers beside ours."""
+    import pandas as pd
+
+    from pipelines.model_card import evaluation_tables
+
+    evaluated = {name.split("/", 1)[1]: pd.read_csv(res.out_dir / "results.csv")
+                 for name, res in results.items() if name.startswith("evaluate/")}
+    return [Table(title.removesuffix(":"), (str(t.index.name or ""), *map(str, t.columns)),
+                  tuple((i, *row) for i, row in zip(t.index, t.itertuples(index=False))))
+            for title, t in evaluation_tables(evaluated)]
+
+
+@dataclass(frozen=True)
+class Section:
+    """The jobs of a section: ``experiment`` with ``fixed`` overrides, once per value of the
+    override ``varied`` (None: one job). Each job shows its stages' headline tables (unless
+    ``headline`` is False) and ``tables(results)``; ``summary(results of all jobs)`` follows."""
+
+    experiment: str
+    varied: str | None = None
+    values: tuple[str, ...] = ()
+    fixed: tuple[str, ...] = ()
+    tables: Callable | None = None
+    headline: bool = True
+    summary: Callable | None = None
+
+
 SECTIONS = {
-    "imputation": ("hermes_impute", "dataset",
-                   ["hermes_bo_360_050_050", "hermes_bo_360_090_090", "hermes_bo_360_160_160",
-                    "eth_univ"], ["impute.ablation=true"], imputation_diagnostics, True),
-    "occlusion": ("occlusion_severity", None, [], [], None, True),
-    "ties": ("tie_patterns", None, [], [], None, True),
-    "simulator": ("umans_scenario", None, [], [], by_prefix, False),
-    "challenge": ("crowdnav_circle", None, [], [], by_prefix, False),
+    "imputation": Section("hermes_impute", "dataset",
+                          ("hermes_bo_360_050_050", "hermes_bo_360_090_090",
+                           "hermes_bo_360_160_160", "eth_univ"), ("impute.ablation=true",),
+                          tables=imputation_diagnostics),
+    "occlusion": Section("occlusion_severity"),
+    "ties": Section("tie_patterns"),
+    "prediction": Section("eth_socialways_pretrained", "prediction.benchmark",
+                          ("eth", "hotel", "univ", "zara1", "zara2"), headline=False,
+                          summary=prediction_summary),
+    "toy": Section("toy_modes"),
+    "simulator": Section("umans_scenario", tables=by_prefix, headline=False),
+    "challenge": Section("crowdnav_circle", tables=by_prefix, headline=False),
 }
 
 
@@ -102,27 +134,32 @@ def markdown(table: Table) -> str:
                       row(["---"] * len(table.header)), *(row(r) for r in table.rows)])
 
 
-def cached_tables(overrides: list[str], extra=None, headline: bool = True) -> list[Table]:
-    """The headline tables of one job, from its cached stages (SystemExit naming the run to do
+def cached_results(overrides: list[str]) -> tuple[object, dict[str, StageResult]]:
+    """(config, its stages' results from the cache) of one job (SystemExit naming the run to do
     when a stage is not cached)."""
     if GlobalHydra.instance().is_initialized():           # called from a run (paper_figures)
         cfg = compose("config", overrides=overrides)
     else:
         with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
             cfg = compose("config", overrides=overrides)
-    by_kind = stages_by_kind(cfg)
     runner = Runner(Path(cfg.paths.cache_dir))
     results: dict[str, StageResult] = {}
-    for stage, key, cached in runner.plan([s for g in by_kind.values() for s in g]):
+    for stage, key, cached in runner.plan([s for g in stages_by_kind(cfg).values() for s in g]):
         if not cached:
             raise SystemExit(f"{stage.name} is not in the cache {cfg.paths.cache_dir}: run "
                              f"python -m pipelines.run {' '.join(overrides)} first")
         folder = runner.stage_dir(stage, key)
         manifest = json.loads((folder / MANIFEST).read_text())
         results[stage.name] = StageResult(stage.name, key, folder, True, manifest["metrics"], 0.0)
+    return cfg, results
+
+
+def job_tables(cfg, results: dict[str, StageResult], section: Section) -> list[Table]:
+    """One job's tables: its last stage kind's headline tables, then ``section.tables``."""
+    by_kind = stages_by_kind(cfg)
     shown = {k: v for k, v in by_kind.items() if k == by_kind_shown(cfg)}
-    tables = headline_tables(cfg, results, shown, max_rows=None) if headline else []
-    return tables + (extra(results) if extra else [])
+    tables = headline_tables(cfg, results, shown, max_rows=None) if section.headline else []
+    return tables + (section.tables(results) if section.tables else [])
 
 
 def by_kind_shown(cfg) -> str:
@@ -138,17 +175,20 @@ def revision() -> str:
 
 
 def section_text(name: str, extra: list[str]) -> str:
-    experiment, varied, values, fixed, tables, headline = SECTIONS[name]
-    shown = [*fixed, *(o for o in extra if not o.startswith("paths."))]
-    jobs = [[f"{varied}={v}"] for v in values] if varied else [[]]
-    sweep = ["-m", f"{varied}={','.join(values)}"] if varied else []
-    command = " ".join(["python -m pipelines.run", *sweep[:1], f"+experiment={experiment}",
+    sec = SECTIONS[name]
+    shown = [*sec.fixed, *(o for o in extra if not o.startswith("paths."))]
+    jobs = [[f"{sec.varied}={v}"] for v in sec.values] if sec.varied else [[]]
+    sweep = ["-m", f"{sec.varied}={','.join(sec.values)}"] if sec.varied else []
+    command = " ".join(["python -m pipelines.run", *sweep[:1], f"+experiment={sec.experiment}",
                         *sweep[1:], *shown])
     parts = [f"Made by `{command}`, written by `python -m pipelines.results {name}` at git "
              f"revision {revision()}."]
+    every: dict[str, StageResult] = {}
     for job in jobs:
-        parts += [markdown(t) for t in cached_tables(
-            [f"+experiment={experiment}", *job, *fixed, *extra], tables, headline)]
+        cfg, results = cached_results([f"+experiment={sec.experiment}", *job, *sec.fixed, *extra])
+        every.update(results)
+        parts += [markdown(t) for t in job_tables(cfg, results, sec)]
+    parts += [markdown(t) for t in (sec.summary(every) if sec.summary else [])]
     return "\n\n".join(parts)
 
 

@@ -181,8 +181,9 @@ def test_results_md_is_written_from_the_cache(compose, shared_out, tmp_path, mon
     cfg = compose(["+experiment=hermes_impute", "+debug=smoke"], out=shared_out)
     res = run(cfg)["impute/hermes_bo_360_090_090"].metrics
     monkeypatch.setitem(results_md.SECTIONS, "imputation",
-                        ("hermes_impute", "dataset", ["hermes_bo_360_090_090"], ["+debug=smoke"],
-                         results_md.imputation_diagnostics, True))
+                        results_md.Section("hermes_impute", "dataset", ("hermes_bo_360_090_090",),
+                                           ("+debug=smoke",),
+                                           tables=results_md.imputation_diagnostics))
     doc = tmp_path / "results.md"
     extra = [f"paths.output_dir={shared_out}"]
     results_md.write_section("imputation", extra, doc)
