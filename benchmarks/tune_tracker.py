@@ -1,6 +1,6 @@
 """The tracker's ID switches and CLEAR-MOT before and after its rework, on HERMES test robots.
 
-    python benchmarks/tune_tracker.py [--runs bot-360-075-075 bo-360-090-090] [--robots 20]
+    python benchmarks/tune_tracker.py [--runs bot-360-075-075 bo-360-090-090] [--robots 20] [--docs]
 
 Per run (datasets/hermes/corridor_bidirectional/<run>.txt) the first ``--robots`` test robots
 (the perception stage's choice; all if omitted) are perceived as the stage does (legs, 2 cm
@@ -14,7 +14,7 @@ range noise, 1 % dropped returns, seed 0), and their detections tracked three wa
 Scored with ``count_mot`` (the same counts as motmetrics) over the reported tracks, occluded
 persons as don't-care (``dontcare``) and visible only (``visible``); switches per person are
 the dontcare ID switches over the distinct persons each robot saw, summed over robots. Prints
-a markdown table (docs/perception.md).
+a markdown table; ``--docs`` writes it into docs/perception.md's marked section.
 """
 
 from __future__ import annotations
@@ -35,6 +35,8 @@ from crowdkit.perception.evaluation import clear_mot  # noqa: E402
 from crowdkit.perception.mot import count_mot  # noqa: E402
 from crowdkit.perception.track import track_sequence  # noqa: E402
 from crowdkit.sensing.robot import LidarSensor  # noqa: E402
+from pipelines.docsection import replace_section  # noqa: E402
+from pipelines.tracking import git_revision  # noqa: E402
 
 BEFORE = "85f52f4"
 OLD_DETECTOR = DetectorParams(max_leg_pair_m=0.55, repair_pairs=False)
@@ -67,12 +69,15 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", nargs="+", default=["bot-360-075-075", "bo-360-090-090"])
     ap.add_argument("--robots", type=int, default=None)
+    ap.add_argument("--docs", action="store_true", help="write the table into docs/perception.md")
     args = ap.parse_args()
     old = tracker_at(BEFORE)
     if old is None:
         sys.exit(f"needs a git checkout with revision {BEFORE}")
-    print("| run | robots | frames | persons | variant | MOTA dontcare | IDF1 dontcare | "
-          "switches / person | MOTA visible | IDF1 visible |\n|---|---|---|---|---|---|---|---|---|---|")
+    lines = ["| run | robots | frames | persons | variant | MOTA dontcare | IDF1 dontcare | "
+             "switches / person | MOTA visible | IDF1 visible |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    print("\n".join(lines))
     for run in args.runs:
         before_runs = perceive(run, args.robots, OLD_DETECTOR)
         after_runs = perceive(run, args.robots, DetectorParams())
@@ -82,10 +87,17 @@ def main() -> None:
                 ("after", after_runs, track_sequence, TrackerParams())):
             m = score(runs, track, params)
             dc, vis = m["dontcare"], m["visible"]
-            print(f"| {run} | {len(runs)} | {sum(len(r.frames) for r in runs)} | "
-                  f"{dc['unique_objects']:.0f} | {name} | {dc['mota']:.3f} | {dc['idf1']:.3f} | "
-                  f"{dc['id_switches'] / dc['unique_objects']:.3f} | {vis['mota']:.3f} | "
-                  f"{vis['idf1']:.3f} |", flush=True)
+            lines.append(f"| {run} | {len(runs)} | {sum(len(r.frames) for r in runs)} | "
+                         f"{dc['unique_objects']:.0f} | {name} | {dc['mota']:.3f} | "
+                         f"{dc['idf1']:.3f} | {dc['id_switches'] / dc['unique_objects']:.3f} | "
+                         f"{vis['mota']:.3f} | {vis['idf1']:.3f} |")
+            print(lines[-1], flush=True)
+    if args.docs:
+        command = " ".join(["python benchmarks/tune_tracker.py", *sys.argv[1:]])
+        replace_section(ROOT / "docs" / "perception.md", "tune_tracker",
+                        f"`{command}` (before: detector and tracker of revision {BEFORE}; "
+                        "detector: this detector, that tracker; after: both of this revision, "
+                        f"{git_revision(ROOT)}):\n\n" + "\n".join(lines))
 
 
 if __name__ == "__main__":

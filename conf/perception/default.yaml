@@ -32,9 +32,10 @@ tracker:
   jerk_psd_m2_s5: 0.2     # ca: white-jerk process noise q, m^2/s^5
   measurement_sigma_m: 0.15
   single_leg_sigma_m: null   # m; measurement sigma of a one-leg detection (null: measurement_sigma_m)
-  init_speed_sigma_mps: 1.5
+  init_speed_sigma_mps: 0.5  # m/s; velocity prior of a new track (few frames' velocity is noise)
   init_accel_sigma_mps2: 1.0 # ca only
   gate_chi2: 9.21         # Mahalanobis gate, chi-square 2 dof (99 %)
+  association: joint      # joint: all tracks in one assignment | confirmed_first: SORT-style cascade
   birth_hits: 3           # n: a tentative track is confirmed after n hits
   death_after_s: 1.0      # s; a confirmed track is kept (for re-association) until it coasted this long
   report_coast_s: 0.25    # s; ... and reported only while it coasted at most this long (<= death_after_s)

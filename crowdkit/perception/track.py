@@ -12,14 +12,14 @@ Per step of dt seconds, all tracks at once as stacked arrays:
 - gating and association: innovation y = z - H s, S = H P H^T + sigma_z^2 I; a pair is
   admissible when y^T S^-1 y <= ``gate_chi2`` (2 dof; 9.21 = 99 %); Hungarian assignment on the
   negative log-likelihood y^T S^-1 y + ln det S (an uncertain track does not take a detection
-  from a well-localised one), first of the confirmed tracks, then of the tentative ones to the
-  detections left (a track being born never takes a person's detection from its track, as in
-  SORT-style matching cascades); sigma_z = ``measurement_sigma_m``, or
-  ``single_leg_sigma_m`` for a detection made of one leg (its centre is off by up to a leg's
-  spacing and swing);
+  from a well-localised one), of all tracks at once (``association="joint"``) or first of the
+  confirmed tracks, then of the tentative ones to the detections left (``"confirmed_first"``,
+  SORT-style matching cascades); sigma_z = ``measurement_sigma_m``, or ``single_leg_sigma_m``
+  for a detection made of one leg;
 - update: K = P H^T S^-1, s <- s + K y, P <- (I - K H) P;
 - birth: an unmatched detection farther than ``birth_separation_m`` from every confirmed track
-  starts a tentative track (zero velocity, sigma ``init_speed_sigma_mps``), confirmed after
+  starts a tentative track (zero velocity, sigma ``init_speed_sigma_mps``: at 16 Hz and 0.15 m
+  noise a few frames' velocity is noise, and a tight prior keeps it sane), confirmed after
   ``birth_hits`` hits, deleted at its first miss;
 - keeping vs reporting: a confirmed track that misses coasts on its prediction and is kept for
   re-association while it has coasted at most ``death_after_s``; it is *reported* (the tracker's
@@ -47,6 +47,7 @@ from scipy.optimize import linear_sum_assignment
 from crowdkit.errors import InputError
 
 MOTION_MODELS = ("cv", "ca")
+ASSOCIATIONS = ("joint", "confirmed_first")
 _NO_MATCH = 1e12
 
 
@@ -63,9 +64,10 @@ class TrackerParams:
     jerk_psd_m2_s5: float = 0.2
     measurement_sigma_m: float = 0.15
     single_leg_sigma_m: float | None = None
-    init_speed_sigma_mps: float = 1.5
+    init_speed_sigma_mps: float = 0.5
     init_accel_sigma_mps2: float = 1.0
     gate_chi2: float = 9.21
+    association: Literal["joint", "confirmed_first"] = "joint"
     birth_hits: int = 3
     death_after_s: float = 1.0
     report_coast_s: float = 0.25
@@ -77,6 +79,9 @@ class TrackerParams:
         if self.motion_model not in MOTION_MODELS:
             raise InputError(f"motion_model must be one of {MOTION_MODELS}, got "
                              f"{self.motion_model!r}", argument="motion_model")
+        if self.association not in ASSOCIATIONS:
+            raise InputError(f"association must be one of {ASSOCIATIONS}, got "
+                             f"{self.association!r}", argument="association")
         positive = ["accel_psd_m2_s3", "jerk_psd_m2_s5", "measurement_sigma_m",
                     "init_speed_sigma_mps", "init_accel_sigma_mps2", "gate_chi2",
                     "death_after_s"]
@@ -199,7 +204,9 @@ class Tracker:
         det_of = np.full(n, -1, np.int64)
         if n:
             self._predict(float(dt))
-        if n and m:
+        if n and m and p.association == "joint":
+            det_of = self._associate(np.arange(n), z, r2, np.arange(m))
+        elif n and m:
             # confirmed tracks first; tentative ones get the detections that are left
             conf, tent = np.flatnonzero(self.confirmed), np.flatnonzero(~self.confirmed)
             if conf.size:

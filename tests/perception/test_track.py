@@ -55,9 +55,24 @@ def test_birth_after_n_hits_and_death_after_m_misses():
     assert out == [0, 0, 0, 0] and len(tr) == 0
 
 
+@pytest.mark.parametrize("association, hijacked", [("joint", False), ("confirmed_first", True)])
+def test_joint_association_leaves_a_new_persons_detection_to_its_new_track(association, hijacked):
+    """A walks at 1 m/s; B appears, standing 0.75 m ahead; then A is unseen and B seen 0.45 m
+    ahead of A's prediction: the cascade hands B's detection to A's confirmed track, joint
+    assignment to B's nearer new track."""
+    tr = Tracker(TrackerParams(association=association))
+    for k in range(33):
+        tr.step([[k * DT, 0.0]] + ([[k * DT + 0.75, 0.0]] if k == 32 else []), dt=DT)
+    out = tr.step([[33 * DT + 0.45, 0.0]], dt=DT)
+    a = out.ids == 0
+    assert bool(out.matched[a][0]) is hijacked
+    assert bool(np.isclose(out.xy[a][0, 0], 33 * DT, atol=0.03)) is not hijacked
+
+
 @pytest.mark.parametrize("kw, key", [({"birth_hits": 0}, "birth_hits"), ({"death_after_s": 0.0}, "death_after_s"),
                                      ({"gate_chi2": -1.0}, "gate_chi2"),
-                                     ({"measurement_sigma_m": 0.0}, "measurement_sigma_m")])
+                                     ({"measurement_sigma_m": 0.0}, "measurement_sigma_m"),
+                                     ({"association": "greedy"}, "association")])
 def test_bad_parameters_name_the_key(kw, key):
     with pytest.raises(InputError, match=key) as exc:
         TrackerParams(**kw)
