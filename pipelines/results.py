@@ -92,6 +92,21 @@ def prediction_summary(results: dict[str, StageResult]) -> list[Table]:
             for title, t in evaluation_tables(evaluated)]
 
 
+def toy_summary(results: dict[str, StageResult]) -> list[Table]:
+    """The toy study's final table (toy/summary's final_table.csv): per GAN variant the 1-NN
+    two-sample accuracy (0.5 is ideal) and the EMD (toy units) at the last iteration, mean and
+    standard deviation over the seeds."""
+    import pandas as pd
+
+    t = pd.read_csv(results["toy/summary"].out_dir / "final_table.csv")
+    return [Table("toy/summary: 1-NN accuracy (0.5 is ideal) and EMD (toy units) at iteration "
+                  f"{t['iteration'].max()}, mean and standard deviation over "
+                  f"{t['seeds'].max()} seeds",
+                  ("variant", "1-NN accuracy", "sd", "EMD", "sd"),
+                  tuple((r.variant, round(r.nn_acc_mean, 3), round(r.nn_acc_std, 3),
+                         round(r.emd_mean, 4), round(r.emd_std, 4)) for r in t.itertuples()))]
+
+
 @dataclass(frozen=True)
 class Section:
     """The jobs of a section: ``experiment`` with ``fixed`` overrides, once per value of the
@@ -117,7 +132,7 @@ SECTIONS = {
     "prediction": Section("eth_socialways_pretrained", "prediction.benchmark",
                           ("eth", "hotel", "univ", "zara1", "zara2"), headline=False,
                           summary=prediction_summary),
-    "toy": Section("toy_modes"),
+    "toy": Section("toy_modes", tables=toy_summary, headline=False),
     "simulator": Section("umans_scenario", tables=by_prefix, headline=False),
     "challenge": Section("crowdnav_circle", tables=by_prefix, headline=False),
 }

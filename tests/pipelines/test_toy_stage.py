@@ -64,6 +64,12 @@ def test_toy_stages_log_curves_and_write_summary(compose, tmp_path, mlflow_uri, 
     again = run(cfg)
     assert all(r.cached for r in again.values())
 
+    # docs/results.md's toy section: the summary's table, from this cache
+    from pipelines.results import markdown, toy_summary
+    text = markdown(toy_summary(results)[0])
+    assert f"| infogan | {round(table.at['infogan', 'nn_acc_mean'], 3)} |" in text
+    assert "at iteration 4, mean and standard deviation over 2 seeds" in text
+
 
 def _run_id(res) -> str:
     import json
