@@ -31,11 +31,14 @@ def compose(tmp_path, mlflow_uri):
     def _compose(overrides: list[str], *, out: Path | None = None):
         out = out or tmp_path / "out"
         with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-            return hydra_compose("config", overrides=[
+            cfg = hydra_compose("config", overrides=[
                 f"paths.output_dir={out}",
                 f"paths.reports_dir={out / 'reports'}",
                 f"mlflow.tracking_uri={mlflow_uri}",
                 *overrides,
             ])
+        if cfg.report.results_md and not any(o.startswith("report.results_md=") for o in overrides):
+            cfg.report.results_md = str(out / "results.md")   # paper_figures: not docs/results.md
+        return cfg
 
     return _compose
