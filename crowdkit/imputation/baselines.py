@@ -7,26 +7,17 @@ method is the tracked agents (robot + detections) plus what it returns.
 - PCF synthesis (reference code ``pcf.py``/``pcf_crowd_synthesis.py``). Pair correlation
       g(r) = sum_{i != j} exp(-(d_ij - r)^2 / sigma^2) / (sqrt(pi) sigma) / A(r),
       A(r) = pi (r + 0.5)^2 - pi max(r - 0.5, 0)^2,   sigma = 0.25 m,
-  at r = 0.2, 0.3, ..., 4.9 m (48 radii, numpy's arange(0.2, 5, 0.1) as in the reference code;
-  the sum is over ordered pairs). Target g* = mean g over the training frames, then the element-wise
-  max with g of the known points. N_max is drawn from the training frames' agent counts. A candidate
-  is accepted if g_all(r) <= g*(r) + 0.04 at every r; at most 5000 tries; the synthesis stops once
-  known + virtual points reach N_max. Each try adds only the candidate's distances to g, so a try
-  costs O(n) instead of recomputing all pairs; the tries run in one numba kernel that draws from
-  the caller's ``numpy.random.Generator`` (numba reproduces numpy's streams), and its
-  plain-numpy twin ``_synthesise_numpy`` is the readable version the tests compare it with.
+  at r = 0.2, 0.3, ..., 4.9 m (48 radii, as the reference code; over ordered pairs). Target
+  g* = mean g over the training frames, then the element-wise max with g of the known points;
+  N_max is drawn from the training frames' agent counts. A candidate is accepted if
+  g_all(r) <= g*(r) + 0.04 at every r; at most 5000 tries; it stops once known + virtual
+  points reach N_max. The tries run in one numba kernel on the caller's Generator; its numpy
+  twin ``_synthesise_numpy`` is the readable version.
 
-Choices:
-- ``region="blind"`` (default): candidates uniform over the blind cells (a uniform blind cell,
-  then uniform inside it), so PCF, like ours, only fills what the robot cannot see.
-  ``region="bbox"`` (reference code): uniform over the whole grid box, visible cells included.
-- ``double_count_detections=True`` reproduces the reference evaluation's quirk (its PCF set
-  already holds the detections and the evaluator adds them again): the known points are returned
-  along with the virtual ones. Off by default.
-- ``learn_pcf_prior`` accumulates the training pair distances in 1 mm bins and applies the kernel
-  once to the histogram: g is linear in the pair set, and the binning moves a distance by at most
-  0.5 mm (sigma = 250 mm); the test bounds the error at 0.1 % of max g. ``pair_correlation`` is
-  exact.
+Options: ``region`` "blind" (default: candidates uniform over the blind cells, as ours fills)
+or "bbox" (reference code: the whole grid box); ``double_count_detections=True`` reproduces the
+reference evaluation's quirk of adding the detections twice. ``learn_pcf_prior`` bins the
+training pair distances at 1 mm (error under 0.1 % of max g); ``pair_correlation`` is exact.
 """
 
 from __future__ import annotations

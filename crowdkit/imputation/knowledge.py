@@ -1,26 +1,20 @@
 """What the robot knows at each robot-frame, in each perception setting (D4.3 2.2.6.1).
 
-The settings, in ablation order (each one step less ideal than the one before):
+The settings, in ablation order (each one step less ideal than the one before; docs/imputation.md):
 
-- ``ground_truth``: a pedestrian hit by ``min_hits`` rays of the noise-free ``sensor`` scan
-  is known at its true position and velocity, with its whole true history (the reference
-  code's track override): ties from every frame, seen or not;
-- ``oracle``: a perfect tracker. The pedestrians hit by a noise-free ray, at their true
-  states; their histories are the frames on which the robot saw them (the perception stage's
-  ``truth`` table), so ties come from partial histories as a real tracker's would;
-- ``tracked_noise_free``: the leg detector and tracker (crowdkit.perception) on the
-  noise-free scan;
-- ``tracked`` (D4.3's setting): detector and tracker on the perceived scan (range noise,
-  dropped returns), whose blind spots the robot then fills.
+- ``ground_truth``: a pedestrian hit by ``min_hits`` rays of the noise-free ``sensor`` scan is
+  known at its true state with its whole true history (the reference code's track override);
+- ``oracle``: a perfect tracker: the same pedestrians at their true states, with histories only
+  on the frames the robot saw them (the perception stage's ``truth`` table);
+- ``tracked_noise_free``: the leg detector and tracker (crowdkit.perception) on the noise-free
+  scan;
+- ``tracked`` (D4.3's setting): detector and tracker on the perceived scan.
 
-In the tracked settings the known agents are the *reported* tracks at their estimated
-positions and velocities; ties come from the tracker's internal histories, every kept track
-with its predicted (coasting) spans (agent id = ``TRACK_ID_OFFSET`` + track id).
-In every setting an agent whose tie window is incomplete at the frame (a track younger than
-t_c, a person seen again after a gap: crowdkit.ties.complete_windows) has *unknown* ties
-(``RobotFrame.unknown``); the protocol decides what that means for its community.
-The robot knows its own true state. Ground-truth positions of everyone else (``truth_xy``)
-are carried for scoring only.
+In the tracked settings the known agents are the *reported* tracks at their estimated states;
+ties come from the tracker's internal histories, predicted spans included (agent id =
+``TRACK_ID_OFFSET`` + track id). An agent whose tie window is incomplete at the frame
+(crowdkit.ties.complete_windows) has *unknown* ties (``RobotFrame.unknown``). The robot knows
+its own true state; everyone's true positions (``truth_xy``) are for scoring only.
 """
 
 from __future__ import annotations

@@ -1,46 +1,25 @@
 """The evaluation protocol around Algorithm 1 (D4.3 2.2.6.4.3): robot-frames, floor, prior, spacing.
 
 For each test pedestrian (the last ``test_fraction`` of agents by first appearance) a robot
-replaces it and follows its track; once every ``every_s`` seconds of the track it scans the
-crowd (crowdkit.sensing), finds the communities of the robot and the detected agents from their
-strong ties, imputes H hypotheses (:func:`~crowdkit.imputation.sampling.impute_crowd`) and the
-PCF baseline, and scores each method's agent set (robot + detected + virtual) by the MSE between
-its Gaussian occupancy map (sigma = ``kde_sigma_m``) and the map of every true agent, on a window
-of ``window_half_m`` around the robot clipped to the scene's bounding box.
+replaces it and follows its track; every ``every_s`` seconds it scans the crowd
+(crowdkit.sensing), finds the communities of the robot and the known agents from their strong
+ties, imputes H hypotheses (:func:`~crowdkit.imputation.sampling.impute_crowd`) and the PCF
+baseline, and scores each method's agent set (robot + known + virtual) by the MSE between its
+Gaussian occupancy map (sigma = ``kde_sigma_m``) and the map of every true agent, on a window of
+``window_half_m`` around the robot clipped to the scene's bounding box. What the robot knows
+(``perception``, D4.3's ``tracked`` by default; ``compare_perception``, ``ablation``):
+crowdkit.imputation.knowledge. Velocities undefined in the data count as 0 m/s.
 
-Three calibrations, learned on the training split, make the result a probability map on the
-walkable floor (our choices; the reference code uses neither and D4.3 does not say):
-
-- walkable floor (:func:`walkable_floor`): cells farther than ``walkable_margin_m`` from every
-  training-split position count as not walkable (the corridor walls of HERMES, the buildings of
-  ETH); ours and PCF fill only blind *and* walkable cells (the robot knows its map);
-- prior occupancy P0, from rho_bar (:func:`mean_density`), the mean density of others within
-  2 m of a pedestrian: q(x) = P0 B(x) prod_i F_i(x), the mean-1 tie densities acting as
-  likelihood ratios, and D4.3's stopping rule max q < eps_s (50 %, a probability) is applied as
-  max(B prod F) < eps_s / P0 on the library's uncalibrated product. ``prior_occupancy="kernel"``
-  (default, :func:`kernel_occupancy`) P0 = 1 - exp(-rho_bar pi r_k^2), the chance that someone
-  stands within the kernel's half-mass radius r_k of a cell, the distance within which a virtual
-  agent lowers the map error of a person it stands for; "density" (:func:`prior_occupancy`)
-  P0 = rho_bar pi r_b^2, the chance that a body-sized disk holds a pedestrian (fewer agents);
-  "none" P0 = 1. Chosen by measurement on runs other than the judged ones (docs/imputation.md);
-- spacing (:func:`rsa_separation_m`): no virtual agent closer than d to any agent; with
-  ``min_separation_m="density"`` d = 2 sqrt(0.547 / (pi rho_bar)), the disk diameter at which
-  random sequential packing jams (coverage 0.547) at the crowd's own density. Sampling at local
-  maxima of q otherwise packs the blind spots at body contact (d = 0.5 m), far denser than any
-  crowd: on bo-360-090-090 (24 robot-frames) d = 0.5 m imputes 56 agents per frame and raises
-  the MSE 3.5-fold over Vanilla-MOT, d = 1.14 m imputes 10 and lowers it by 44 %.
-
-Perception (D4.3 2.2.6.1): what the robot knows at a robot-frame depends on the setting
-(crowdkit.imputation.knowledge: ``ground_truth``, ``oracle``, ``tracked_noise_free``,
-``tracked``, D4.3's and the default). ``perception`` is the chosen one; ``compare_perception``
-also scores ground_truth, ``ablation`` all four, on the same robot-frames with the same seeds.
-A known agent with unknown ties (its tie window incomplete) joins the community of the
-territory it stands in (``unknown_ties="territory"``) or is a community of its own
-(``"own_community"``). :func:`evaluate_robots` runs the robots on several processes.
-
-``stop_rule="expected_count"`` (our option, :func:`expected_count`) stops after
-N = round(rho_bar A) agents, A the blind walkable area within r_nav of the robot.
-Velocities undefined in the data (a track's first sample) count as 0 m/s.
+Calibrations learned on the training split (ours; D4.3 does not say, the reference code has
+none): the walkable floor (:func:`walkable_floor`, within ``walkable_margin_m`` of a training
+position; ours and PCF fill only blind walkable cells); the prior occupancy P0 from rho_bar
+(:func:`mean_density`, others within 2 m of a pedestrian, 1/m^2): q = P0 B prod F_i, so D4.3's
+stop max q < eps_s is max(B prod F_i) < eps_s / P0, with ``prior_occupancy`` "kernel"
+(:func:`kernel_occupancy`, P0 = 1 - exp(-rho_bar pi r_k^2)), "density" (P0 = rho_bar pi r_b^2)
+or "none"; the spacing (:func:`rsa_separation_m`, ``min_separation_m="density"``:
+d = 2 sqrt(0.547 / (pi rho_bar)), random sequential packing's jamming at the crowd's density).
+``unknown_ties``, ``stop_rule="expected_count"`` (N = round(rho_bar A) agents) and the measured
+reasons: docs/imputation.md. :func:`evaluate_robots` runs the robots on several processes.
 """
 
 from __future__ import annotations

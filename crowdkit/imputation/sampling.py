@@ -1,54 +1,24 @@
 """Sampling of virtual agents in the blind spots: Algorithm 1 of D4.3 (section 2.2.5.3).
 
-``impute_crowd`` computes the territories of the communities (robot + detected agents), the
-occupancy likelihood q(x) (``likelihood``), and then, for each of H hypotheses:
+``impute_crowd`` computes the territories of the communities (robot + detected agents) and the
+occupancy likelihood q(x) (``likelihood``); then each of H hypotheses (stream
+``SeedSequence(seed).spawn(H)[h]``) repeats: draw a cell from q by inverse CDF; move to the
+strictly higher local maximum of q within r_s = 2 m; place a virtual agent at that cell's centre
+in the community c(x_s) of its territory, with that community's velocity v_k; multiply q by the
+new agent's factor F_s (inside its 5 m window); until max q < eps_s = 0.5 over the blind cells
+within r_nav = 8 m (the LiDAR range; D4.3 gives none) of the robot. It returns the virtual
+agents only. q is 0 within ``min_separation_m`` (2 x 0.25 m body radius) of the robot and of
+every known or placed agent, and on visible cells, so bodies never overlap; ``max_agents`` (200)
+and ``max_draws`` (1000) cap each hypothesis; ``Hypothesis.stop_reason`` says which rule
+stopped it ("empty": no blind cell or q = 0). Pass B(x) restricted to the walkable area: a blind
+cell farther than 5 m from every agent keeps q = 1 > eps_s and gets filled.
 
-1. draws a cell from q by inverse CDF (its own seeded ``numpy.random.Generator``; the H streams
-   are ``SeedSequence(seed).spawn(H)``, so the same seed gives the same hypotheses);
-2. moves to the local maximum of q within the disk of radius r_s = 2 m around the draw (it moves
-   only to a strictly higher value);
-3. places a virtual agent at that cell's centre, in the community c(x_s) of the territory there,
-   with that community's velocity v_k;
-4. updates q by the new agent's factor F_s (only inside its 5 m window);
-
-until max q(x) < eps_s = 0.5 over the blind cells within r_nav of the robot. It returns the
-virtual agents only; the detected agents are the caller's input.
-
-Choices (D4.3 is the default; the reference code's simplifications are options of ImputationParams):
-
-- ``r_nav_m`` = 8 m (D4.3 gives no value): the LiDAR range, the region the robot senses.
-- ``draw_region="r_nav"``: cells are drawn only within r_nav of the robot, the region where the
-  stopping rule looks; "grid" draws over the whole grid as the reference code does.
-- ``eps_scale="absolute"`` (D4.3 read literally: stop when max q < 0.5). q is a product of
-  histograms normalised to mean 1, not a probability, so its scale depends on the histogram
-  normalisation and the number of agents; ``eps_scale="relative"`` (our option) stops when max q
-  has fallen below eps_s times its initial maximum within r_nav, which no rescaling changes.
-- ``stop_rule="eps_s"`` (D4.3) or "n_tries" (reference: exactly ``n_tries`` = 12 draws, whether
-  accepted or not, no eps_s test).
-- ``rejection="none"`` (D4.3) or "distance" (reference: a draw whose nearest agent is closer
-  than 0.7 m or farther than 5 m is rejected and counts as a try).
-- ``n_hypotheses`` = 5; the reference code uses 1.
-- ``r_s_m`` = 2 m is the radius of the search disk (D4.3); the reference code searches a square
-  of half-width 1 m (pass r_s_m=1.0 for a close equivalent).
-- Bodies never overlap and nothing is placed where the robot sees: q is set to 0 on every cell
-  whose centre lies closer than ``min_separation_m`` (2 x 0.25 m body radius) to the robot, a
-  detected or a placed agent, and q is 0 on visible cells through B(x). A drawn cell therefore
-  always satisfies both; a final explicit check rejects any draw that would not.
-- Termination is guaranteed by two caps: at most ``max_agents`` (200) virtual agents and
-  ``max_draws`` (1000) draws per hypothesis. With uninformative histograms (all ones) q = B, the
-  eps_s rule can only end once the blind cells within r_nav are packed at min_separation_m or a
-  cap is reached; ``Hypothesis.stop_reason`` says which rule stopped.
-- No blind cell (nothing occluded) or q = 0 everywhere: no virtual agent, stop_reason "empty".
-- Pass B(x) restricted to the walkable area (e.g. ``blind & inside_corridor``): a blind cell
-  farther than 5 m from every agent keeps q = 1 > eps_s (padding), so the eps_s rule fills
-  whatever blind space it is given.
-
-Speed: q is kept as a vector over the blind cells only; the detected agents' factors are looked
-up exactly in their 5 m windows; a virtual agent sits on a cell centre and moves with its
-community's velocity, so its factor is a per-community stencil over whole cell offsets, looked
-up once and gathered for each agent placed. The loop runs in one numba kernel; its plain-numpy
-twin ``_sample_hypothesis_numpy`` is the readable version and the tests check they agree draw
-for draw. Each hypothesis pre-draws its max_draws uniforms from its own stream.
+Options of :class:`ImputationParams` (D4.3 default first; "reference" is the reference code):
+``draw_region`` "r_nav" | "grid" (reference); ``eps_scale`` "absolute" | "relative" (ours: stop
+below eps_s times the initial max q, immune to the histograms' scale); ``stop_rule`` "eps_s" |
+"n_tries" (reference: 12 draws); ``rejection`` "none" | "distance" (reference: nearest agent
+within [0.7, 5] m); ``n_hypotheses`` 5 (reference 1); ``r_s_m`` 2 (reference: a 1 m half-width
+square). Speed (numba kernel and its numpy twin): docs/imputation.md, section Speed.
 """
 
 from __future__ import annotations

@@ -6,20 +6,15 @@ agents (robot + detected), with the velocity-aligned Mahalanobis distance of eac
     d_i(x) = (x - x_i)^T Sigma_i^{-1} (x - x_i),
     Sigma_i = R_i diag(alpha |v_i| + beta, beta) R_i^T,   alpha = 0.2, beta = 0.1,
 
-R_i the rotation to the heading of v_i. The cell also gets its community's velocity v_k, the mean
-velocity of the community's members.
+R_i the rotation to the heading of v_i. The cell also gets its community's velocity v_k (m/s), the
+mean velocity of the community's members.
 
-Choices (D4.3 is the default; the reference code's behaviour is an option):
-
-- ``rule="knn"`` (D4.3): majority vote of the k nearest agents (``k=1`` by default, D4.3 gives no
-  k); a tied vote goes to the community of the nearest agent among the tied ones.
-  ``rule="kernel"`` (reference code): each agent adds exp(-d_M^2 / 2) with *standard deviations*
-  alpha|v|+beta along v and beta across, and the cell takes the community with the largest summed
-  kernel. D4.3 calls alpha|v|+beta an *eigenvalue* of Sigma (a variance); the kernel rule follows
-  the code and uses it as a standard deviation.
-- Agents slower than ``min_speed_mps`` (0.1 m/s) have no defined heading: they use the isotropic
-  Sigma = beta I in both rules (the reference code leaves them out of the kernel sum; leaving them
-  out would give a standing group no territory at all). NaN velocities count as standing still.
+- ``rule="knn"`` (D4.3): majority vote of the k nearest agents (``k=1``; D4.3 gives none); a tie
+  goes to the nearest of the tied agents. ``rule="kernel"`` (reference code): each agent adds
+  exp(-d_M^2 / 2) with alpha|v|+beta used as a *standard deviation* (D4.3: an eigenvalue of
+  Sigma, a variance); the cell takes the largest summed kernel.
+- Agents slower than ``min_speed_mps`` (0.1 m/s; NaN counts as 0) use Sigma = beta I in both
+  rules (the reference code leaves them out, which gives a standing group no territory).
 """
 
 from __future__ import annotations
