@@ -8,22 +8,15 @@
   11 speeds × 36 angles, base included), as UMANS.
 
 Then a is clamped to a_max and v_new = clamp(v_c + a Δt, v_max); an agent at its goal (v_p = 0)
-stops at once (UMANS).
+stops at once (UMANS). If every candidate costs +∞, v* = 0 (as UMANS); an undefined sampling
+direction (zero current/preferred velocity) falls back to the preferred direction, then to +x.
 
-Symmetry breaking (not in UMANS or RVO2; ε = ``Scenario.symmetry_breaking_mps``, default
-``SYMMETRY_BREAKING_MPS`` = 0.01 m/s, 0 with ``umans_bugs``): every agent with a neighbour within
-its policy's range and a goal to reach gets a seeded draw d, uniform in the disk of radius ε, added
-to the new velocity before the clamps: a ← a + d/Δt (for ``sampling`` and ``global``, v* ← v* +
-d·max(τ, Δt)/Δt, which is v* + d for τ ≤ Δt, e.g. ORCA). One draw pair per agent of the policy
-per step, used or not. Reason: in an exactly symmetric layout (UMANS's Circle25/50, the head-on
-1to1 cases) every policy computes mirror-image velocities, and whether a jam resolves would
-otherwise depend on rounding (the order of the neighbour sums); ORCA's ten agents of Circle10 close
-into a touching ring for 100 s without it (RVO2's arithmetic too; perturbing v_p, RVO2's Blocks
-remedy, does not release it). Measured outcomes: docs/simulator.md.
-
-If every candidate costs +∞, v* = 0 (UMANS keeps its initial best (0, 0)).
-A sampling direction that is undefined (zero current/preferred velocity) falls back to the
-preferred direction, then to +x; UMANS would collapse all samples onto the base.
+Symmetry breaking (not in UMANS or RVO2): every agent with a neighbour within its policy's range
+and a goal to reach gets a seeded draw d, uniform in the disk of radius
+ε = ``Scenario.symmetry_breaking_mps`` (``SYMMETRY_BREAKING_MPS`` = 0.01 m/s, 0 with
+``umans_bugs``), added before the clamps: a ← a + d/Δt (``sampling``, ``global``:
+v* ← v* + d·max(τ, Δt)/Δt). One draw pair per agent of the policy per step, used or not. Why, and
+the measured outcomes: docs/simulator.md.
 """
 
 from __future__ import annotations

@@ -1,28 +1,22 @@
 """UMANS scenario XML, read as UMANS's ``CrowdSimulator::FromConfigFile`` does.
 
     <Simulation delta_time="0.1" end_time="100">
-      <World type="Infinite|Toric" width=".." height="..">  <Obstacles file=".."/> | <Obstacles><Obstacle><Point x y/>…
-      <Policies file=".."/> | <Policies><Policy id OptimizationMethod … ><costfunction name coeff range …/>
-      <Agents file=".."/>   | <Agents><Agent id rad pref_speed max_speed max_acceleration remove_at_goal
-                                  start_time><pos x y/><goal x y/><Policy id/></Agent>
+      <World type="Infinite|Toric" width=".." height="..">
+      <Obstacles file=".."/> | <Obstacles><Obstacle><Point x y/>…
+      <Policies file=".."/> | <Policies><Policy id OptimizationMethod … ><costfunction name coeff
+                                range …/>
+      <Agents file=".."/>   | <Agents><Agent id rad pref_speed max_speed max_acceleration
+                                remove_at_goal start_time><pos x y/><goal x y/><Policy id/></Agent>
     </Simulation>
 
-or a file holding only ``<configPath path=".."/>``. ``file=`` and ``path=`` are relative to the
-including file. Parsing goes through ``defusedxml``'s SAX parser (document type declarations,
-entities and external references are refused: no billion laughs, no XXE) with a locator, so every
-error names the file, element and line. Unlike UMANS, which warns and goes on, an unknown element,
-attribute, cost function or parameter, a bad value or a missing include is a :class:`ScenarioError`.
-
-UMANS reads its files with TinyXML-2, which also takes two kinds of files that are not
-well-formed XML, and real UMANS files have both: several top-level elements (e.g. a self-closed
-``<Simulation .../>`` before ``<Agents>``; TinyXML's ``FirstChildElement("Agents")`` takes the
-first element of the wanted name) and comments holding ``--`` (``<!------------>``; TinyXML ends a
-comment at the first ``-->``). When the strict parse fails, a pre-pass rewrites exactly these two
-things (the comment's dashes become spaces; the top-level elements get a common parent; line
-numbers are kept), emits a :class:`UmansFileWarning` naming the file and line, and parses again
-with the same defused parser; anything else stays an error.
-Accepted extras: ``mass`` and ``<color r g b/>`` on agents (MIT snapshot; ignored by the engine);
-``symmetry_breaking`` on ``<Simulation>`` (ours: ε of the engine's symmetry-breaking draw, m/s).
+or a file holding only ``<configPath path=".."/>``; ``file=`` and ``path=`` are relative to the
+including file. Parsing goes through ``defusedxml``'s SAX parser (no DTDs, entities or external
+references) with a locator: unlike UMANS, which warns and goes on, an unknown element,
+attribute, cost function or parameter, a bad value or a missing include is a
+:class:`ScenarioError` naming the file, element and line. Two things TinyXML-2 accepts in real
+UMANS files (several top-level elements; comments holding ``--``) are rewritten by a pre-pass
+that keeps line numbers and emits a :class:`UmansFileWarning`. Accepted extras: ``mass`` and
+``<color r g b/>`` on agents (ignored); ``symmetry_breaking`` on ``<Simulation>`` (ε, m/s).
 """
 
 from __future__ import annotations

@@ -10,33 +10,12 @@ Per step of length Δt:
    [−w/2, w/2] × [−h/2, h/2]); viewing direction ← unit((2v + v_p)/3) when ‖·‖² > 0.01;
 7. t ← t + Δt; agents with ``remove_at_goal`` that reached their goal leave (no row that step).
 
-Choices: the 2020 UMANS constants (contact mass 80 kg, ``ContactForceScale`` 5000, so 62.5 m/s²
-per metre of overlap, the same as the MIT snapshot's 1 kg and 62.5); contact forces use every
-neighbour within 2·r_max even when a policy's range is smaller; randomness (random sampling,
-RandomFunction) comes from one ``numpy`` generator seeded by ``seed`` (UMANS seeds one engine
-per agent id), so the same seed gives the same trajectories; obstacles are not wrapped in toric
-worlds; in a toric world the goal direction is the plain difference g − x.
-
-UMANS arithmetic (``Scenario.umans_bugs``, CLI ``--umans-bugs``): UMANS reads every agent number
-into a float and keeps positions and velocities in single precision; the engine rounds the
-agents' initial positions, goals, radii, speeds and accelerations, and positions and velocities
-after every step, to float32 (the arithmetic within a step stays double). UMANS's k-d tree returns
-each agent's neighbours nearest first (a sorted radius search), so its sums over neighbours run in
-distance order; the engine orders its neighbour lists the same way (ties by index). Together they
-keep UMANS's symmetric jams as symmetric as UMANS keeps them: ORCA leaves the ring of UMANS's
-circles late (Circle10/25/50: every agent home, the last at 88.5, 90.3, 82.8 s; UMANS ≈ 88–89 s)
-and SocialForces, PowerLaw and FOEAvoidance stall in Circle25/50 (0–1 agents at the goal after
-100 s, as in UMANS's runs). The symmetry-breaking draw of the default mode (``policy``) is off.
-Bit-for-bit equality is out of reach (UMANS's whole step is single precision; among equidistant
-neighbours its order is the k-d tree's).
-
-Option ``prevent_overlaps`` (not in UMANS, off by default): after step 6's velocity update, a
-non-penetration projection (``_project_overlap_free``) limits every pair's closing speed along
-its centre line to gap/Δt, so no new overlap can arise during the step; tangential motion is
-kept. UMANS has no such step: its agents overlap whenever the policy's velocity (clamped to
-a_max) runs into a neighbour, even with ORCA — e.g. Circle25/50 with UMANS's ORCA settings
-overlap by up to 10–11 cm here and by 7–9 cm in RVO2 itself (no a_max clamp), because the
-infeasible-case linear program only minimises the largest half-plane violation.
+Constants of UMANS 2020: contact mass 80 kg, ``ContactForceScale`` 5000 (62.5 m/s² per metre of
+overlap). Randomness comes from one ``numpy`` generator seeded by ``seed``. ``Scenario.umans_bugs``
+(CLI ``--umans-bugs``) rounds the state to float32 after every step and orders the neighbour
+lists nearest first, as UMANS. ``prevent_overlaps`` (not in UMANS, off by default): after step
+6 a projection (``_project_overlap_free``) limits every pair's closing speed along its centre
+line to gap/Δt. Every difference from UMANS, and its measured reason: docs/simulator.md.
 """
 
 from __future__ import annotations

@@ -9,19 +9,15 @@ a maximum deviation angle from v_p and a speed interval; velocities outside get 
 Admissible set (thresholds tc_min 2.5 s, tc_mid 6 s, tc_max = t_max; angles d_min 0.05,
 d_mid π/6, d_max π/2 rad; speed margin 0.05 m/s):
 - no collision (tc = ∞ or tc ≥ tc_max): angle ≤ d_min, speed within v_pref ± 0.05;
-- tc < tc_min: angle ≤ d_mid + ((tc_min − tc)/tc_min)² (d_max − d_mid), any speed in [0, v_max + 0.05];
+- tc < tc_min: angle ≤ d_mid + ((tc_min − tc)/tc_min)² (d_max − d_mid), speed in
+  [0, v_max + 0.05];
 - tc_min ≤ tc < tc_mid: angle ≤ d_mid;
 - tc_mid ≤ tc < tc_max: angle decreasing linearly from d_mid to d_min;
   the last two use speeds within v_pref ± (|v_max − v_pref| + 0.05).
-TTCs ignore neighbours already touching. The zero candidate (``IncludeBaseAsSample`` with base
-zero) has cos∠ = 0, as UMANS's ``cosAngle``; taking it as 1 ("no deviation") made standing
-still as cheap as walking on, and the Circle25 crowd froze in the centre (1 of 25 at the goal). Defaults (UMANS): alpha 5, beta 0.5, gamma 1, delta 1,
-t_max 8, range 5.
-
-UMANS bugs, reproduced with ``umans_bugs=True``: tc_max is fixed at 8 s when the function is
-constructed (a ``t_max`` from XML does not move it), and the "linear decrease" is written
-d_min + d_mid − (tc_max − tc)/(tc_max − tc_mid), which is not an interpolation (it is negative at
-tc_mid). By default tc_max = t_max and the angle is interpolated linearly.
+TTCs ignore neighbours already touching. The zero candidate has cos∠ = 0, as UMANS's
+``cosAngle`` (docs/simulator.md). Defaults (UMANS): alpha 5, beta 0.5, gamma 1, delta 1, t_max 8,
+range 5. ``umans_bugs=True``: tc_max fixed at 8 s, and the angle d_min + d_mid −
+(tc_max − tc)/(tc_max − tc_mid), which is not an interpolation.
 """
 
 from __future__ import annotations

@@ -8,36 +8,17 @@ ORCA_ij = {v : (v − (v_c + u/2)) · n ≥ 0}. The new velocity solves the line
     v* = argmin_{v ∈ ∩_j ORCA_ij, ‖v‖ ≤ v_max} ‖v − v_p‖
 
 as RVO2 (and UMANS's copy of it) solve it: the incremental 2D LP (linearProgram1/2) and, when it
-is infeasible, the 3D LP (linearProgram3) that minimises the largest violation from the line
-where the 2D LP failed, with the half-planes in order of increasing neighbour distance (RVO2's
-sorted neighbour list, UMANS's sorted k-d tree query; see ``solve_orca``).
-``maxNeighbors`` = k > 0 keeps only the k nearest neighbours within ``range`` (RVO2's parameter;
-CrowdNav's humans use 10); the default 0 keeps all of them, as UMANS does.
-``global`` optimisation returns v*; as a cost for sampling or gradients, C(v) = ‖v − v_p‖ inside
-all half-planes and (max violation + 2 v_max) outside (UMANS).
-
-Obstacles (``timeHorizonObst`` τ_O > 0; RVO2's parameter, not in UMANS): the obstacle polygons'
-edges enter as RVO2 computes them (``obstacle_lines``: edges facing the agent within
-τ_O v_max + r, the velocity obstacle truncated at τ_O, full responsibility since the obstacle does
-not move) ahead of the neighbours' lines, and they stay hard in the fallback (only the
-neighbours' lines may be violated). The default τ_O = 0 ignores obstacles as UMANS's ORCA does,
-so UMANS's files (and ``umans_bugs``) run unchanged; walls then act only through contact forces.
-
-Symmetry breaking: not here but in the engine, for every policy (``crowdkit.sim.policy``: a seeded
-draw of ε = 0.01 m/s added to the new velocity, i.e. to v* for ORCA). Without it, RVO2's
-arithmetic keeps the ten agents of Circle10 in a touching ring around the centre for 100 s, each v*
-on a vertex of its half-planes at ≈ 0; perturbing v_p (RVO2's Blocks example) does not release it.
-
-UMANS difference, reproduced with ``umans_bugs=True``: for an already
-overlapping pair UMANS uses the squared length |w|² where RVO2 uses |w| (w = v_i − v_j − p/Δt),
-so the line's direction is not a unit vector and its point moves by ½(R/Δt − |w|²) w/|w|²:
-overlapping neighbours constrain far less than in RVO2.
-
-Dense crowds (measured on our Circle scenarios): the LP is infeasible for many agents in the
-crowded centre, and the fallback only minimises the largest violation, so disks do overlap
-(Circle25: ≈ 7 cm in RVO2 itself, up to ≈ 10 cm here where UMANS's a_max clamp and contact forces
-come on top). Overlap-free runs: the simulation's ``prevent_overlaps`` option; a shorter
-``range`` (2 m, ``policies/ORCA-ShortRange.xml``) also avoids the ring without ε.
+is infeasible, the 3D LP (linearProgram3) that minimises the largest violation, with the
+half-planes nearest first (see ``solve_orca``). ``maxNeighbors`` = k > 0 keeps only the k nearest
+neighbours (RVO2's parameter; CrowdNav's humans use 10); the default 0 keeps all, as UMANS.
+``global`` optimisation returns v*; as a cost, C(v) = ‖v − v_p‖ inside all half-planes and
+(max violation + 2 v_max) outside (UMANS).
+Obstacles (``timeHorizonObst`` τ_O > 0, RVO2's, not UMANS's): the polygons' edges facing the agent
+within τ_O v_max + r enter as RVO2's hard half-planes (``obstacle_lines``), ahead of the
+neighbours'; the default τ_O = 0 ignores obstacles as UMANS's ORCA does.
+``umans_bugs=True``: for an overlapping pair UMANS uses |w|² where RVO2 uses |w|
+(w = v_i − v_j − p/Δt), a non-unit line direction. Symmetry breaking, overlaps in dense crowds
+and their measured reasons: docs/simulator.md.
 """
 
 from __future__ import annotations

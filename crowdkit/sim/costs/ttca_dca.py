@@ -6,29 +6,18 @@ For each neighbour j within ``range`` and inside ±90° of the agent's current v
 p = (x_j − x_i)·(1 − (r_i + r_j)/‖x_j − x_i‖) (gap between the disks) and u = v_j − v:
 
     ttca = max(0, −p·u/‖u‖²),  dca = ‖p + ttca u‖,
-    C_o = Σ_j w_j exp(−½((ttca/σ_ttca)² + (dca/σ_dca)²)) / Σ_j w_j,  w_j = 1/(‖x_j − x_i‖ − r_i − r_j)²,
+    C_o = Σ_j w_j exp(−½((ttca/σ_ttca)² + (dca/σ_dca)²)) / Σ_j w_j,
+    w_j = 1/(‖x_j − x_i‖ − r_i − r_j)²,
     C_m = 1 − (exp(−½(α/σ_angle)²) + exp(−½(Δs/σ_speed)²))/2,  α = ∠(v, v_p), Δs = ‖v‖ − v_pref,
     C(v) = C_o + C_m.
 
-The weight w_j stands in for the number of pixels neighbour j covers in the original rendering.
-Gradient: the default central difference of this cost (UMANS's analytic (angle, speed) gradient is
-documented there as not the paper's, so it is not used), except on the ridge of the angle term:
-when v is exactly opposite to v_p (α = π, e.g. after the symmetric head-on of
-1to1-180Degrees, where both agents back away from each other), the central difference across
-the ridge is 0 sideways and the agent would walk away from its goal for ever; there the lateral
-component is the one-sided difference towards turning counterclockwise (UMANS's signed-angle
-convention, whose analytic gradient is not 0 there either), so the agent turns back. No
-obstacles (as UMANS).
-Defaults (UMANS names): sigmaTtca 1, sigmaDca 0.3, sigmaAngle_goal 2, sigmaSpeed_goal 2, range 5.
-
-UMANS differences, reproduced with ``umans_bugs=True``: UMANS also adds
-n (n·u) to u with the *unnormalised* normal n = (−(x_j − x_i)_y, (x_j − x_i)_x), which scales with
-the squared distance; by default u is the plain relative velocity. And although its header says
-the numerical gradient is used, UMANS's 2020 code overrides it with the polar one of Dutra et al.
-(``_umans_gradient``): ∂C/∂θ and ∂C/∂s from the paper's ttca/dca derivatives (weights 1/‖p‖²,
-pairs with ‖u‖² ≤ 0.001 skipped), plus ∂C_m/∂θ = α/(2σ_angle²) e^{−½(α/σ_angle)²} with α the
-signed angle from v to v_p (+π when opposite) and ∂C_m/∂s likewise; rotated to velocity space as
-R(sin g_θ · s, (1 − cos g_θ) s + g_s), R = [(d_y, −d_x), d], d = v/‖v‖ (v_p's when ‖v‖² < 0.01).
+w_j stands in for the pixels neighbour j covers in the original rendering. Gradient: the
+central difference of C, except on the ridge α = π (v exactly opposite to v_p), where the
+lateral component is the one-sided difference towards a counterclockwise turn. No obstacles
+(as UMANS). Defaults (UMANS names): sigmaTtca 1, sigmaDca 0.3, sigmaAngle_goal 2,
+sigmaSpeed_goal 2, range 5. ``umans_bugs=True``: u also gets n (n·u) with the unnormalised
+normal n = (−(x_j − x_i)_y, (x_j − x_i)_x), and the gradient is UMANS's polar one of Dutra et
+al. (``_umans_gradient``). Why: docs/simulator.md.
 """
 
 from __future__ import annotations
