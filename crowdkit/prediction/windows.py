@@ -1,40 +1,25 @@
 """Observation/prediction windows and the ETH/UCY leave-one-out benchmarks.
 
 A window is L = n_obs + n_pred samples spaced ``step_s`` apart (defaults 8 + 12 at 0.4 s:
-3.2 s observed, 4.8 s predicted). Durations are given in seconds and converted with the table's
-``dt_s``; ``step_s`` must be an integer multiple r of ``dt_s`` (resampling takes every r-th
-sample, nothing is interpolated), otherwise an InputError is raised.
+3.2 s observed, 4.8 s predicted). Durations are in seconds and converted with the table's
+``dt_s``; ``step_s`` must be an integer multiple r of ``dt_s`` (every r-th sample is taken,
+nothing is interpolated), otherwise an InputError is raised.
 
-Windowing convention (``WindowSpec``):
+Windowing (``WindowSpec``, Social-GAN's ``TrajectoryDataset`` convention): a window starts at
+every annotated frame; its agents are those present at all L sample times, and they are each
+other's neighbours. Windows are L consecutive *times* (S-GAN: L consecutive rows of its
+unique-frame list), so a window never spans a gap in the frame counter. ``min_agents`` (default
+1, lone pedestrians kept as the Social-Ways code does; S-GAN's loader is ``min_agents=2``) drops
+windows with fewer agents; the test-set sizes of both: docs/prediction.md.
 
-- default, Social-GAN (``agrimgupta92/sgan`` ``TrajectoryDataset``): a window starts at every
-  annotated frame; the agents of a window are those present at all L sample times; those same
-  agents are each other's neighbours (partially tracked people are not neighbours, as in S-GAN
-  and the Social-Ways code). Unlike S-GAN, which takes 20 consecutive *rows of its unique-frame
-  list*, windows here are 20 consecutive *times*, so a window never spans a gap in the frame
-  counter (on the shipped files both give the same windows).
-- ``min_agents`` (default 1) drops windows with fewer fully present agents. The S-GAN loader keeps
-  a window only if ``num_peds_considered > min_ped`` with min_ped = 1, i.e. ``min_agents=2``:
-  test sets of 181 / 1053 / 24334 / 2253 / 5833 agent-windows (eth / hotel / univ / zara1 / zara2),
-  the "very small" ETH, hotel and zara1 sizes named in google/next-prediction issue #42. With the
-  default 1 (lone pedestrians kept, as the Social-Ways code's samples: one per pedestrian and
-  first-prediction frame, grouped by frame) they are 364 / 1197 / 24334 / 2356 / 5910.
-
-Splits:
-
-- ``build_benchmark(name)``: the Social-GAN leave-one-out protocol as laid out by Trajectron++
-  (datasets/MANIFEST.md, F-SGAN4 "Split"): test = the ``all_data`` file(s) of the scene,
-  train/val = the ``_train``/``_val`` files of every other sequence.
-- ``build_temporal_benchmark(sequence)``: the Social-Ways code's split, the first 4/5 of one
-  scene's windows (in time order) for training and the rest for testing; the last
-  ``val_fraction`` of the training windows is held out for validation (AC-VRNN's choice; the
-  reference code has no validation set).
-
-Model inputs are functions of observed positions only: ``observed_states`` uses backward
-differences within the observation (v_0 := v_1, as the reference ``get_traj_4d``), never the
-table's vx/vy nor any future sample. One convention-level caveat remains (shared by S-GAN and the
-Social-Ways code): *which* agents and neighbours enter a window depends on their presence during
-the prediction horizon too, since only fully tracked agents are kept.
+Splits: ``build_benchmark(name)``, the Social-GAN leave-one-out protocol as Trajectron++ lays it
+out (test = the scene's ``all_data`` file(s), train/val = the ``_train``/``_val`` files of every
+other sequence; datasets/MANIFEST.md, F-SGAN4); ``build_temporal_benchmark(sequence)``, the
+Social-Ways code's split (the first 4/5 of one scene's windows in time for training, the rest
+for testing, the last ``val_fraction`` of training held out for validation, AC-VRNN's choice).
+Model inputs use observed positions only (``observed_states``: backward differences, v_0 := v_1
+as the reference ``get_traj_4d``); which agents enter a window still depends on their presence
+during the prediction horizon (as in S-GAN and the Social-Ways code).
 """
 
 from __future__ import annotations
