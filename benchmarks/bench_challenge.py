@@ -1,34 +1,24 @@
 """Episodes per hour of the challenge grid, against earlier code, in one run.
 
-Headline, serial against serial on an identical protocol: the challenge code of ``--same-rev``
-(default c8dec17, the merge after which every change to the episode loop kept its results bit
-for bit) and ours, both serial, on the corridor cells of the default grid (8 cells ×
-``--seeds`` seeds, all five classical controllers; the open-plane cells changed since: people
-present at t = 0 no longer wait for a clear spot), timed before and after ours (the faster
-counts), with the count of episodes whose outcome or time differ between the two (where any
-differ, the ratio also carries that change of behaviour).
-
-Serial rows: the historical baseline, the challenge code of ``--baseline-rev`` (default: the
-commit before the CrowdNav protocol; extracted with ``git archive`` and run in a subprocess,
-serial, on its own default grid: 16 scenarios × straight/DWA/RVO, 60 s episodes), timed before
-and after our rows, the faster as the reference of "vs previous" (on a machine whose speed
-drifts, this understates our ratio rather than overstating it); then ours at ``--seeds`` seeds
-per cell (default 2): all five; DWA and RVO at the previous loop's sizes (16 × 3 candidates,
-people within 4 m / 3 m, DWA's people static, RVO's 2 s horizon without the drive's ramp), to
-separate what the current baselines' sizes cost from the engine; and all five with the crowd's
-ORCA heeding only its 10 nearest neighbours (``crowd_max_neighbors=10``, RVO2's maxNeighbors).
-
-Parallel rows, printed separately: the same runs on a process pool of 2 workers, against the
-same run serial, and the default grid (16 cells × ``--grid-seeds`` seeds, default 20, the
-controllers of conf/challenge/default.yaml, as ``+experiment=umans_challenge`` runs it; no
-files written). Then the outcome rates of the default grid and of the 10-nearest run, and the
-share of a serial run's time spent inside the compiled kernels (each call from Python timed,
-its dispatch included): the floor of any change that only removes the Python around them.
-``--docs`` also writes these tables into docs/challenge.md, between its
-``<!-- bench_challenge: begin -->`` and ``<!-- bench_challenge: end -->`` lines.
-
     python benchmarks/bench_challenge.py [--grid-seeds N] [--seeds N] [--baseline-rev REV]
                                          [--same-rev REV] [--docs]
+
+Tables (each revision's code extracted with ``git archive`` and run in a subprocess; baselines
+timed before and after ours, the faster counts):
+- headline: serial against serial on an identical protocol, the code of ``--same-rev`` and ours
+  on the corridor cells of the default grid (8 cells × ``--seeds`` seeds, the five classical
+  controllers), with the count of episodes whose outcome or time differ between the two;
+- serial rows: the challenge code of ``--baseline-rev`` on its own default grid, the reference
+  of "vs previous"; ours at ``--seeds`` seeds per cell (default 2): all five; DWA and RVO at the
+  previous loop's sizes; all five with the crowd's ORCA heeding its 10 nearest neighbours
+  (``crowd_max_neighbors=10``);
+- parallel rows: the same runs on a pool of 2 workers against the same run serial, and the
+  default grid (16 cells × ``--grid-seeds`` seeds, default 20, the controllers of
+  conf/challenge/default.yaml; no files written);
+- the outcome rates of the default grid and of the 10-nearest run, and the share of a serial
+  run's time inside the compiled kernels (each call timed from Python).
+``--docs`` writes these tables into docs/challenge.md between its ``<!-- bench_challenge: begin
+-->`` and ``<!-- bench_challenge: end -->`` lines. Why the default revisions: docs/challenge.md.
 """
 
 from __future__ import annotations

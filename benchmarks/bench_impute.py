@@ -1,28 +1,20 @@
 """The impute stage's robot-frame, timed as the stage runs it, part by part, against an earlier main.
 
-    python benchmarks/bench_impute.py [--robots 4] [--baseline-rev e99ecb0] [--docs]
+    python benchmarks/bench_impute.py [--robots 4] [--baseline-rev e99ecb0] [--main-job]
+                                      [--repeats N] [--docs]
 
 1. Split (this checkout, one process): the main job's defaults (hermes_impute on HERMES
-   bo-360-090-090, H = 5, the tracked and ground_truth settings) for the first ``--robots``
-   test robots: the perception chain and the ties are computed first (not timed), then every
-   robot-frame of those robots in both settings is evaluated as the impute stage does it
-   (crowdkit.imputation.protocol.evaluate_robot) with each part of the work timed: the
-   blind spot, the known agents and their ties (the setting's robot-frames), communities,
-   Algorithm 1 (territories, q, sampling), PCF, the KDE maps and the MSE.
-2. Against ``--baseline-rev`` (default e99ecb0, main before this work): the impute stage of
-   each revision, extracted with ``git archive`` and run as ``python -m pipelines.run
-   +experiment=hermes_impute impute.max_robots=<robots>`` with one process for the robots
-   (the baseline has only one), its upstream stages cached by a first run; the stage's wall
-   time per robot-frame, read from its MLflow run. Both revisions run twice, interleaved
-   (A B A B), and count at their faster run.
+   bo-360-090-090, H = 5, tracked and ground_truth) for the first ``--robots`` test robots,
+   every robot-frame evaluated as the impute stage does it (``evaluate_robot``), ms per part:
+   known agents and ties, blind spot, communities, Algorithm 1, PCF, KDE maps, MSE.
+2. The impute stage of this checkout and of ``--baseline-rev`` (``git archive``, ``python -m
+   pipelines.run +experiment=hermes_impute impute.max_robots=<robots>``, one process for the
+   robots, upstream stages cached): wall time per robot-frame from its MLflow run, A B A B,
+   each at its faster run.
+3. ``--main-job``: the whole main job at its defaults (every core) of both revisions, cold
+   (fresh output folder), interleaved ``--repeats`` times: wall and stage seconds, speed-up.
 
-3. With ``--main-job``: the whole main job (``python -m pipelines.run +experiment=hermes_impute``
-   at its defaults, every core) of this checkout and of ``--baseline-rev``, each in a fresh
-   output folder (cold: no cache, a new MLflow store), interleaved A B ``--repeats`` times;
-   wall seconds per run, the stages' seconds from the MLflow runs, and the speed-up of the
-   faster runs.
-
-With ``--docs`` the tables replace the marked section of docs/imputation.md.
+``--docs`` replaces the marked section of docs/imputation.md with the tables.
 """
 
 from __future__ import annotations

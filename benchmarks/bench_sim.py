@@ -1,33 +1,21 @@
 """Throughput of crowdkit.sim per policy against UMANS C++, on one thread and on all cores.
 
-Scenario (as the reference notes): agents r 0.3 m, v_pref 1.3, v_max 1.6, random non-overlapping
-start at 500 agents per 40 × 40 m, half heading +x and half +y to goals 1 km away, Δt 0.1 s,
-infinite world, UMANS's own policy files (crowdkit/sim/scenarios/policies/). The benchmark writes
-one UMANS scenario file per policy and size and runs that same file in both simulators.
-
-- Time = the step loop only: UMANS's printed "Computation time used" (XML loading excluded) and
-  ``metrics["wall_time_s"]`` for ours (building the output table excluded); numba kernels are
-  compiled by a warm-up run first. Agent-steps/s = agents × steps / time.
-- ``--umans PATH`` (the console application built from UMANS's sources): UMANS runs in the same
-  benchmark run, interleaved with ours per case and repeat (ours default mode, UMANS,
-  ours ``--umans-bugs``), and each ratio is the median over repeats of ours/UMANS measured back
-  to back, so that load drift cancels. Without it the ratio is against UMANS's single-thread
-  figures recorded on a quiet machine (500 agents, 200 steps; the table says so).
-- Threads: ours with numba's threads (``Simulation(threads=N)``), UMANS with ``-t N``; both get
-  the same ``OMP_WAIT_POLICY`` (PASSIVE unless set, see ``crowdkit.sim._jit``).
-- Machine load: the CPU time other processes used during the run, in cores (from /proc/stat minus
-  this process and its children), is printed with the tables; absolute rates under load are not
-  quiet-machine figures, the ratios are what the interleaving makes comparable.
-
     python benchmarks/bench_sim.py [--umans PATH] [--repeats 3] [--threads 1 2]
         [--policies ORCA PowerLaw] [--agents 500] [--steps 200]
         [--scaling 100 500 2000 5000] [--scaling-steps 20 20 10 10] [--no-jupedsim] [--fix-costs]
         [--write-docs]
 
-``--write-docs`` rewrites the marked section of docs/simulator.md with the tables of this run.
-``--fix-costs`` times, on one mid-run state (500 agents, step 100), what the behaviour fixes add:
-the symmetry-breaking draw (alone, and a policy's new velocity with ε = 0.01 vs 0 m/s) and
-TtcaDca's ridge rule (vs the plain central difference); min of 40 interleaved calls.
+The tables: agent-steps/s (agents × steps / time of the step loop only, numba compiled by a
+warm-up run) of ours and of UMANS per policy and thread count, on one UMANS scenario file per
+policy and size that both simulators run (the scenario: docs/simulator.md, section Speed), and
+the ratio ours/UMANS: with ``--umans PATH`` the median over repeats of runs interleaved back to
+back (ours default mode, UMANS, ours ``--umans-bugs``), without it against UMANS's recorded
+single-thread figures. Both get the same ``OMP_WAIT_POLICY`` (PASSIVE unless set, see
+``crowdkit.sim._jit``). The CPU time other processes used during the run (cores, from
+/proc/stat) is printed with the tables. ``--write-docs`` rewrites the marked section of
+docs/simulator.md. ``--fix-costs`` times, on one mid-run state (500 agents, step 100), the
+symmetry-breaking draw (alone, and a policy's new velocity with ε = 0.01 vs 0 m/s) and TtcaDca's
+ridge rule (vs the plain central difference); min of 40 interleaved calls.
 """
 
 from __future__ import annotations

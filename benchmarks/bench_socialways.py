@@ -1,24 +1,19 @@
 """Benchmark: Social-Ways training throughput (new engine vs the previous loop) and inference latency.
 
 - training: agent-windows per second through full iterations (D step(s) + G step) on the eth
-  leave-one-out training set, at the D4.3 sizes and at the reference-code sizes, each with the
-  D4.3 pure-GAN objective and with the default recipe (variety loss, K = 8, heading frame).
-  "engine" is ``crowdkit.prediction.train.train_step`` with ``make_optimizers`` (observation
-  encoded once, the K samples decoded together without a graph, then only sample 0 and each
-  agent's best redone with one; sample 0 is the D step's fake; D scores real and fake in one
-  call; fused Adam). "previous loop" is the loop of revision ``LEGACY_REV`` (its model code read
-  from git): a no-grad generator pass for D, separate D calls, then K generator passes with the
-  observation re-encoded per sample, plain Adam. Both run the same batches in the same process,
-  in alternating chunks of 5 iterations.
-  The row marked "batch 256" runs the recipe with 256-agent batches in both: the batch is a
-  training hyper-parameter (the reference code's), not an engine speed-up.
+  leave-one-out training set, at the D4.3 and the reference-code sizes, each with the D4.3
+  pure-GAN objective and with the default recipe (variety loss, K = 8, heading frame). "engine"
+  is ``crowdkit.prediction.train.train_step`` with ``make_optimizers``; "previous loop" is the
+  loop of revision ``LEGACY_REV`` (its model code read from git); both run the same batches in
+  the same process, in alternating chunks of 5 iterations. The row "batch 256" runs the recipe
+  with 256-agent batches in both (a hyper-parameter, not an engine speed-up).
 - FLOP floor: matmul and LSTM FLOPs per training sample of each engine (torch's FlopCounterMode,
-  with the LSTM sequence kernel counted as 2 T N (in + H) 4H forward and twice that backward),
-  and the samples/s they would allow at the fp32 GEMM rate of one thread measured in the same
-  run (M x K x N = 416 x 128 x 512, the K = 8 rollout's shape): every FLOP at that rate and no
-  other cost, a bound that an engine doing these FLOPs at this batch does not pass.
-- inference: latency of 20 samples for one frame of 50 agents (one window, so attention runs over
-  49 neighbours), against the constant-velocity K=20 baseline measured in the same run.
+  the LSTM sequence kernel counted as 2 T N (in + H) 4H forward and twice that backward), and
+  the samples/s they would allow at the fp32 GEMM rate of one thread measured in the same run
+  (416 x 128 x 512, the K = 8 rollout's shape): a bound no engine doing these FLOPs passes.
+- inference: latency of 20 samples for one frame of 50 agents (one window, attention over 49
+  neighbours), against the constant-velocity K=20 baseline measured in the same run.
+What the engine does differently: docs/prediction.md, section The model.
 Run: python benchmarks/bench_socialways.py [--iterations N] [--threads T]
 """
 
