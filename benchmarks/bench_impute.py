@@ -55,8 +55,8 @@ def split(n_robots: int) -> tuple[list[str], int]:
     from hydra import compose, initialize_config_dir
 
     from crowdkit import schema as S
-    from crowdkit.imputation.protocol import evaluate_robot, prepare_inputs, settings
     from crowdkit.imputation.likelihood import StyledLookup
+    from crowdkit.imputation.protocol import evaluate_robot, prepare_inputs, settings
     from crowdkit.io import read_trajectories
     from crowdkit.perception.chain import perceive_robots, perception_schedule
     from crowdkit.ties.histogram import learn_histograms, training_frames

@@ -18,11 +18,10 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
-
-import sys
 
 import pandas as pd
 
@@ -54,7 +53,7 @@ def _baseline(path: Path, fmt: str, sep: str = r"\s+") -> pd.DataFrame:
 
 
 def _exact_separator(path: Path) -> str:
-    """The file's own single separator (tab or space) when it has one, else r"\s+"."""
+    r"""The file's own single separator (tab or space) when it has one, else r"\s+"."""
     with path.open("rb") as fh:
         for raw in fh:
             line = raw.rstrip(b"\r\n")
@@ -94,7 +93,7 @@ def main() -> None:
                 t_ours = min(t_ours, _best(
                     lambda p=path, f=fmt, k=kw: read_trajectories(p, format=f, **k), 1))
                 t_base = min(t_base, _best(lambda p=path, f=fmt: _baseline(p, f), 1))
-                t_floor = min(t_floor, _best(lambda p=path, f=fmt: _baseline(p, f, sep), 1))
+                t_floor = min(t_floor, _best(lambda p=path, f=fmt, s=sep: _baseline(p, f, s), 1))
             acc = per_format.setdefault(fmt, [0, 0, 0, 0.0, 0.0, 0.0])
             for i, v in enumerate((1, path.stat().st_size, rows, t_ours, t_base, t_floor)):
                 acc[i] += v

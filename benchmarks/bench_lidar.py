@@ -30,8 +30,13 @@ sys.path.insert(0, str(ROOT))
 
 from crowdkit.grid import Grid  # noqa: E402
 from crowdkit.io import read_trajectories  # noqa: E402
-from crowdkit.sensing import blind_spot_grid, lidar_scan, sense_crowd_each, window_grid  # noqa: E402
-from crowdkit.sensing import lidar as _lidar  # noqa: E402
+from crowdkit.sensing import (  # noqa: E402
+    blind_spot_grid,
+    lidar as _lidar,  # noqa: E402
+    lidar_scan,
+    sense_crowd_each,
+    window_grid,
+)
 
 N_RAYS, R, RMIN, RMAX = 720, 0.25, 0.05, 8.0
 

@@ -32,7 +32,11 @@ sys.path.insert(0, str(ROOT))  # run from a checkout without installing
 
 from crowdkit.io import read_trajectories  # noqa: E402
 from crowdkit.perception.chain import (  # noqa: E402
-    PerceptionParams, mot_sequences, perceive_robot, perception_schedule)
+    PerceptionParams,
+    mot_sequences,
+    perceive_robot,
+    perception_schedule,
+)
 from crowdkit.perception.evaluation import COUNTINGS, mot_accumulator, mot_counts  # noqa: E402
 from crowdkit.perception.mot import count_mot  # noqa: E402
 
@@ -77,9 +81,10 @@ def main() -> None:
                 return mot_sequences(run, counting=counting, match_m=MATCH_M, frames_mask=mask)
             seqs = seqs_of(None)
             for name, with_bins in rows.items():
-                calls = {"motmetrics": lambda: _motmetrics(seqs_of, bins, with_bins),
-                         "count_mot": lambda: count_mot(*seqs, match_m=MATCH_M,
-                                                        frame_groups=bins if with_bins else None)}
+                groups = bins if with_bins else None
+                calls = {"motmetrics": lambda s=seqs_of, b=bins, w=with_bins: _motmetrics(s, b, w),
+                         "count_mot": lambda s=seqs, g=groups: count_mot(*s, match_m=MATCH_M,
+                                                                         frame_groups=g)}
                 out = {}
                 for who in sorted(calls, reverse=k % 2 == 1):      # alternate the order
                     dt, out[who] = _timed(calls[who])

@@ -36,7 +36,12 @@ sys.path.insert(0, str(ROOT))
 from crowdkit import schema as S  # noqa: E402
 from crowdkit.io import read_trajectories  # noqa: E402
 from crowdkit.perception import (  # noqa: E402
-    DetectorParams, PerceptionParams, Tracker, TrackerParams, detect_persons)
+    DetectorParams,
+    PerceptionParams,
+    Tracker,
+    TrackerParams,
+    detect_persons,
+)
 from crowdkit.perception.chain import perceived_scan, perception_schedule  # noqa: E402
 from crowdkit.sensing.lidar import degrade_scan, leg_bodies, lidar_scan  # noqa: E402
 from crowdkit.sensing.robot import LidarSensor, sense_crowd  # noqa: E402

@@ -36,11 +36,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from machine import cpu_model  # benchmarks/machine.py
 
 from crowdkit.sim import load_scenario, load_scenario_spec  # sets OMP_WAIT_POLICY (PASSIVE
+
 # unless set), which the UMANS runs inherit
 from pipelines.docsection import replace_section
-from machine import cpu_model  # benchmarks/machine.py
 
 ROOT = Path(__file__).resolve().parents[1]
 POLICY_DIR = ROOT / "crowdkit" / "sim" / "scenarios" / "policies"

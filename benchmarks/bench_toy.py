@@ -19,7 +19,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import torch  # noqa: E402
 
-from crowdkit.prediction.toy import TOY_VARIANTS, evaluate_toy, generate_toy, train_toy, variant_config  # noqa: E402
+from crowdkit.prediction.toy import (  # noqa: E402
+    TOY_VARIANTS,
+    evaluate_toy,
+    generate_toy,
+    train_toy,
+    variant_config,
+)
 
 DEFAULT_ITERATIONS, DEFAULT_SEEDS = 10_000, 1
 

@@ -27,10 +27,15 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from bench_perception import tracker_at  # noqa: E402
+
 from crowdkit.io import read_trajectories  # noqa: E402
 from crowdkit.perception import DetectorParams, PerceptionParams, TrackerParams  # noqa: E402
-from crowdkit.perception.chain import (RobotPerception, mot_sequences, perceive_robot,  # noqa: E402
-                                       perception_schedule)
+from crowdkit.perception.chain import (  # noqa: E402
+    RobotPerception,
+    mot_sequences,
+    perceive_robot,
+    perception_schedule,
+)
 from crowdkit.perception.evaluation import clear_mot  # noqa: E402
 from crowdkit.perception.mot import count_mot  # noqa: E402
 from crowdkit.perception.track import track_sequence  # noqa: E402

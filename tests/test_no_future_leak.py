@@ -76,11 +76,11 @@ def test_social_ways_inputs_and_samples_use_the_past_only(windows, changes):
     output, for the D4.3 world-frame inputs, the variety recipe and the anchors recipe."""
     import dataclasses
 
+    import torch
+
     from crowdkit.prediction import fit_anchors
     from crowdkit.prediction.socialways import SocialWays, SocialWaysConfig
     from crowdkit.prediction.train import predict
-
-    import torch
 
     torch.manual_seed(0)
     model = SocialWays(SocialWaysConfig(**changes))

@@ -31,9 +31,16 @@ from pathlib import Path
 import numpy as np
 
 from crowdkit.challenge.controllers.orca import OptimalReciprocal
-from crowdkit.challenge.controllers.sarl import (GAMMA, SARL, action_set, greedy_action,
-                                                 human_states, joint_states, robot_state,
-                                                 value_network)
+from crowdkit.challenge.controllers.sarl import (
+    GAMMA,
+    SARL,
+    action_set,
+    greedy_action,
+    human_states,
+    joint_states,
+    robot_state,
+    value_network,
+)
 from crowdkit.challenge.env import crowdnav_env
 from crowdkit.errors import InputError
 
@@ -141,7 +148,7 @@ def train(out: Path, params: TrainParams = TrainParams(), log=print) -> Path:
                 memory += list(zip(states, reversed(values)))
         opt = torch.optim.SGD(net.parameters(), lr=params.il_learning_rate, momentum=0.9)
         n_batches = max(1, len(memory) // params.batch_size)
-        for epoch in range(params.il_epochs):
+        for _ in range(params.il_epochs):
             loss = _fit(net, opt, memory, n_batches, params.batch_size, rng)
         torch.save(net.state_dict(), out / "il.pt")
         memory = memory[-params.capacity:]
@@ -159,7 +166,7 @@ def train(out: Path, params: TrainParams = TrainParams(), log=print) -> Path:
         frac = min(episode / params.epsilon_decay, 1.0)
         eps = params.epsilon_start + (params.epsilon_end - params.epsilon_start) * frac
 
-        def choose(obs):
+        def choose(obs, eps=eps):
             if rng.random() < eps:
                 return actions[rng.integers(len(actions))]
             return greedy_action(net, obs, actions)

@@ -198,15 +198,15 @@ class ChallengeGrid:
 
     def _specs(self) -> list[EpisodeSpec]:
         walls = ("pillars", "s_corridor")
-        return [EpisodeSpec(layout=l, flow=f, density_ppm2=float(d), seed=int(s),
-                            policy=self.wall_policy if l in walls else self.policy,
+        return [EpisodeSpec(layout=layout, flow=f, density_ppm2=float(d), seed=int(s),
+                            policy=self.wall_policy if layout in walls else self.policy,
                             crowd_reacts=self.crowd_reacts, time_limit_s=self.time_limit_s,
                             time_limit_factor=self.time_limit_factor, dt_s=self.dt_s,
                             robot=self.robot, crowd_speed_mps=self.crowd_speed_mps,
                             n_people=self.n_people, obstacle_horizon_s=self.obstacle_horizon_s,
                             crowd_max_neighbors=self.crowd_max_neighbors,
                             time_convention=self.time_convention)
-                for d, f, l, s in itertools.product(self.densities, self.flows, self.layouts,
+                for d, f, layout, s in itertools.product(self.densities, self.flows, self.layouts,
                                                     self.seeds)]
 
 

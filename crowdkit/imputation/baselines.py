@@ -26,13 +26,13 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Literal
 
-import numpy as np
 import numba as nb
+import numpy as np
 from scipy.spatial.distance import pdist
 
 from crowdkit.errors import InputError
-from crowdkit.grid import Grid
 from crowdkit.geometry import as_points
+from crowdkit.grid import Grid
 
 __all__ = ["PCF_RADII_M", "PCFPrior", "PCFParams", "annulus_area", "pair_correlation",
            "learn_pcf_prior", "impute_pcf", "impute_vanilla_mot"]

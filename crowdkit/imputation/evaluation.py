@@ -15,8 +15,8 @@ from typing import Literal
 import numpy as np
 
 from crowdkit.errors import InputError
-from crowdkit.grid import Grid
 from crowdkit.geometry import as_points
+from crowdkit.grid import Grid
 
 __all__ = ["occupancy_map", "occupancy_mse"]
 

@@ -41,8 +41,14 @@ from crowdkit.errors import InputError
 from crowdkit.grid import Grid
 from crowdkit.imputation.baselines import PCFParams, PCFPrior, impute_pcf, learn_pcf_prior
 from crowdkit.imputation.evaluation import occupancy_map, occupancy_mse
-from crowdkit.imputation.knowledge import (SETTINGS, TRACKED, RobotFrame, ground_truth_frames,
-                                           oracle_frames, tracked_frames)
+from crowdkit.imputation.knowledge import (
+    SETTINGS,
+    TRACKED,
+    RobotFrame,
+    ground_truth_frames,
+    oracle_frames,
+    tracked_frames,
+)
 from crowdkit.imputation.likelihood import TieLookup
 from crowdkit.imputation.plot import ImputationFrame
 from crowdkit.imputation.sampling import ImputationParams, impute_crowd

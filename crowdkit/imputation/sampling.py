@@ -31,8 +31,18 @@ import numpy as np
 
 from crowdkit.errors import InputError
 from crowdkit.grid import Grid
-from crowdkit.imputation.likelihood import TieLookup, _check_histograms, histogram_range_m, tie_factor
-from crowdkit.imputation.territory import TerritoryParams, Territories, as_agent_arrays, compute_territories
+from crowdkit.imputation.likelihood import (
+    TieLookup,
+    _check_histograms,
+    histogram_range_m,
+    tie_factor,
+)
+from crowdkit.imputation.territory import (
+    Territories,
+    TerritoryParams,
+    as_agent_arrays,
+    compute_territories,
+)
 
 __all__ = ["ImputationParams", "Hypothesis", "impute_crowd"]
 

@@ -27,7 +27,12 @@ import pandas as pd
 
 from crowdkit.errors import InputError
 from crowdkit.metrics import ade_fde, kde_nll
-from crowdkit.prediction.baselines import ResidualAnchors, constant_velocity, constant_velocity_samples, linear_fit
+from crowdkit.prediction.baselines import (
+    ResidualAnchors,
+    constant_velocity,
+    constant_velocity_samples,
+    linear_fit,
+)
 from crowdkit.prediction.windows import BENCHMARKS, WindowSet, batch_indices
 
 REDUCES = ("best_of_k", "best_of_k_window", "mean_of_k", "kde_nll")

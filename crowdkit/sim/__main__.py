@@ -78,12 +78,12 @@ def _run(ns: argparse.Namespace) -> int:
                             allow_outside_includes=ns.allow_outside_includes)
         spec = sim.scenario
         if not spec.agents:
-            warnings.warn(f"{spec.source}: the scenario has no agents", ScenarioWarning)
+            warnings.warn(f"{spec.source}: the scenario has no agents", ScenarioWarning, stacklevel=1)
         n_steps, capped = spec.capped_steps(ns.max_steps)
         if capped:
             warnings.warn(f"{spec.source}: end_time {spec.end_time_s:g} s is more than "
                           f"{n_steps} steps of {spec.dt_s:g} s: running the first {n_steps} "
-                          "(--max-steps)", ScenarioWarning)
+                          "(--max-steps)", ScenarioWarning, stacklevel=1)
         bar = tqdm(total=n_steps, unit="step", leave=False, mininterval=1.0,
                    disable=n_steps < PROGRESS_MIN_STEPS or not sys.stderr.isatty())
         with bar:

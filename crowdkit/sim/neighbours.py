@@ -21,7 +21,6 @@ from crowdkit.errors import InputError
 from crowdkit.sim import _jit
 
 
-
 @njit(cache=True)
 def _cells(pos, radius, toric, width, height):
     n = pos.shape[0]

@@ -56,7 +56,7 @@ class SamplingParameters:
     include_base: bool = False  # IncludeBaseAsSample
 
     @staticmethod
-    def approximate_global() -> "SamplingParameters":
+    def approximate_global() -> SamplingParameters:
         return SamplingParameters(type="regular", base="zero", base_direction="unit",
                                   radius="maximum speed", angle_deg=360.0, speed_samples=11,
                                   angle_samples=36, include_base=True)
@@ -80,7 +80,7 @@ class SamplingParameters:
         else:
             lengths = np.arange(1, self.speed_samples + 1) / self.speed_samples
             grid = []
-        grid += [(l, a) for l in lengths for a in angles]
+        grid += [(length, a) for length in lengths for a in angles]
         return np.asarray(grid, dtype=np.float64).reshape(-1, 2)
 
     def candidates(self, ctx: StepContext, sel: np.ndarray) -> np.ndarray:

@@ -36,8 +36,15 @@ from defusedxml.expatreader import DefusedExpatParser
 from crowdkit.errors import InputError, ScenarioError
 from crowdkit.sim.costs import REGISTRY
 from crowdkit.sim.model import AgentSpec, Scenario, World
-from crowdkit.sim.policy import (OPTIMISATION_METHODS, SAMPLING_BASES, SAMPLING_DIRECTIONS,
-                                 SAMPLING_RADII, SAMPLING_TYPES, Policy, SamplingParameters)
+from crowdkit.sim.policy import (
+    OPTIMISATION_METHODS,
+    SAMPLING_BASES,
+    SAMPLING_DIRECTIONS,
+    SAMPLING_RADII,
+    SAMPLING_TYPES,
+    Policy,
+    SamplingParameters,
+)
 
 _MAX_INCLUDE_DEPTH = 16
 MAX_SCENARIO_BYTES = 64 * 2**20  # a scenario file larger than this is refused unread
@@ -50,7 +57,7 @@ class _Node:
     attrib: dict[str, str]
     line: int
     path: Path
-    children: list["_Node"] = field(default_factory=list)
+    children: list[_Node] = field(default_factory=list)
 
     def error(self, msg: str) -> ScenarioError:
         return ScenarioError(msg, path=self.path, element=self.tag, line=self.line)

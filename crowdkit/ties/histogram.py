@@ -103,7 +103,7 @@ class TieHistograms:
     def is_empty(self, kind: str) -> bool:
         return not self.counts(kind).sum() > 0
 
-    def merge(self, other: "TieHistograms") -> "TieHistograms":
+    def merge(self, other: TieHistograms) -> TieHistograms:
         """Sum of the counts of two histograms on the same grid."""
         if not (np.array_equal(self.rho_edges, other.rho_edges)
                 and np.array_equal(self.theta_edges, other.theta_edges)):
@@ -183,7 +183,7 @@ class TieHistograms:
                  meta_json=np.array(json.dumps(meta or {}, sort_keys=True)))
 
     @classmethod
-    def from_npz(cls, path: str | Path) -> "TieHistograms":
+    def from_npz(cls, path: str | Path) -> TieHistograms:
         p = Path(path)
         if not p.is_file():
             raise InputError(f"tie histogram file not found: {p}")

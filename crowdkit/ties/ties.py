@@ -72,7 +72,7 @@ class TieParams:
                              argument="min_speed_mps")
 
     @classmethod
-    def reference(cls) -> "TieParams":
+    def reference(cls) -> TieParams:
         """The reference code's offline learning rules: fps//2 endpoints and the 22.5 deg bound."""
         return cls(bearing_tol_deg=22.5, window="fps_half")
 

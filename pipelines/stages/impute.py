@@ -27,8 +27,15 @@ from crowdkit.imputation.baselines import PCFParams
 from crowdkit.imputation.knowledge import SETTINGS, TRACKED
 from crowdkit.imputation.likelihood import StyledLookup
 from crowdkit.imputation.plot import plot_imputation_frames, plot_mse_vs_density
-from crowdkit.imputation.protocol import (METHODS, DatasetInputs, ProtocolParams, RobotInputs,
-                                          evaluate_robots, prepare_inputs, settings)
+from crowdkit.imputation.protocol import (
+    METHODS,
+    DatasetInputs,
+    ProtocolParams,
+    RobotInputs,
+    evaluate_robots,
+    prepare_inputs,
+    settings,
+)
 from crowdkit.imputation.sampling import ImputationParams
 from crowdkit.metrics.bootstrap import cluster_bootstrap, percentile_interval
 from crowdkit.perception.chain import PerceptionParams
@@ -201,7 +208,7 @@ def metrics_of(results: pd.DataFrame, *, n_bootstrap: int = 2000, seed: int = 0
     for a, b, name in (("ours", "vanilla_mot", "ours_over_vanilla"),
                        ("pcf", "vanilla_mot", "pcf_over_vanilla"),
                        ("ours", "pcf", "ours_over_pcf")):
-        def gain(x):
+        def gain(x, a=a, b=b):
             return (x[..., col[b]] - x[..., col[a]]) / x[..., col[b]]
         lo, hi = percentile_interval(gain(draws))
         out.update({f"improvement_{name}": float(gain(mean)),
@@ -245,11 +252,11 @@ def headline(cfg: DictConfig, results) -> list[Table]:
         sets = [s for s in dict.fromkeys((str(cfg.impute.perception), *SETTINGS))
                 if f"{s}.mse_ours" in m]
 
-        def mse(s, key):
+        def mse(s, key, m=m):
             return (f"{m[f'{s}.mse_{key}']:.4g} [{m[f'{s}.mse_{key}_lo']:.4g}, "
                     f"{m[f'{s}.mse_{key}_hi']:.4g}]")
 
-        def gain(s, key):
+        def gain(s, key, m=m):
             lo, hi = m[f"{s}.improvement_{key}_lo"], m[f"{s}.improvement_{key}_hi"]
             return (f"{percent(m[f'{s}.improvement_{key}'])} "
                     f"[{100 * lo:+.1f}, {100 * hi:+.1f}]")

@@ -15,8 +15,12 @@ from omegaconf import DictConfig
 
 from crowdkit import io, schema as S
 from crowdkit.ties import plot as tie_plot
-from crowdkit.ties.histogram import (HISTOGRAMS_NPZ as HISTOGRAMS, TieHistograms, learn_histograms,
-                                     training_frames)
+from crowdkit.ties.histogram import (
+    HISTOGRAMS_NPZ as HISTOGRAMS,
+    TieHistograms,
+    learn_histograms,
+    training_frames,
+)
 from crowdkit.ties.ties import TieParams, compute_ties
 from pipelines.config import params_of, selected_datasets, stage_params
 from pipelines.dag import Stage, StageContext

@@ -13,10 +13,20 @@ from crowdkit import schema as S
 from crowdkit.errors import InputError
 from crowdkit.imputation.baselines import PCFParams, learn_pcf_prior
 from crowdkit.imputation.evaluation import occupancy_map, occupancy_mse
-from crowdkit.imputation.knowledge import (TRACK_ID_OFFSET, ground_truth_frames, oracle_frames,
-                                           tracked_frames)
-from crowdkit.imputation.protocol import (ProtocolParams, calibrate, communities,
-                                          evaluate_robot_frame, robot_schedule, settings)
+from crowdkit.imputation.knowledge import (
+    TRACK_ID_OFFSET,
+    ground_truth_frames,
+    oracle_frames,
+    tracked_frames,
+)
+from crowdkit.imputation.protocol import (
+    ProtocolParams,
+    calibrate,
+    communities,
+    evaluate_robot_frame,
+    robot_schedule,
+    settings,
+)
 from crowdkit.imputation.sampling import ImputationParams
 from crowdkit.imputation.territory import TerritoryParams
 from crowdkit.io import read_trajectories
@@ -158,7 +168,7 @@ def test_a_tracked_robot_frame_is_scored_against_the_truth(case):
 
 def test_robots_on_two_processes_give_the_same_rows(case):
     traj, protocol, rid, frames, perceived, p = case
-    from crowdkit.imputation.protocol import prepare_inputs, evaluate_robots
+    from crowdkit.imputation.protocol import evaluate_robots, prepare_inputs
     from crowdkit.perception.chain import perceive_robots, perception_schedule
 
     protocol = ProtocolParams(max_robots=2, max_frames_per_robot=2)

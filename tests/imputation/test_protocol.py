@@ -11,11 +11,23 @@ import pytest
 
 from crowdkit.errors import InputError
 from crowdkit.grid import Grid
-from crowdkit.imputation.protocol import (
-    Calibration, ProtocolParams, WalkableFloor, calibrate, evaluate_robot_frame, expected_count,
-    frame_params, frame_seed, kernel_occupancy, mean_density, prior_occupancy, robot_schedule,
-    rsa_separation_m, walkable_floor)
 from crowdkit.imputation.knowledge import ground_truth_frames
+from crowdkit.imputation.protocol import (
+    Calibration,
+    ProtocolParams,
+    WalkableFloor,
+    calibrate,
+    evaluate_robot_frame,
+    expected_count,
+    frame_params,
+    frame_seed,
+    kernel_occupancy,
+    mean_density,
+    prior_occupancy,
+    robot_schedule,
+    rsa_separation_m,
+    walkable_floor,
+)
 from crowdkit.imputation.sampling import ImputationParams
 from crowdkit.sensing.robot import LidarSensor
 
@@ -172,7 +184,7 @@ def test_schedule_takes_test_robots_every_second(hermes):
     first_seen = hermes.groupby("agent_id")["frame"].min().sort_values(kind="stable")
     test = first_seen.index.to_numpy()[int(np.floor(0.7 * first_seen.size)):]
     assert [rid for rid, _ in sched] == list(test[:2])
-    for rid, frames in sched:
+    for _, frames in sched:
         assert 1 <= len(frames) <= 3
         assert np.all(np.diff(frames) == 16)                # 1 s at the HERMES 16 fps
 

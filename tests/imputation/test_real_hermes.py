@@ -7,8 +7,8 @@ import pytest
 
 from crowdkit.imputation.baselines import impute_pcf, learn_pcf_prior
 from crowdkit.imputation.evaluation import occupancy_map, occupancy_mse
-from crowdkit.metrics.density import local_density
 from crowdkit.imputation.sampling import ImputationParams, impute_crowd
+from crowdkit.metrics.density import local_density
 
 DATA = Path(__file__).resolve().parents[2] / "datasets" / "hermes" / "corridor_bidirectional"
 

@@ -36,10 +36,9 @@ def test_the_examples_are_found():
 
 @pytest.mark.parametrize("override", documented_examples())
 def test_documented_override_runs(override, compose, hotel):
-    from pipelines.stages import prediction as P
-
     from crowdkit.prediction.socialways import SocialWays
     from crowdkit.prediction.train import FrameTensors, make_optimizers, train_step
+    from pipelines.stages import prediction as P
 
     cfg = compose(["+experiment=eth_socialways", override])
     stages = P.build(cfg)
@@ -57,11 +56,10 @@ def test_documented_override_runs(override, compose, hotel):
 def test_pretrained_weights_take_the_sampling_overrides(compose, tmp_path):
     """``model_overrides`` reach a shipped checkpoint (e.g. anchor_mix) and its cache key; one
     that changes the architecture is refused, naming the key."""
-    from pipelines.dag import StageContext
-    from pipelines.stages import prediction as P
-
     from crowdkit.errors import ConfigError
     from crowdkit.prediction.train import load_model
+    from pipelines.dag import StageContext
+    from pipelines.stages import prediction as P
 
     def run(changes):
         cfg = compose(["+experiment=eth_socialways_pretrained", "prediction.benchmark=hotel",

@@ -120,7 +120,7 @@ def test_d43_sizes_and_reference_preset():
     m = SocialWays(cfg)
     assert m.generator.decoder.input_size == 256  # 128 + 64 + 62 + 2, as D4.3 counts
     assert m.generator.encoder.hidden_size == 128 and m.generator.decoder.hidden_size == 128
-    assert [l.out_features for l in m.generator.head if isinstance(l, torch.nn.Linear)] == [64, 32, 2]
+    assert [layer.out_features for layer in m.generator.head if isinstance(layer, torch.nn.Linear)] == [64, 32, 2]
     assert m.generator.head[1].negative_slope == 0.1
     ref = SocialWaysConfig.reference()
     assert ref.adversarial_loss == "lsgan" and not ref.use_social and ref.noise_size == 32

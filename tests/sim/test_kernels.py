@@ -9,8 +9,14 @@ import numpy as np
 
 from crowdkit import schema as S
 from crowdkit.sim import load_scenario
-from crowdkit.sim._geometry import (angle_below, angle_between, collides_before, ttc_fast, ttc_first,
-                                    ttc_prepare)
+from crowdkit.sim._geometry import (
+    angle_below,
+    angle_between,
+    collides_before,
+    ttc_fast,
+    ttc_first,
+    ttc_prepare,
+)
 from crowdkit.sim.costs._kernels import angle_below_norms
 from crowdkit.sim.neighbours import neighbour_csr
 
@@ -173,7 +179,7 @@ def test_ttca_dca_kernels_equal_the_formula_and_the_ridge_rule():
     central difference plus the ridge rule (TtcaDca docstring) in NumPy, on a crowded state with
     a few agents walking exactly away from their goals (the ridge α = π)."""
     from crowdkit.sim.costs import REGISTRY
-    from crowdkit.sim.costs._base import CostFunction, FD_DELTA
+    from crowdkit.sim.costs._base import FD_DELTA, CostFunction
 
     sim = load_scenario(SCEN / "Circle25-Dutra.xml")
     for _ in range(30):

@@ -3,8 +3,20 @@ training, and the 1-NN / EMD evaluation (Figures 12, 13); the figures are in
 ``crowdkit.prediction.plot``. Protocol and choices: docs/prediction.md.
 """
 
-from crowdkit.prediction.toy.data import NOISE_KINDS, ToyParams, ToySet, generate_toy, toy_params_from_dict
-from crowdkit.prediction.toy.evaluation import ToyEval, evaluate_toy, sample_conditions, score_samples, summary_table
+from crowdkit.prediction.toy.data import (
+    NOISE_KINDS,
+    ToyParams,
+    ToySet,
+    generate_toy,
+    toy_params_from_dict,
+)
+from crowdkit.prediction.toy.evaluation import (
+    ToyEval,
+    evaluate_toy,
+    sample_conditions,
+    score_samples,
+    summary_table,
+)
 from crowdkit.prediction.toy.train import (
     BASES,
     TOY_SCALE,

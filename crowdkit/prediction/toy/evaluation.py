@@ -17,6 +17,7 @@ from crowdkit.metrics import by_condition, emd, nn_two_sample_accuracy
 from crowdkit.prediction.toy.data import ToySet
 from crowdkit.prediction.windows import windows_from_arrays
 
+
 @dataclass(frozen=True)
 class ToyEval:
     """1-NN accuracies (fractions; 0.5 ideal) and EMD (m) at one iteration, per condition and mean."""

@@ -41,7 +41,7 @@ class CostFunction:
         return tuple(f.name for f in dataclasses.fields(cls) if f.name != "umans_bugs")
 
     @classmethod
-    def from_xml(cls, params: dict[str, float], *, umans_bugs: bool = False) -> "CostFunction":
+    def from_xml(cls, params: dict[str, float], *, umans_bugs: bool = False) -> CostFunction:
         """Build from parsed XML attributes (already checked against :meth:`xml_params`)."""
         return cls(**params, umans_bugs=umans_bugs)
 

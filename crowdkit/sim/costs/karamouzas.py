@@ -28,8 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from crowdkit.sim._jit import kernel
 from crowdkit.sim._geometry import angle_below, ttc_fast, ttc_prepare
+from crowdkit.sim._jit import kernel
 from crowdkit.sim.costs._base import CostFunction
 
 TC_MIN = 2.5

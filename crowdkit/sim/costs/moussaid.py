@@ -21,8 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import prange
 
-from crowdkit.sim._jit import kernel
 from crowdkit.sim._geometry import cos_between, ttc_fast, ttc_prepare
+from crowdkit.sim._jit import kernel
 from crowdkit.sim.costs._base import CostFunction
 
 

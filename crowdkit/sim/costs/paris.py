@@ -27,8 +27,8 @@ import numpy as np
 from numba import njit, prange
 
 from crowdkit.geometry import ttc_disks
-from crowdkit.sim._jit import kernel
 from crowdkit.sim._geometry import cos_between
+from crowdkit.sim._jit import kernel
 from crowdkit.sim.costs._base import CostFunction
 
 _BIG = 3.4e38  # UMANS's MaxFloat, kept finite so products stay defined

@@ -28,8 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from crowdkit.sim._jit import kernel
 from crowdkit.sim._geometry import angle_below, angle_between
+from crowdkit.sim._jit import kernel
 from crowdkit.sim.costs._base import _FD_OFFSETS, FD_DELTA, CostFunction
 from crowdkit.sim.costs._kernels import CHUNK, angle_below_norms, longest_list
 

@@ -16,8 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import prange
 
-from crowdkit.sim._jit import kernel
 from crowdkit.sim._geometry import angle_between, ttc_first
+from crowdkit.sim._jit import kernel
 from crowdkit.sim.costs._base import CostFunction
 
 
