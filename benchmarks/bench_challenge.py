@@ -51,7 +51,7 @@ run_grid(specs[:1], ctrls[:1])  # compile the kernels
 t = time.perf_counter()
 tab = run_grid(specs, ctrls)
 print(len(tab), time.perf_counter() - t)
-"""
+"""  # noqa: E501 (the old revision's script)
 
 
 SAME = """

@@ -1,4 +1,5 @@
-"""The impute stage's robot-frame, timed as the stage runs it, part by part, against an earlier main.
+"""The impute stage's robot-frame, timed as the stage runs it, part by part,
+against an earlier main.
 
     python benchmarks/bench_impute.py [--robots 4] [--baseline-rev e99ecb0] [--main-job]
                                       [--repeats N] [--docs]
@@ -98,7 +99,8 @@ def split(n_robots: int) -> tuple[list[str], int]:
     rows = [f"| {part} | {1e3 * timings.get(part, 0.0) / n:.2f} | "
             f"{100 * timings.get(part, 0.0) / total:.0f} % |" for part in PARTS]
     rest = total - sum(timings.values())
-    rows.append(f"| the rest (rows, examples) | {1e3 * rest / n:.2f} | {100 * rest / total:.0f} % |")
+    rows.append(f"| the rest (rows, examples) | {1e3 * rest / n:.2f} | "
+                f"{100 * rest / total:.0f} % |")
     rows.append(f"| **robot-frame** | **{1e3 * total / n:.2f}** | 100 % |")
     assert settings(protocol) == ("tracked", "ground_truth")
     return rows, n
@@ -204,9 +206,11 @@ def main() -> None:
               "|---|---|---|---|---|", *against(args.baseline_rev, args.robots)]
     text = "\n".join([head, "", *table1, "", *table2])
     if args.main_job:
-        text += "\n".join(["", "", f"The main job at its defaults, cold (fresh output folder), every "
+        text += "\n".join(["", "",
+                           f"The main job at its defaults, cold (fresh output folder), every "
                             f"core, best of {args.repeats} interleaved runs:", "",
-                            "| code | wall s | ingest s | perception s | ties s | impute s | speed-up |",
+                            "| code | wall s | ingest s | perception s | ties s | impute s | "
+                            "speed-up |",
                             "|---|---|---|---|---|---|---|",
                             *against_main_job(args.baseline_rev, args.repeats)])
     print(text)

@@ -85,7 +85,8 @@ def crowd_scans(n_people: int, n_frames: int, seed: int = 0):
 def tracker_at(revision: str):
     """crowdkit/perception/track.py of a git revision as a module, or None outside a checkout."""
     try:
-        src = subprocess.run(["git", "-C", str(ROOT), "show", f"{revision}:crowdkit/perception/track.py"],
+        src = subprocess.run(["git", "-C", str(ROOT), "show",
+                              f"{revision}:crowdkit/perception/track.py"],
                              check=True, capture_output=True, text=True).stdout
     except (OSError, subprocess.CalledProcessError):
         return None

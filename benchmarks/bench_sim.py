@@ -65,7 +65,8 @@ def start_positions(n: int, side_m: float, seed: int = 0) -> np.ndarray:
     while m < n:
         p = rng.uniform(-side_m / 2, side_m / 2, size=2)
         cx, cy = int(p[0] // cell), int(p[1] // cell)
-        near = [q for dx in (-1, 0, 1) for dy in (-1, 0, 1) for q in grid.get((cx + dx, cy + dy), ())]
+        near = [q for dx in (-1, 0, 1) for dy in (-1, 0, 1)
+                for q in grid.get((cx + dx, cy + dy), ())]
         if near and np.min(np.linalg.norm(pts[near] - p, axis=1)) <= 0.7:
             continue
         grid.setdefault((cx, cy), []).append(m)
@@ -157,7 +158,8 @@ class LoadMeter:
 
     @staticmethod
     def _own() -> float:
-        s, c = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+        s, c = (resource.getrusage(resource.RUSAGE_SELF),
+                resource.getrusage(resource.RUSAGE_CHILDREN))
         return s.ru_utime + s.ru_stime + c.ru_utime + c.ru_stime
 
     def others_cores(self) -> float:
@@ -197,9 +199,10 @@ GOAL_AGENTS = 500
 
 def goal_table(cases: list[Case], umans: str | None) -> list[str]:
     src = ("UMANS C++ built from its sources, run in this benchmark" if umans else
-           "UMANS C++ as recorded on a quiet machine (500 agents, 200 steps, 1 thread; not run here)")
-    lines = ["| policy | threads | ours k agent-steps/s | `--umans-bugs` k/s | UMANS k/s | ours/UMANS "
-             "| `--umans-bugs`/UMANS | goal |", "|---|---|---|---|---|---|---|---|"]
+           "UMANS C++ as recorded on a quiet machine (500 agents, 200 steps, 1 thread; not run "
+           "here)")
+    lines = ["| policy | threads | ours k agent-steps/s | `--umans-bugs` k/s | UMANS k/s | "
+             "ours/UMANS | `--umans-bugs`/UMANS | goal |", "|---|---|---|---|---|---|---|---|"]
     top = max(c.threads for c in cases)
     for c in cases:
         want = GOALS[1] if c.threads == 1 else GOALS["all"] if c.threads == top else math.nan
@@ -240,7 +243,8 @@ def scaling_table(cases: list[Case], sizes: list[int], steps_of: dict[int, int],
         if any(math.isfinite(x) for x in um):
             lines.append("| | UMANS k/s | " + " | ".join(fmt(x, ".1f") for x in um)
                          + f" | {fmt(growth(sizes, um), '.2f')} |")
-            lines.append("| | ours/UMANS | " + " | ".join(fmt(x, ".2f") + "x" for x in ratio) + " | |")
+            lines.append("| | ours/UMANS | " + " | ".join(fmt(x, ".2f") + "x" for x in ratio)
+                         + " | |")
     return lines
 
 
@@ -288,15 +292,18 @@ def fix_costs(agents: int) -> None:
     off = dataclasses.replace(ctx, symmetry_breaking_mps=0.0)
     ctx.symmetry_breaking_mps = 0.01
     orca = spec.policies[0]
-    power_law = load_scenario_spec(ROOT / "crowdkit/sim/scenarios/Circle10-PowerLaw.xml").policies[0]
+    power_law = load_scenario_spec(ROOT
+                                   / "crowdkit/sim/scenarios/Circle10-PowerLaw.xml").policies[0]
     dutra = REGISTRY["TtcaDca"](coeff=20.0)
     calls = {"symmetry-breaking draw alone (eps 0.01 m/s)": lambda: orca.symmetry_kick(ctx, sel),
              "ORCA new velocity, eps 0.01 m/s (default)": lambda: orca.new_velocity(ctx, sel),
              "ORCA new velocity, eps 0": lambda: orca.new_velocity(off, sel),
-             "PowerLaw new velocity, eps 0.01 m/s (default)": lambda: power_law.new_velocity(ctx, sel),
+             "PowerLaw new velocity, eps 0.01 m/s (default)":
+                 lambda: power_law.new_velocity(ctx, sel),
              "PowerLaw new velocity, eps 0": lambda: power_law.new_velocity(off, sel),
              "TtcaDca gradient, ridge rule (default)": lambda: dutra.gradient(ctx, sel),
-             "TtcaDca gradient, plain central difference": lambda: CostFunction.gradient(dutra, ctx, sel)}
+             "TtcaDca gradient, plain central difference":
+                 lambda: CostFunction.gradient(dutra, ctx, sel)}
     best = {k: np.inf for k in calls}
     for f in calls.values():
         f()
@@ -352,10 +359,12 @@ def main() -> None:
     others = meter.others_cores()
     loaded = ""
     if others > 0.2:
-        loaded = (" The absolute rates are those of a machine that busy, not quiet-machine figures; "
+        loaded = (" The absolute rates are those of a machine that busy, not quiet-machine "
+                  "figures; "
                   + ("the ratios compare runs made back to back." if a.umans else
                      "against UMANS's quiet-machine figures the ratios understate ours."))
-    waits = f" OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY')} for both simulators." if a.umans else ""
+    waits = (f" OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY')} for both simulators."
+             if a.umans else "")
     out = [f"Machine: {platform.system()} {platform.machine()}, {cpu_model()}, {os.cpu_count()} "
            f"cores; other processes used {others:.2f} cores on average during the run "
            f"({datetime.date.today().isoformat()}).{loaded}{waits}", "",

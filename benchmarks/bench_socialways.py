@@ -1,4 +1,5 @@
-"""Benchmark: Social-Ways training throughput (new engine vs the previous loop) and inference latency.
+"""Benchmark: Social-Ways training throughput (new engine vs the previous loop)
+and inference latency.
 
 - training: agent-windows per second through full iterations (D step(s) + G step) on the eth
   leave-one-out training set, at the D4.3 and the reference-code sizes, each with the D4.3
@@ -40,7 +41,11 @@ if str(ROOT) not in sys.path:  # runnable from a checkout without `pip install -
 from crowdkit.prediction.baselines import constant_velocity_samples  # noqa: E402
 from crowdkit.prediction.socialways import SocialWays, SocialWaysConfig  # noqa: E402
 from crowdkit.prediction.train import FrameTensors, make_optimizers, train_step  # noqa: E402
-from crowdkit.prediction.windows import batch_indices, build_benchmark, neighbour_index  # noqa: E402
+from crowdkit.prediction.windows import (  # noqa: E402
+    batch_indices,
+    build_benchmark,
+    neighbour_index,
+)
 
 LEGACY_REV = "530b1e8"  # the last revision with the previous training loop
 
@@ -48,13 +53,14 @@ LEGACY_REV = "530b1e8"  # the last revision with the previous training loop
 def _legacy_module():
     """The previous revision's socialways module (from git), or None outside a git checkout."""
     try:
-        src = subprocess.run(["git", "show", f"{LEGACY_REV}:crowdkit/prediction/socialways.py"], cwd=ROOT,
-                             capture_output=True, text=True, check=True).stdout
+        src = subprocess.run(["git", "show", f"{LEGACY_REV}:crowdkit/prediction/socialways.py"],
+                             cwd=ROOT, capture_output=True, text=True, check=True).stdout
     except (OSError, subprocess.CalledProcessError):
         return None
     mod = types.ModuleType("legacy_socialways")
     sys.modules[mod.__name__] = mod  # dataclasses look their module up
-    exec(compile(src, f"{LEGACY_REV}:socialways.py", "exec"), mod.__dict__)  # noqa: S102 (our own history)
+    # exec of our own history
+    exec(compile(src, f"{LEGACY_REV}:socialways.py", "exec"), mod.__dict__)  # noqa: S102
     return mod
 
 
@@ -69,7 +75,8 @@ def _legacy_step(mod, model, opt_g, opt_d, obs, fut, nbr, gen) -> None:
     opt_d.step()
     {key: v.detach().item() for key, v in ld.items()}
     opt_g.zero_grad(set_to_none=True)
-    samples, codes = model.sample(obs, nbr, k=max(cfg.variety_k, 1), generator=gen, return_codes=True)
+    samples, codes = model.sample(obs, nbr, k=max(cfg.variety_k, 1), generator=gen,
+                                  return_codes=True)
     lg = mod.generator_loss(model, obs, fut, samples[0], codes[0], generator=gen,
                             samples=samples if cfg.variety_k else None)
     lg["loss_g"].backward()
@@ -83,7 +90,8 @@ def _sync(dev: torch.device) -> None:
 
 
 def _lstm_flops(x, w_ih, w_hh, *args, out_shape=None, **kwargs) -> int:
-    """One LSTM sequence kernel call (mkldnn_rnn_layer): 2 T N (in + H) 4H (x (T, N, in) or (N, T, in))."""
+    """One LSTM sequence kernel call (mkldnn_rnn_layer): 2 T N (in + H) 4H
+    (x (T, N, in) or (N, T, in))."""
     return 2 * x[0] * x[1] * (w_ih[1] + w_hh[1]) * w_ih[0]
 
 
@@ -97,7 +105,8 @@ _LSTM_FLOPS = {torch.ops.aten.mkldnn_rnn_layer: _lstm_flops,
 
 
 def gemm_rate(dev: torch.device) -> float:
-    """fp32 GEMM FLOP/s of this thread at the K = 8 rollout's shape (416 x 128 @ 128 x 512), best of 5."""
+    """fp32 GEMM FLOP/s of this thread at the K = 8 rollout's shape (416 x
+    128 @ 128 x 512), best of 5."""
     a, b, c = (torch.randn(*s, device=dev) for s in ((416, 128), (128, 512), (416, 512)))
     best = math.inf
     for _ in range(5):
@@ -147,8 +156,10 @@ def bench_training(cfg: SocialWaysConfig, ws, dev: torch.device, iterations: int
     """Training samples/s of the engine and of the previous loop (nan without ``legacy``), run in
     alternating chunks of ``chunk`` iterations on the same batches, so that a change of load on
     a shared machine hits both."""
-    steps = [_runner(cfg, ws, dev)] + ([_runner(cfg, ws, dev, legacy)] if legacy is not None else [])
-    batches = batch_indices(ws, batch_size=cfg.batch_size, rng=np.random.default_rng(0))[: iterations + 2]
+    steps = [_runner(cfg, ws, dev)] + (
+        [_runner(cfg, ws, dev, legacy)] if legacy is not None else [])
+    batches = batch_indices(ws, batch_size=cfg.batch_size,
+                            rng=np.random.default_rng(0))[: iterations + 2]
     for step in steps:  # warm-up
         for idx in batches[:2]:
             step(idx)
@@ -167,13 +178,15 @@ def bench_training(cfg: SocialWaysConfig, ws, dev: torch.device, iterations: int
 def flops_per_sample(cfg: SocialWaysConfig, ws, legacy=None, iterations: int = 5) -> float:
     """Matmul + LSTM FLOPs per training sample on the CPU (torch's counter with ``_LSTM_FLOPS``)."""
     step = _runner(cfg, ws, torch.device("cpu"), legacy)
-    batches = batch_indices(ws, batch_size=cfg.batch_size, rng=np.random.default_rng(0))[:iterations]
+    batches = batch_indices(ws, batch_size=cfg.batch_size,
+                            rng=np.random.default_rng(0))[:iterations]
     with FlopCounterMode(display=False, custom_mapping=_LSTM_FLOPS) as counter:
         n = sum(step(idx) for idx in batches)
     return counter.get_total_flops() / n
 
 
-def bench_inference(cfg: SocialWaysConfig, obs: np.ndarray, dev: torch.device, repeat: int = 20) -> float:
+def bench_inference(cfg: SocialWaysConfig, obs: np.ndarray, dev: torch.device,
+                    repeat: int = 20) -> float:
     torch.manual_seed(0)
     model = SocialWays(cfg).to(dev).eval()
     o = torch.as_tensor(obs, dtype=torch.float32, device=dev)
@@ -194,7 +207,8 @@ def bench_inference(cfg: SocialWaysConfig, obs: np.ndarray, dev: torch.device, r
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--iterations", type=int, default=20)
-    ap.add_argument("--threads", type=int, default=1, help="torch CPU threads (1 avoids oversubscription on shared machines)")
+    ap.add_argument("--threads", type=int, default=1,
+                    help="torch CPU threads (1 avoids oversubscription on shared machines)")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
     bench = build_benchmark("eth", data_dir=ROOT / "datasets" / "eth_ucy_sgan")
@@ -212,13 +226,16 @@ def main() -> None:
     }
     legacy = _legacy_module()
 
-    print(f"machine: {platform.platform()} | {platform.processor() or platform.machine()} | {os.cpu_count()} CPUs | "
-          f"torch {torch.__version__} ({torch.get_num_threads()} threads) | load average {os.getloadavg()[0]:.1f}"
-          + (f" | GPU {torch.cuda.get_device_name(0)}" if torch.cuda.is_available() else " | no CUDA"))
-    print(f"training set: eth leave-one-out train, {len(bench.train)} agent-windows; {args.iterations} timed "
-          f"iterations; previous loop = revision {LEGACY_REV}" + ("" if legacy else " (unavailable: no git)"))
-    print(f"{'device':<6} {'configuration':<36} {'engine (samples/s)':>19} {'previous (samples/s)':>21} "
-          f"{'ratio':>6} {'20 samples, 50 agents (ms)':>27}")
+    print(f"machine: {platform.platform()} | {platform.processor() or platform.machine()} | "
+          f"{os.cpu_count()} CPUs | torch {torch.__version__} ({torch.get_num_threads()} threads) "
+          f"| load average {os.getloadavg()[0]:.1f}"
+          + (f" | GPU {torch.cuda.get_device_name(0)}" if torch.cuda.is_available()
+             else " | no CUDA"))
+    print(f"training set: eth leave-one-out train, {len(bench.train)} agent-windows; "
+          f"{args.iterations} timed iterations; previous loop = revision {LEGACY_REV}"
+          + ("" if legacy else " (unavailable: no git)"))
+    print(f"{'device':<6} {'configuration':<36} {'engine (samples/s)':>19} "
+          f"{'previous (samples/s)':>21} {'ratio':>6} {'20 samples, 50 agents (ms)':>27}")
     measured = {}  # previous loop's samples/s on the CPU, for the FLOP floor table
     for dev in devices:
         for name, cfg in configs.items():
@@ -226,7 +243,8 @@ def main() -> None:
             if dev.type == "cpu":
                 measured[name] = old
             lat = bench_inference(cfg, frame_obs, dev)
-            print(f"{dev.type:<6} {name:<36} {new:>19.0f} {old:>21.0f} {new / old:>6.2f} {1e3 * lat:>27.2f}")
+            print(f"{dev.type:<6} {name:<36} {new:>19.0f} {old:>21.0f} {new / old:>6.2f} "
+                  f"{1e3 * lat:>27.2f}")
     t = []
     for _ in range(20):
         t0 = time.perf_counter()
@@ -234,17 +252,20 @@ def main() -> None:
         t.append(time.perf_counter() - t0)
     print(f"{'cpu':<6} {'baseline: constant velocity K=20':<36} {'-':>19} {'-':>21} {'-':>6} "
           f"{1e3 * float(np.median(t)):>27.2f}")
-    print("(*) a larger batch is a training hyper-parameter (the reference code's 256), not an engine speed-up")
+    print("(*) a larger batch is a training hyper-parameter (the reference code's 256), not an "
+          "engine speed-up")
     if legacy is None:
         return
     cpu = torch.device("cpu")
     rate = gemm_rate(cpu)
-    print(f"FLOP floor, cpu: fp32 GEMM 416x128x512 at {rate / 1e9:.0f} GFLOP/s on this thread; matmul + LSTM "
-          "FLOPs per training sample (FlopCounterMode); 'bound' = samples/s at that GEMM rate with zero overhead")
-    print(f"{'configuration':<36} {'engine (MFLOP)':>15} {'previous (MFLOP)':>17} {'engine bound (samples/s)':>25} "
-          f"{'5 x previous (samples/s)':>25}")
+    print(f"FLOP floor, cpu: fp32 GEMM 416x128x512 at {rate / 1e9:.0f} GFLOP/s on this thread; "
+          "matmul + LSTM FLOPs per training sample (FlopCounterMode); 'bound' = samples/s at that "
+          "GEMM rate with zero overhead")
+    print(f"{'configuration':<36} {'engine (MFLOP)':>15} {'previous (MFLOP)':>17} "
+          f"{'engine bound (samples/s)':>25} {'5 x previous (samples/s)':>25}")
     for name, cfg in configs.items():
-        f_new, f_old = flops_per_sample(cfg, bench.train), flops_per_sample(cfg, bench.train, legacy)
+        f_new, f_old = (flops_per_sample(cfg, bench.train),
+                        flops_per_sample(cfg, bench.train, legacy))
         print(f"{name:<36} {f_new / 1e6:>15.0f} {f_old / 1e6:>17.0f} {rate / f_new:>25.0f} "
               f"{5 * measured[name]:>25.0f}")
 

@@ -135,7 +135,8 @@ def main() -> None:
     items = [(name, DATA / rel, "eth_obsmat") for name, rel in ETH_UCY]
     items += [(p.stem, p, "hermes_txt") for p in sorted(runs)]
     t0 = time.perf_counter()
-    print(f"{'dataset':18s} {'rows':>7s} {'ties':>9s} {'strong':>7s} {'H_S':>6s} {'H_A':>6s} {'s':>6s}")
+    print(f"{'dataset':18s} {'rows':>7s} {'ties':>9s} {'strong':>7s} {'H_S':>6s} {'H_A':>6s} "
+          f"{'s':>6s}")
     for name, path, fmt in items:
         t1 = time.perf_counter()
         tr = read_trajectories(path, format=fmt)

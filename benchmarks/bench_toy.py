@@ -36,7 +36,8 @@ def main(iterations: int = 40) -> None:
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} CPUs, torch {torch.__version__}, 1 thread")
     print(f"{'variant':18s} {'ms/iter':>8s} {'x vanilla':>9s} {'paper budget (s)':>19s}")
-    train_toy(variant_config("vanilla_gan"), toy, iterations=5, eval_every=5, seed=0)  # warm-up: imports, allocator
+    # warm-up: imports, allocator
+    train_toy(variant_config("vanilla_gan"), toy, iterations=5, eval_every=5, seed=0)
     rows = {}
     for v in TOY_VARIANTS:
         cfg = variant_config(v)
@@ -45,14 +46,16 @@ def main(iterations: int = 40) -> None:
         rows[v] = (time.perf_counter() - t0) / iterations * 1e3
     base = rows["vanilla_gan"]
     for v, ms in rows.items():
-        print(f"{v:18s} {ms:8.1f} {ms / base:9.2f} {ms * DEFAULT_ITERATIONS * DEFAULT_SEEDS / 1e3:19.0f}")
+        print(f"{v:18s} {ms:8.1f} {ms / base:9.2f} "
+              f"{ms * DEFAULT_ITERATIONS * DEFAULT_SEEDS / 1e3:19.0f}")
     total = sum(rows.values()) * DEFAULT_ITERATIONS * DEFAULT_SEEDS / 1e3
     print(f"paper_figures toy training, all variants: {total:.0f} s")
     run = train_toy(variant_config("infogan"), toy, iterations=1, eval_every=1, seed=0)
     t0 = time.perf_counter()
     for _ in range(10):
         evaluate_toy(run.model, toy, seed=0)
-    print(f"one evaluation (6 conditions x 20 vs 20, 1-NN + EMD): {(time.perf_counter() - t0) / 10 * 1e3:.1f} ms")
+    print("one evaluation (6 conditions x 20 vs 20, 1-NN + EMD): "
+          f"{(time.perf_counter() - t0) / 10 * 1e3:.1f} ms")
 
 
 if __name__ == "__main__":

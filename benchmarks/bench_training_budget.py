@@ -12,7 +12,7 @@ the last train stage's end) is under 30 minutes on a quiet 2-core machine; the l
 how quiet it was.
 
 Run: python benchmarks/bench_training_budget.py [--out DIR] [override ...]
-"""
+"""  # noqa: E501 (a command line)
 
 from __future__ import annotations
 
@@ -46,17 +46,19 @@ def gemm_gflops(seconds: float = 2.0) -> float:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, default=None, help="output folder (default: a fresh temporary one)")
+    ap.add_argument("--out", type=Path, default=None,
+                    help="output folder (default: a fresh temporary one)")
     ap.add_argument("overrides", nargs="*")
     args = ap.parse_args()
     out = args.out or Path(tempfile.mkdtemp(prefix="bench_training_budget_"))
     cmd = [sys.executable, "-m", "pipelines.run", "-m", "+experiment=eth_socialways",
            "prediction.benchmark=" + ",".join(BENCHMARKS), f"paths.output_dir={out}",
-           f"paths.reports_dir={out / 'reports'}", f"mlflow.tracking_uri=sqlite:///{out / 'mlflow.db'}",
-           *args.overrides]
+           f"paths.reports_dir={out / 'reports'}",
+           f"mlflow.tracking_uri=sqlite:///{out / 'mlflow.db'}", *args.overrides]
     load0, speed0 = os.getloadavg(), gemm_gflops()
     t0 = time.time()
-    proc = subprocess.run(cmd, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)}, capture_output=True, text=True)
+    proc = subprocess.run(cmd, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)},
+                          capture_output=True, text=True)
     wall = time.time() - t0
     load1, speed1 = os.getloadavg(), gemm_gflops()
     if proc.returncode != 0:
@@ -68,16 +70,18 @@ def main() -> None:
         h = json.loads(history.read_text())
         train_end = max(train_end, history.stat().st_mtime)
         rows.append((bench, len(h), sum(e["seconds"] for e in h)))
-    print(f"machine: {cpu_model()}, {os.cpu_count()} cores, torch threads 1 per job, {platform.python_version()}")
+    print(f"machine: {cpu_model()}, {os.cpu_count()} cores, torch threads 1 per job, "
+          f"{platform.python_version()}")
     print(f"load average (1/5/15 min) before: {load0[0]:.1f}/{load0[1]:.1f}/{load0[2]:.1f}, "
           f"after: {load1[0]:.1f}/{load1[1]:.1f}/{load1[2]:.1f}")
-    print(f"one-thread fp32 GEMM (machine-speed reference) before: {speed0:.1f} GFLOP/s, after: {speed1:.1f} GFLOP/s")
+    print(f"one-thread fp32 GEMM (machine-speed reference) before: {speed0:.1f} GFLOP/s, after: "
+          f"{speed1:.1f} GFLOP/s")
     print(f"command: {' '.join(cmd[1:])}")
     print(f"{'benchmark':10s} {'epochs':>6s} {'training s':>11s}")
     for bench, epochs, seconds in rows:
         print(f"{bench:10s} {epochs:6d} {seconds:11.0f}")
-    print(f"training wall time (start to the last train stage's end): {(train_end - t0) / 60:.1f} min "
-          f"(budget 30 min); whole command with evaluation: {wall / 60:.1f} min")
+    print(f"training wall time (start to the last train stage's end): {(train_end - t0) / 60:.1f} "
+          f"min (budget 30 min); whole command with evaluation: {wall / 60:.1f} min")
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@ in the tracked and ground_truth settings. The table gives the paired relative im
 with 95 % bootstrap intervals over robots (pipelines.stages.impute.metrics_of). The judged
 runs (the README sweep's bo-360-*) are never used here. With ``--docs`` the table replaces the
 marked section of docs/imputation.md.
-"""
+"""  # noqa: E501 (the first line is --help's description)
 
 from __future__ import annotations
 
@@ -111,7 +111,8 @@ def main() -> None:
             f"`python benchmarks/tune_impute.py --runs {' '.join(args.runs)} --robots "
             f"{args.robots}`; improvements in % [95 % bootstrap interval over robots]")
     rows = [r for stem in args.runs for r in run_variants(stem, args.robots, args.workers)]
-    text = "\n".join([head, "", "| run | variant | setting | ours vs Vanilla-MOT | PCF vs Vanilla-MOT"
+    text = "\n".join([head, "",
+                      "| run | variant | setting | ours vs Vanilla-MOT | PCF vs Vanilla-MOT"
                       " | ours vs PCF | imputed per frame (ours / PCF) | hit rate (ours / PCF) |"
                       " robots / robot-frames |", "|---|---|---|---|---|---|---|---|---|", *rows])
     print(text)

@@ -12,11 +12,11 @@ scored on the validation split by crowdkit.prediction.evaluation beside cv, cv_k
 goals of docs/prediction.md counted on validation. ``--weights DIR`` instead scores trained
 checkpoints ``DIR/<benchmark>.pt`` (e.g. models/socialways, the shipped weights) on the validation
 splits the same way, without training; candidates are then ``field=value,...`` changes of
-sampling on the same weights, e.g. ``anchor_mix=1.0`` (their epoch was kept by validation best-of-20 ADE, so
-that measure is slightly optimistic for them). ``--frontier`` instead prints, on the validation
-splits, best-of-20 per agent and mean-of-20 of constant velocity plus the anchors' residuals
-scaled by alpha (alpha = 0: deterministic cv; 1: anchors_k20): how much spread best-of-20 needs
-and what it costs mean-of-20.
+sampling on the same weights, e.g. ``anchor_mix=1.0`` (their epoch was kept by validation
+best-of-20 ADE, so that measure is slightly optimistic for them). ``--frontier`` instead prints,
+on the validation splits, best-of-20 per agent and mean-of-20 of constant velocity plus the
+anchors' residuals scaled by alpha (alpha = 0: deterministic cv; 1: anchors_k20): how much spread
+best-of-20 needs and what it costs mean-of-20.
 """
 
 from __future__ import annotations
@@ -52,7 +52,8 @@ def protocols() -> dict[str, dict]:
     """The sgan and socialways records of conf/protocol/."""
     from omegaconf import OmegaConf
 
-    return {n: OmegaConf.to_container(OmegaConf.load(ROOT / f"conf/protocol/{n}.yaml")) for n in ("socialways", "sgan")}
+    return {n: OmegaConf.to_container(OmegaConf.load(ROOT / f"conf/protocol/{n}.yaml"))
+            for n in ("socialways", "sgan")}
 
 
 def candidate(text: str) -> tuple[dict, bool]:
@@ -63,12 +64,14 @@ def candidate(text: str) -> tuple[dict, bool]:
     recipes = OmegaConf.to_container(OmegaConf.load(ROOT / "conf/prediction/default.yaml").recipes)
     if name not in recipes:
         raise SystemExit(f"unknown recipe {name!r}; known: {sorted(recipes)}")
-    return {**(recipes[name].get("model") or {}), **assignments(kv)}, bool(recipes[name].get("augment", False))
+    return {**(recipes[name].get("model") or {}),
+            **assignments(kv)}, bool(recipes[name].get("augment", False))
 
 
 def assignments(kv: str) -> dict:
     """``field=value,...`` (values in JSON) -> {field: value}."""
-    return {key: json.loads(value) for key, _, value in (item.partition("=") for item in filter(None, kv.split(",")))}
+    return {key: json.loads(value) for key, _, value in (item.partition("=")
+                                                         for item in filter(None, kv.split(",")))}
 
 
 def run_one(text: str, bench: str, *, epochs: int, seed: int, work_dir: Path, nll_samples: int,
@@ -86,12 +89,14 @@ def run_one(text: str, bench: str, *, epochs: int, seed: int, work_dir: Path, nl
         return pd.read_csv(cached)
     b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan")
     t0 = time.perf_counter()
-    res = train(SocialWaysConfig(**fields), b, epochs=epochs, seed=seed, checkpoint_dir=out / "checkpoints",
-                progress=False, augment_windows=augment,
+    res = train(SocialWaysConfig(**fields), b, epochs=epochs, seed=seed, checkpoint_dir=out
+                / "checkpoints", progress=False, augment_windows=augment,
                 on_epoch=lambda e, m: print(f"{text} {bench} epoch {e}: validation best-of-20 "
-                                            f"{m.get('val_ade', float('nan')):.3f}/{m.get('val_fde', float('nan')):.3f}, "
+                                            f"{m.get('val_ade', float('nan')):.3f}/"
+                                            f"{m.get('val_fde', float('nan')):.3f}, "
                                             f"{m['seconds']:.0f} s", flush=True))
-    table = score_on_validation(res.model, b, seed=seed, nll_samples=nll_samples, nll_agents=nll_agents)
+    table = score_on_validation(res.model, b, seed=seed, nll_samples=nll_samples,
+                                nll_agents=nll_agents)
     table["best_epoch"], table["train_s"] = res.best_epoch, time.perf_counter() - t0
     out.mkdir(parents=True, exist_ok=True)
     table.to_csv(cached, index=False)
@@ -104,7 +109,9 @@ def score_on_validation(model, b, *, seed: int, nll_samples: int, nll_agents: in
 
     anchors = fit_anchors(b.train.obs, b.train.fut, k=20, n_bins=6, seed=seed)
     method = Method("socialways", lambda ws, k, s: predict(model, ws, k=k, seed=s))
-    return evaluate_benchmark(b.val, protocols(), lambda r: [method, *baseline_methods(r, sigma_deg=25.0, anchors=anchors)],
+    return evaluate_benchmark(b.val, protocols(),
+                              lambda r: [method, *baseline_methods(r, sigma_deg=25.0,
+                                                                   anchors=anchors)],
                               nll_samples=nll_samples, nll_agents=nll_agents, seed=seed)
 
 
@@ -121,7 +128,8 @@ def score_weights(weights: Path, bench: str, changes: dict, *, seed: int, nll_sa
     model = SocialWays(SocialWaysConfig.from_dict(st["config"]).with_(**changes))
     model.load_state_dict(st["model"])
     b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan")
-    table = score_on_validation(model.eval(), b, seed=seed, nll_samples=nll_samples, nll_agents=nll_agents)
+    table = score_on_validation(model.eval(), b, seed=seed, nll_samples=nll_samples,
+                                nll_agents=nll_agents)
     table["best_epoch"], table["train_s"] = int(st["epoch"]), 0.0
     return table
 
@@ -135,11 +143,13 @@ def frontier(benches: list[str], seed: int) -> None:
     for bench in benches:
         b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan")
         cv = constant_velocity(b.val.obs, n_pred=b.val.fut.shape[1])[None]
-        anchors = fit_anchors(b.train.obs, b.train.fut, k=20, n_bins=6, seed=seed).predict(b.val.obs)
+        anchors = fit_anchors(b.train.obs, b.train.fut, k=20, n_bins=6,
+                              seed=seed).predict(b.val.obs)
         for alpha in alphas:
             pred = cv + alpha * (anchors - cv)
             best, mean = ade_fde(pred, b.val.fut), ade_fde(pred, b.val.fut, reduce="mean_of_k")
-            rows.append({"benchmark": bench, "alpha": alpha, "best of 20": f"{best.ade:.3f}/{best.fde:.3f}",
+            rows.append({"benchmark": bench, "alpha": alpha,
+                         "best of 20": f"{best.ade:.3f}/{best.fde:.3f}",
                          "mean of 20": f"{mean.ade:.3f}/{mean.fde:.3f}"})
     print("validation splits: constant velocity + alpha x (anchors_k20 - constant velocity)")
     print(pd.DataFrame(rows).pivot(index="alpha", columns="benchmark").to_string())
@@ -148,14 +158,17 @@ def frontier(benches: list[str], seed: int) -> None:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("candidates", nargs="*")
-    ap.add_argument("--frontier", action="store_true", help="print the spread frontier of the anchors and stop")
+    ap.add_argument("--frontier", action="store_true",
+                    help="print the spread frontier of the anchors and stop")
     ap.add_argument("--benchmarks", default=",".join(BENCHMARKS))
     ap.add_argument("--epochs", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--jobs", type=int, default=2, help="parallel trainings (one torch thread each)")
+    ap.add_argument("--jobs", type=int, default=2,
+                    help="parallel trainings (one torch thread each)")
     ap.add_argument("--nll-samples", type=int, default=2000)
     ap.add_argument("--nll-agents", type=int, default=300)
-    ap.add_argument("--weights", type=Path, help="score DIR/<benchmark>.pt on validation instead of training")
+    ap.add_argument("--weights", type=Path,
+                    help="score DIR/<benchmark>.pt on validation instead of training")
     ap.add_argument("--write", type=Path, help="also write the tables (markdown) to this file")
     ap.add_argument("--work-dir", type=Path, default=ROOT / "outputs" / "tune_socialways")
     argv = sys.argv[1:] if argv is None else argv
@@ -170,25 +183,30 @@ def main(argv: list[str] | None = None) -> None:
     if args.weights is not None:
         settings = args.candidates or [""]  # field=value,... of sampling, on the same weights
         jobs = [(f"{args.weights} {c}".strip(), b) for c in settings for b in benches]
-        tables = Parallel(n_jobs=args.jobs)(delayed(score_weights)(args.weights, b, assignments(c), **nll)
-                                            for c in settings for b in benches)
+        tables = Parallel(n_jobs=args.jobs)(
+            delayed(score_weights)(args.weights, b, assignments(c), **nll)
+            for c in settings for b in benches)
     else:
         jobs = [(c, b) for c in args.candidates for b in benches]
-        tables = Parallel(n_jobs=args.jobs)(delayed(run_one)(c, b, epochs=args.epochs, work_dir=args.work_dir, **nll)
+        tables = Parallel(n_jobs=args.jobs)(delayed(run_one)(c, b, epochs=args.epochs,
+                                                             work_dir=args.work_dir, **nll)
                                             for c, b in jobs)
     by_candidate: dict[str, dict[str, pd.DataFrame]] = {}
     for (c, b), t in zip(jobs, tables):
         by_candidate.setdefault(c, {})[b] = t
     trained = "" if args.weights is not None else f"{args.epochs} epochs, "
-    lines = [f"Validation splits, {trained}seed {args.seed}, KDE-NLL from {args.nll_samples} samples on "
-             f"{args.nll_agents} agents; written by `python benchmarks/tune_socialways.py {' '.join(argv)}`."]
+    lines = [f"Validation splits, {trained}seed {args.seed}, KDE-NLL from {args.nll_samples} "
+             f"samples on {args.nll_agents} agents; written by `python "
+             f"benchmarks/tune_socialways.py {' '.join(argv)}`."]
     for c, results in by_candidate.items():
         epochs = {b: int(t["best_epoch"].iloc[0]) for b, t in results.items()}
         seconds = {b: float(t["train_s"].iloc[0]) for b, t in results.items()}
-        spent = "" if args.weights is not None else f"; training s: { {b: round(v) for b, v in seconds.items()} }"
+        spent = ("" if args.weights is not None
+                 else f"; training s: { {b: round(v) for b, v in seconds.items()} }")
         lines += ["", f"## {c} (epoch kept: {epochs}{spent})"]
         for protocol, reduce in MEASURES:
-            table = format_cells(benchmark_table(results, protocol=protocol, reduce=reduce), digits=3)
+            table = format_cells(benchmark_table(results, protocol=protocol, reduce=reduce),
+                                 digits=3)
             lines += ["", f"{reduce} ({protocol} protocol):", "", to_markdown(table)]
         if len(results) > 1:  # the goals count averages over benchmarks
             lines += ["", to_markdown(goals(results).set_index("goal"))]

@@ -30,7 +30,8 @@ class Grid:
     @classmethod
     def around(cls, *, x_min_m: float, y_min_m: float, x_max_m: float, y_max_m: float,
                cells_per_m: float = 8.0) -> Grid:
-        """The smallest grid of this resolution that covers the box [x_min, x_max] x [y_min, y_max]."""
+        """The smallest grid of this resolution that covers the box
+        [x_min, x_max] x [y_min, y_max]."""
         if not (np.isfinite([x_min_m, y_min_m, x_max_m, y_max_m]).all()
                 and x_max_m > x_min_m and y_max_m > y_min_m):
             raise InputError(f"invalid grid box x[{x_min_m}, {x_max_m}] y[{y_min_m}, {y_max_m}]")

@@ -55,7 +55,8 @@ META_READER_VERSION: Final = "reader_version"
 
 
 def validate_trajectories(df: pd.DataFrame) -> None:
-    """Raise InputError unless ``df`` is a canonical table (columns, dtypes, unique keys, finite x/y)."""
+    """Raise InputError unless ``df`` is a canonical table (columns,
+    dtypes, unique keys, finite x/y)."""
     missing = [c for c in CANONICAL_COLUMNS if c not in df.columns]
     if missing:
         raise InputError(f"trajectory table lacks columns {missing}")
@@ -82,7 +83,8 @@ def frame_rate(df: pd.DataFrame) -> float:
     try:
         return 1.0 / float(df.attrs[META_DT])
     except KeyError as exc:
-        raise InputError("trajectory table has no 'dt_s' in attrs; read it with crowdkit.io") from exc
+        raise InputError("trajectory table has no 'dt_s' in attrs; read it with "
+                         "crowdkit.io") from exc
 
 
 def backward_velocities(df: pd.DataFrame) -> pd.DataFrame:

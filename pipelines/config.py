@@ -248,7 +248,8 @@ def dataset_nodes(cfg: DictConfig, kind: str | None = None) -> list[tuple[str, D
         nodes = [(f"datasets.{k}", v) for k, v in many.items() if not only or k in only]
         missing = sorted(set(only or []) - set(many))
         if missing:
-            raise ConfigError(f"names datasets not in `datasets`: {missing}", key=f"{kind}.datasets")
+            raise ConfigError(f"names datasets not in `datasets`: {missing}",
+                              key=f"{kind}.datasets")
     else:
         nodes = [("dataset", require(cfg, "dataset"))]
     for prefix, _node in nodes:

@@ -10,8 +10,8 @@ Its cache key is the sha256 of
 
 A long stage (training) keeps resumable state in ``ctx.work_dir`` =
 ``<cache_dir>/<stage>/.work-<key>/``, which survives a failure or a kill of that key and is
-removed once the stage commits. Outputs are written into ``<cache_dir>/<stage>/.tmp-<key>-<pid>/`` and renamed to
-``<cache_dir>/<stage>/<key>/`` only when complete, together with ``manifest.json``
+removed once the stage commits. Outputs are written into ``<cache_dir>/<stage>/.tmp-<key>-<pid>/``
+and renamed to ``<cache_dir>/<stage>/<key>/`` only when complete, together with ``manifest.json``
 (key, input and output hashes, metrics, MLflow run id). A rerun verifies the manifest's output
 hashes (not just the folder's existence), skips every stage whose key is unchanged and resumes
 at the first missing one. Parallel jobs may share the cache: a job that finds the key already
@@ -75,7 +75,8 @@ class StageContext:
         return self.input_dirs[name]
 
     def save_figure(self, fig, filename: str) -> Path:
-        """Save a matplotlib figure as PNG under ``figures/`` (metadata stripped: reproducible bytes)."""
+        """Save a matplotlib figure as PNG under ``figures/`` (metadata
+        stripped: reproducible bytes)."""
         import matplotlib.pyplot as plt
 
         path = self.out_dir / FIGURES / filename
@@ -136,14 +137,15 @@ def code_digest(source: bytes | str) -> str:
         body = getattr(node, "body", None)
         if (isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef))
                 and body and isinstance(body[0], ast.Expr)
-                and isinstance(body[0].value, ast.Constant) and isinstance(body[0].value.value, str)):
+                and isinstance(body[0].value, ast.Constant)
+            and isinstance(body[0].value.value, str)):
             node.body = body[1:] or [ast.Pass()]
     return sha256_bytes(ast.dump(tree).encode())
 
 
 def code_hash(module_names: tuple[str, ...]) -> str:
-    """sha256 over the code (:func:`code_digest`) of modules (a package counts all its .py
-    files)."""
+    """sha256 over the code (:func:`code_digest`) of modules (a
+    package counts all its .py files)."""
     h = hashlib.sha256()
     for name in sorted(set(module_names)):
         if name not in _code_cache:
@@ -151,7 +153,8 @@ def code_hash(module_names: tuple[str, ...]) -> str:
             if spec is None or spec.origin is None:
                 raise StageError(f"code module '{name}' not found")
             origin = Path(spec.origin)
-            files = sorted(origin.parent.rglob("*.py")) if origin.name == "__init__.py" else [origin]
+            files = (sorted(origin.parent.rglob("*.py")) if origin.name == "__init__.py"
+                     else [origin])
             hm = hashlib.sha256()
             for f in files:
                 hm.update(f.relative_to(origin.parent).as_posix().encode())

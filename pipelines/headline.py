@@ -1,4 +1,5 @@
-"""The result an invocation prints last: headline tables, where the figures are, how to see the runs.
+"""The result an invocation prints last: headline tables, where the figures are,
+how to see the runs.
 
 A stage module may define ``headline(cfg, results) -> list[Table]`` (the impute stage prints
 its MSE table this way); a module without one gets a table of its ``summarize`` metrics, and a
@@ -84,5 +85,6 @@ def result_block(tables: Iterable[Table], *, figure_dirs: Sequence[Path], tracki
     parts = [t.render() for t in tables]
     if figure_dirs:
         parts.append("figures: " + "\n         ".join(str(shown(d)) for d in figure_dirs))
-    parts.append("runs:    " + "\n         ".join(mlflow_ui_lines(tracking_uri, ui_url, experiment)))
+    parts.append("runs:    "
+                 + "\n         ".join(mlflow_ui_lines(tracking_uri, ui_url, experiment)))
     return "\n\n".join(parts)

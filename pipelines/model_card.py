@@ -6,7 +6,8 @@ train stage, from the cache of that multirun) into models/socialways/<benchmark>
 training record of the stage, the git revision and the command. Then the shipped weights are
 evaluated by ``+experiment=eth_socialways_pretrained`` (cached stages are reused; the benchmarks
 in ``--jobs`` parallel processes, one per core by default) and the README is written: the
-training record of every checkpoint and the test tables of crowdkit.prediction.evaluation. Overrides (``paths.output_dir=...``) go to every run.
+training record of every checkpoint and the test tables of crowdkit.prediction.evaluation.
+Overrides (``paths.output_dir=...``) go to every run.
 """
 
 from __future__ import annotations
@@ -21,9 +22,11 @@ from pipelines.compare import to_markdown
 from pipelines.config import CONF_DIR, PROJECT_ROOT
 
 README = "README.md"
-MEASURES = (("socialways", "best_of_k", "best of 20 per agent (Trajectron++'s and AgentFormer's counting)"),
+MEASURES = (("socialways", "best_of_k",
+             "best of 20 per agent (Trajectron++'s and AgentFormer's counting)"),
             ("sgan", "best_of_k_window", "best of 20 per window (Social-GAN's counting)"),
-            ("socialways", "mean_of_k", "mean of 20 (the mean over the 20 samples, then over agents)"),
+            ("socialways", "mean_of_k",
+             "mean of 20 (the mean over the 20 samples, then over agents)"),
             ("socialways", "kde_nll", "KDE-NLL (nats; Trajectron++'s)"))
 
 
@@ -37,7 +40,8 @@ def compose(overrides: list[str]):
 def run_benchmark(experiment: str, benchmark: str, overrides: list[str]):
     from pipelines.run import run
 
-    return run(compose([f"+experiment={experiment}", f"prediction.benchmark={benchmark}", *overrides]))
+    return run(compose([f"+experiment={experiment}", f"prediction.benchmark={benchmark}",
+                        *overrides]))
 
 
 def trained_stage_dir(benchmark: str, overrides: list[str]) -> tuple[Path, str]:
@@ -51,8 +55,9 @@ def trained_stage_dir(benchmark: str, overrides: list[str]) -> tuple[Path, str]:
     for stage, key, cached in runner.plan(build_stages(cfg)):
         if stage.name == f"train/{benchmark}":
             if not cached:
-                raise SystemExit(f"train/{benchmark} is not in the cache {cfg.paths.cache_dir}: run "
-                                 f"python -m pipelines.run -m +experiment=eth_socialways ... first")
+                raise SystemExit(f"train/{benchmark} is not in the cache {cfg.paths.cache_dir}: "
+                                 "run python -m pipelines.run -m +experiment=eth_socialways ... "
+                                 "first")
             return runner.stage_dir(stage, key), key
     raise SystemExit(f"no train/{benchmark} stage (is prediction.pretrained set?)")
 
@@ -68,11 +73,13 @@ def ship(models_dir: Path, overrides: list[str]) -> None:
     command = " ".join(["python -m pipelines.run -m +experiment=eth_socialways",
                         "prediction.benchmark=" + ",".join(BENCHMARKS), *overrides])
     revision = git_revision(PROJECT_ROOT)
-    trained = {bench: trained_stage_dir(bench, overrides) for bench in BENCHMARKS}  # all present, or none written
+    # all present, or none written
+    trained = {bench: trained_stage_dir(bench, overrides) for bench in BENCHMARKS}
     models_dir.mkdir(parents=True, exist_ok=True)
     for bench, (folder, key) in trained.items():
         st = torch.load(folder / "best.pt", map_location="cpu", weights_only=True)
-        st["training"] = {**st.get("training", {}), "command": command, "git_revision": revision, "cache_key": key}
+        st["training"] = {**st.get("training", {}), "command": command, "git_revision": revision,
+                          "cache_key": key}
         torch.save(st, models_dir / f"{bench}.pt")
 
 
@@ -86,10 +93,11 @@ def training_table(models_dir: Path) -> pd.DataFrame:
     for bench in BENCHMARKS:
         st = torch.load(models_dir / f"{bench}.pt", map_location="cpu", weights_only=True)
         t = st.get("training", {})
-        rows.append({"benchmark": bench, "epochs": t.get("epochs"), "generator updates": t.get("iterations"),
-                     "epoch kept": st.get("epoch"),
+        rows.append({"benchmark": bench, "epochs": t.get("epochs"),
+                     "generator updates": t.get("iterations"), "epoch kept": st.get("epoch"),
                      "validation best of 20 ADE/FDE (m)": _pair(t.get("val_ade"), t.get("val_fde")),
-                     "training time (s)": None if t.get("train_seconds") is None else round(t["train_seconds"])})
+                     "training time (s)": (None if t.get("train_seconds") is None
+                                           else round(t["train_seconds"]))})
     return pd.DataFrame(rows).set_index("benchmark")
 
 
@@ -98,14 +106,16 @@ def _pair(a, b) -> str:
 
 
 def provenance(models_dir: Path) -> dict:
-    """The training record shared by the checkpoints (command, revision, seed, recipe), from eth's."""
+    """The training record shared by the checkpoints (command, revision, seed, recipe), from
+    eth's."""
     import torch
 
     st = torch.load(models_dir / "eth.pt", map_location="cpu", weights_only=True)
     return {"config": st["config"], **st.get("training", {})}
 
 
-def card(models_dir: Path, results: dict[str, pd.DataFrame] | None, overrides: tuple[str, ...] = ()) -> str:
+def card(models_dir: Path, results: dict[str, pd.DataFrame] | None,
+         overrides: tuple[str, ...] = ()) -> str:
     """The README text: the checkpoints' records and the evaluation tables (evaluated with the
     Hydra ``overrides``, named in the text; ``results`` None: a note that the test evaluation is
     still to be run)."""
@@ -114,22 +124,24 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame] | None, overrides: t
     lines = [
         "# Social-Ways weights for the five ETH/UCY leave-one-out benchmarks",
         "",
-        "Written by `python -m pipelines.model_card` from the checkpoints and their evaluation; do not "
-        "edit by hand. `<benchmark>.pt` (eth, hotel, univ, zara1, zara2) is a torch file "
-        "`{\"config\", \"model\", \"epoch\", \"training\"}` (the `SocialWaysConfig`, the state_dict with "
-        "the anchors the generator refines, the epoch kept, the training record), loaded by "
-        "`crowdkit.prediction.train.load_model` with `torch.load(..., weights_only=True)`. Recipe and "
-        "protocols: docs/prediction.md.",
+        "Written by `python -m pipelines.model_card` from the checkpoints and their evaluation; do "
+        "not edit by hand. `<benchmark>.pt` (eth, hotel, univ, zara1, zara2) is a torch file "
+        "`{\"config\", \"model\", \"epoch\", \"training\"}` (the `SocialWaysConfig`, the "
+        "state_dict with the anchors the generator refines, the epoch kept, the training record), "
+        "loaded by `crowdkit.prediction.train.load_model` with `torch.load(..., "
+        "weights_only=True)`. Recipe and protocols: docs/prediction.md.",
         "",
         f"- training command: `{prov.get('command', 'unknown')}` at git revision "
-        f"`{prov.get('git_revision', 'unknown')}`, seed {prov.get('seed')}, recipe `{prov.get('recipe_name')}`; "
-        "the epoch kept is the best on the validation split (best of 20 ADE);",
-        f"- model: {cfg['encoder_size']}-unit LSTM encoder and decoder, noise {cfg['noise_size']} + code "
-        f"{cfg['code_size']}, attention pooling {'on' if cfg['use_social'] else 'off'}, "
-        f"{cfg['anchors']} anchors per speed bin ({cfg['anchor_bins']} bins), batch {cfg['batch_size']}, "
-        f"Adam lr G {cfg['lr_g']:g} / D {cfg['lr_d']:g};",
-        "- the training time is the stage's own (epochs and validation), one torch thread per benchmark; "
-        "the five-benchmark wall time on two cores is measured by benchmarks/bench_training_budget.py.",
+        f"`{prov.get('git_revision', 'unknown')}`, seed {prov.get('seed')}, recipe "
+        f"`{prov.get('recipe_name')}`; the epoch kept is the best on the validation split (best of "
+        "20 ADE);",
+        f"- model: {cfg['encoder_size']}-unit LSTM encoder and decoder, noise {cfg['noise_size']} "
+        f"+ code {cfg['code_size']}, attention pooling {'on' if cfg['use_social'] else 'off'}, "
+        f"{cfg['anchors']} anchors per speed bin ({cfg['anchor_bins']} bins), batch "
+        f"{cfg['batch_size']}, Adam lr G {cfg['lr_g']:g} / D {cfg['lr_d']:g};",
+        "- the training time is the stage's own (epochs and validation), one torch thread per "
+        "benchmark; the five-benchmark wall time on two cores is measured by "
+        "benchmarks/bench_training_budget.py.",
         "",
         to_markdown(training_table(models_dir)),
         "",
@@ -139,8 +151,9 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame] | None, overrides: t
                   "`python -m pipelines.model_card` runs it and rewrites this file."]
         return "\n".join(lines) + "\n"
     lines += [
-        "Test sets, from `" + " ".join(["python -m pipelines.run -m +experiment=eth_socialways_pretrained",
-                                        "prediction.benchmark=eth,hotel,univ,zara1,zara2", *overrides])
+        "Test sets, from `"
+        + " ".join(["python -m pipelines.run -m +experiment=eth_socialways_pretrained",
+                    "prediction.benchmark=eth,hotel,univ,zara1,zara2", *overrides])
         + "` (ADE/FDE in m; avg = mean over benchmarks):",
     ]
     for title, table in evaluation_tables(results):
@@ -161,15 +174,17 @@ def evaluation_tables(results: dict[str, pd.DataFrame]) -> list[tuple[str, pd.Da
     published = published_table(results).set_index("published")
     numbers = ["published avg", "ours avg"]  # the other columns are text
     published[numbers] = format_cells(published[numbers])
-    return tables + [("Goals (crowdkit.prediction.evaluation.goals):", goals(results).set_index("goal")),
-                     ("Published numbers beside ours on the same counting (ours: the five-benchmark "
-                      "average):", published)]
+    return tables + [("Goals (crowdkit.prediction.evaluation.goals):",
+                      goals(results).set_index("goal")),
+                     ("Published numbers beside ours on the same counting (ours: the "
+                      "five-benchmark average):", published)]
 
 
 def nll_counts(results: dict[str, pd.DataFrame], protocol: str) -> str:
     """The samples and agents of Social-Ways' KDE-NLL per benchmark, as results.csv records them."""
-    rows = {b: t[(t["protocol"] == protocol) & (t["method"] == "socialways") & (t["reduce"] == "kde_nll")
-                 & (t["scene"] == "all")].iloc[0] for b, t in results.items()}
+    rows = {b: t[(t["protocol"] == protocol) & (t["method"] == "socialways")
+                 & (t["reduce"] == "kde_nll") & (t["scene"] == "all")].iloc[0]
+            for b, t in results.items()}
     samples = sorted({int(r["samples"]) for r in rows.values()})
     agents = ", ".join(f"{b} {int(r['agents'])}" for b, r in rows.items())
     return (f" ({'/'.join(map(str, samples))} samples per agent, anchors_k20 its 20 members; "
@@ -186,11 +201,13 @@ def evaluation(models_dir: Path, benchmark: str, overrides: list[str]) -> pd.Dat
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--ship", action="store_true", help="copy the trained weights into models/ first")
+    parser.add_argument("--ship", action="store_true",
+                        help="copy the trained weights into models/ first")
     parser.add_argument("--models-dir", type=Path, default=PROJECT_ROOT / "models" / "socialways")
     parser.add_argument("--training-only", action="store_true",
                         help="write the checkpoints' records without the test evaluation")
-    parser.add_argument("--jobs", type=int, default=-1, help="benchmarks evaluated in parallel (-1: one per core)")
+    parser.add_argument("--jobs", type=int, default=-1,
+                        help="benchmarks evaluated in parallel (-1: one per core)")
     parser.add_argument("overrides", nargs="*", help="Hydra overrides for every run")
     args = parser.parse_args(argv)
     from crowdkit.prediction import BENCHMARKS
@@ -201,8 +218,8 @@ def main(argv: list[str] | None = None) -> int:
     if not args.training_only:
         from joblib import Parallel, delayed
 
-        tables = Parallel(n_jobs=args.jobs)(delayed(evaluation)(args.models_dir, bench, args.overrides)
-                                            for bench in BENCHMARKS)
+        tables = Parallel(n_jobs=args.jobs)(
+            delayed(evaluation)(args.models_dir, bench, args.overrides) for bench in BENCHMARKS)
         results = dict(zip(BENCHMARKS, tables))
     (args.models_dir / README).write_text(card(args.models_dir, results, tuple(args.overrides)))
     print(f"wrote {args.models_dir / README}")

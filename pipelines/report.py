@@ -21,7 +21,8 @@ from pipelines.dag import FIGURES, Stage, StageResult
 # file-name prefix -> (D4.3 figure, caption)
 CATALOG = {
     "fig08": ("Figure 8", "Social-Ways samples (magenta, K=128) for a test agent, with the "
-                          "observation (blue), ground truth (cyan) and constant velocity (orange)."),
+                          "observation (blue), ground truth (cyan) and constant velocity "
+                          "(orange)."),
     "fig09": ("Figure 9", "The toy multi-modal trajectories: 6 conditions, 3 modes each."),
     "fig12": ("Figure 12", "Samples of each GAN variant on the toy set at a few iterations."),
     "fig13": ("Figure 13", "1-NN accuracy (50 % is ideal) and EMD over training, per GAN variant."),
@@ -29,7 +30,8 @@ CATALOG = {
                            "in the agent's frame (heading up), per dataset."),
     "fig19": ("Figure 19", "One frame: strong ties (green) and the communities they form."),
     "fig21": ("Figure 21", "Occlusion severity seen by a robot replacing each pedestrian in turn: "
-                           "fully visible 0-15 %, partially 15-50 %, largely 50-85 %, fully 85-100 %."),
+                           "fully visible 0-15 %, partially 15-50 %, largely 50-85 %, fully 85-100 "
+                           "%."),
     "fig22": ("Figure 22", "Normalised entropy of the strong and absent tie distributions "
                            "(lower = more structured)."),
     "fig23": ("Figure 23", "Occupancy-map MSE per robot trajectory against the local density "
@@ -48,8 +50,8 @@ CATALOG = {
 # What D4.3 or the reference notes publish, beside which our numbers are shown.
 PUBLISHED = {
     "evaluate": " ".join(
-        f"{p.method}: {p.average[0]:.2f}/{p.average[1]:.2f} m (best-of-{p.k} average per {p.counting}; "
-        f"protocol difference: {p.difference})." for p in PUBLISHED_PREDICTION),
+        f"{p.method}: {p.average[0]:.2f}/{p.average[1]:.2f} m (best-of-{p.k} average per "
+        f"{p.counting}; protocol difference: {p.difference})." for p in PUBLISHED_PREDICTION),
     "occlusion": "D4.3: HERMES sequences show severe occlusion, ETH and Zara do not.",
     "ties": "D4.3: strong ties are more structured (lower entropy) than absent ties.",
     "impute": "D4.3: ours improves on Vanilla-MOT and PCF on HERMES, not on ETH.",
@@ -104,7 +106,8 @@ def _table_html(path: Path) -> str:
 
     rows = list(csv.reader(path.read_text().splitlines()))
     head = "".join(f"<th>{html.escape(c)}</th>" for c in rows[0])
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows[1:])
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>"
+                   for r in rows[1:])
     return f'<table class="tab"><tr>{head}</tr>{body}</table>'
 
 
@@ -152,7 +155,7 @@ Run links open the MLflow UI started with
 <code>mlflow ui --backend-store-uri sqlite:///outputs/mlflow.db</code>.</p>
 {''.join(b for *_, b in sorted(blocks))}
 </body></html>
-"""
+"""  # noqa: E501 (the page's bytes)
     path = reports_dir / "index.html"
     path.write_text(page)
     return path

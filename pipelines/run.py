@@ -64,7 +64,8 @@ def headline_metrics(cfg: DictConfig, results: dict[str, StageResult]) -> dict[s
 
 
 def headline_tables(cfg: DictConfig, results: dict[str, StageResult],
-                    by_kind: dict[str, list[Stage]], max_rows: int | None = MAX_ROWS) -> list[Table]:
+                    by_kind: dict[str, list[Stage]], max_rows: int
+                    | None = MAX_ROWS) -> list[Table]:
     """Each stage kind's ``headline`` tables, else its ``summarize`` metrics, else its stages'
     (at most ``max_rows`` metrics per table; None: all)."""
     tables: list[Table] = []
@@ -149,7 +150,8 @@ def main(cfg: DictConfig) -> None:
         run(cfg)
     except CrowdkitError as exc:
         print(f"error: {exc}", file=sys.stderr)
-        if bool(OmegaConf.select(cfg, "sweep.fail_fast", default=False)) or not record_failure(str(exc)):
+        if (bool(OmegaConf.select(cfg, "sweep.fail_fast", default=False))
+                or not record_failure(str(exc))):
             sys.exit(2)
 
 

@@ -59,7 +59,8 @@ class MlflowSweep(Callback):
         sweep_dir.mkdir(parents=True, exist_ok=True)
         overrides = " ".join(config.hydra.overrides.task)
         run = tracker.client.create_run(tracker.experiment_id, run_name=f"sweep: {overrides}"[:250],
-                                        tags={"sweep": "true", "experiment": str(config.experiment_name),
+                                        tags={"sweep": "true",
+                                              "experiment": str(config.experiment_name),
                                               "overrides": overrides[:5000]})
         (sweep_dir / SWEEP_RUN_FILE).write_text(run.info.run_id)
 

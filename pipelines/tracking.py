@@ -173,7 +173,8 @@ class Tracker:
             except Exception as exc:  # noqa: BLE001 - SQLAlchemy's and MLflow's errors alike
                 if self.db is None:
                     raise
-                reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+                reason = (str(exc).strip().splitlines()[0] if str(exc).strip()
+                          else type(exc).__name__)
                 raise TrackingError(f"MLflow store {self.db} cannot be opened ({reason}); move "
                                     "the file away to start a new store") from None
 

@@ -69,7 +69,8 @@ def test_baselines_use_the_past_only(windows, baseline):
 
 
 @pytest.mark.parametrize("changes", [{}, {"frame": "heading", "residual": True, "variety_k": 8},
-                                     {"frame": "heading", "residual": True, "anchors": 5, "anchor_bins": 2}])
+                                     {"frame": "heading", "residual": True, "anchors": 5,
+                                      "anchor_bins": 2}])
 def test_social_ways_inputs_and_samples_use_the_past_only(windows, changes):
     """Every model input (states, heading frame, neighbours, social features, and with anchors the
     speed bin, the anchor probabilities and their allocation to samples) through the generator's
@@ -97,7 +98,8 @@ def test_social_ways_inputs_and_samples_use_the_past_only(windows, changes):
 def test_anchor_predictions_use_the_past_only(windows):
     from crowdkit.prediction import fit_anchors
 
-    anchors = fit_anchors(windows.obs, windows.fut, k=5, n_bins=2, seed=0)  # fitted once, on "training"
+    # fitted once, on "training"
+    anchors = fit_anchors(windows.obs, windows.fut, k=5, n_bins=2, seed=0)
     assert_past_only(lambda o, f: anchors.predict(o), windows.obs, windows.fut)
 
 

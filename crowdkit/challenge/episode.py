@@ -55,7 +55,8 @@ class Episode:
     seed: int
     trajectories: pd.DataFrame
     metrics: dict[str, float]
-    scans: dict[str, np.ndarray] | None = None  # frame (K,), ranges (K, n_rays), hit_kind (K, n_rays)
+    # frame (K,), ranges (K, n_rays), hit_kind (K, n_rays)
+    scans: dict[str, np.ndarray] | None = None
 
 
 @njit(cache=True)

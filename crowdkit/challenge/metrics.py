@@ -242,7 +242,8 @@ def episode_metrics(traj: pd.DataFrame, *, goal, reference_length_m: float, robo
     if f0.any():
         per_step[0] = min(per_step[0], static[f0].min())
     out["min_distance_m"] = float(per_step.min()) if len(pa) else np.inf
-    out["discomfort_freq"] = float(np.count_nonzero(per_step[1:] < DISCOMFORT_M) / end) if end else 0.0
+    out["discomfort_freq"] = (float(np.count_nonzero(per_step[1:] < DISCOMFORT_M) / end)
+                              if end else 0.0)
     per_frame = np.full(end + 1, np.inf)
     fr = pf <= end
     np.minimum.at(per_frame, pf[fr], static[fr])
@@ -288,7 +289,8 @@ SUCCESS_REWARD, COLLISION_PENALTY, DISCOMFORT_FACTOR = 1.0, -0.25, 0.5
 def _crowdnav_reward(per_step, outcome, end, first_c, first_w, k_goal, dt, v_pref) -> dict:
     """CrowdNav's discounted reward and danger counts (module docstring) from the steps' swept
     clearances ``per_step`` (index = step, 0 = the initial frame)."""
-    last = {"success": k_goal, "collision": first_c, "obstacle_collision": first_w}.get(outcome, end)
+    last = {"success": k_goal, "collision": first_c,
+            "obstacle_collision": first_w}.get(outcome, end)
     last = max(int(last), 0)
     d = per_step[1:last + 1]
     r = np.where(d < DISCOMFORT_M, (d - DISCOMFORT_M) * DISCOMFORT_FACTOR * dt, 0.0)
@@ -345,7 +347,8 @@ def _disturbance(with_robot, without, dt_s: float) -> dict[str, float]:
     return dict(
         crowd_speed_loss_mps=float(((total(s0) - total(s)) / cnt).mean()),
         crowd_extra_path_m=float(((total(s) - total(s0)) * dt_s).mean()),
-        crowd_energy_loss_j=float((0.5 * PERSON_MASS_KG * (total(s0 ** 2) - total(s ** 2)) / cnt).mean()),
+        crowd_energy_loss_j=float((0.5 * PERSON_MASS_KG * (total(s0 ** 2) - total(s ** 2))
+                                   / cnt).mean()),
     )
 
 

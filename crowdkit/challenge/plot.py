@@ -86,7 +86,8 @@ _RANK = {"success": 0, "timeout": 1, "obstacle_collision": 2, "collision": 3}
 def best_and_worst(metrics: pd.DataFrame, n: int, *, by: str = "controller") -> pd.DataFrame:
     """The episodes to animate: per ``by``, its ⌈n/2⌉ best and ⌊n/2⌋ worst (ranked by outcome,
     success < timeout < obstacle collision < collision, then by time to goal or, for failures,
-    the smallest clearance, larger first), as rows (episode, ``by``, ``rank``: "best k"/"worst k")."""
+    the smallest clearance, larger first), as rows (episode, ``by``,
+    ``rank``: "best k"/"worst k")."""
     if n < 1:
         raise InputError(f"animate must be ≥ 1 episodes, got {n!r}", argument="animate")
     rows = []
@@ -94,7 +95,8 @@ def best_and_worst(metrics: pd.DataFrame, n: int, *, by: str = "controller") -> 
         key = pd.DataFrame({"o": g["outcome"].map(_RANK),
                             "t": g["time_to_goal_s"].fillna(np.inf),
                             "d": -g["min_distance_m"].astype(float), "e": g["episode"]})
-        order = g.loc[key.sort_values(["o", "t", "d", "e"], kind="stable").index, "episode"].tolist()
+        order = g.loc[key.sort_values(["o", "t", "d", "e"], kind="stable").index,
+                      "episode"].tolist()
         n_best = min(len(order), -(-n // 2))
         n_worst = min(len(order) - n_best, n // 2)
         picks = [(e, f"best {k + 1}") for k, e in enumerate(order[:n_best])]

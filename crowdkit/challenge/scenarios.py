@@ -112,10 +112,12 @@ class EpisodeSpec:
             raise InputError(f"crowd_speed_mps must be in (0, 3] m/s, got {self.crowd_speed_mps!r}",
                              argument="crowd_speed_mps")
         if not (np.isfinite(self.density_ppm2) and 0 <= self.density_ppm2 <= 3.0):
-            raise InputError(f"density_ppm2 must be in [0, 3] persons/m², got {self.density_ppm2!r}",
+            raise InputError("density_ppm2 must be in [0, 3] persons/m², "
+                             f"got {self.density_ppm2!r}",
                              argument="density_ppm2")
         if not (self.dt_s > 0 and (self.time_limit_s is None or self.time_limit_s >= self.dt_s)):
-            raise InputError(f"need dt_s > 0 and time_limit_s ≥ dt_s, got {self.dt_s}, {self.time_limit_s}",
+            raise InputError(f"need dt_s > 0 and time_limit_s ≥ dt_s, got {self.dt_s}, "
+                             f"{self.time_limit_s}",
                              argument="dt_s")
         policy_file(self.policy)
 
@@ -508,12 +510,14 @@ def build_scenario(spec: EpisodeSpec) -> ChallengeScenario:
     if spec.layout == "circle":
         world = World()
         start, wps = (0.0, -CIRCLE_RADIUS_M), ((0.0, CIRCLE_RADIUS_M),)
-        limit = spec.resolved_time_limit_s(_reference_length(start, wps, spec.robot.goal_tolerance_m))
+        limit = spec.resolved_time_limit_s(_reference_length(start, wps,
+                                                             spec.robot.goal_tolerance_m))
         people, pol = _crowdnav_humans(_circle_crowd(spec, start, wps[-1]), pol)
     elif spec.layout in ("open", "pillars"):
         world = World("toric", WIDTH_M, HEIGHT_M)
         start, wps = (-5.0, 0.0), ((5.0, 0.0),)
-        limit = spec.resolved_time_limit_s(_reference_length(start, wps, spec.robot.goal_tolerance_m))
+        limit = spec.resolved_time_limit_s(_reference_length(start, wps,
+                                                             spec.robot.goal_tolerance_m))
         if spec.layout == "pillars":
             obstacles = [_square(-2.0, 0.4, 0.3), _square(2.0, -0.5, 0.3),
                          np.array([[-0.5, 1.2], [0.5, 1.2]])]
@@ -525,7 +529,8 @@ def build_scenario(spec: EpisodeSpec) -> ChallengeScenario:
     else:
         world = World()
         walls, pillars, standing, lanes, start, wps = _corridor_geometry()
-        limit = spec.resolved_time_limit_s(_reference_length(start, wps, spec.robot.goal_tolerance_m))
+        limit = spec.resolved_time_limit_s(_reference_length(start, wps,
+                                                             spec.robot.goal_tolerance_m))
         obstacles = walls + pillars
         people = []
         lane_h = HEIGHT_M / 3
@@ -589,7 +594,8 @@ def protocol_record(grid: ChallengeGrid) -> dict:
             "entry_waits": sc.entry_waits,
             "time_limit_s": sc.time_limit_s,
             "seeding": (f"CrowdNav's test cases: numpy legacy seed "
-                        f"{CROWDNAV_TEST_SEED_OFFSET} + seed" if spec.layout == "circle" else "numpy default_rng([seed, layout, flow, "
+                        f"{CROWDNAV_TEST_SEED_OFFSET} + seed" if spec.layout == "circle"
+                        else "numpy default_rng([seed, layout, flow, "
                         "density])"),
         }
     return {"robot": dataclasses.asdict(grid.robot), "dt_s": grid.dt_s,

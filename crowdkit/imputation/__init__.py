@@ -1,12 +1,13 @@
-"""Crowd imputation (D4.3 section 2.2.5-2.2.6): territories, q(x), sampling, baselines, evaluation."""
+"""Crowd imputation (D4.3 section 2.2.5-2.2.6): territories, q(x), sampling,
+baselines, evaluation."""
 
 from crowdkit.imputation.baselines import (
-                                           PCFParams,
-                                           PCFPrior,
-                                           impute_pcf,
-                                           impute_vanilla_mot,
-                                           learn_pcf_prior,
-                                           pair_correlation,
+    PCFParams,
+    PCFPrior,
+    impute_pcf,
+    impute_vanilla_mot,
+    learn_pcf_prior,
+    pair_correlation,
 )
 from crowdkit.imputation.evaluation import occupancy_map, occupancy_mse
 from crowdkit.imputation.likelihood import compute_likelihood, update_likelihood

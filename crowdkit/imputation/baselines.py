@@ -127,7 +127,8 @@ def impute_pcf(*, grid: Grid, blind, known_xy, prior: PCFPrior, params: PCFParam
     """
     b = np.asarray(blind)
     if b.shape != grid.shape or b.dtype != bool:
-        raise InputError(f"blind must be a boolean map of shape {grid.shape}, got {b.shape} {b.dtype}")
+        raise InputError(f"blind must be a boolean map of shape {grid.shape}, got {b.shape} "
+                         f"{b.dtype}")
     known = as_points(known_xy, "known_xy")
     rng = np.random.default_rng(seed)
     r, sigma = prior.radii_m, prior.sigma_m

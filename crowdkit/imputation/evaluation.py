@@ -33,7 +33,8 @@ def occupancy_map(*, grid: Grid, agents_xy, sigma_m: float = 0.5,
     ys = grid.y_min_m + (np.arange(grid.ny) + 0.5) * grid.cell_m
     gx = np.exp(-((xs[None, :] - p[:, 0, None]) ** 2) / (2 * sigma_m ** 2))   # (n, nx)
     gy = np.exp(-((ys[None, :] - p[:, 1, None]) ** 2) / (2 * sigma_m ** 2))   # (n, ny)
-    norm = 1.0 / (2 * np.pi * sigma_m ** 2) if normaliser == "2d" else 1.0 / (np.sqrt(2 * np.pi) * sigma_m)
+    norm = (1.0 / (2 * np.pi * sigma_m ** 2) if normaliser == "2d"
+            else 1.0 / (np.sqrt(2 * np.pi) * sigma_m))
     return norm * (gy.T @ gx)
 
 

@@ -77,7 +77,8 @@ def _check_histograms(histograms) -> None:
 
 def tie_factor(histograms: TieLookup, dx: np.ndarray, dy: np.ndarray, heading: float,
                same: np.ndarray) -> np.ndarray:
-    """F_i at world displacements (dx, dy) = x - x_i: strong pdf where ``same``, absent elsewhere."""
+    """F_i at world displacements (dx, dy) = x - x_i: strong pdf where ``same``, absent
+    elsewhere."""
     c, s = np.cos(heading), np.sin(heading)
     du = c * dx + s * dy          # delta = R_i^T (x - x_i): along the heading
     dv = -s * dx + c * dy         # ... and to its left

@@ -84,7 +84,8 @@ def plot_imputation_frames(frames: Sequence[ImputationFrame]) -> Figure:
     axes = fig.subplots(1, len(frames), squeeze=False)[0]
     for ax, f in zip(axes, frames):
         if np.shape(f.blind) != f.grid.shape or np.shape(f.q) != f.grid.shape:
-            raise InputError(f"frame {f.title!r}: blind and q must have the grid's shape {f.grid.shape}")
+            raise InputError(f"frame {f.title!r}: blind and q must have the grid's shape "
+                             f"{f.grid.shape}")
         ext = f.grid.extent
         ax.imshow(np.where(f.blind, 0.85, 1.0), origin="lower", extent=ext, cmap="gray",
                   vmin=0, vmax=1, interpolation="nearest")

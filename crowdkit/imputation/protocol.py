@@ -112,7 +112,8 @@ class ProtocolParams:
         for name in ("walkable_margin_m", "scene_margin_m"):
             if not getattr(self, name) >= 0:
                 raise InputError(f"{name} must be >= 0, got {getattr(self, name)!r}", argument=name)
-        choices = {"prior_occupancy": ("density", "kernel", "none"), "pdf_style": ("d43", "reference"),
+        choices = {"prior_occupancy": ("density", "kernel", "none"),
+                   "pdf_style": ("d43", "reference"),
                    "stop_rule": ("eps_s", "n_tries", "expected_count"),
                    "perception": SETTINGS, "compare_perception": (True, False),
                    "ablation": (True, False), "unknown_ties": UNKNOWN_TIES,
@@ -123,7 +124,8 @@ class ProtocolParams:
                                  argument=name)
         sep = self.min_separation_m
         if sep != "density" and (isinstance(sep, (str, bool)) or not sep >= 0):
-            raise InputError(f"min_separation_m must be 'density' or a distance >= 0 m, got {sep!r}",
+            raise InputError("min_separation_m must be 'density' or a distance >= 0 m, "
+                             f"got {sep!r}",
                              argument="min_separation_m")
         for name in ("max_robots", "max_frames_per_robot"):
             v = getattr(self, name)
@@ -142,7 +144,8 @@ class WalkableFloor:
     mask: np.ndarray
 
     def on(self, window: Grid) -> np.ndarray:
-        """The mask on ``window`` (same lattice as the floor's grid); outside counts as not walkable."""
+        """The mask on ``window`` (same lattice as the floor's grid);
+        outside counts as not walkable."""
         if window.cells_per_m != self.grid.cells_per_m:
             raise InputError(f"window has {window.cells_per_m} cells/m, the floor "
                              f"{self.grid.cells_per_m}", argument="window")
@@ -258,8 +261,8 @@ def frame_params(algorithm: ImputationParams, *, protocol: ProtocolParams, calib
                  grid: Grid | None = None, blind: np.ndarray | None = None,
                  robot_xy=None) -> ImputationParams:
     """Algorithm 1's parameters for one robot-frame: eps_s / P0, the calibrated spacing and,
-    with ``stop_rule="expected_count"``, n_tries = :func:`expected_count` (needs grid, blind,
-    robot_xy)."""
+    with ``stop_rule="expected_count"``, n_tries = :func:`expected_count`
+    (needs grid, blind, robot_xy)."""
     params = replace(algorithm, eps_s=algorithm.eps_s / calibration.prior_occupancy,
                      min_separation_m=calibration.min_separation_m)
     if protocol.stop_rule != "expected_count":

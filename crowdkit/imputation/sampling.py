@@ -227,7 +227,8 @@ def _sample_kernel(q, index, iy, ix, x, y, label, sten_id, have, strong, absent,
                 cx, cy = ix[j] + 0.5, iy[j] + 0.5
                 best, bq = j, q[j]
                 for yy in range(max(int(np.floor(cy - r)), 0), min(int(np.ceil(cy + r)) + 1, ny)):
-                    for xx in range(max(int(np.floor(cx - r)), 0), min(int(np.ceil(cx + r)) + 1, nx)):
+                    for xx in range(max(int(np.floor(cx - r)), 0),
+                                    min(int(np.ceil(cx + r)) + 1, nx)):
                         c = index[yy, xx]
                         if c >= 0 and q[c] > bq and \
                                 (x[c] - x[j]) ** 2 + (y[c] - y[j]) ** 2 <= r_s_m ** 2:
@@ -389,7 +390,8 @@ def impute_crowd(*, grid: Grid, blind, robot_xy, robot_v, agents_xy, agents_v, c
 
     territories = compute_territories(grid=grid, agents_xy=all_xy, agents_v=all_v,
                                       community=all_c, params=params.territory)
-    fld = _BlindField(grid, b, territories, histograms, histogram_range_m(histograms, params.window_m))
+    fld = _BlindField(grid, b, territories, histograms,
+                      histogram_range_m(histograms, params.window_m))
     q0 = fld.q
     for i in range(len(all_xy)):   # Algorithm 1 lines 5-17, each agent on its window only
         fld.multiply(q0, all_xy[i], all_v[i], int(all_c[i]))

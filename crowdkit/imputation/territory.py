@@ -1,4 +1,5 @@
-"""Community territories and the community-velocity map (D4.3 section 2.2.5.2, Algorithm 1 lines 3-4).
+"""Community territories and the community-velocity map (D4.3 section 2.2.5.2,
+Algorithm 1 lines 3-4).
 
 Every cell x of the grid gets the label of a community c_k by a k-nearest-neighbour vote over the
 agents (robot + detected), with the velocity-aligned Mahalanobis distance of each agent i

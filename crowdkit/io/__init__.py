@@ -39,8 +39,8 @@ FORMATS: dict[str, Callable[..., pd.DataFrame]] = {
     petrack_txt.FORMAT: petrack_txt.read,
 }
 
-__all__ = ["FORMATS", "TRAJECTORIES", "read_trajectories", "read_parquet", "write_parquet", "sha256_file",
-           "individual_speed", "to_pedpy", "write_jupedsim_sqlite"]
+__all__ = ["FORMATS", "TRAJECTORIES", "read_trajectories", "read_parquet", "write_parquet",
+           "sha256_file", "individual_speed", "to_pedpy", "write_jupedsim_sqlite"]
 
 
 def read_trajectories(

@@ -438,7 +438,8 @@ def build_table(
         if not keep.any():
             raise TrajectoryFormatError("no plausible row left (outliers=drop dropped them all)",
                                         path=path)
-        frame, agent_id, x_m, y_m, row = frame[keep], agent_id[keep], x_m[keep], y_m[keep], row[keep]
+        frame, agent_id, x_m, y_m, row = (frame[keep], agent_id[keep], x_m[keep], y_m[keep],
+                                          row[keep])
         vx = None if vx is None else vx[keep]
         vy = None if vy is None else vy[keep]
         extra = {k: v[keep] for k, v in (extra or {}).items()}

@@ -1,4 +1,5 @@
-"""Metrics: ADE/FDE (m), KDE-NLL, the leave-one-out 1-NN two-sample test, EMD (POT), local density."""
+"""Metrics: ADE/FDE (m), KDE-NLL, the leave-one-out 1-NN two-sample test, EMD
+(POT), local density."""
 
 from crowdkit.metrics.density import local_density
 from crowdkit.metrics.displacement import REDUCTIONS, DisplacementErrors, ade_fde

@@ -8,7 +8,8 @@ With K samples per pedestrian (K = 20 in the Social-GAN protocol):
 
 - ``reduce="best_of_k"``: min over k of ADE_i and, independently, min over k of FDE_i
   (the Social-Ways code's ``test()`` and most published tables), then the mean over pedestrians.
-- ``reduce="mean_of_k"``: the mean over k, then over pedestrians (the Social-Ways code prints it too).
+- ``reduce="mean_of_k"``: the mean over k, then over pedestrians (the Social-Ways code prints it
+  too).
 - ``reduce="best_of_k_window"``: the Social-GAN ``evaluate_model.py`` rule: for every window
   (``group``) the sample k minimising the *sum* of the window's errors is kept, separately for ADE
   and FDE. Needs ``group``.
@@ -43,12 +44,14 @@ class DisplacementErrors:
     @property
     def ade_scene_mean(self) -> float:
         """Mean of the per-scene ADEs (each scene weighs the same)."""
-        return float(np.mean([v[0] for v in self.per_scene.values()])) if self.per_scene else self.ade
+        return (float(np.mean([v[0] for v in self.per_scene.values()])) if self.per_scene
+                else self.ade)
 
     @property
     def fde_scene_mean(self) -> float:
         """Mean of the per-scene FDEs."""
-        return float(np.mean([v[1] for v in self.per_scene.values()])) if self.per_scene else self.fde
+        return (float(np.mean([v[1] for v in self.per_scene.values()])) if self.per_scene
+                else self.fde)
 
 
 def _as_samples(pred: np.ndarray, truth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -60,7 +63,8 @@ def _as_samples(pred: np.ndarray, truth: np.ndarray) -> tuple[np.ndarray, np.nda
         pred = pred[None]
     if pred.ndim != 4 or pred.shape[1:] != truth.shape:
         raise InputError(
-            f"pred must have shape (K, N, T, 2) or (N, T, 2) matching truth {truth.shape}, got {pred.shape}"
+            f"pred must have shape (K, N, T, 2) or (N, T, 2) matching truth {truth.shape}, got "
+            f"{pred.shape}"
         )
     if truth.shape[0] == 0 or truth.shape[1] == 0:
         raise InputError("ade_fde needs at least one pedestrian and one predicted step")
@@ -103,8 +107,10 @@ def ade_fde(
         ade_i, fde_i = ade_k.mean(axis=0), fde_k.mean(axis=0)
     else:
         if group is None or np.shape(group) != (truth.shape[0],):
-            raise InputError("reduce='best_of_k_window' needs group= with one window id per pedestrian")
-        ade_i, fde_i = _window_best(ade_k, np.asarray(group)), _window_best(fde_k, np.asarray(group))
+            raise InputError("reduce='best_of_k_window' needs group= with one window id per "
+                             "pedestrian")
+        ade_i, fde_i = (_window_best(ade_k, np.asarray(group)),
+                        _window_best(fde_k, np.asarray(group)))
     per_scene: dict[str, tuple[float, float]] = {}
     if scene is not None:
         scene = np.asarray(scene)

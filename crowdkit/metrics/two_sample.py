@@ -70,12 +70,14 @@ def _check_sets(real: np.ndarray, fake: np.ndarray, metric: str) -> tuple[np.nda
         if not np.isfinite(a).all():
             raise InputError(f"{name} contains NaN or inf")
     if real.shape[1] != fake.shape[1]:
-        raise InputError(f"real and fake have different lengths T: {real.shape[1]} vs {fake.shape[1]}")
+        raise InputError(f"real and fake have different lengths T: {real.shape[1]} vs "
+                         f"{fake.shape[1]}")
     return real, fake
 
 
 def pairwise_distances(a: np.ndarray, b: np.ndarray, *, metric: str = "euclidean") -> np.ndarray:
-    """The (n_a, n_b) matrix of trajectory distances d(a_i, b_j) in metres (see module docstring)."""
+    """The (n_a, n_b) matrix of trajectory distances d(a_i, b_j) in metres (see module
+    docstring)."""
     a, b = _check_sets(a, b, metric)
     if metric == "flat_euclidean":
         return cdist(a.reshape(len(a), -1), b.reshape(len(b), -1))
@@ -86,7 +88,8 @@ def pairwise_distances(a: np.ndarray, b: np.ndarray, *, metric: str = "euclidean
     return d / a.shape[1]
 
 
-def nn_two_sample_accuracy(real: np.ndarray, fake: np.ndarray, *, metric: str = "euclidean") -> NNAccuracy:
+def nn_two_sample_accuracy(real: np.ndarray, fake: np.ndarray, *,
+                           metric: str = "euclidean") -> NNAccuracy:
     """Leave-one-out 1-NN accuracy on S_r ∪ S_g: overall, real-side and fake-side fractions."""
     real, fake = _check_sets(real, fake, metric)
     n_r = len(real)
@@ -130,7 +133,8 @@ def emd(real: np.ndarray, fake: np.ndarray, *, metric: str = "euclidean",
             f"ot.emd2 did not reach optimality ({log['warning']}); n_real={len(real)}, "
             f"n_fake={len(fake)}, num_iter_max={num_iter_max}"
         )
-    return EMDResult(value=float(value), metric=_METRIC_NAMES[metric], n_real=len(real), n_fake=len(fake))
+    return EMDResult(value=float(value), metric=_METRIC_NAMES[metric], n_real=len(real),
+                     n_fake=len(fake))
 
 
 def by_condition(
@@ -157,5 +161,6 @@ def by_condition(
         if not f.any():
             raise InputError(f"condition {c!r} has real samples but no fake ones")
         out[c.item()] = fn(real[real_condition == c], fake[f], metric=metric)
-    vals = [getattr(r, "overall", None) if isinstance(r, NNAccuracy) else r.value for r in out.values()]
+    vals = [getattr(r, "overall", None) if isinstance(r, NNAccuracy) else r.value
+            for r in out.values()]
     return out, float(np.mean(vals))

@@ -30,8 +30,10 @@ from crowdkit.prediction.windows import (
 )
 
 __all__ = [
-    "ResidualAnchors", "constant_velocity", "constant_velocity_samples", "fit_anchors", "linear_fit",
-    "BENCHMARKS", "SEQUENCES", "Benchmark", "WindowSet", "WindowSpec", "batch_indices", "build_benchmark",
-    "build_temporal_benchmark", "build_windows", "concat_windows", "neighbour_index", "observed_states",
-    "temporal_split", "windows_from_arrays",
+    "ResidualAnchors", "constant_velocity", "constant_velocity_samples", "fit_anchors",
+    "linear_fit",
+    "BENCHMARKS", "SEQUENCES", "Benchmark", "WindowSet", "WindowSpec", "batch_indices",
+    "build_benchmark",
+    "build_temporal_benchmark", "build_windows", "concat_windows", "neighbour_index",
+    "observed_states", "temporal_split", "windows_from_arrays",
 ]

@@ -15,8 +15,8 @@ All take observed positions obs (N, n_obs, 2) in metres and return world positio
   images y -> -y) are split into ``n_bins`` speed bins at the quantiles of |p_0 - p_{-1}|, and
   k-means (K centres, seeded) in each bin gives the anchors, ordered by cluster size (anchor 0 is
   the bin's most common future, so sample k has the same rank for every agent of a window). A
-  test agent gets constant velocity plus the K anchors of its speed bin, turned back to the world. Fitted on the training split
-  only, it measures how far a well-spread guess goes under best-of-K.
+  test agent gets constant velocity plus the K anchors of its speed bin, turned back to the world.
+  Fitted on the training split only, it measures how far a well-spread guess goes under best-of-K.
 """
 
 from __future__ import annotations
@@ -48,8 +48,8 @@ def constant_velocity(obs: np.ndarray, *, n_pred: int = 12, lag: int = 1) -> np.
     return obs[:, -1, None] + step[:, None] * np.arange(1, n_pred + 1)[None, :, None]
 
 
-def constant_velocity_samples(obs: np.ndarray, *, n_pred: int = 12, k: int = 20, sigma_deg: float = 25.0,
-                              lag: int = 1, seed: int = 0) -> np.ndarray:
+def constant_velocity_samples(obs: np.ndarray, *, n_pred: int = 12, k: int = 20,
+                              sigma_deg: float = 25.0, lag: int = 1, seed: int = 0) -> np.ndarray:
     """K constant-velocity samples with Gaussian heading noise, (K, N, n_pred, 2)."""
     if k < 1 or sigma_deg < 0:
         raise InputError(f"need k >= 1 and sigma_deg >= 0, got k={k}, sigma_deg={sigma_deg}")
@@ -57,7 +57,8 @@ def constant_velocity_samples(obs: np.ndarray, *, n_pred: int = 12, k: int = 20,
     step = (obs[:, -1] - obs[:, -1 - lag]) / lag  # (N, 2)
     theta = np.deg2rad(sigma_deg) * np.random.default_rng(seed).standard_normal((k, obs.shape[0]))
     cos, sin = np.cos(theta), np.sin(theta)
-    rot = np.stack([cos * step[:, 0] - sin * step[:, 1], sin * step[:, 0] + cos * step[:, 1]], axis=-1)
+    rot = np.stack([cos * step[:, 0] - sin * step[:, 1], sin * step[:, 0] + cos * step[:, 1]], axis=
+                   -1)
     return obs[None, :, -1, None] + rot[:, :, None] * np.arange(1, n_pred + 1)[None, None, :, None]
 
 
@@ -86,7 +87,8 @@ def _residuals(obs: np.ndarray, fut: np.ndarray) -> tuple[np.ndarray, np.ndarray
     origin, rot = heading_frame(obs)
     local = (fut - origin[:, None]) @ rot
     speed = np.linalg.norm(obs[:, -1] - obs[:, -2], axis=-1)
-    cv = speed[:, None, None] * np.stack([np.arange(1, fut.shape[1] + 1), np.zeros(fut.shape[1])], -1)
+    cv = speed[:, None, None] * np.stack([np.arange(1, fut.shape[1] + 1),
+                                          np.zeros(fut.shape[1])], -1)
     return local - cv, speed
 
 
@@ -109,14 +111,16 @@ class ResidualAnchors:
         return local @ np.swapaxes(rot, -1, -2) + origin[None, :, None]
 
 
-def fit_anchors(obs: np.ndarray, fut: np.ndarray, *, k: int = 20, n_bins: int = 6, seed: int = 0) -> ResidualAnchors:
+def fit_anchors(obs: np.ndarray, fut: np.ndarray, *, k: int = 20, n_bins: int = 6,
+                seed: int = 0) -> ResidualAnchors:
     """The ``anchors_k20`` baseline (module docstring), fitted on training windows obs/fut."""
     from sklearn.cluster import KMeans
 
     obs = _check_obs(obs, 1, 2)
     fut = np.asarray(fut, dtype=np.float64)
     if fut.ndim != 3 or fut.shape[0] != obs.shape[0] or not np.isfinite(fut).all():
-        raise InputError(f"fut must be finite with shape ({obs.shape[0]}, n_pred, 2), got {fut.shape}")
+        raise InputError(f"fut must be finite with shape ({obs.shape[0]}, n_pred, 2), got "
+                         f"{fut.shape}")
     if k < 1 or n_bins < 1:
         raise InputError(f"need k >= 1 and n_bins >= 1, got k={k}, n_bins={n_bins}")
     res, speed = _residuals(obs, fut)

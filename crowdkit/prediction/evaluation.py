@@ -51,20 +51,24 @@ class Method:
     deterministic: bool = False
 
 
-def baseline_methods(record: Mapping, *, sigma_deg: float, anchors: ResidualAnchors | None = None) -> list[Method]:
+def baseline_methods(record: Mapping, *, sigma_deg: float, anchors: ResidualAnchors
+                     | None = None) -> list[Method]:
     """Constant velocity (the record's lag), CV-K (heading noise ``sigma_deg``), a linear fit and,
     with ``anchors`` (fitted on the training split), ``anchors_k<K>``."""
     n_pred = lambda ws: ws.fut.shape[1]  # noqa: E731
     methods = [
-        Method("cv", lambda ws, k, s: constant_velocity(ws.obs, n_pred=n_pred(ws), lag=int(record["cv_lag"])),
+        Method("cv", lambda ws, k, s: constant_velocity(ws.obs, n_pred=n_pred(ws),
+                                                        lag=int(record["cv_lag"])),
                deterministic=True),
         Method("cv_k", lambda ws, k, s: constant_velocity_samples(ws.obs, n_pred=n_pred(ws), k=k,
                                                                     sigma_deg=sigma_deg, seed=s)),
-        Method("linear", lambda ws, k, s: linear_fit(ws.obs, n_pred=n_pred(ws)), deterministic=True),
+        Method("linear", lambda ws, k, s: linear_fit(ws.obs, n_pred=n_pred(ws)),
+               deterministic=True),
     ]
     if anchors is not None:
         size = anchors.anchors.shape[1]
-        methods.append(Method(f"anchors_k{size}", lambda ws, k, s: anchors.predict(ws.obs), fixed_k=size))
+        methods.append(Method(f"anchors_k{size}", lambda ws, k, s: anchors.predict(ws.obs),
+                              fixed_k=size))
     return methods
 
 
@@ -81,9 +85,11 @@ def nll_subset(ws: WindowSet, *, n_agents: int | None, seed: int) -> np.ndarray:
     return np.isin(ws.group, ids[take])
 
 
-def per_agent_nll(method: Method, ws: WindowSet, *, n_samples: int, seed: int, chunk_agents: int = 64) -> np.ndarray:
-    """(N,) KDE-NLL of each agent under ``n_samples`` samples of ``method`` (its K members for a fixed
-    set), drawn window chunk by window chunk (chunk i with seed ``seed + i``) to bound memory."""
+def per_agent_nll(method: Method, ws: WindowSet, *, n_samples: int, seed: int,
+                  chunk_agents: int = 64) -> np.ndarray:
+    """(N,) KDE-NLL of each agent under ``n_samples`` samples of ``method`` (its K members for a
+    fixed set), drawn window chunk by window chunk (chunk i with seed
+    ``seed + i``) to bound memory."""
     if method.deterministic:
         return np.full(len(ws), np.nan)
     out = np.empty(len(ws))
@@ -95,20 +101,26 @@ def per_agent_nll(method: Method, ws: WindowSet, *, n_samples: int, seed: int, c
 
 def _rows(protocol: str, method: str, reduce: str, samples: int, sub: WindowSet, ade: np.ndarray,
           fde: np.ndarray | None = None) -> list[dict]:
-    """The 'all' row and one row per scene; ``fde`` None: ``ade`` holds NLLs (NaN where not counted)."""
+    """The 'all' row and one row per scene; ``fde`` None: ``ade`` holds
+    NLLs (NaN where not counted)."""
     def values(m):
         if fde is None:
             v = ade[m][np.isfinite(ade[m])]
-            return {"ade": np.nan, "fde": np.nan, "nll": float(v.mean()) if v.size else np.nan, "agents": int(v.size)}
-        return {"ade": float(ade[m].mean()), "fde": float(fde[m].mean()), "nll": np.nan, "agents": int(m.sum())}
+            return {"ade": np.nan, "fde": np.nan, "nll": float(v.mean()) if v.size else np.nan,
+                    "agents": int(v.size)}
+        return {"ade": float(ade[m].mean()), "fde": float(fde[m].mean()), "nll": np.nan,
+                "agents": int(m.sum())}
 
     base = {"protocol": protocol, "method": method, "reduce": reduce, "samples": samples}
-    scenes = [("all", np.ones(len(sub), bool))] + [(str(s), sub.scene == s) for s in np.unique(sub.scene)]
+    scenes = [("all", np.ones(len(sub), bool))] + [(str(s), sub.scene == s)
+                                                   for s in np.unique(sub.scene)]
     return [{**base, "scene": name, **values(m)} for name, m in scenes]
 
 
-def evaluate_benchmark(test: WindowSet, protocols: Mapping[str, Mapping], methods: list[Method] | Callable,
-                       *, nll_samples: int = 2000, nll_agents: int | None = None, seed: int = 0) -> pd.DataFrame:
+def evaluate_benchmark(test: WindowSet, protocols: Mapping[str, Mapping], methods: list[Method]
+                       | Callable,
+                       *, nll_samples: int = 2000, nll_agents: int | None = None,
+                       seed: int = 0) -> pd.DataFrame:
     """The table (``COLUMNS``) of every method under every protocol record, on the same samples.
 
     ``methods``: a list, or ``methods(record)`` giving the list of a record (the CV lag differs).
@@ -140,8 +152,8 @@ def evaluate_benchmark(test: WindowSet, protocols: Mapping[str, Mapping], method
             for reduce in REDUCES[:3]:
                 err = ade_fde(pred, sub.fut, reduce=reduce, group=sub.group)
                 rows += _rows(name, m.name, reduce, n, sub, err.ade_per_agent, err.fde_per_agent)
-            rows += _rows(name, m.name, "kde_nll", 0 if m.deterministic else (m.fixed_k or nll_samples), sub,
-                          nll[keep])
+            rows += _rows(name, m.name, "kde_nll", 0 if m.deterministic
+                          else (m.fixed_k or nll_samples), sub, nll[keep])
     return pd.DataFrame(rows, columns=list(COLUMNS))
 
 
@@ -157,7 +169,8 @@ def benchmark_table(results: Mapping[str, pd.DataFrame], *, protocol: str, reduc
         t = results[bench]
         t = t[(t["protocol"] == protocol) & (t["reduce"] == reduce) & (t["scene"] == "all")]
         for r in t.itertuples():
-            cells.setdefault(r.method, {})[bench] = float(r.nll) if reduce == "kde_nll" else (float(r.ade), float(r.fde))
+            cells.setdefault(r.method, {})[bench] = (
+                float(r.nll) if reduce == "kde_nll" else (float(r.ade), float(r.fde)))
     names = methods or list(cells)
     table = pd.DataFrame({b: [cells.get(m, {}).get(b) for m in names] for b in order}, index=names)
     if len(order) > 1:
@@ -204,13 +217,16 @@ def goals(results: Mapping[str, pd.DataFrame], *, model: str = "socialways", k: 
                      "measured": f"{len(won)} of {len(benches)} ({', '.join(won) or 'none'})",
                      "met": len(won) >= min(4, len(benches))})
     avg = benchmark_table(results, protocol=per_agent, reduce="best_of_k").loc[model, "avg"]
-    rows.append({"goal": f"best-of-K per agent average <= {avg_target[0]:.2f}/{avg_target[1]:.2f} m",
-                 "measured": f"{avg[0]:.3f}/{avg[1]:.3f}", "met": bool(avg[0] <= avg_target[0] and avg[1] <= avg_target[1])})
+    rows.append({"goal": "best-of-K per agent average <= "
+                         f"{avg_target[0]:.2f}/{avg_target[1]:.2f} m",
+                 "measured": f"{avg[0]:.3f}/{avg[1]:.3f}",
+                 "met": bool(avg[0] <= avg_target[0] and avg[1] <= avg_target[1])})
     for protocol in (per_agent, per_window):
         mean = benchmark_table(results, protocol=protocol, reduce="mean_of_k").loc[model, "avg"]
         cv = benchmark_table(results, protocol=protocol, reduce="best_of_k").loc["cv", "avg"]
         rows.append({"goal": f"mean-of-K average below deterministic cv ({protocol} protocol)",
-                     "measured": f"{mean[0]:.3f}/{mean[1]:.3f} vs {cv[0]:.3f}/{cv[1]:.3f}", "met": _below(mean, cv)})
+                     "measured": f"{mean[0]:.3f}/{mean[1]:.3f} vs {cv[0]:.3f}/{cv[1]:.3f}",
+                     "met": _below(mean, cv)})
     return pd.DataFrame(rows)
 
 
@@ -235,7 +251,8 @@ def published_table(results: Mapping[str, pd.DataFrame]) -> pd.DataFrame:
         protocol, method, reduce = p.ours
         table = benchmark_table(results, protocol=protocol, reduce=reduce)
         ours = table.loc[method, "avg"] if method in table.index and "avg" in table else None
-        rows.append({"published": p.method, "counting": f"best of {p.k} per {p.counting}", "published avg": p.average,
+        rows.append({"published": p.method, "counting": f"best of {p.k} per {p.counting}",
+                     "published avg": p.average,
                      "ours": method, "ours avg": ours, "protocol difference": p.difference,
                      "source": p.source, "checked": p.checked})
     return pd.DataFrame(rows)

@@ -29,18 +29,22 @@ def turning_agent(ws) -> int:
     turns most between the observation and the future: Figure 8's kind of example."""
     d_obs = ws.obs[:, -1] - ws.obs[:, 0]
     d_fut = ws.fut[:, -1] - ws.fut[:, 0]
-    turn = np.abs(np.angle(np.exp(1j * (np.arctan2(d_fut[:, 1], d_fut[:, 0]) - np.arctan2(d_obs[:, 1], d_obs[:, 0])))))
+    turn = np.abs(np.angle(np.exp(1j * (np.arctan2(d_fut[:, 1], d_fut[:, 0])
+                                        - np.arctan2(d_obs[:, 1], d_obs[:, 0])))))
     walking = (np.hypot(*d_obs.T) > 1.0) & (np.hypot(*d_fut.T) > 2.0)
     return int(np.argmax(np.where(walking, turn, -1.0)))
 
 
-def plot_predictions(*, obs: np.ndarray, truth: np.ndarray, samples: np.ndarray, cv: np.ndarray | None = None,
+def plot_predictions(*, obs: np.ndarray, truth: np.ndarray, samples: np.ndarray, cv: np.ndarray
+                     | None = None,
                      title: str = "", figsize_in: tuple[float, float] = (6.0, 6.0)) -> Figure:
-    """One panel: obs (N, n_obs, 2), truth (N, n_pred, 2), samples (K, N, n_pred, 2), cv (N, n_pred, 2) in m."""
+    """One panel: obs (N, n_obs, 2), truth (N, n_pred, 2), samples (K, N, n_pred,
+    2), cv (N, n_pred, 2) in m."""
     obs, truth, samples = (np.asarray(a, dtype=np.float64) for a in (obs, truth, samples))
     if obs.ndim != 3 or truth.ndim != 3 or samples.ndim != 4 or samples.shape[1:] != truth.shape \
             or obs.shape[0] != truth.shape[0]:
-        raise InputError(f"shapes obs {obs.shape}, truth {truth.shape}, samples {samples.shape} do not match")
+        raise InputError(f"shapes obs {obs.shape}, truth {truth.shape}, samples {samples.shape} do "
+                         "not match")
     if cv is not None and np.shape(cv) != truth.shape:
         raise InputError(f"cv must have the shape of truth {truth.shape}, got {np.shape(cv)}")
     fig = _new_figure(figsize_in)
@@ -50,12 +54,15 @@ def plot_predictions(*, obs: np.ndarray, truth: np.ndarray, samples: np.ndarray,
                label=f"predicted samples (K={samples.shape[0]})")
     for i in range(obs.shape[0]):
         first = i == 0
-        ax.plot(obs[i, :, 0], obs[i, :, 1], "-o", color="tab:blue", ms=2, label="observed" if first else None)
+        ax.plot(obs[i, :, 0], obs[i, :, 1], "-o", color="tab:blue", ms=2, label="observed" if first
+                else None)
         gt = np.concatenate([obs[i, -1:], truth[i]])
-        ax.plot(gt[:, 0], gt[:, 1], "-", color="cyan", lw=2, label="ground truth" if first else None)
+        ax.plot(gt[:, 0], gt[:, 1], "-", color="cyan", lw=2, label="ground truth" if first
+                else None)
         if cv is not None:
             c = np.concatenate([obs[i, -1:], np.asarray(cv)[i]])
-            ax.plot(c[:, 0], c[:, 1], "--", color="orange", lw=1.5, label="constant velocity" if first else None)
+            ax.plot(c[:, 0], c[:, 1], "--", color="orange", lw=1.5, label="constant velocity"
+                    if first else None)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
@@ -112,7 +119,8 @@ def plot_toy_samples(toy: ToySet, samples: Mapping[str, Mapping[int, np.ndarray]
                 tracks = np.concatenate([np.broadcast_to(last, (*s.shape[:2], 1, 2)), s], axis=2)
                 for tr in tracks.reshape(-1, tracks.shape[2], 2):
                     ax.plot(tr[:, 0], tr[:, 1], "-", color="magenta", lw=0.4, alpha=0.5)
-                ax.scatter(s[:, :, -1, 0].ravel(), s[:, :, -1, 1].ravel(), s=2, color="magenta", zorder=4)
+                ax.scatter(s[:, :, -1, 0].ravel(), s[:, :, -1, 1].ravel(), s=2, color="magenta",
+                           zorder=4)
             if r == 0:
                 ax.set_title(f"iteration {it}", fontsize="small")
             if c == 0:
@@ -123,7 +131,8 @@ def plot_toy_samples(toy: ToySet, samples: Mapping[str, Mapping[int, np.ndarray]
     return fig
 
 
-def plot_toy_curves(curves, *, spread: str = "minmax", figsize_in: tuple[float, float] = (7.5, 7.0)):
+def plot_toy_curves(curves, *, spread: str = "minmax",
+                    figsize_in: tuple[float, float] = (7.5, 7.0)):
     """Figure 13: 1-NN accuracy (%, 50 ideal) and EMD (m) over iterations, per variant.
 
     ``curves``: a DataFrame with columns variant, seed, iteration, nn_acc (fraction), emd. The
@@ -153,7 +162,8 @@ def plot_toy_curves(curves, *, spread: str = "minmax", figsize_in: tuple[float, 
     axes[1].set_xlabel("iteration")
     axes[0].legend(fontsize="x-small", ncol=2)
     n_seeds = curves.groupby("variant")["seed"].nunique().max()
-    axes[0].set_title(f"mean over {n_seeds} seed(s), band: {'min-max' if spread == 'minmax' else '1 sd'}",
+    axes[0].set_title(f"mean over {n_seeds} seed(s), band: "
+                      f"{'min-max' if spread == 'minmax' else '1 sd'}",
                       fontsize="small")
     fig.tight_layout()
     return fig

@@ -1,4 +1,5 @@
-"""Social Ways: a GAN trajectory predictor with social attention and an InfoGAN code (D4.3 2.1.2-2.1.3).
+"""Social Ways: a GAN trajectory predictor with social attention and an InfoGAN
+code (D4.3 2.1.2-2.1.3).
 
 Generator (D4.3 sizes, ``SocialWaysConfig()``): states [x, y, vx, vy] of the observed steps,
 relative to the last observed position (m; backward-difference velocities, m/s), optionally in the
@@ -87,11 +88,13 @@ class SocialWaysConfig:
             "noise": self.noise in NOISE_KINDS,
             "bearing": self.bearing in BEARINGS, "frame": self.frame in FRAMES,
             "n_obs": self.n_obs >= 2, "n_pred": self.n_pred >= 1, "dt_s": self.dt_s > 0,
-            "code_size": self.code_size >= 0 and (not self.code_from_noise or self.code_size <= self.noise_size),
+            "code_size": self.code_size >= 0 and (not self.code_from_noise
+                                                  or self.code_size <= self.noise_size),
             "variety_k": self.variety_k == 0 or self.variety_k >= 2,
             "unroll_steps": self.unroll_steps >= 0, "batch_size": self.batch_size >= 1,
             "info_weight": self.info_weight >= 0 and (self.info_weight == 0 or self.code_size > 0),
-            "anchors": self.anchors >= 0 and (self.anchors == 0 or (self.frame == "heading" and self.residual)),
+            "anchors": self.anchors >= 0 and (self.anchors == 0
+                                              or (self.frame == "heading" and self.residual)),
             "anchor_bins": self.anchor_bins >= 1, "anchor_weight": self.anchor_weight >= 0,
             "anchor_mix": 0.0 <= self.anchor_mix <= 1.0,
         }
@@ -134,7 +137,8 @@ class SocialWaysConfig:
 
 # --------------------------------------------------------------------------- features
 
-def states_from_positions(pos: torch.Tensor, *, dt_s: float, prev: torch.Tensor | None = None) -> torch.Tensor:
+def states_from_positions(pos: torch.Tensor, *, dt_s: float, prev: torch.Tensor
+                          | None = None) -> torch.Tensor:
     """[x, y, vx, vy] of positions (N, T, 2) by backward differences.
 
     With ``prev`` (N, 2), the sample before the first, v_0 = (p_0 - prev) / dt; else v_0 := v_1.
@@ -192,14 +196,17 @@ class AttentionPooling(nn.Module):
     def __init__(self, cfg: SocialWaysConfig):
         super().__init__()
         self.cfg = cfg
-        self.feature_mlp = _mlp([3, cfg.feature_hidden, cfg.pool_size], cfg.leaky_slope, last_act=False)
+        self.feature_mlp = _mlp([3, cfg.feature_hidden, cfg.pool_size], cfg.leaky_slope,
+                                last_act=False)
         self.w_h = nn.Linear(cfg.encoder_size, cfg.pool_size)
 
-    def forward(self, h: torch.Tensor, p: torch.Tensor, v: torch.Tensor, nbr: torch.Tensor) -> torch.Tensor:
+    def forward(self, h: torch.Tensor, p: torch.Tensor, v: torch.Tensor,
+                nbr: torch.Tensor) -> torch.Tensor:
         if nbr.shape[1] == 0:
             return h.new_zeros(h.shape[0], self.cfg.pool_size)
         valid = nbr >= 0
-        delta = social_features(p, v, nbr, bearing=self.cfg.bearing, dca_future_only=self.cfg.dca_future_only)
+        delta = social_features(p, v, nbr, bearing=self.cfg.bearing,
+                                dca_future_only=self.cfg.dca_future_only)
         f = self.feature_mlp(delta)  # (N, M, d)
         wh = self.w_h(h)  # (N, d)
         wh_j = wh[nbr.clamp(min=0)]  # (N, M, d)
@@ -259,13 +266,16 @@ class Generator(nn.Module):
         self.pool = AttentionPooling(cfg) if cfg.use_social else None
         latent = cfg.noise_size + (0 if cfg.code_from_noise else cfg.code_size)
         anchor_in = 2 * cfg.n_pred if cfg.anchors else 0
-        self.decoder = nn.LSTMCell(cfg.encoder_size + cfg.pool_size + latent + anchor_in, cfg.decoder_size)
+        self.decoder = nn.LSTMCell(cfg.encoder_size + cfg.pool_size + latent + anchor_in,
+                                   cfg.decoder_size)
         self.head = _mlp([cfg.decoder_size, *cfg.decoder_fc, 2], cfg.leaky_slope, last_act=False)
         if cfg.anchors:
             # Filled by set_anchors (fitted on the training split); saved with the weights.
             self.register_buffer("anchor_edges", torch.zeros(cfg.anchor_bins - 1))
-            self.register_buffer("anchor_set", torch.zeros(cfg.anchor_bins, cfg.anchors, cfg.n_pred, 2))
-            self.anchor_head = _mlp([cfg.encoder_size + cfg.pool_size, cfg.decoder_fc[0], cfg.anchors],
+            self.register_buffer("anchor_set",
+                                 torch.zeros(cfg.anchor_bins, cfg.anchors, cfg.n_pred, 2))
+            self.anchor_head = _mlp([cfg.encoder_size + cfg.pool_size, cfg.decoder_fc[0],
+                                     cfg.anchors],
                                     cfg.leaky_slope, last_act=False)
             for q in self.head[-1].parameters():  # start as the anchors baseline: zero residual
                 nn.init.zeros_(q)
@@ -276,20 +286,23 @@ class Generator(nn.Module):
         edges = torch.as_tensor(edges, dtype=self.anchor_edges.dtype)
         anchors = torch.as_tensor(anchors, dtype=self.anchor_set.dtype)
         if edges.shape != self.anchor_edges.shape or anchors.shape != self.anchor_set.shape:
-            raise InputError(f"anchors of shape {tuple(anchors.shape)} (edges {tuple(edges.shape)}) do not fit "
-                             f"{tuple(self.anchor_set.shape)}", argument="anchors")
+            raise InputError(f"anchors of shape {tuple(anchors.shape)} (edges "
+                             f"{tuple(edges.shape)}) do not fit {tuple(self.anchor_set.shape)}",
+                             argument="anchors")
         self.anchor_edges.copy_(edges)
         self.anchor_set.copy_(anchors)
 
     def anchor_probabilities(self, enc: Encoded) -> torch.Tensor:
-        """(N, K_a) sampling probabilities: softmax of the logits mixed with the uniform by ``anchor_mix``."""
+        """(N, K_a) sampling probabilities: softmax of the logits mixed with the uniform by
+        ``anchor_mix``."""
         mix = self.cfg.anchor_mix
         return (1.0 - mix) * torch.softmax(enc.anchor_logits, dim=-1) + mix / self.cfg.anchors
 
     def allocate_anchors(self, enc: Encoded, k: int) -> torch.Tensor:
         """(k, N) anchor of each sample, by systematic sampling of the agent's anchor distribution:
         sample j takes the anchor at the (j + 1/2)/k quantile of its anchors sorted by probability,
-        so sample j has the same rank for every agent (sample 0 is each agent's likeliest anchor)."""
+        so sample j has the same rank for every agent (sample 0 is each agent's likeliest
+        anchor)."""
         p = self.anchor_probabilities(enc)
         order = torch.argsort(p, dim=-1, descending=True, stable=True)
         cum = torch.cumsum(torch.gather(p, -1, order), dim=-1)
@@ -328,7 +341,8 @@ class Generator(nn.Module):
         zero = obs.new_zeros(1, n, cfg.encoder_size)
         w, b = self._folded_encoder()
         # The whole observation in one call (LSTM-E's weights, mu folded in).
-        _, h, cell = torch.lstm(states, (zero, zero), [w, self.encoder.weight_hh, b, self.encoder.bias_hh],
+        _, h, cell = torch.lstm(states, (zero, zero),
+                                [w, self.encoder.weight_hh, b, self.encoder.bias_hh],
                                 True, 1, 0.0, self.training, False, True)
         h, cell = h[0], cell[0]
         if self.pool is not None:
@@ -339,9 +353,11 @@ class Generator(nn.Module):
         if not cfg.anchors:
             return Encoded(h, cell, s, origin, rot, cv_step)
         anchor_bin = torch.bucketize(cv_step.norm(dim=-1), self.anchor_edges)
-        return Encoded(h, cell, s, origin, rot, cv_step, anchor_bin, self.anchor_head(torch.cat([h, s], -1)))
+        return Encoded(h, cell, s, origin, rot, cv_step, anchor_bin,
+                       self.anchor_head(torch.cat([h, s], -1)))
 
-    def decode(self, enc: Encoded, z: torch.Tensor, c: torch.Tensor, a: torch.Tensor | None = None) -> torch.Tensor:
+    def decode(self, enc: Encoded, z: torch.Tensor, c: torch.Tensor, a: torch.Tensor
+               | None = None) -> torch.Tensor:
         """K samples (K, N, n_pred, 2) in world coordinates from z (K, N, dz) and c (K, N, dc).
 
         LSTM-D's input is [h_t, s, z, c] (with anchors also the anchor a (K, N), as its n_pred x 2
@@ -352,17 +368,20 @@ class Generator(nn.Module):
         k, n = z.shape[:2]
         hs = cfg.encoder_size
         h, cell = enc.h.repeat(k, 1), enc.cell.repeat(k, 1)
-        latent = z.reshape(k * n, -1) if cfg.code_from_noise else torch.cat([z, c], -1).reshape(k * n, -1)
+        latent = (z.reshape(k * n, -1) if cfg.code_from_noise
+                  else torch.cat([z, c], -1).reshape(k * n, -1))
         const_in = [enc.s.repeat(k, 1), latent]
         anchor_steps = None
         if cfg.anchors:
             if a is None or a.shape != (k, n):
                 raise InputError(f"anchor indices of shape ({k}, {n}) are needed", argument="a")
-            anchor = self.anchor_set[enc.anchor_bin[None].expand(k, n), a].reshape(k * n, cfg.n_pred, 2)
+            anchor = self.anchor_set[enc.anchor_bin[None].expand(k, n), a].reshape(k * n,
+                                                                                   cfg.n_pred, 2)
             anchor_steps = torch.diff(anchor, dim=1, prepend=anchor.new_zeros(k * n, 1, 2))
             const_in.append(anchor.reshape(k * n, -1))
         dec = self.decoder
-        const = torch.addmm(dec.bias_ih + dec.bias_hh, torch.cat(const_in, dim=-1), dec.weight_ih[:, hs:].T)
+        const = torch.addmm(dec.bias_ih + dec.bias_hh, torch.cat(const_in, dim=-1),
+                            dec.weight_ih[:, hs:].T)
         w_h, w_hh = dec.weight_ih[:, :hs].T, dec.weight_hh.T
         w_e, b_e = self._folded_encoder()
         cv = enc.cv_step.repeat(k, 1) if cfg.residual else None
@@ -372,7 +391,8 @@ class Generator(nn.Module):
         d = cfg.decoder_size
         out = []
         for t in range(cfg.n_pred):
-            gates = torch.addmm(torch.addmm(const, h, w_h), hd, w_hh)  # LSTM-D, gate order i, f, g, o
+            # LSTM-D, gate order i, f, g, o
+            gates = torch.addmm(torch.addmm(const, h, w_h), hd, w_hh)
             i_f = torch.sigmoid(gates[:, : 2 * d])
             cd = i_f[:, d:] * cd + i_f[:, :d] * torch.tanh(gates[:, 2 * d: 3 * d])
             hd = torch.sigmoid(gates[:, 3 * d:]) * torch.tanh(cd)
@@ -450,7 +470,8 @@ class SocialWays(nn.Module):
         self.generator = Generator(cfg)
         self.discriminator = Discriminator(cfg)
 
-    def sample_latent(self, n: int, *, generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
+    def sample_latent(self, n: int, *,
+                      generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
         """(z, c) for n agents, drawn on the CPU from ``generator`` (same numbers on any device)."""
         cfg = self.cfg
         if cfg.noise == "normal":
@@ -481,7 +502,8 @@ class SocialWays(nn.Module):
 
 # --------------------------------------------------------------------------- losses
 
-def _labels(n: int, real: bool, cfg: SocialWaysConfig, generator: torch.Generator, device) -> torch.Tensor:
+def _labels(n: int, real: bool, cfg: SocialWaysConfig, generator: torch.Generator,
+            device) -> torch.Tensor:
     if not cfg.soft_labels:
         return torch.full((n,), 1.0 if real else 0.0, device=device)
     # Reference: one scalar per batch, 1 ~ U(0.9, 1.0), 0 ~ U(0, 0.1).
@@ -489,28 +511,32 @@ def _labels(n: int, real: bool, cfg: SocialWaysConfig, generator: torch.Generato
     return torch.full((n,), 0.9 + u if real else u, device=device)
 
 
-def adversarial_loss(logit: torch.Tensor, target: torch.Tensor, cfg: SocialWaysConfig) -> torch.Tensor:
+def adversarial_loss(logit: torch.Tensor, target: torch.Tensor,
+                     cfg: SocialWaysConfig) -> torch.Tensor:
     """BCE on logits (D4.3) or least squares on the raw output (reference code)."""
     if cfg.adversarial_loss == "bce":
         return nn.functional.binary_cross_entropy_with_logits(logit, target)
     return nn.functional.mse_loss(logit, target)
 
 
-def discriminator_loss(model: SocialWays, obs, fut, fake, c, *, generator: torch.Generator) -> dict[str, torch.Tensor]:
+def discriminator_loss(model: SocialWays, obs, fut, fake, c, *,
+                       generator: torch.Generator) -> dict[str, torch.Tensor]:
     """L_D = adv(D(x, y), 1) + adv(D(x, y_hat), 0) + info_weight * MSE(Q(x, y_hat), c)."""
     cfg = model.cfg
     n = obs.shape[0]
     logits, q = model.discriminator(obs, torch.stack([fut, fake]))  # one call: x encoded once
     logit_r, logit_f, q_f = logits[0], logits[1], q[1]
-    adv = adversarial_loss(logit_r, _labels(n, True, cfg, generator, obs.device), cfg) + adversarial_loss(
-        logit_f, _labels(n, False, cfg, generator, obs.device), cfg)
-    info = nn.functional.mse_loss(q_f[:, : cfg.code_size], c) if cfg.info_weight > 0 else adv.new_zeros(())
+    adv = (adversarial_loss(logit_r, _labels(n, True, cfg, generator, obs.device), cfg)
+           + adversarial_loss(logit_f, _labels(n, False, cfg, generator, obs.device), cfg))
+    info = (nn.functional.mse_loss(q_f[:, : cfg.code_size], c) if cfg.info_weight > 0
+            else adv.new_zeros(()))
     return {"loss_d": adv + cfg.info_weight * info, "loss_d_adv": adv, "loss_d_info": info}
 
 
 def generator_loss(model: SocialWays, obs, fut, fake, c, *, generator: torch.Generator,
                    samples: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
-    """L_G = adv(D(x, y_hat), 1) + info + l2 + variety (``samples``: (K, N, T, 2) for the variety term)."""
+    """L_G = adv(D(x, y_hat), 1) + info + l2 + variety (``samples``: (K, N,
+    T, 2) for the variety term)."""
     cfg = model.cfg
     logit, q = model.discriminator(obs, fake)
     adv = adversarial_loss(logit, _labels(obs.shape[0], True, cfg, generator, obs.device), cfg)
@@ -522,14 +548,16 @@ def generator_loss(model: SocialWays, obs, fut, fake, c, *, generator: torch.Gen
         per_k = ((samples - fut[None]) ** 2).sum(-1).mean(-1)  # (K, N): mean_t ||.||^2
         variety = per_k.min(dim=0).values.mean()
     total = adv + cfg.info_weight * info + cfg.l2_weight * l2 + cfg.variety_weight * variety
-    return {"loss_g": total, "loss_g_adv": adv, "loss_g_info": info, "loss_g_l2": l2, "loss_g_variety": variety}
+    return {"loss_g": total, "loss_g_adv": adv, "loss_g_info": info, "loss_g_l2": l2,
+            "loss_g_variety": variety}
 
 
 def anchor_loss(logits: torch.Tensor, target: torch.Tensor, refined: torch.Tensor | None,
                 fut: torch.Tensor, cfg: SocialWaysConfig) -> dict[str, torch.Tensor]:
     """MultiPath's terms: ``anchor_weight`` x the cross-entropy of the closest anchor ``target``
     (N,) under ``logits`` (N, K_a), plus ``variety_weight`` x mean_t ||y_hat - y||^2 of the sample
-    ``refined`` (N, T, 2) decoded on it (None: no such term, the variety loss trains the samples)."""
+    ``refined`` (N, T, 2) decoded on it (None: no such term, the variety loss trains the
+    samples)."""
     ce = nn.functional.cross_entropy(logits, target)
     reg = ((refined - fut) ** 2).sum(-1).mean() if refined is not None else ce.new_zeros(())
     return {"loss_anchor": cfg.anchor_weight * ce + cfg.variety_weight * reg, "loss_anchor_ce": ce,

@@ -116,7 +116,8 @@ def _check_data(cfg: SocialWaysConfig, ws: WindowSet, what: str) -> None:
 @torch.no_grad()
 def predict(model: SocialWays, batch: WindowSet, *, k: int = 20, seed: int = 0,
             max_agents_per_chunk: int = 4096) -> np.ndarray:
-    """K samples per agent, (K, N, n_pred, 2) world positions in metres, reproducible by ``seed``."""
+    """K samples per agent, (K, N, n_pred, 2) world positions in metres, reproducible by
+    ``seed``."""
     if k < 1:
         raise InputError(f"k={k} must be >= 1")
     _check_data(model.cfg, batch, "prediction")
@@ -153,8 +154,10 @@ def make_optimizers(model: SocialWays) -> tuple[torch.optim.Adam, torch.optim.Ad
     """Adam for G (attention, embedding, encoder, decoder) and for D (with its Q head), as the
     reference's parameter groups; ``fused`` kernels (one op per step, not one per tensor)."""
     cfg = model.cfg
-    return (torch.optim.Adam(model.generator.parameters(), lr=cfg.lr_g, betas=cfg.betas, fused=True),
-            torch.optim.Adam(model.discriminator.parameters(), lr=cfg.lr_d, betas=cfg.betas, fused=True))
+    return (torch.optim.Adam(model.generator.parameters(), lr=cfg.lr_g, betas=cfg.betas,
+                             fused=True),
+            torch.optim.Adam(model.discriminator.parameters(), lr=cfg.lr_d, betas=cfg.betas,
+                             fused=True))
 
 
 def _d_snapshot(model: SocialWays, opt_d: torch.optim.Optimizer) -> tuple[list, list]:
@@ -166,7 +169,8 @@ def _d_snapshot(model: SocialWays, opt_d: torch.optim.Optimizer) -> tuple[list, 
     return live, [t.detach().clone() for t in live]
 
 
-def train_step(model: SocialWays, opt_g, opt_d, obs, fut, nbr, gen: torch.Generator) -> dict[str, float]:
+def train_step(model: SocialWays, opt_g, opt_d, obs, fut, nbr,
+               gen: torch.Generator) -> dict[str, float]:
     """One iteration: 1 + ``unroll_steps`` D updates, then one G update (module docstring).
 
     The observation is encoded once; K = max(variety_k, 1) samples are decoded together; the
@@ -190,7 +194,8 @@ def train_step(model: SocialWays, opt_g, opt_d, obs, fut, nbr, gen: torch.Genera
         # min_k of the variety loss: its gradient is the best sample's, so the K rollouts run
         # without a graph and only sample 0 (adversarial/info) and each agent's best are redone.
         with torch.no_grad():
-            err = ((model.generator.decode(enc, z, c, a_k if cfg.anchors else None) - fut[None]) ** 2).sum(-1).mean(-1)
+            err = ((model.generator.decode(enc, z, c, a_k if cfg.anchors else None)
+                    - fut[None]) ** 2).sum(-1).mean(-1)
         best = err.argmin(dim=0)
         rows = torch.arange(n, device=obs.device)
         z, c = torch.stack([z[0], z[best, rows]]), torch.stack([c[0], c[best, rows]])
@@ -217,7 +222,8 @@ def train_step(model: SocialWays, opt_g, opt_d, obs, fut, nbr, gen: torch.Genera
         lg = generator_loss(model, obs, fut, samples[0], c[0], generator=gen,
                             samples=samples[1:] if cfg.variety_k else None)
         if cfg.anchors:  # with the variety loss the regression is its term already
-            la = anchor_loss(enc.anchor_logits, target, None if cfg.variety_k else samples[1], fut, cfg)
+            la = anchor_loss(enc.anchor_logits, target, None if cfg.variety_k else samples[1], fut,
+                             cfg)
             lg = {**lg, **la, "loss_g": lg["loss_g"] + la["loss_anchor"]}
         lg["loss_g"].backward()
     finally:
@@ -238,7 +244,8 @@ def deterministic(device: torch.device) -> Iterator[None]:
     on CUDA, cuBLAS's fixed workspace; the previous settings are restored afterwards."""
     if device.type == "cuda":
         os.environ.setdefault("CUBLAS_WORKSPACE_CONFIG", ":4096:8")
-    before = (torch.are_deterministic_algorithms_enabled(), torch.is_deterministic_algorithms_warn_only_enabled(),
+    before = (torch.are_deterministic_algorithms_enabled(),
+              torch.is_deterministic_algorithms_warn_only_enabled(),
               torch.backends.cudnn.deterministic, torch.backends.cudnn.benchmark)
     torch.use_deterministic_algorithms(True, warn_only=True)
     torch.backends.cudnn.deterministic, torch.backends.cudnn.benchmark = True, False
@@ -294,7 +301,8 @@ def _train(
     if model_cfg.anchors:  # the anchors the generator refines, from the training split only
         from crowdkit.prediction.baselines import fit_anchors
 
-        fitted = fit_anchors(train_ws.obs, train_ws.fut, k=model_cfg.anchors, n_bins=model_cfg.anchor_bins, seed=seed)
+        fitted = fit_anchors(train_ws.obs, train_ws.fut, k=model_cfg.anchors,
+                             n_bins=model_cfg.anchor_bins, seed=seed)
         model.generator.set_anchors(fitted.edges, fitted.anchors)
     opt_g, opt_d = make_optimizers(model)
     gen = torch.Generator().manual_seed(int(seed))
@@ -312,7 +320,8 @@ def _train(
     if ckpt is not None:
         ckpt.mkdir(parents=True, exist_ok=True)
         if (ckpt / LAST).exists():
-            # On the CPU: RNG states must stay CPU byte tensors; load_state_dict moves weights to dev.
+            # On the CPU: RNG states must stay CPU byte tensors;
+            # load_state_dict moves weights to dev.
             st = torch.load(ckpt / LAST, map_location="cpu", weights_only=True)
             if (st["config"] != model_cfg.to_dict() or st["seed"] != seed
                     or bool(st.get("augment", False)) != augment_windows):
@@ -335,17 +344,20 @@ def _train(
         _atomic_save({
             "config": model_cfg.to_dict(), "seed": seed, "model": model.state_dict(),
             "opt_g": opt_g.state_dict(), "opt_d": opt_d.state_dict(), "noise_rng": gen.get_state(),
-            "torch_rng": torch.get_rng_state(), "augment": augment_windows, "epoch": epoch, "batch_pos": batch_pos, "step": step,
+            "torch_rng": torch.get_rng_state(), "augment": augment_windows, "epoch": epoch,
+            "batch_pos": batch_pos, "step": step,
             "history": history, "best_val_ade": best_ade, "best_epoch": best_epoch,
         }, ckpt / LAST)
 
     frames = FrameTensors(train_ws, dev)
     model.train()
     while epoch < epochs and step < max_iter:
-        batches = batch_indices(train_ws, batch_size=model_cfg.batch_size, rng=np.random.default_rng([seed, epoch]))
+        batches = batch_indices(train_ws, batch_size=model_cfg.batch_size,
+                                rng=np.random.default_rng([seed, epoch]))
         sums: dict[str, float] = {}
         n_done, n_agents, t0 = 0, 0, time.perf_counter()
-        bar = tqdm(total=len(batches), initial=batch_pos, desc=f"epoch {epoch}", disable=not progress, leave=False)
+        bar = tqdm(total=len(batches), initial=batch_pos, desc=f"epoch {epoch}",
+                   disable=not progress, leave=False)
         for b in range(batch_pos, len(batches)):
             if step >= max_iter:
                 break
@@ -366,7 +378,8 @@ def _train(
             save_last()
             break
         metrics = {key: v / max(n_done, 1) for key, v in sums.items()}
-        metrics.update(epoch=epoch, iterations=step, train_samples_per_s=n_agents / max(time.perf_counter() - t0, 1e-9))
+        metrics.update(epoch=epoch, iterations=step, train_samples_per_s=n_agents
+                       / max(time.perf_counter() - t0, 1e-9))
         if val_ws is not None and len(val_ws):
             err = ade_fde(predict(model, val_ws, k=val_k, seed=val_seed), val_ws.fut)
             metrics.update(val_ade=err.ade, val_fde=err.fde)
@@ -374,7 +387,8 @@ def _train(
                 best_ade, best_epoch = err.ade, epoch
                 best_state = copy.deepcopy(model.state_dict())
                 if ckpt is not None:
-                    _atomic_save({"config": model_cfg.to_dict(), "model": best_state, "epoch": epoch}, ckpt / BEST)
+                    _atomic_save({"config": model_cfg.to_dict(), "model": best_state,
+                                  "epoch": epoch}, ckpt / BEST)
         metrics["seconds"] = time.perf_counter() - t0
         history.append(metrics)
         epoch, batch_pos = epoch + 1, 0
@@ -384,7 +398,8 @@ def _train(
     if best_state is not None:
         model.load_state_dict(best_state)
     model.eval()
-    return TrainResult(model=model, history=history, best_epoch=best_epoch, best_val_ade=best_ade, iterations=step)
+    return TrainResult(model=model, history=history, best_epoch=best_epoch, best_val_ade=best_ade,
+                       iterations=step)
 
 
 def load_model(path: str | Path, *, device: str = "cpu") -> SocialWays:

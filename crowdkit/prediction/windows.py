@@ -58,9 +58,11 @@ class WindowSpec:
 
     def steps(self) -> tuple[int, int]:
         """(n_obs, n_pred): the number of observed and predicted samples."""
-        n_obs, n_pred = _int_ratio(self.obs_s, self.step_s, "obs_s"), _int_ratio(self.pred_s, self.step_s, "pred_s")
+        n_obs, n_pred = _int_ratio(self.obs_s, self.step_s,
+                                   "obs_s"), _int_ratio(self.pred_s, self.step_s, "pred_s")
         if n_obs < 2 or n_pred < 1:
-            raise InputError(f"need at least 2 observed and 1 predicted step, got {n_obs} and {n_pred}")
+            raise InputError(f"need at least 2 observed and 1 predicted step, got {n_obs} and "
+                             f"{n_pred}")
         return n_obs, n_pred
 
 
@@ -139,7 +141,8 @@ def _empty(n_obs: int, n_pred: int, dt_s: float) -> WindowSet:
                      np.zeros(0, np.int64), np.zeros(0), np.zeros(0, dtype="<U1"), dt_s)
 
 
-def build_windows(table: pd.DataFrame, *, spec: WindowSpec = WindowSpec(), scene: str | None = None) -> WindowSet:
+def build_windows(table: pd.DataFrame, *, spec: WindowSpec = WindowSpec(), scene: str
+                  | None = None) -> WindowSet:
     """All windows of one scene's canonical table (see the module docstring for the convention)."""
     for col in (schema.T, schema.AGENT_ID, schema.X, schema.Y):
         if col not in table.columns:
@@ -186,16 +189,18 @@ def build_windows(table: pd.DataFrame, *, spec: WindowSpec = WindowSpec(), scene
     )
 
 
-def windows_from_arrays(obs: np.ndarray, fut: np.ndarray, *, dt_s: float, group: np.ndarray | None = None,
-                        scene: str = "synthetic") -> WindowSet:
+def windows_from_arrays(obs: np.ndarray, fut: np.ndarray, *, dt_s: float, group: np.ndarray
+                        | None = None, scene: str = "synthetic") -> WindowSet:
     """A WindowSet of given observed/future positions (e.g. the toy benchmark).
 
     ``group`` (N,) window ids (sorted); default: every agent alone in its window (no neighbours).
     """
     obs = np.asarray(obs, dtype=np.float64)
     fut = np.asarray(fut, dtype=np.float64)
-    if obs.ndim != 3 or fut.ndim != 3 or obs.shape[0] != fut.shape[0] or obs.shape[-1] != 2 or fut.shape[-1] != 2:
-        raise InputError(f"obs (N, n_obs, 2) and fut (N, n_pred, 2) do not match: {obs.shape}, {fut.shape}")
+    if (obs.ndim != 3 or fut.ndim != 3 or obs.shape[0] != fut.shape[0] or obs.shape[-1] != 2
+            or fut.shape[-1] != 2):
+        raise InputError(f"obs (N, n_obs, 2) and fut (N, n_pred, 2) do not match: {obs.shape}, "
+                         f"{fut.shape}")
     if not (np.isfinite(obs).all() and np.isfinite(fut).all()):
         raise InputError("obs/fut contain NaN or inf")
     n = obs.shape[0]
@@ -219,8 +224,8 @@ def concat_windows(sets: list[WindowSet]) -> WindowSet:
         groups.append(g + off)
         off += int(g.max()) + 1 if g.size else 0
     cat = lambda name: np.concatenate([getattr(s, name) for s in sets])  # noqa: E731
-    return WindowSet(cat("obs"), cat("fut"), np.concatenate(groups).astype(np.int64), cat("agent_id"),
-                     cat("t_last_obs_s"), cat("scene").astype(str), sets[0].dt_s)
+    return WindowSet(cat("obs"), cat("fut"), np.concatenate(groups).astype(np.int64),
+                     cat("agent_id"), cat("t_last_obs_s"), cat("scene").astype(str), sets[0].dt_s)
 
 
 def neighbour_index(group: np.ndarray) -> np.ndarray:
@@ -253,7 +258,8 @@ def _group_ranges(group: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return start, size
 
 
-def batch_indices(ws: WindowSet, *, batch_size: int, rng: np.random.Generator | None) -> list[np.ndarray]:
+def batch_indices(ws: WindowSet, *, batch_size: int, rng: np.random.Generator
+                  | None) -> list[np.ndarray]:
     """Agent indices of each batch: whole windows, shuffled by ``rng`` (None: time order), packed
     up to ``batch_size`` agents (a larger window is a batch of its own)."""
     start, size = _group_ranges(ws.group)
@@ -303,7 +309,8 @@ class Benchmark:
     @classmethod
     def from_npz(cls, path: str | Path) -> Benchmark:
         with np.load(path, allow_pickle=False) as z:
-            return cls(str(z["name"]), *(WindowSet.from_arrays(z, prefix=p + "/") for p in ("train", "val", "test")))
+            return cls(str(z["name"]), *(WindowSet.from_arrays(z, prefix=p + "/")
+                                         for p in ("train", "val", "test")))
 
 
 def _read_sequence(path: Path, scene: str, time: str) -> pd.DataFrame:
@@ -325,10 +332,11 @@ def build_benchmark(name: str, *, data_dir: str | Path, spec: WindowSpec = Windo
     test_seqs = BENCHMARKS[name]
     others = [s for s in SEQUENCES if s not in test_seqs]
     part = lambda folder, seqs, suffix: concat_windows([  # noqa: E731
-        build_windows(_read_sequence(root / folder / f"{s}{suffix}.txt", s, time), spec=spec, scene=s) for s in seqs
+        build_windows(_read_sequence(root / folder / f"{s}{suffix}.txt", s, time), spec=spec,
+                      scene=s) for s in seqs
     ])
-    return Benchmark(name=name, train=part("train", others, "_train"), val=part("val", others, "_val"),
-                     test=part("all_data", test_seqs, ""))
+    return Benchmark(name=name, train=part("train", others, "_train"),
+                     val=part("val", others, "_val"), test=part("all_data", test_seqs, ""))
 
 
 def temporal_split(ws: WindowSet, *, train_fraction: float = 0.8) -> tuple[WindowSet, WindowSet]:
@@ -343,14 +351,16 @@ def temporal_split(ws: WindowSet, *, train_fraction: float = 0.8) -> tuple[Windo
     return ws.subset(first), ws.subset(~first)
 
 
-def build_temporal_benchmark(sequence: str, *, data_dir: str | Path, spec: WindowSpec = WindowSpec(),
+def build_temporal_benchmark(sequence: str, *, data_dir: str | Path,
+                             spec: WindowSpec = WindowSpec(),
                              train_fraction: float = 0.8, val_fraction: float = 0.2,
                              time: str = "published") -> Benchmark:
     """The Social-Ways code's within-scene split of one sequence's ``all_data`` file."""
     if sequence not in SEQUENCES:
         raise InputError(f"unknown sequence {sequence!r}; known: {SEQUENCES}")
-    ws = build_windows(_read_sequence(Path(data_dir) / "all_data" / f"{sequence}.txt", sequence, time),
-                       spec=spec, scene=sequence)
+    ws = build_windows(
+        _read_sequence(Path(data_dir) / "all_data" / f"{sequence}.txt", sequence, time),
+        spec=spec, scene=sequence)
     train, test = temporal_split(ws, train_fraction=train_fraction)
     train, val = temporal_split(train, train_fraction=1.0 - val_fraction)
     return Benchmark(name=f"{sequence}-temporal", train=train, val=val, test=test)

@@ -1,4 +1,5 @@
-"""2D LiDAR simulation of a robot in a recorded crowd: ray casting, occlusion, blind spots (D4.3 §2.2.6).
+"""2D LiDAR simulation of a robot in a recorded crowd: ray casting, occlusion, blind
+spots (D4.3 §2.2.6).
 
 - :mod:`~crowdkit.sensing.lidar`: ``lidar_scan`` (exact ray–circle / ray–segment casting) and
   the body models (``circle_bodies``, ``leg_bodies``).

@@ -100,7 +100,8 @@ def _mark_seen(gx0, gy0, ux, uy, t_end, nx, ny, seen):
 
 
 def blind_spot_grid(*, scan: Scan, grid: Grid) -> np.ndarray:
-    """Boolean (ny, nx) map, True where no ray of ``scan`` passed through the cell before its hit."""
+    """Boolean (ny, nx) map, True where no ray of ``scan`` passed
+    through the cell before its hit."""
     if not isinstance(grid, Grid):
         raise InputError(f"grid must be a crowdkit.grid.Grid, got {type(grid).__name__}")
     if not isinstance(scan, Scan):

@@ -287,7 +287,8 @@ def lidar_scan(*, origin, heading: float, centers, radii=BODY_RADIUS_M, owners=N
                n_rays: int = 720, fov_deg: float = 360.0, range_min: float = 0.05,
                range_max: float = 8.0, segments=None, exit_in_range: bool = False,
                range_noise_m: float = 0.0, dropout: float = 0.0, seed: int = 0) -> Scan:
-    """Cast ``n_rays`` rays from ``origin`` (m) turned by ``heading`` (rad) against circles and walls.
+    """Cast ``n_rays`` rays from ``origin`` (m) turned by ``heading`` (rad)
+    against circles and walls.
 
     ``centers`` (m, 2) and ``radii`` (scalar or (m,)) in metres are the circles; ``owners``
     (m,) maps each circle to a body index in [0, n_bodies) (default: circle i is body i).
@@ -304,7 +305,8 @@ def lidar_scan(*, origin, heading: float, centers, radii=BODY_RADIUS_M, owners=N
     c = np.asarray(centers, dtype=float).reshape(-1, 2) if np.size(centers) else np.zeros((0, 2))
     if not np.isfinite(c).all():
         raise InputError("centers contain NaN or inf")
-    r = np.broadcast_to(np.asarray(radii, dtype=float), (c.shape[0],)) if c.shape[0] else np.zeros(0)
+    r = (np.broadcast_to(np.asarray(radii, dtype=float), (c.shape[0],)) if c.shape[0]
+         else np.zeros(0))
     if not (np.isfinite(r).all() and (r > 0).all()):
         raise InputError("radii must be finite and > 0")
     if owners is None:
@@ -312,7 +314,8 @@ def lidar_scan(*, origin, heading: float, centers, radii=BODY_RADIUS_M, owners=N
         n_bodies = c.shape[0]
     else:
         own = np.asarray(owners)
-        if own.shape != (c.shape[0],) or not np.issubdtype(own.dtype, np.integer) or (own < 0).any():
+        if (own.shape != (c.shape[0],) or not np.issubdtype(own.dtype, np.integer)
+                or (own < 0).any()):
             raise InputError("owners must be one non-negative integer body index per circle")
         n_bodies = int(own.max()) + 1 if own.size else 0
         # the kernel counts a ray once per body only if a body's circles are contiguous

@@ -48,7 +48,8 @@ def occlusion_from_counts(*, hits, alone_hits, min_hits: int = 1) -> dict[str, n
 
 
 def occlusion_table(*, scan: Scan, body_xy, body_ids=None, min_hits: int = 1) -> pd.DataFrame:
-    """One row per body of ``scan``: body_id, distance_m, in_range, hits, alone_hits, occlusion, detected.
+    """One row per body of ``scan``: body_id, distance_m, in_range, hits, alone_hits,
+    occlusion, detected.
 
     ``body_xy`` (n_bodies, 2) are the pedestrians' positions in metres; ``body_ids`` label
     the rows (default 0..n-1).

@@ -15,6 +15,7 @@ from crowdkit.sim.policy import Policy, SamplingParameters
 from crowdkit.sim.scenario import load_scenario, load_scenario_spec, with_policy
 from crowdkit.sim.simulation import Simulation, SimulationResult
 
-__all__ = ["COST_FUNCTIONS", "AgentSpec", "behaviour_table", "Policy", "SamplingParameters", "Scenario", "Simulation",
+__all__ = ["COST_FUNCTIONS", "AgentSpec", "behaviour_table", "Policy", "SamplingParameters",
+           "Scenario", "Simulation",
            "SimulationResult", "World", "load_scenario", "load_scenario_spec",
            "plot_policy_comparison", "with_policy", "write_parquet", "write_umans_csv"]

@@ -48,7 +48,8 @@ def main(argv: list[str] | None = None) -> int:
     ns = ap.parse_args(argv)
     with warnings.catch_warnings():  # e.g. a UMANS file that is not well-formed XML
         warnings.simplefilter("always", ScenarioWarning)
-        warnings.showwarning = lambda message, *_a, **_k: print(f"warning: {message}", file=sys.stderr)
+        warnings.showwarning = lambda message, *_a, **_k: print(f"warning: {message}",
+                                                                file=sys.stderr)
         return _run(ns)
 
 
@@ -78,7 +79,8 @@ def _run(ns: argparse.Namespace) -> int:
                             allow_outside_includes=ns.allow_outside_includes)
         spec = sim.scenario
         if not spec.agents:
-            warnings.warn(f"{spec.source}: the scenario has no agents", ScenarioWarning, stacklevel=1)
+            warnings.warn(f"{spec.source}: the scenario has no agents", ScenarioWarning,
+                          stacklevel=1)
         n_steps, capped = spec.capped_steps(ns.max_steps)
         if capped:
             warnings.warn(f"{spec.source}: end_time {spec.end_time_s:g} s is more than "

@@ -90,7 +90,8 @@ def ttc_prepare(i, rad, vel, indptr, nbr, rel, range2, ignore_current, out):
 
 @njit(cache=True, inline="always")
 def _prepared_disk_ttc(q, vx, vy, prep):
-    """TTC with prepared neighbour q at velocity (vx, vy) (ttc_disks on a ``prep`` row); INF if none."""
+    """TTC with prepared neighbour q at velocity (vx, vy) (ttc_disks on a
+    ``prep`` row); INF if none."""
     ux = vx - prep[q, 3]
     uy = vy - prep[q, 4]
     a = ux * ux + uy * uy

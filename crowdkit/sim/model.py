@@ -51,8 +51,9 @@ class AgentSpec:
         for name in ("radius_m", "pref_speed", "max_speed", "max_acceleration"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0) or (name == "radius_m" and v == 0):
-                raise InputError(f"{name} must be a finite number {'>' if name == 'radius_m' else '≥'}"
-                                 f" 0, got {v!r}", argument=name)
+                raise InputError(f"{name} must be a finite number "
+                                 f"{'>' if name == 'radius_m' else '≥'} 0, got {v!r}",
+                                 argument=name)
         for name in ("position", "goal"):
             v = getattr(self, name)
             if v is not None and not (np.isfinite(v).all() and np.abs(v).max() <= 1e6):

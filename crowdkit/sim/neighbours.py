@@ -260,7 +260,8 @@ def neighbour_csr(pos: np.ndarray, radius_m: float, *, toric: bool = False,
     if n < 2 or radius_m <= 0:
         return np.zeros(n + 1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, 2))
     csr = _csr_parallel if _jit.is_parallel() else _csr_serial
-    return csr(pos, float(radius_m), bool(toric), float(width_m), float(height_m), bool(by_distance))
+    return csr(pos, float(radius_m), bool(toric), float(width_m), float(height_m),
+               bool(by_distance))
 
 
 @njit(cache=True)

@@ -66,7 +66,8 @@ def plot_policy_comparison(*, trajectories: Mapping[str, pd.DataFrame], obstacle
     nrows = int(np.ceil(n / ncols))
     fig = Figure(figsize=(3.4 * ncols, 3.6 * nrows), constrained_layout=True)
     axes = fig.subplots(nrows, ncols, squeeze=False, sharex=True, sharey=True)
-    allxy = np.concatenate([df[[S.X, S.Y]].to_numpy() for df in trajectories.values()] or [np.zeros((0, 2))])
+    allxy = np.concatenate([df[[S.X, S.Y]].to_numpy() for df in trajectories.values()]
+                           or [np.zeros((0, 2))])
     cmap = matplotlib.colormaps["hsv"]
     for ax, (name, df) in zip(axes.flat, trajectories.items()):
         ids = np.unique(df[S.AGENT_ID].to_numpy())

@@ -333,7 +333,8 @@ class Policy:
         if self.method == "global" and len(self.costs) == 1:
             best = self.costs[0].global_minimum(ctx, sel)
         if best is None:
-            params = self.sampling if self.method == "sampling" else SamplingParameters.approximate_global()
+            params = (self.sampling if self.method == "sampling"
+                      else SamplingParameters.approximate_global())
             best = self.best_velocity_sampling(ctx, sel, params)
         return best
 

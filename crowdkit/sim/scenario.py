@@ -148,7 +148,8 @@ def _umans_tolerant(data: bytes, path: Path) -> tuple[bytes, list[str]]:
 def _top_level_elements(data: bytes) -> list[tuple[str, int]]:
     """(tag, line) of the elements at depth 0, by a plain scan (comments already well-formed)."""
     tops, depth, k = [], 0, 0
-    tag = re.compile(rb"<(/?)([A-Za-z_][\w.:-]*)[^>]*?(/?)>|<!--.*?-->|<\?.*?\?>|<!\[CDATA\[.*?\]\]>", re.S)
+    tag = re.compile(rb"<(/?)([A-Za-z_][\w.:-]*)[^>]*?(/?)>|<!--.*?-->|<\?.*?\?>"
+                     rb"|<!\[CDATA\[.*?\]\]>", re.S)
     for m in tag.finditer(data, k):
         if m.group(2) is None:
             continue
@@ -334,12 +335,14 @@ def _policy(node: _Node, umans_bugs: bool) -> Policy:
     pid = _int(node, "id", required=True)
     method = node.attrib.get("OptimizationMethod")
     if method not in OPTIMISATION_METHODS:
-        raise node.error(f"OptimizationMethod = {method!r} must be one of {list(OPTIMISATION_METHODS)}")
+        raise node.error(f"OptimizationMethod = {method!r} must be one of "
+                         f"{list(OPTIMISATION_METHODS)}")
     d = SamplingParameters()
     sampling = SamplingParameters(
         type=_choice(node, "SamplingType", d.type, SAMPLING_TYPES),
         base=_choice(node, "SamplingBase", d.base, SAMPLING_BASES),
-        base_direction=_choice(node, "SamplingBaseDirection", d.base_direction, SAMPLING_DIRECTIONS),
+        base_direction=_choice(node, "SamplingBaseDirection", d.base_direction,
+                               SAMPLING_DIRECTIONS),
         radius=_choice(node, "SamplingRadius", d.radius, SAMPLING_RADII),
         angle_deg=_float(node, "SamplingAngle", d.angle_deg, positive=True, bound=360.0),
         speed_samples=_int(node, "SpeedSamples", d.speed_samples),
@@ -433,8 +436,8 @@ def load_scenario_spec(path: str | Path, *, umans_bugs: bool = False,
     if symmetry_breaking_mps is None:
         symmetry_breaking_mps = _float(root, "symmetry_breaking", None)
         if symmetry_breaking_mps is not None and symmetry_breaking_mps < 0:
-            raise root.error(f"attribute 'symmetry_breaking' = {root.attrib['symmetry_breaking']!r} "
-                             "must be ≥ 0 (m/s)")
+            raise root.error("attribute 'symmetry_breaking' = "
+                             f"{root.attrib['symmetry_breaking']!r} must be ≥ 0 (m/s)")
     tags = [c.tag for c in root.children]
     for t in set(tags):
         if tags.count(t) > 1:
@@ -502,7 +505,8 @@ def load_scenario(path: str | Path, *, seed: int = 0, threads: int = 1, umans_bu
     """
     from crowdkit.sim.simulation import Simulation
 
-    spec = load_scenario_spec(path, umans_bugs=umans_bugs, symmetry_breaking_mps=symmetry_breaking_mps,
+    spec = load_scenario_spec(path, umans_bugs=umans_bugs,
+                              symmetry_breaking_mps=symmetry_breaking_mps,
                               allow_outside_includes=allow_outside_includes)
     try:
         return Simulation(spec, seed=seed, threads=threads, prevent_overlaps=prevent_overlaps)

@@ -71,7 +71,8 @@ def _contact_forces(pos, rad, scale, indptr, nbr, rel, segs, tol):
         if scale[i] <= 0.0:
             continue
         for s in range(segs.shape[0]):
-            cx, cy = nearest_on_segment(pos[i, 0], pos[i, 1], segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
+            cx, cy = nearest_on_segment(pos[i, 0], pos[i, 1], segs[s, 0], segs[s, 1], segs[s, 2],
+                                        segs[s, 3])
             dx = pos[i, 0] - cx
             dy = pos[i, 1] - cy
             d = math.sqrt(dx * dx + dy * dy)
@@ -468,12 +469,13 @@ class Simulation:
             "mean_time_to_goal_s": float(ttg.mean()) if ttg.size else float("nan"),
             "last_arrival_s": float(self.reach_time[ok].max()) if ok.any() else float("nan"),
             # NaN when no pair ever came within the neighbour search radius
-            "min_clearance_m": self.min_clearance_m if np.isfinite(self.min_clearance_m) else float("nan"),
+            "min_clearance_m": self.min_clearance_m if np.isfinite(self.min_clearance_m)
+            else float("nan"),
         }
 
     def table_columns(self) -> dict[str, np.ndarray]:
-        """The columns of :meth:`trajectories` after dataset and scene, as arrays, by agent then
-        frame."""
+        """The columns of :meth:`trajectories` after dataset and scene, as
+        arrays, by agent then frame."""
         if self._rows:
             counts = [len(r[2]) for r in self._rows]
             frames = np.repeat(np.array([r[0] for r in self._rows], dtype=np.int64), counts)

@@ -48,7 +48,8 @@ def bin_areas(*, rho_edges: np.ndarray, theta_edges: np.ndarray) -> np.ndarray:
 
 def _check_edges(rho_edges: np.ndarray, theta_edges: np.ndarray) -> None:
     r, t = np.asarray(rho_edges, float), np.asarray(theta_edges, float)
-    if r.ndim != 1 or r.size < 2 or not np.all(np.isfinite(r)) or r[0] < 0 or np.any(np.diff(r) <= 0):
+    if (r.ndim != 1 or r.size < 2 or not np.all(np.isfinite(r)) or r[0] < 0
+            or np.any(np.diff(r) <= 0)):
         raise InputError("rho_edges must be increasing, finite, >= 0, with at least 2 edges")
     if (t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0)
             or not math.isclose(t[-1] - t[0], 2 * np.pi, rel_tol=0, abs_tol=1e-9)):
@@ -71,7 +72,8 @@ class TieHistograms:
             arr = np.array(getattr(self, name), dtype=float)  # own, read-only copy
             if name.endswith("counts"):
                 if arr.shape != shape:
-                    raise InputError(f"{name} has shape {arr.shape}, expected {shape} from the edges")
+                    raise InputError(f"{name} has shape {arr.shape}, expected {shape} from the "
+                                     "edges")
                 if not np.all(np.isfinite(arr)) or np.any(arr < 0):
                     raise InputError(f"{name} must be finite and >= 0")
             arr.setflags(write=False)
@@ -145,7 +147,8 @@ class TieHistograms:
         try:
             dx, dy = np.broadcast_arrays(dx, dy)
         except ValueError as exc:
-            raise InputError(f"dx and dy shapes {dx.shape} and {dy.shape} do not broadcast") from exc
+            raise InputError(f"dx and dy shapes {dx.shape} and {dy.shape} do not "
+                             "broadcast") from exc
         p = self.pdf(kind, style)
         rho = np.hypot(dx, dy)
         phi = np.mod(np.arctan2(dy, dx) - self.theta_edges[0], 2 * np.pi) + self.theta_edges[0]
@@ -199,7 +202,8 @@ class TieHistograms:
             if missing:
                 raise InputError(f"{p}: tie histogram npz lacks keys {missing}")
             try:
-                arrays = [z[k] for k in ("rho_edges", "theta_edges", "strong_counts", "absent_counts")]
+                arrays = [z[k] for k in ("rho_edges", "theta_edges", "strong_counts",
+                                         "absent_counts")]
             except ValueError as exc:  # e.g. an object array, refused without pickle
                 raise InputError(f"{p}: not a readable tie histogram npz ({exc})") from exc
         return cls(*arrays)
@@ -244,7 +248,8 @@ def histogram_ties(ties: pd.DataFrame, *, rho_edges=RHO_EDGES_M,
     tie = ties["tie"]
     if isinstance(tie.dtype, pd.CategoricalDtype):  # fast path: compare codes, not strings
         codes = tie.cat.codes.to_numpy()
-        is_kind = {k: codes == (list(tie.cat.categories).index(k) if k in tie.cat.categories else -2)
+        is_kind = {k: codes == (list(tie.cat.categories).index(k) if k in tie.cat.categories else
+                                -2)
                    for k in KINDS}
     else:
         tie = tie.astype(str).to_numpy()

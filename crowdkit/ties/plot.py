@@ -61,7 +61,8 @@ def plot_entropy_bars(*, entropies: Mapping[str, tuple[float, float]] | pd.DataF
     if isinstance(entropies, pd.DataFrame):
         if not {"strong", "absent"} <= set(entropies.columns):
             raise InputError("entropies DataFrame needs columns 'strong' and 'absent'")
-        items = [(str(k), (float(r["strong"]), float(r["absent"]))) for k, r in entropies.iterrows()]
+        items = [(str(k), (float(r["strong"]), float(r["absent"]))) for k,
+                 r in entropies.iterrows()]
     else:
         items = [(str(k), (float(v[0]), float(v[1]))) for k, v in entropies.items()]
     if not items:
@@ -104,7 +105,8 @@ def plot_tie_frame(*, traj: pd.DataFrame, ties: pd.DataFrame, frame: int,
         ab = tf[tf["tie"].astype(str).to_numpy() == "absent"]
         for i, j in zip(ab["i"].to_numpy(), ab["j"].to_numpy()):
             if i < j:
-                ax.plot(*np.column_stack([pos[i], pos[j]]), color="tab:red", lw=0.4, ls="--", alpha=0.5)
+                ax.plot(*np.column_stack([pos[i], pos[j]]), color="tab:red", lw=0.4, ls="--",
+                        alpha=0.5)
     for i, j in pairs:
         ax.plot(*np.column_stack([pos[int(i)], pos[int(j)]]), color="tab:green", lw=1.2, zorder=2)
     cmap = _community_colours(labels.max() + 1)

@@ -62,10 +62,12 @@ class TieParams:
                                  argument=name)
         if self.bearing_tol_deg is not None and not (
                 math.isfinite(self.bearing_tol_deg) and self.bearing_tol_deg > 0):
-            raise InputError(f"TieParams.bearing_tol_deg must be None or > 0, got {self.bearing_tol_deg!r}",
+            raise InputError("TieParams.bearing_tol_deg must be None or > 0, got "
+                             f"{self.bearing_tol_deg!r}",
                              argument="bearing_tol_deg")
         if self.window not in ("tc", "fps_half", "fps_quarter"):
-            raise InputError(f"TieParams.window must be 'tc', 'fps_half' or 'fps_quarter', got {self.window!r}",
+            raise InputError("TieParams.window must be 'tc', 'fps_half' or 'fps_quarter', got "
+                             f"{self.window!r}",
                              argument="window")
         if not (math.isfinite(self.min_speed_mps) and self.min_speed_mps >= 0):
             raise InputError(f"TieParams.min_speed_mps must be >= 0, got {self.min_speed_mps!r}",
@@ -284,7 +286,8 @@ def _candidate_pairs(x, y, sample, r_max_m):
     return pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
 
 
-def _classify(a, b, pa, pb, *, x, y, theta, theta_any, frame, agent, lag, params: TieParams) -> dict:
+def _classify(a, b, pa, pb, *, x, y, theta, theta_any, frame, agent, lag,
+              params: TieParams) -> dict:
     """Window tests for unordered row pairs (a, b) at their newest sample; both directions out.
 
     pa, pb: positions of a, b in the chunk (carried for sorting only).

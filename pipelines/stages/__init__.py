@@ -10,7 +10,8 @@ import importlib
 
 from crowdkit.errors import ConfigError
 
-KINDS = ("ingest", "occlusion", "perception", "ties", "impute", "prediction", "simulate", "toy", "challenge")
+KINDS = ("ingest", "occlusion", "perception", "ties", "impute", "prediction", "simulate", "toy",
+         "challenge")
 
 
 def module(kind: str):

@@ -111,7 +111,8 @@ def dataset_inputs(ctx: StageContext) -> tuple[DatasetInputs, list[RobotInputs]]
     protocol, algorithm, pcf, sensor, tie_params = _parse(dict(p))
     sets = settings(protocol)
     traj = io.read_parquet(ctx.input("traj") / io.TRAJECTORIES)
-    S.require_agents(traj, MIN_AGENTS, what="a robot replacing one pedestrian and a crowd to impute")
+    S.require_agents(traj, MIN_AGENTS,
+                     what="a robot replacing one pedestrian and a crowd to impute")
     hist = StyledLookup(TieHistograms.from_npz(ctx.input("ties") / HISTOGRAMS_NPZ),
                         {"style": protocol.pdf_style})
     train = training_frames(traj[S.FRAME].to_numpy(), train_fraction=p["ties"]["train_fraction"])
@@ -221,7 +222,8 @@ def metrics_of(results: pd.DataFrame, *, n_bootstrap: int = 2000, seed: int = 0
         "detected_fraction": float(base["n_detected"].sum() / max((base["n_true"] - 1).sum(), 1)),
         "communities_per_frame": float(base["n_communities"].mean()),
         "unknown_ties_per_frame": float(base["n_unknown_ties"].mean()),
-        "imputed_per_frame_ours": float(results.loc[results["method"] == "ours", "n_imputed"].mean()),
+        "imputed_per_frame_ours": float(results.loc[results["method"] == "ours",
+                                                    "n_imputed"].mean()),
         "imputed_per_frame_pcf": float(results.loc[results["method"] == "pcf", "n_imputed"].mean()),
         "missing_per_frame": float(base["n_missing"].mean()),
     })
@@ -235,7 +237,8 @@ def summarize(cfg: DictConfig, results) -> dict[str, float]:
     out = {}
     for name, res in results.items():
         if name.startswith("impute/"):
-            prefix = "" if len([n for n in results if n.startswith("impute/")]) == 1 else name[7:] + "."
+            prefix = ("" if len([n for n in results if n.startswith("impute/")]) == 1
+                      else name[7:] + ".")
             out.update({prefix + k: v for k, v in res.metrics.items()})
     return out
 

@@ -31,7 +31,8 @@ def stage_name(dataset_name: str) -> str:
 
 def dataset_files(ds: DictConfig, key: str = "dataset") -> tuple[Path, ...]:
     pattern = str(ds.path)
-    files = sorted(Path(p) for p in glob.glob(pattern)) if glob.has_magic(pattern) else [Path(pattern)]
+    files = (sorted(Path(p) for p in glob.glob(pattern)) if glob.has_magic(pattern)
+             else [Path(pattern)])
     if not files:
         raise ConfigError(f"no file matches '{pattern}'", key=f"{key}.path")
     for f in files:

@@ -42,7 +42,8 @@ def build(cfg: DictConfig) -> list[Stage]:
                             code=("crowdkit.sensing",), tags={"dataset": str(ds.name)}))
     if len(names) > 1:
         stages.append(Stage(name="occlusion/summary", run=run_summary, params={"datasets": names},
-                            inputs={n: f"occlusion/{n}" for n in names}, code=("crowdkit.sensing",)))
+                            inputs={n: f"occlusion/{n}" for n in names},
+                            code=("crowdkit.sensing",)))
     return stages
 
 
@@ -55,7 +56,8 @@ def run(ctx: StageContext) -> dict[str, float]:
     p = ctx.params
     sensor = params_of(LidarSensor, p["sensor"], "sensor")
     traj = io.read_parquet(ctx.input("traj") / io.TRAJECTORIES)
-    S.require_agents(traj, MIN_AGENTS, what="a robot replacing one pedestrian and someone to occlude")
+    S.require_agents(traj, MIN_AGENTS,
+                     what="a robot replacing one pedestrian and someone to occlude")
     with config_keys("occlusion"):
         robots = choose_robots(traj, robots=p["robots"], max_robots=p["max_robots"],
                                seed=p["seed"])

@@ -72,7 +72,8 @@ def build(cfg: DictConfig) -> list[Stage]:
     if p["recipe"] not in p["recipes"]:
         raise ConfigError(f"unknown recipe {p['recipe']!r}; known: {sorted(p['recipes'])}",
                           key="prediction.recipe")
-    train_params = {"model": p["model"], "recipe": p["recipes"][p["recipe"]], "recipe_name": p["recipe"],
+    train_params = {"model": p["model"], "recipe": p["recipes"][p["recipe"]],
+                    "recipe_name": p["recipe"],
                     "model_overrides": p["model_overrides"], "epochs": p["epochs"],
                     "iterations": p["iterations"], "device": p["device"],
                     "torch_threads": int(p["torch_threads"]), "seed": int(cfg.seed)}
@@ -106,7 +107,8 @@ def build(cfg: DictConfig) -> list[Stage]:
         weights = Path(str(p["pretrained"]).format(benchmark=bid))
         if not weights.is_file():
             raise ConfigError(f"no file {weights}", key="prediction.pretrained")
-        model_stage = Stage(f"pretrained/{bid}", run_pretrained, params={"model_overrides": p["model_overrides"]},
+        model_stage = Stage(f"pretrained/{bid}", run_pretrained,
+                            params={"model_overrides": p["model_overrides"]},
                             files=(weights,), tags=tags)
     else:
         model_stage = Stage(f"train/{bid}", run_train, params=train_params,
@@ -149,11 +151,13 @@ def model_config(p: dict, base=None):
         cfg = SocialWaysConfig() if p["model"] == "d43" else SocialWaysConfig.reference()
     else:
         raise ConfigError(f"expected d43 or reference, got {p['model']!r}", key="prediction.model")
-    for key, changes in (("recipes", (p.get("recipe") or {}).get("model")), ("model_overrides", p["model_overrides"])):
+    for key, changes in (("recipes", (p.get("recipe") or {}).get("model")),
+                         ("model_overrides", p["model_overrides"])):
         try:
             cfg = cfg.with_(**(changes or {}))
         except TypeError as exc:  # an unknown field name
-            raise ConfigError(f"{exc}; fields: {sorted(cfg.to_dict())}", key=f"prediction.{key}") from None
+            raise ConfigError(f"{exc}; fields: {sorted(cfg.to_dict())}",
+                              key=f"prediction.{key}") from None
     return cfg
 
 
@@ -177,12 +181,14 @@ def run_train(ctx: StageContext) -> dict[str, float]:
                        on_epoch=on_epoch, progress=True,
                        augment_windows=bool(p["recipe"].get("augment", False)))
     best = next((h for h in result.history if h["epoch"] == result.best_epoch), {})
-    training = {"seed": p["seed"], "recipe_name": p["recipe_name"], "augment": bool(p["recipe"].get("augment", False)),
-                "epochs": len(result.history), "iterations": result.iterations, "best_epoch": result.best_epoch,
+    training = {"seed": p["seed"], "recipe_name": p["recipe_name"],
+                "augment": bool(p["recipe"].get("augment", False)),
+                "epochs": len(result.history), "iterations": result.iterations,
+                "best_epoch": result.best_epoch,
                 "val_ade": best.get("val_ade"), "val_fde": best.get("val_fde"),
                 "train_seconds": float(sum(h.get("seconds", 0.0) for h in result.history))}
-    torch.save({"config": cfg.to_dict(), "model": result.model.state_dict(), "epoch": result.best_epoch,
-                "training": training}, ctx.out_dir / BEST)
+    torch.save({"config": cfg.to_dict(), "model": result.model.state_dict(),
+                "epoch": result.best_epoch, "training": training}, ctx.out_dir / BEST)
     ctx.save_json(result.history, HISTORY)
     last = result.history[-1] if result.history else {}
     return {"iterations": float(result.iterations), "epochs": float(len(result.history)),
@@ -220,7 +226,8 @@ def run_evaluate(ctx: StageContext) -> dict[str, float]:
     bench = Benchmark.from_npz(ctx.input("windows") / BENCHMARK)
     with config_keys("prediction", {"device": "device"}):
         model = load_model(ctx.input("model") / BEST, device=p["device"])
-    anchors = {k: fit_anchors(bench.train.obs, bench.train.fut, k=k, n_bins=p["anchor_bins"], seed=p["seed"])
+    anchors = {k: fit_anchors(bench.train.obs, bench.train.fut, k=k, n_bins=p["anchor_bins"],
+                              seed=p["seed"])
                for k in sorted({int(r["k"]) for r in p["protocols"].values()})}
     socialways = Method("socialways", lambda ws, k, seed: predict(model, ws, k=k, seed=seed))
     table = evaluate_benchmark(
@@ -230,7 +237,8 @@ def run_evaluate(ctx: StageContext) -> dict[str, float]:
         nll_samples=p["nll_samples"], nll_agents=p["nll_agents"], seed=p["seed"])
     table.to_csv(ctx.out_dir / RESULTS, index=False, float_format="%.6g")
     ctx.save_json(p["protocols"], PROTOCOLS)
-    _plot_example(ctx, model, bench.test, constant_velocity(bench.test.obs, n_pred=bench.test.fut.shape[1]), p)
+    _plot_example(ctx, model, bench.test, constant_velocity(bench.test.obs,
+                                                            n_pred=bench.test.fut.shape[1]), p)
     overall = table[table["scene"] == "all"]
     out = {f"{r.protocol}.{r.method}.{r.reduce}.{m}": float(getattr(r, m))
            for r in overall.itertuples() if r.reduce != "kde_nll" for m in ("ade", "fde")}
@@ -266,11 +274,13 @@ def headline(cfg: DictConfig, results) -> list[Table]:
             continue
         bench = name[len("evaluate/"):]
         t = {bench: pd.read_csv(res.out_dir / RESULTS)}
-        columns = [(f"{reduce} ({protocol})", format_cells(benchmark_table(t, protocol=protocol, reduce=reduce))[bench])
+        columns = [(f"{reduce} ({protocol})",
+                    format_cells(benchmark_table(t, protocol=protocol, reduce=reduce))[bench])
                    for protocol in sorted(set(t[bench]["protocol"]))
                    for reduce in ("best_of_k", "best_of_k_window", "mean_of_k", "kde_nll")]
         methods = list(columns[0][1].index)
-        tables.append(Table(f"{name}: ADE/FDE (m) and KDE-NLL on the test windows", ("method", *(c for c, _ in columns)),
+        tables.append(Table(f"{name}: ADE/FDE (m) and KDE-NLL on the test windows",
+                            ("method", *(c for c, _ in columns)),
                             tuple((m, *(col[m] for _, col in columns)) for m in methods)))
     return tables
 

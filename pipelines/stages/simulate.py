@@ -8,11 +8,11 @@ wall time and agent-steps per second.
 policies: the Figure 27-like comparison, one stage per base scenario of ``sim.compare_base`` (a
 name or a list): the shipped ``<base>-<Policy>.xml`` for each policy of ``sim.compare_policies``,
 run to ``sim.compare_end_time_s`` (UMANS's end_time of its shipped examples, 100 s; null: each
-file's own; at most ``sim.max_steps`` steps when set); whole trajectories, one panel per policy, and the behaviour table (agents at goal,
-last arrival, mean speed, minimum clearance, overlap count) as ``<policy>.<column>`` metrics and
-``figures/fig27_policy_comparison.csv`` beside the figure (logged to MLflow with it).
-Both stages run the default mode, or UMANS's bugs and arithmetic with ``sim.umans_bugs``
-(``python -m crowdkit.sim --umans-bugs``; see docs/simulator.md).
+file's own; at most ``sim.max_steps`` steps when set); whole trajectories, one panel per policy, and
+the behaviour table (agents at goal, last arrival, mean speed, minimum clearance, overlap count) as
+``<policy>.<column>`` metrics and ``figures/fig27_policy_comparison.csv`` beside the figure (logged
+to MLflow with it). Both stages run the default mode, or UMANS's bugs and arithmetic with
+``sim.umans_bugs`` (``python -m crowdkit.sim --umans-bugs``; see docs/simulator.md).
 """
 
 from __future__ import annotations
@@ -75,11 +75,13 @@ def build(cfg: DictConfig) -> list[Stage]:
     scenarios = Path(require(cfg, "paths.scenarios_dir"))
     path = scenario_path(p["scenario"])
     params = {"scenario": path.name, "seed": int(cfg.seed), "max_steps": p["max_steps"],
-              "write_csv": p["write_csv"], "threads": p["threads"], "umans_bugs": bool(p["umans_bugs"]),
+              "write_csv": p["write_csv"], "threads": p["threads"],
+              "umans_bugs": bool(p["umans_bugs"]),
               "allow_outside_includes": bool(p["allow_outside_includes"])}
     stages = [Stage(f"simulate/{path.stem}", run_simulate, params=params,
                     files=referenced_files(path, p),
-                    code=("crowdkit.sim", "crowdkit.geometry"), tags={"dataset": f"umans:{path.stem}"})]
+                    code=("crowdkit.sim", "crowdkit.geometry"),
+                    tags={"dataset": f"umans:{path.stem}"})]
     bases = p["compare_base"] if isinstance(p["compare_base"], list) else [p["compare_base"]]
     for base in bases if p["compare_policies"] else []:
         files = tuple(scenarios / f"{base}-{pol}.xml" for pol in p["compare_policies"])
@@ -99,7 +101,8 @@ def build(cfg: DictConfig) -> list[Stage]:
 
 def run_simulate(ctx: StageContext) -> dict[str, float]:
     p = ctx.params
-    sim = load_scenario(ctx.files[0], seed=p["seed"], threads=p["threads"], umans_bugs=p["umans_bugs"],
+    sim = load_scenario(ctx.files[0], seed=p["seed"], threads=p["threads"],
+                        umans_bugs=p["umans_bugs"],
                         allow_outside_includes=p["allow_outside_includes"])
     result = sim.run(n_steps=_steps(sim, p["max_steps"]))
     traj = result.trajectories
@@ -116,7 +119,8 @@ def run_policies(ctx: StageContext) -> dict[str, float]:
     results, trajectories = {}, {}
     for policy, path in zip(p["policies"], ctx.files):
         sim = load_scenario(path, seed=p["seed"], umans_bugs=p["umans_bugs"])
-        steps = sim.scenario.n_steps() if p["end_time_s"] is None else int(round(p["end_time_s"] / sim.dt))
+        steps = (sim.scenario.n_steps() if p["end_time_s"] is None
+                 else int(round(p["end_time_s"] / sim.dt)))
         if p["max_steps"] is not None:  # sim.max_steps caps every run (e.g. +debug=smoke)
             steps = min(steps, int(p["max_steps"]))
         results[policy] = sim.run(n_steps=steps)
@@ -131,4 +135,5 @@ def run_policies(ctx: StageContext) -> dict[str, float]:
                                            goals=goals, radii=radii, table=table,
                                            title=f"{p['base']}, {sim.time:g} s"),
                     "fig27_policy_comparison.png")
-    return {f"{policy}.{k}": float(v) for policy, r in results.items() for k, v in r.metrics.items()}
+    return {f"{policy}.{k}": float(v) for policy, r in results.items() for k,
+            v in r.metrics.items()}

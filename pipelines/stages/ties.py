@@ -1,10 +1,10 @@
 """Stages ``ties/<dataset>`` and ``ties/summary``: social-tie histograms and their entropies.
 
 Per dataset: every directed tie of the recording classified strong/absent (crowdkit.ties,
-``ties.parquet``, which the impute stage reads), histograms p(delta|tau=S,H) and p(delta|tau=A,H) learned on the first ``train_fraction`` of
-frames (``histograms.npz``), tie counts and normalised entropies, Figure 18 (polar heat maps)
-and a Figure 19-like frame (strong ties and communities). The summary stage draws Figure 22
-(entropy bars over datasets) and writes the entropy table.
+``ties.parquet``, which the impute stage reads), histograms p(delta|tau=S,H) and p(delta|tau=A,H)
+learned on the first ``train_fraction`` of frames (``histograms.npz``), tie counts and normalised
+entropies, Figure 18 (polar heat maps) and a Figure 19-like frame (strong ties and communities). The
+summary stage draws Figure 22 (entropy bars over datasets) and writes the entropy table.
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""Stages ``toy/<variant>-seed<k>`` and ``toy/summary``: the multi-modal toy benchmark (D4.3 2.1.4.4).
+"""Stages ``toy/<variant>-seed<k>`` and ``toy/summary``: the multi-modal toy
+benchmark (D4.3 2.1.4.4).
 
 Per (variant, seed): the GAN variant (crowdkit.prediction.toy) trained for ``iterations``
 generator updates on the Figure 9 toy set; every ``eval_every`` iterations |S_g| = ``n_fake``
@@ -45,7 +46,8 @@ def stage_name(variant: str, seed: int) -> str:
 def toy_config(cfg: DictConfig) -> dict:
     """The ``toy`` config as plain values."""
     if OmegaConf.select(cfg, "toy") is None:
-        raise ConfigError("missing; add `- toy: default` to the defaults or +toy=default", key="toy")
+        raise ConfigError("missing; add `- toy: default` to the defaults or +toy=default",
+                          key="toy")
     return stage_params(cfg, "toy")
 
 
@@ -79,13 +81,14 @@ def build(cfg: DictConfig) -> list[Stage]:
         for seed in p["seeds"]:
             name = stage_name(variant, int(seed))
             names.append(name)
-            stages.append(Stage(name=name, run=run, params={**shared, "variant": variant, "seed": int(seed)},
+            stages.append(Stage(name=name, run=run, params={**shared, "variant": variant,
+                                                            "seed": int(seed)},
                                 code=("crowdkit.prediction", "crowdkit.metrics"),
                                 tags={"variant": variant, "seed": str(seed)}))
     stages.append(Stage(
         name=SUMMARY, run=run_summary,
-        params={"variants": list(p["variants"]), "seeds": [int(s) for s in p["seeds"]], "data": p["data"],
-                "spread": p["spread"], "stages": names},
+        params={"variants": list(p["variants"]), "seeds": [int(s) for s in p["seeds"]],
+                "data": p["data"], "spread": p["spread"], "stages": names},
         inputs={n: n for n in names}, code=("crowdkit.prediction",)))
     return stages
 
@@ -93,7 +96,8 @@ def build(cfg: DictConfig) -> list[Stage]:
 def _real_set(toy: T.ToySet, p) -> tuple[np.ndarray, np.ndarray]:
     if p["real_set"] == "train":
         return toy.real_set(n_per_condition=int(p["n_real"]))
-    fresh = T.generate_toy(params=T.toy_params_from_dict({**p["data"], "seed": int(p["data"]["seed"]) + 1}))
+    fresh = T.generate_toy(params=T.toy_params_from_dict({**p["data"],
+                                                          "seed": int(p["data"]["seed"]) + 1}))
     return fresh.real_set(n_per_condition=int(p["n_real"]))
 
 
@@ -103,7 +107,8 @@ def run(ctx: StageContext) -> dict[str, float]:
     p = ctx.params
     toy = T.generate_toy(params=T.toy_params_from_dict(p["data"]))
     model_cfg = T.variant_config(p["variant"], base=p["base"], n_obs=toy.params.n_obs,
-                                 n_pred=toy.params.n_pred, dt_s=toy.params.dt_s, **(p["model"] or {}))
+                                 n_pred=toy.params.n_pred, dt_s=toy.params.dt_s,
+                                 **(p["model"] or {}))
     emd_key = None
 
     def log(ev: T.ToyEval) -> None:
@@ -117,7 +122,8 @@ def run(ctx: StageContext) -> dict[str, float]:
     torch.set_num_threads(int(p["torch_threads"]))  # small models: more threads only add overhead
     try:
         with config_keys("toy", {"device": "device"}):
-            res = T.train_toy(model_cfg, toy, iterations=int(p["iterations"]), eval_every=int(p["eval_every"]),
+            res = T.train_toy(model_cfg, toy, iterations=int(p["iterations"]),
+                              eval_every=int(p["eval_every"]),
                               seed=int(p["seed"]), real=_real_set(toy, p), n_fake=int(p["n_fake"]),
                               eval_seed=int(p["eval_seed"]), metric=p["metric"],
                               scale=float(p["scale"]), device=p["device"], on_eval=log)
@@ -138,8 +144,8 @@ def run(ctx: StageContext) -> dict[str, float]:
     metrics = {
         "nn_acc": last.nn_acc, "nn_acc_real": last.nn_acc_real, "nn_acc_fake": last.nn_acc_fake,
         emd_key: last.emd, "nn_acc_init": first.nn_acc, f"{emd_key}_init": first.emd,
-        "nn_acc_best": min(ev.nn_acc for ev in res.evals), f"{emd_key}_best": min(ev.emd for ev in res.evals),
-        "train_seconds": res.seconds,
+        "nn_acc_best": min(ev.nn_acc for ev in res.evals),
+        f"{emd_key}_best": min(ev.emd for ev in res.evals), "train_seconds": res.seconds,
     }
     ctx.save_json({"variant": p["variant"], "seed": p["seed"], "iterations": p["iterations"],
                    "emd_metric": last.metric, "model": model_cfg.to_dict(), **metrics}, FINAL)
@@ -163,7 +169,8 @@ def run_summary(ctx: StageContext) -> dict[str, float]:
     ctx.save_figure(plot_toy_samples(toy, samples), "fig12_toy_samples.png")
     ctx.save_figure(plot_toy_curves(curves, spread=p["spread"]), "fig13_toy_metrics.png")
 
-    emd_key = "emd_" + str(pd.read_json(ctx.input(p["stages"][0]) / FINAL, typ="series")["emd_metric"])
+    emd_key = "emd_" + str(pd.read_json(ctx.input(p["stages"][0]) / FINAL, typ="series")
+                           ["emd_metric"])
     out: dict[str, float] = {}
     for row in table.itertuples():
         out[f"{row.variant}.nn_acc"] = float(row.nn_acc_mean)
@@ -171,10 +178,12 @@ def run_summary(ctx: StageContext) -> dict[str, float]:
     by = table.set_index("variant")
     if {"infogan", "vanilla_gan"} <= set(by.index):
         # D4.3: InfoGAN's 1-NN accuracy is closer to 50 % and its EMD lower than Vanilla-GAN's.
-        diff = by.loc["infogan", ["nn_acc_mean", "emd_mean"]] - by.loc["vanilla_gan", ["nn_acc_mean", "emd_mean"]]
+        diff = (by.loc["infogan", ["nn_acc_mean", "emd_mean"]]
+                - by.loc["vanilla_gan", ["nn_acc_mean", "emd_mean"]])
         out["infogan_minus_vanilla.nn_acc"] = float(diff["nn_acc_mean"])
         out[f"infogan_minus_vanilla.{emd_key}"] = float(diff["emd_mean"])
-    ctx.save_json({"emd_metric": emd_key[4:], "table": table.to_dict(orient="records"), **out}, "summary.json")
+    ctx.save_json({"emd_metric": emd_key[4:], "table": table.to_dict(orient="records"), **out},
+                  "summary.json")
     return out
 
 

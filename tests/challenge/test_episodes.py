@@ -31,7 +31,8 @@ from crowdkit.sim import AgentSpec, Scenario, World
 
 
 def _empty_world(obstacles=(), people=(), reacts=True):
-    crowd = Scenario(name="t", dt_s=0.1, end_time_s=30.0, world=World(), policies={0: crowd_policy("SocialForces")},
+    crowd = Scenario(name="t", dt_s=0.1, end_time_s=30.0, world=World(),
+                     policies={0: crowd_policy("SocialForces")},
                      agents=tuple(people), obstacles=tuple(obstacles))
     return ChallengeScenario(id="t", crowd=crowd, robot=RobotSpec(), start=(-4.0, 0.0),
                              waypoints=((4.0, 0.0),), crowd_reacts=reacts, time_limit_s=30.0)
@@ -97,9 +98,11 @@ def test_social_force_does_not_push_into_a_standing_person():
 
 
 def test_limit_velocity():
-    v = limit_velocity([3.0, 0.0], v_current=[0.0, 0.0], max_speed_mps=1.0, max_accel_mps2=1.0, dt_s=0.1)
+    v = limit_velocity([3.0, 0.0], v_current=[0.0, 0.0], max_speed_mps=1.0, max_accel_mps2=1.0,
+                       dt_s=0.1)
     assert np.allclose(v, [0.1, 0.0])
-    v = limit_velocity([0.0, 3.0], v_current=[0.0, 0.95], max_speed_mps=1.0, max_accel_mps2=1.0, dt_s=0.1)
+    v = limit_velocity([0.0, 3.0], v_current=[0.0, 0.95], max_speed_mps=1.0, max_accel_mps2=1.0,
+                       dt_s=0.1)
     assert np.allclose(v, [0.0, 1.0])
     assert np.allclose(limit_velocity([np.nan, 0], v_current=[0.05, 0], max_speed_mps=1,
                                       max_accel_mps2=1, dt_s=0.1), 0.0)
@@ -167,7 +170,8 @@ def _frames_equal(a: pd.DataFrame, b: pd.DataFrame):
 
 def test_same_seed_same_dataset_serial_and_parallel(tmp_path):
     specs = [EpisodeSpec(layout="open", flow="random", density_ppm2=0.5, time_limit_s=4.0),
-             EpisodeSpec(layout="s_corridor", flow="facing", density_ppm2=0.5, time_limit_s=4.0, seed=1)]
+             EpisodeSpec(layout="s_corridor", flow="facing", density_ppm2=0.5, time_limit_s=4.0,
+                         seed=1)]
     ctrls = [DynamicWindow(), ReciprocalVelocityObstacle()]
     t1 = run_grid(specs, ctrls, workers=1, out_dir=tmp_path / "a", lidar_every=20)
     t2 = run_grid(specs, ctrls, workers=2, out_dir=tmp_path / "b", lidar_every=20)
@@ -175,7 +179,8 @@ def test_same_seed_same_dataset_serial_and_parallel(tmp_path):
     pd.testing.assert_frame_equal(t1.drop(columns="wall_time_s"), t2.drop(columns="wall_time_s"),
                                   check_exact=True)
     for eid in t1["episode"]:
-        a, b = read_parquet(tmp_path / "a" / f"{eid}.parquet"), read_parquet(tmp_path / "b" / f"{eid}.parquet")
+        a, b = (read_parquet(tmp_path / "a" / f"{eid}.parquet"),
+                read_parquet(tmp_path / "b" / f"{eid}.parquet"))
         _frames_equal(a, b)
         S.validate_trajectories(a)
         assert a[S.IS_ROBOT].dtype == bool and a[S.IS_ROBOT].sum() == a[S.FRAME].nunique()

@@ -188,7 +188,8 @@ def test_compiled_step_helpers_equal_their_array_definitions():
         s = np.clip(np.einsum("kd,kd->k", p - a, ab) / np.maximum(np.einsum("kd,kd->k", ab, ab),
                                                                   1e-12), 0.0, 1.0)
         np.testing.assert_array_equal(nearest_on_segments(p, segs), a + s[:, None] * ab)
-        np.testing.assert_array_equal(nearest_on_segments(p, segs), nearest_on_segments(p[None], segs)[0])
+        np.testing.assert_array_equal(nearest_on_segments(p, segs),
+                                      nearest_on_segments(p[None], segs)[0])
 
         cmd, vc = rng.normal(size=2) * 2, rng.normal(size=2)
         for vmax, amax, dt in ((1.0, 1.0, 0.1), (1.0, np.inf, 0.25), (0.5, 3.0, 0.1)):
@@ -221,6 +222,7 @@ def test_compiled_step_helpers_equal_their_array_definitions():
         cand = rng.normal(size=(20, 2))
         step, vmax = 0.1 * rng.uniform(0.5, 3.0), 1.0
         d = cand - vc
-        nxt = vc + d * np.minimum(1.0, step / np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-300))[:, None]
+        nxt = vc + d * np.minimum(
+            1.0, step / np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-300))[:, None]
         nxt *= np.minimum(1.0, vmax / np.maximum(np.hypot(nxt[:, 0], nxt[:, 1]), 1e-300))[:, None]
         np.testing.assert_array_equal(_drive_towards(cand, vc, step, vmax), nxt)

@@ -94,7 +94,8 @@ def test_success_never_counts_an_episode_with_a_contact():
     # the robot runs on through person 2 (clearance sqrt((x−3)² + 0.04) − 0.55) and reaches the goal
     m = _m(_passing_robot())
     assert m["outcome"] == "collision" and m["success"] == 0.0 and np.isnan(m["time_to_goal_s"])
-    # swept contact from the step ending at x = 2.5 to the one ending at x = 3.6: 12 steps, one onset
+    # swept contact from the step ending at x = 2.5 to the one ending
+    # at x = 3.6: 12 steps, one onset
     assert m["collisions"] == 1.0
     assert m["contact_time_s"] == pytest.approx(1.2)
     assert m["min_distance_m"] == pytest.approx(0.2 - 0.55)
@@ -232,7 +233,8 @@ def test_profiles_as_figures():
     assert list(prof.index) == ["straight", "dwa", "rvo"]
     assert prof.loc["dwa", ("success", "count")] == 2
     assert prof.loc["dwa", ("success", "mean")] == pytest.approx(t["success"][[1, 4]].mean())
-    for f, cols_ in ((plot_general_profile, GENERAL_PROFILE), (plot_energetic_profile, ENERGETIC_PROFILE)):
+    for f, cols_ in ((plot_general_profile, GENERAL_PROFILE),
+                     (plot_energetic_profile, ENERGETIC_PROFILE)):
         fig = f(t)
         visible = [a for a in fig.axes if a.get_visible()]
         assert len(visible) == len(cols_)

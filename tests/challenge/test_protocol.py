@@ -52,7 +52,8 @@ def test_crowdnav_circle_calibration():
     assert orca["success"] + orca["collision"] >= 0.98  # almost no timeouts
     assert 10.80 <= orca["time_to_goal_s"] <= 11.25
     assert straight["success"] <= 0.1
-    assert np.allclose(tab[["success", "collision", "obstacle_collision", "timeout"]].sum(axis=1), 1)
+    assert np.allclose(
+        tab[["success", "collision", "obstacle_collision", "timeout"]].sum(axis=1), 1)
 
 
 def test_circle_scenario_is_crowdnavs():

@@ -24,7 +24,8 @@ def test_pcf_of_a_square_lattice():
     pairs = {1.0: 12, np.sqrt(2): 8, 2.0: 6, np.sqrt(5): 8, np.sqrt(8): 2}
     assert sum(pairs.values()) == 36
     r = np.array([0.5, 1.0, 1.4, 2.0, 3.0])
-    expected = np.array([2 * sum(n * _k(d - x) for d, n in pairs.items()) for x in r]) / annulus_area(r)
+    expected = (np.array([2 * sum(n * _k(d - x) for d, n in pairs.items()) for x in r])
+                / annulus_area(r))
     assert np.allclose(pair_correlation(points=pts, radii_m=r), expected)
     g = pair_correlation(points=pts)
     assert PCF_RADII_M.size == 48 and PCF_RADII_M[0] == 0.2 and PCF_RADII_M[-1] == 4.9

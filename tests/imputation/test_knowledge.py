@@ -150,7 +150,8 @@ def test_a_tracked_robot_frame_is_scored_against_the_truth(case):
     res = evaluate_robot_frame(
         last, calibration=cal, protocol=protocol, algorithm=ImputationParams(n_hypotheses=1),
         histograms=learn_histograms(part, train_fraction=1.0),
-        pcf_prior=learn_pcf_prior(frames=[g[["x", "y"]].to_numpy() for _, g in part.groupby("frame")]))
+        pcf_prior=learn_pcf_prior(
+            frames=[g[["x", "y"]].to_numpy() for _, g in part.groupby("frame")]))
     table = pd.DataFrame(res.rows)
     van = table[table["method"] == "vanilla_mot"].iloc[0]
     assert van["n_detected"] == len(last.known_ids)

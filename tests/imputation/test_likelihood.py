@@ -112,8 +112,10 @@ def test_real_tie_histograms_class_works_as_the_lookup():
 
 def test_bad_inputs_name_the_argument():
     grid = Grid(0, 0, 8, 8)
-    ok = dict(grid=grid, blind=np.ones(grid.shape, bool), territory_labels=np.zeros(grid.shape, int),
-              agents_xy=[[0.5, 0.5]], agents_v=[[0, 0]], community=[0], histograms=lane_histograms())
+    ok = dict(grid=grid, blind=np.ones(grid.shape, bool),
+              territory_labels=np.zeros(grid.shape, int),
+              agents_xy=[[0.5, 0.5]], agents_v=[[0, 0]], community=[0],
+              histograms=lane_histograms())
     with pytest.raises(InputError, match="blind"):
         compute_likelihood(**{**ok, "blind": np.ones((3, 3), bool)})
     with pytest.raises(InputError, match="boolean"):
@@ -131,7 +133,8 @@ def test_styled_lookup_and_invalid_pdf_values():
     hist = TieHistograms(RHO_EDGES_M, THETA_EDGES_RAD, counts.astype(float), counts.astype(float))
     ref = StyledLookup(hist, {"style": "reference"})
     grid = Grid(-6.0, -6.0, 96, 96)
-    kw = dict(grid=grid, blind=np.ones(grid.shape, bool), territory_labels=np.zeros(grid.shape, int),
+    kw = dict(grid=grid, blind=np.ones(grid.shape, bool),
+              territory_labels=np.zeros(grid.shape, int),
               agents_xy=[[0.0, 0.0]], agents_v=[[1.0, 0.0]], community=[0])
     q = compute_likelihood(**kw, histograms=ref)
     iy, ix, _ = grid.cell_of(np.array([[1.0625, 0.0625]]))

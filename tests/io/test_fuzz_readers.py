@@ -45,7 +45,8 @@ def _vsp_seed() -> bytes:
 
 
 SEEDS = {  # format: (file name, seed bytes, read options)
-    "hermes_txt": ("run.txt", _head(DATA / "hermes/corridor_unidirectional/uo-050-180-180.txt", 80), {}),
+    "hermes_txt": ("run.txt", _head(DATA / "hermes/corridor_unidirectional/uo-050-180-180.txt", 80),
+                   {}),
     "eth_obsmat": ("obsmat.txt", _head(DATA / "eth/seq_eth/obsmat.txt", 80), {}),
     "sgan_txt": ("crowds_zara01.txt", _head(DATA / "eth_ucy_sgan/all_data/crowds_zara01.txt", 80),
                  {}),
@@ -146,7 +147,7 @@ SCENARIO = b"""<?xml version="1.0"?>
     <Agent id="2" rad="0.25" max_acceleration="4"><pos x="2" y="0.1"/><goal x="-2" y="0"/><Policy id="1"/></Agent>
   </Agents>
 </Simulation>
-"""
+"""  # noqa: E501 (the fuzzing seed's bytes)
 
 
 def _load_or_refuse(folder: Path, data: bytes) -> None:

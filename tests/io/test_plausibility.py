@@ -117,7 +117,8 @@ def test_vsp_reader_refuses_a_glitched_control_point(tmp_path):
     src = DATA / "ucy" / "zara01" / "annotation.vsp"
     (tmp_path / "zara01").mkdir()
     (tmp_path / "students03").mkdir()
-    (tmp_path / "students03" / "H.txt").write_bytes((DATA / "ucy" / "students03" / "H.txt").read_bytes())
+    (tmp_path / "students03" / "H.txt").write_bytes(
+        (DATA / "ucy" / "students03" / "H.txt").read_bytes())
     lines = src.read_bytes().split(b"\n")
     k = next(i for i, ln in enumerate(lines) if i > 100 and len(ln.split(b" - ")[0].split()) == 4)
     f = lines[k].split(b" - ")

@@ -33,7 +33,8 @@ def test_read_columns_follows_the_layout_table(tmp_path):
     rows = [(10.0 * k, 50.0, 7, k) for k in range(12)] + [(0.0, 12.0 * k, 3, k) for k in range(12)]
     path = tmp_path / "made_up.txt"
     path.write_text("".join(f"{x} {y} {i} {f}\n" for x, y, i, f in rows))
-    LAYOUTS["made_up"] = ColumnLayout(4, frame=3, agent_id=2, x=0, y=1, what="columns (x y id frame)")
+    LAYOUTS["made_up"] = ColumnLayout(4, frame=3, agent_id=2, x=0, y=1,
+                                      what="columns (x y id frame)")
     try:
         df = read_columns(path, format="made_up", rate=lambda p, data: (10.0, "cm"),
                           dataset="test", scene=None, reader_version="made_up/1")

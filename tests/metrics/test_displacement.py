@@ -24,7 +24,8 @@ def test_single_prediction_hand_computed():
 
 def test_best_and_mean_of_k_are_independent_minima():
     truth = _truth()
-    # Sample 0: constant offset 1 (ADE 1, FDE 1); sample 1: offset only at the end, 2 (ADE 2/3, FDE 2).
+    # Sample 0: constant offset 1 (ADE 1, FDE 1); sample 1: offset only
+    # at the end, 2 (ADE 2/3, FDE 2).
     s0 = truth + np.array([0.0, 1.0])
     s1 = truth.copy()
     s1[:, -1, 1] += 2.0

@@ -75,11 +75,13 @@ def test_nn_accuracy_separated_sets_is_near_one_and_copies_near_zero():
 def test_kdtree_and_matrix_paths_agree_for_flat_metric():
     rng = np.random.default_rng(7)
     real, fake = _sets(rng, 50, shift=0.3)
-    d = pairwise_distances(np.concatenate([real, fake]), np.concatenate([real, fake]), metric="flat_euclidean")
+    d = pairwise_distances(np.concatenate([real, fake]), np.concatenate([real, fake]),
+                           metric="flat_euclidean")
     np.fill_diagonal(d, np.inf)
     nn = d.argmin(axis=1)
     expected = ((nn[:50] < 50).sum() + (nn[50:] >= 50).sum()) / 100
-    assert nn_two_sample_accuracy(real, fake, metric="flat_euclidean").overall == pytest.approx(expected)
+    assert nn_two_sample_accuracy(real, fake,
+                                  metric="flat_euclidean").overall == pytest.approx(expected)
 
 
 def test_by_condition_averages_per_condition():

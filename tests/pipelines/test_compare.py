@@ -24,8 +24,8 @@ def _two_datasets(tmp_path, data_dir):
     a, b = tmp_path / "a.txt", tmp_path / "b.txt"
     shutil.copyfile(data_dir / HERMES / "uo-050-180-180.txt", a)
     shutil.copyfile(data_dir / HERMES / "uo-065-240-240.txt", b)
-    return a, [f"+datasets={{a: {{name: a, format: hermes_txt, path: '{a}', fps: null, unit: null}},"
-               f" b: {{name: b, format: hermes_txt, path: '{b}', fps: null, unit: null}}}}"]
+    return a, [f"+datasets={{a: {{name: a, format: hermes_txt, path: '{a}', fps: null, unit: "
+               f"null}}, b: {{name: b, format: hermes_txt, path: '{b}', fps: null, unit: null}}}}"]
 
 
 def _stage_metrics(client, experiment: str, parent_id: str) -> dict[str, dict[str, float]]:

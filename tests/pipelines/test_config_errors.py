@@ -63,7 +63,8 @@ CASES = [  # (overrides, the key the error must name); {tmp}: a scratch folder
 OTHER_CASES = [  # (overrides, how the one line starts): stores that cannot be used
     (["mlflow.tracking_uri=http://127.0.0.1:1"],
      "error: MLflow tracking server http://127.0.0.1:1 does not answer within"),
-    (["mlflow.tracking_uri=sqlite:///{tmp}/a_file"], "error: MLflow store {tmp}/a_file cannot be opened"),
+    (["mlflow.tracking_uri=sqlite:///{tmp}/a_file"],
+     "error: MLflow store {tmp}/a_file cannot be opened"),
 ]
 ALL = [(o, f"error: config key '{k}': ") for o, k in CASES] + OTHER_CASES
 

@@ -100,7 +100,8 @@ def test_main_job_ends_with_its_mse_table(compose, shared_out, capsys, mlflow_ur
     assert str(shared_out / "reports" / "figures" / "impute" / "hermes_bo_360_090_090") in \
         "\n".join(lines[figures:runs])
     table = lines[:runs]
-    title = max(i for i, line in enumerate(table) if line.startswith("impute/hermes_bo_360_090_090"))
+    title = max(i for i, line in enumerate(table)
+                if line.startswith("impute/hermes_bo_360_090_090"))
     assert f"{int(res['robots'])} robots, {int(res['robot_frames'])} robot-frames" in table[title]
     # one row per setting: "MSE [lo, hi]" of ours, PCF, Vanilla-MOT, then "+x % [lo, hi]" gains
     rows = {line.split()[0]: line.split() for line in table[title + 3:title + 5]}
@@ -113,7 +114,8 @@ def test_main_job_ends_with_its_mse_table(compose, shared_out, capsys, mlflow_ur
 
 def test_challenge_lidar_uses_the_shared_sensor_group(compose, shared_out):
     cfg = compose(["+experiment=umans_challenge", "+debug=smoke", "challenge.lidar_every=10",
-                   "challenge.controllers=[straight]", "sensor.n_rays=90", "sensor.range_max_m=5.0"],
+                   "challenge.controllers=[straight]", "sensor.n_rays=90",
+                   "sensor.range_max_m=5.0"],
                   out=shared_out)
     res = next(r for n, r in run(cfg).items() if n.startswith("challenge/"))
     scans = sorted((res.out_dir / "episodes").glob("*.lidar.npz"))
@@ -195,7 +197,8 @@ def test_results_md_is_written_from_the_cache(compose, shared_out, tmp_path, mon
     assert "what each method did" in text
     results_md.write_section("imputation", extra, doc)             # rewritten, not appended
     assert doc.read_text().count("<!-- results.imputation: begin -->") == 1
-    with pytest.raises(SystemExit, match="not in the cache"):      # nothing typed: no cache, no table
+    # nothing typed: no cache, no table
+    with pytest.raises(SystemExit, match="not in the cache"):
         results_md.write_section("imputation", [f"paths.output_dir={tmp_path / 'empty'}"], doc)
     # a run with report.results_md (paper_figures sets it) rewrites the sections it finds cached
     cfg = compose(["+experiment=hermes_impute", "+debug=smoke", f"report.results_md={doc}"],

@@ -25,10 +25,12 @@ def fake_results() -> dict[str, pd.DataFrame]:
     for protocol in ("socialways", "sgan"):
         for method, ade in (("socialways", 0.2), ("cv", 0.5), ("cv_k", 0.4), ("anchors_k20", 0.25)):
             for reduce in ("best_of_k", "best_of_k_window", "mean_of_k"):
-                rows.append({"protocol": protocol, "method": method, "reduce": reduce, "scene": "all",
-                             "ade": ade, "fde": 2 * ade, "nll": np.nan, "agents": 900, "samples": 20})
-            rows.append({"protocol": protocol, "method": method, "reduce": "kde_nll", "scene": "all",
-                         "ade": np.nan, "fde": np.nan, "nll": 10 * ade, "agents": 501, "samples": 2000})
+                rows.append({"protocol": protocol, "method": method, "reduce": reduce,
+                             "scene": "all", "ade": ade, "fde": 2 * ade, "nll": np.nan,
+                             "agents": 900, "samples": 20})
+            rows.append({"protocol": protocol, "method": method, "reduce": "kde_nll",
+                         "scene": "all", "ade": np.nan, "fde": np.nan, "nll": 10 * ade,
+                         "agents": 501, "samples": 2000})
     return {b: pd.DataFrame(rows) for b in ("eth", "hotel", "univ", "zara1", "zara2")}
 
 
@@ -36,7 +38,8 @@ def test_card_tables_come_from_the_results():
     results = fake_results()
     text = card(MODELS, results)
     assert re.search(r"\| socialways +\|( 0\.20/0\.40 \|){6}", text)  # five benchmarks and avg
-    assert "(2000 samples per agent, anchors_k20 its 20 members; agents of whole test windows: eth 501," in text
+    assert ("(2000 samples per agent, anchors_k20 its 20 members; agents of whole test windows: "
+            "eth 501," in text)
     assert text == card(MODELS, results)
     with pytest.raises(KeyError):
         card(MODELS, {b: t[t["method"] != "cv"] for b, t in results.items()})
@@ -57,7 +60,9 @@ def test_results_md_prediction_section_has_the_cards_tables(tmp_path):
     assert [t.title.split("**")[1] for t in tables[:4]] == [
         "best of 20 per agent (Trajectron++'s and AgentFormer's counting)",
         "best of 20 per window (Social-GAN's counting)",
-        "mean of 20 (the mean over the 20 samples, then over agents)", "KDE-NLL (nats; Trajectron++'s)"]
+        "mean of 20 (the mean over the 20 samples, then over agents)",
+        "KDE-NLL (nats; Trajectron++'s)"]
     best = markdown(tables[0])
-    assert "| socialways | 0.20/0.40 | 0.20/0.40 | 0.20/0.40 | 0.20/0.40 | 0.20/0.40 | 0.20/0.40 |" in best
+    assert ("| socialways | 0.20/0.40 | 0.20/0.40 | 0.20/0.40 | 0.20/0.40 | 0.20/0.40 "
+            "| 0.20/0.40 |" in best)
     assert tables[4].title.startswith("Goals") and tables[5].title.startswith("Published numbers")

@@ -19,8 +19,9 @@ def _two_datasets(tmp_path, data_dir):
     a, b = tmp_path / "a.txt", tmp_path / "b.txt"
     shutil.copyfile(data_dir / HERMES, a)
     shutil.copyfile(data_dir / "hermes/corridor_unidirectional/uo-065-240-240.txt", b)
-    return a, b, [f"+datasets={{a: {{name: a, format: hermes_txt, path: '{a}', fps: null, unit: null}},"
-                  f" b: {{name: b, format: hermes_txt, path: '{b}', fps: null, unit: null}}}}"]
+    return a, b, [f"+datasets={{a: {{name: a, format: hermes_txt, path: '{a}', fps: null, unit: "
+                  f"null}}, b: {{name: b, format: hermes_txt, path: '{b}', fps: null, unit: "
+                  f"null}}}}"]
 
 
 def test_any_file_ingests_through_dataset_path(compose, tmp_path, data_dir, mlflow_uri):
@@ -32,7 +33,8 @@ def test_any_file_ingests_through_dataset_path(compose, tmp_path, data_dir, mlfl
     res = results["ingest/mine"]
     assert res.metrics["agents"] == 61  # MANIFEST.md: uo-050-180-180 has 61 pedestrians
     assert (res.out_dir / "trajectories.parquet").is_file()
-    assert (tmp_path / "out" / "reports" / "figures" / "ingest" / "mine" / "trajectories.png").is_file()
+    assert (tmp_path / "out" / "reports" / "figures" / "ingest" / "mine"
+            / "trajectories.png").is_file()
 
     client = MlflowClient(mlflow_uri)
     exp = client.get_experiment_by_name("test_any_file")

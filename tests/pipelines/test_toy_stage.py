@@ -57,7 +57,8 @@ def test_toy_stages_log_curves_and_write_summary(compose, tmp_path, mlflow_uri, 
         assert (reports / fig).is_file()
 
     exp = client.get_experiment_by_name("test_toy")
-    parent = [r for r in client.search_runs([exp.experiment_id]) if "mlflow.parentRunId" not in r.data.tags]
+    parent = [r for r in client.search_runs([exp.experiment_id])
+              if "mlflow.parentRunId" not in r.data.tags]
     assert parent[0].data.metrics["infogan.nn_acc"] == pytest.approx(np.mean(finals), rel=1e-5)
     assert "infogan_minus_vanilla.emd_mean_euclidean_m" in parent[0].data.metrics
 

@@ -46,8 +46,9 @@ def test_store_deleted_mid_run_is_recreated_with_its_parent(tmp_path, capsys):
     with sqlite3.connect(db) as con:  # the new file, as any other process sees it
         assert con.execute("SELECT value FROM metrics WHERE run_uuid = ? AND key = 'm'",
                            (second.run_id,)).fetchall() == [(2.0,)]
-        assert con.execute("SELECT value FROM tags WHERE run_uuid = ? AND key = ?",
-                           (second.run_id, "mlflow.parentRunId")).fetchall() == [(tracker.parent_id,)]
+        assert (con.execute("SELECT value FROM tags WHERE run_uuid = ? AND key = ?",
+                            (second.run_id, "mlflow.parentRunId")).fetchall()
+                == [(tracker.parent_id,)])
         assert con.execute("SELECT value FROM params WHERE run_uuid = ? AND key = 'a'",
                            (tracker.parent_id,)).fetchall() == [("1",)]
     assert not tracker.run_exists(first.run_id)

@@ -42,7 +42,8 @@ def test_baselines_reject_bad_input():
 def test_plot_returns_agg_figure():
     truth = constant_velocity(OBS, n_pred=3) + 0.1
     samples = constant_velocity_samples(OBS, n_pred=3, k=128, seed=0)
-    fig = plot_predictions(obs=OBS, truth=truth, samples=samples, cv=constant_velocity(OBS, n_pred=3), title="t")
+    fig = plot_predictions(obs=OBS, truth=truth, samples=samples,
+                           cv=constant_velocity(OBS, n_pred=3), title="t")
     assert isinstance(fig, Figure)
     ax = fig.axes[0]
     assert len(ax.lines) == 3 and len(ax.collections) == 1
@@ -55,14 +56,16 @@ def test_plot_returns_agg_figure():
 def test_anchors_are_fitted_in_the_heading_frame_and_reproduce_a_turn():
     from crowdkit.prediction import fit_anchors
 
-    # Training: agents at 1 m/step along random headings; half turn left by a fixed offset, half right.
+    # Training: agents at 1 m/step along random headings; half turn left
+    # by a fixed offset, half right.
     rng = np.random.default_rng(0)
     n = 400
     theta = rng.uniform(0, 2 * np.pi, n)
     d = np.stack([np.cos(theta), np.sin(theta)], -1)
     left = np.stack([-d[:, 1], d[:, 0]], -1) * np.where(rng.random(n) < 0.5, 1.0, -1.0)[:, None]
     obs = d[:, None] * np.arange(-7, 1)[None, :, None]
-    fut = d[:, None] * np.arange(1, 13)[None, :, None] + 0.1 * left[:, None] * np.arange(1, 13)[None, :, None]
+    fut = (d[:, None] * np.arange(1, 13)[None, :, None]
+           + 0.1 * left[:, None] * np.arange(1, 13)[None, :, None])
     anchors = fit_anchors(obs, fut, k=2, n_bins=1, seed=0)
     # A new heading: the two anchors are the left and right turns, rotated to that heading.
     test_obs = np.array([[[0.0, -7.0 + i] for i in range(8)]])  # walking +y, last at (0, 0)

@@ -49,7 +49,8 @@ def test_documented_override_runs(override, compose, hotel):
     torch.manual_seed(0)
     model = SocialWays(model_cfg)
     obs, fut, nbr, _ = FrameTensors(hotel.train, torch.device("cpu")).batch(np.arange(16))
-    logs = train_step(model, *make_optimizers(model), obs, fut, nbr, torch.Generator().manual_seed(0))
+    logs = train_step(model, *make_optimizers(model), obs, fut, nbr,
+                      torch.Generator().manual_seed(0))
     assert all(np.isfinite(v) for v in logs.values())
 
 

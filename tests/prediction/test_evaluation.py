@@ -38,7 +38,8 @@ def test_kde_nll_at_2000_samples_matches_the_closed_form():
     (the kernel covariance is n^-1/3 times the sample covariance), whose NLL at x is closed form."""
     mean, cov = np.array([1.0, -0.5]), np.array([[0.09, 0.03], [0.03, 0.04]])
     rng = np.random.default_rng(0)
-    truth = mean + rng.multivariate_normal([0, 0], 0.5 * cov, size=(40, 12))  # (N, T, 2), in the bulk
+    # (N, T, 2), in the bulk
+    truth = mean + rng.multivariate_normal([0, 0], 0.5 * cov, size=(40, 12))
     ws = windows_from_arrays(np.zeros((40, 8, 2)), truth, dt_s=0.4)
     ours = per_agent_nll(_gaussian_method(mean, cov), ws, n_samples=2000, seed=3)
 
@@ -56,15 +57,16 @@ def test_kde_nll_at_2000_samples_matches_the_closed_form():
 
 
 def test_per_window_and_per_agent_minimum_on_two_agents():
-    """One window of two agents, K = 2: sample 0 is right for agent a and 1 m off for b, sample 1 the
-    reverse (and 3 m off for a). Per agent each takes its own best (0 and 0); per window one sample
-    serves both: sample 0 (sum 1) beats sample 1 (sum 3), so a scores 0 and b 1."""
+    """One window of two agents, K = 2: sample 0 is right for agent a and 1 m off for b, sample 1
+    the reverse (and 3 m off for a). Per agent each takes its own best (0 and 0); per window one
+    sample serves both: sample 0 (sum 1) beats sample 1 (sum 3), so a scores 0 and b 1."""
     fut = np.zeros((2, 12, 2))
     fut[1] += [10.0, 0.0]
     pred = np.stack([fut + [[[0.0, 0.0]], [[0.0, 1.0]]], fut + [[[0.0, 3.0]], [[0.0, 0.0]]]])
     ws = windows_from_arrays(np.zeros((2, 8, 2)), fut, dt_s=0.4, group=np.array([0, 0]))
     fixed = Method("two", lambda w, k, s: pred, fixed_k=2)
-    table = evaluate_benchmark(ws, {"p": {"k": 2, "min_agents": 1, "cv_lag": 1}}, [fixed], nll_samples=2)
+    table = evaluate_benchmark(ws, {"p": {"k": 2, "min_agents": 1, "cv_lag": 1}}, [fixed],
+                               nll_samples=2)
     row = table.set_index(["reduce", "scene"]).loc[:, ["ade", "fde"]]
     assert tuple(row.loc[("best_of_k", "all")]) == (0.0, 0.0)
     assert tuple(row.loc[("best_of_k_window", "all")]) == (0.5, 0.5)
@@ -75,19 +77,24 @@ def test_every_method_gets_every_measure_under_every_protocol(hotel):
     test = hotel.test.subset(hotel.test.group < hotel.test.group[120])
     methods = lambda record: [_gaussian_method(np.zeros(2), np.eye(2)),  # noqa: E731
                               *baseline_methods(record, sigma_deg=25.0)]
-    table = evaluate_benchmark(test, {"socialways": SOCIALWAYS, "sgan": SGAN}, methods, nll_samples=50,
-                               nll_agents=30, seed=0)
+    table = evaluate_benchmark(test, {"socialways": SOCIALWAYS, "sgan": SGAN}, methods,
+                               nll_samples=50, nll_agents=30, seed=0)
     overall = table[table["scene"] == "all"]
     assert set(overall["reduce"]) == {"best_of_k", "best_of_k_window", "mean_of_k", "kde_nll"}
     assert len(overall) == 2 * 4 * 4  # protocols x methods x measures
     nll = overall[overall["reduce"] == "kde_nll"].set_index(["protocol", "method"])
-    assert nll.loc[("socialways", "gauss"), "samples"] == 50 and nll.loc[("socialways", "cv_k"), "agents"] >= 30
-    assert np.isnan(nll.loc[("socialways", "cv"), "nll"]) and np.isfinite(nll.loc[("socialways", "cv_k"), "nll"])
+    assert (nll.loc[("socialways", "gauss"), "samples"] == 50
+            and nll.loc[("socialways", "cv_k"), "agents"] >= 30)
+    assert np.isnan(nll.loc[("socialways", "cv"), "nll"]) and np.isfinite(nll.loc[("socialways",
+                                                                                   "cv_k"), "nll"])
     best = overall[overall["reduce"] == "best_of_k"].set_index(["protocol", "method"])
     # The sgan protocol drops lone pedestrians; the CV lag follows the record.
-    assert best.loc[("sgan", "cv"), "agents"] < best.loc[("socialways", "cv"), "agents"] == len(test)
-    det = overall[(overall["method"] == "cv") & (overall["protocol"] == "socialways")].set_index("reduce")
-    assert det.loc["best_of_k", "ade"] == det.loc["mean_of_k", "ade"] == det.loc["best_of_k_window", "ade"]
+    assert (best.loc[("sgan", "cv"), "agents"] < best.loc[("socialways", "cv"), "agents"]
+            == len(test))
+    det = overall[(overall["method"] == "cv")
+                  & (overall["protocol"] == "socialways")].set_index("reduce")
+    assert (det.loc["best_of_k", "ade"] == det.loc["mean_of_k", "ade"]
+            == det.loc["best_of_k_window", "ade"])
 
 
 def test_nll_subset_takes_whole_windows_and_is_seeded(hotel):
@@ -111,10 +118,10 @@ def _results(values):
         for protocol in ("socialways", "sgan"):
             for method, (ade, fde, nll) in per_method.items():
                 for reduce in ("best_of_k", "best_of_k_window", "mean_of_k"):
-                    rows.append({"protocol": protocol, "method": method, "reduce": reduce, "scene": "all",
-                                 "ade": ade, "fde": fde, "nll": np.nan})
-                rows.append({"protocol": protocol, "method": method, "reduce": "kde_nll", "scene": "all",
-                             "ade": np.nan, "fde": np.nan, "nll": nll})
+                    rows.append({"protocol": protocol, "method": method, "reduce": reduce,
+                                 "scene": "all", "ade": ade, "fde": fde, "nll": np.nan})
+                rows.append({"protocol": protocol, "method": method, "reduce": "kde_nll",
+                             "scene": "all", "ade": np.nan, "fde": np.nan, "nll": nll})
         out[bench] = pd.DataFrame(rows)
     return out
 
@@ -158,7 +165,8 @@ def test_a_method_built_per_record_is_drawn_per_record_and_a_shared_one_once(hot
             ws.obs, n_pred=12, k=k, lag=int(record["cv_lag"]), seed=s))
         return [shared, lagged]
 
-    both = evaluate_benchmark(test, {"socialways": SOCIALWAYS, "sgan": SGAN}, methods, nll_samples=20, nll_agents=30)
+    both = evaluate_benchmark(test, {"socialways": SOCIALWAYS, "sgan": SGAN}, methods,
+                              nll_samples=20, nll_agents=30)
     draws_both = len(calls)
     alone = evaluate_benchmark(test, {"sgan": SGAN}, methods, nll_samples=20, nll_agents=30)
     pd.testing.assert_frame_equal(both[both["protocol"] == "sgan"].reset_index(drop=True), alone)

@@ -13,8 +13,8 @@ from crowdkit.prediction.socialways import (
 )
 from crowdkit.prediction.windows import neighbour_index, observed_states
 
-SMALL = SocialWaysConfig(embed_size=16, encoder_size=16, decoder_size=16, decoder_fc=(8, 4), feature_hidden=8,
-                         pool_size=8, noise_size=6, disc_size=16, disc_fc=8)
+SMALL = SocialWaysConfig(embed_size=16, encoder_size=16, decoder_size=16, decoder_fc=(8, 4),
+                         feature_hidden=8, pool_size=8, noise_size=6, disc_size=16, disc_fc=8)
 
 
 def test_dca_of_two_crossing_agents():
@@ -83,9 +83,11 @@ def test_generator_shapes_and_window_isolation():
     # the padding width (2 here, 1 with only window 2 present) do not leak in.
     z, c = model.sample_latent(6, generator=torch.Generator().manual_seed(1))
     full = model.generator(obs, nbr, z, c)
-    sub = model.generator(obs[1:4], torch.as_tensor(neighbour_index(np.array([1, 1, 1]))), z[1:4], c[1:4])
+    sub = model.generator(obs[1:4], torch.as_tensor(neighbour_index(np.array([1, 1, 1]))), z[1:4],
+                          c[1:4])
     torch.testing.assert_close(full[1:4], sub, rtol=1e-5, atol=1e-5)
-    lone = model.generator(obs[4:6], torch.as_tensor(neighbour_index(np.array([2, 2]))), z[4:6], c[4:6])
+    lone = model.generator(obs[4:6], torch.as_tensor(neighbour_index(np.array([2, 2]))), z[4:6],
+                           c[4:6])
     torch.testing.assert_close(full[4:6], lone, rtol=1e-5, atol=1e-5)
 
 
@@ -120,7 +122,8 @@ def test_d43_sizes_and_reference_preset():
     m = SocialWays(cfg)
     assert m.generator.decoder.input_size == 256  # 128 + 64 + 62 + 2, as D4.3 counts
     assert m.generator.encoder.hidden_size == 128 and m.generator.decoder.hidden_size == 128
-    assert [layer.out_features for layer in m.generator.head if isinstance(layer, torch.nn.Linear)] == [64, 32, 2]
+    assert [layer.out_features for layer in m.generator.head
+            if isinstance(layer, torch.nn.Linear)] == [64, 32, 2]
     assert m.generator.head[1].negative_slope == 0.1
     ref = SocialWaysConfig.reference()
     assert ref.adversarial_loss == "lsgan" and not ref.use_social and ref.noise_size == 32
@@ -151,7 +154,8 @@ def test_generator_matches_a_plain_lstm_cell_rollout():
         p = p + dp
         out.append(p)
         h, cell = g.encoder(g.embed(torch.cat([p, dp / 0.4], -1)), (h, cell))
-    torch.testing.assert_close(g(obs, nbr, z, c), torch.stack(out, 1) + obs[:, -1:], rtol=1e-4, atol=1e-5)
+    torch.testing.assert_close(g(obs, nbr, z, c), torch.stack(out, 1) + obs[:, -1:], rtol=1e-4,
+                               atol=1e-5)
 
 
 def test_heading_frame_predictions_turn_with_the_scene():
@@ -194,8 +198,8 @@ def test_discriminator_scores_several_futures_at_once():
     torch.testing.assert_close(q[1], q1)
 
 
-@pytest.mark.parametrize("bad", [dict(adversarial_loss="hinge"), dict(variety_k=1), dict(noise="cauchy"),
-                                 dict(frame="polar"),
+@pytest.mark.parametrize("bad", [dict(adversarial_loss="hinge"), dict(variety_k=1),
+                                 dict(noise="cauchy"), dict(frame="polar"),
                                  dict(code_size=40, code_from_noise=True, noise_size=32)])
 def test_bad_config_is_config_error(bad):
     with pytest.raises(InputError) as err:  # names the field; pipelines maps it to its config key
@@ -230,7 +234,8 @@ def test_an_untrained_anchors_model_is_the_anchors_baseline():
     z, c = model.sample_latent(4 * 40, generator=torch.Generator().manual_seed(0))
     a = torch.arange(4)[:, None].expand(4, 40)
     out = g.decode(g.encode(obs, nbr), z.reshape(4, 40, -1), c.reshape(4, 40, -1), a)
-    np.testing.assert_allclose(out.detach().numpy(), fitted.predict(obs.double().numpy()), atol=1e-4)
+    np.testing.assert_allclose(out.detach().numpy(), fitted.predict(obs.double().numpy()),
+                               atol=1e-4)
 
 
 def test_anchor_allocation_is_systematic_and_ranked():
@@ -248,7 +253,8 @@ def test_anchor_allocation_is_systematic_and_ranked():
     assert torch.allclose(mixed.generator.anchor_probabilities(enc), torch.full((40, 4), 0.25))
     # The target of the regression: the anchor nearest to the residual future.
     target = g.closest_anchor(enc, fut)
-    res = (fut - enc.origin[:, None]) @ enc.rot - torch.arange(1, 13)[None, :, None] * enc.cv_step[:, None]
+    res = ((fut - enc.origin[:, None]) @ enc.rot
+           - torch.arange(1, 13)[None, :, None] * enc.cv_step[:, None])
     d = ((g.anchor_set[enc.anchor_bin] - res[:, None]) ** 2).sum(-1).mean(-1)
     assert torch.equal(target, d.argmin(-1)) and len(torch.unique(target)) > 1
 

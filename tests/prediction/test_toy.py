@@ -55,7 +55,8 @@ def test_toy_geometry_conditions_and_modes(toy):
     np.testing.assert_allclose(_wrap(a_obs - theta[:, None]), 0.0, atol=1e-9)
     assert np.bincount(toy.condition).tolist() == [36] * 6
     assert np.bincount(toy.mode).tolist() == [72] * 3
-    # Mode m turns by (m - 1) * 16 deg; noise U(-2, 2) at the first predicted point, +U(-3, 3) at the second.
+    # Mode m turns by (m - 1) * 16 deg; noise U(-2, 2) at the first predicted
+    # point, +U(-3, 3) at the second.
     dev = _wrap(a_fut - theta[:, None] - ((toy.mode - 1) * 16.0)[:, None])
     assert np.abs(dev[:, 0]).max() <= 2.0 and np.abs(dev[:, 1] - dev[:, 0]).max() <= 3.0
     assert np.abs(dev[:, 0]).max() > 1.5  # the noise is really there, not zero
@@ -91,7 +92,8 @@ def test_toy_params_are_configurable_and_checked():
     assert len(t) == 80
     _, a = _polar(t.fut)
     theta = t.condition * 45.0
-    np.testing.assert_allclose(_wrap(a[:, 1] - theta), np.where(t.mode == 0, -10.0, 10.0), atol=1e-9)
+    np.testing.assert_allclose(_wrap(a[:, 1] - theta), np.where(t.mode == 0, -10.0, 10.0),
+                               atol=1e-9)
     with pytest.raises(InputError, match="invalid value") as bad:
         ToyParams(noise_deg=(2.0,))
     assert bad.value.argument == "noise_deg"
@@ -103,9 +105,11 @@ def test_toy_params_are_configurable_and_checked():
 def test_variant_configs_differ_as_named():
     cfgs = {v: variant_config(v) for v in TOY_VARIANTS}
     assert len(set(cfgs.values())) == 7
-    objective = {v: (c.info_weight > 0, c.l2_weight, c.variety_k, c.unroll_steps) for v, c in cfgs.items()}
+    objective = {v: (c.info_weight > 0, c.l2_weight, c.variety_k, c.unroll_steps) for v,
+                 c in cfgs.items()}
     assert objective == {
-        "vanilla_gan": (False, 0.0, 0, 0), "l2_gan": (False, 0.5, 0, 0), "sgan_v20": (False, 0.0, 20, 0),
+        "vanilla_gan": (False, 0.0, 0, 0), "l2_gan": (False, 0.5, 0, 0),
+        "sgan_v20": (False, 0.0, 20, 0),
         "unrolled_10": (False, 0.0, 0, 10), "info_unrolled_5": (True, 0.0, 0, 5),
         "unrolled_10_l2": (False, 0.5, 0, 10), "infogan": (True, 0.0, 0, 0),
     }
@@ -139,7 +143,8 @@ def test_scores_of_copies_and_of_a_wrong_condition(toy):
     shifted = np.roll(copies, 1, axis=0)
     ev = score_samples(fake=shifted, real=real, real_condition=cond)
     assert ev.nn_acc == 1.0 and ev.nn_acc_real == 1.0 and ev.nn_acc_fake == 1.0
-    # Consecutive conditions are 60 deg apart: endpoints at radii 0.5 and 0.25 are >= 2 r sin(22 deg) apart.
+    # Consecutive conditions are 60 deg apart: endpoints at radii 0.5 and
+    # 0.25 are >= 2 r sin(22 deg) apart.
     assert min(ev.emd_per_condition) > 0.25 * 2 * math.sin(math.radians(22))
     assert len(ev.nn_acc_per_condition) == 6
 
@@ -173,7 +178,8 @@ def test_l2_gan_training_improves_emd_and_is_seeded(toy):
 def test_every_variant_trains_to_finite_metrics(toy):
     for v in TOY_VARIANTS:
         run = train_toy(variant_config(v), toy, iterations=2, eval_every=2, seed=0)
-        assert all(math.isfinite(x) for e in run.evals for x in (e.nn_acc, e.emd, *e.emd_per_condition))
+        assert all(math.isfinite(x)
+                   for e in run.evals for x in (e.nn_acc, e.emd, *e.emd_per_condition))
         assert run.losses and all(math.isfinite(x) for x in run.losses[-1].values())
 
 

@@ -8,7 +8,8 @@ from crowdkit.prediction.train import LAST, load_model, predict, train
 from crowdkit.prediction.windows import batch_indices
 
 # A small real slice: the first windows of the hotel benchmark's training and validation sets.
-SMALL = SocialWaysConfig(embed_size=32, encoder_size=32, decoder_size=32, decoder_fc=(16, 8), feature_hidden=8,
+SMALL = SocialWaysConfig(embed_size=32, encoder_size=32, decoder_size=32, decoder_fc=(16, 8),
+                         feature_hidden=8,
                          pool_size=16, noise_size=14, disc_size=32, disc_fc=16, batch_size=64)
 
 
@@ -56,12 +57,13 @@ def test_same_seed_same_numbers(data):
 
 def test_resume_continues_identically(data, tmp_path):
     cfg = SMALL.with_(unroll_steps=2)
-    straight = train(cfg, data, epochs=3, seed=1, checkpoint_dir=tmp_path / "a", progress=False, val_k=2)
+    straight = train(cfg, data, epochs=3, seed=1, checkpoint_dir=tmp_path / "a", progress=False,
+                     val_k=2)
     seen = []
     train(cfg, data, epochs=1, seed=1, checkpoint_dir=tmp_path / "b", progress=False, val_k=2,
           on_epoch=lambda e, m: seen.append(e))
-    resumed = train(cfg, data, epochs=3, seed=1, checkpoint_dir=tmp_path / "b", progress=False, val_k=2,
-                    on_epoch=lambda e, m: seen.append(e))
+    resumed = train(cfg, data, epochs=3, seed=1, checkpoint_dir=tmp_path / "b", progress=False,
+                    val_k=2, on_epoch=lambda e, m: seen.append(e))
     assert seen == [0, 1, 2]
     assert [h["loss_g"] for h in resumed.history] == [h["loss_g"] for h in straight.history]
     last_a = torch.load(tmp_path / "a" / LAST, weights_only=True)
@@ -74,9 +76,11 @@ def test_resume_continues_identically(data, tmp_path):
 
 
 def test_resume_mid_epoch_by_iterations(data, tmp_path):
-    straight = train(SMALL, data, iterations=5, seed=2, checkpoint_dir=tmp_path / "a", progress=False, val_k=2)
+    straight = train(SMALL, data, iterations=5, seed=2, checkpoint_dir=tmp_path / "a",
+                     progress=False, val_k=2)
     train(SMALL, data, iterations=2, seed=2, checkpoint_dir=tmp_path / "b", progress=False, val_k=2)
-    resumed = train(SMALL, data, iterations=5, seed=2, checkpoint_dir=tmp_path / "b", progress=False, val_k=2)
+    resumed = train(SMALL, data, iterations=5, seed=2, checkpoint_dir=tmp_path / "b",
+                    progress=False, val_k=2)
     assert resumed.iterations == straight.iterations == 5
     a = torch.load(tmp_path / "a" / LAST, weights_only=True)["model"]
     b = torch.load(tmp_path / "b" / LAST, weights_only=True)["model"]
@@ -86,7 +90,8 @@ def test_resume_mid_epoch_by_iterations(data, tmp_path):
 def test_checkpoint_of_another_config_is_refused(data, tmp_path):
     train(SMALL, data, iterations=1, seed=0, checkpoint_dir=tmp_path, progress=False, val_k=2)
     with pytest.raises(InputError, match="another config or seed"):
-        train(SMALL.with_(lr_g=5e-4), data, iterations=2, seed=0, checkpoint_dir=tmp_path, progress=False)
+        train(SMALL.with_(lr_g=5e-4), data, iterations=2, seed=0, checkpoint_dir=tmp_path,
+              progress=False)
 
 
 def test_bad_arguments(data):
@@ -138,7 +143,8 @@ def test_engine_step_equals_the_plain_step(data):
     discriminator_loss(b, obs, fut, samples[0].detach(), c[0], generator=gen)["loss_d"].backward()
     opt_b[1].step()
     opt_b[0].zero_grad()
-    generator_loss(b, obs, fut, samples[0], c[0], generator=gen, samples=samples)["loss_g"].backward()
+    generator_loss(b, obs, fut, samples[0], c[0], generator=gen,
+                   samples=samples)["loss_g"].backward()
     opt_b[0].step()
     torch.testing.assert_close(_params(a), _params(b), rtol=1e-5, atol=1e-6)
 
@@ -154,9 +160,10 @@ def test_augmentation_turns_and_mirrors_whole_windows(data):
     for w in torch.unique(window)[:5]:
         m = window == w
         before = torch.cdist(obs[m, -1], obs[m, -1])
-        torch.testing.assert_close(torch.cdist(a_obs[m, -1], a_obs[m, -1]), before, rtol=1e-4, atol=1e-4)
-    torch.testing.assert_close((a_fut - a_obs[:, -1:]).norm(dim=-1), (fut - obs[:, -1:]).norm(dim=-1),
-                               rtol=1e-4, atol=1e-4)
+        torch.testing.assert_close(torch.cdist(a_obs[m, -1], a_obs[m, -1]), before, rtol=1e-4,
+                                   atol=1e-4)
+    torch.testing.assert_close((a_fut - a_obs[:, -1:]).norm(dim=-1),
+                               (fut - obs[:, -1:]).norm(dim=-1), rtol=1e-4, atol=1e-4)
     heading = lambda o: torch.atan2(*(o[:, -1] - o[:, -2]).T.flip(0))  # noqa: E731
     turn = torch.remainder(heading(a_obs) - heading(obs), 2 * np.pi)
     assert turn.std() > 0.5  # not one common rotation
@@ -181,7 +188,8 @@ def test_unrolled_discriminator_steps_are_undone_exactly(data):
         for (name, pa), pb in zip(a.discriminator.named_parameters(), b.discriminator.parameters()):
             assert torch.equal(pa, pb), (it, name)
             sa, sb = opt_a[1].state[pa], opt_b[1].state[pb]
-            assert all(torch.equal(sa[k], sb[k]) for k in ("step", "exp_avg", "exp_avg_sq")), (it, name)
+            assert all(torch.equal(sa[k], sb[k])
+                       for k in ("step", "exp_avg", "exp_avg_sq")), (it, name)
         b.generator.load_state_dict(a.generator.state_dict())  # the same fake for the next D update
 
 
@@ -198,7 +206,7 @@ cfg = SocialWaysConfig(embed_size=32, encoder_size=32, decoder_size=32, decoder_
 r = train(cfg, data, iterations=6, seed=5, progress=False, val_k=2, augment_windows=True)
 h = hashlib.sha256(b"".join(v.numpy().tobytes() for v in r.model.state_dict().values()))
 print(h.hexdigest())
-"""
+"""  # noqa: E501 (the script run in a fresh process)
 
 
 def test_two_processes_train_the_same_weights_bit_for_bit(tmp_path):
@@ -213,8 +221,8 @@ def test_two_processes_train_the_same_weights_bit_for_bit(tmp_path):
 
     root = Path(__file__).resolve().parents[2]
     env = {**os.environ, "PYTHONPATH": str(root)}
-    runs = [subprocess.run([sys.executable, "-c", REPRO_SCRIPT, str(DATA)], capture_output=True, text=True,
-                           env=env, check=True).stdout.strip() for _ in range(2)]
+    runs = [subprocess.run([sys.executable, "-c", REPRO_SCRIPT, str(DATA)], capture_output=True,
+                           text=True, env=env, check=True).stdout.strip() for _ in range(2)]
     assert len(runs[0]) == 64 and runs[0] == runs[1]
 
 
@@ -223,7 +231,8 @@ def test_anchor_recipe_learns_the_closest_anchor(data, variety_k):
     """The anchors recipe (closest-anchor regression, or the variety loss over the model's own
     allocated samples): the anchors are fitted on the training split and saved with the weights,
     and the cross-entropy of the closest anchor falls below its uniform value ln K_a."""
-    cfg = SMALL.with_(frame="heading", residual=True, anchors=5, anchor_bins=2, variety_k=variety_k, lr_g=5e-3)
+    cfg = SMALL.with_(frame="heading", residual=True, anchors=5, anchor_bins=2, variety_k=variety_k,
+                      lr_g=5e-3)
     r = train(cfg, data, epochs=3, seed=0, progress=False, val_k=3)
     assert r.model.generator.anchor_set.abs().sum() > 0
     assert r.history[-1]["loss_anchor_ce"] < 0.95 * np.log(5)

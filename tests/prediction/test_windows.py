@@ -22,7 +22,8 @@ SHORT = WindowSpec(obs_s=0.8, pred_s=0.4, step_s=0.4)  # 2 observed + 1 predicte
 
 
 def _toy():
-    # Agent 1 at frames 0..4, agent 2 at frames 1..3, agent 3 at frames 0..1 only; x = frame + id/10.
+    # Agent 1 at frames 0..4, agent 2 at frames 1..3, agent 3 at
+    # frames 0..1 only; x = frame + id/10.
     rows = [(f, 1, f + 0.1, 0.0) for f in range(5)]
     rows += [(f, 2, f + 0.2, 1.0) for f in range(1, 4)]
     rows += [(f, 3, f + 0.3, 2.0) for f in range(2)]

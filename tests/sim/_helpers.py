@@ -18,7 +18,8 @@ def make_ctx(pos, vel, vpref, *, rad=0.3, goal=None, segs=None, polygons=None, d
     vpref = np.asarray(vpref, float).reshape(n, 2)
     indptr, nbr, rel = neighbour_csr(pos, radius)
     return StepContext(pos=pos, vel=vel, vpref=vpref,
-                       goal=pos + 10 * vpref if goal is None else np.asarray(goal, float).reshape(n, 2),
+                       goal=pos + 10 * vpref if goal is None
+                       else np.asarray(goal, float).reshape(n, 2),
                        view=np.tile([1.0, 0.0], (n, 1)), rad=np.full(n, rad),
                        pref_speed=np.full(n, pref), max_speed=np.full(n, vmax),
                        max_acc=np.full(n, 5.0), indptr=indptr, nbr=nbr, rel=rel,

@@ -13,7 +13,8 @@ from tests.sim._helpers import SEL0, cand, make_ctx
 
 
 def test_registry_has_all_umans_functions():
-    assert set(REGISTRY) == {"GoalReachingForce", "SocialForcesAvoidance", "PowerLaw", "ORCA", "RVO",
+    assert set(REGISTRY) == {"GoalReachingForce", "SocialForcesAvoidance", "PowerLaw", "ORCA",
+                             "RVO",
                              "PLEdestrians", "Karamouzas", "Moussaid", "TtcaDca", "FOEAvoidance",
                              "Paris", "VanToll", "RandomFunction"}
 
@@ -84,7 +85,8 @@ def test_orca_lines_sorted_by_distance_for_the_fallback_and_umans_overlap_arithm
     # three neighbours listed far, near, middle (CSR order); the fallback sees them nearest first
     ctx = make_ctx([[0, 0], [4, 0], [0, 1], [-2, 0]], np.zeros((4, 2)), np.zeros((4, 2)))
     lines, keys = np.empty((3, 4)), np.empty(3)
-    n = _orca_lines(0, ctx.vel, ctx.rad, ctx.indptr, ctx.nbr, ctx.rel, 25.0, 5.0, 0.1, lines, keys, False)
+    n = _orca_lines(0, ctx.vel, ctx.rad, ctx.indptr, ctx.nbr, ctx.rel, 25.0, 5.0, 0.1, lines, keys,
+                    False)
     assert n == 3
     _sort_by_distance(lines, keys, np.empty((3, 4)))
     np.testing.assert_allclose(keys, [1.0, 4.0, 16.0])
@@ -151,8 +153,8 @@ def test_orca_obstacle_lines_keep_every_allowed_velocity_off_the_obstacles():
 def test_orca_max_neighbors_keeps_the_nearest_as_rvo2():
     # a person 1 m ahead walking at the agent and one 0.8 m to the left walking with it: RVO2's
     # maxNeighbors = 1 keeps only the nearest (the one beside), whose half-plane alone leaves
-    # v_p free; every neighbour (0, UMANS's ORCA) or a cap above their number also sees the one
-    # ahead
+    # v_p free; every neighbour (0, UMANS's ORCA) or a cap above their
+    # number also sees the one ahead
     pos = [[0, 0], [1.0, 0.0], [0.0, 0.8]]
     ctx = make_ctx(pos, [[1, 0], [-1, 0], [1, 0]], [[1, 0], [-1, 0], [1, 0]], rad=0.25)
     beside = make_ctx([pos[0], pos[2]], [[1, 0], [1, 0]], [[1, 0], [1, 0]], rad=0.25)
@@ -190,18 +192,21 @@ def test_rvo_cost():
 
 
 def test_pledestrians_cost():
-    ctx = make_ctx([[0, 0], [20, 20]], [[0, 0], [0, 0]], [[1.3, 0], [0, 0]], goal=[[10, 0], [20, 20]])
+    ctx = make_ctx([[0, 0], [20, 20]], [[0, 0], [0, 0]], [[1.3, 0], [0, 0]],
+                   goal=[[10, 0], [20, 20]])
     c = REGISTRY["PLEdestrians"]().cost(ctx, SEL0, cand([1, 0]))
     assert c[0, 0] == pytest.approx(3 * (2.23 + 1.26) + 2 * math.sqrt(2.23 * 1.26) * 7)
     near = make_ctx([[0, 0], [1, 0]], [[0, 0], [0, 0]], [[1.3, 0], [0, 0]])
-    assert np.isinf(REGISTRY["PLEdestrians"]().cost(near, SEL0, cand([1, 0]))[0, 0])  # TTC 0.4 < 0.5
+    # TTC 0.4 < 0.5
+    assert np.isinf(REGISTRY["PLEdestrians"]().cost(near, SEL0, cand([1, 0]))[0, 0])
 
 
 def test_karamouzas_cost_and_angle_rule():
     ctx = make_ctx([0, 0], [1.3, 0], [1.3, 0])
     f = REGISTRY["Karamouzas"]()
     c = f.cost(ctx, SEL0, cand([1.3, 0], [1.3 * math.cos(0.1), 1.3 * math.sin(0.1)], [0.5, 0]))
-    np.testing.assert_allclose(c, [[5 * 0.5, np.inf, np.inf]])  # no collision: only ±0.05 rad, v_pref ± 0.05
+    # no collision: only ±0.05 rad, v_pref ± 0.05
+    np.testing.assert_allclose(c, [[5 * 0.5, np.inf, np.inf]])
     assert max_deviation_angle(7.0, 8.0, False) == pytest.approx(D_MIN + (D_MID - D_MIN) / 2)
     assert max_deviation_angle(7.0, 8.0, True) == pytest.approx(D_MIN + D_MID - 0.5)
 
@@ -249,8 +254,10 @@ def test_vantoll_and_paris_alone():
 
 
 def test_random_function_is_seeded():
-    a = REGISTRY["RandomFunction"]().cost(make_ctx([0, 0], [0, 0], [1, 0], seed=3), SEL0, cand(*[[0, 0]] * 5))
-    b = REGISTRY["RandomFunction"]().cost(make_ctx([0, 0], [0, 0], [1, 0], seed=3), SEL0, cand(*[[0, 0]] * 5))
+    a = REGISTRY["RandomFunction"]().cost(make_ctx([0, 0], [0, 0], [1, 0], seed=3), SEL0,
+                                          cand(*[[0, 0]] * 5))
+    b = REGISTRY["RandomFunction"]().cost(make_ctx([0, 0], [0, 0], [1, 0], seed=3), SEL0,
+                                          cand(*[[0, 0]] * 5))
     np.testing.assert_array_equal(a, b)
     assert np.all(np.abs(a) <= 1) and np.unique(a).size == 5
 

@@ -1,4 +1,5 @@
-"""Behaviour of the engine on our scenario files: UMANS's head-on standstill, circles, toric wrap."""
+"""Behaviour of the engine on our scenario files: UMANS's head-on standstill,
+circles, toric wrap."""
 
 from __future__ import annotations
 
@@ -28,7 +29,8 @@ def test_head_on_social_forces_standstill_like_umans(umans_bugs, eps):
     df = res.trajectories
     a0, a1 = (df[df[S.AGENT_ID] == k] for k in (0, 1))
     # UMANS's measured first rows: 0.1,-4.974,0 and 0.2,-4.9272,0
-    np.testing.assert_allclose(a0[[S.T, S.X, S.Y]].to_numpy()[:2], [[0.1, -4.974, 0], [0.2, -4.9272, 0]],
+    np.testing.assert_allclose(a0[[S.T, S.X, S.Y]].to_numpy()[:2],
+                               [[0.1, -4.974, 0], [0.2, -4.9272, 0]],
                                atol=1e-6 if umans_bugs else 1e-9)
     assert np.all(a0[S.X].to_numpy() < a1[S.X].to_numpy())  # they never pass each other
     last = df.groupby(S.AGENT_ID).tail(1)
@@ -71,7 +73,8 @@ def test_umans_bugs_force_models_stall_in_umans_symmetric_circles(name):
 # 28.1, -, -, 42.1, 24.3, 41.0, 19.3 (benchmarks/umans_circles.py)
 HOME_IN_CIRCLES = [(n, p) for n in (10, 25, 50) for p in (
     "ORCA", "PowerLaw", "SocialForces", "FOEAvoidance", "Dutra", "Karamouzas", "Moussaid",
-    "PLEdestrians", "RVO") if not (n > 10 and p == "Dutra") and not (n == 50 and p == "FOEAvoidance")]
+    "PLEdestrians", "RVO") if not (n > 10 and p == "Dutra")
+                   and not (n == 50 and p == "FOEAvoidance")]
 
 
 @pytest.mark.parametrize("n, policy", HOME_IN_CIRCLES)
@@ -263,7 +266,8 @@ def test_dutra_exact_head_on_both_reach_their_goals(eps):
     a0, a1 = (df[df[S.AGENT_ID] == k] for k in (0, 1))
     assert a0[S.X].min() > -5.0 and a1[S.X].max() < 5.0  # never walks away from its goal
     if eps == 0.0:
-        np.testing.assert_allclose(a0[S.Y].to_numpy(), -a1[S.Y].to_numpy(), atol=1e-9)  # point symmetry
+        # point symmetry
+        np.testing.assert_allclose(a0[S.Y].to_numpy(), -a1[S.Y].to_numpy(), atol=1e-9)
     assert a0[S.Y].abs().max() > 0.3  # they pass each other sideways
 
 

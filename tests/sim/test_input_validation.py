@@ -131,6 +131,8 @@ def test_simulate_stage_hashes_exactly_the_referenced_files(compose, tmp_path):
     for rel in ("Circle10-ORCA.xml", "policies/ORCA.xml", "agents/Circle10.xml"):
         (scen / rel).write_bytes((src / rel).read_bytes())
     (scen / "unrelated.xml").symlink_to(tmp_path / "missing.xml")  # unreadable, not referenced
-    stages = build_stages(compose(["pipeline=[simulate]", f"sim.scenario={scen}/Circle10-ORCA.xml"]))
+    stages = build_stages(compose(["pipeline=[simulate]",
+                                   f"sim.scenario={scen}/Circle10-ORCA.xml"]))
     assert [s.files for s in stages if s.name.startswith("simulate/")] == [
-        (scen / "Circle10-ORCA.xml", scen / "policies" / "ORCA.xml", scen / "agents" / "Circle10.xml")]
+        (scen / "Circle10-ORCA.xml", scen / "policies" / "ORCA.xml", scen / "agents"
+         / "Circle10.xml")]

@@ -28,7 +28,8 @@ def test_angle_below_equals_acos_comparison():
     v = rng.normal(size=(4000, 4))
     v[:50, :2] = 0.0  # zero vectors: angle 0
     v[50:100, 2:] = v[50:100, :2] * 3.0  # parallel: angle 0 (or rounding noise)
-    for limit in (math.pi / 2, 100 * math.pi / 180, 0.05, np.nextafter(math.pi / 2, 4.0), -0.2, 4.0):
+    for limit in (math.pi / 2, 100 * math.pi / 180, 0.05, np.nextafter(math.pi / 2, 4.0), -0.2,
+                  4.0):
         for a in v:
             want = angle_between(a[0], a[1], a[2], a[3]) < limit
             assert angle_below(a[0], a[1], a[2], a[3], limit, math.cos(limit)) == want
@@ -147,14 +148,16 @@ def _next_context(sim):
 
 
 def _ttca_dca_cost(ctx, i, v, f):
-    """TtcaDca's C(v) for agent i written from the formula (module docstring), one pair at a time."""
+    """TtcaDca's C(v) for agent i written from the formula (module
+    docstring), one pair at a time."""
     from crowdkit.sim.costs.ttca_dca import COS_VIEW_HALF_UP, VIEW_HALF_UP
 
     num = den = 0.0
     vi = ctx.vel[i]
     for k in range(ctx.indptr[i], ctx.indptr[i + 1]):
         c = ctx.rel[k]
-        if c @ c >= f.range ** 2 or not angle_below(c[0], c[1], vi[0], vi[1], VIEW_HALF_UP, COS_VIEW_HALF_UP):
+        if c @ c >= f.range ** 2 or not angle_below(c[0], c[1], vi[0], vi[1], VIEW_HALF_UP,
+                                                    COS_VIEW_HALF_UP):
             continue
         j = ctx.nbr[k]
         dm = math.sqrt(c[0] * c[0] + c[1] * c[1])
@@ -165,7 +168,8 @@ def _ttca_dca_cost(ctx, i, v, f):
         u2 = ux * ux + uy * uy
         ttca = max(0.0, -(px * ux + py * uy) / u2) if u2 else 0.0
         dca = math.sqrt((px + ux * ttca) ** 2 + (py + uy * ttca) ** 2)
-        num += 1.0 / (g * g) * math.exp(-0.5 * ((ttca / f.sigmaTtca) ** 2 + (dca / f.sigmaDca) ** 2))
+        num += 1.0 / (g * g) * math.exp(-0.5 * ((ttca / f.sigmaTtca) ** 2
+                                                + (dca / f.sigmaDca) ** 2))
         den += 1.0 / (g * g)
     alpha = angle_between(v[0], v[1], ctx.vpref[i, 0], ctx.vpref[i, 1])
     ds = math.sqrt(v[0] * v[0] + v[1] * v[1]) - ctx.pref_speed[i]
@@ -235,7 +239,8 @@ def _social_force(ctx, i, f):
             s = dvdb * (m1 + m2) / (4.0 * b)
             gx, gy = s * (rx / m1 + (rx - yx) / m2), s * (ry / m1 + (ry - yy) / m2)
         half = 100 * math.pi / 180
-        scale = 1.0 if angle_below(ctx.vel[i, 0], ctx.vel[i, 1], -rx, -ry, half, math.cos(half)) else 0.5
+        scale = (1.0 if angle_below(ctx.vel[i, 0], ctx.vel[i, 1], -rx, -ry, half, math.cos(half))
+                 else 0.5)
         fx += scale * gx
         fy += scale * gy
     for a in ctx.segs:
@@ -245,7 +250,8 @@ def _social_force(ctx, i, f):
         if d < 0.001 or d * d > f.range ** 2:
             continue
         mag = f.U0 / f.R * math.exp(-d / f.R)
-        fx, fy = (fx + dx * mag, fy + dy * mag) if f.umans_bugs else (fx + dx / d * mag, fy + dy / d * mag)
+        fx, fy = ((fx + dx * mag, fy + dy * mag) if f.umans_bugs
+                  else (fx + dx / d * mag, fy + dy / d * mag))
     return fx, fy
 
 

@@ -20,7 +20,8 @@ POLICIES = ["Dutra", "ORCA", "SocialForces"]
 @pytest.mark.parametrize("umans_bugs", [True, False])
 def test_policies_stage_writes_behaviour_table_and_metrics(tmp_path, umans_bugs):
     files = tuple(SCENARIOS / f"1to1-180Degrees-{p}.xml" for p in POLICIES)
-    ctx = StageContext(name="policies/1to1-180Degrees", out_dir=tmp_path, input_dirs={}, files=files,
+    ctx = StageContext(name="policies/1to1-180Degrees", out_dir=tmp_path, input_dirs={},
+                       files=files,
                        params={"base": "1to1-180Degrees", "policies": POLICIES, "seed": 0,
                                "end_time_s": 20.0, "max_steps": None, "umans_bugs": umans_bugs})
     metrics = run_policies(ctx)
@@ -59,5 +60,6 @@ def test_umans_bugs_key_reaches_both_stages(tmp_path):
     assert [s.name.split("/")[0] for s in stages] == ["simulate"] + ["policies"] * 4
     assert all(s.params["umans_bugs"] is True for s in stages)
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        cfg = compose("config", overrides=["+experiment=umans_scenario", f"paths.output_dir={tmp_path}"])
+        cfg = compose("config", overrides=["+experiment=umans_scenario",
+                                           f"paths.output_dir={tmp_path}"])
     assert all(s.params["umans_bugs"] is False for s in build(cfg))

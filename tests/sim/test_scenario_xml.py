@@ -51,8 +51,10 @@ def test_config_path_redirect():
 
 @pytest.mark.parametrize("old, new, line, what", [
     ('<World type="Infinite" />', '<World type="Infinite" colour="red"/>', 3, "unknown attribute"),
-    ('<costfunction name="GoalReachingForce" />', '<costfunction name="Nope" />', 6, "unknown cost function"),
-    ('<costfunction name="GoalReachingForce" />', '<costfunction name="ORCA" tau="3"/>', 6, "unknown attribute"),
+    ('<costfunction name="GoalReachingForce" />', '<costfunction name="Nope" />', 6,
+     "unknown cost function"),
+    ('<costfunction name="GoalReachingForce" />', '<costfunction name="ORCA" tau="3"/>', 6,
+     "unknown attribute"),
     ('<goal x="5" y="0"/>', '<goal x="5" y="0"/><target/>', 10, "unknown element"),
     ('delta_time="0.1"', 'delta_time="-1"', 2, "positive"),
     ('<Policy id="0"/></Agent>', '<Policy id="3"/></Agent>', 10, "not defined"),
@@ -72,7 +74,8 @@ def test_symmetry_breaking_from_xml_argument_and_cli(tmp_path, capsys):
     plain = _write(tmp_path, GOOD)
     assert load_scenario_spec(plain).symmetry_breaking_eps == 0.01
     assert load_scenario_spec(plain, umans_bugs=True).symmetry_breaking_eps == 0.0
-    own = _write(tmp_path, GOOD.replace('end_time="1"', 'end_time="1" symmetry_breaking="0.03"'), "e.xml")
+    own = _write(tmp_path, GOOD.replace('end_time="1"', 'end_time="1" symmetry_breaking="0.03"'),
+                 "e.xml")
     assert load_scenario_spec(own).symmetry_breaking_eps == 0.03
     assert load_scenario_spec(own, umans_bugs=True).symmetry_breaking_eps == 0.03
     assert load_scenario_spec(own, symmetry_breaking_mps=0.0).symmetry_breaking_eps == 0.0
@@ -85,7 +88,8 @@ def test_missing_include(tmp_path):
                .replace('</Agents>', '</Nope>'))
     with pytest.raises(ScenarioError):
         load_scenario_spec(p)
-    p = _write(tmp_path, '<Simulation delta_time="0.1"><World/><Policies file="p/none.xml"/></Simulation>')
+    p = _write(tmp_path,
+               '<Simulation delta_time="0.1"><World/><Policies file="p/none.xml"/></Simulation>')
     with pytest.raises(ScenarioError, match="included file not found") as e:
         load_scenario_spec(p)
     assert e.value.element == "Policies" and e.value.line == 1
@@ -109,7 +113,8 @@ def test_external_entity_refused(tmp_path):
 
 def test_malformed_xml_line(tmp_path):
     with pytest.raises(ScenarioError, match="well-formed") as e:
-        load_scenario_spec(_write(tmp_path, '<Simulation delta_time="0.1">\n<World>\n</Simulation>'))
+        load_scenario_spec(_write(tmp_path,
+                                  '<Simulation delta_time="0.1">\n<World>\n</Simulation>'))
     assert e.value.line == 3
 
 
@@ -128,7 +133,8 @@ def test_cli_csv_and_parquet(tmp_path, capsys):
 
 def test_policy_comparison_figure():
     base = load_scenario_spec(SCEN / "1to1-90Degrees-ORCA.xml")
-    names = ["Dutra", "Karamouzas", "Moussaid", "ORCA", "PLEdestrians", "PowerLaw", "RVO", "SocialForces"]
+    names = ["Dutra", "Karamouzas", "Moussaid", "ORCA", "PLEdestrians", "PowerLaw", "RVO",
+             "SocialForces"]
     pols = {n: load_scenario_spec(SCEN / f"1to1-90Degrees-{n}.xml").policies[0] for n in names}
     res = compare_policies(scenario=base, policies=pols, n_steps=30)
     goals = {0: (5.0, 0.0), 1: (0.0, 5.0)}
@@ -140,7 +146,8 @@ def test_policy_comparison_figure():
     assert visible[3].get_title() == "ORCA\n0/2 at goal, 0 overlaps"  # 3 s: nobody there yet
     assert all(len(ax.lines) == 4 for ax in visible)  # 2 agents × (path + goal cross)
     # end disks outlined: not at the goal
-    assert all(len(ax.patches) == 2 and ax.patches[0].get_edgecolor()[:3] == (0, 0, 0) for ax in visible)
+    assert all(len(ax.patches) == 2 and ax.patches[0].get_edgecolor()[:3] == (0, 0, 0)
+               for ax in visible)
 
 
 AGENTS_UMANS_STYLE = """<?xml version="1.0" encoding="utf-8"?>
@@ -169,20 +176,23 @@ def test_umans_tolerances_load_with_warnings_naming_file_and_line(tmp_path, caps
     assert "<Simulation> (line 3), <Agents> (line 4)" in msgs[1]
     assert msgs[2].startswith(f"{agents}:5: comment with '--'")
     # the main file itself may have the same tolerances; the CLI runs it
-    main_text = "<!---- UMANS scenario ---->\n" + GOOD.replace("<?xml version=\"1.0\"?>\n", "") + "<Extra/>\n"
+    main_text = ("<!---- UMANS scenario ---->\n" + GOOD.replace("<?xml version=\"1.0\"?>\n", "")
+                 + "<Extra/>\n")
     scen2 = _write(tmp_path, main_text, "main.xml")
     capsys.readouterr()
     assert main(["-i", str(scen2), "-o", str(tmp_path / "out")]) == 0
     assert (tmp_path / "out" / "output_0.csv").read_text().count("\n") == 10
     err = capsys.readouterr().err.splitlines()
-    assert err[0] == f"warning: {scen2}:1: comment with '--' inside, not allowed in XML; read as a " \
-                     "comment, as UMANS (TinyXML) does"
+    assert err[0] == (f"warning: {scen2}:1: comment with '--' inside, not allowed in XML; "
+                      "read as a comment, as UMANS (TinyXML) does")
     assert err[1].startswith(f"warning: {scen2}:13: 2 top-level elements")
 
 
 @pytest.mark.parametrize("text, what", [
-    ('<?xml version="1.0"?>\n<!DOCTYPE Agents>\n<!-------->\n<Agents/>\n<Simulation/>', "DTDForbidden"),
-    ('<?xml version="1.0"?>\n<!------>\n<!DOCTYPE a [<!ENTITY e "x">]>\n<Agents>&e;</Agents>', "DTDForbidden"),
+    ('<?xml version="1.0"?>\n<!DOCTYPE Agents>\n<!-------->\n<Agents/>\n<Simulation/>',
+     "DTDForbidden"),
+    ('<?xml version="1.0"?>\n<!------>\n<!DOCTYPE a [<!ENTITY e "x">]>\n<Agents>&e;</Agents>',
+     "DTDForbidden"),
     ('<!DOCTYPE Simulation>\n<Simulation delta_time="0.1"/>', "DTDForbidden"),
 ])
 def test_tolerant_pass_still_refuses_dtds_and_entities(tmp_path, text, what):

@@ -21,7 +21,8 @@ def test_hand_built_graph():
 
 
 def test_no_ties_each_agent_alone_and_empty():
-    assert find_communities(agent_ids=[3, 1, 2], strong_pairs=np.empty((0, 2))).tolist() == [0, 1, 2]
+    assert find_communities(agent_ids=[3, 1, 2],
+                            strong_pairs=np.empty((0, 2))).tolist() == [0, 1, 2]
     assert find_communities(agent_ids=[], strong_pairs=[]).size == 0
 
 

@@ -166,12 +166,14 @@ def test_histograms_are_read_only_and_validated():
 
 
 def test_training_split_on_ties_table():
-    assert training_frames(np.arange(100, 110), train_fraction=0.7).tolist() == list(range(100, 107))
+    assert (training_frames(np.arange(100, 110), train_fraction=0.7).tolist()
+            == list(range(100, 107)))
     frame = np.arange(100)
     tie = np.where(frame < 70, "strong", "absent")
     h = learn_histograms(_ties(np.full(100, 1.0), np.zeros(100), tie, frame=frame))
     assert (h.n_strong, h.n_absent) == (70, 0)
-    h = learn_histograms(_ties(np.full(100, 1.0), np.zeros(100), tie, frame=frame), train_fraction=1.0)
+    h = learn_histograms(_ties(np.full(100, 1.0), np.zeros(100), tie, frame=frame),
+                         train_fraction=1.0)
     assert (h.n_strong, h.n_absent) == (70, 30)
     h = learn_histograms(_ties(np.full(100, 1.0), np.zeros(100), tie, frame=frame),
                          train_frames=np.arange(60, 80))

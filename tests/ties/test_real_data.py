@@ -1,4 +1,5 @@
-"""Ties on the shipped recordings: what a crowd researcher expects to see (D4.3 2.2.5, 2.2.6.4.2)."""
+"""Ties on the shipped recordings: what a crowd researcher expects to see (D4.3
+2.2.5, 2.2.6.4.2)."""
 
 from __future__ import annotations
 

@@ -40,7 +40,8 @@ def test_side_by_side_is_strong_at_plus_minus_90_deg():
     np.testing.assert_allclose(ties.rho_m, 1.0, atol=1e-12)
     assert list(ties.columns) == ["dataset", "scene", "frame", "i", "j", "rho_m", "phi_rad",
                                   "dx", "dy", "tie"]
-    assert str(ties.tie.dtype) == "category" and list(ties.tie.cat.categories) == ["strong", "absent"]
+    assert (str(ties.tie.dtype) == "category"
+            and list(ties.tie.cat.categories) == ["strong", "absent"])
 
 
 def test_delta_is_rotated_into_agent_frame():
@@ -318,7 +319,8 @@ def _loop_ties(traj: pd.DataFrame, params: TieParams) -> set:
                     xo, yo = rec[(i, s - lag)][:2]
                     xq, yq = rec[(j, s - lag)][:2]
                     po = math.atan2(yq - yo, xq - xo) - to
-                    strong &= abs(float(wrap_angle(phi - po))) < math.radians(params.bearing_tol_deg)
+                    strong &= abs(float(wrap_angle(phi
+                                                   - po))) < math.radians(params.bearing_tol_deg)
                 out.add((int(s * step), i, j, round(phi, 9), "strong" if strong else "absent"))
     return out
 

@@ -32,8 +32,8 @@ def _ttc(px, py, wx, wy, r):
 @njit(cache=True)
 def _wall_ttc(x, y, ux, uy, r, segs):
     """Time until a disk moving with u touches an edge it approaches, and that edge's gap now
-    (distance − r); an edge already within r only counts (t = 0, gap 0) when the motion closes
-    in on it."""
+    (distance − r); an edge already within r only counts (t = 0, gap 0) when
+    the motion closes in on it."""
     best = INF
     gap = INF
     for s in range(segs.shape[0]):
@@ -211,7 +211,8 @@ def rvo_times(cand, nxt, vc, pos, rel, pv, radius, moving, reciprocal, segs, seg
 
 @njit(cache=True)
 def wall_times(cand, pos, r, segs):
-    """Per candidate velocity: :func:`_wall_ttc` of a disk of radius r at ``pos`` → (t, gap), each (C,)."""
+    """Per candidate velocity: :func:`_wall_ttc` of a disk of radius r at
+    ``pos`` → (t, gap), each (C,)."""
     nc = cand.shape[0]
     t = np.full(nc, INF)
     gap = np.full(nc, INF)
@@ -230,7 +231,8 @@ def dwa_hit_times(cand, pos, xy, pv, radius, robot_r, segs, ts, margin):
     out = np.full(nc, INF)
     d0p = np.empty(n)
     for j in range(n):
-        d0p[j] = math.sqrt((xy[j, 0] - pos[0]) ** 2 + (xy[j, 1] - pos[1]) ** 2) - radius[j] - robot_r
+        d0p[j] = (math.sqrt((xy[j, 0] - pos[0]) ** 2 + (xy[j, 1] - pos[1]) ** 2)
+                  - radius[j] - robot_r)
     d0s = np.empty(segs.shape[0])
     for s in range(segs.shape[0]):
         cx, cy = nearest_on_segment(pos[0], pos[1], segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
@@ -242,14 +244,16 @@ def dwa_hit_times(cand, pos, xy, pv, radius, robot_r, segs, ts, margin):
             y = pos[1] + cand[c, 1] * t
             hit = False
             for j in range(n):
-                d = math.sqrt((x - xy[j, 0] - pv[j, 0] * t) ** 2 + (y - xy[j, 1] - pv[j, 1] * t) ** 2) \
+                d = math.sqrt((x - xy[j, 0] - pv[j, 0] * t) ** 2
+                              + (y - xy[j, 1] - pv[j, 1] * t) ** 2) \
                     - radius[j] - robot_r
                 if d < margin and d < d0p[j] - 1e-9:
                     hit = True
                     break
             if not hit:
                 for s in range(segs.shape[0]):
-                    cx, cy = nearest_on_segment(x, y, segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
+                    cx, cy = nearest_on_segment(x, y, segs[s, 0], segs[s, 1], segs[s, 2],
+                                                segs[s, 3])
                     d = math.sqrt((x - cx) ** 2 + (y - cy) ** 2) - robot_r
                     if d < margin and d < d0s[s] - 1e-9:
                         hit = True

@@ -63,7 +63,8 @@ class ReciprocalVelocityObstacle(Controller):
         # reciprocity only with people who move: a standing person will not take half
         tc, to, tw, gw, closing = rvo_times(
             cand, nxt, obs.velocity, obs.position, np.ascontiguousarray(xy - obs.position),
-            np.ascontiguousarray(pv), np.ascontiguousarray(pr + obs.radius_m + self.margin_m, np.float64),
+            np.ascontiguousarray(pv),
+            np.ascontiguousarray(pr + obs.radius_m + self.margin_m, np.float64),
             moving, self.reciprocal, obstacle_segments(obs), float(obs.radius_m + self.margin_m),
             float(step) if self.follow_drive else np.inf, float(obs.dt_s), float(self.horizon_s),
             float(self.obstacle_horizon_s))

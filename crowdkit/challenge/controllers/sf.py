@@ -57,7 +57,8 @@ class SocialForce(Controller):
             d = np.maximum(np.hypot(rel[:, 0], rel[:, 1]), 1e-9)
             near = d < self.cutoff_m
             gap = d[near] - obs.radius_m
-            a = a + (self.wall_strength_mps2 * np.exp(-gap / self.wall_range_m)) @ (rel[near] / d[near, None])
+            a = a + ((self.wall_strength_mps2 * np.exp(-gap / self.wall_range_m))
+                     @ (rel[near] / d[near, None]))
         vc, am, dt = obs.velocity, obs.max_accel_mps2, obs.dt_s
         # what the drive makes of v_c + a Δt (the runner's clamp), then the braking bound
         v = limit_velocity(vc + a * dt, v_current=vc, max_speed_mps=obs.max_speed_mps,

@@ -4,7 +4,8 @@ C conditions start on a circle at theta_c = start + c * 360/C deg and walk radia
 the n_obs observed points each splits into M modes turning by (m - (M-1)/2) * turn_deg; predicted
 point k lies at radius r_k and angle theta_c + turn_m + sum_{j<=k} e_j, e_j ~ U(-w_j, w_j) (or
 N(0, w_j^2)) deg, so the noise accumulates along a track. Coordinates are normalised units (called
-metres); ``dt_s`` = 1. Defaults, the reference's earlier variant and the sample order: docs/prediction.md.
+metres); ``dt_s`` = 1. Defaults, the reference's earlier variant and the sample order:
+docs/prediction.md.
 """
 
 from __future__ import annotations
@@ -84,11 +85,13 @@ class ToySet:
 
     def condition_obs(self) -> np.ndarray:
         """(C, n_obs, 2): the observation x_{-tau:0} of each condition."""
-        first = np.array([np.flatnonzero(self.condition == c)[0] for c in range(self.params.n_conditions)])
+        first = np.array([np.flatnonzero(self.condition == c)[0]
+                          for c in range(self.params.n_conditions)])
         return self.obs[first]
 
     def real_set(self, *, n_per_condition: int = 20) -> tuple[np.ndarray, np.ndarray]:
-        """S_r: the first ``n_per_condition`` futures of each condition (frame order), and labels."""
+        """S_r: the first ``n_per_condition`` futures of each
+        condition (frame order), and labels."""
         per = self.params.n_modes * self.params.n_per_mode
         if not 1 <= n_per_condition <= per:
             raise InputError(f"n_per_condition={n_per_condition} must be in [1, {per}] "
@@ -106,7 +109,8 @@ def _polar(r: np.ndarray, angle_rad: np.ndarray) -> np.ndarray:
 
 
 def generate_toy(*, params: ToyParams = ToyParams()) -> ToySet:
-    """The Figure 9 toy set of ``params``, reproducible by ``params.seed`` (see module docstring)."""
+    """The Figure 9 toy set of ``params``, reproducible by ``params.seed`` (see module
+    docstring)."""
     p = params
     ii = np.arange(p.n_samples)
     per = p.n_modes * p.n_per_mode
@@ -125,8 +129,8 @@ def generate_toy(*, params: ToyParams = ToyParams()) -> ToySet:
     turn = (mode - (p.n_modes - 1) / 2.0) * p.turn_deg  # (-16, 0, 16) deg for M = 3
     ang = base[:, None] + np.deg2rad(turn[:, None] + np.cumsum(e, axis=1))
     fut = _polar(radii[None, p.n_obs:], ang)
-    return ToySet(obs=obs, fut=fut, condition=condition.astype(np.int64), mode=mode.astype(np.int64),
-                  frame=frame.astype(np.int64), params=p)
+    return ToySet(obs=obs, fut=fut, condition=condition.astype(np.int64),
+                  mode=mode.astype(np.int64), frame=frame.astype(np.int64), params=p)
 
 
 def toy_params_from_dict(d: Mapping) -> ToyParams:
@@ -134,5 +138,6 @@ def toy_params_from_dict(d: Mapping) -> ToyParams:
     known = set(ToyParams.__dataclass_fields__)
     unknown = set(d) - known
     if unknown:
-        raise InputError(f"unknown keys {sorted(unknown)}; known: {sorted(known)}", argument=sorted(unknown)[0])
+        raise InputError(f"unknown keys {sorted(unknown)}; known: {sorted(known)}",
+                         argument=sorted(unknown)[0])
     return ToyParams(**dict(d))

@@ -1,9 +1,10 @@
 """Scores of generated toy samples (D4.3 2.1.4.4.1): 1-NN two-sample accuracy and EMD per condition.
 
-Per condition, S_r = the first |S_r| real futures (frame order, the reference's ``real_samples[:20]``)
-and S_g = |S_g| samples of G for the condition's observation; the leave-one-out 1-NN accuracy
-(0.5 ideal) and the EMD (POT; ground metric the mean Euclidean distance over predicted points)
-per condition and their means (crowdkit.metrics). Evaluation noise comes from a fixed seed.
+Per condition, S_r = the first |S_r| real futures (frame order, the reference's
+``real_samples[:20]``) and S_g = |S_g| samples of G for the condition's observation; the
+leave-one-out 1-NN accuracy (0.5 ideal) and the EMD (POT; ground metric the mean Euclidean distance
+over predicted points) per condition and their means (crowdkit.metrics). Evaluation noise
+comes from a fixed seed.
 """
 
 from __future__ import annotations
@@ -20,7 +21,8 @@ from crowdkit.prediction.windows import windows_from_arrays
 
 @dataclass(frozen=True)
 class ToyEval:
-    """1-NN accuracies (fractions; 0.5 ideal) and EMD (m) at one iteration, per condition and mean."""
+    """1-NN accuracies (fractions; 0.5 ideal) and EMD (m) at one iteration, per
+    condition and mean."""
 
     iteration: int
     nn_acc: float
@@ -40,9 +42,10 @@ class ToyEval:
         return out
 
 
-def score_samples(*, fake: np.ndarray, real: np.ndarray, real_condition: np.ndarray, iteration: int = 0,
-                  metric: str = "euclidean") -> ToyEval:
-    """Score fake samples (C, |S_g|, n_pred, 2), row c for condition c, against S_r (with labels)."""
+def score_samples(*, fake: np.ndarray, real: np.ndarray, real_condition: np.ndarray,
+                  iteration: int = 0, metric: str = "euclidean") -> ToyEval:
+    """Score fake samples (C, |S_g|, n_pred, 2), row c for condition c, against S_r (with
+    labels)."""
     fake = np.asarray(fake, dtype=np.float64)
     if fake.ndim != 4:
         raise InputError(f"fake must be (C, n_fake, n_pred, 2), got {fake.shape}")
@@ -62,7 +65,8 @@ def score_samples(*, fake: np.ndarray, real: np.ndarray, real_condition: np.ndar
     )
 
 
-def sample_conditions(model, toy: ToySet, *, k: int = 20, seed: int = 0, scale: float = 1.0) -> np.ndarray:
+def sample_conditions(model, toy: ToySet, *, k: int = 20, seed: int = 0,
+                      scale: float = 1.0) -> np.ndarray:
     """|S_g| = k samples of G for each condition's observation: (C, k, n_pred, 2), in toy units.
 
     ``scale``: the factor by which the model's training coordinates exceed the toy's.
@@ -70,14 +74,17 @@ def sample_conditions(model, toy: ToySet, *, k: int = 20, seed: int = 0, scale: 
     from crowdkit.prediction.train import predict
 
     obs = toy.condition_obs() * scale
-    ws = windows_from_arrays(obs, np.zeros((len(obs), toy.params.n_pred, 2)), dt_s=toy.params.dt_s, scene="toy")
+    ws = windows_from_arrays(obs, np.zeros((len(obs), toy.params.n_pred, 2)), dt_s=toy.params.dt_s,
+                             scene="toy")
     return np.swapaxes(predict(model, ws, k=k, seed=seed), 0, 1) / scale
 
 
-def evaluate_toy(model, toy: ToySet, *, real: tuple[np.ndarray, np.ndarray] | None = None, n_real: int = 20,
+def evaluate_toy(model, toy: ToySet, *, real: tuple[np.ndarray, np.ndarray] | None = None,
+                 n_real: int = 20,
                  n_fake: int = 20, seed: int = 0, iteration: int = 0, metric: str = "euclidean",
                  scale: float = 1.0) -> tuple[ToyEval, np.ndarray]:
-    """(scores, samples (C, n_fake, n_pred, 2)) of ``model``; S_r is ``real`` or ``toy.real_set``."""
+    """(scores, samples (C, n_fake, n_pred, 2)) of ``model``; S_r is ``real`` or
+    ``toy.real_set``."""
     real_fut, real_cond = real if real is not None else toy.real_set(n_per_condition=n_real)
     fake = sample_conditions(model, toy, k=n_fake, seed=seed, scale=scale)
     return score_samples(fake=fake, real=real_fut, real_condition=real_cond, iteration=iteration,

@@ -32,7 +32,8 @@ VARIANT_LABELS = {
 _OBJECTIVES: dict[str, dict] = {
     "vanilla_gan": dict(info_weight=0.0, l2_weight=0.0, variety_k=0, unroll_steps=0),
     "l2_gan": dict(info_weight=0.0, l2_weight=0.5, variety_k=0, unroll_steps=0),
-    "sgan_v20": dict(info_weight=0.0, l2_weight=0.0, variety_k=20, variety_weight=1.0, unroll_steps=0),
+    "sgan_v20": dict(info_weight=0.0, l2_weight=0.0, variety_k=20, variety_weight=1.0,
+                     unroll_steps=0),
     "unrolled_10": dict(info_weight=0.0, l2_weight=0.0, variety_k=0, unroll_steps=10),
     "info_unrolled_5": dict(info_weight=0.5, l2_weight=0.0, variety_k=0, unroll_steps=5),
     "unrolled_10_l2": dict(info_weight=0.0, l2_weight=0.5, variety_k=0, unroll_steps=10),
@@ -40,8 +41,8 @@ _OBJECTIVES: dict[str, dict] = {
 }
 # A quarter of the D4.3 widths (128 -> 32; z 62 + c 2 -> z 14 + c 2), no attention pooling.
 TOY_SIZES = dict(embed_size=32, encoder_size=32, decoder_size=32, decoder_fc=(16, 8), noise_size=14,
-                 code_size=2, disc_size=32, disc_fc=16, feature_hidden=8, pool_size=16, use_social=False,
-                 batch_size=216)
+                 code_size=2, disc_size=32, disc_fc=16, feature_hidden=8, pool_size=16,
+                 use_social=False, batch_size=216)
 # The toy budget (about 1000 iterations, not the reference's 1e5): D4.3's lr_D = 1e-4 and Adam
 # beta1 = 0.9 leave D at chance (loss 2 ln 2) for ~1000 iterations while G drifts (measured).
 TOY_TRAINING = dict(lr_g=1e-3, lr_d=1e-3, betas=(0.5, 0.999))
@@ -50,8 +51,8 @@ BASES = ("d43", "reference")
 TOY_SCALE = 4.0
 
 
-def variant_config(name: str, *, base: str = "d43", n_obs: int = 2, n_pred: int = 2, dt_s: float = 1.0,
-                   **overrides):
+def variant_config(name: str, *, base: str = "d43", n_obs: int = 2, n_pred: int = 2,
+                   dt_s: float = 1.0, **overrides):
     """The SocialWaysConfig of GAN variant ``name`` (``TOY_VARIANTS``), toy-sized.
 
     ``base``: "d43" (D4.3 losses and noise) or "reference" (the reference code's); ``overrides``
@@ -60,14 +61,16 @@ def variant_config(name: str, *, base: str = "d43", n_obs: int = 2, n_pred: int 
     from crowdkit.prediction.socialways import SocialWaysConfig
 
     if name not in _OBJECTIVES:
-        raise InputError(f"unknown toy variant {name!r}; known: {list(TOY_VARIANTS)}", argument="name")
+        raise InputError(f"unknown toy variant {name!r}; known: {list(TOY_VARIANTS)}",
+                         argument="name")
     if base not in BASES:
         raise InputError(f"base {base!r} is not one of {BASES}", argument="base")
     objective = _OBJECTIVES[name]
     clash = sorted(set(overrides) & set(objective))
     if clash:
         raise InputError(f"{clash} define the variants and cannot be overridden", argument=clash[0])
-    fields = {**TOY_SIZES, **TOY_TRAINING, "n_obs": n_obs, "n_pred": n_pred, "dt_s": dt_s, **overrides, **objective}
+    fields = {**TOY_SIZES, **TOY_TRAINING, "n_obs": n_obs, "n_pred": n_pred, "dt_s": dt_s,
+              **overrides, **objective}
     unknown = sorted(set(overrides) - set(SocialWaysConfig.__dataclass_fields__))
     if unknown:
         raise InputError(f"unknown SocialWaysConfig fields {unknown}", argument=unknown[0])
@@ -128,10 +131,11 @@ def train_toy(model_cfg, toy: ToySet, *, iterations: int, eval_every: int, seed:
         raise InputError(f"scale={scale} must be a positive number")
     ws = windows_from_arrays(toy.obs * scale, toy.fut * scale, dt_s=toy.params.dt_s, scene="toy")
     if model_cfg.n_obs != toy.params.n_obs or model_cfg.n_pred != toy.params.n_pred:
-        raise InputError(f"model expects {model_cfg.n_obs}+{model_cfg.n_pred} steps, the toy set has "
-                         f"{toy.params.n_obs}+{toy.params.n_pred}")
+        raise InputError(f"model expects {model_cfg.n_obs}+{model_cfg.n_pred} steps, the toy set "
+                         f"has {toy.params.n_obs}+{toy.params.n_pred}")
     if abs(model_cfg.dt_s - toy.params.dt_s) > 1e-12:
-        raise InputError(f"model dt_s={model_cfg.dt_s} differs from the toy set's {toy.params.dt_s}")
+        raise InputError(f"model dt_s={model_cfg.dt_s} differs from the toy set's "
+                         f"{toy.params.dt_s}")
     real = real if real is not None else toy.real_set(n_per_condition=n_real)
     checkpoints = set(eval_iterations(iterations, eval_every))
     dev = resolve_device(device)
@@ -143,8 +147,8 @@ def train_toy(model_cfg, toy: ToySet, *, iterations: int, eval_every: int, seed:
     evals, samples, losses = [], {}, []
 
     def evaluate(step: int) -> None:
-        ev, fake = evaluate_toy(model, toy, real=real, n_fake=n_fake, seed=eval_seed, iteration=step,
-                                metric=metric, scale=scale)
+        ev, fake = evaluate_toy(model, toy, real=real, n_fake=n_fake, seed=eval_seed,
+                                iteration=step, metric=metric, scale=scale)
         evals.append(ev)
         samples[step] = fake
         if on_eval is not None:
@@ -155,7 +159,8 @@ def train_toy(model_cfg, toy: ToySet, *, iterations: int, eval_every: int, seed:
     evaluate(0)
     model.train()
     while step < iterations:
-        for idx in batch_indices(ws, batch_size=model_cfg.batch_size, rng=np.random.default_rng([seed, epoch])):
+        for idx in batch_indices(ws, batch_size=model_cfg.batch_size,
+                                 rng=np.random.default_rng([seed, epoch])):
             obs, fut, nbr, _ = frames.batch(idx)
             logs = train_step(model, opt_g, opt_d, obs, fut, nbr, gen)
             step += 1
@@ -169,4 +174,5 @@ def train_toy(model_cfg, toy: ToySet, *, iterations: int, eval_every: int, seed:
                 break
         epoch += 1
     model.eval()
-    return ToyRun(model=model, evals=evals, samples=samples, losses=losses, seconds=time.perf_counter() - t0)
+    return ToyRun(model=model, evals=evals, samples=samples, losses=losses,
+                  seconds=time.perf_counter() - t0)

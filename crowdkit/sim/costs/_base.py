@@ -27,7 +27,8 @@ _FD_OFFSETS = np.array([[FD_DELTA, 0.0], [-FD_DELTA, 0.0], [0.0, FD_DELTA], [0.0
 
 @dataclass(frozen=True)
 class CostFunction:
-    """One term C_k(v) of a policy. Subclasses implement :meth:`cost` (vectorised over candidates)."""
+    """One term C_k(v) of a policy. Subclasses implement :meth:`cost` (vectorised
+    over candidates)."""
 
     coeff: float = 1.0
     range: float = 5.0

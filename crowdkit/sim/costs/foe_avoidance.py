@@ -44,7 +44,8 @@ def importance(ttc):
 @njit(cache=True)
 def _seen(i, k, nbr, rel, vel, rad, vx, vy, fx, fy, range2):
     """Neighbour row k as agent i moving with v = (vx, vy), forward unit (fx, fy), sees it:
-    (in view, x_f = U_lat/U_fwd, x_g = P_lat/P_fwd, ttc = −P_fwd/U_fwd, σ = ((r_i + r_j)/P_fwd)/ln 10)."""
+    (in view, x_f = U_lat/U_fwd, x_g = P_lat/P_fwd, ttc = −P_fwd/U_fwd, σ =
+    ((r_i + r_j)/P_fwd)/ln 10)."""
     qx = rel[k, 0]
     qy = rel[k, 1]
     if qx * qx + qy * qy > range2:

@@ -97,13 +97,15 @@ def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr
             vx = cand[ii, s, 0]
             vy = cand[ii, s, 1]
             sp = math.sqrt(vx * vx + vy * vy)
-            if sp < lo or sp > hi or not angle_below(vx, vy, vpref[i, 0], vpref[i, 1], amax_up, cos_up):
+            if sp < lo or sp > hi or not angle_below(vx, vy, vpref[i, 0], vpref[i, 1], amax_up,
+                                                     cos_up):
                 out[ii, s] = np.inf
                 continue
             t = ttc_fast(i, vx, vy, px, py, rad, prep, n_prep, touching, segs, range2, True, vnb)
             c = alpha * (1.0 - _cos_or_zero(vx, vy, vpref[i, 0], vpref[i, 1]) / 2.0)
             c += beta * abs(sp - sc) / vmax[i]
-            c += gamma * math.sqrt((vx - vpref[i, 0]) ** 2 + (vy - vpref[i, 1]) ** 2) / (2.0 * vmax[i])
+            c += (gamma * math.sqrt((vx - vpref[i, 0]) ** 2 + (vy - vpref[i, 1]) ** 2)
+                  / (2.0 * vmax[i]))
             c += delta * max(0.0, t_max - t) / t_max
             out[ii, s] = c
     return out

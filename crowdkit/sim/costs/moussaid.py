@@ -64,7 +64,8 @@ def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr
                 t = ttc_fast(i, ex * ps, ey * ps, pos[i, 0], pos[i, 1], rad, prep, n_prep,
                              touching, segs, range2, False, vnb)
                 dc = d_max if t == np.inf else min(d_max, t * ps)
-                k = d_max * d_max + dc * dc - 2.0 * d_max * dc * cos_between(ex, ey, vpref[i, 0], vpref[i, 1]) + 1.0
+                k = (d_max * d_max + dc * dc
+                     - 2.0 * d_max * dc * cos_between(ex, ey, vpref[i, 0], vpref[i, 1]) + 1.0)
                 seen_x[n_seen] = ex
                 seen_y[n_seen] = ey
                 seen_dc[n_seen] = dc

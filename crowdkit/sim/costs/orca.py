@@ -556,7 +556,8 @@ def _cost(sel, cand, pos, vel, vpref, rad, vmax, indptr, nbr, rel, range2, th, d
             vy = cand[ii, s, 1]
             worst = -np.inf
             for q in range(n):
-                worst = max(worst, _det(lines[q, 2], lines[q, 3], lines[q, 0] - vx, lines[q, 1] - vy))
+                worst = max(worst, _det(lines[q, 2], lines[q, 3], lines[q, 0] - vx,
+                                        lines[q, 1] - vy))
             if worst <= 0.0:
                 out[ii, s] = math.sqrt((vx - vpref[i, 0]) ** 2 + (vy - vpref[i, 1]) ** 2)
             else:

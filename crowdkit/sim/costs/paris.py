@@ -10,7 +10,8 @@ Neighbours without a crossing are safe (t1 = t_max, s1 = 0, s2 = ∞) unless the
 collides within t_max (t1 = 0, s1 = ∞, s2 = 0); crossings the agent (at v_c) would not reach
 within t_max are safe. With v_pref = ‖v_p‖:
 
-    C_speed = min(max(0, 1 − s1/v_pref), max(0, (s2 − v_pref)/v_pref)),  C_pred = 1 − t1/(t_max + w_b),
+    C_speed = min(max(0, 1 − s1/v_pref), max(0, (s2 − v_pref)/v_pref)),
+    C_pred = 1 − t1/(t_max + w_b),
     C_dir = w_a · mean_j(C_speed C_pred) + (1 − w_a)(1 − cos∠(e, v_p))/2,
     C_dev = Σ_j max(0, (s1 − s)/v_pref, (s − s2)/v_pref),
     C(v) = 1000 C_dir + C_dev + 0.001 ‖v − v_p‖.
@@ -118,7 +119,8 @@ def _cost(sel, cand, pos, vel, vpref, rad, pspeed, vmax, goal, view, indptr, nbr
                 cnt += 1
             if cnt > 0:
                 acc /= cnt
-            cdir = w_a * acc + (1.0 - w_a) * (1.0 - cos_between(ex, ey, vpref[i, 0], vpref[i, 1])) / 2.0
+            cdir = (w_a * acc
+                    + (1.0 - w_a) * (1.0 - cos_between(ex, ey, vpref[i, 0], vpref[i, 1])) / 2.0)
             out[ii, s] = (1000.0 * cdir + dev
                           + 0.001 * math.sqrt((vx - vpref[i, 0]) ** 2 + (vy - vpref[i, 1]) ** 2))
     return out

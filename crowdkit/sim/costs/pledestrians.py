@@ -1,4 +1,5 @@
-"""PLEdestrians: the principle of least effort (Guy, Chhugani, Curtis, Dubey, Lin & Manocha, SCA 2010).
+"""PLEdestrians: the principle of least effort (Guy, Chhugani, Curtis, Dubey, Lin
+& Manocha, SCA 2010).
 
 The biomechanical effort of walking at v for t_max seconds and then straight to the goal g:
 

@@ -1,4 +1,5 @@
-"""SocialForcesAvoidance: repulsion of the social force model (Helbing & Molnár, Phys. Rev. E 51, 1995).
+"""SocialForcesAvoidance: repulsion of the social force model (Helbing & Molnár,
+Phys. Rev. E 51, 1995).
 
 Agent–agent: with R = x_i − x_j, the neighbour's step y = v_b Δt e_b (v_b = ‖v_j‖, e_b its
 preferred direction, Δt = ``dt`` default 1 s) and the ellipse semi-minor axis
@@ -167,7 +168,8 @@ def _forces(sel, pos, vel, vpref, rad, indptr, nbr, rel, segs, range2,
             px = pos[i, 0]
             py = pos[i, 1]
             for s_ in range(segs.shape[0]):
-                cx, cy = nearest_on_segment(px, py, segs[s_, 0], segs[s_, 1], segs[s_, 2], segs[s_, 3])
+                cx, cy = nearest_on_segment(px, py, segs[s_, 0], segs[s_, 1], segs[s_, 2],
+                                            segs[s_, 3])
                 dx = px - cx
                 dy = py - cy
                 d = math.sqrt(dx * dx + dy * dy)

@@ -135,7 +135,8 @@ def _agent_cost(i, ns, work, out, vel, vpref, rad, pspeed, indptr, nbr, rel, ran
                 cos = -1.0
             alpha = math.acos(cos)
         ds = speed - pspeed[i]
-        cm = 1.0 - (math.exp(-0.5 * (alpha / s_angle) ** 2) + math.exp(-0.5 * (ds / s_speed) ** 2)) / 2.0
+        cm = 1.0 - (math.exp(-0.5 * (alpha / s_angle) ** 2)
+                    + math.exp(-0.5 * (ds / s_speed) ** 2)) / 2.0
         out[s] = cm + (out[s] / den if den > 0.0 else 0.0)
 
 

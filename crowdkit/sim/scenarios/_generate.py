@@ -18,13 +18,15 @@ POLICIES = {
     "Dutra": '<Policy id="0" OptimizationMethod="gradient">\n'
              '\t\t<costfunction coeff="20" range="5" name="TtcaDca" sigmaTtca="1" sigmaDca="0.3" '
              'sigmaAngle_goal="2" sigmaSpeed_goal="2" />',
-    "Karamouzas": '<Policy id="0" OptimizationMethod="sampling" SamplingType="regular" SamplingBase="zero" '
-                  'SamplingBaseDirection="preferred velocity" SamplingAngle="180" SpeedSamples="15" '
-                  'AngleSamples="19" SamplingRadius="maximum speed" RelaxationTime="0" IncludeBaseAsSample="true">\n'
+    "Karamouzas": '<Policy id="0" OptimizationMethod="sampling" SamplingType="regular" '
+                  'SamplingBase="zero" SamplingBaseDirection="preferred velocity" '
+                  'SamplingAngle="180" SpeedSamples="15" AngleSamples="19" '
+                  'SamplingRadius="maximum speed" RelaxationTime="0" IncludeBaseAsSample="true">\n'
                   '\t\t<costfunction range="5" name="Karamouzas" />',
-    "Moussaid": '<Policy id="0" OptimizationMethod="sampling" SamplingType="regular" SamplingBase="zero" '
-                'SamplingBaseDirection="preferred velocity" SamplingAngle="180" SpeedSamples="5" '
-                'AngleSamples="19" SamplingRadius="preferred speed" RelaxationTime="0.5">\n'
+    "Moussaid": '<Policy id="0" OptimizationMethod="sampling" SamplingType="regular" '
+                'SamplingBase="zero" SamplingBaseDirection="preferred velocity" '
+                'SamplingAngle="180" SpeedSamples="5" AngleSamples="19" '
+                'SamplingRadius="preferred speed" RelaxationTime="0.5">\n'
                 '\t\t<costfunction range="5" name="Moussaid" />',
     "ORCA": '<Policy id="0" OptimizationMethod="global" RelaxationTime="0">\n'
             '\t\t<costfunction range="5" name="ORCA" timeHorizon="5" />',
@@ -32,16 +34,17 @@ POLICIES = {
     # standstill of Circle10; with ``--prevent-overlaps`` the circles run without overlaps
     "ORCA-ShortRange": '<Policy id="0" OptimizationMethod="global" RelaxationTime="0">\n'
                        '\t\t<costfunction range="2" name="ORCA" timeHorizon="5" />',
-    "PLEdestrians": '<Policy id="0" OptimizationMethod="sampling" SamplingType="regular" SamplingBase="zero" '
-                    'SamplingBaseDirection="unit" SamplingAngle="360" SpeedSamples="4" AngleSamples="36" '
-                    'SamplingRadius="maximum speed" RelaxationTime="0.5">\n'
+    "PLEdestrians": '<Policy id="0" OptimizationMethod="sampling" SamplingType="regular" '
+                    'SamplingBase="zero" SamplingBaseDirection="unit" SamplingAngle="360" '
+                    'SpeedSamples="4" AngleSamples="36" SamplingRadius="maximum speed" '
+                    'RelaxationTime="0.5">\n'
                     '\t\t<costfunction range="5" name="PLEdestrians" t_min="0.5" t_max="3" />',
     "PowerLaw": '<Policy id="0" OptimizationMethod="gradient" RelaxationTime="0.5">\n'
                 '\t\t<costfunction range="5" name="PowerLaw" />\n'
                 '\t\t<costfunction name="GoalReachingForce" />',
-    "RVO": '<Policy id="0" OptimizationMethod="sampling" SamplingType="random" SamplingBase="current velocity" '
-           'SamplingBaseDirection="unit" SamplingAngle="360" RandomSamples="250" '
-           'SamplingRadius="maximum acceleration" RelaxationTime="0">\n'
+    "RVO": '<Policy id="0" OptimizationMethod="sampling" SamplingType="random" '
+           'SamplingBase="current velocity" SamplingBaseDirection="unit" SamplingAngle="360" '
+           'RandomSamples="250" SamplingRadius="maximum acceleration" RelaxationTime="0">\n'
            '\t\t<costfunction range="5" name="RVO" />',
     "SocialForces": '<Policy id="0" OptimizationMethod="gradient" RelaxationTime="0.5">\n'
                     '\t\t<costfunction range="5" name="SocialForcesAvoidance" />\n'
@@ -49,16 +52,19 @@ POLICIES = {
     "FOEAvoidance": '<Policy id="0" OptimizationMethod="gradient" RelaxationTime="0.5">\n'
                     '\t\t<costfunction coeff="3" range="5" name="FOEAvoidance" />\n'
                     '\t\t<costfunction name="GoalReachingForce" />',
-    "Paris": '<Policy id="0" OptimizationMethod="sampling" SamplingType="regular" SamplingBase="zero" '
-             'SamplingBaseDirection="unit" SamplingAngle="360" SpeedSamples="4" AngleSamples="36" '
-             'SamplingRadius="maximum speed" RelaxationTime="0">\n'
+    "Paris": '<Policy id="0" OptimizationMethod="sampling" SamplingType="regular" '
+             'SamplingBase="zero" SamplingBaseDirection="unit" SamplingAngle="360" '
+             'SpeedSamples="4" AngleSamples="36" SamplingRadius="maximum speed" '
+             'RelaxationTime="0">\n'
              '\t\t<costfunction range="5" name="Paris" />',
-    "VanToll": '<Policy id="0" OptimizationMethod="sampling" SamplingType="regular" SamplingBase="zero" '
-               'SamplingBaseDirection="preferred velocity" SamplingAngle="180" SpeedSamples="2" '
-               'AngleSamples="19" SamplingRadius="preferred speed" RelaxationTime="0.25">\n'
+    "VanToll": '<Policy id="0" OptimizationMethod="sampling" SamplingType="regular" '
+               'SamplingBase="zero" SamplingBaseDirection="preferred velocity" SamplingAngle="180" '
+               'SpeedSamples="2" AngleSamples="19" SamplingRadius="preferred speed" '
+               'RelaxationTime="0.25">\n'
                '\t\t<costfunction range="5" name="VanToll" />',
 }
-EIGHT = ("Dutra", "Karamouzas", "Moussaid", "ORCA", "PLEdestrians", "PowerLaw", "RVO", "SocialForces")
+EIGHT = ("Dutra", "Karamouzas", "Moussaid", "ORCA", "PLEdestrians", "PowerLaw", "RVO",
+         "SocialForces")
 
 
 def _agent(x, y, gx, gy, extra=""):
@@ -81,7 +87,8 @@ def _one_to_one(deg):
 # 360°/10, so the ring is not symmetric), to 0.1 mm; the last two agents are not exactly on that
 # step (4.0681, −2.907 where 324.45° gives 4.0680, −2.9071), hence the table
 UMANS_CIRCLE10 = ("5 0", "4.0425 2.9425", "1.5368 4.758", "-1.5575 4.7512", "-4.0553 2.9248",
-                  "-5 -0.0218", "-4.0296 -2.9601", "-1.516 -4.7646", "1.5783 -4.7444", "4.0681 -2.907")
+                  "-5 -0.0218", "-4.0296 -2.9601", "-1.516 -4.7646", "1.5783 -4.7444",
+                  "4.0681 -2.907")
 
 
 def _circle(n):
@@ -96,7 +103,8 @@ def _circle(n):
         order = [*range(q + 1), *range(n // 2, n // 2 - q - 1 + n % 2, -1),
                  *range(n - 1, n - q - 1, -1), *range(n // 2 + 1, n // 2 + q + 1)]
         num = lambda v: "0" if abs(v) < 1e-9 else f"{v:.6g}"  # noqa: E731
-        xy = [(num(7.5 * math.cos(math.radians(k * step))), num(7.5 * math.sin(math.radians(k * step))))
+        xy = [(num(7.5 * math.cos(math.radians(k * step))),
+               num(7.5 * math.sin(math.radians(k * step))))
               for k in order]
 
     def neg(text):
@@ -122,25 +130,28 @@ def _crossing(n_side=5, spacing=1.0, dist=10.0):
 
 
 def _one_way(n_rows=5, n_cols=8):
-    return [_agent(-15 + 1.0 * c, -2 + 1.0 * r, 15 + 1.0 * c, -2 + 1.0 * r, ' remove_at_goal="true"')
+    return [_agent(-15 + 1.0 * c, -2 + 1.0 * r, 15 + 1.0 * c, -2 + 1.0 * r,
+                   ' remove_at_goal="true"')
             for r in range(n_rows) for c in range(n_cols)]
 
 
 def _corridor():
     rows = [_agent(-12 + 1.5 * k, -1.0 + (k % 3) * 1.0, 18, -1.0 + (k % 3) * 1.0) for k in range(9)]
-    rows += [_agent(12 - 1.5 * k, -1.0 + ((k + 1) % 3) * 1.0, -18, -1.0 + ((k + 1) % 3) * 1.0) for k in range(9)]
+    rows += [_agent(12 - 1.5 * k, -1.0 + ((k + 1) % 3) * 1.0, -18, -1.0 + ((k + 1) % 3) * 1.0)
+             for k in range(9)]
     return rows
 
 
 def _toric():
-    return [_agent(-4 + 2.0 * c, -4 + 2.0 * r, 1000.0, -4 + 2.0 * r) for r in range(5) for c in range(4)]
+    return [_agent(-4 + 2.0 * c, -4 + 2.0 * r, 1000.0, -4 + 2.0 * r) for r in range(5)
+            for c in range(4)]
 
 
 def _simulation(agents, policy, end=100, world='<World type="Infinite" />'):
     return ('<?xml version="1.0" encoding="utf-8"?>\n'
             f'<Simulation delta_time="0.1" end_time="{end}">\n\t{world}\n'
-            f'\t<Policies file="policies/{policy}.xml" />\n\t<Agents file="agents/{agents}.xml" />\n'
-            '</Simulation>\n')
+            f'\t<Policies file="policies/{policy}.xml" />\n'
+            f'\t<Agents file="agents/{agents}.xml" />\n</Simulation>\n')
 
 
 def main() -> None:
@@ -149,7 +160,8 @@ def main() -> None:
     (HERE / "obstacles").mkdir(exist_ok=True)
     for name, body in POLICIES.items():
         (HERE / "policies" / f"{name}.xml").write_text(
-            f'<?xml version="1.0" encoding="utf-8"?>\n<Policies>\n\t{body}\n\t</Policy>\n</Policies>\n')
+            '<?xml version="1.0" '
+            f'encoding="utf-8"?>\n<Policies>\n\t{body}\n\t</Policy>\n</Policies>\n')
     for deg in (90, 135, 180):
         _agents_file(f"1to1-{deg}Degrees", _one_to_one(deg))
     for n in (10, 25, 50):
@@ -162,7 +174,8 @@ def main() -> None:
              '\t<Obstacle>\n\t\t<Point x="-20" y="3" />\n\t\t<Point x="20" y="3" />\n'
              '\t\t<Point x="20" y="3.5" />\n\t\t<Point x="-20" y="3.5" />\n\t</Obstacle>\n'
              '\t<Obstacle>\n\t\t<Point x="-20" y="-3.5" />\n\t\t<Point x="20" y="-3.5" />\n'
-             '\t\t<Point x="20" y="-3" />\n\t\t<Point x="-20" y="-3" />\n\t</Obstacle>\n</Obstacles>\n')
+             '\t\t<Point x="20" y="-3" />\n\t\t<Point x="-20" y="-3" '
+             '/>\n\t</Obstacle>\n</Obstacles>\n')
     (HERE / "obstacles" / "Corridor.xml").write_text(walls)
     scenarios = {
         "1to1-90Degrees": ("1to1-90Degrees", 20), "1to1-135Degrees": ("1to1-135Degrees", 20),
@@ -174,13 +187,16 @@ def main() -> None:
         for pol in EIGHT:
             (HERE / f"{scen}-{pol}.xml").write_text(_simulation(agents, pol, end))
     for n in (10, 25, 50):  # circles run to UMANS's end_time of 100 s
-        (HERE / f"Circle{n}-ORCA-ShortRange.xml").write_text(_simulation(f"Circle{n}", "ORCA-ShortRange", 100))
+        (HERE / f"Circle{n}-ORCA-ShortRange.xml").write_text(_simulation(f"Circle{n}",
+                                                                         "ORCA-ShortRange", 100))
     for n in (25, 50):  # as UMANS: the three other policies on Circle25 and Circle50
         for pol in ("FOEAvoidance", "Paris", "VanToll"):
             (HERE / f"Circle{n}-{pol}.xml").write_text(_simulation(f"Circle{n}", pol, 100))
-    corridor_world = ('<World type="Infinite">\n\t\t<Obstacles file="obstacles/Corridor.xml" />\n\t</World>')
+    corridor_world = ('<World type="Infinite">\n\t\t<Obstacles file="obstacles/Corridor.xml" '
+                      '/>\n\t</World>')
     for pol in EIGHT:
-        (HERE / f"Corridor-{pol}.xml").write_text(_simulation("Corridor18", pol, 40, corridor_world))
+        (HERE / f"Corridor-{pol}.xml").write_text(_simulation("Corridor18", pol, 40,
+                                                              corridor_world))
     (HERE / "Toric-ORCA.xml").write_text(
         _simulation("Toric20", "ORCA", 30, '<World type="Toric" width="10" height="10" />'))
     (HERE / "Toric-SocialForces.xml").write_text(
