@@ -1,5 +1,4 @@
-"""Social Ways: a GAN trajectory predictor with social attention and an InfoGAN
-code (D4.3 2.1.2-2.1.3).
+"""Social Ways: a GAN trajectory predictor, social attention, InfoGAN code (D4.3 2.1.2-2.1.3).
 
 Generator (D4.3 sizes, ``SocialWaysConfig()``): states [x, y, vx, vy] of the observed steps,
 relative to the last observed position (m; backward-difference velocities, m/s), optionally in the
