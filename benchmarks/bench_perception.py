@@ -36,7 +36,12 @@ sys.path.insert(0, str(ROOT))
 from crowdkit import schema as S  # noqa: E402
 from crowdkit.io import read_trajectories  # noqa: E402
 from crowdkit.perception import (  # noqa: E402
-    DetectorParams, PerceptionParams, Tracker, TrackerParams, detect_persons)
+    DetectorParams,
+    PerceptionParams,
+    Tracker,
+    TrackerParams,
+    detect_persons,
+)
 from crowdkit.perception.chain import perceived_scan, perception_schedule  # noqa: E402
 from crowdkit.sensing.lidar import degrade_scan, leg_bodies, lidar_scan  # noqa: E402
 from crowdkit.sensing.robot import LidarSensor, sense_crowd  # noqa: E402
@@ -80,7 +85,8 @@ def crowd_scans(n_people: int, n_frames: int, seed: int = 0):
 def tracker_at(revision: str):
     """crowdkit/perception/track.py of a git revision as a module, or None outside a checkout."""
     try:
-        src = subprocess.run(["git", "-C", str(ROOT), "show", f"{revision}:crowdkit/perception/track.py"],
+        src = subprocess.run(["git", "-C", str(ROOT), "show",
+                              f"{revision}:crowdkit/perception/track.py"],
                              check=True, capture_output=True, text=True).stdout
     except (OSError, subprocess.CalledProcessError):
         return None

@@ -1,33 +1,21 @@
 """Throughput of crowdkit.sim per policy against UMANS C++, on one thread and on all cores.
 
-Scenario (as the reference notes): agents r 0.3 m, v_pref 1.3, v_max 1.6, random non-overlapping
-start at 500 agents per 40 × 40 m, half heading +x and half +y to goals 1 km away, Δt 0.1 s,
-infinite world, UMANS's own policy files (crowdkit/sim/scenarios/policies/). The benchmark writes
-one UMANS scenario file per policy and size and runs that same file in both simulators.
-
-- Time = the step loop only: UMANS's printed "Computation time used" (XML loading excluded) and
-  ``metrics["wall_time_s"]`` for ours (building the output table excluded); numba kernels are
-  compiled by a warm-up run first. Agent-steps/s = agents × steps / time.
-- ``--umans PATH`` (the console application built from UMANS's sources): UMANS runs in the same
-  benchmark run, interleaved with ours per case and repeat (ours default mode, UMANS,
-  ours ``--umans-bugs``), and each ratio is the median over repeats of ours/UMANS measured back
-  to back, so that load drift cancels. Without it the ratio is against UMANS's single-thread
-  figures recorded on a quiet machine (500 agents, 200 steps; the table says so).
-- Threads: ours with numba's threads (``Simulation(threads=N)``), UMANS with ``-t N``; both get
-  the same ``OMP_WAIT_POLICY`` (PASSIVE unless set, see ``crowdkit.sim._jit``).
-- Machine load: the CPU time other processes used during the run, in cores (from /proc/stat minus
-  this process and its children), is printed with the tables; absolute rates under load are not
-  quiet-machine figures, the ratios are what the interleaving makes comparable.
-
     python benchmarks/bench_sim.py [--umans PATH] [--repeats 3] [--threads 1 2]
         [--policies ORCA PowerLaw] [--agents 500] [--steps 200]
         [--scaling 100 500 2000 5000] [--scaling-steps 20 20 10 10] [--no-jupedsim] [--fix-costs]
         [--write-docs]
 
-``--write-docs`` rewrites the marked section of docs/simulator.md with the tables of this run.
-``--fix-costs`` times, on one mid-run state (500 agents, step 100), what the behaviour fixes add:
-the symmetry-breaking draw (alone, and a policy's new velocity with ε = 0.01 vs 0 m/s) and
-TtcaDca's ridge rule (vs the plain central difference); min of 40 interleaved calls.
+The tables: agent-steps/s (agents × steps / time of the step loop only, numba compiled by a
+warm-up run) of ours and of UMANS per policy and thread count, on one UMANS scenario file per
+policy and size that both simulators run (the scenario: docs/simulator.md, section Speed), and
+the ratio ours/UMANS: with ``--umans PATH`` the median over repeats of runs interleaved back to
+back (ours default mode, UMANS, ours ``--umans-bugs``), without it against UMANS's recorded
+single-thread figures. Both get the same ``OMP_WAIT_POLICY`` (PASSIVE unless set, see
+``crowdkit.sim._jit``). The CPU time other processes used during the run (cores, from
+/proc/stat) is printed with the tables. ``--write-docs`` rewrites the marked section of
+docs/simulator.md. ``--fix-costs`` times, on one mid-run state (500 agents, step 100), the
+symmetry-breaking draw (alone, and a policy's new velocity with ε = 0.01 vs 0 m/s) and TtcaDca's
+ridge rule (vs the plain central difference); min of 40 interleaved calls.
 """
 
 from __future__ import annotations
@@ -48,11 +36,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from machine import cpu_model  # benchmarks/machine.py
 
 from crowdkit.sim import load_scenario, load_scenario_spec  # sets OMP_WAIT_POLICY (PASSIVE
+
 # unless set), which the UMANS runs inherit
 from pipelines.docsection import replace_section
-from machine import cpu_model  # benchmarks/machine.py
 
 ROOT = Path(__file__).resolve().parents[1]
 POLICY_DIR = ROOT / "crowdkit" / "sim" / "scenarios" / "policies"
@@ -76,7 +65,8 @@ def start_positions(n: int, side_m: float, seed: int = 0) -> np.ndarray:
     while m < n:
         p = rng.uniform(-side_m / 2, side_m / 2, size=2)
         cx, cy = int(p[0] // cell), int(p[1] // cell)
-        near = [q for dx in (-1, 0, 1) for dy in (-1, 0, 1) for q in grid.get((cx + dx, cy + dy), ())]
+        near = [q for dx in (-1, 0, 1) for dy in (-1, 0, 1)
+                for q in grid.get((cx + dx, cy + dy), ())]
         if near and np.min(np.linalg.norm(pts[near] - p, axis=1)) <= 0.7:
             continue
         grid.setdefault((cx, cy), []).append(m)
@@ -168,7 +158,8 @@ class LoadMeter:
 
     @staticmethod
     def _own() -> float:
-        s, c = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+        s, c = (resource.getrusage(resource.RUSAGE_SELF),
+                resource.getrusage(resource.RUSAGE_CHILDREN))
         return s.ru_utime + s.ru_stime + c.ru_utime + c.ru_stime
 
     def others_cores(self) -> float:
@@ -208,9 +199,10 @@ GOAL_AGENTS = 500
 
 def goal_table(cases: list[Case], umans: str | None) -> list[str]:
     src = ("UMANS C++ built from its sources, run in this benchmark" if umans else
-           "UMANS C++ as recorded on a quiet machine (500 agents, 200 steps, 1 thread; not run here)")
-    lines = ["| policy | threads | ours k agent-steps/s | `--umans-bugs` k/s | UMANS k/s | ours/UMANS "
-             "| `--umans-bugs`/UMANS | goal |", "|---|---|---|---|---|---|---|---|"]
+           "UMANS C++ as recorded on a quiet machine (500 agents, 200 steps, 1 thread; not run "
+           "here)")
+    lines = ["| policy | threads | ours k agent-steps/s | `--umans-bugs` k/s | UMANS k/s | "
+             "ours/UMANS | `--umans-bugs`/UMANS | goal |", "|---|---|---|---|---|---|---|---|"]
     top = max(c.threads for c in cases)
     for c in cases:
         want = GOALS[1] if c.threads == 1 else GOALS["all"] if c.threads == top else math.nan
@@ -251,7 +243,8 @@ def scaling_table(cases: list[Case], sizes: list[int], steps_of: dict[int, int],
         if any(math.isfinite(x) for x in um):
             lines.append("| | UMANS k/s | " + " | ".join(fmt(x, ".1f") for x in um)
                          + f" | {fmt(growth(sizes, um), '.2f')} |")
-            lines.append("| | ours/UMANS | " + " | ".join(fmt(x, ".2f") + "x" for x in ratio) + " | |")
+            lines.append("| | ours/UMANS | " + " | ".join(fmt(x, ".2f") + "x" for x in ratio)
+                         + " | |")
     return lines
 
 
@@ -299,15 +292,18 @@ def fix_costs(agents: int) -> None:
     off = dataclasses.replace(ctx, symmetry_breaking_mps=0.0)
     ctx.symmetry_breaking_mps = 0.01
     orca = spec.policies[0]
-    power_law = load_scenario_spec(ROOT / "crowdkit/sim/scenarios/Circle10-PowerLaw.xml").policies[0]
+    power_law = load_scenario_spec(ROOT
+                                   / "crowdkit/sim/scenarios/Circle10-PowerLaw.xml").policies[0]
     dutra = REGISTRY["TtcaDca"](coeff=20.0)
     calls = {"symmetry-breaking draw alone (eps 0.01 m/s)": lambda: orca.symmetry_kick(ctx, sel),
              "ORCA new velocity, eps 0.01 m/s (default)": lambda: orca.new_velocity(ctx, sel),
              "ORCA new velocity, eps 0": lambda: orca.new_velocity(off, sel),
-             "PowerLaw new velocity, eps 0.01 m/s (default)": lambda: power_law.new_velocity(ctx, sel),
+             "PowerLaw new velocity, eps 0.01 m/s (default)":
+                 lambda: power_law.new_velocity(ctx, sel),
              "PowerLaw new velocity, eps 0": lambda: power_law.new_velocity(off, sel),
              "TtcaDca gradient, ridge rule (default)": lambda: dutra.gradient(ctx, sel),
-             "TtcaDca gradient, plain central difference": lambda: CostFunction.gradient(dutra, ctx, sel)}
+             "TtcaDca gradient, plain central difference":
+                 lambda: CostFunction.gradient(dutra, ctx, sel)}
     best = {k: np.inf for k in calls}
     for f in calls.values():
         f()
@@ -363,10 +359,12 @@ def main() -> None:
     others = meter.others_cores()
     loaded = ""
     if others > 0.2:
-        loaded = (" The absolute rates are those of a machine that busy, not quiet-machine figures; "
+        loaded = (" The absolute rates are those of a machine that busy, not quiet-machine "
+                  "figures; "
                   + ("the ratios compare runs made back to back." if a.umans else
                      "against UMANS's quiet-machine figures the ratios understate ours."))
-    waits = f" OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY')} for both simulators." if a.umans else ""
+    waits = (f" OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY')} for both simulators."
+             if a.umans else "")
     out = [f"Machine: {platform.system()} {platform.machine()}, {cpu_model()}, {os.cpu_count()} "
            f"cores; other processes used {others:.2f} cores on average during the run "
            f"({datetime.date.today().isoformat()}).{loaded}{waits}", "",

@@ -1,40 +1,25 @@
 """Observation/prediction windows and the ETH/UCY leave-one-out benchmarks.
 
 A window is L = n_obs + n_pred samples spaced ``step_s`` apart (defaults 8 + 12 at 0.4 s:
-3.2 s observed, 4.8 s predicted). Durations are given in seconds and converted with the table's
-``dt_s``; ``step_s`` must be an integer multiple r of ``dt_s`` (resampling takes every r-th
-sample, nothing is interpolated), otherwise an InputError is raised.
+3.2 s observed, 4.8 s predicted). Durations are in seconds and converted with the table's
+``dt_s``; ``step_s`` must be an integer multiple r of ``dt_s`` (every r-th sample is taken,
+nothing is interpolated), otherwise an InputError is raised.
 
-Windowing convention (``WindowSpec``):
+Windowing (``WindowSpec``, Social-GAN's ``TrajectoryDataset`` convention): a window starts at
+every annotated frame; its agents are those present at all L sample times, and they are each
+other's neighbours. Windows are L consecutive *times* (S-GAN: L consecutive rows of its
+unique-frame list), so a window never spans a gap in the frame counter. ``min_agents`` (default
+1, lone pedestrians kept as the Social-Ways code does; S-GAN's loader is ``min_agents=2``) drops
+windows with fewer agents; the test-set sizes of both: docs/prediction.md.
 
-- default, Social-GAN (``agrimgupta92/sgan`` ``TrajectoryDataset``): a window starts at every
-  annotated frame; the agents of a window are those present at all L sample times; those same
-  agents are each other's neighbours (partially tracked people are not neighbours, as in S-GAN
-  and the Social-Ways code). Unlike S-GAN, which takes 20 consecutive *rows of its unique-frame
-  list*, windows here are 20 consecutive *times*, so a window never spans a gap in the frame
-  counter (on the shipped files both give the same windows).
-- ``min_agents`` (default 1) drops windows with fewer fully present agents. The S-GAN loader keeps
-  a window only if ``num_peds_considered > min_ped`` with min_ped = 1, i.e. ``min_agents=2``:
-  test sets of 181 / 1053 / 24334 / 2253 / 5833 agent-windows (eth / hotel / univ / zara1 / zara2),
-  the "very small" ETH, hotel and zara1 sizes named in google/next-prediction issue #42. With the
-  default 1 (lone pedestrians kept, as the Social-Ways code's samples: one per pedestrian and
-  first-prediction frame, grouped by frame) they are 364 / 1197 / 24334 / 2356 / 5910.
-
-Splits:
-
-- ``build_benchmark(name)``: the Social-GAN leave-one-out protocol as laid out by Trajectron++
-  (datasets/MANIFEST.md, F-SGAN4 "Split"): test = the ``all_data`` file(s) of the scene,
-  train/val = the ``_train``/``_val`` files of every other sequence.
-- ``build_temporal_benchmark(sequence)``: the Social-Ways code's split, the first 4/5 of one
-  scene's windows (in time order) for training and the rest for testing; the last
-  ``val_fraction`` of the training windows is held out for validation (AC-VRNN's choice; the
-  reference code has no validation set).
-
-Model inputs are functions of observed positions only: ``observed_states`` uses backward
-differences within the observation (v_0 := v_1, as the reference ``get_traj_4d``), never the
-table's vx/vy nor any future sample. One convention-level caveat remains (shared by S-GAN and the
-Social-Ways code): *which* agents and neighbours enter a window depends on their presence during
-the prediction horizon too, since only fully tracked agents are kept.
+Splits: ``build_benchmark(name)``, the Social-GAN leave-one-out protocol as Trajectron++ lays it
+out (test = the scene's ``all_data`` file(s), train/val = the ``_train``/``_val`` files of every
+other sequence; datasets/MANIFEST.md, F-SGAN4); ``build_temporal_benchmark(sequence)``, the
+Social-Ways code's split (the first 4/5 of one scene's windows in time for training, the rest
+for testing, the last ``val_fraction`` of training held out for validation, AC-VRNN's choice).
+Model inputs use observed positions only (``observed_states``: backward differences, v_0 := v_1
+as the reference ``get_traj_4d``); which agents enter a window still depends on their presence
+during the prediction horizon (as in S-GAN and the Social-Ways code).
 """
 
 from __future__ import annotations
@@ -73,9 +58,11 @@ class WindowSpec:
 
     def steps(self) -> tuple[int, int]:
         """(n_obs, n_pred): the number of observed and predicted samples."""
-        n_obs, n_pred = _int_ratio(self.obs_s, self.step_s, "obs_s"), _int_ratio(self.pred_s, self.step_s, "pred_s")
+        n_obs, n_pred = _int_ratio(self.obs_s, self.step_s,
+                                   "obs_s"), _int_ratio(self.pred_s, self.step_s, "pred_s")
         if n_obs < 2 or n_pred < 1:
-            raise InputError(f"need at least 2 observed and 1 predicted step, got {n_obs} and {n_pred}")
+            raise InputError(f"need at least 2 observed and 1 predicted step, got {n_obs} and "
+                             f"{n_pred}")
         return n_obs, n_pred
 
 
@@ -154,7 +141,8 @@ def _empty(n_obs: int, n_pred: int, dt_s: float) -> WindowSet:
                      np.zeros(0, np.int64), np.zeros(0), np.zeros(0, dtype="<U1"), dt_s)
 
 
-def build_windows(table: pd.DataFrame, *, spec: WindowSpec = WindowSpec(), scene: str | None = None) -> WindowSet:
+def build_windows(table: pd.DataFrame, *, spec: WindowSpec = WindowSpec(), scene: str
+                  | None = None) -> WindowSet:
     """All windows of one scene's canonical table (see the module docstring for the convention)."""
     for col in (schema.T, schema.AGENT_ID, schema.X, schema.Y):
         if col not in table.columns:
@@ -201,16 +189,18 @@ def build_windows(table: pd.DataFrame, *, spec: WindowSpec = WindowSpec(), scene
     )
 
 
-def windows_from_arrays(obs: np.ndarray, fut: np.ndarray, *, dt_s: float, group: np.ndarray | None = None,
-                        scene: str = "synthetic") -> WindowSet:
+def windows_from_arrays(obs: np.ndarray, fut: np.ndarray, *, dt_s: float, group: np.ndarray
+                        | None = None, scene: str = "synthetic") -> WindowSet:
     """A WindowSet of given observed/future positions (e.g. the toy benchmark).
 
     ``group`` (N,) window ids (sorted); default: every agent alone in its window (no neighbours).
     """
     obs = np.asarray(obs, dtype=np.float64)
     fut = np.asarray(fut, dtype=np.float64)
-    if obs.ndim != 3 or fut.ndim != 3 or obs.shape[0] != fut.shape[0] or obs.shape[-1] != 2 or fut.shape[-1] != 2:
-        raise InputError(f"obs (N, n_obs, 2) and fut (N, n_pred, 2) do not match: {obs.shape}, {fut.shape}")
+    if (obs.ndim != 3 or fut.ndim != 3 or obs.shape[0] != fut.shape[0] or obs.shape[-1] != 2
+            or fut.shape[-1] != 2):
+        raise InputError(f"obs (N, n_obs, 2) and fut (N, n_pred, 2) do not match: {obs.shape}, "
+                         f"{fut.shape}")
     if not (np.isfinite(obs).all() and np.isfinite(fut).all()):
         raise InputError("obs/fut contain NaN or inf")
     n = obs.shape[0]
@@ -234,8 +224,8 @@ def concat_windows(sets: list[WindowSet]) -> WindowSet:
         groups.append(g + off)
         off += int(g.max()) + 1 if g.size else 0
     cat = lambda name: np.concatenate([getattr(s, name) for s in sets])  # noqa: E731
-    return WindowSet(cat("obs"), cat("fut"), np.concatenate(groups).astype(np.int64), cat("agent_id"),
-                     cat("t_last_obs_s"), cat("scene").astype(str), sets[0].dt_s)
+    return WindowSet(cat("obs"), cat("fut"), np.concatenate(groups).astype(np.int64),
+                     cat("agent_id"), cat("t_last_obs_s"), cat("scene").astype(str), sets[0].dt_s)
 
 
 def neighbour_index(group: np.ndarray) -> np.ndarray:
@@ -268,7 +258,8 @@ def _group_ranges(group: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return start, size
 
 
-def batch_indices(ws: WindowSet, *, batch_size: int, rng: np.random.Generator | None) -> list[np.ndarray]:
+def batch_indices(ws: WindowSet, *, batch_size: int, rng: np.random.Generator
+                  | None) -> list[np.ndarray]:
     """Agent indices of each batch: whole windows, shuffled by ``rng`` (None: time order), packed
     up to ``batch_size`` agents (a larger window is a batch of its own)."""
     start, size = _group_ranges(ws.group)
@@ -318,7 +309,8 @@ class Benchmark:
     @classmethod
     def from_npz(cls, path: str | Path) -> Benchmark:
         with np.load(path, allow_pickle=False) as z:
-            return cls(str(z["name"]), *(WindowSet.from_arrays(z, prefix=p + "/") for p in ("train", "val", "test")))
+            return cls(str(z["name"]), *(WindowSet.from_arrays(z, prefix=p + "/")
+                                         for p in ("train", "val", "test")))
 
 
 def _read_sequence(path: Path, scene: str, time: str) -> pd.DataFrame:
@@ -340,10 +332,11 @@ def build_benchmark(name: str, *, data_dir: str | Path, spec: WindowSpec = Windo
     test_seqs = BENCHMARKS[name]
     others = [s for s in SEQUENCES if s not in test_seqs]
     part = lambda folder, seqs, suffix: concat_windows([  # noqa: E731
-        build_windows(_read_sequence(root / folder / f"{s}{suffix}.txt", s, time), spec=spec, scene=s) for s in seqs
+        build_windows(_read_sequence(root / folder / f"{s}{suffix}.txt", s, time), spec=spec,
+                      scene=s) for s in seqs
     ])
-    return Benchmark(name=name, train=part("train", others, "_train"), val=part("val", others, "_val"),
-                     test=part("all_data", test_seqs, ""))
+    return Benchmark(name=name, train=part("train", others, "_train"),
+                     val=part("val", others, "_val"), test=part("all_data", test_seqs, ""))
 
 
 def temporal_split(ws: WindowSet, *, train_fraction: float = 0.8) -> tuple[WindowSet, WindowSet]:
@@ -358,14 +351,16 @@ def temporal_split(ws: WindowSet, *, train_fraction: float = 0.8) -> tuple[Windo
     return ws.subset(first), ws.subset(~first)
 
 
-def build_temporal_benchmark(sequence: str, *, data_dir: str | Path, spec: WindowSpec = WindowSpec(),
+def build_temporal_benchmark(sequence: str, *, data_dir: str | Path,
+                             spec: WindowSpec = WindowSpec(),
                              train_fraction: float = 0.8, val_fraction: float = 0.2,
                              time: str = "published") -> Benchmark:
     """The Social-Ways code's within-scene split of one sequence's ``all_data`` file."""
     if sequence not in SEQUENCES:
         raise InputError(f"unknown sequence {sequence!r}; known: {SEQUENCES}")
-    ws = build_windows(_read_sequence(Path(data_dir) / "all_data" / f"{sequence}.txt", sequence, time),
-                       spec=spec, scene=sequence)
+    ws = build_windows(
+        _read_sequence(Path(data_dir) / "all_data" / f"{sequence}.txt", sequence, time),
+        spec=spec, scene=sequence)
     train, test = temporal_split(ws, train_fraction=train_fraction)
     train, val = temporal_split(train, train_fraction=1.0 - val_fraction)
     return Benchmark(name=f"{sequence}-temporal", train=train, val=val, test=test)

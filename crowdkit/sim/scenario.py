@@ -1,28 +1,22 @@
 """UMANS scenario XML, read as UMANS's ``CrowdSimulator::FromConfigFile`` does.
 
     <Simulation delta_time="0.1" end_time="100">
-      <World type="Infinite|Toric" width=".." height="..">  <Obstacles file=".."/> | <Obstacles><Obstacle><Point x y/>…
-      <Policies file=".."/> | <Policies><Policy id OptimizationMethod … ><costfunction name coeff range …/>
-      <Agents file=".."/>   | <Agents><Agent id rad pref_speed max_speed max_acceleration remove_at_goal
-                                  start_time><pos x y/><goal x y/><Policy id/></Agent>
+      <World type="Infinite|Toric" width=".." height="..">
+      <Obstacles file=".."/> | <Obstacles><Obstacle><Point x y/>…
+      <Policies file=".."/> | <Policies><Policy id OptimizationMethod … ><costfunction name coeff
+                                range …/>
+      <Agents file=".."/>   | <Agents><Agent id rad pref_speed max_speed max_acceleration
+                                remove_at_goal start_time><pos x y/><goal x y/><Policy id/></Agent>
     </Simulation>
 
-or a file holding only ``<configPath path=".."/>``. ``file=`` and ``path=`` are relative to the
-including file. Parsing goes through ``defusedxml``'s SAX parser (document type declarations,
-entities and external references are refused: no billion laughs, no XXE) with a locator, so every
-error names the file, element and line. Unlike UMANS, which warns and goes on, an unknown element,
-attribute, cost function or parameter, a bad value or a missing include is a :class:`ScenarioError`.
-
-UMANS reads its files with TinyXML-2, which also takes two kinds of files that are not
-well-formed XML, and real UMANS files have both: several top-level elements (e.g. a self-closed
-``<Simulation .../>`` before ``<Agents>``; TinyXML's ``FirstChildElement("Agents")`` takes the
-first element of the wanted name) and comments holding ``--`` (``<!------------>``; TinyXML ends a
-comment at the first ``-->``). When the strict parse fails, a pre-pass rewrites exactly these two
-things (the comment's dashes become spaces; the top-level elements get a common parent; line
-numbers are kept), emits a :class:`UmansFileWarning` naming the file and line, and parses again
-with the same defused parser; anything else stays an error.
-Accepted extras: ``mass`` and ``<color r g b/>`` on agents (MIT snapshot; ignored by the engine);
-``symmetry_breaking`` on ``<Simulation>`` (ours: ε of the engine's symmetry-breaking draw, m/s).
+or a file holding only ``<configPath path=".."/>``; ``file=`` and ``path=`` are relative to the
+including file. Parsing goes through ``defusedxml``'s SAX parser (no DTDs, entities or external
+references) with a locator: unlike UMANS, which warns and goes on, an unknown element,
+attribute, cost function or parameter, a bad value or a missing include is a
+:class:`ScenarioError` naming the file, element and line. Two things TinyXML-2 accepts in real
+UMANS files (several top-level elements; comments holding ``--``) are rewritten by a pre-pass
+that keeps line numbers and emits a :class:`UmansFileWarning`. Accepted extras: ``mass`` and
+``<color r g b/>`` on agents (ignored); ``symmetry_breaking`` on ``<Simulation>`` (ε, m/s).
 """
 
 from __future__ import annotations
@@ -42,8 +36,15 @@ from defusedxml.expatreader import DefusedExpatParser
 from crowdkit.errors import InputError, ScenarioError
 from crowdkit.sim.costs import REGISTRY
 from crowdkit.sim.model import AgentSpec, Scenario, World
-from crowdkit.sim.policy import (OPTIMISATION_METHODS, SAMPLING_BASES, SAMPLING_DIRECTIONS,
-                                 SAMPLING_RADII, SAMPLING_TYPES, Policy, SamplingParameters)
+from crowdkit.sim.policy import (
+    OPTIMISATION_METHODS,
+    SAMPLING_BASES,
+    SAMPLING_DIRECTIONS,
+    SAMPLING_RADII,
+    SAMPLING_TYPES,
+    Policy,
+    SamplingParameters,
+)
 
 _MAX_INCLUDE_DEPTH = 16
 MAX_SCENARIO_BYTES = 64 * 2**20  # a scenario file larger than this is refused unread
@@ -56,7 +57,7 @@ class _Node:
     attrib: dict[str, str]
     line: int
     path: Path
-    children: list["_Node"] = field(default_factory=list)
+    children: list[_Node] = field(default_factory=list)
 
     def error(self, msg: str) -> ScenarioError:
         return ScenarioError(msg, path=self.path, element=self.tag, line=self.line)
@@ -147,7 +148,8 @@ def _umans_tolerant(data: bytes, path: Path) -> tuple[bytes, list[str]]:
 def _top_level_elements(data: bytes) -> list[tuple[str, int]]:
     """(tag, line) of the elements at depth 0, by a plain scan (comments already well-formed)."""
     tops, depth, k = [], 0, 0
-    tag = re.compile(rb"<(/?)([A-Za-z_][\w.:-]*)[^>]*?(/?)>|<!--.*?-->|<\?.*?\?>|<!\[CDATA\[.*?\]\]>", re.S)
+    tag = re.compile(rb"<(/?)([A-Za-z_][\w.:-]*)[^>]*?(/?)>|<!--.*?-->|<\?.*?\?>"
+                     rb"|<!\[CDATA\[.*?\]\]>", re.S)
     for m in tag.finditer(data, k):
         if m.group(2) is None:
             continue
@@ -333,12 +335,14 @@ def _policy(node: _Node, umans_bugs: bool) -> Policy:
     pid = _int(node, "id", required=True)
     method = node.attrib.get("OptimizationMethod")
     if method not in OPTIMISATION_METHODS:
-        raise node.error(f"OptimizationMethod = {method!r} must be one of {list(OPTIMISATION_METHODS)}")
+        raise node.error(f"OptimizationMethod = {method!r} must be one of "
+                         f"{list(OPTIMISATION_METHODS)}")
     d = SamplingParameters()
     sampling = SamplingParameters(
         type=_choice(node, "SamplingType", d.type, SAMPLING_TYPES),
         base=_choice(node, "SamplingBase", d.base, SAMPLING_BASES),
-        base_direction=_choice(node, "SamplingBaseDirection", d.base_direction, SAMPLING_DIRECTIONS),
+        base_direction=_choice(node, "SamplingBaseDirection", d.base_direction,
+                               SAMPLING_DIRECTIONS),
         radius=_choice(node, "SamplingRadius", d.radius, SAMPLING_RADII),
         angle_deg=_float(node, "SamplingAngle", d.angle_deg, positive=True, bound=360.0),
         speed_samples=_int(node, "SpeedSamples", d.speed_samples),
@@ -432,8 +436,8 @@ def load_scenario_spec(path: str | Path, *, umans_bugs: bool = False,
     if symmetry_breaking_mps is None:
         symmetry_breaking_mps = _float(root, "symmetry_breaking", None)
         if symmetry_breaking_mps is not None and symmetry_breaking_mps < 0:
-            raise root.error(f"attribute 'symmetry_breaking' = {root.attrib['symmetry_breaking']!r} "
-                             "must be ≥ 0 (m/s)")
+            raise root.error("attribute 'symmetry_breaking' = "
+                             f"{root.attrib['symmetry_breaking']!r} must be ≥ 0 (m/s)")
     tags = [c.tag for c in root.children]
     for t in set(tags):
         if tags.count(t) > 1:
@@ -501,7 +505,8 @@ def load_scenario(path: str | Path, *, seed: int = 0, threads: int = 1, umans_bu
     """
     from crowdkit.sim.simulation import Simulation
 
-    spec = load_scenario_spec(path, umans_bugs=umans_bugs, symmetry_breaking_mps=symmetry_breaking_mps,
+    spec = load_scenario_spec(path, umans_bugs=umans_bugs,
+                              symmetry_breaking_mps=symmetry_breaking_mps,
                               allow_outside_includes=allow_outside_includes)
     try:
         return Simulation(spec, seed=seed, threads=threads, prevent_overlaps=prevent_overlaps)

@@ -27,8 +27,15 @@ from crowdkit.imputation.baselines import PCFParams
 from crowdkit.imputation.knowledge import SETTINGS, TRACKED
 from crowdkit.imputation.likelihood import StyledLookup
 from crowdkit.imputation.plot import plot_imputation_frames, plot_mse_vs_density
-from crowdkit.imputation.protocol import (METHODS, DatasetInputs, ProtocolParams, RobotInputs,
-                                          evaluate_robots, prepare_inputs, settings)
+from crowdkit.imputation.protocol import (
+    METHODS,
+    DatasetInputs,
+    ProtocolParams,
+    RobotInputs,
+    evaluate_robots,
+    prepare_inputs,
+    settings,
+)
 from crowdkit.imputation.sampling import ImputationParams
 from crowdkit.metrics.bootstrap import cluster_bootstrap, percentile_interval
 from crowdkit.perception.chain import PerceptionParams
@@ -104,7 +111,8 @@ def dataset_inputs(ctx: StageContext) -> tuple[DatasetInputs, list[RobotInputs]]
     protocol, algorithm, pcf, sensor, tie_params = _parse(dict(p))
     sets = settings(protocol)
     traj = io.read_parquet(ctx.input("traj") / io.TRAJECTORIES)
-    S.require_agents(traj, MIN_AGENTS, what="a robot replacing one pedestrian and a crowd to impute")
+    S.require_agents(traj, MIN_AGENTS,
+                     what="a robot replacing one pedestrian and a crowd to impute")
     hist = StyledLookup(TieHistograms.from_npz(ctx.input("ties") / HISTOGRAMS_NPZ),
                         {"style": protocol.pdf_style})
     train = training_frames(traj[S.FRAME].to_numpy(), train_fraction=p["ties"]["train_fraction"])
@@ -201,7 +209,7 @@ def metrics_of(results: pd.DataFrame, *, n_bootstrap: int = 2000, seed: int = 0
     for a, b, name in (("ours", "vanilla_mot", "ours_over_vanilla"),
                        ("pcf", "vanilla_mot", "pcf_over_vanilla"),
                        ("ours", "pcf", "ours_over_pcf")):
-        def gain(x):
+        def gain(x, a=a, b=b):
             return (x[..., col[b]] - x[..., col[a]]) / x[..., col[b]]
         lo, hi = percentile_interval(gain(draws))
         out.update({f"improvement_{name}": float(gain(mean)),
@@ -214,7 +222,8 @@ def metrics_of(results: pd.DataFrame, *, n_bootstrap: int = 2000, seed: int = 0
         "detected_fraction": float(base["n_detected"].sum() / max((base["n_true"] - 1).sum(), 1)),
         "communities_per_frame": float(base["n_communities"].mean()),
         "unknown_ties_per_frame": float(base["n_unknown_ties"].mean()),
-        "imputed_per_frame_ours": float(results.loc[results["method"] == "ours", "n_imputed"].mean()),
+        "imputed_per_frame_ours": float(results.loc[results["method"] == "ours",
+                                                    "n_imputed"].mean()),
         "imputed_per_frame_pcf": float(results.loc[results["method"] == "pcf", "n_imputed"].mean()),
         "missing_per_frame": float(base["n_missing"].mean()),
     })
@@ -228,7 +237,8 @@ def summarize(cfg: DictConfig, results) -> dict[str, float]:
     out = {}
     for name, res in results.items():
         if name.startswith("impute/"):
-            prefix = "" if len([n for n in results if n.startswith("impute/")]) == 1 else name[7:] + "."
+            prefix = ("" if len([n for n in results if n.startswith("impute/")]) == 1
+                      else name[7:] + ".")
             out.update({prefix + k: v for k, v in res.metrics.items()})
     return out
 
@@ -245,11 +255,11 @@ def headline(cfg: DictConfig, results) -> list[Table]:
         sets = [s for s in dict.fromkeys((str(cfg.impute.perception), *SETTINGS))
                 if f"{s}.mse_ours" in m]
 
-        def mse(s, key):
+        def mse(s, key, m=m):
             return (f"{m[f'{s}.mse_{key}']:.4g} [{m[f'{s}.mse_{key}_lo']:.4g}, "
                     f"{m[f'{s}.mse_{key}_hi']:.4g}]")
 
-        def gain(s, key):
+        def gain(s, key, m=m):
             lo, hi = m[f"{s}.improvement_{key}_lo"], m[f"{s}.improvement_{key}_hi"]
             return (f"{percent(m[f'{s}.improvement_{key}'])} "
                     f"[{100 * lo:+.1f}, {100 * hi:+.1f}]")

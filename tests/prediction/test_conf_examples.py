@@ -36,10 +36,9 @@ def test_the_examples_are_found():
 
 @pytest.mark.parametrize("override", documented_examples())
 def test_documented_override_runs(override, compose, hotel):
-    from pipelines.stages import prediction as P
-
     from crowdkit.prediction.socialways import SocialWays
     from crowdkit.prediction.train import FrameTensors, make_optimizers, train_step
+    from pipelines.stages import prediction as P
 
     cfg = compose(["+experiment=eth_socialways", override])
     stages = P.build(cfg)
@@ -50,18 +49,18 @@ def test_documented_override_runs(override, compose, hotel):
     torch.manual_seed(0)
     model = SocialWays(model_cfg)
     obs, fut, nbr, _ = FrameTensors(hotel.train, torch.device("cpu")).batch(np.arange(16))
-    logs = train_step(model, *make_optimizers(model), obs, fut, nbr, torch.Generator().manual_seed(0))
+    logs = train_step(model, *make_optimizers(model), obs, fut, nbr,
+                      torch.Generator().manual_seed(0))
     assert all(np.isfinite(v) for v in logs.values())
 
 
 def test_pretrained_weights_take_the_sampling_overrides(compose, tmp_path):
     """``model_overrides`` reach a shipped checkpoint (e.g. anchor_mix) and its cache key; one
     that changes the architecture is refused, naming the key."""
-    from pipelines.dag import StageContext
-    from pipelines.stages import prediction as P
-
     from crowdkit.errors import ConfigError
     from crowdkit.prediction.train import load_model
+    from pipelines.dag import StageContext
+    from pipelines.stages import prediction as P
 
     def run(changes):
         cfg = compose(["+experiment=eth_socialways_pretrained", "prediction.benchmark=hotel",

@@ -27,7 +27,8 @@ _FD_OFFSETS = np.array([[FD_DELTA, 0.0], [-FD_DELTA, 0.0], [0.0, FD_DELTA], [0.0
 
 @dataclass(frozen=True)
 class CostFunction:
-    """One term C_k(v) of a policy. Subclasses implement :meth:`cost` (vectorised over candidates)."""
+    """One term C_k(v) of a policy. Subclasses implement :meth:`cost` (vectorised
+    over candidates)."""
 
     coeff: float = 1.0
     range: float = 5.0
@@ -41,7 +42,7 @@ class CostFunction:
         return tuple(f.name for f in dataclasses.fields(cls) if f.name != "umans_bugs")
 
     @classmethod
-    def from_xml(cls, params: dict[str, float], *, umans_bugs: bool = False) -> "CostFunction":
+    def from_xml(cls, params: dict[str, float], *, umans_bugs: bool = False) -> CostFunction:
         """Build from parsed XML attributes (already checked against :meth:`xml_params`)."""
         return cls(**params, umans_bugs=umans_bugs)
 

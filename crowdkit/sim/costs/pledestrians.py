@@ -1,4 +1,5 @@
-"""PLEdestrians: the principle of least effort (Guy, Chhugani, Curtis, Dubey, Lin & Manocha, SCA 2010).
+"""PLEdestrians: the principle of least effort (Guy, Chhugani, Curtis, Dubey, Lin
+& Manocha, SCA 2010).
 
 The biomechanical effort of walking at v for t_max seconds and then straight to the goal g:
 
@@ -16,8 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import prange
 
-from crowdkit.sim._jit import kernel
 from crowdkit.sim._geometry import collides_before, ttc_prepare
+from crowdkit.sim._jit import kernel
 from crowdkit.sim.costs._base import CostFunction
 
 
