@@ -17,7 +17,7 @@ the range scan (DR-SPAAM) and a constant-acceleration Kalman tracker.
 """
 
 from crowdkit.perception.chain import PerceptionParams, RobotPerception, perceive_robot
-from crowdkit.perception.detect import DetectorParams, Detections, detect_persons
+from crowdkit.perception.detect import Detections, DetectorParams, detect_persons
 from crowdkit.perception.evaluation import clear_mot, match_points, summarize_detections
 from crowdkit.perception.track import Tracker, TrackerParams, TrackFrame, track_sequence
 

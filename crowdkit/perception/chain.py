@@ -21,12 +21,18 @@ from crowdkit.errors import InputError
 from crowdkit.metrics.density import local_density
 from crowdkit.parallel import parallel_map
 from crowdkit.perception.detect import SINGLE, DetectorParams, detect_persons
-from crowdkit.perception.evaluation import (COUNTINGS, clear_mot, distances, dontcare_mask,
-                                            match_points)
+from crowdkit.perception.evaluation import (
+    COUNTINGS,
+    clear_mot,
+    distances,
+    dontcare_mask,
+    match_points,
+)
 from crowdkit.perception.mot import count_mot
 from crowdkit.perception.track import TrackerParams, track_sequence
 from crowdkit.sensing.lidar import check_realism, degrade_scan
 from crowdkit.sensing.robot import choose_robots, sense_crowd
+
 
 def perception_schedule(traj: pd.DataFrame, *, robots="test", test_fraction: float = 0.3,
                         max_robots: int | None = None, seed: int = 0,

@@ -65,8 +65,8 @@ class DetectorParams:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
                 raise InputError(f"{name} must be a distance > 0 in m, got {v!r}", argument=name)
-        if (isinstance(self.max_gap_rays, bool) or not isinstance(self.max_gap_rays, (int, np.integer))
-                or self.max_gap_rays < 0):
+        gap = self.max_gap_rays
+        if isinstance(gap, bool) or not isinstance(gap, (int, np.integer)) or gap < 0:
             raise InputError(f"max_gap_rays must be an integer >= 0, got {self.max_gap_rays!r}",
                              argument="max_gap_rays")
         if self.max_person_width_m < self.max_leg_width_m:
@@ -136,7 +136,8 @@ def _fit_centres(origin, ang, rng, seg, n_seg, radius_m, step):
 
 
 def detect_persons(scan, params: DetectorParams = DetectorParams()) -> Detections:
-    """Persons in a :class:`~crowdkit.sensing.lidar.Scan` (module docstring); world-frame centres."""
+    """Persons in a :class:`~crowdkit.sensing.lidar.Scan` (module docstring), world-frame
+    centres."""
     ang = np.asarray(scan.angles, dtype=float)
     if ang.size < 2:
         raise InputError("a scan needs at least two rays", argument="scan")

@@ -12,8 +12,8 @@ Tracker: CLEAR-MOT (Bernardin & Stiefelhagen 2008) and the identity measures of 
 per frame the ground-truth ids, the confirmed track ids and their Euclidean distances, NaN
 beyond ``match_m`` (motmetrics' ``max_d`` convention); motmetrics counts matches, misses, false
 positives, ID switches and the IDF1 assignment; fragmentations are motmetrics' definition
-applied to its event table by :func:`fragmentations` (its own loop costs 2 ms per frame). Sequences are pooled by summing
-those counts, and the pooled scores use motmetrics' formulas:
+applied to its event table by :func:`fragmentations` (its own loop costs 2 ms per frame).
+Sequences are pooled by summing those counts, and the pooled scores use motmetrics' formulas:
 MOTA = 1 - (FN + FP + IDSW) / GT, MOTP = sum of matched distances / matches (m; lower is
 better, as motmetrics reports it), IDF1 = 2 IDTP / (2 IDTP + IDFP + IDFN).
 
@@ -115,7 +115,8 @@ def summarize_detections(gt: pd.DataFrame, det: pd.DataFrame, *, distance_bin_m:
 
 
 def mot_accumulator(gt_ids, gt_xy, hyp_ids, hyp_xy, *, match_m: float):
-    """A motmetrics accumulator of one sequence: lists per frame of ids (k,) and positions (k, 2)."""
+    """A motmetrics accumulator of one sequence: lists per frame of ids (k,) and positions
+    (k, 2)."""
     import motmetrics as mm
 
     acc = mm.MOTAccumulator(auto_id=False)
@@ -173,14 +174,16 @@ def clear_mot(counts: list[dict[str, float]] | dict[str, float]) -> dict[str, fl
     return {
         "mota": 1.0 - (tot["num_misses"] + tot["num_false_positives"] + tot["num_switches"]) / gt
         if gt else float("nan"),
-        "motp_m": tot["sum_distance_m"] / tot["num_matches"] if tot["num_matches"] else float("nan"),
+        "motp_m": (tot["sum_distance_m"] / tot["num_matches"] if tot["num_matches"]
+                   else float("nan")),
         "idf1": 2 * tot["idtp"] / id_den if id_den else float("nan"),
         "id_switches": tot["num_switches"],
         "fragmentations": tot["num_fragmentations"],
         "recall": tot["num_matches"] / gt if gt else float("nan"),
         "precision": tot["num_matches"] / tot["num_predictions"] if tot["num_predictions"]
         else float("nan"),
-        "gt_objects": gt, "misses": tot["num_misses"], "false_positives": tot["num_false_positives"],
+        "gt_objects": gt, "misses": tot["num_misses"],
+        "false_positives": tot["num_false_positives"],
         "mostly_tracked": tot["mostly_tracked"], "mostly_lost": tot["mostly_lost"],
         "unique_objects": tot["num_unique_objects"],
     }

@@ -1,12 +1,14 @@
-"""Stages ``perception/<dataset>`` and ``perception/summary``: what the robot can perceive (D4.3 2.2.6.1).
+"""Stages ``perception/<dataset>`` and ``perception/summary``: what the robot can perceive
+(D4.3 2.2.6.1).
 
 Per dataset, a robot replaces each selected pedestrian (the impute stage's test robots by
 default) and runs the chain of crowdkit.perception at every ``frame_stride``-th frame of its
 track: the ``sensor`` group's LiDAR and body model (default D4.3's 0.5 deg / [0.05, 8] m
-LiDAR scanning legs at 40 cm height, the scan the occlusion and impute stages see), with range noise and dropped returns, the geometric leg detector, the
-constant-acceleration Kalman tracker. The ``perception`` group's names are the fields of
-crowdkit.perception.PerceptionParams (``detector``, ``tracker``: DetectorParams,
-TrackerParams) plus the stage's own (robots, evaluation bins). Outputs:
+LiDAR scanning legs at 40 cm height, the scan the occlusion and impute stages see), with
+range noise and dropped returns, the geometric leg detector, the Kalman tracker. The
+``perception`` group's names are the fields of crowdkit.perception.PerceptionParams
+(``detector``, ``tracker``: DetectorParams, TrackerParams) plus the stage's own (robots,
+evaluation bins). Outputs:
 
 - ``tracks.parquet``: every kept track per robot and frame (robot_id, frame, t, track_id, x, y,
   vx, vy, matched, reported, sigma_m), the tracker's internal histories; ``reported`` marks its
@@ -34,8 +36,12 @@ from omegaconf import DictConfig
 
 from crowdkit import io, schema as S
 from crowdkit.errors import ConfigError
-from crowdkit.perception.chain import (PerceptionParams, mot_by_density, perceive_robots,
-                                       perception_schedule)
+from crowdkit.perception.chain import (
+    PerceptionParams,
+    mot_by_density,
+    perceive_robots,
+    perception_schedule,
+)
 from crowdkit.perception.evaluation import summarize_detections
 from crowdkit.perception.plot import plot_detector_by_distance, plot_mot_by_density
 from crowdkit.sensing.robot import LidarSensor
@@ -73,8 +79,9 @@ def build(cfg: DictConfig) -> list[Stage]:
                             code=("crowdkit.perception", "crowdkit.sensing"),
                             tags={"dataset": str(ds.name)}))
     if len(names) > 1:
-        stages.append(Stage(name="perception/summary", run=run_summary, params={"datasets": names},
-                            inputs={n: stage_name(n) for n in names}, code=("crowdkit.perception",)))
+        stages.append(Stage(name="perception/summary", run=run_summary,
+                            params={"datasets": names}, inputs={n: stage_name(n) for n in names},
+                            code=("crowdkit.perception",)))
     return stages
 
 
@@ -93,7 +100,8 @@ def run(ctx: StageContext) -> dict[str, float]:
     p = ctx.params
     params, scan = parse(dict(p))
     traj = io.read_parquet(ctx.input("traj") / io.TRAJECTORIES)
-    S.require_agents(traj, MIN_AGENTS, what="a robot replacing one pedestrian and someone to perceive")
+    S.require_agents(traj, MIN_AGENTS,
+                     what="a robot replacing one pedestrian and someone to perceive")
     with config_keys("perception"):
         schedule = perception_schedule(
             traj, robots=p["robots"], test_fraction=p["test_fraction"], max_robots=p["max_robots"],

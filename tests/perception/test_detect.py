@@ -79,7 +79,8 @@ def test_empty_scan_gives_no_detection():
     assert len(det) == 0 and det.xy.shape == (0, 2)
 
 
-@pytest.mark.parametrize("kw, key", [({"jump_m": 0.0}, "jump_m"), ({"max_gap_rays": -1}, "max_gap_rays"),
+@pytest.mark.parametrize("kw, key", [({"jump_m": 0.0}, "jump_m"),
+                                     ({"max_gap_rays": -1}, "max_gap_rays"),
                                      ({"max_person_width_m": 0.1}, "max_person_width_m"),
                                      ({"min_confidence": 2.0}, "min_confidence")])
 def test_bad_thresholds_name_the_parameter(kw, key):

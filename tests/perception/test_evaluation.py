@@ -14,7 +14,12 @@ from crowdkit.io import read_trajectories
 from crowdkit.perception.chain import PerceptionParams, mot_sequences, perceive_robot
 from crowdkit.perception.evaluation import (
     COUNTINGS,
-    clear_mot, match_points, mot_accumulator, mot_counts, summarize_detections)
+    clear_mot,
+    match_points,
+    mot_accumulator,
+    mot_counts,
+    summarize_detections,
+)
 
 DATA = Path(__file__).resolve().parents[2] / "datasets"
 

@@ -16,7 +16,8 @@ def test_one_identity_through_a_1_s_occlusion_of_a_straight_walker():
     t = np.arange(0.0, 6.0, DT)
     walker = np.column_stack((-4.0 + 1.3 * t, 1.0 + 0.0 * t))
     hidden = (t >= 2.5) & (t < 3.5)                       # 16 frames without a detection
-    dets = [np.zeros((0, 2)) if h else (p + rng.normal(0, 0.05, 2))[None] for p, h in zip(walker, hidden)]
+    dets = [np.zeros((0, 2)) if h else (p + rng.normal(0, 0.05, 2))[None]
+            for p, h in zip(walker, hidden)]
     tracks = track_sequence(np.arange(t.size), t, dets, TrackerParams())
     assert tracks["track_id"].nunique() == 1
     after = tracks[tracks["t"] >= 3.5]
@@ -35,7 +36,7 @@ def test_two_crossing_walkers_keep_their_identities():
     b = np.column_stack((-3.0 + 1.2 * t, 3.0 - 1.2 * t))
     tracks = track_sequence(np.arange(t.size), t, [np.vstack([p, q]) for p, q in zip(a, b)])
     assert tracks["track_id"].nunique() == 2
-    for tid, g in tracks.groupby("track_id"):
+    for _, g in tracks.groupby("track_id"):
         start = g.iloc[0][["x", "y"]].to_numpy(float)
         end = g.iloc[-1][["x", "y"]].to_numpy(float)
         # a starts low and ends high; b the other way round: nobody swapped at the crossing
@@ -69,7 +70,8 @@ def test_joint_association_leaves_a_new_persons_detection_to_its_new_track(assoc
     assert bool(np.isclose(out.xy[a][0, 0], 33 * DT, atol=0.03)) is not hijacked
 
 
-@pytest.mark.parametrize("kw, key", [({"birth_hits": 0}, "birth_hits"), ({"death_after_s": 0.0}, "death_after_s"),
+@pytest.mark.parametrize("kw, key", [({"birth_hits": 0}, "birth_hits"),
+                                     ({"death_after_s": 0.0}, "death_after_s"),
                                      ({"gate_chi2": -1.0}, "gate_chi2"),
                                      ({"measurement_sigma_m": 0.0}, "measurement_sigma_m"),
                                      ({"association": "greedy"}, "association")])
