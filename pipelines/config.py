@@ -32,6 +32,11 @@ if not OmegaConf.has_resolver("project_root"):
     OmegaConf.register_new_resolver("project_root", lambda: str(PROJECT_ROOT))
 
 
+def shown_overrides(overrides) -> list[str]:
+    """The overrides a printed command names: ``paths.*`` are this machine's, not the result's."""
+    return [o for o in overrides if not o.startswith("paths.")]
+
+
 def require(cfg: DictConfig, key: str) -> Any:
     """``cfg[key]`` (dotted) resolved, or ConfigError naming the key."""
     try:

@@ -19,7 +19,7 @@ from pathlib import Path
 import pandas as pd
 
 from pipelines.compare import to_markdown
-from pipelines.config import CONF_DIR, PROJECT_ROOT
+from pipelines.config import CONF_DIR, PROJECT_ROOT, shown_overrides
 
 README = "README.md"
 MEASURES = (("socialways", "best_of_k",
@@ -71,7 +71,8 @@ def ship(models_dir: Path, overrides: list[str]) -> None:
     from pipelines.tracking import git_revision
 
     command = " ".join(["python -m pipelines.run -m +experiment=eth_socialways",
-                        "prediction.benchmark=" + ",".join(BENCHMARKS), *overrides])
+                        "prediction.benchmark=" + ",".join(BENCHMARKS),
+                        *shown_overrides(overrides)])
     revision = git_revision(PROJECT_ROOT)
     # all present, or none written
     trained = {bench: trained_stage_dir(bench, overrides) for bench in BENCHMARKS}
@@ -153,7 +154,8 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame] | None,
     lines += [
         "Test sets, from `"
         + " ".join(["python -m pipelines.run -m +experiment=eth_socialways_pretrained",
-                    "prediction.benchmark=eth,hotel,univ,zara1,zara2", *overrides])
+                    "prediction.benchmark=eth,hotel,univ,zara1,zara2",
+                    *shown_overrides(overrides)])
         + "` (ADE/FDE in m; avg = mean over benchmarks):",
     ]
     for title, table in evaluation_tables(results):

@@ -21,7 +21,7 @@ from pathlib import Path
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 
-from pipelines.config import CONF_DIR, PROJECT_ROOT
+from pipelines.config import CONF_DIR, PROJECT_ROOT, shown_overrides
 from pipelines.dag import MANIFEST, Runner, StageResult
 from pipelines.docsection import replace_section
 from pipelines.headline import Table
@@ -191,7 +191,7 @@ def revision() -> str:
 
 def section_text(name: str, extra: list[str]) -> str:
     sec = SECTIONS[name]
-    shown = [*sec.fixed, *(o for o in extra if not o.startswith("paths."))]
+    shown = [*sec.fixed, *shown_overrides(extra)]
     jobs = [[f"{sec.varied}={v}"] for v in sec.values] if sec.varied else [[]]
     sweep = ["-m", f"{sec.varied}={','.join(sec.values)}"] if sec.varied else []
     command = " ".join(["python -m pipelines.run", *sweep[:1], f"+experiment={sec.experiment}",
