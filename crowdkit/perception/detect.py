@@ -1,35 +1,23 @@
 """A geometric leg detector on one 2D range scan (a classical stand-in for DR-SPAAM, D4.3 2.2.6.1).
 
-D4.3 detects people with DR-SPAAM, a learned detector whose weights cannot be fetched here. This
-module is the classical leg detector it replaced (jump-distance segmentation, leg-sized
-segments, leg pairing), written for a scan at 40 cm height where a person is two small arcs:
+D4.3 detects people with DR-SPAAM, whose weights cannot be fetched here; this is the classical
+leg detector it replaced, for a scan at 40 cm height where a person is two small arcs. It reads
+ranges and angles only, never the scan's hit codes (ground truth):
 
-1. **Points.** Ray ``k`` with ``range_min <= r_k < range_max`` is a return, at
-   ``p_k = o + r_k (cos theta_k, sin theta_k)``; a miss or a dropped return is no point. The
-   detector reads ranges and angles only, never the scan's hit codes (ground truth).
-2. **Segments.** Consecutive returns (and, for a 360 deg scan, the last and the first) are in one
-   segment when ``|p_{k+1} - p_k| <= jump_m`` and at most ``max_gap_rays`` rays between them
-   returned nothing (a dropped return does not split a leg).
-3. **Legs.** A segment whose chord ``|p_last - p_first|`` is at most ``max_leg_width_m`` is a
-   leg. Its centre lies on the mean bearing theta_c of its rays, at the distance rho that puts
-   the points on a circle of radius ``leg_radius_m``: per point, with delta = theta - theta_c,
-   rho_i = r_i cos(delta) + sqrt(max(r_L^2 - r_i^2 sin^2(delta), 0)), and rho = mean_i rho_i
-   (exact for noise-free points of a circle of radius r_L whose centre is on theta_c).
-   A segment wider than a leg but at most ``max_person_width_m`` (two legs side by side
-   without a gap, or a circle body) is a person by itself, fitted the same way.
-4. **Persons.** Two legs that are each other's nearest leg and at most ``max_leg_pair_m``
-   apart are one person at their midpoint. With ``repair_pairs``, such a pair whose legs each
-   have an unpaired leg within ``max_leg_pair_m`` joined the inner legs of two persons side by
-   side: it becomes two pairs, each leg with its unpaired neighbour (one augmenting step of a
-   maximum matching). With ``single_legs`` an unpaired leg (its partner hidden) is a person at
-   the leg's centre.
-5. **Confidence** in [0, 1]: per leg, the fraction of the rays a lone leg at that distance
-   would return, n / (2 asin(r_L / rho) / step), capped at 1; a pair scores the mean of its
-   legs, a single leg ``single_leg_weight`` times its own, a wide segment
-   ``wide_segment_weight``. Detections below ``min_confidence`` are dropped.
+1. points: ray k with range_min <= r_k < range_max is a return at o + r_k (cos th_k, sin th_k);
+2. segments: consecutive returns (wrapping for a 360 deg scan) closer than ``jump_m``, with at
+   most ``max_gap_rays`` silent rays between them;
+3. legs: a segment with chord <= ``max_leg_width_m``, centred on its mean bearing th_c at
+   rho = mean_i [r_i cos d_i + sqrt(max(r_L^2 - r_i^2 sin^2 d_i, 0))], d_i = th_i - th_c
+   (r_L = ``leg_radius_m``); a segment up to ``max_person_width_m`` is a person by itself;
+4. persons: mutually nearest legs at most ``max_leg_pair_m`` apart, at their midpoint;
+   ``repair_pairs`` splits a pair that joined two side-by-side persons' inner legs; with
+   ``single_legs`` an unpaired leg is a person;
+5. confidence in [0, 1]: the fraction of the rays a lone leg at rho would return, a pair the
+   mean of its legs, times ``single_leg_weight`` / ``wide_segment_weight``; below
+   ``min_confidence`` dropped.
 
-All steps are numpy array operations over the rays of one scan (no per-ray or per-segment
-Python loop); pairing uses one leg-by-leg distance matrix.
+numpy array operations over the rays of one scan; measurements: docs/perception.md.
 """
 
 from __future__ import annotations

@@ -1,32 +1,21 @@
 """Detector and tracker evaluation against ground truth.
 
-Detector (per frame, then per distance bin): detections and ground-truth persons are matched
-one-to-one by the Hungarian assignment on centre distance, a pair counting only within
-``match_m`` (0.5 m, the usual LiDAR person-detection radius). Precision = TP / detections,
-recall = TP / persons in range, ``recall_visible`` = TP / persons with at least one noise-free
-ray on them; centre error = mean distance of the matched pairs (m). A person is binned by its
-distance to the robot, a detection by its own.
+Detector: per frame, detections and persons matched one-to-one (Hungarian on centre distance,
+within ``match_m`` = 0.5 m); precision = TP / detections, recall = TP / persons in range,
+``recall_visible`` = TP / persons hit by a noise-free ray, centre error = mean matched distance
+(m); binned by distance to the robot.
 
-Tracker: CLEAR-MOT (Bernardin & Stiefelhagen 2008) and the identity measures of Ristani et al.
-2016, counted by ``motmetrics``. Per sequence (one robot's run) a ``MOTAccumulator`` receives
-per frame the ground-truth ids, the confirmed track ids and their Euclidean distances, NaN
-beyond ``match_m`` (motmetrics' ``max_d`` convention); motmetrics counts matches, misses, false
-positives, ID switches and the IDF1 assignment; fragmentations are motmetrics' definition
-applied to its event table by :func:`fragmentations` (its own loop costs 2 ms per frame).
-Sequences are pooled by summing those counts, and the pooled scores use motmetrics' formulas:
-MOTA = 1 - (FN + FP + IDSW) / GT, MOTP = sum of matched distances / matches (m; lower is
-better, as motmetrics reports it), IDF1 = 2 IDTP / (2 IDTP + IDFP + IDFN).
+Tracker: CLEAR-MOT (Bernardin & Stiefelhagen 2008) and IDF1 (Ristani et al. 2016) counted by
+``motmetrics``, one accumulator per robot's sequence (distances NaN beyond ``match_m``, its
+``max_d`` convention), fragmentations by :func:`fragmentations` on its event table; sequences
+pooled by summing counts: MOTA = 1 - (FN + FP + IDSW) / GT, MOTP = matched distance / matches
+(m), IDF1 = 2 IDTP / (2 IDTP + IDFP + IDFN). Ground truth, ``COUNTINGS``, each logged by name:
 
-Which persons are ground truth (``COUNTINGS``), each logged under its own name:
-
-- ``visible``: persons hit by at least one noise-free ray; a track on an occluded person is a
-  false positive;
-- ``dontcare``: the visible persons, with the occluded persons in range as don't-care objects
-  (the ignore regions of MOTChallenge's devkit, Milan et al. 2016): per frame, tracks and all
-  persons in range are matched one-to-one (Hungarian within ``match_m``, visible persons
-  first); a track matched to an occluded person is removed before counting, an occluded person
-  is neither a miss nor a match (:func:`dontcare_mask`);
-- ``in_range``: every person within the LiDAR's range is ground truth, occluded or not.
+- ``visible``: persons hit by a noise-free ray (a track on an occluded person is a FP);
+- ``dontcare``: those, with occluded persons in range as don't-care (MOTChallenge's ignore
+  regions): tracks matched one-to-one to all persons (visible first), a track on an occluded
+  person removed before counting (:func:`dontcare_mask`);
+- ``in_range``: every person within the LiDAR's range.
 """
 
 from __future__ import annotations

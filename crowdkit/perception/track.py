@@ -1,38 +1,25 @@
 """Multi-target tracker: one Kalman filter per track, Hungarian association (D4.3 2.2.6.1).
 
-State s = (x, y, vx, vy) (``motion_model="cv"``, default) or (x, y, vx, vy, ax, ay) (``"ca"``,
-D4.3's constant acceleration), in m, m/s, m/s^2; measurement z = (x, y) of a detection.
-Per step of dt seconds, all tracks at once as stacked arrays:
+State s = (x, y, vx, vy) (``motion_model="cv"``, default: F = [[1, dt], [0, 1]] per axis,
+white acceleration Q = q [[dt^3/3, dt^2/2], [dt^2/2, dt]], q = ``accel_psd_m2_s3``) or with
+(ax, ay) (``"ca"``, D4.3's constant acceleration, white jerk, q = ``jerk_psd_m2_s5``; Bar-Shalom,
+Li & Kirubarajan 2001, 6.2-6.3), in m, m/s, m/s^2; measurement z = (x, y), sigma_z =
+``measurement_sigma_m`` (``single_leg_sigma_m`` for a one-leg detection). Per step of dt s:
 
-- predict: s <- F s, P <- F P F^T + q Q. Constant velocity, per axis F = [[1, dt], [0, 1]],
-  continuous white acceleration Q = [[dt^3/3, dt^2/2], [dt^2/2, dt]] (q = ``accel_psd_m2_s3``);
-  constant acceleration F = [[1, dt, dt^2/2], [0, 1, dt], [0, 0, 1]], white jerk
-  Q = [[dt^5/20, dt^4/8, dt^3/6], [dt^4/8, dt^3/3, dt^2/2], [dt^3/6, dt^2/2, dt]]
-  (q = ``jerk_psd_m2_s5``) (Bar-Shalom, Li & Kirubarajan 2001, 6.2-6.3);
-- gating and association: innovation y = z - H s, S = H P H^T + sigma_z^2 I; a pair is
-  admissible when y^T S^-1 y <= ``gate_chi2`` (2 dof; 9.21 = 99 %); Hungarian assignment on the
-  negative log-likelihood y^T S^-1 y + ln det S (an uncertain track does not take a detection
-  from a well-localised one), of all tracks at once (``association="joint"``) or first of the
-  confirmed tracks, then of the tentative ones to the detections left (``"confirmed_first"``,
-  SORT-style matching cascades); sigma_z = ``measurement_sigma_m``, or ``single_leg_sigma_m``
-  for a detection made of one leg;
-- update: K = P H^T S^-1, s <- s + K y, P <- (I - K H) P;
+- predict s <- F s, P <- F P F^T + Q; gate y = z - H s, S = H P H^T + sigma_z^2 I, admissible
+  when y^T S^-1 y <= ``gate_chi2`` (2 dof); Hungarian on y^T S^-1 y + ln det S, of all tracks at
+  once (``association="joint"``) or confirmed tracks first (``"confirmed_first"``, SORT's
+  cascade); update K = P H^T S^-1, s <- s + K y, P <- (I - K H) P;
 - birth: an unmatched detection farther than ``birth_separation_m`` from every confirmed track
-  starts a tentative track (zero velocity, sigma ``init_speed_sigma_mps``: at 16 Hz and 0.15 m
-  noise a few frames' velocity is noise, and a tight prior keeps it sane), confirmed after
+  starts a tentative track (zero velocity, sigma ``init_speed_sigma_mps``), confirmed after
   ``birth_hits`` hits, deleted at its first miss;
-- keeping vs reporting: a confirmed track that misses coasts on its prediction and is kept for
-  re-association while it has coasted at most ``death_after_s``; it is *reported* (the tracker's
-  output, what MOT scores) only while it has coasted at most ``report_coast_s`` and, with
-  ``report_sigma_m``, while its position sigma sqrt(max eig P_xy) is at most that;
-- duplicates: of two confirmed tracks closer than ``merge_m``, one of them coasting (a track
-  that lost its person drifting onto another's), the coasting one is deleted (both coasting:
-  the one with fewer hits, then the younger id).
+- a confirmed track that misses coasts, kept while it coasted <= ``death_after_s`` and reported
+  (the tracker's output, what MOT scores) while it coasted <= ``report_coast_s`` (and, with
+  ``report_sigma_m``, its position sigma sqrt(max eig P_xy) is at most that);
+- of two confirmed tracks closer than ``merge_m``, one coasting, the coasting one is deleted.
 
-:meth:`Tracker.step` returns every confirmed track after the step, reported or kept;
-:func:`track_sequence` runs a sequence into a table: each track's internal history (its
-predicted spans included), with the ``reported`` flag. Defaults and their measurement:
-docs/perception.md.
+:func:`track_sequence` returns each track's internal history (predicted spans included) with
+the ``reported`` flag. Defaults and their measurement: docs/perception.md.
 """
 
 from __future__ import annotations

@@ -3,12 +3,11 @@
 
 Per dataset, a robot replaces each selected pedestrian (the impute stage's test robots by
 default) and runs the chain of crowdkit.perception at every ``frame_stride``-th frame of its
-track: the ``sensor`` group's LiDAR and body model (default D4.3's 0.5 deg / [0.05, 8] m
-LiDAR scanning legs at 40 cm height, the scan the occlusion and impute stages see), with
-range noise and dropped returns, the geometric leg detector, the Kalman tracker. The
-``perception`` group's names are the fields of crowdkit.perception.PerceptionParams
-(``detector``, ``tracker``: DetectorParams, TrackerParams) plus the stage's own (robots,
-evaluation bins). Outputs:
+track: the ``sensor`` group's LiDAR (D4.3's 0.5 deg / [0.05, 8] m at leg height, the scan the
+occlusion and impute stages see) with range noise and dropped returns, the leg detector, the
+Kalman tracker. The ``perception`` group's names are the fields of PerceptionParams
+(``detector``, ``tracker``: DetectorParams, TrackerParams) and the stage's own (robots, bins).
+Outputs (robots run on ``workers`` processes, 0: every core, with the same results as one):
 
 - ``tracks.parquet``: every kept track per robot and frame (robot_id, frame, t, track_id, x, y,
   vx, vy, matched, reported, sigma_m), the tracker's internal histories; ``reported`` marks its
@@ -16,14 +15,9 @@ evaluation bins). Outputs:
   noise-free scan (the imputation ablation's); ``detections.parquet``, ``truth.parquet``
   (persons in range with their evaluation), ``frames.parquet`` (local density at the robot);
 - ``detector.csv``: precision, recall, recall of visible persons, centre error per distance bin;
-- ``mot.csv``: CLEAR-MOT (motmetrics' definitions) of each counting (visible, dontcare,
-  in_range: crowdkit.perception.evaluation) overall and per local-density bin;
-- figures: detector by distance, MOTA/IDF1 by density.
-
-Robots run on ``workers`` processes (0: every core) with the same results as one.
-
-A density bin's MOT scores count the frames of that bin as their own sequences (an identity
-switch across a bin boundary is not counted).
+- ``mot.csv``: CLEAR-MOT of each counting (crowdkit.perception.evaluation) overall and per
+  local-density bin (a bin's frames as sequences of their own: a switch across bins is not
+  counted); figures: detector by distance, MOTA/IDF1 by density.
 """
 
 from __future__ import annotations
