@@ -135,6 +135,7 @@ SECTIONS = {
     "toy": Section("toy_modes", tables=toy_summary, headline=False),
     "simulator": Section("umans_scenario", tables=by_prefix, headline=False),
     "challenge": Section("crowdnav_circle", tables=by_prefix, headline=False),
+    "challenge_grid": Section("umans_challenge", tables=by_prefix, headline=False),
 }
 
 
