@@ -43,9 +43,7 @@ from crowdkit.prediction.evaluation import (  # noqa: E402
     goals,
 )
 from pipelines.compare import to_markdown  # noqa: E402
-
-MEASURES = (("socialways", "best_of_k"), ("sgan", "best_of_k_window"), ("socialways", "mean_of_k"),
-            ("socialways", "kde_nll"))
+from pipelines.model_card import MEASURES  # noqa: E402
 
 
 def protocols() -> dict[str, dict]:
@@ -204,7 +202,7 @@ def main(argv: list[str] | None = None) -> None:
         spent = ("" if args.weights is not None
                  else f"; training s: { {b: round(v) for b, v in seconds.items()} }")
         lines += ["", f"## {c} (epoch kept: {epochs}{spent})"]
-        for protocol, reduce in MEASURES:
+        for protocol, reduce, _ in MEASURES:
             table = format_cells(benchmark_table(results, protocol=protocol, reduce=reduce),
                                  digits=3)
             lines += ["", f"{reduce} ({protocol} protocol):", "", to_markdown(table)]

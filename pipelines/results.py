@@ -18,6 +18,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+import pandas as pd
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 
@@ -81,8 +82,6 @@ def by_prefix(results: dict[str, StageResult]) -> list[Table]:
 def prediction_summary(results: dict[str, StageResult]) -> list[Table]:
     """The model card's test tables (pipelines.model_card) from the evaluate stages of all
     benchmarks: the four measures, the goals, the published numbers beside ours."""
-    import pandas as pd
-
     from pipelines.model_card import evaluation_tables
 
     evaluated = {name.split("/", 1)[1]: pd.read_csv(res.out_dir / "results.csv")
@@ -96,8 +95,6 @@ def toy_summary(results: dict[str, StageResult]) -> list[Table]:
     """The toy study's final table (toy/summary's final_table.csv): per GAN variant the 1-NN
     two-sample accuracy (0.5 is ideal) and the EMD (toy units) at the last iteration, mean and
     standard deviation over the seeds."""
-    import pandas as pd
-
     t = pd.read_csv(results["toy/summary"].out_dir / "final_table.csv")
     return [Table("toy/summary: 1-NN accuracy (0.5 is ideal) and EMD (toy units) at iteration "
                   f"{t['iteration'].max()}, mean and standard deviation over "
