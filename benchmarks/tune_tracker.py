@@ -1,6 +1,7 @@
 """The tracker's ID switches and CLEAR-MOT before and after its rework, on HERMES test robots.
 
     python benchmarks/tune_tracker.py [--runs bot-360-075-075 bo-360-090-090] [--robots 20] [--docs]
+    python benchmarks/tune_tracker.py --anatomy [--runs ...] [--robots 10] [--docs]
 
 Per run (datasets/hermes/corridor_bidirectional/<run>.txt) the first ``--robots`` test robots
 (the perception stage's choice; all if omitted) are perceived as the stage does (legs, 2 cm
@@ -15,6 +16,9 @@ Scored with ``count_mot`` (the same counts as motmetrics) over the reported trac
 persons as don't-care (``dontcare``) and visible only (``visible``); switches per person are
 the dontcare ID switches over the distinct persons each robot saw, summed over robots. Prints
 a markdown table; ``--docs`` writes it into docs/perception.md's marked section.
+
+``--anatomy``: where this tracker's ID switches come from (:func:`anatomy`), section
+``switch_anatomy``.
 """
 
 from __future__ import annotations
@@ -70,12 +74,82 @@ def score(runs, track, params) -> dict[str, dict]:
     return {c: clear_mot(v) for c, v in counts.items()}
 
 
+def anatomy(runs, young_s: float = 1.25) -> dict[str, float]:
+    """Counts of where the dontcare ID switches of the default tracker come from.
+
+    - switches: motmetrics' SWITCH events (dontcare); ``after a miss``: the person had not been
+      matched in the frame before; ``young``: the new track was younger than ``young_s``;
+    - hand-overs: consecutive updates of one confirmed track by detections of two different
+      persons (a detection's person: the one it matched, ``gt_agent``); ``own undetected``:
+      the track's previous person had no detection in that frame; ``newcomer``: no other track
+      was updated by the new person's detection in the frame before; the jump: the detection's
+      distance from the track's position at its previous update, hand-overs against updates by
+      the same person (medians, m).
+    """
+    import numpy as np
+    import pandas as pd
+
+    from crowdkit.perception.evaluation import mot_accumulator
+
+    n = {k: 0 for k in ("switches", "after_miss", "young", "handovers", "own_undetected",
+                        "newcomer")}
+    jumps = {"handover": [], "same": []}
+    for r in runs:
+        det, frames = r.detections, r.frames["frame"].to_numpy()
+        groups = dict(tuple(det.groupby("frame")))
+        z = [groups[f][["x", "y"]].to_numpy(float) if f in groups else [] for f in frames]
+        tr = track_sequence(frames, r.frames["t"].to_numpy(), z, TrackerParams())
+        # each update's person and detection position
+        gt = {f: np.where(g["matched"], g["gt_agent"], -1) for f, g in groups.items()}
+        upd = tr[tr["detection"] >= 0].sort_values(["track_id", "frame"], kind="stable")
+        person = np.array([gt[f][k] for f, k in zip(upd["frame"], upd["detection"])])
+        zxy = np.array([groups[f][["x", "y"]].to_numpy(float)[k]
+                        for f, k in zip(upd["frame"], upd["detection"])]).reshape(-1, 2)
+        tid = upd["track_id"].to_numpy()
+        prev_xy = upd[["x", "y"]].to_numpy(float)
+        index = {f: i for i, f in enumerate(frames)}
+        by_frame = {f: set(zip(g["track_id"], p)) for f, g, p in (
+            (f, upd.iloc[idx], person[idx])
+            for f, idx in pd.Series(np.arange(len(upd))).groupby(upd["frame"].to_numpy()))}
+        for i in range(1, len(upd)):
+            if tid[i] != tid[i - 1] or person[i] < 0 or person[i - 1] < 0:
+                continue
+            jump = float(np.hypot(*(zxy[i] - prev_xy[i - 1])))
+            if person[i] == person[i - 1]:
+                jumps["same"].append(jump)
+                continue
+            f = upd["frame"].iat[i]
+            n["handovers"] += 1
+            jumps["handover"].append(jump)
+            n["own_undetected"] += person[i - 1] not in set(gt[f])
+            before = frames[index[f] - 1] if index[f] else None
+            n["newcomer"] += not any(p == person[i] and t != tid[i]
+                                     for t, p in by_frame.get(before, ()))
+        p = RobotPerception(r.robot_id, r.frames, det, tr, r.truth)
+        ev = mot_accumulator(*mot_sequences(p, counting="dontcare", match_m=0.5),
+                             match_m=0.5).mot_events.reset_index()
+        born = tr.groupby("track_id")["t"].min()
+        t_of = r.frames["t"].to_numpy()
+        last: dict[int, int] = {}
+        for e in ev[ev["Type"].isin(["MATCH", "SWITCH"])].itertuples():
+            if e.Type == "SWITCH":
+                n["switches"] += 1
+                n["after_miss"] += last.get(e.OId, -2) != e.FrameId - 1
+                n["young"] += t_of[e.FrameId] - born[int(e.HId)] < young_s
+            last[e.OId] = e.FrameId
+    return {**n, "jump_handover_m": float(np.median(jumps["handover"])),
+            "jump_same_m": float(np.median(jumps["same"]))}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", nargs="+", default=["bot-360-075-075", "bo-360-090-090"])
     ap.add_argument("--robots", type=int, default=None)
     ap.add_argument("--docs", action="store_true", help="write the table into docs/perception.md")
+    ap.add_argument("--anatomy", action="store_true", help="where the ID switches come from")
     args = ap.parse_args()
+    if args.anatomy:
+        return main_anatomy(args)
     old = tracker_at(BEFORE)
     if old is None:
         sys.exit(f"needs a git checkout with revision {BEFORE}")
@@ -103,6 +177,25 @@ def main() -> None:
                         f"`{command}` (before: detector and tracker of revision {BEFORE}; "
                         "detector: this detector, that tracker; after: both of this revision, "
                         f"{git_revision(ROOT)}):\n\n" + "\n".join(lines))
+
+
+def main_anatomy(args) -> None:
+    cols = ("robots", "switches", "after a miss", "by a track < 1.25 s old", "hand-overs",
+            "own person undetected", "to a person with no track", "jump, hand-over (m)",
+            "jump, same person (m)")
+    lines = [f"| run | {' | '.join(cols)} |", "|---|" + "---|" * len(cols)]
+    print("\n".join(lines))
+    for run in args.runs:
+        runs = perceive(run, args.robots, DetectorParams())
+        a = anatomy(runs)
+        lines.append(f"| {run} | {len(runs)} | {a['switches']} | {a['after_miss']} | "
+                     f"{a['young']} | {a['handovers']} | {a['own_undetected']} | "
+                     f"{a['newcomer']} | {a['jump_handover_m']:.2f} | {a['jump_same_m']:.2f} |")
+        print(lines[-1], flush=True)
+    if args.docs:
+        command = " ".join(["python benchmarks/tune_tracker.py", *sys.argv[1:]])
+        replace_section(ROOT / "docs" / "perception.md", "switch_anatomy",
+                        f"`{command}` (revision {git_revision(ROOT)}):\n\n" + "\n".join(lines))
 
 
 if __name__ == "__main__":

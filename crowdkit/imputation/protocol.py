@@ -537,9 +537,10 @@ def prepare_inputs(traj: pd.DataFrame, *, protocol: ProtocolParams, algorithm: I
     return data, robots
 
 
-_NO_TRACKS = pd.DataFrame({c: pd.Series(dtype=bool if c in ("matched", "reported") else
-                                        "int64" if c in ("frame", "track_id") else float)
-                           for c in TRACK_COLUMNS})
+_NO_TRACKS = pd.DataFrame({
+    c: pd.Series(dtype=bool if c in ("matched", "reported") else
+                 "int64" if c in ("frame", "track_id", "detection") else float)
+    for c in TRACK_COLUMNS})
 
 
 def robot_frames(setting: str, robot: RobotInputs, data: DatasetInputs) -> Iterator[RobotFrame]:

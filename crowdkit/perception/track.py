@@ -307,8 +307,8 @@ class Tracker:
         self.confirmed = np.concatenate([self.confirmed, np.full(k, self.params.birth_hits <= 1)])
 
 
-TRACK_COLUMNS = ("frame", "t", "track_id", "x", "y", "vx", "vy", "matched", "reported",
-                 "sigma_m")
+TRACK_COLUMNS = ("frame", "t", "track_id", "x", "y", "vx", "vy", "matched", "detection",
+                 "reported", "sigma_m")
 
 
 def track_sequence(frames, times, detections, params: TrackerParams = TrackerParams(),
@@ -316,8 +316,9 @@ def track_sequence(frames, times, detections, params: TrackerParams = TrackerPar
     """Track a sequence: ``detections[k]`` (m_k, 2) at frame ``frames[k]``, time ``times[k]`` (s),
     with measurement sigmas ``sigmas[k]`` (m_k,) m (None: ``measurement_sigma_m``).
 
-    Returns one row per confirmed track and frame (columns ``TRACK_COLUMNS``), reported or
-    only kept; the first step uses dt = the median time step (1 s for a single frame).
+    Returns one row per confirmed track and frame (columns ``TRACK_COLUMNS``; ``detection``:
+    the index in ``detections[k]`` that updated it, -1 while coasting), reported or only kept;
+    the first step uses dt = the median time step (1 s for a single frame).
     """
     t = np.asarray(times, dtype=float)
     if len(frames) != t.size or len(detections) != t.size:
@@ -339,8 +340,10 @@ def track_sequence(frames, times, detections, params: TrackerParams = TrackerPar
         cols["vx"].append(tf.v[:, 0])
         cols["vy"].append(tf.v[:, 1])
         cols["matched"].append(tf.matched)
+        cols["detection"].append(tf.detection)
         cols["reported"].append(tf.reported)
         cols["sigma_m"].append(tf.sigma_m)
-    empty = {"frame": np.int64, "track_id": np.int64, "matched": bool, "reported": bool}
+    empty = {"frame": np.int64, "track_id": np.int64, "matched": bool, "detection": np.int64,
+             "reported": bool}
     return pd.DataFrame({c: np.concatenate(v) if v else np.zeros(0, empty.get(c, float))
                          for c, v in cols.items()})

@@ -36,6 +36,10 @@ def test_two_crossing_walkers_keep_their_identities():
     b = np.column_stack((-3.0 + 1.2 * t, 3.0 - 1.2 * t))
     tracks = track_sequence(np.arange(t.size), t, [np.vstack([p, q]) for p, q in zip(a, b)])
     assert tracks["track_id"].nunique() == 2
+    # each update names its detection: the walker's own row, a's first and b's second
+    crossing = np.hypot(*(a - b).T) < 0.6
+    own = tracks[~crossing[tracks["frame"]]].groupby("track_id")["detection"].unique()
+    assert sorted(own.explode().tolist()) == [0, 1]
     for _, g in tracks.groupby("track_id"):
         start = g.iloc[0][["x", "y"]].to_numpy(float)
         end = g.iloc[-1][["x", "y"]].to_numpy(float)
