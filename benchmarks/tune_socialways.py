@@ -16,7 +16,7 @@ sampling on the same weights, e.g. ``anchor_mix=1.0`` (their epoch was kept by v
 best-of-20 ADE, so that measure is slightly optimistic for them). ``--frontier`` instead prints,
 on the validation splits, best-of-20 per agent and mean-of-20 of constant velocity plus the
 anchors' residuals scaled by alpha (alpha = 0: deterministic cv; 1: anchors_k20): how much spread
-best-of-20 needs and what it costs mean-of-20.
+best-of-20 needs and what it costs mean-of-20; with ``--docs`` into docs/prediction.md.
 """
 
 from __future__ import annotations
@@ -132,7 +132,8 @@ def score_weights(weights: Path, bench: str, changes: dict, *, seed: int, nll_sa
     return table
 
 
-def frontier(benches: list[str], seed: int) -> None:
+def frontier(benches: list[str], seed: int) -> str:
+    """The spread frontier (module docstring) as a markdown table, one row per alpha."""
     from crowdkit.metrics import ade_fde
     from crowdkit.prediction import constant_velocity
 
@@ -146,11 +147,17 @@ def frontier(benches: list[str], seed: int) -> None:
         for alpha in alphas:
             pred = cv + alpha * (anchors - cv)
             best, mean = ade_fde(pred, b.val.fut), ade_fde(pred, b.val.fut, reduce="mean_of_k")
-            rows.append({"benchmark": bench, "alpha": alpha,
-                         "best of 20": f"{best.ade:.3f}/{best.fde:.3f}",
-                         "mean of 20": f"{mean.ade:.3f}/{mean.fde:.3f}"})
-    print("validation splits: constant velocity + alpha x (anchors_k20 - constant velocity)")
-    print(pd.DataFrame(rows).pivot(index="alpha", columns="benchmark").to_string())
+            rows.append({"benchmark": bench, "alpha": alpha, "best of 20": best,
+                         "mean of 20": mean})
+    header = ["alpha"] + [f"{m} {b}" for m in ("best of 20", "mean of 20") for b in benches]
+    lines = ["| " + " | ".join(header) + " |", "|---" * len(header) + "|"]
+    for alpha in alphas:
+        at = {(r["benchmark"], m): r[m] for r in rows if r["alpha"] == alpha
+              for m in ("best of 20", "mean of 20")}
+        cells = [f"{at[b, m].ade:.3f}/{at[b, m].fde:.3f}" for m in ("best of 20", "mean of 20")
+                 for b in benches]
+        lines.append(f"| {alpha:g} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -168,6 +175,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--weights", type=Path,
                     help="score DIR/<benchmark>.pt on validation instead of training")
     ap.add_argument("--write", type=Path, help="also write the tables (markdown) to this file")
+    ap.add_argument("--docs", action="store_true",
+                    help="with --frontier: write the table into docs/prediction.md")
     ap.add_argument("--work-dir", type=Path, default=ROOT / "outputs" / "tune_socialways")
     argv = sys.argv[1:] if argv is None else argv
     args = ap.parse_args(argv)
@@ -175,7 +184,16 @@ def main(argv: list[str] | None = None) -> None:
 
     benches = args.benchmarks.split(",")
     if args.frontier:
-        frontier(benches, args.seed)
+        table = frontier(benches, args.seed)
+        print(table)
+        if args.docs:
+            from pipelines.docsection import replace_section
+            from pipelines.tracking import git_revision
+
+            replace_section(ROOT / "docs" / "prediction.md", "spread_frontier",
+                            f"`python benchmarks/tune_socialways.py {' '.join(argv)}` (revision "
+                            f"{git_revision(ROOT)}), validation splits, ADE/FDE in m:\n\n"
+                            + table)
         return
     nll = {"seed": args.seed, "nll_samples": args.nll_samples, "nll_agents": args.nll_agents}
     if args.weights is not None:
