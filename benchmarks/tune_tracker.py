@@ -172,11 +172,16 @@ def main() -> None:
                          f"{vis['mota']:.3f} | {vis['idf1']:.3f} |")
             print(lines[-1], flush=True)
     if args.docs:
-        command = " ".join(["python benchmarks/tune_tracker.py", *sys.argv[1:]])
-        replace_section(ROOT / "docs" / "perception.md", "tune_tracker",
-                        f"`{command}` (before: detector and tracker of revision {BEFORE}; "
-                        "detector: this detector, that tracker; after: both of this revision, "
-                        f"{git_revision(ROOT)}):\n\n" + "\n".join(lines))
+        write_docs("tune_tracker", lines, f"before: detector and tracker of revision {BEFORE}; "
+                   "detector: this detector, that tracker; after: both of this revision, "
+                   f"{git_revision(ROOT)}")
+
+
+def write_docs(section: str, lines: list[str], about: str) -> None:
+    """The table ``lines`` into docs/perception.md's ``section``, under this command."""
+    command = " ".join(["python benchmarks/tune_tracker.py", *sys.argv[1:]])
+    replace_section(ROOT / "docs" / "perception.md", section,
+                    f"`{command}` ({about}):\n\n" + "\n".join(lines))
 
 
 def main_anatomy(args) -> None:
@@ -193,9 +198,7 @@ def main_anatomy(args) -> None:
                      f"{a['newcomer']} | {a['jump_handover_m']:.2f} | {a['jump_same_m']:.2f} |")
         print(lines[-1], flush=True)
     if args.docs:
-        command = " ".join(["python benchmarks/tune_tracker.py", *sys.argv[1:]])
-        replace_section(ROOT / "docs" / "perception.md", "switch_anatomy",
-                        f"`{command}` (revision {git_revision(ROOT)}):\n\n" + "\n".join(lines))
+        write_docs("switch_anatomy", lines, f"revision {git_revision(ROOT)}")
 
 
 if __name__ == "__main__":
