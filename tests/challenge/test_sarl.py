@@ -53,15 +53,19 @@ def test_tiny_training_resumes_and_its_weights_drive_the_robot(tmp_path):
     assert len(pd.read_csv(tmp_path / CASES)) == 2
 
 
-def test_the_same_seed_gives_the_same_weights(tmp_path):
+def test_the_same_seed_gives_the_same_weights_resumed_or_not(tmp_path):
+    """Two runs of one command agree bit for bit, and so does a run stopped at a checkpoint and
+    resumed with more RL episodes (how the shipped weights were made)."""
     import torch
 
-    small = {"il_episodes": 2, "il_epochs": 1, "rl_episodes": 1, "train_batches": 2,
-             "batch_size": 8, "checkpoint_every": 1}
+    small = {"il_episodes": 2, "il_epochs": 1, "train_batches": 2, "batch_size": 8,
+             "checkpoint_every": 1}
     for run in ("a", "b"):
-        train(tmp_path / run, TrainParams(**small), log=lambda m: None)
-    a, b = (torch.load(tmp_path / run / "sarl.pt", weights_only=True) for run in ("a", "b"))
-    assert all(torch.equal(a[k], b[k]) for k in a)
+        train(tmp_path / run, TrainParams(rl_episodes=2, **small), log=lambda m: None)
+    train(tmp_path / "c", TrainParams(rl_episodes=1, **small), log=lambda m: None)
+    train(tmp_path / "c", TrainParams(rl_episodes=2, **small), log=lambda m: None)
+    a, b, c = (torch.load(tmp_path / run / "sarl.pt", weights_only=True) for run in "abc")
+    assert all(torch.equal(a[k], b[k]) and torch.equal(a[k], c[k]) for k in a)
 
 
 def test_lookahead_rewards_the_closest_approach_within_the_step():
