@@ -87,7 +87,6 @@ def anatomy(runs, young_s: float = 1.25) -> dict[str, float]:
       the same person (medians, m).
     """
     import numpy as np
-    import pandas as pd
 
     from crowdkit.perception.evaluation import mot_accumulator
 
@@ -105,12 +104,12 @@ def anatomy(runs, young_s: float = 1.25) -> dict[str, float]:
         person = np.array([gt[f][k] for f, k in zip(upd["frame"], upd["detection"])])
         zxy = np.array([groups[f][["x", "y"]].to_numpy(float)[k]
                         for f, k in zip(upd["frame"], upd["detection"])]).reshape(-1, 2)
-        tid = upd["track_id"].to_numpy()
+        tid, frame_of = upd["track_id"].to_numpy(), upd["frame"].to_numpy()
         prev_xy = upd[["x", "y"]].to_numpy(float)
         index = {f: i for i, f in enumerate(frames)}
-        by_frame = {f: set(zip(g["track_id"], p)) for f, g, p in (
-            (f, upd.iloc[idx], person[idx])
-            for f, idx in pd.Series(np.arange(len(upd))).groupby(upd["frame"].to_numpy()))}
+        holders: dict[tuple, set] = {}   # (frame, person) -> the tracks its detection updated
+        for f, t, who in zip(frame_of, tid, person):
+            holders.setdefault((f, who), set()).add(t)
         for i in range(1, len(upd)):
             if tid[i] != tid[i - 1] or person[i] < 0 or person[i - 1] < 0:
                 continue
@@ -118,13 +117,12 @@ def anatomy(runs, young_s: float = 1.25) -> dict[str, float]:
             if person[i] == person[i - 1]:
                 jumps["same"].append(jump)
                 continue
-            f = upd["frame"].iat[i]
+            f = frame_of[i]
             n["handovers"] += 1
             jumps["handover"].append(jump)
             n["own_undetected"] += person[i - 1] not in set(gt[f])
             before = frames[index[f] - 1] if index[f] else None
-            n["newcomer"] += not any(p == person[i] and t != tid[i]
-                                     for t, p in by_frame.get(before, ()))
+            n["newcomer"] += not holders.get((before, person[i]), set()) - {tid[i]}
         p = RobotPerception(r.robot_id, r.frames, det, tr, r.truth)
         ev = mot_accumulator(*mot_sequences(p, counting="dontcare", match_m=0.5),
                              match_m=0.5).mot_events.reset_index()
