@@ -57,7 +57,7 @@ from crowdkit.metrics.density import local_density
 from crowdkit.parallel import parallel_map
 from crowdkit.perception.chain import PerceptionParams
 from crowdkit.perception.evaluation import distances, match_points
-from crowdkit.perception.track import TRACK_COLUMNS
+from crowdkit.perception.track import track_sequence
 from crowdkit.sensing.blindspot import blind_spot_grid, scene_grid, window_grid
 from crowdkit.sensing.robot import LidarSensor, choose_robots
 from crowdkit.ties.communities import find_communities, strong_pairs_by_frame
@@ -537,10 +537,7 @@ def prepare_inputs(traj: pd.DataFrame, *, protocol: ProtocolParams, algorithm: I
     return data, robots
 
 
-_NO_TRACKS = pd.DataFrame({
-    c: pd.Series(dtype=bool if c in ("matched", "reported") else
-                 "int64" if c in ("frame", "track_id", "detection") else float)
-    for c in TRACK_COLUMNS})
+_NO_TRACKS = track_sequence([], [], [])  # the tracker's empty table: its columns and dtypes
 
 
 def robot_frames(setting: str, robot: RobotInputs, data: DatasetInputs) -> Iterator[RobotFrame]:

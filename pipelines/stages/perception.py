@@ -10,10 +10,11 @@ Kalman tracker. The ``perception`` group's names are the fields of PerceptionPar
 Outputs (robots run on ``workers`` processes, 0: every core, with the same results as one):
 
 - ``tracks.parquet``: every kept track per robot and frame (robot_id, frame, t, track_id, x, y,
-  vx, vy, matched, reported, sigma_m), the tracker's internal histories; ``reported`` marks its
-  output; with ``noise_free_tracks`` also ``tracks_noise_free.parquet``, the tracker on the
-  noise-free scan (the imputation ablation's); ``detections.parquet``, ``truth.parquet``
-  (persons in range with their evaluation), ``frames.parquet`` (local density at the robot);
+  vx, vy, matched, detection, reported, sigma_m), the tracker's internal histories;
+  ``reported`` marks its output; with ``noise_free_tracks`` also ``tracks_noise_free.parquet``,
+  the tracker on the noise-free scan (the imputation ablation's); ``detections.parquet``,
+  ``truth.parquet`` (persons in range with their evaluation), ``frames.parquet`` (local
+  density at the robot);
 - ``detector.csv``: precision, recall, recall of visible persons, centre error per distance bin;
 - ``mot.csv``: CLEAR-MOT of each counting (crowdkit.perception.evaluation) overall and per
   local-density bin (a bin's frames as sequences of their own: a switch across bins is not
