@@ -75,7 +75,8 @@ def score(runs, track, params) -> dict[str, dict]:
 
 
 def anatomy(runs, young_s: float = 1.25) -> dict[str, float]:
-    """Counts of where the dontcare ID switches of the default tracker come from.
+    """Counts of where the dontcare ID switches of the runs' tracks (the default tracker) come
+    from.
 
     - switches: motmetrics' SWITCH events (dontcare); ``after a miss``: the person had not been
       matched in the frame before; ``young``: the new track was younger than ``young_s``;
@@ -94,10 +95,8 @@ def anatomy(runs, young_s: float = 1.25) -> dict[str, float]:
                         "newcomer")}
     jumps = {"handover": [], "same": []}
     for r in runs:
-        det, frames = r.detections, r.frames["frame"].to_numpy()
+        det, frames, tr = r.detections, r.frames["frame"].to_numpy(), r.tracks
         groups = dict(tuple(det.groupby("frame")))
-        z = [groups[f][["x", "y"]].to_numpy(float) if f in groups else [] for f in frames]
-        tr = track_sequence(frames, r.frames["t"].to_numpy(), z, TrackerParams())
         # each update's person and detection position
         gt = {f: np.where(g["matched"], g["gt_agent"], -1) for f, g in groups.items()}
         upd = tr[tr["detection"] >= 0].sort_values(["track_id", "frame"], kind="stable")
