@@ -138,7 +138,7 @@ def frontier(benches: list[str], seed: int) -> str:
     from crowdkit.prediction import constant_velocity
 
     alphas = (0.0, 0.25, 0.5, 0.75, 1.0)
-    rows = []
+    best, mean = {}, {}  # (alpha, benchmark) -> ADE/FDE
     for bench in benches:
         b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan")
         cv = constant_velocity(b.val.obs, n_pred=b.val.fut.shape[1])[None]
@@ -146,15 +146,12 @@ def frontier(benches: list[str], seed: int) -> str:
                               seed=seed).predict(b.val.obs)
         for alpha in alphas:
             pred = cv + alpha * (anchors - cv)
-            best, mean = ade_fde(pred, b.val.fut), ade_fde(pred, b.val.fut, reduce="mean_of_k")
-            rows.append({"benchmark": bench, "alpha": alpha, "best of 20": best,
-                         "mean of 20": mean})
+            best[alpha, bench] = ade_fde(pred, b.val.fut)
+            mean[alpha, bench] = ade_fde(pred, b.val.fut, reduce="mean_of_k")
     header = ["alpha"] + [f"{m} {b}" for m in ("best of 20", "mean of 20") for b in benches]
     lines = ["| " + " | ".join(header) + " |", "|---" * len(header) + "|"]
     for alpha in alphas:
-        at = {(r["benchmark"], m): r[m] for r in rows if r["alpha"] == alpha
-              for m in ("best of 20", "mean of 20")}
-        cells = [f"{at[b, m].ade:.3f}/{at[b, m].fde:.3f}" for m in ("best of 20", "mean of 20")
+        cells = [f"{m[alpha, b].ade:.3f}/{m[alpha, b].fde:.3f}" for m in (best, mean)
                  for b in benches]
         lines.append(f"| {alpha:g} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
