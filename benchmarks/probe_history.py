@@ -31,7 +31,7 @@ COLUMNS = ("cv", "mean probe", "anchors_k20", "anchor probe", "anchors_k20 train
 
 
 def probe_one(bench: str, epochs: int, seed: int) -> dict:
-    """The table's cells (ADE/FDE strings) of one benchmark and the epochs kept."""
+    """ADE/FDE (m) of each column for one benchmark, and the epochs kept."""
     import torch
 
     from crowdkit.metrics import ade_fde
@@ -50,13 +50,27 @@ def probe_one(bench: str, epochs: int, seed: int) -> dict:
              "anchor probe": (refined.predict(b.val.obs), b.val),
              "anchors_k20 train": (anchors.predict(b.train.obs), b.train),
              "anchor probe train": (refined.predict(b.train.obs), b.train)}
-    cells = {}
+    errors = {}
     for name, (pred, ws) in preds.items():
         err = ade_fde(pred, ws.fut)  # best of K per agent (K = 1: the forecast's own error)
-        cells[name] = f"{err.ade:.3f}/{err.fde:.3f}"
+        errors[name] = (err.ade, err.fde)
     best = lambda h: min(range(len(h)), key=h.__getitem__)  # noqa: E731
-    return {"benchmark": bench, **cells,
+    return {"benchmark": bench, "errors": errors,
             "epochs kept": f"{best(mean_hist)} / {best(anchor_hist)}"}
+
+
+def summary(rows: list[dict]) -> str:
+    """The gains the prose of docs/prediction.md cites, from the table's own numbers."""
+    def gains(ours: str, base: str) -> list[float]:
+        return [r["errors"][base][0] - r["errors"][ours][0] for r in rows]
+
+    rel = [g / r["errors"]["cv"][0] for g, r in zip(gains("mean probe", "cv"), rows)]
+    most = lambda g: f"{round(max(g), 3) + 0.0:.3f}"  # noqa: E731  (no "-0.000")
+    return (f"The mean probe's ADE is {100 * min(rel):.1f}-{100 * max(rel):.1f} % below constant "
+            f"velocity's; the anchor probe's best-of-20 ADE is at most "
+            f"{most(gains('anchor probe', 'anchors_k20'))} m below the anchors' on validation "
+            f"and {most(gains('anchor probe train', 'anchors_k20 train'))} m on the training "
+            "split.")
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -75,8 +89,10 @@ def main(argv: list[str] | None = None) -> None:
                                       for b in args.benchmarks.split(","))
     header = ["benchmark", *COLUMNS, "epochs kept"]
     lines = ["| " + " | ".join(header) + " |", "|---" * len(header) + "|"]
-    lines += ["| " + " | ".join(str(r[h]) for h in header) + " |" for r in rows]
-    table = "\n".join(lines)
+    for r in rows:
+        cells = [f"{r['errors'][c][0]:.3f}/{r['errors'][c][1]:.3f}" for c in COLUMNS]
+        lines.append(f"| {r['benchmark']} | " + " | ".join(cells) + f" | {r['epochs kept']} |")
+    table = "\n".join(lines) + "\n\n" + summary(rows)
     print(table)
     if args.docs:
         from pipelines.docsection import replace_section
