@@ -18,7 +18,8 @@ the dontcare ID switches over the distinct persons each robot saw, summed over r
 a markdown table; ``--docs`` writes it into docs/perception.md's marked section.
 
 ``--anatomy``: where this tracker's ID switches come from (:func:`anatomy`), section
-``switch_anatomy``.
+``switch_anatomy``. ``--ceilings``: the same tracker on better inputs than the detector's
+(:func:`ceiling_inputs`), section ``switch_ceilings``.
 """
 
 from __future__ import annotations
@@ -72,6 +73,33 @@ def score(runs, track, params) -> dict[str, dict]:
         for c in counts:
             counts[c].append(count_mot(*mot_sequences(p, counting=c, match_m=0.5), match_m=0.5))
     return {c: clear_mot(v) for c, v in counts.items()}
+
+
+CEILINGS = {
+    "detections": "the detector's output (the default)",
+    "true centres": "each detection that matched a person moved to that person's true centre",
+    "visible persons": "the true centre of every visible person, nothing else (a perfect detector)",
+}
+
+
+def ceiling_inputs(runs, variant: str):
+    """The runs with their detections replaced as ``CEILINGS[variant]`` says (truth: the
+    perception chain's per-frame persons, their ``visible`` flag and true centres)."""
+    import pandas as pd
+
+    out = []
+    for r in runs:
+        det = r.detections
+        if variant == "true centres":
+            centre = r.truth.set_index(["frame", "agent_id"])[["x", "y"]]
+            hit = det["matched"].to_numpy(bool)
+            keys = pd.MultiIndex.from_arrays([det["frame"][hit], det["gt_agent"][hit]])
+            det = det.copy()
+            det.loc[hit, ["x", "y"]] = centre.loc[keys].to_numpy()
+        elif variant == "visible persons":
+            det = r.truth[r.truth["visible"]][["frame", "x", "y"]]
+        out.append(RobotPerception(r.robot_id, r.frames, det, r.tracks, r.truth))
+    return out
 
 
 def anatomy(runs, young_s: float = 1.25) -> dict[str, float]:
@@ -144,9 +172,13 @@ def main() -> None:
     ap.add_argument("--robots", type=int, default=None)
     ap.add_argument("--docs", action="store_true", help="write the table into docs/perception.md")
     ap.add_argument("--anatomy", action="store_true", help="where the ID switches come from")
+    ap.add_argument("--ceilings", action="store_true",
+                    help="the tracker on better inputs than the detector's")
     args = ap.parse_args()
     if args.anatomy:
         return main_anatomy(args)
+    if args.ceilings:
+        return main_ceilings(args)
     old = tracker_at(BEFORE)
     if old is None:
         sys.exit(f"needs a git checkout with revision {BEFORE}")
@@ -196,6 +228,24 @@ def main_anatomy(args) -> None:
         print(lines[-1], flush=True)
     if args.docs:
         write_docs("switch_anatomy", lines, f"revision {git_revision(ROOT)}")
+
+
+
+def main_ceilings(args) -> None:
+    lines = ["| run | robots | persons | input | MOTA dontcare | IDF1 dontcare | "
+             "switches / person |", "|---|---|---|---|---|---|---|"]
+    print("\n".join(lines))
+    for run in args.runs:
+        runs = perceive(run, args.robots, DetectorParams())
+        for variant in CEILINGS:
+            dc = score(ceiling_inputs(runs, variant), track_sequence, TrackerParams())["dontcare"]
+            lines.append(f"| {run} | {len(runs)} | {dc['unique_objects']:.0f} | {variant} | "
+                         f"{dc['mota']:.3f} | {dc['idf1']:.3f} | "
+                         f"{dc['id_switches'] / dc['unique_objects']:.3f} |")
+            print(lines[-1], flush=True)
+    if args.docs:
+        about = "; ".join(f"{k}: {v}" for k, v in CEILINGS.items())
+        write_docs("switch_ceilings", lines, f"revision {git_revision(ROOT)}; inputs: {about}")
 
 
 if __name__ == "__main__":
