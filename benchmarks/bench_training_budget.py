@@ -11,7 +11,8 @@ wall time of the whole command. The budget is met when the training wall time (f
 the last train stage's end) is under 30 minutes on a quiet 2-core machine; the load columns say
 how quiet it was.
 
-Run: python benchmarks/bench_training_budget.py [--out DIR] [override ...]
+Run: python benchmarks/bench_training_budget.py [--out DIR] [--docs] [override ...]
+(``--docs`` writes the printout into docs/prediction.md's section ``training_budget``).
 """  # noqa: E501 (a command line)
 
 from __future__ import annotations
@@ -26,9 +27,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from machine import cpu_model  # benchmarks/machine.py
-
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from machine import cpu_model  # noqa: E402  (benchmarks/machine.py)
+
 BENCHMARKS = ("eth", "hotel", "univ", "zara1", "zara2")
 
 
@@ -48,6 +51,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=None,
                     help="output folder (default: a fresh temporary one)")
+    ap.add_argument("--docs", action="store_true",
+                    help="write the printout into docs/prediction.md (section training_budget)")
     ap.add_argument("overrides", nargs="*")
     args = ap.parse_args()
     out = args.out or Path(tempfile.mkdtemp(prefix="bench_training_budget_"))
@@ -70,19 +75,28 @@ def main() -> None:
         h = json.loads(history.read_text())
         train_end = max(train_end, history.stat().st_mtime)
         rows.append((bench, len(h), sum(e["seconds"] for e in h)))
-    print(f"machine: {cpu_model()}, {os.cpu_count()} cores, torch threads 1 per job, "
-          f"{platform.python_version()}")
-    print(f"load average (1/5/15 min) before: {load0[0]:.1f}/{load0[1]:.1f}/{load0[2]:.1f}, "
-          f"after: {load1[0]:.1f}/{load1[1]:.1f}/{load1[2]:.1f}")
-    print(f"one-thread fp32 GEMM (machine-speed reference) before: {speed0:.1f} GFLOP/s, after: "
-          f"{speed1:.1f} GFLOP/s")
-    print(f"command: {' '.join(cmd[1:])}")
-    print(f"{'benchmark':10s} {'epochs':>6s} {'training s':>11s}")
-    for bench, epochs, seconds in rows:
-        print(f"{bench:10s} {epochs:6d} {seconds:11.0f}")
-    print(f"training wall time (start to the last train stage's end): {(train_end - t0) / 60:.1f} "
-          f"min (budget 30 min); whole command with evaluation: {wall / 60:.1f} min")
+    lines = [f"machine: {cpu_model()}, {os.cpu_count()} cores, torch threads 1 per job, "
+             f"{platform.python_version()}",
+             f"load average (1/5/15 min) before: {load0[0]:.1f}/{load0[1]:.1f}/{load0[2]:.1f}, "
+             f"after: {load1[0]:.1f}/{load1[1]:.1f}/{load1[2]:.1f}",
+             f"one-thread fp32 GEMM (machine-speed reference) before: {speed0:.1f} GFLOP/s, "
+             f"after: {speed1:.1f} GFLOP/s",
+             f"command: {' '.join(cmd[1:])}",
+             f"{'benchmark':10s} {'epochs':>6s} {'training s':>11s}"]
+    lines += [f"{bench:10s} {epochs:6d} {seconds:11.0f}" for bench, epochs, seconds in rows]
+    lines.append(f"training wall time (start to the last train stage's end): "
+                 f"{(train_end - t0) / 60:.1f} min (budget 30 min); whole command with "
+                 f"evaluation: {wall / 60:.1f} min")
+    print("\n".join(lines))
+    if args.docs:
+        from pipelines.docsection import replace_section
+        from pipelines.tracking import git_revision
 
+        argv = " ".join(sys.argv[1:])
+        replace_section(ROOT / "docs" / "prediction.md", "training_budget",
+                        f"`python benchmarks/bench_training_budget.py {argv}` (revision "
+                        f"{git_revision(ROOT)}; the output folder's path left out):\n\n```\n"
+                        + "\n".join(lines).replace(str(out), "OUT") + "\n```")
 
 if __name__ == "__main__":
     main()
