@@ -98,5 +98,6 @@ def main() -> None:
                         f"{git_revision(ROOT)}; the output folder's path left out):\n\n```\n"
                         + "\n".join(lines).replace(str(out), "OUT") + "\n```")
 
+
 if __name__ == "__main__":
     main()
