@@ -32,6 +32,8 @@ _MIRROR = np.array([1.0, -1.0])
 
 @dataclass(frozen=True)
 class ProbeParams:
+    """Hidden width, epochs, batch size (agents), Adam learning rate and seed of a probe."""
+
     hidden: int = 128
     epochs: int = 6
     batch_size: int = 256
