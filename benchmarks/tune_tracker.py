@@ -41,6 +41,7 @@ from crowdkit.perception.chain import (  # noqa: E402
     perceive_robot,
     perception_schedule,
 )
+from crowdkit.perception.detect import SINGLE  # noqa: E402
 from crowdkit.perception.evaluation import clear_mot  # noqa: E402
 from crowdkit.perception.mot import count_mot  # noqa: E402
 from crowdkit.perception.track import track_sequence  # noqa: E402
@@ -77,6 +78,8 @@ def score(runs, track, params) -> dict[str, dict]:
 
 CEILINGS = {
     "detections": "the detector's output (the default)",
+    "true single-leg centres": "each single-leg detection that matched a person moved to that "
+                               "person's true centre",
     "true centres": "each detection that matched a person moved to that person's true centre",
     "visible persons": "the true centre of every visible person, nothing else (a perfect detector)",
 }
@@ -90,9 +93,11 @@ def ceiling_inputs(runs, variant: str):
     out = []
     for r in runs:
         det = r.detections
-        if variant == "true centres":
+        if variant in ("true centres", "true single-leg centres"):
             centre = r.truth.set_index(["frame", "agent_id"])[["x", "y"]]
             hit = det["matched"].to_numpy(bool)
+            if variant == "true single-leg centres":
+                hit &= det["kind"].to_numpy() == SINGLE
             keys = pd.MultiIndex.from_arrays([det["frame"][hit], det["gt_agent"][hit]])
             det = det.copy()
             det.loc[hit, ["x", "y"]] = centre.loc[keys].to_numpy()
