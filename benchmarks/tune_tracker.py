@@ -95,7 +95,7 @@ def ceiling_inputs(runs, variant: str):
         det = r.detections
         if variant in ("true centres", "true single-leg centres"):
             centre = r.truth.set_index(["frame", "agent_id"])[["x", "y"]]
-            hit = det["matched"].to_numpy(bool)
+            hit = det["matched"].to_numpy(bool).copy()
             if variant == "true single-leg centres":
                 hit &= det["kind"].to_numpy() == SINGLE
             keys = pd.MultiIndex.from_arrays([det["frame"][hit], det["gt_agent"][hit]])
