@@ -95,9 +95,9 @@ def ceiling_inputs(runs, variant: str):
         det = r.detections
         if variant in ("true centres", "true single-leg centres"):
             centre = r.truth.set_index(["frame", "agent_id"])[["x", "y"]]
-            hit = det["matched"].to_numpy(bool).copy()
+            hit = det["matched"].to_numpy(bool)
             if variant == "true single-leg centres":
-                hit &= det["kind"].to_numpy() == SINGLE
+                hit = hit & (det["kind"].to_numpy() == SINGLE)
             keys = pd.MultiIndex.from_arrays([det["frame"][hit], det["gt_agent"][hit]])
             det = det.copy()
             det.loc[hit, ["x", "y"]] = centre.loc[keys].to_numpy()
