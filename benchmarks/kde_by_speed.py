@@ -4,12 +4,12 @@
 
 A diagnosis of the model card's KDE-NLL table (no choice is made from it): the same agents
 (``nll_subset``, seed 0, up to ``--nll-agents``; the socialways protocol's, where the model card
-counts the KDE-NLL), samples (``--nll-samples`` per agent, seed 1)
-and methods as the evaluate stage (Social-Ways from models/socialways, CV-K20 with 25 deg heading
+counts the KDE-NLL), samples (``--nll-samples`` per agent, seed 1) and methods as the evaluate
+stage (Social-Ways from models/socialways, CV-K20 with 25 deg heading
 noise, ``anchors_k20`` fitted on the training split), the per-agent KDE-NLL averaged within
-bins of the last observed speed |p_0 - p_-1| / dt. An agent standing still gets 2,000 identical
-CV-K20 samples: a degenerate cloud, for which Trajectron++'s code raises LinAlgError (NaN) and
-``crowdkit.metrics.kde_nll`` adds a (1 mm)^2 ridge. ``--docs`` writes the table into
+bins of the last observed speed |p_0 - p_-1| / dt. An agent whose last step is zero gets 2,000
+identical CV-K20 samples: a degenerate cloud, for which Trajectron++'s code raises LinAlgError
+(NaN) and ``crowdkit.metrics.kde_nll`` adds a (1 mm)^2 ridge. ``--docs`` writes the table into
 docs/prediction.md's section ``kde_by_speed``.
 """
 
@@ -33,6 +33,7 @@ METHODS = ("socialways", "cv_k", "anchors_k20")
 def by_speed(bench: str, *, nll_samples: int, nll_agents: int, seed: int = 0) -> list[list]:
     """Rows [benchmark, speed bin, agents, NLL per method] of one benchmark, then its 'all'."""
     import torch
+    from omegaconf import OmegaConf
 
     from crowdkit.prediction.evaluation import Method, baseline_methods, nll_subset, per_agent_nll
     from crowdkit.prediction.train import load_model, predict
@@ -42,8 +43,6 @@ def by_speed(bench: str, *, nll_samples: int, nll_agents: int, seed: int = 0) ->
     test = b.test.subset(nll_subset(b.test, n_agents=nll_agents, seed=seed))
     model = load_model(ROOT / "models" / "socialways" / f"{bench}.pt")
     anchors = fit_anchors(b.train.obs, b.train.fut, k=20, n_bins=6, seed=seed)
-    from omegaconf import OmegaConf
-
     record = OmegaConf.to_container(OmegaConf.load(ROOT / "conf/protocol/socialways.yaml"))
     methods = {m.name: m for m in baseline_methods(record, sigma_deg=25.0, anchors=anchors)}
     methods["socialways"] = Method("socialways", lambda ws, k, s: predict(model, ws, k=k, seed=s))

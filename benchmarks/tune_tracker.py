@@ -235,7 +235,6 @@ def main_anatomy(args) -> None:
         write_docs("switch_anatomy", lines, f"revision {git_revision(ROOT)}")
 
 
-
 def main_ceilings(args) -> None:
     lines = ["| run | robots | persons | input | MOTA dontcare | IDF1 dontcare | "
              "switches / person |", "|---|---|---|---|---|---|---|"]
