@@ -5,9 +5,9 @@
 A diagnosis of the model card's KDE-NLL table (no choice is made from it): the same agents
 (``nll_subset``, seed 0, up to ``--nll-agents``; the socialways protocol's, where the model card
 counts the KDE-NLL), samples (``--nll-samples`` per agent, seed 1) and methods as the evaluate
-stage (Social-Ways from models/socialways, CV-K20 with 25 deg heading
-noise, ``anchors_k20`` fitted on the training split), the per-agent KDE-NLL averaged within
-bins of the last observed speed |p_0 - p_-1| / dt. An agent whose last step is zero gets 2,000
+stage (Social-Ways from models/socialways, CV-K20 with 25 deg heading noise, ``anchors_k20``
+fitted on the training split), the per-agent KDE-NLL averaged within bins of the last observed
+speed |p_0 - p_-1| / dt. An agent whose last step is zero gets 2,000
 identical CV-K20 samples: a degenerate cloud, for which Trajectron++'s code raises LinAlgError
 (NaN) and ``crowdkit.metrics.kde_nll`` adds a (1 mm)^2 ridge. ``--docs`` writes the table into
 docs/prediction.md's section ``kde_by_speed``.
