@@ -1,6 +1,7 @@
 """Benchmark: leg detector + tracker per robot-frame (crowdkit.perception), against a baseline.
 
     python benchmarks/bench_perception.py [--robots 3] [--people 50] [--frames 160] [--rounds 3]
+        [--docs]
 
 Two scenes; the scans are cast and degraded first (not timed), as the perception stage does
 (2 cm range noise, 1 % dropped returns):
@@ -13,7 +14,8 @@ Timed per robot-frame: the detector, this tracker, and the baseline tracker on t
 detections: the tracker of commit ``BASELINE`` (D4.3's constant acceleration, before the
 tracker's rework), read with ``git show``; outside a git checkout the baseline is this tracker
 with ``motion_model=ca``. Each is run ``--rounds`` times, interleaved, and the fastest round is
-kept (the machine is shared). Goal: detector + tracker under 2 ms per robot-frame.
+kept (the machine is shared). Goal: detector + tracker under 2 ms per robot-frame. ``--docs``
+writes the printout into docs/perception.md's section ``bench_perception``.
 """
 
 from __future__ import annotations
@@ -127,10 +129,14 @@ def main() -> None:
     ap.add_argument("--people", type=int, default=50)
     ap.add_argument("--frames", type=int, default=160)
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--docs", action="store_true",
+                    help="write the printout into docs/perception.md (section bench_perception)")
     args = ap.parse_args()
-    print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
-          f"{os.cpu_count()} CPUs, python {platform.python_version()}, numpy {np.__version__}"
-          f" (shared machine: ratios in the same run, fastest of {args.rounds} interleaved rounds)")
+    out = [f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
+           f"{os.cpu_count()} CPUs, python {platform.python_version()}, numpy {np.__version__}"
+           f" (shared machine: ratios in the same run, fastest of {args.rounds} interleaved "
+           f"rounds), load average before {os.getloadavg()[0]:.1f}"]
+    print(out[0])
     base_name, base_cls, base_params = baseline_tracker()
     dp = DetectorParams()
     scenes = {f"HERMES bo-360-090-090, {args.robots} test robots":
@@ -152,15 +158,24 @@ def main() -> None:
         per_det = np.mean([len(z) for d in dets for z in d])
         ms = {k: 1e3 * v / n for k, v in best.items()}
         rows.append((scene, n, per_det, ms))
-    print(f"baseline: {base_name}\n")
-    print(f"{'scene':48s} {'frames':>6s} {'dets':>5s} {'detector':>9s} {'tracker':>8s} "
-          f"{'baseline':>9s} {'ratio':>6s} {'det+trk':>8s} {'< 2 ms':>7s}")
+    out += [f"baseline: {base_name}", "",
+            f"{'scene':48s} {'frames':>6s} {'dets':>5s} {'detector':>9s} {'tracker':>8s} "
+            f"{'baseline':>9s} {'ratio':>6s} {'det+trk':>8s} {'< 2 ms':>7s}"]
     for scene, n, per_det, ms in rows:
         total = ms["detector"] + ms["this"]
-        print(f"{scene:48s} {n:6d} {per_det:5.1f} {ms['detector']:9.3f} {ms['this']:8.3f} "
-              f"{ms['baseline']:9.3f} {ms['this'] / ms['baseline']:6.2f} {total:8.3f} "
-              f"{'met' if total < 2 else 'NOT met':>7s}")
-    print("(ms per robot-frame; dets: detections per frame; ratio: tracker / baseline)")
+        out.append(f"{scene:48s} {n:6d} {per_det:5.1f} {ms['detector']:9.3f} {ms['this']:8.3f} "
+                   f"{ms['baseline']:9.3f} {ms['this'] / ms['baseline']:6.2f} {total:8.3f} "
+                   f"{'met' if total < 2 else 'NOT met':>7s}")
+    out.append("(ms per robot-frame; dets: detections per frame; ratio: tracker / baseline)")
+    print("\n".join(out[1:]))
+    if args.docs:
+        from pipelines.docsection import replace_section
+        from pipelines.tracking import git_revision
+
+        replace_section(ROOT / "docs" / "perception.md", "bench_perception",
+                        f"`python benchmarks/bench_perception.py {' '.join(sys.argv[1:])}` "
+                        f"(revision {git_revision(ROOT)}):\n\n```\n" + "\n".join(out)
+                        + "\n```")
 
 
 if __name__ == "__main__":
