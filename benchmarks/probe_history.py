@@ -1,7 +1,7 @@
 """What an agent's observed history tells beyond constant velocity and the anchors, on the
 ETH/UCY validation splits (never a test set):
 
-    python benchmarks/probe_history.py [--benchmarks eth,zara1] [--epochs 6] [--jobs 2] [--docs]
+    python benchmarks/probe_history.py [--benchmarks eth,zara1] [--epochs 15] [--jobs 2] [--docs]
 
 Per leave-one-out benchmark, two supervised probes (``crowdkit.prediction.probe``) are trained on
 the training split and kept at their best epoch on the validation split (favouring them):
@@ -76,7 +76,7 @@ def summary(rows: list[dict]) -> str:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--benchmarks", default=",".join(BENCHMARKS))
-    ap.add_argument("--epochs", type=int, default=6)
+    ap.add_argument("--epochs", type=int, default=15)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--jobs", type=int, default=2, help="benchmarks in parallel (one thread each)")
     ap.add_argument("--docs", action="store_true",
