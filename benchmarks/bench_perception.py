@@ -169,13 +169,10 @@ def main() -> None:
     out.append("(ms per robot-frame; dets: detections per frame; ratio: tracker / baseline)")
     print("\n".join(out[1:]))
     if args.docs:
-        from pipelines.docsection import replace_section
-        from pipelines.tracking import git_revision
+        from pipelines.docsection import write_command_section
 
-        replace_section(ROOT / "docs" / "perception.md", "bench_perception",
-                        f"`python benchmarks/bench_perception.py {' '.join(sys.argv[1:])}` "
-                        f"(revision {git_revision(ROOT)}):\n\n```\n" + "\n".join(out)
-                        + "\n```")
+        write_command_section(ROOT / "docs" / "perception.md", "bench_perception",
+                              "```\n" + "\n".join(out) + "\n```")
 
 
 if __name__ == "__main__":

@@ -89,14 +89,11 @@ def main() -> None:
                  f"evaluation: {wall / 60:.1f} min")
     print("\n".join(lines))
     if args.docs:
-        from pipelines.docsection import replace_section
-        from pipelines.tracking import git_revision
+        from pipelines.docsection import write_command_section
 
-        argv = " ".join(sys.argv[1:])
-        replace_section(ROOT / "docs" / "prediction.md", "training_budget",
-                        f"`python benchmarks/bench_training_budget.py {argv}` (revision "
-                        f"{git_revision(ROOT)}; the output folder's path left out):\n\n```\n"
-                        + "\n".join(lines).replace(str(out), "OUT") + "\n```")
+        write_command_section(ROOT / "docs" / "prediction.md", "training_budget",
+                              "```\n" + "\n".join(lines).replace(str(out), "OUT") + "\n```",
+                              about="the output folder's path left out")
 
 
 if __name__ == "__main__":

@@ -82,13 +82,11 @@ def main(argv: list[str] | None = None) -> None:
     table = "\n".join(lines)
     print(table)
     if args.docs:
-        from pipelines.docsection import replace_section
-        from pipelines.tracking import git_revision
+        from pipelines.docsection import write_command_section
 
-        replace_section(ROOT / "docs" / "prediction.md", "kde_by_speed",
-                        f"`python benchmarks/kde_by_speed.py {' '.join(argv)}` (revision "
-                        f"{git_revision(ROOT)}), test splits, KDE-NLL in nats averaged over the "
-                        "agents of each bin of observed speed:\n\n" + table)
+        write_command_section(ROOT / "docs" / "prediction.md", "kde_by_speed", table,
+                              about="test splits, KDE-NLL in nats averaged over the agents of "
+                              "each bin of observed speed", argv=argv)
 
 
 if __name__ == "__main__":

@@ -95,15 +95,13 @@ def main(argv: list[str] | None = None) -> None:
     table = "\n".join(lines) + "\n\n" + summary(rows)
     print(table)
     if args.docs:
-        from pipelines.docsection import replace_section
-        from pipelines.tracking import git_revision
+        from pipelines.docsection import write_command_section
 
-        replace_section(ROOT / "docs" / "prediction.md", "history_probe",
-                        f"`python benchmarks/probe_history.py {' '.join(argv)}` (revision "
-                        f"{git_revision(ROOT)}, {args.epochs} epochs, seed {args.seed}); ADE/FDE "
-                        "in m, validation split unless named train; cv and mean probe: the one "
-                        "forecast, anchors: best of 20 per agent; epochs kept: mean / anchor "
-                        "probe (0 = untrained):\n\n" + table)
+        write_command_section(ROOT / "docs" / "prediction.md", "history_probe", table,
+                              about=f"{args.epochs} epochs, seed {args.seed}; ADE/FDE in m, "
+                              "validation split unless named train; cv and mean probe: the one "
+                              "forecast, anchors: best of 20 per agent; epochs kept: mean / "
+                              "anchor probe (0 = untrained)", argv=argv)
 
 
 if __name__ == "__main__":

@@ -184,13 +184,10 @@ def main(argv: list[str] | None = None) -> None:
         table = frontier(benches, args.seed)
         print(table)
         if args.docs:
-            from pipelines.docsection import replace_section
-            from pipelines.tracking import git_revision
+            from pipelines.docsection import write_command_section
 
-            replace_section(ROOT / "docs" / "prediction.md", "spread_frontier",
-                            f"`python benchmarks/tune_socialways.py {' '.join(argv)}` (revision "
-                            f"{git_revision(ROOT)}), validation splits, ADE/FDE in m:\n\n"
-                            + table)
+            write_command_section(ROOT / "docs" / "prediction.md", "spread_frontier", table,
+                                  about="validation splits, ADE/FDE in m", argv=argv)
         return
     nll = {"seed": args.seed, "nll_samples": args.nll_samples, "nll_agents": args.nll_agents}
     if args.weights is not None:

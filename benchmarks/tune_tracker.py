@@ -46,8 +46,7 @@ from crowdkit.perception.evaluation import clear_mot  # noqa: E402
 from crowdkit.perception.mot import count_mot  # noqa: E402
 from crowdkit.perception.track import track_sequence  # noqa: E402
 from crowdkit.sensing.robot import LidarSensor  # noqa: E402
-from pipelines.docsection import replace_section  # noqa: E402
-from pipelines.tracking import git_revision  # noqa: E402
+from pipelines.docsection import write_command_section  # noqa: E402
 
 BEFORE = "85f52f4"
 OLD_DETECTOR = DetectorParams(max_leg_pair_m=0.55, repair_pairs=False)
@@ -207,15 +206,13 @@ def main() -> None:
             print(lines[-1], flush=True)
     if args.docs:
         write_docs("tune_tracker", lines, f"before: detector and tracker of revision {BEFORE}; "
-                   "detector: this detector, that tracker; after: both of this revision, "
-                   f"{git_revision(ROOT)}")
+                   "detector: this detector, that tracker; after: both of this revision")
 
 
-def write_docs(section: str, lines: list[str], about: str) -> None:
+def write_docs(section: str, lines: list[str], about: str = "") -> None:
     """The table ``lines`` into docs/perception.md's ``section``, under this command."""
-    command = " ".join(["python benchmarks/tune_tracker.py", *sys.argv[1:]])
-    replace_section(ROOT / "docs" / "perception.md", section,
-                    f"`{command}` ({about}):\n\n" + "\n".join(lines))
+    write_command_section(ROOT / "docs" / "perception.md", section, "\n".join(lines),
+                          about=about)
 
 
 def main_anatomy(args) -> None:
@@ -232,7 +229,7 @@ def main_anatomy(args) -> None:
                      f"{a['newcomer']} | {a['jump_handover_m']:.2f} | {a['jump_same_m']:.2f} |")
         print(lines[-1], flush=True)
     if args.docs:
-        write_docs("switch_anatomy", lines, f"revision {git_revision(ROOT)}")
+        write_docs("switch_anatomy", lines)
 
 
 def main_ceilings(args) -> None:
@@ -249,7 +246,7 @@ def main_ceilings(args) -> None:
             print(lines[-1], flush=True)
     if args.docs:
         about = "; ".join(f"{k}: {v}" for k, v in CEILINGS.items())
-        write_docs("switch_ceilings", lines, f"revision {git_revision(ROOT)}; inputs: {about}")
+        write_docs("switch_ceilings", lines, f"inputs: {about}")
 
 
 if __name__ == "__main__":

@@ -7,6 +7,7 @@ no number a user reads in docs/ is typed by hand.
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 
@@ -30,3 +31,18 @@ def replace_section(path: Path, key: str, text: str, *, heading: str | None = No
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(doc)
     tmp.replace(path)
+
+
+def write_command_section(path: Path, key: str, body: str, *, about: str = "",
+                          argv: list[str] | None = None) -> None:
+    """``body`` into ``key``'s section of ``path``, under a line naming the command that wrote it
+    (the running script and its arguments ``argv``, default the command line's) and the git
+    revision, then ``about`` if given."""
+    from pipelines.tracking import git_revision
+
+    script = Path(sys.argv[0])
+    args = sys.argv[1:] if argv is None else argv
+    command = " ".join([f"python {script.parent.name}/{script.name}", *args])
+    revision = git_revision(Path(__file__).resolve().parents[1])
+    replace_section(path, key, f"`{command}` (revision {revision}{'; ' + about if about else ''})"
+                               f":\n\n{body}")

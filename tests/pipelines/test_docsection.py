@@ -1,6 +1,8 @@
+import re
+
 import pytest
 
-from pipelines.docsection import replace_section
+from pipelines.docsection import replace_section, write_command_section
 
 
 def test_a_section_is_replaced_and_the_rest_kept(tmp_path):
@@ -31,3 +33,14 @@ def test_the_results_command_names_an_unknown_section(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "unknown section 'occlusionn'" in err and "no section named" in err
     assert not doc.exists()                                      # refused before anything ran
+
+
+def test_a_command_section_names_its_command_and_revision(tmp_path, monkeypatch):
+    doc = tmp_path / "doc.md"
+    doc.write_text("intro\n<!-- t: begin -->\nold\n<!-- t: end -->\nrest\n")
+    monkeypatch.setattr("sys.argv", ["/anywhere/benchmarks/bench_x.py", "--docs"])
+    write_command_section(doc, "t", "| a |", about="seed 0")
+    text = doc.read_text()
+    assert re.search(r"`python benchmarks/bench_x.py --docs` \(revision [0-9a-f]{40}(-dirty)?"
+                     r"; seed 0\):\n\n\| a \|\n<!-- t: end -->\nrest\n$", text)
+    assert "old" not in text and text.startswith("intro\n")
