@@ -68,7 +68,11 @@ def score(runs, track, params) -> dict[str, dict]:
         frames = r.frames["frame"].to_numpy()
         groups = dict(tuple(det.groupby("frame")))
         z = [groups[f][["x", "y"]].to_numpy(float) if f in groups else [] for f in frames]
-        tr = track(frames, r.frames["t"].to_numpy(), z, params)
+        extra = {}
+        if "update_x" in det:     # ceiling_inputs' "update only" variant
+            extra["update_xy"] = [groups[f][["update_x", "update_y"]].to_numpy(float)
+                                  if f in groups else [] for f in frames]
+        tr = track(frames, r.frames["t"].to_numpy(), z, params, **extra)
         p = RobotPerception(r.robot_id, r.frames, det, tr, r.truth)
         for c in counts:
             counts[c].append(count_mot(*mot_sequences(p, counting=c, match_m=0.5), match_m=0.5))
@@ -77,6 +81,10 @@ def score(runs, track, params) -> dict[str, dict]:
 
 CEILINGS = {
     "detections": "the detector's output (the default)",
+    "true single-leg centres, update only": "each single-leg detection that matched a person is "
+                                            "associated where it is, and the track it is "
+                                            "assigned to is updated with that person's true "
+                                            "centre",
     "true single-leg centres": "each single-leg detection that matched a person moved to that "
                                "person's true centre",
     "true centres": "each detection that matched a person moved to that person's true centre",
@@ -92,14 +100,18 @@ def ceiling_inputs(runs, variant: str):
     out = []
     for r in runs:
         det = r.detections
-        if variant in ("true centres", "true single-leg centres"):
+        if variant.startswith("true"):
             centre = r.truth.set_index(["frame", "agent_id"])[["x", "y"]]
             hit = det["matched"].to_numpy(bool)
-            if variant == "true single-leg centres":
+            if variant.startswith("true single-leg centres"):
                 hit = hit & (det["kind"].to_numpy() == SINGLE)
             keys = pd.MultiIndex.from_arrays([det["frame"][hit], det["gt_agent"][hit]])
             det = det.copy()
-            det.loc[hit, ["x", "y"]] = centre.loc[keys].to_numpy()
+            moved = ["x", "y"]
+            if variant.endswith("update only"):
+                det["update_x"], det["update_y"] = det["x"], det["y"]
+                moved = ["update_x", "update_y"]
+            det.loc[hit, moved] = centre.loc[keys].to_numpy()
         elif variant == "visible persons":
             det = r.truth[r.truth["visible"]][["frame", "x", "y"]]
         out.append(RobotPerception(r.robot_id, r.frames, det, r.tracks, r.truth))

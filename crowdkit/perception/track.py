@@ -172,14 +172,17 @@ class Tracker:
         self.s = self.s @ F.T
         self.P = F @ self.P @ F.T + Q
 
-    def step(self, detections_xy, *, dt: float, sigma_m=None) -> TrackFrame:
+    def step(self, detections_xy, *, dt: float, sigma_m=None, update_xy=None) -> TrackFrame:
         """Predict by ``dt`` s, associate the detections (m, 2) in m, update, birth and death.
 
         ``sigma_m`` (m,): each detection's measurement sigma in m (default
-        ``measurement_sigma_m`` for all).
+        ``measurement_sigma_m`` for all). ``update_xy`` (m, 2): the positions the update and a
+        birth take instead of the detections, which association still uses (a study's way to
+        tell estimation from association, benchmarks/tune_tracker.py --ceilings).
         """
         z = np.asarray(detections_xy, dtype=float).reshape(-1, 2)
-        if not np.isfinite(z).all():
+        zu = z if update_xy is None else np.asarray(update_xy, dtype=float).reshape(z.shape)
+        if not (np.isfinite(z).all() and np.isfinite(zu).all()):
             raise InputError("detections contain NaN or inf", argument="detections_xy")
         if not (np.isfinite(dt) and dt > 0):
             raise InputError(f"dt must be > 0 s, got {dt!r}", argument="dt")
@@ -192,15 +195,15 @@ class Tracker:
         if n:
             self._predict(float(dt))
         if n and m and p.association == "joint":
-            det_of = self._associate(np.arange(n), z, r2, np.arange(m))
+            det_of = self._associate(np.arange(n), z, r2, np.arange(m), zu)
         elif n and m:
             # confirmed tracks first; tentative ones get the detections that are left
             conf, tent = np.flatnonzero(self.confirmed), np.flatnonzero(~self.confirmed)
             if conf.size:
-                det_of[conf] = self._associate(conf, z, r2, np.arange(m))
+                det_of[conf] = self._associate(conf, z, r2, np.arange(m), zu)
             free = _unused(m, det_of[conf])
             if tent.size and free.size:
-                det_of[tent] = self._associate(tent, z, r2, free)
+                det_of[tent] = self._associate(tent, z, r2, free, zu)
         hit = det_of >= 0
         self.hits[hit] += 1
         self.misses[hit] = 0
@@ -220,7 +223,7 @@ class Tracker:
             c = self.s[self.confirmed, :2]
             gap = np.hypot(z[new, None, 0] - c[None, :, 0], z[new, None, 1] - c[None, :, 1])
             new = new[~(gap < p.birth_separation_m).any(axis=1)]
-        self._birth(z[new], r2[new])
+        self._birth(zu[new], r2[new])
         det_of = np.concatenate([det_of, new])
         out = self.confirmed
         sigma = position_sigma(self.P[out])
@@ -232,9 +235,10 @@ class Tracker:
                           detection=det_of[out], reported=reported, sigma_m=sigma)
 
     def _associate(self, rows: np.ndarray, z: np.ndarray, r2: np.ndarray,
-                   cols: np.ndarray) -> np.ndarray:
+                   cols: np.ndarray, zu: np.ndarray) -> np.ndarray:
         """Gate tracks ``rows`` against detections ``cols``, assign (Hungarian on the negative
-        log-likelihood) and update them in place; returns each row's detection or -1."""
+        log-likelihood) and update them in place with ``zu``; returns each row's detection or
+        -1."""
         p = self.params
         S = self.P[rows, None, :2, :2] + r2[None, cols, None, None] * np.eye(2)  # (n, m, 2, 2)
         a, b, c = S[..., 0, 0], S[..., 0, 1], S[..., 1, 1]
@@ -255,7 +259,8 @@ class Tracker:
         k = rows[i]
         P = self.P[k]
         K = P[:, :, :2] @ Si                                            # (k, d, 2)
-        self.s[k] += np.einsum("kij,kj->ki", K, y[i, j])
+        yu = y[i, j] if zu is z else zu[cols[j]] - self.s[k, :2]
+        self.s[k] += np.einsum("kij,kj->ki", K, yu)
         P = P - K @ P[:, :2, :]
         self.P[k] = 0.5 * (P + P.transpose(0, 2, 1))
         return out
@@ -312,9 +317,10 @@ TRACK_COLUMNS = ("frame", "t", "track_id", "x", "y", "vx", "vy", "matched", "det
 
 
 def track_sequence(frames, times, detections, params: TrackerParams = TrackerParams(),
-                   sigmas=None) -> pd.DataFrame:
+                   sigmas=None, update_xy=None) -> pd.DataFrame:
     """Track a sequence: ``detections[k]`` (m_k, 2) at frame ``frames[k]``, time ``times[k]`` (s),
-    with measurement sigmas ``sigmas[k]`` (m_k,) m (None: ``measurement_sigma_m``).
+    with measurement sigmas ``sigmas[k]`` (m_k,) m (None: ``measurement_sigma_m``) and, with
+    ``update_xy[k]`` (m_k, 2), other positions for the update (:meth:`Tracker.step`).
 
     Returns one row per confirmed track and frame (columns ``TRACK_COLUMNS``; ``detection``:
     the index in ``detections[k]`` that updated it, -1 while coasting), reported or only kept;
@@ -331,7 +337,8 @@ def track_sequence(frames, times, detections, params: TrackerParams = TrackerPar
     cols: dict[str, list] = {c: [] for c in TRACK_COLUMNS}
     for k, (f, z) in enumerate(zip(frames, detections)):
         tf = tracker.step(z, dt=dt0 if k == 0 else t[k] - t[k - 1],
-                          sigma_m=None if sigmas is None else sigmas[k])
+                          sigma_m=None if sigmas is None else sigmas[k],
+                          update_xy=None if update_xy is None else update_xy[k])
         cols["frame"].append(np.full(tf.ids.size, int(f), np.int64))
         cols["t"].append(np.full(tf.ids.size, t[k]))
         cols["track_id"].append(tf.ids)

@@ -134,3 +134,22 @@ def test_a_coasting_duplicate_of_a_tracked_person_is_deleted():
     merged, kept = reported_per_frame(0.2), reported_per_frame(0.0)
     assert (merged.iloc[2:16] == 2).all() and (merged.iloc[16:] == 1).all()
     assert (kept.iloc[16:20] == 2).all()                    # the duplicate, reported while coasting
+
+
+def test_update_positions_move_the_estimate_but_not_the_association():
+    # two walkers 1 m apart; each is detected 0.2 m off its path, and the update is told the
+    # true positions: the tracks follow the truth, and each keeps its own detection
+    t = np.arange(0.0, 3.0, DT)
+    a = np.column_stack((1.2 * t, 0.0 * t))
+    b = np.column_stack((1.2 * t, 1.0 + 0.0 * t))
+    dets = [np.vstack([p + [0.0, 0.2], q - [0.0, 0.2]]) for p, q in zip(a, b)]
+    truth = [np.vstack([p, q]) for p, q in zip(a, b)]
+    plain = track_sequence(np.arange(t.size), t, dets)
+    told = track_sequence(np.arange(t.size), t, dets, update_xy=truth)
+    np.testing.assert_array_equal(told["detection"], plain["detection"])
+    late = told[told["t"] > 2.0]
+    want = np.where(late["detection"].to_numpy() == 0, 0.0, 1.0)
+    np.testing.assert_allclose(late["y"], want, atol=0.02)
+    assert np.abs(plain[plain["t"] > 2.0]["y"].to_numpy() - want).min() > 0.15
+    with pytest.raises(InputError, match="NaN"):
+        Tracker().step([[0.0, 0.0]], dt=DT, update_xy=[[np.nan, 0.0]])
