@@ -181,7 +181,11 @@ class Tracker:
         tell estimation from association, benchmarks/tune_tracker.py --ceilings).
         """
         z = np.asarray(detections_xy, dtype=float).reshape(-1, 2)
-        zu = z if update_xy is None else np.asarray(update_xy, dtype=float).reshape(z.shape)
+        zu = z if update_xy is None else np.asarray(update_xy, dtype=float)
+        if zu.size != z.size:
+            raise InputError(f"update_xy must hold one position per detection ({z.shape[0]}), "
+                             f"got shape {zu.shape}", argument="update_xy")
+        zu = zu.reshape(z.shape)
         if not (np.isfinite(z).all() and np.isfinite(zu).all()):
             raise InputError("detections contain NaN or inf", argument="detections_xy")
         if not (np.isfinite(dt) and dt > 0):

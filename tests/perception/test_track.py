@@ -153,3 +153,5 @@ def test_update_positions_move_the_estimate_but_not_the_association():
     assert np.abs(plain[plain["t"] > 2.0]["y"].to_numpy() - want).min() > 0.15
     with pytest.raises(InputError, match="NaN"):
         Tracker().step([[0.0, 0.0]], dt=DT, update_xy=[[np.nan, 0.0]])
+    with pytest.raises(InputError, match="one position per detection"):
+        Tracker().step([[0.0, 0.0]], dt=DT, update_xy=np.zeros((2, 2)))
