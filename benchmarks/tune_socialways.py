@@ -179,6 +179,10 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     from joblib import Parallel, delayed
 
+    from pipelines.tracking import git_revision
+
+    revision = git_revision(ROOT)  # at the start: the code that made the numbers
+
     benches = args.benchmarks.split(",")
     if args.frontier:
         table = frontier(benches, args.seed)
@@ -207,7 +211,7 @@ def main(argv: list[str] | None = None) -> None:
     trained = "" if args.weights is not None else f"{args.epochs} epochs, "
     lines = [f"Validation splits, {trained}seed {args.seed}, KDE-NLL from {args.nll_samples} "
              f"samples on {args.nll_agents} agents; written by `python "
-             f"benchmarks/tune_socialways.py {' '.join(argv)}`."]
+             f"benchmarks/tune_socialways.py {' '.join(argv)}` (revision {revision})."]
     for c, results in by_candidate.items():
         epochs = {b: int(t["best_epoch"].iloc[0]) for b, t in results.items()}
         seconds = {b: float(t["train_s"].iloc[0]) for b, t in results.items()}

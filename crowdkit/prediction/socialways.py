@@ -75,6 +75,7 @@ class SocialWaysConfig:
     anchor_bins: int = 6
     anchor_weight: float = 1.0
     anchor_mix: float = 0.0
+    slow_anchor_mix: float | None = None
     unroll_steps: int = 0
     batch_size: int = 64
     lr_g: float = 1e-3
@@ -96,6 +97,7 @@ class SocialWaysConfig:
                                               or (self.frame == "heading" and self.residual)),
             "anchor_bins": self.anchor_bins >= 1, "anchor_weight": self.anchor_weight >= 0,
             "anchor_mix": 0.0 <= self.anchor_mix <= 1.0,
+            "slow_anchor_mix": self.slow_anchor_mix is None or 0.0 <= self.slow_anchor_mix <= 1.0,
         }
         for key, ok in checks.items():
             if not ok:
@@ -293,9 +295,13 @@ class Generator(nn.Module):
 
     def anchor_probabilities(self, enc: Encoded) -> torch.Tensor:
         """(N, K_a) sampling probabilities: softmax of the logits mixed with the uniform by
-        ``anchor_mix``."""
-        mix = self.cfg.anchor_mix
-        return (1.0 - mix) * torch.softmax(enc.anchor_logits, dim=-1) + mix / self.cfg.anchors
+        ``anchor_mix``, by ``slow_anchor_mix`` for the agents of the slowest speed bin (None:
+        ``anchor_mix`` too)."""
+        p = torch.softmax(enc.anchor_logits, dim=-1)
+        mix = torch.full_like(p[:, :1], self.cfg.anchor_mix)
+        if self.cfg.slow_anchor_mix is not None:
+            mix[enc.anchor_bin == 0] = self.cfg.slow_anchor_mix
+        return (1.0 - mix) * p + mix / self.cfg.anchors
 
     def allocate_anchors(self, enc: Encoded, k: int) -> torch.Tensor:
         """(k, N) anchor of each sample, by systematic sampling of the agent's anchor distribution:

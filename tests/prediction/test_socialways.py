@@ -251,6 +251,13 @@ def test_anchor_allocation_is_systematic_and_ranked():
     mixed = SocialWays(model.cfg.with_(anchor_mix=1.0))
     mixed.load_state_dict(model.state_dict())
     assert torch.allclose(mixed.generator.anchor_probabilities(enc), torch.full((40, 4), 0.25))
+    # slow_anchor_mix: the agents of the slowest speed bin keep their learned probabilities.
+    slow = SocialWays(model.cfg.with_(anchor_mix=1.0, slow_anchor_mix=0.0))
+    slow.load_state_dict(model.state_dict())
+    p_slow, first = slow.generator.anchor_probabilities(enc), enc.anchor_bin == 0
+    assert 0 < first.sum() < 40
+    torch.testing.assert_close(p_slow[first], torch.softmax(enc.anchor_logits[first], -1))
+    torch.testing.assert_close(p_slow[~first], torch.full((int((~first).sum()), 4), 0.25))
     # The target of the regression: the anchor nearest to the residual future.
     target = g.closest_anchor(enc, fut)
     res = ((fut - enc.origin[:, None]) @ enc.rot
@@ -266,3 +273,6 @@ def test_anchor_config_needs_the_heading_frame_and_residuals():
     with pytest.raises(InputError) as err:
         SocialWaysConfig(anchors=20, frame="heading", residual=True, anchor_mix=1.5)
     assert err.value.argument == "anchor_mix"
+    with pytest.raises(InputError) as err:
+        SocialWaysConfig(anchors=20, frame="heading", residual=True, slow_anchor_mix=-0.1)
+    assert err.value.argument == "slow_anchor_mix"
