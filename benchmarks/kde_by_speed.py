@@ -5,7 +5,8 @@
 A diagnosis of the model card's KDE-NLL table (no choice is made from it): the same agents
 (``nll_subset``, seed 0, up to ``--nll-agents``; the socialways protocol's, where the model card
 counts the KDE-NLL), samples (``--nll-samples`` per agent, seed 1) and methods as the evaluate
-stage (Social-Ways from models/socialways, CV-K20 with 25 deg heading noise, ``anchors_k20``
+stage (Social-Ways from models/socialways with the sampling of
+``+experiment=eth_socialways_pretrained``, CV-K20 with 25 deg heading noise, ``anchors_k20``
 fitted on the training split), the per-agent KDE-NLL averaged within bins of the last observed
 speed |p_0 - p_-1| / dt. An agent whose last step is zero gets 2,000
 identical CV-K20 samples: a degenerate cloud, for which Trajectron++'s code raises LinAlgError
@@ -36,12 +37,17 @@ def by_speed(bench: str, *, nll_samples: int, nll_agents: int, seed: int = 0) ->
     from omegaconf import OmegaConf
 
     from crowdkit.prediction.evaluation import Method, baseline_methods, nll_subset, per_agent_nll
+    from crowdkit.prediction.socialways import SocialWays
     from crowdkit.prediction.train import load_model, predict
+    from pipelines.model_card import sampling_overrides
 
     torch.set_num_threads(1)
     b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan")
     test = b.test.subset(nll_subset(b.test, n_agents=nll_agents, seed=seed))
-    model = load_model(ROOT / "models" / "socialways" / f"{bench}.pt")
+    shipped = load_model(ROOT / "models" / "socialways" / f"{bench}.pt")
+    model = SocialWays(shipped.cfg.with_(**sampling_overrides()))  # the model card's sampling
+    model.load_state_dict(shipped.state_dict())
+    model.eval()
     anchors = fit_anchors(b.train.obs, b.train.fut, k=20, n_bins=6, seed=seed)
     record = OmegaConf.to_container(OmegaConf.load(ROOT / "conf/protocol/socialways.yaml"))
     methods = {m.name: m for m in baseline_methods(record, sigma_deg=25.0, anchors=anchors)}

@@ -37,6 +37,15 @@ def compose(overrides: list[str]):
         return hydra_compose("config", overrides=overrides)
 
 
+def sampling_overrides(overrides=()) -> dict:
+    """The ``prediction.model_overrides`` that ``+experiment=eth_socialways_pretrained`` puts on
+    the shipped checkpoints (their sampling fields)."""
+    from omegaconf import OmegaConf
+
+    cfg = compose(["+experiment=eth_socialways_pretrained", *overrides])
+    return OmegaConf.to_container(cfg.prediction.model_overrides)
+
+
 def run_benchmark(experiment: str, benchmark: str, overrides: list[str]):
     from pipelines.run import run
 
@@ -122,6 +131,7 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame] | None,
     still to be run)."""
     prov = provenance(models_dir)
     cfg = prov["config"]
+    sampling = {**cfg, **sampling_overrides(overrides)}
     lines = [
         "# Social-Ways weights for the five ETH/UCY leave-one-out benchmarks",
         "",
@@ -140,6 +150,10 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame] | None,
         f"+ code {cfg['code_size']}, attention pooling {'on' if cfg['use_social'] else 'off'}, "
         f"{cfg['anchors']} anchors per speed bin ({cfg['anchor_bins']} bins), batch "
         f"{cfg['batch_size']}, Adam lr G {cfg['lr_g']:g} / D {cfg['lr_d']:g};",
+        f"- sampling in the evaluation: `anchor_mix` {sampling['anchor_mix']:g}, "
+        f"`slow_anchor_mix` {sampling.get('slow_anchor_mix')} (the slowest speed bin's agents; "
+        "the pretrained experiment's `prediction.model_overrides`, chosen on the validation "
+        "splits: docs/socialways_validation.md);",
         "- the training time is the stage's own (epochs and validation), one torch thread per "
         "benchmark; the five-benchmark wall time on two cores is measured by "
         "benchmarks/bench_training_budget.py.",

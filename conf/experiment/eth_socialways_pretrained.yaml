@@ -8,6 +8,9 @@ experiment_name: eth_socialways_pretrained
 pipeline: [prediction]
 prediction:
   pretrained: ${paths.models_dir}/socialways/{benchmark}.pt
+  # The anchors recipe's sampling, chosen on the validation splits after these weights were trained
+  # (their checkpoints hold anchor_mix 0.5 and no slow_anchor_mix; docs/socialways_validation.md).
+  model_overrides: {slow_anchor_mix: 0.25}
 hydra:
   launcher:
     n_jobs: -1

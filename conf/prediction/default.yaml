@@ -15,6 +15,7 @@ recipes:
       anchor_bins: 6
       anchor_weight: 1.0  # cross-entropy of the anchor closest to the truth (its regression: variety_weight)
       anchor_mix: 0.5     # sampling: anchor probabilities mixed with the uniform (1: each anchor once in 20)
+      slow_anchor_mix: 0.25  # sampling: the same for agents of the slowest speed bin (docs/prediction.md)
       variety_k: 0
       info_weight: 0.5
       frame: heading
