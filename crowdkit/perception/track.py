@@ -263,8 +263,7 @@ class Tracker:
         k = rows[i]
         P = self.P[k]
         K = P[:, :, :2] @ Si                                            # (k, d, 2)
-        yu = y[i, j] if zu is z else zu[cols[j]] - self.s[k, :2]
-        self.s[k] += np.einsum("kij,kj->ki", K, yu)
+        self.s[k] += np.einsum("kij,kj->ki", K, zu[cols[j]] - self.s[k, :2])
         P = P - K @ P[:, :2, :]
         self.P[k] = 0.5 * (P + P.transpose(0, 2, 1))
         return out
