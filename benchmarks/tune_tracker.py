@@ -72,6 +72,9 @@ def score(runs, track, params) -> dict[str, dict]:
         if "update_x" in det:     # ceiling_inputs' "update only" variant
             extra["update_xy"] = [groups[f][["update_x", "update_y"]].to_numpy(float)
                                   if f in groups else [] for f in frames]
+        if "label" in det:        # ceiling_inputs' "association told by the truth"
+            extra["labels"] = [groups[f]["label"].to_numpy() if f in groups else []
+                               for f in frames]
         tr = track(frames, r.frames["t"].to_numpy(), z, params, **extra)
         p = RobotPerception(r.robot_id, r.frames, det, tr, r.truth)
         for c in counts:
@@ -81,6 +84,9 @@ def score(runs, track, params) -> dict[str, dict]:
 
 CEILINGS = {
     "detections": "the detector's output (the default)",
+    "association told by the truth": "the detector's output, and a track is associated only "
+                                     "with false positives or detections of the person whose "
+                                     "detection last updated it",
     "true single-leg centres, update only": "each single-leg detection that matched a person is "
                                             "associated where it is, and the track it is "
                                             "assigned to is updated with that person's true "
@@ -95,6 +101,7 @@ CEILINGS = {
 def ceiling_inputs(runs, variant: str):
     """The runs with their detections replaced as ``CEILINGS[variant]`` says (truth: the
     perception chain's per-frame persons, their ``visible`` flag and true centres)."""
+    import numpy as np
     import pandas as pd
 
     out = []
@@ -112,6 +119,8 @@ def ceiling_inputs(runs, variant: str):
                 det["update_x"], det["update_y"] = det["x"], det["y"]
                 moved = ["update_x", "update_y"]
             det.loc[hit, moved] = centre.loc[keys].to_numpy()
+        elif variant == "association told by the truth":
+            det = det.assign(label=np.where(det["matched"], det["gt_agent"], -1))
         elif variant == "visible persons":
             det = r.truth[r.truth["visible"]][["frame", "x", "y"]]
         out.append(RobotPerception(r.robot_id, r.frames, det, r.tracks, r.truth))

@@ -154,6 +154,7 @@ class Tracker:
         self.misses = np.zeros(0, np.int64)
         self.coast_s = np.zeros(0)
         self.confirmed = np.zeros(0, bool)
+        self.labels = np.zeros(0, np.int64)      # person of the last update (step's labels)
         self._next_id = 0
         init = [p.measurement_sigma_m ** 2] * 2 + [p.init_speed_sigma_mps ** 2] * 2
         self._P0 = np.diag(init + [p.init_accel_sigma_mps2 ** 2] * (d - 4))
@@ -172,13 +173,17 @@ class Tracker:
         self.s = self.s @ F.T
         self.P = F @ self.P @ F.T + Q
 
-    def step(self, detections_xy, *, dt: float, sigma_m=None, update_xy=None) -> TrackFrame:
+    def step(self, detections_xy, *, dt: float, sigma_m=None, update_xy=None,
+             labels=None) -> TrackFrame:
         """Predict by ``dt`` s, associate the detections (m, 2) in m, update, birth and death.
 
         ``sigma_m`` (m,): each detection's measurement sigma in m (default
-        ``measurement_sigma_m`` for all). ``update_xy`` (m, 2): the positions the update and a
-        birth take instead of the detections, which association still uses (a study's way to
-        tell estimation from association, benchmarks/tune_tracker.py --ceilings).
+        ``measurement_sigma_m`` for all). Two ways for a study to tell estimation from
+        association (benchmarks/tune_tracker.py --ceilings): ``update_xy`` (m, 2), the positions
+        the update and a birth take instead of the detections, which association still uses;
+        ``labels`` (m,) int, the person each detection belongs to (-1: none), so that a track
+        is associated only with unlabelled detections or those of the person whose detection
+        last updated it (association told by the truth).
         """
         z = np.asarray(detections_xy, dtype=float).reshape(-1, 2)
         zu = z if update_xy is None else np.asarray(update_xy, dtype=float)
@@ -190,6 +195,11 @@ class Tracker:
             raise InputError("detections contain NaN or inf", argument="detections_xy")
         if not (np.isfinite(dt) and dt > 0):
             raise InputError(f"dt must be > 0 s, got {dt!r}", argument="dt")
+        lab = np.full(z.shape[0], -1, np.int64) if labels is None \
+            else np.asarray(labels, dtype=np.int64).reshape(-1)
+        if lab.size != z.shape[0]:
+            raise InputError(f"labels must hold one person per detection ({z.shape[0]}), got "
+                             f"{lab.size}", argument="labels")
         p = self.params
         m = z.shape[0]
         r2 = (np.full(m, p.measurement_sigma_m ** 2) if sigma_m is None
@@ -199,15 +209,15 @@ class Tracker:
         if n:
             self._predict(float(dt))
         if n and m and p.association == "joint":
-            det_of = self._associate(np.arange(n), z, r2, np.arange(m), zu)
+            det_of = self._associate(np.arange(n), z, r2, np.arange(m), zu, lab)
         elif n and m:
             # confirmed tracks first; tentative ones get the detections that are left
             conf, tent = np.flatnonzero(self.confirmed), np.flatnonzero(~self.confirmed)
             if conf.size:
-                det_of[conf] = self._associate(conf, z, r2, np.arange(m), zu)
+                det_of[conf] = self._associate(conf, z, r2, np.arange(m), zu, lab)
             free = _unused(m, det_of[conf])
             if tent.size and free.size:
-                det_of[tent] = self._associate(tent, z, r2, free, zu)
+                det_of[tent] = self._associate(tent, z, r2, free, zu, lab)
         hit = det_of >= 0
         self.hits[hit] += 1
         self.misses[hit] = 0
@@ -227,7 +237,7 @@ class Tracker:
             c = self.s[self.confirmed, :2]
             gap = np.hypot(z[new, None, 0] - c[None, :, 0], z[new, None, 1] - c[None, :, 1])
             new = new[~(gap < p.birth_separation_m).any(axis=1)]
-        self._birth(zu[new], r2[new])
+        self._birth(zu[new], r2[new], lab[new])
         det_of = np.concatenate([det_of, new])
         out = self.confirmed
         sigma = position_sigma(self.P[out])
@@ -239,10 +249,10 @@ class Tracker:
                           detection=det_of[out], reported=reported, sigma_m=sigma)
 
     def _associate(self, rows: np.ndarray, z: np.ndarray, r2: np.ndarray,
-                   cols: np.ndarray, zu: np.ndarray) -> np.ndarray:
+                   cols: np.ndarray, zu: np.ndarray, lab: np.ndarray) -> np.ndarray:
         """Gate tracks ``rows`` against detections ``cols``, assign (Hungarian on the negative
         log-likelihood) and update them in place with ``zu``; returns each row's detection or
-        -1."""
+        -1. Labels ``lab`` (:meth:`step`) forbid pairs of two different persons."""
         p = self.params
         S = self.P[rows, None, :2, :2] + r2[None, cols, None, None] * np.eye(2)  # (n, m, 2, 2)
         a, b, c = S[..., 0, 0], S[..., 0, 1], S[..., 1, 1]
@@ -250,6 +260,8 @@ class Tracker:
         y = z[None, cols, :] - self.s[rows, None, :2]
         d2 = (c * y[..., 0] ** 2 - 2 * b * y[..., 0] * y[..., 1] + a * y[..., 1] ** 2) / det
         cost = np.where(d2 <= p.gate_chi2, d2 + np.log(det), _NO_MATCH)
+        tl, dl = self.labels[rows, None], lab[None, cols]
+        cost[(tl >= 0) & (dl >= 0) & (tl != dl)] = _NO_MATCH
         i, j = linear_sum_assignment(cost)
         ok = cost[i, j] < _NO_MATCH
         i, j = i[ok], j[ok]
@@ -257,10 +269,11 @@ class Tracker:
         if not i.size:
             return out
         out[i] = cols[j]
+        k = rows[i]
+        self.labels[k] = np.where(lab[cols[j]] >= 0, lab[cols[j]], self.labels[k])
         Sk, dk = S[i, j], det[i, j]
         Si = np.stack([np.stack([Sk[:, 1, 1], -Sk[:, 0, 1]], -1),
                        np.stack([-Sk[:, 1, 0], Sk[:, 0, 0]], -1)], -2) / dk[:, None, None]
-        k = rows[i]
         P = self.P[k]
         K = P[:, :, :2] @ Si                                            # (k, d, 2)
         self.s[k] += np.einsum("kij,kj->ki", K, zu[cols[j]] - self.s[k, :2])
@@ -293,10 +306,10 @@ class Tracker:
         return det_of[keep]
 
     def _keep(self, mask: np.ndarray) -> None:
-        for name in ("s", "P", "ids", "hits", "misses", "coast_s", "confirmed"):
+        for name in ("s", "P", "ids", "hits", "misses", "coast_s", "confirmed", "labels"):
             setattr(self, name, getattr(self, name)[mask])
 
-    def _birth(self, z: np.ndarray, r2: np.ndarray) -> None:
+    def _birth(self, z: np.ndarray, r2: np.ndarray, lab: np.ndarray) -> None:
         k = z.shape[0]
         if k == 0:
             return
@@ -313,6 +326,7 @@ class Tracker:
         self.misses = np.concatenate([self.misses, np.zeros(k, np.int64)])
         self.coast_s = np.concatenate([self.coast_s, np.zeros(k)])
         self.confirmed = np.concatenate([self.confirmed, np.full(k, self.params.birth_hits <= 1)])
+        self.labels = np.concatenate([self.labels, lab])
 
 
 TRACK_COLUMNS = ("frame", "t", "track_id", "x", "y", "vx", "vy", "matched", "detection",
@@ -320,10 +334,11 @@ TRACK_COLUMNS = ("frame", "t", "track_id", "x", "y", "vx", "vy", "matched", "det
 
 
 def track_sequence(frames, times, detections, params: TrackerParams = TrackerParams(),
-                   sigmas=None, update_xy=None) -> pd.DataFrame:
+                   sigmas=None, update_xy=None, labels=None) -> pd.DataFrame:
     """Track a sequence: ``detections[k]`` (m_k, 2) at frame ``frames[k]``, time ``times[k]`` (s),
     with measurement sigmas ``sigmas[k]`` (m_k,) m (None: ``measurement_sigma_m``) and, with
-    ``update_xy[k]`` (m_k, 2), other positions for the update (:meth:`Tracker.step`).
+    ``update_xy[k]`` (m_k, 2), other positions for the update, and with ``labels[k]`` (m_k,),
+    each detection's person (:meth:`Tracker.step`).
 
     Returns one row per confirmed track and frame (columns ``TRACK_COLUMNS``; ``detection``:
     the index in ``detections[k]`` that updated it, -1 while coasting), reported or only kept;
@@ -341,7 +356,8 @@ def track_sequence(frames, times, detections, params: TrackerParams = TrackerPar
     for k, (f, z) in enumerate(zip(frames, detections)):
         tf = tracker.step(z, dt=dt0 if k == 0 else t[k] - t[k - 1],
                           sigma_m=None if sigmas is None else sigmas[k],
-                          update_xy=None if update_xy is None else update_xy[k])
+                          update_xy=None if update_xy is None else update_xy[k],
+                          labels=None if labels is None else labels[k])
         cols["frame"].append(np.full(tf.ids.size, int(f), np.int64))
         cols["t"].append(np.full(tf.ids.size, t[k]))
         cols["track_id"].append(tf.ids)

@@ -155,3 +155,27 @@ def test_update_positions_move_the_estimate_but_not_the_association():
         Tracker().step([[0.0, 0.0]], dt=DT, update_xy=[[np.nan, 0.0]])
     with pytest.raises(InputError, match="one position per detection"):
         Tracker().step([[0.0, 0.0]], dt=DT, update_xy=np.zeros((2, 2)))
+
+
+def test_labels_keep_a_track_from_a_neighbours_detection():
+    # walker a is lost for 0.5 s while a newcomer b appears 0.3 m beside its predicted path:
+    # unlabelled, a's coasting track takes b's detection; told whose detection it is, it coasts
+    t = np.arange(0.0, 3.0, DT)
+    a = np.column_stack((1.0 * t, 0.0 * t))
+    hidden = (t >= 1.5) & (t < 2.0)
+    dets, labels = [], []
+    for k in range(t.size):
+        z, lab = ([] if hidden[k] else [a[k]]), ([] if hidden[k] else [0])
+        if t[k] >= 1.5:
+            z, lab = z + [a[k] + [0.0, 0.3]], lab + [1]
+        dets.append(np.reshape(z, (-1, 2)))
+        labels.append(np.array(lab))
+    at = int(np.flatnonzero(hidden)[0])
+    plain = track_sequence(np.arange(t.size), t, dets)
+    told = track_sequence(np.arange(t.size), t, dets, labels=labels)
+    first = lambda tr: tr[tr["track_id"] == tr["track_id"].min()].set_index("frame")  # noqa: E731
+    assert first(plain).loc[at, "detection"] == 0               # the hand-over
+    assert not first(told).loc[hidden.nonzero()[0], "matched"].any()
+    assert (first(told).loc[np.flatnonzero(t >= 2.0), "detection"] == 0).all()  # a's own again
+    with pytest.raises(InputError, match="one person per detection"):
+        Tracker().step([[0.0, 0.0]], dt=DT, labels=[0, 1])
