@@ -69,6 +69,9 @@ def score(runs, track, params) -> dict[str, dict]:
         groups = dict(tuple(det.groupby("frame")))
         z = [groups[f][["x", "y"]].to_numpy(float) if f in groups else [] for f in frames]
         extra = {}
+        if track is track_sequence and "kind" in det:   # the tracker of this revision
+            extra["single"] = [groups[f]["kind"].to_numpy() == SINGLE if f in groups else []
+                               for f in frames]
         if "update_x" in det:     # ceiling_inputs' "update only" variant
             extra["update_xy"] = [groups[f][["update_x", "update_y"]].to_numpy(float)
                                   if f in groups else [] for f in frames]

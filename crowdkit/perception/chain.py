@@ -121,7 +121,8 @@ def perceive_robot(traj: pd.DataFrame, *, robot_id: int, frames, sensor: dict,
     dets = [detect_persons(perceived_scan(scans[int(f)], params, seed=seed, robot_id=robot_id,
                                           frame=int(f)), params.detector) for f in frames]
     tracks = track_sequence(frames, times, [d.xy for d in dets], params.tracker,
-                            sigmas=[params.detection_sigmas(d.kind) for d in dets])
+                            sigmas=[params.detection_sigmas(d.kind) for d in dets],
+                            single=[d.kind == SINGLE for d in dets])
     tracks.insert(0, "robot_id", np.int64(robot_id))
 
     # ground truth, joined after the fact

@@ -9,7 +9,10 @@ Li & Kirubarajan 2001, 6.2-6.3), in m, m/s, m/s^2; measurement z = (x, y), sigma
 - predict s <- F s, P <- F P F^T + Q; gate y = z - H s, S = H P H^T + sigma_z^2 I, admissible
   when y^T S^-1 y <= ``gate_chi2`` (2 dof); Hungarian on y^T S^-1 y + ln det S, of all tracks at
   once (``association="joint"``) or confirmed tracks first (``"confirmed_first"``, SORT's
-  cascade); update K = P H^T S^-1, s <- s + K y, P <- (I - K H) P;
+  cascade), or, with ``"learned"``, of all at once on -ln p over the gated pairs whose learned
+  probability p of being the track's person is at least ``affinity_min_p``
+  (:mod:`~crowdkit.perception.affinity`, the file ``affinity_path``); update K = P H^T S^-1,
+  s <- s + K y, P <- (I - K H) P;
 - birth: an unmatched detection farther than ``birth_separation_m`` from every confirmed track
   starts a tentative track (zero velocity, sigma ``init_speed_sigma_mps``), confirmed after
   ``birth_hits`` hits, deleted at its first miss;
@@ -24,6 +27,7 @@ the ``reported`` flag. Defaults and their measurement: docs/perception.md.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Literal
 
@@ -32,10 +36,16 @@ import pandas as pd
 from scipy.optimize import linear_sum_assignment
 
 from crowdkit.errors import InputError
+from crowdkit.perception.affinity import Affinity, pair_features
 
 MOTION_MODELS = ("cv", "ca")
-ASSOCIATIONS = ("joint", "confirmed_first")
+ASSOCIATIONS = ("joint", "confirmed_first", "learned")
 _NO_MATCH = 1e12
+
+
+@functools.lru_cache(maxsize=4)
+def _load_affinity(path: str) -> Affinity:
+    return Affinity.load(path)
 
 
 def _number(v) -> bool:
@@ -54,7 +64,9 @@ class TrackerParams:
     init_speed_sigma_mps: float = 0.5
     init_accel_sigma_mps2: float = 1.0
     gate_chi2: float = 9.21
-    association: Literal["joint", "confirmed_first"] = "joint"
+    association: Literal["joint", "confirmed_first", "learned"] = "joint"
+    affinity_path: str | None = None
+    affinity_min_p: float = 0.5
     birth_hits: int = 3
     death_after_s: float = 1.0
     report_coast_s: float = 0.25
@@ -88,6 +100,14 @@ class TrackerParams:
                              f"{self.death_after_s!r}] s (a track is reported only while "
                              f"it is kept), got {self.report_coast_s!r}",
                              argument="report_coast_s")
+        if self.association == "learned" and not self.affinity_path:
+            raise InputError("association 'learned' needs affinity_path, a file of "
+                             "crowdkit.perception.affinity (models/affinity/)",
+                             argument="affinity_path")
+        v = self.affinity_min_p
+        if not (_number(v) and 0 < v < 1):
+            raise InputError(f"affinity_min_p must be a probability in (0, 1), got {v!r}",
+                             argument="affinity_min_p")
         v = self.birth_hits
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
             raise InputError(f"birth_hits must be an integer >= 1, got {v!r}",
@@ -155,6 +175,10 @@ class Tracker:
         self.coast_s = np.zeros(0)
         self.confirmed = np.zeros(0, bool)
         self.labels = np.zeros(0, np.int64)      # person of the last update (step's labels)
+        self.last_innovation = np.zeros(0)       # m, |y| of the last update
+        self.since_pair = np.zeros(0, np.int64)  # frames since a two-leg detection updated it
+        self.affinity = (_load_affinity(p.affinity_path) if p.association == "learned"
+                         else None)
         self._next_id = 0
         init = [p.measurement_sigma_m ** 2] * 2 + [p.init_speed_sigma_mps ** 2] * 2
         self._P0 = np.diag(init + [p.init_accel_sigma_mps2 ** 2] * (d - 4))
@@ -173,12 +197,13 @@ class Tracker:
         self.s = self.s @ F.T
         self.P = F @ self.P @ F.T + Q
 
-    def step(self, detections_xy, *, dt: float, sigma_m=None, update_xy=None,
+    def step(self, detections_xy, *, dt: float, sigma_m=None, single=None, update_xy=None,
              labels=None) -> TrackFrame:
         """Predict by ``dt`` s, associate the detections (m, 2) in m, update, birth and death.
 
         ``sigma_m`` (m,): each detection's measurement sigma in m (default
-        ``measurement_sigma_m`` for all). Two ways for a study to tell estimation from
+        ``measurement_sigma_m`` for all); ``single`` (m,) bool: one-leg detections (learned
+        association's features; default none). Two ways for a study to tell estimation from
         association (benchmarks/tune_tracker.py --ceilings): ``update_xy`` (m, 2), the positions
         the update and a birth take instead of the detections, which association still uses;
         ``labels`` (m,) int, the person each detection belongs to (-1: none), so that a track
@@ -200,6 +225,11 @@ class Tracker:
         if lab.size != z.shape[0]:
             raise InputError(f"labels must hold one person per detection ({z.shape[0]}), got "
                              f"{lab.size}", argument="labels")
+        one_leg = np.zeros(z.shape[0], bool) if single is None \
+            else np.asarray(single, dtype=bool).reshape(-1)
+        if one_leg.size != z.shape[0]:
+            raise InputError(f"single must hold one flag per detection ({z.shape[0]}), got "
+                             f"{one_leg.size}", argument="single")
         p = self.params
         m = z.shape[0]
         r2 = (np.full(m, p.measurement_sigma_m ** 2) if sigma_m is None
@@ -208,16 +238,16 @@ class Tracker:
         det_of = np.full(n, -1, np.int64)
         if n:
             self._predict(float(dt))
-        if n and m and p.association == "joint":
-            det_of = self._associate(np.arange(n), z, r2, np.arange(m), zu, lab)
+        if n and m and p.association != "confirmed_first":
+            det_of = self._associate(np.arange(n), z, r2, np.arange(m), zu, lab, one_leg)
         elif n and m:
             # confirmed tracks first; tentative ones get the detections that are left
             conf, tent = np.flatnonzero(self.confirmed), np.flatnonzero(~self.confirmed)
             if conf.size:
-                det_of[conf] = self._associate(conf, z, r2, np.arange(m), zu, lab)
+                det_of[conf] = self._associate(conf, z, r2, np.arange(m), zu, lab, one_leg)
             free = _unused(m, det_of[conf])
             if tent.size and free.size:
-                det_of[tent] = self._associate(tent, z, r2, free, zu, lab)
+                det_of[tent] = self._associate(tent, z, r2, free, zu, lab, one_leg)
         hit = det_of >= 0
         self.hits[hit] += 1
         self.misses[hit] = 0
@@ -248,28 +278,54 @@ class Tracker:
                           v=self.s[out, 2:4].copy(), matched=det_of[out] >= 0,
                           detection=det_of[out], reported=reported, sigma_m=sigma)
 
-    def _associate(self, rows: np.ndarray, z: np.ndarray, r2: np.ndarray,
-                   cols: np.ndarray, zu: np.ndarray, lab: np.ndarray) -> np.ndarray:
-        """Gate tracks ``rows`` against detections ``cols``, assign (Hungarian on the negative
-        log-likelihood) and update them in place with ``zu``; returns each row's detection or
-        -1. Labels ``lab`` (:meth:`step`) forbid pairs of two different persons."""
-        p = self.params
-        S = self.P[rows, None, :2, :2] + r2[None, cols, None, None] * np.eye(2)  # (n, m, 2, 2)
+    def _innovations(self, rows, z, r2, cols):
+        """S (n, m, 2, 2), det S, innovations y (n, m, 2) and y^T S^-1 y of tracks ``rows``
+        against detections ``cols``."""
+        S = self.P[rows, None, :2, :2] + r2[None, cols, None, None] * np.eye(2)
         a, b, c = S[..., 0, 0], S[..., 0, 1], S[..., 1, 1]
         det = a * c - b * b
         y = z[None, cols, :] - self.s[rows, None, :2]
         d2 = (c * y[..., 0] ** 2 - 2 * b * y[..., 0] * y[..., 1] + a * y[..., 1] ** 2) / det
-        cost = np.where(d2 <= p.gate_chi2, d2 + np.log(det), _NO_MATCH)
+        return S, det, y, d2
+
+    def pair_features(self, rows, z, cols, single, y, d2) -> np.ndarray:
+        """:func:`~crowdkit.perception.affinity.pair_features` of tracks ``rows`` x detections
+        ``cols`` (innovations y and d2 from :meth:`_innovations`)."""
+        return pair_features(d2, y, self.s[rows, 2:4], self.misses[rows], self.hits[rows],
+                             single[cols], z[cols], self.s[rows, :2], self.params.gate_chi2,
+                             self.last_innovation[rows], self.since_pair[rows])
+
+    def _associate(self, rows: np.ndarray, z: np.ndarray, r2: np.ndarray,
+                   cols: np.ndarray, zu: np.ndarray, lab: np.ndarray,
+                   single: np.ndarray) -> np.ndarray:
+        """Gate tracks ``rows`` against detections ``cols``, assign (Hungarian on the negative
+        log-likelihood) and update them in place with ``zu``; returns each row's detection or
+        -1. Labels ``lab`` (:meth:`step`) forbid pairs of two different persons."""
+        p = self.params
+        S, det, y, d2 = self._innovations(rows, z, r2, cols)
+        if self.affinity is None:
+            cost = np.where(d2 <= p.gate_chi2, d2 + np.log(det), _NO_MATCH)
+        else:
+            gated = d2 <= p.gate_chi2
+            prob = np.zeros(d2.shape)
+            if gated.any():       # the trees only for the gated pairs
+                prob[gated] = self.affinity.probability(
+                    self.pair_features(rows, z, cols, single, y, d2)[gated])
+            ok = gated & (prob >= p.affinity_min_p)
+            cost = np.where(ok, -np.log(np.maximum(prob, 1e-300)), _NO_MATCH)
         tl, dl = self.labels[rows, None], lab[None, cols]
         cost[(tl >= 0) & (dl >= 0) & (tl != dl)] = _NO_MATCH
         i, j = linear_sum_assignment(cost)
         ok = cost[i, j] < _NO_MATCH
         i, j = i[ok], j[ok]
         out = np.full(rows.size, -1, np.int64)
+        self.since_pair[rows] += 1
         if not i.size:
             return out
         out[i] = cols[j]
         k = rows[i]
+        self.last_innovation[k] = np.hypot(y[i, j, 0], y[i, j, 1])
+        self.since_pair[k[~single[cols[j]]]] = 0
         self.labels[k] = np.where(lab[cols[j]] >= 0, lab[cols[j]], self.labels[k])
         Sk, dk = S[i, j], det[i, j]
         Si = np.stack([np.stack([Sk[:, 1, 1], -Sk[:, 0, 1]], -1),
@@ -306,7 +362,8 @@ class Tracker:
         return det_of[keep]
 
     def _keep(self, mask: np.ndarray) -> None:
-        for name in ("s", "P", "ids", "hits", "misses", "coast_s", "confirmed", "labels"):
+        for name in ("s", "P", "ids", "hits", "misses", "coast_s", "confirmed", "labels",
+                     "last_innovation", "since_pair"):
             setattr(self, name, getattr(self, name)[mask])
 
     def _birth(self, z: np.ndarray, r2: np.ndarray, lab: np.ndarray) -> None:
@@ -327,6 +384,8 @@ class Tracker:
         self.coast_s = np.concatenate([self.coast_s, np.zeros(k)])
         self.confirmed = np.concatenate([self.confirmed, np.full(k, self.params.birth_hits <= 1)])
         self.labels = np.concatenate([self.labels, lab])
+        self.last_innovation = np.concatenate([self.last_innovation, np.zeros(k)])
+        self.since_pair = np.concatenate([self.since_pair, np.zeros(k, np.int64)])
 
 
 TRACK_COLUMNS = ("frame", "t", "track_id", "x", "y", "vx", "vy", "matched", "detection",
@@ -334,9 +393,10 @@ TRACK_COLUMNS = ("frame", "t", "track_id", "x", "y", "vx", "vy", "matched", "det
 
 
 def track_sequence(frames, times, detections, params: TrackerParams = TrackerParams(),
-                   sigmas=None, update_xy=None, labels=None) -> pd.DataFrame:
+                   sigmas=None, single=None, update_xy=None, labels=None) -> pd.DataFrame:
     """Track a sequence: ``detections[k]`` (m_k, 2) at frame ``frames[k]``, time ``times[k]`` (s),
-    with measurement sigmas ``sigmas[k]`` (m_k,) m (None: ``measurement_sigma_m``) and, with
+    with measurement sigmas ``sigmas[k]`` (m_k,) m (None: ``measurement_sigma_m``), one-leg
+    flags ``single[k]`` (m_k,) bool, and, with
     ``update_xy[k]`` (m_k, 2), other positions for the update, and with ``labels[k]`` (m_k,),
     each detection's person (:meth:`Tracker.step`).
 
@@ -356,6 +416,7 @@ def track_sequence(frames, times, detections, params: TrackerParams = TrackerPar
     for k, (f, z) in enumerate(zip(frames, detections)):
         tf = tracker.step(z, dt=dt0 if k == 0 else t[k] - t[k - 1],
                           sigma_m=None if sigmas is None else sigmas[k],
+                          single=None if single is None else single[k],
                           update_xy=None if update_xy is None else update_xy[k],
                           labels=None if labels is None else labels[k])
         cols["frame"].append(np.full(tf.ids.size, int(f), np.int64))

@@ -25,12 +25,14 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from pathlib import Path
 
 import pandas as pd
 from omegaconf import DictConfig
 
 from crowdkit import io, schema as S
-from crowdkit.errors import ConfigError
+from crowdkit.errors import ConfigError, InputError
+from crowdkit.perception.affinity import Affinity
 from crowdkit.perception.chain import (
     PerceptionParams,
     mot_by_density,
@@ -39,6 +41,7 @@ from crowdkit.perception.chain import (
 )
 from crowdkit.perception.evaluation import summarize_detections
 from crowdkit.perception.plot import plot_detector_by_distance, plot_mot_by_density
+from crowdkit.perception.track import TrackerParams
 from crowdkit.sensing.robot import LidarSensor
 from pipelines.config import config_keys, params_of, selected_datasets, stage_params
 from pipelines.dag import Stage, StageContext
@@ -64,20 +67,37 @@ def stage_name(dataset_name: str) -> str:
 
 def build(cfg: DictConfig) -> list[Stage]:
     params = {**stage_params(cfg, "perception"), "sensor": stage_params(cfg, "sensor")}
-    parse(params)  # refuse bad values before anything runs
+    chain, _ = parse(params)  # refuse bad values before anything runs
+    files = affinity_files(chain.tracker)
     stages, names = [], []
     for ds in selected_datasets(cfg, "perception"):
         names.append(str(ds.name))
         stages.append(Stage(name=stage_name(ds.name), run=run,
                             params={**params, "dataset": str(ds.name), "seed": int(cfg.seed)},
                             inputs={"traj": ingest.stage_name(ds.name)},
-                            code=("crowdkit.perception", "crowdkit.sensing"),
+                            code=("crowdkit.perception", "crowdkit.sensing"), files=files,
                             tags={"dataset": str(ds.name)}))
     if len(names) > 1:
         stages.append(Stage(name="perception/summary", run=run_summary,
                             params={"datasets": names}, inputs={n: stage_name(n) for n in names},
                             code=("crowdkit.perception",)))
     return stages
+
+
+def affinity_files(tracker: TrackerParams) -> tuple[Path, ...]:
+    """The learned association's file (part of the stage's key), checked; none otherwise."""
+    if tracker.association != "learned":
+        return ()
+    path = Path(tracker.affinity_path)
+    key = "perception.tracker.affinity_path"
+    if not path.is_file():
+        raise ConfigError(f"no file {path} (python -m pipelines.fit_affinity --write makes "
+                          "models/affinity/hermes.npz)", key=key)
+    try:
+        Affinity.load(path)
+    except InputError as e:
+        raise ConfigError(str(e), key=key) from e
+    return (path,)
 
 
 def parse(p: dict) -> tuple[PerceptionParams, dict]:

@@ -1,0 +1,145 @@
+"""``python -m pipelines.fit_affinity [--run RUN] [--robots N] [--write]``: the learned association
+affinity of the tracker (crowdkit.perception.affinity), fitted and written to models/affinity/.
+
+The perception chain of the stage (legs, 2 cm range noise, 1 % dropped returns, seed 0) runs on
+one HERMES run that no judged experiment uses (default bot-360-075-075, the tracker's tuning
+run); its detections are tracked with the default tracker, and every gated pair (track,
+detection) whose track has followed someone is labelled by the truth: is the detection that
+person's (the person of a detection: the one it matched)? The classifier is fitted on the pairs
+of the run's training robots (the first 70 % of its agents; ``--robots``: the first N of them)
+and scored (log-loss, AUC) on those of its test robots, the robots on which its tracking is
+then judged (docs/perception.md); ``--write`` saves it as models/affinity/hermes.npz with
+models/affinity/README.md, both naming this command and its revision.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+
+from crowdkit.io import read_trajectories
+from crowdkit.perception import PerceptionParams, TrackerParams
+from crowdkit.perception.affinity import FEATURES, fit_affinity
+from crowdkit.perception.chain import perceive_robot, perception_schedule
+from crowdkit.perception.detect import SINGLE
+from crowdkit.perception.track import Tracker
+from crowdkit.sensing.robot import LidarSensor
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "models" / "affinity"
+
+
+class _PairRecorder(Tracker):
+    """The tracker of ``params``, recording the features of its gated pairs with the truth."""
+
+    def __init__(self, params: TrackerParams):
+        super().__init__(params)
+        self.person = np.zeros(0, np.int64)
+        self.pairs: list[tuple[np.ndarray, np.ndarray]] = []
+
+    def _associate(self, rows, z, r2, cols, zu, lab, single):
+        _, _, y, d2 = self._innovations(rows, z, r2, cols)
+        X = self.pair_features(rows, z, cols, single, y, d2)
+        who = self.person[rows]
+        i, j = np.nonzero((d2 <= self.params.gate_chi2) & (who[:, None] >= 0))
+        self.pairs.append((X[i, j], lab[cols][j] == who[i]))
+        out = super()._associate(rows, z, r2, cols, zu, np.full_like(lab, -1), single)
+        hit = out >= 0
+        self.person[rows[hit]] = np.where(lab[out[hit]] >= 0, lab[out[hit]], self.person[rows[hit]])
+        return out
+
+    def _keep(self, mask):
+        super()._keep(mask)
+        self.person = self.person[mask]
+
+    def _birth(self, z, r2, lab):
+        super()._birth(z, r2, lab)
+        self.person = np.concatenate([self.person, lab])
+
+
+def robot_pairs(r, params: TrackerParams) -> tuple[np.ndarray, np.ndarray]:
+    """Features and labels of one perceived robot's gated pairs (module docstring)."""
+    det, t = r.detections, r.frames["t"].to_numpy(float)
+    groups = dict(tuple(det.groupby("frame")))
+    tracker = _PairRecorder(params)
+    for k, f in enumerate(r.frames["frame"].to_numpy()):
+        g = groups.get(f)
+        z = np.zeros((0, 2)) if g is None else g[["x", "y"]].to_numpy(float)
+        lab = np.zeros(0, np.int64) if g is None else \
+            np.where(g["matched"], g["gt_agent"], -1).astype(np.int64)
+        one = np.zeros(0, bool) if g is None else g["kind"].to_numpy() == SINGLE
+        tracker.step(z, dt=float(np.median(np.diff(t))) if k == 0 else t[k] - t[k - 1],
+                     single=one, labels=lab)
+    if not tracker.pairs:
+        return np.zeros((0, len(FEATURES))), np.zeros(0, bool)
+    return (np.concatenate([x for x, _ in tracker.pairs]),
+            np.concatenate([s for _, s in tracker.pairs]))
+
+
+def main() -> None:
+    from sklearn.metrics import log_loss, roc_auc_score
+
+    from pipelines.tracking import git_revision
+
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--run", default="bot-360-075-075")
+    ap.add_argument("--robots", type=int, default=None, help="first N training robots")
+    ap.add_argument("--write", action="store_true", help="write models/affinity/")
+    args = ap.parse_args()
+    path = ROOT / f"datasets/hermes/corridor_bidirectional/{args.run}.txt"
+    traj = read_trajectories(path, format="hermes_txt")
+    params = PerceptionParams(range_noise_m=0.02, dropout=0.01)
+    test = perception_schedule(traj, robots="test")
+    held_ids = {rid for rid, _ in test}
+    train = [(rid, f) for rid, f in perception_schedule(traj, robots="all")
+             if rid not in held_ids][:args.robots]
+
+    def pairs(schedule):
+        return (np.concatenate(a) for a in zip(*(robot_pairs(perceive_robot(
+            traj, robot_id=rid, frames=frames, sensor=LidarSensor().sense_kwargs(),
+            params=params), params.tracker) for rid, frames in schedule)))
+
+    X, y = pairs(train)
+    Xt, yt = pairs(test)
+    affinity = fit_affinity(X, y)
+    held = affinity.probability(Xt)
+    facts = {"run": args.run, "robots": len(train), "pairs": int(y.size),
+             "same_share": round(float(y.mean()), 4),
+             "held_out": {"robots": len(test), "pairs": int(yt.size),
+                          "log_loss": round(float(log_loss(yt, held)), 4),
+                          "auc": round(float(roc_auc_score(yt, held)), 4)}}
+    print(json.dumps(facts, indent=1))
+    if not args.write:
+        return
+    rev = git_revision(ROOT)
+    command = "python -m pipelines.fit_affinity " + " ".join(
+        a for a in (f"--run {args.run}", f"--robots {args.robots}" if args.robots else "",
+                    "--write") if a)
+    affinity = dataclasses.replace(affinity, about={**facts, "command": command, "revision": rev})
+    OUT.mkdir(parents=True, exist_ok=True)
+    affinity.save(OUT / "hermes.npz")
+    ho = facts["held_out"]
+    rows = "\n".join(f"| {k} | {v} |" for k, v in (
+        ("run, training robots", f"{args.run}, {facts['robots']}"),
+        ("gated pairs (share of the track's own person)",
+         f"{facts['pairs']} ({facts['same_share']})"),
+        ("held out (the run's test robots): robots, pairs", f"{ho['robots']}, {ho['pairs']}"),
+        ("held out: log-loss, AUC", f"{ho['log_loss']}, {ho['auc']}"),
+        ("trees, learning rate", f"{affinity.roots.size - 1}, {affinity.rate}")))
+    (OUT / "README.md").write_text(
+        "# Learned association affinity of the tracker\n\n"
+        f"Written by `{command}` at revision `{rev}`; do not edit by hand. `hermes.npz` is a "
+        "`crowdkit.perception.affinity.Affinity` (trees as arrays, no pickles), read by "
+        "`perception.tracker.association=learned` (`affinity_path`). Features and method: "
+        "crowdkit/perception/affinity.py; measured: docs/perception.md.\n\n"
+        "| fact | value |\n|---|---|\n" + rows + "\n\nFeatures: "
+        + ", ".join(f"`{f}`" for f in FEATURES) + ".\n")
+    print(f"wrote {OUT / 'hermes.npz'} and README.md")
+
+
+if __name__ == "__main__":
+    main()
