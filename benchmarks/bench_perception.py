@@ -10,11 +10,12 @@ Two scenes; the scans are cast and degraded first (not timed), as the perception
 2. a synthetic crowd of ``--people`` walkers on circles within 8 m of the robot, legs at 40 cm,
    ``--frames`` frames at 16 Hz (denser than HERMES).
 
-Timed per robot-frame: the detector, this tracker, and the baseline tracker on the same
-detections: the tracker of commit ``BASELINE`` (D4.3's constant acceleration, before the
-tracker's rework), read with ``git show``; outside a git checkout the baseline is this tracker
-with ``motion_model=ca``. Each is run ``--rounds`` times, interleaved, and the fastest round is
-kept (the machine is shared). Goal: detector + tracker under 2 ms per robot-frame. ``--docs``
+Timed per robot-frame: the detector, this tracker (joint association, and ``learned`` with
+models/affinity/hermes.npz), and the baseline tracker on the same detections: the tracker of
+commit ``BASELINE`` (D4.3's constant acceleration, before the tracker's rework), read with
+``git show``; outside a git checkout the baseline is this tracker with ``motion_model=ca``. Each
+is run ``--rounds`` times, interleaved, and the fastest round is kept (the machine is shared).
+Goal: detector + tracker under 2 ms per robot-frame. ``--docs``
 writes the printout into docs/perception.md's section ``bench_perception``.
 """
 
@@ -45,6 +46,7 @@ from crowdkit.perception import (  # noqa: E402
     detect_persons,
 )
 from crowdkit.perception.chain import perceived_scan, perception_schedule  # noqa: E402
+from crowdkit.perception.detect import SINGLE  # noqa: E402
 from crowdkit.sensing.lidar import degrade_scan, leg_bodies, lidar_scan  # noqa: E402
 from crowdkit.sensing.robot import LidarSensor, sense_crowd  # noqa: E402
 
@@ -115,12 +117,20 @@ def timed(fn, sequences):
     return time.perf_counter() - t0, out
 
 
-def run_tracker(cls, params):
+def run_tracker(cls, params, single: bool = False):
+    """Track (times, detections) sequences; ``single``: pass the one-leg flags (this tracker)."""
     def go(times, dets):
         tr = cls(params)
         dts = np.diff(times, prepend=times[0] - DT)
-        return [len(tr.step(z, dt=dt).ids) for z, dt in zip(dets, dts)]
+        if single:
+            return [len(tr.step(d.xy, dt=dt, single=d.kind == SINGLE).ids)
+                    for d, dt in zip(dets, dts)]
+        return [len(tr.step(d.xy, dt=dt).ids) for d, dt in zip(dets, dts)]
     return go
+
+
+LEARNED = TrackerParams(association="learned",
+                        affinity_path=str(ROOT / "models/affinity/hermes.npz"))
 
 
 def main() -> None:
@@ -146,27 +156,31 @@ def main() -> None:
     detect_persons(next(iter(scenes.values()))[0][1][0], dp)  # warm-up
     rows = []
     for scene, robots in scenes.items():
-        best = {"detector": np.inf, "this": np.inf, "baseline": np.inf}
+        best = {"detector": np.inf, "this": np.inf, "learned": np.inf, "baseline": np.inf}
         for _ in range(args.rounds):
-            t, dets = timed(lambda times, scans: [detect_persons(s, dp).xy for s in scans], robots)
+            t, dets = timed(lambda times, scans: [detect_persons(s, dp) for s in scans], robots)
             best["detector"] = min(best["detector"], t)
             seqs = [(times, d) for (times, _), d in zip(robots, dets)]
-            best["this"] = min(best["this"], timed(run_tracker(Tracker, TrackerParams()), seqs)[0])
-            best["baseline"] = min(best["baseline"],
-                                   timed(run_tracker(base_cls, base_params), seqs)[0])
+            for key, go in (("this", run_tracker(Tracker, TrackerParams())),
+                            ("learned", run_tracker(Tracker, LEARNED, single=True)),
+                            ("baseline", run_tracker(base_cls, base_params))):
+                best[key] = min(best[key], timed(go, seqs)[0])
         n = sum(len(s) for _, s in robots)
-        per_det = np.mean([len(z) for d in dets for z in d])
+        per_det = np.mean([len(z.xy) for d in dets for z in d])
         ms = {k: 1e3 * v / n for k, v in best.items()}
         rows.append((scene, n, per_det, ms))
     out += [f"baseline: {base_name}", "",
             f"{'scene':48s} {'frames':>6s} {'dets':>5s} {'detector':>9s} {'tracker':>8s} "
-            f"{'baseline':>9s} {'ratio':>6s} {'det+trk':>8s} {'< 2 ms':>7s}"]
+            f"{'learned':>8s} {'baseline':>9s} {'ratio':>6s} {'det+trk':>8s} {'det+lrn':>8s} "
+            f"{'< 2 ms':>7s}"]
     for scene, n, per_det, ms in rows:
-        total = ms["detector"] + ms["this"]
+        total, total_l = ms["detector"] + ms["this"], ms["detector"] + ms["learned"]
         out.append(f"{scene:48s} {n:6d} {per_det:5.1f} {ms['detector']:9.3f} {ms['this']:8.3f} "
-                   f"{ms['baseline']:9.3f} {ms['this'] / ms['baseline']:6.2f} {total:8.3f} "
-                   f"{'met' if total < 2 else 'NOT met':>7s}")
-    out.append("(ms per robot-frame; dets: detections per frame; ratio: tracker / baseline)")
+                   f"{ms['learned']:8.3f} {ms['baseline']:9.3f} {ms['this'] / ms['baseline']:6.2f} "
+                   f"{total:8.3f} {total_l:8.3f} "
+                   f"{'met' if max(total, total_l) < 2 else 'NOT met':>7s}")
+    out.append("(ms per robot-frame; dets: detections per frame; tracker: joint association, "
+               "learned: association=learned; ratio: tracker / baseline)")
     print("\n".join(out[1:]))
     if args.docs:
         from pipelines.docsection import write_command_section

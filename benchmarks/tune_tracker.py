@@ -19,7 +19,9 @@ a markdown table; ``--docs`` writes it into docs/perception.md's marked section.
 
 ``--anatomy``: where this tracker's ID switches come from (:func:`anatomy`), section
 ``switch_anatomy``. ``--ceilings``: the same tracker on better inputs than the detector's
-(:func:`ceiling_inputs`), section ``switch_ceilings``.
+(:func:`ceiling_inputs`), section ``switch_ceilings``. ``--associations``: this tracker with
+each association (``ASSOCIATIONS``; ``learned`` reads models/affinity/hermes.npz), section
+``associations``.
 """
 
 from __future__ import annotations
@@ -99,6 +101,11 @@ CEILINGS = {
     "true centres": "each detection that matched a person moved to that person's true centre",
     "visible persons": "the true centre of every visible person, nothing else (a perfect detector)",
 }
+
+
+ASSOCIATIONS = {"joint": TrackerParams(),
+                "learned": TrackerParams(association="learned",
+                                         affinity_path=str(ROOT / "models/affinity/hermes.npz"))}
 
 
 def ceiling_inputs(runs, variant: str):
@@ -202,11 +209,15 @@ def main() -> None:
     ap.add_argument("--anatomy", action="store_true", help="where the ID switches come from")
     ap.add_argument("--ceilings", action="store_true",
                     help="the tracker on better inputs than the detector's")
+    ap.add_argument("--associations", action="store_true",
+                    help="the tracker with each association")
     args = ap.parse_args()
     if args.anatomy:
         return main_anatomy(args)
     if args.ceilings:
         return main_ceilings(args)
+    if args.associations:
+        return main_associations(args)
     old = tracker_at(BEFORE)
     if old is None:
         sys.exit(f"needs a git checkout with revision {BEFORE}")
@@ -271,6 +282,25 @@ def main_ceilings(args) -> None:
     if args.docs:
         about = "; ".join(f"{k}: {v}" for k, v in CEILINGS.items())
         write_docs("switch_ceilings", lines, f"inputs: {about}")
+
+
+def main_associations(args) -> None:
+    lines = ["| run | robots | persons | association | MOTA dontcare | IDF1 dontcare | "
+             "switches / person | MOTA visible | IDF1 visible |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    print("\n".join(lines))
+    for run in args.runs:
+        runs = perceive(run, args.robots, DetectorParams())
+        for name, params in ASSOCIATIONS.items():
+            m = score(runs, track_sequence, params)
+            dc, vis = m["dontcare"], m["visible"]
+            lines.append(f"| {run} | {len(runs)} | {dc['unique_objects']:.0f} | {name} | "
+                         f"{dc['mota']:.3f} | {dc['idf1']:.3f} | "
+                         f"{dc['id_switches'] / dc['unique_objects']:.3f} | {vis['mota']:.3f} | "
+                         f"{vis['idf1']:.3f} |")
+            print(lines[-1], flush=True)
+    if args.docs:
+        write_docs("associations", lines, "learned: models/affinity/hermes.npz (its README)")
 
 
 if __name__ == "__main__":

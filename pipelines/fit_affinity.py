@@ -90,6 +90,7 @@ def main() -> None:
     ap.add_argument("--robots", type=int, default=None, help="first N training robots")
     ap.add_argument("--write", action="store_true", help="write models/affinity/")
     args = ap.parse_args()
+    rev = git_revision(ROOT)      # of the code that fits, before anything is written
     path = ROOT / f"datasets/hermes/corridor_bidirectional/{args.run}.txt"
     traj = read_trajectories(path, format="hermes_txt")
     params = PerceptionParams(range_noise_m=0.02, dropout=0.01)
@@ -115,7 +116,6 @@ def main() -> None:
     print(json.dumps(facts, indent=1))
     if not args.write:
         return
-    rev = git_revision(ROOT)
     command = "python -m pipelines.fit_affinity " + " ".join(
         a for a in (f"--run {args.run}", f"--robots {args.robots}" if args.robots else "",
                     "--write") if a)
