@@ -26,46 +26,18 @@ from crowdkit.perception import PerceptionParams, TrackerParams
 from crowdkit.perception.affinity import FEATURES, fit_affinity
 from crowdkit.perception.chain import perceive_robot, perception_schedule
 from crowdkit.perception.detect import SINGLE
-from crowdkit.perception.track import Tracker
+from crowdkit.perception.track import PairRecorder
 from crowdkit.sensing.robot import LidarSensor
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "models" / "affinity"
 
 
-class _PairRecorder(Tracker):
-    """The tracker of ``params``, recording the features of its gated pairs with the truth."""
-
-    def __init__(self, params: TrackerParams):
-        super().__init__(params)
-        self.person = np.zeros(0, np.int64)
-        self.pairs: list[tuple[np.ndarray, np.ndarray]] = []
-
-    def _associate(self, rows, z, r2, cols, zu, lab, single):
-        _, _, y, d2 = self._innovations(rows, z, r2, cols)
-        X = self.pair_features(rows, z, cols, single, y, d2)
-        who = self.person[rows]
-        i, j = np.nonzero((d2 <= self.params.gate_chi2) & (who[:, None] >= 0))
-        self.pairs.append((X[i, j], lab[cols][j] == who[i]))
-        out = super()._associate(rows, z, r2, cols, zu, np.full_like(lab, -1), single)
-        hit = out >= 0
-        self.person[rows[hit]] = np.where(lab[out[hit]] >= 0, lab[out[hit]], self.person[rows[hit]])
-        return out
-
-    def _keep(self, mask):
-        super()._keep(mask)
-        self.person = self.person[mask]
-
-    def _birth(self, z, r2, lab):
-        super()._birth(z, r2, lab)
-        self.person = np.concatenate([self.person, lab])
-
-
 def robot_pairs(r, params: TrackerParams) -> tuple[np.ndarray, np.ndarray]:
     """Features and labels of one perceived robot's gated pairs (module docstring)."""
     det, t = r.detections, r.frames["t"].to_numpy(float)
     groups = dict(tuple(det.groupby("frame")))
-    tracker = _PairRecorder(params)
+    tracker = PairRecorder(params)
     for k, f in enumerate(r.frames["frame"].to_numpy()):
         g = groups.get(f)
         z = np.zeros((0, 2)) if g is None else g[["x", "y"]].to_numpy(float)
@@ -74,10 +46,7 @@ def robot_pairs(r, params: TrackerParams) -> tuple[np.ndarray, np.ndarray]:
         one = np.zeros(0, bool) if g is None else g["kind"].to_numpy() == SINGLE
         tracker.step(z, dt=float(np.median(np.diff(t))) if k == 0 else t[k] - t[k - 1],
                      single=one, labels=lab)
-    if not tracker.pairs:
-        return np.zeros((0, len(FEATURES))), np.zeros(0, bool)
-    return (np.concatenate([x for x, _ in tracker.pairs]),
-            np.concatenate([s for _, s in tracker.pairs]))
+    return tracker.recorded()
 
 
 def main() -> None:

@@ -36,7 +36,7 @@ import pandas as pd
 from scipy.optimize import linear_sum_assignment
 
 from crowdkit.errors import InputError
-from crowdkit.perception.affinity import Affinity, pair_features
+from crowdkit.perception.affinity import FEATURES, Affinity, pair_features
 
 MOTION_MODELS = ("cv", "ca")
 ASSOCIATIONS = ("joint", "confirmed_first", "learned")
@@ -299,8 +299,9 @@ class Tracker:
                    cols: np.ndarray, zu: np.ndarray, lab: np.ndarray,
                    single: np.ndarray) -> np.ndarray:
         """Gate tracks ``rows`` against detections ``cols``, assign (Hungarian on the negative
-        log-likelihood) and update them in place with ``zu``; returns each row's detection or
-        -1. Labels ``lab`` (:meth:`step`) forbid pairs of two different persons."""
+        log-likelihood, or on -ln p of the learned affinity) and update them in place with
+        ``zu``; returns each row's detection or -1. Labels ``lab`` (:meth:`step`) forbid pairs of
+        two different persons."""
         p = self.params
         S, det, y, d2 = self._innovations(rows, z, r2, cols)
         if self.affinity is None:
@@ -386,6 +387,45 @@ class Tracker:
         self.labels = np.concatenate([self.labels, lab])
         self.last_innovation = np.concatenate([self.last_innovation, np.zeros(k)])
         self.since_pair = np.concatenate([self.since_pair, np.zeros(k, np.int64)])
+
+
+class PairRecorder(Tracker):
+    """The tracker of ``params`` (its association unchanged), recording for each gated pair
+    (track, detection) whose track has followed someone its :meth:`Tracker.pair_features` and
+    whether the detection is that person's; :meth:`step` must be given ``labels`` (the
+    person of each detection, -1: none), which here only label, never forbid, a pair."""
+
+    def __init__(self, params: TrackerParams = TrackerParams()):
+        super().__init__(params)
+        self.person = np.zeros(0, np.int64)      # per track, the person of its last update
+        self.pairs: list[tuple[np.ndarray, np.ndarray]] = []
+
+    def recorded(self) -> tuple[np.ndarray, np.ndarray]:
+        """Features (k, len(FEATURES)) and labels (k,) bool of every recorded pair."""
+        if not self.pairs:
+            return np.zeros((0, len(FEATURES))), np.zeros(0, bool)
+        return (np.concatenate([x for x, _ in self.pairs]),
+                np.concatenate([s for _, s in self.pairs]))
+
+    def _associate(self, rows, z, r2, cols, zu, lab, single):
+        _, _, y, d2 = self._innovations(rows, z, r2, cols)
+        X = self.pair_features(rows, z, cols, single, y, d2)
+        who = self.person[rows]
+        i, j = np.nonzero((d2 <= self.params.gate_chi2) & (who[:, None] >= 0))
+        self.pairs.append((X[i, j], lab[cols][j] == who[i]))
+        out = super()._associate(rows, z, r2, cols, zu, np.full_like(lab, -1), single)
+        hit = out >= 0
+        self.person[rows[hit]] = np.where(lab[out[hit]] >= 0, lab[out[hit]],
+                                          self.person[rows[hit]])
+        return out
+
+    def _keep(self, mask):
+        super()._keep(mask)
+        self.person = self.person[mask]
+
+    def _birth(self, z, r2, lab):
+        super()._birth(z, r2, lab)
+        self.person = np.concatenate([self.person, lab])
 
 
 TRACK_COLUMNS = ("frame", "t", "track_id", "x", "y", "vx", "vy", "matched", "detection",

@@ -14,6 +14,7 @@ from crowdkit.perception.affinity import FEATURES, Affinity, fit_affinity, pair_
 from crowdkit.perception.chain import mot_sequences, perceive_robot, perception_schedule
 from crowdkit.perception.evaluation import clear_mot
 from crowdkit.perception.mot import count_mot
+from crowdkit.perception.track import PairRecorder, Tracker
 from crowdkit.sensing.robot import LidarSensor
 from pipelines.run import build_stages
 
@@ -99,3 +100,18 @@ def test_the_shipped_affinity_switches_less_than_joint_association_on_hermes():
             for rid, frames in perception_schedule(traj, robots="test")[:4]]
         switches[name] = clear_mot(counts)["id_switches"]
     assert switches["learned"] < switches["joint"]
+
+
+def test_the_recorder_labels_pairs_without_changing_association():
+    # two walkers 0.3 m apart, each detected every frame: every track gates both detections
+    t = np.arange(0.0, 2.0, 1 / 16)
+    dets = [np.array([[1.2 * s, 0.0], [1.2 * s, 0.3]]) for s in t]
+    plain, rec = Tracker(), PairRecorder()
+    for z in dets:
+        a = plain.step(z, dt=1 / 16)
+        b = rec.step(z, dt=1 / 16, labels=[0, 1])
+        np.testing.assert_array_equal(a.detection, b.detection)
+    X, same = rec.recorded()
+    assert X.shape[1] == len(FEATURES) and same.any() and not same.all()
+    assert X[same, F["d2"]].mean() < X[~same, F["d2"]].mean()
+    assert (X[same, F["rank_j"]] == 0).mean() > 0.9
