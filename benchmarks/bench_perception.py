@@ -15,8 +15,9 @@ models/affinity/hermes.npz), and the baseline tracker on the same detections: th
 commit ``BASELINE`` (D4.3's constant acceleration, before the tracker's rework), read with
 ``git show``; outside a git checkout the baseline is this tracker with ``motion_model=ca``. Each
 is run ``--rounds`` times, interleaved, and the fastest round is kept (the machine is shared).
-Goal: detector + tracker under 2 ms per robot-frame. ``--docs``
-writes the printout into docs/perception.md's section ``bench_perception``.
+Goal: detector + tracker under 2 ms per robot-frame (``< 2 ms``: the default, joint association;
+``lrn < 2 ms``: learned). ``--docs`` writes the printout into docs/perception.md's section
+``bench_perception``.
 """
 
 from __future__ import annotations
@@ -172,13 +173,13 @@ def main() -> None:
     out += [f"baseline: {base_name}", "",
             f"{'scene':48s} {'frames':>6s} {'dets':>5s} {'detector':>9s} {'tracker':>8s} "
             f"{'learned':>8s} {'baseline':>9s} {'ratio':>6s} {'det+trk':>8s} {'det+lrn':>8s} "
-            f"{'< 2 ms':>7s}"]
+            f"{'< 2 ms':>7s} {'lrn < 2 ms':>10s}"]
     for scene, n, per_det, ms in rows:
         total, total_l = ms["detector"] + ms["this"], ms["detector"] + ms["learned"]
         out.append(f"{scene:48s} {n:6d} {per_det:5.1f} {ms['detector']:9.3f} {ms['this']:8.3f} "
                    f"{ms['learned']:8.3f} {ms['baseline']:9.3f} {ms['this'] / ms['baseline']:6.2f} "
-                   f"{total:8.3f} {total_l:8.3f} "
-                   f"{'met' if max(total, total_l) < 2 else 'NOT met':>7s}")
+                   f"{total:8.3f} {total_l:8.3f} {'met' if total < 2 else 'NOT met':>7s} "
+                   f"{'met' if total_l < 2 else 'NOT met':>10s}")
     out.append("(ms per robot-frame; dets: detections per frame; tracker: joint association, "
                "learned: association=learned; ratio: tracker / baseline)")
     print("\n".join(out[1:]))
