@@ -233,15 +233,22 @@ def main() -> None:
                 ("detector", after_runs, old.track_sequence, old.TrackerParams()),
                 ("after", after_runs, track_sequence, TrackerParams())):
             m = score(runs, track, params)
-            dc, vis = m["dontcare"], m["visible"]
-            lines.append(f"| {run} | {len(runs)} | {sum(len(r.frames) for r in runs)} | "
-                         f"{dc['unique_objects']:.0f} | {name} | {dc['mota']:.3f} | "
-                         f"{dc['idf1']:.3f} | {dc['id_switches'] / dc['unique_objects']:.3f} | "
-                         f"{vis['mota']:.3f} | {vis['idf1']:.3f} |")
+            lines.append(table_row([run, len(runs), sum(len(r.frames) for r in runs),
+                                    f"{m['dontcare']['unique_objects']:.0f}", name], m))
             print(lines[-1], flush=True)
     if args.docs:
         write_docs("tune_tracker", lines, f"before: detector and tracker of revision {BEFORE}; "
                    "detector: this detector, that tracker; after: both of this revision")
+
+
+def table_row(cells: list, m: dict[str, dict]) -> str:
+    """A markdown row: ``cells``, then MOTA / IDF1 dontcare, switches per person, MOTA / IDF1
+    visible of :func:`score`'s counts ``m``."""
+    dc, vis = m["dontcare"], m["visible"]
+    counts = [f"{dc['mota']:.3f}", f"{dc['idf1']:.3f}",
+              f"{dc['id_switches'] / dc['unique_objects']:.3f}", f"{vis['mota']:.3f}",
+              f"{vis['idf1']:.3f}"]
+    return "| " + " | ".join(str(c) for c in [*cells, *counts]) + " |"
 
 
 def write_docs(section: str, lines: list[str], about: str = "") -> None:
@@ -293,11 +300,8 @@ def main_associations(args) -> None:
         runs = perceive(run, args.robots, DetectorParams())
         for name, params in ASSOCIATIONS.items():
             m = score(runs, track_sequence, params)
-            dc, vis = m["dontcare"], m["visible"]
-            lines.append(f"| {run} | {len(runs)} | {dc['unique_objects']:.0f} | {name} | "
-                         f"{dc['mota']:.3f} | {dc['idf1']:.3f} | "
-                         f"{dc['id_switches'] / dc['unique_objects']:.3f} | {vis['mota']:.3f} | "
-                         f"{vis['idf1']:.3f} |")
+            lines.append(table_row([run, len(runs), f"{m['dontcare']['unique_objects']:.0f}",
+                                    name], m))
             print(lines[-1], flush=True)
     if args.docs:
         write_docs("associations", lines, "learned: models/affinity/hermes.npz (its README)")
