@@ -1,8 +1,8 @@
 """Learned association affinity: the probability that detection j is the person of track i.
 
 The tracker's default association scores a pair (track i, detection j) by the Kalman
-likelihood alone. Told by the truth whose detection is whose, association would cut the ID
-switches on HERMES by two thirds (benchmarks/tune_tracker.py --ceilings), but a neighbour's
+likelihood alone. Told by the truth whose detection is whose, association would avoid most of
+the ID switches on HERMES (benchmarks/tune_tracker.py --ceilings), but a neighbour's
 detection is too close to be told by its innovation (docs/perception.md). What else the robot
 has about a pair, every feature in m, m/s or frames (``FEATURES``):
 
@@ -43,7 +43,7 @@ FEATURES = ("d2", "along_m", "across_m", "speed_mps", "misses", "hits", "single_
 _CAP_FRAMES, _CAP_M, _CAP_RANK, _UNGATED = 50.0, 9.0, 5.0, 99.0
 
 
-def _second_smallest_excluding(a: np.ndarray, axis: int) -> np.ndarray:
+def _smallest_of_others(a: np.ndarray, axis: int) -> np.ndarray:
     """Per entry, the smallest value of its row (axis=1) or column (axis=0) among the others."""
     k = a.shape[axis]
     if k < 2:
@@ -80,11 +80,11 @@ def pair_features(d2, y, v, misses, hits, single, z, pred, gate_chi2, last_innov
             np.broadcast_to(np.minimum(hits, _CAP_FRAMES)[:, None], (n, m)),
             np.broadcast_to(np.asarray(single, float)[None, :], (n, m)),
             np.broadcast_to(crowd[None, :].astype(float), (n, m)),
-            np.minimum(_second_smallest_excluding(eu, 0), _CAP_M),
-            np.minimum(_second_smallest_excluding(eu, 1), _CAP_M),
+            np.minimum(_smallest_of_others(eu, 0), _CAP_M),
+            np.minimum(_smallest_of_others(eu, 1), _CAP_M),
             np.minimum(_ranks(dg, 1), _CAP_RANK), np.minimum(_ranks(dg, 0), _CAP_RANK),
-            dg - np.minimum(_second_smallest_excluding(dg, 1), _UNGATED),
-            dg - np.minimum(_second_smallest_excluding(dg, 0), _UNGATED),
+            dg - np.minimum(_smallest_of_others(dg, 1), _UNGATED),
+            dg - np.minimum(_smallest_of_others(dg, 0), _UNGATED),
             np.broadcast_to(np.asarray(last_innovation, float)[:, None], (n, m)),
             np.broadcast_to(np.minimum(frames_since_pair, _CAP_FRAMES)[:, None], (n, m))]
     return np.stack([np.asarray(c, float) for c in cols], axis=-1)
