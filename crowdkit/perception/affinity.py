@@ -162,7 +162,8 @@ class Affinity:
         leaf = a["left"] == -1 if a["left"].shape == (nodes,) else None
         ok = leaf is not None \
             and all(a[k].shape == (nodes,) for k in ("threshold", "right", "value")) \
-            and a["roots"].ndim == 1 and a["roots"].size >= 1 and a["roots"][-1] == nodes \
+            and a["roots"].ndim == 1 and a["roots"].size >= 2 and a["roots"][0] == 0 \
+            and a["roots"][-1] == nodes and (np.diff(a["roots"]) > 0).all() \
             and np.isfinite(a["threshold"]).all() and np.isfinite(a["value"]).all() \
             and (leaf == (a["right"] == -1)).all() \
             and (leaf | ((a["left"] > below) & (a["left"] < nodes))).all() \

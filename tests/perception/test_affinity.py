@@ -65,6 +65,9 @@ def test_a_fitted_affinity_survives_its_file_and_bad_files_are_refused(tmp_path)
     np.savez(tmp_path / "cut.npz", **{**raw, "left": raw["left"][:-1]})
     with pytest.raises(InputError, match="cut.npz: malformed trees"):
         Affinity.load(tmp_path / "cut.npz")
+    np.savez(tmp_path / "roots.npz", **{**raw, "roots": raw["roots"][::-1]})
+    with pytest.raises(InputError, match="roots.npz: malformed trees"):
+        Affinity.load(tmp_path / "roots.npz")
     with pytest.raises(InputError, match="both classes"):
         fit_affinity(X, np.ones(600, bool))
 
