@@ -179,3 +179,5 @@ def test_labels_keep_a_track_from_a_neighbours_detection():
     assert (first(told).loc[np.flatnonzero(t >= 2.0), "detection"] == 0).all()  # a's own again
     with pytest.raises(InputError, match="one person per detection"):
         Tracker().step([[0.0, 0.0]], dt=DT, labels=[0, 1])
+    with pytest.raises(InputError, match="one flag per detection"):
+        Tracker().step([[0.0, 0.0]], dt=DT, single=[True, False])
