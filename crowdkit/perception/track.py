@@ -66,7 +66,7 @@ class TrackerParams:
     gate_chi2: float = 9.21
     association: Literal["joint", "confirmed_first", "learned"] = "joint"
     affinity_path: str | None = None
-    affinity_min_p: float = 0.5
+    affinity_min_p: float = 0.1
     birth_hits: int = 3
     death_after_s: float = 1.0
     report_coast_s: float = 0.25
