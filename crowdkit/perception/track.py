@@ -164,6 +164,8 @@ def position_sigma(P: np.ndarray) -> np.ndarray:
 class Tracker:
     """Tracks detections step by step; state of all tracks in stacked arrays."""
 
+    labels_forbid = True   # step's labels forbid pairs of two persons (PairRecorder: only label)
+
     def __init__(self, params: TrackerParams = TrackerParams()):
         self.params = p = params
         d = 2 * p.n_axis
@@ -314,8 +316,9 @@ class Tracker:
                     self.pair_features(rows, z, cols, single, y, d2)[gated])
             ok = gated & (prob >= p.affinity_min_p)
             cost = np.where(ok, -np.log(np.maximum(prob, 1e-300)), _NO_MATCH)
-        tl, dl = self.labels[rows, None], lab[None, cols]
-        cost[(tl >= 0) & (dl >= 0) & (tl != dl)] = _NO_MATCH
+        if self.labels_forbid:
+            tl, dl = self.labels[rows, None], lab[None, cols]
+            cost[(tl >= 0) & (dl >= 0) & (tl != dl)] = _NO_MATCH
         i, j = linear_sum_assignment(cost)
         ok = cost[i, j] < _NO_MATCH
         i, j = i[ok], j[ok]
@@ -395,9 +398,10 @@ class PairRecorder(Tracker):
     whether the detection is that person's; :meth:`step` must be given ``labels`` (the
     person of each detection, -1: none), which here only label, never forbid, a pair."""
 
+    labels_forbid = False
+
     def __init__(self, params: TrackerParams = TrackerParams()):
         super().__init__(params)
-        self.person = np.zeros(0, np.int64)      # per track, the person of its last update
         self.pairs: list[tuple[np.ndarray, np.ndarray]] = []
 
     def recorded(self) -> tuple[np.ndarray, np.ndarray]:
@@ -410,22 +414,10 @@ class PairRecorder(Tracker):
     def _associate(self, rows, z, r2, cols, zu, lab, single):
         _, _, y, d2 = self._innovations(rows, z, r2, cols)
         X = self.pair_features(rows, z, cols, single, y, d2)
-        who = self.person[rows]
+        who = self.labels[rows]
         i, j = np.nonzero((d2 <= self.params.gate_chi2) & (who[:, None] >= 0))
         self.pairs.append((X[i, j], lab[cols][j] == who[i]))
-        out = super()._associate(rows, z, r2, cols, zu, np.full_like(lab, -1), single)
-        hit = out >= 0
-        self.person[rows[hit]] = np.where(lab[out[hit]] >= 0, lab[out[hit]],
-                                          self.person[rows[hit]])
-        return out
-
-    def _keep(self, mask):
-        super()._keep(mask)
-        self.person = self.person[mask]
-
-    def _birth(self, z, r2, lab):
-        super()._birth(z, r2, lab)
-        self.person = np.concatenate([self.person, lab])
+        return super()._associate(rows, z, r2, cols, zu, lab, single)
 
 
 TRACK_COLUMNS = ("frame", "t", "track_id", "x", "y", "vx", "vy", "matched", "detection",
