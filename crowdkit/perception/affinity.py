@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -41,68 +42,128 @@ FEATURES = ("d2", "along_m", "across_m", "speed_mps", "misses", "hits", "single_
             "other_track_m", "other_detection_m", "rank_j", "rank_i", "margin_j", "margin_i",
             "last_innovation_m", "frames_since_pair")
 _CAP_FRAMES, _CAP_M, _CAP_RANK, _UNGATED = 50.0, 9.0, 5.0, 99.0
-
-
-def _smallest_of_others(a: np.ndarray, axis: int) -> np.ndarray:
-    """Per entry, the smallest value of its row (axis=1) or column (axis=0) among the others."""
-    k = a.shape[axis]
-    if k < 2:
-        return np.full(a.shape, np.inf)
-    part = np.partition(a, 1, axis=axis)
-    first, second = np.take(part, [0], axis=axis), np.take(part, [1], axis=axis)
-    return np.where(a <= first, second, first)
-
-
-def _ranks(a: np.ndarray, axis: int) -> np.ndarray:
-    return np.argsort(np.argsort(a, axis=axis, kind="stable"), axis=axis, kind="stable")
-
-
-def pair_features(d2, y, v, misses, hits, single, z, pred, gate_chi2, last_innovation,
-                  frames_since_pair) -> np.ndarray:
-    """(n, m, len(FEATURES)) features of tracks (n) x detections (m): d2 (n, m), innovations y
-    (n, m, 2) m, velocities v (n, 2) m/s, misses and hits (n,), single-leg flags (m,),
-    detections z (m, 2) and predictions pred (n, 2) m, the gate, and the tracks' memory
-    last_innovation (n,) m and frames_since_pair (n,) (module docstring)."""
-    n, m = d2.shape
-    speed = np.hypot(v[:, 0], v[:, 1])
-    moving = speed >= 0.1
-    u = np.where(moving[:, None], v / np.maximum(speed, 1e-9)[:, None], 0.0)
-    along = np.where(moving[:, None], y[..., 0] * u[:, None, 0] + y[..., 1] * u[:, None, 1],
-                     np.hypot(y[..., 0], y[..., 1]))
-    cross = y[..., 1] * u[:, None, 0] - y[..., 0] * u[:, None, 1]
-    across = np.where(moving[:, None], np.abs(cross), 0.0)
-    gap_zz = np.hypot(z[:, None, 0] - z[None, :, 0], z[:, None, 1] - z[None, :, 1])
-    crowd = (gap_zz < 0.5).sum(axis=1) - 1
-    eu = np.hypot(z[None, :, 0] - pred[:, None, 0], z[None, :, 1] - pred[:, None, 1])
-    dg = np.where(d2 <= gate_chi2, d2, _UNGATED)
-    cols = [d2, along, across, np.broadcast_to(speed[:, None], (n, m)),
-            np.broadcast_to(np.asarray(misses, float)[:, None], (n, m)),
-            np.broadcast_to(np.minimum(hits, _CAP_FRAMES)[:, None], (n, m)),
-            np.broadcast_to(np.asarray(single, float)[None, :], (n, m)),
-            np.broadcast_to(crowd[None, :].astype(float), (n, m)),
-            np.minimum(_smallest_of_others(eu, 0), _CAP_M),
-            np.minimum(_smallest_of_others(eu, 1), _CAP_M),
-            np.minimum(_ranks(dg, 1), _CAP_RANK), np.minimum(_ranks(dg, 0), _CAP_RANK),
-            dg - np.minimum(_smallest_of_others(dg, 1), _UNGATED),
-            dg - np.minimum(_smallest_of_others(dg, 0), _UNGATED),
-            np.broadcast_to(np.asarray(last_innovation, float)[:, None], (n, m)),
-            np.broadcast_to(np.minimum(frames_since_pair, _CAP_FRAMES)[:, None], (n, m))]
-    return np.stack([np.asarray(c, float) for c in cols], axis=-1)
+_MAX_DEPTH = 10     # trees are evaluated as complete binary trees: 2^depth leaves each
 
 
 @njit(cache=True)
-def _raw(X, feature, threshold, left, right, value, roots, init, rate):
-    """Log-odds of each row of X: init + rate x the sum of the trees' leaf values."""
-    out = np.full(X.shape[0], init)
-    for r in range(X.shape[0]):
-        acc = 0.0
-        for t in range(roots.size - 1):
-            k = roots[t]
-            while left[k] >= 0:
-                k = left[k] if X[r, feature[k]] <= threshold[k] else right[k]
-            acc += value[k]
-        out[r] += rate * acc
-    return out
+def _smallest_two(a):
+    """The smallest value of a (inf if empty), its index, and the smallest of the others."""
+    first, second, at = np.inf, np.inf, -1
+    for k in range(a.size):
+        if a[k] < first:
+            first, second, at = a[k], first, k
+        elif a[k] < second:
+            second = a[k]
+    return first, at, second
+
+
+@njit(cache=True)
+def _pair_features(d2, y, v, misses, hits, single, z, pred, gate_chi2, last_innovation,
+                   frames_since_pair, pi, pj):
+    n, m = d2.shape
+    dg = np.where(d2 <= gate_chi2, d2, _UNGATED)
+    eu = np.empty((n, m))
+    for i in range(n):
+        for j in range(m):
+            eu[i, j] = np.hypot(z[j, 0] - pred[i, 0], z[j, 1] - pred[i, 1])
+    X = np.empty((pi.size, len(FEATURES)))
+    for k in range(pi.size):
+        i, j = pi[k], pj[k]
+        speed = np.hypot(v[i, 0], v[i, 1])
+        y0, y1 = y[i, j, 0], y[i, j, 1]
+        if speed >= 0.1:
+            u0, u1 = v[i, 0] / speed, v[i, 1] / speed
+            along, across = y0 * u0 + y1 * u1, abs(y1 * u0 - y0 * u1)
+        else:
+            along, across = np.hypot(y0, y1), 0.0
+        crowd = 0
+        for jj in range(m):
+            if jj != j and np.hypot(z[jj, 0] - z[j, 0], z[jj, 1] - z[j, 1]) < 0.5:
+                crowd += 1
+        f1, at, f2 = _smallest_two(eu[:, j])
+        other_track = f2 if at == i else f1
+        f1, at, f2 = _smallest_two(eu[i, :])
+        other_detection = f2 if at == j else f1
+        f1, at, f2 = _smallest_two(dg[i, :])
+        best_j = f2 if at == j else f1
+        f1, at, f2 = _smallest_two(dg[:, j])
+        best_i = f2 if at == i else f1
+        rank_j, rank_i, g = 0, 0, dg[i, j]
+        for jj in range(m):           # stable ranks: ties go by index
+            if dg[i, jj] < g or (dg[i, jj] == g and jj < j):
+                rank_j += 1
+        for ii in range(n):
+            if dg[ii, j] < g or (dg[ii, j] == g and ii < i):
+                rank_i += 1
+        x = X[k]
+        x[0], x[1], x[2], x[3] = d2[i, j], along, across, speed
+        x[4], x[5], x[6], x[7] = misses[i], min(hits[i], _CAP_FRAMES), single[j], crowd
+        x[8], x[9] = min(other_track, _CAP_M), min(other_detection, _CAP_M)
+        x[10], x[11] = min(rank_j, _CAP_RANK), min(rank_i, _CAP_RANK)
+        x[12], x[13] = g - min(best_j, _UNGATED), g - min(best_i, _UNGATED)
+        x[14], x[15] = last_innovation[i], min(frames_since_pair[i], _CAP_FRAMES)
+    return X
+
+
+def pair_features(d2, y, v, misses, hits, single, z, pred, gate_chi2, last_innovation,
+                  frames_since_pair, i, j) -> np.ndarray:
+    """(k, len(FEATURES)) features of the pairs (i[k], j[k]) of tracks (n) x detections (m):
+    d2 (n, m), innovations y (n, m, 2) m, velocities v (n, 2) m/s, misses and hits (n,),
+    single-leg flags (m,), detections z (m, 2) and predictions pred (n, 2) m, the gate, and the
+    tracks' memory last_innovation (n,) m and frames_since_pair (n,) (module docstring)."""
+    f = np.asarray
+    return _pair_features(f(d2, float), f(y, float), f(v, float), f(misses, float),
+                          f(hits, float), f(single, float), f(z, float), f(pred, float),
+                          float(gate_chi2), f(last_innovation, float),
+                          f(frames_since_pair, float), f(i, np.int64), f(j, np.int64))
+
+
+@njit(cache=True)
+def _raw(X, feature, threshold, leaf, depth, init, rate):
+    """Log-odds of each row of X: init + rate x the sum of the trees' leaf values (trees as
+    complete binary trees of ``depth``: node k's children at 2k + 1 and 2k + 2)."""
+    out = np.zeros(X.shape[0])
+    inner = (1 << depth) - 1
+    for t in range(feature.shape[0]):     # a tree at a time: its nodes stay in cache
+        f, th, lv = feature[t], threshold[t], leaf[t]
+        for r in range(X.shape[0]):
+            k = 0
+            for _ in range(depth):
+                k = 2 * k + 1 + (X[r, f[k]] > th[k])
+            out[r] += lv[k - inner]
+    return init + rate * out
+
+
+def _complete(left, right, feature, threshold, value, roots, depth):
+    """The trees (node arrays) as complete binary trees of ``depth``: per tree its inner
+    nodes' features and thresholds (a leaf above the bottom becomes nodes that all lead to
+    its value) and its 2^depth leaf values."""
+    n_trees, inner = roots.size - 1, (1 << depth) - 1
+    feat = np.zeros((n_trees, inner), np.int64)
+    thr = np.full((n_trees, inner), np.inf)
+    leaf = np.zeros((n_trees, inner + 1))
+    for t in range(n_trees):
+        stack = [(int(roots[t]), 0, 0)]           # (node, place in the complete tree, level)
+        while stack:
+            k, h, level = stack.pop()
+            if level == depth:
+                leaf[t, h - inner] = value[k]
+            elif left[k] < 0:
+                stack += [(k, 2 * h + 1, level + 1), (k, 2 * h + 2, level + 1)]
+            else:
+                feat[t, h], thr[t, h] = feature[k], threshold[k]
+                stack += [(int(left[k]), 2 * h + 1, level + 1),
+                          (int(right[k]), 2 * h + 2, level + 1)]
+    return feat, thr, leaf
+
+
+def _depth(left, right, roots) -> int:
+    """The largest depth of the trees (children after their parent: checked by load)."""
+    level = np.zeros(left.size, np.int64)
+    for k in range(left.size):
+        if left[k] >= 0:
+            level[left[k]] = level[right[k]] = level[k] + 1
+    return int(level.max())
 
 
 @dataclass(frozen=True, eq=False)
@@ -121,12 +182,17 @@ class Affinity:
     rate: float
     about: dict
 
+    @cached_property
+    def _complete_trees(self):
+        depth = _depth(self.left, self.right, self.roots)
+        return (*_complete(self.left, self.right, self.feature, self.threshold, self.value,
+                           self.roots, depth), depth)
+
     def probability(self, X: np.ndarray) -> np.ndarray:
         """p for features X (..., len(FEATURES))."""
         # float32 as scikit-learn's trees compare, so that a value at a threshold goes the same way
         flat = np.asarray(X, np.float32).reshape(-1, len(FEATURES)).astype(float)
-        raw = _raw(flat, self.feature, self.threshold, self.left, self.right, self.value,
-                   self.roots, self.init, self.rate)
+        raw = _raw(flat, *self._complete_trees, self.init, self.rate)
         return (1.0 / (1.0 + np.exp(-raw))).reshape(np.shape(X)[:-1])
 
     def save(self, path: str | Path) -> None:
@@ -169,9 +235,15 @@ class Affinity:
             and (leaf | ((a["left"] > below) & (a["left"] < nodes))).all() \
             and (leaf | ((a["right"] > below) & (a["right"] < nodes))).all() \
             and (leaf | ((a["feature"] >= 0) & (a["feature"] < len(FEATURES)))).all()
+        if ok:       # children inside their own tree
+            end = a["roots"][np.searchsorted(a["roots"], below, side="right")]
+            ok = (leaf | ((a["left"] < end) & (a["right"] < end))).all()
         if not ok:
             raise InputError(f"{path}: malformed trees (shapes, children or features out of "
                              "range)", argument="affinity_path")
+        if (depth := _depth(a["left"], a["right"], a["roots"])) > _MAX_DEPTH:
+            raise InputError(f"{path}: trees of depth {depth}, at most {_MAX_DEPTH} are read",
+                             argument="affinity_path")
         return cls(feature=a["feature"].astype(np.int64), threshold=a["threshold"].astype(float),
                    left=a["left"].astype(np.int64), right=a["right"].astype(np.int64),
                    value=a["value"].astype(float), roots=a["roots"].astype(np.int64),

@@ -290,12 +290,13 @@ class Tracker:
         d2 = (c * y[..., 0] ** 2 - 2 * b * y[..., 0] * y[..., 1] + a * y[..., 1] ** 2) / det
         return S, det, y, d2
 
-    def pair_features(self, rows, z, cols, single, y, d2) -> np.ndarray:
-        """:func:`~crowdkit.perception.affinity.pair_features` of tracks ``rows`` x detections
-        ``cols`` (innovations y and d2 from :meth:`_innovations`)."""
+    def pair_features(self, rows, z, cols, single, y, d2, i, j) -> np.ndarray:
+        """:func:`~crowdkit.perception.affinity.pair_features` of the pairs (rows[i], cols[j])
+        of tracks ``rows`` x detections ``cols`` (innovations y and d2 from
+        :meth:`_innovations`)."""
         return pair_features(d2, y, self.s[rows, 2:4], self.misses[rows], self.hits[rows],
                              single[cols], z[cols], self.s[rows, :2], self.params.gate_chi2,
-                             self.last_innovation[rows], self.since_pair[rows])
+                             self.last_innovation[rows], self.since_pair[rows], i, j)
 
     def _associate(self, rows: np.ndarray, z: np.ndarray, r2: np.ndarray,
                    cols: np.ndarray, zu: np.ndarray, lab: np.ndarray,
@@ -311,9 +312,9 @@ class Tracker:
         else:
             gated = d2 <= p.gate_chi2
             prob = np.zeros(d2.shape)
-            if gated.any():       # the trees only for the gated pairs
+            if gated.any():       # features and trees only for the gated pairs
                 prob[gated] = self.affinity.probability(
-                    self.pair_features(rows, z, cols, single, y, d2)[gated])
+                    self.pair_features(rows, z, cols, single, y, d2, *np.nonzero(gated)))
             ok = gated & (prob >= p.affinity_min_p)
             cost = np.where(ok, -np.log(np.maximum(prob, 1e-300)), _NO_MATCH)
         if self.labels_forbid:
@@ -413,10 +414,10 @@ class PairRecorder(Tracker):
 
     def _associate(self, rows, z, r2, cols, zu, lab, single):
         _, _, y, d2 = self._innovations(rows, z, r2, cols)
-        X = self.pair_features(rows, z, cols, single, y, d2)
         who = self.labels[rows]
         i, j = np.nonzero((d2 <= self.params.gate_chi2) & (who[:, None] >= 0))
-        self.pairs.append((X[i, j], lab[cols][j] == who[i]))
+        self.pairs.append((self.pair_features(rows, z, cols, single, y, d2, i, j),
+                           lab[cols][j] == who[i]))
         return super()._associate(rows, z, r2, cols, zu, lab, single)
 
 

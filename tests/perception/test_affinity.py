@@ -30,10 +30,16 @@ def test_pair_features_of_a_hand_made_frame():
     z = np.array([[0.1, 0.0], [0.0, 0.2], [3.0, 0.1]])
     y = z[None] - pred[:, None]
     d2 = (y ** 2).sum(-1) / 0.04
+    i, j = np.nonzero(np.ones((2, 3), bool))
     X = pair_features(d2, y, np.array([[1.0, 0.0], [0.0, 0.0]]), np.array([0, 2]),
                       np.array([10, 80]), np.array([False, True, False]), z, pred, 9.21,
-                      np.array([0.05, 0.1]), np.array([0, 3]))
-    assert X.shape == (2, 3, len(FEATURES))
+                      np.array([0.05, 0.1]), np.array([0, 3]), i, j)
+    assert X.shape == (6, len(FEATURES))
+    X = X.reshape(2, 3, len(FEATURES))
+    np.testing.assert_array_equal(pair_features(
+        d2, y, np.array([[1.0, 0.0], [0.0, 0.0]]), np.array([0, 2]), np.array([10, 80]),
+        np.array([False, True, False]), z, pred, 9.21, np.array([0.05, 0.1]),
+        np.array([0, 3]), [1], [2])[0], X[1, 2])                 # one pair alone: the same
     np.testing.assert_allclose(X[0, 0, [F["along_m"], F["across_m"]]], [0.1, 0.0], atol=1e-12)
     np.testing.assert_allclose(X[0, 1, [F["along_m"], F["across_m"]]], [0.0, 0.2], atol=1e-12)
     np.testing.assert_allclose(X[1, 2, [F["along_m"], F["across_m"]]], [0.1, 0.0])  # standing
@@ -68,6 +74,11 @@ def test_a_fitted_affinity_survives_its_file_and_bad_files_are_refused(tmp_path)
     np.savez(tmp_path / "roots.npz", **{**raw, "roots": raw["roots"][::-1]})
     with pytest.raises(InputError, match="roots.npz: malformed trees"):
         Affinity.load(tmp_path / "roots.npz")
+    across = raw["left"].copy()
+    across[0] = raw["roots"][1]                    # tree 0's root points into tree 1
+    np.savez(tmp_path / "across.npz", **{**raw, "left": across})
+    with pytest.raises(InputError, match="across.npz: malformed trees"):
+        Affinity.load(tmp_path / "across.npz")
     with pytest.raises(InputError, match="both classes"):
         fit_affinity(X, np.ones(600, bool))
 
