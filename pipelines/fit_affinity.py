@@ -1,14 +1,16 @@
-"""``python -m pipelines.fit_affinity [--run RUN] [--robots N] [--write]``: the learned association
-affinity of the tracker (crowdkit.perception.affinity), fitted and written to models/affinity/.
+"""``python -m pipelines.fit_affinity [--runs RUN ...] [--max-pairs K] [--write]``:
+the learned association affinity of the tracker (crowdkit.perception.affinity), fitted and
+written to models/affinity/.
 
 The perception chain of the stage (legs, 2 cm range noise, 1 % dropped returns, seed 0) runs on
-one HERMES run that no judged experiment uses (default bot-360-075-075, the tracker's tuning
-run); its detections are tracked with the default tracker, and every gated pair (track,
-detection) whose track has followed someone is labelled by the truth: is the detection that
-person's (the person of a detection: the one it matched)? The classifier is fitted on the pairs
-of the run's training robots (the first 70 % of its agents; ``--robots``: the first N of them)
-and scored (log-loss, AUC) on those of its test robots, the robots on which its tracking is
-then judged (docs/perception.md); ``--write`` saves it as models/affinity/hermes.npz with
+HERMES runs that no judged experiment uses (``RUNS``: the tracker's tuning run bot-360-075-075
+and three more bi-directional ones); every gated pair (track, detection) whose track has
+followed someone is labelled by the truth: is the detection that person's (the person of a
+detection: the one it matched)? The detections are tracked with joint association. The
+classifier is fitted on the pairs of each run's training robots (the first 70 % of its agents),
+at most ``--max-pairs`` per run (a seeded sample, so that no run outweighs the others), and
+scored (log-loss, AUC) on all pairs of the runs' test robots, the robots on which tracking is
+then judged (docs/perception.md). ``--write`` saves it as models/affinity/hermes.npz with
 models/affinity/README.md, both naming this command and its revision.
 """
 
@@ -31,6 +33,7 @@ from crowdkit.sensing.robot import LidarSensor
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "models" / "affinity"
+RUNS = ("bot-360-075-075", "bot-300-065-065", "boa-300-050-085", "boa-300-080-120")
 
 
 def robot_pairs(r, params: TrackerParams) -> tuple[np.ndarray, np.ndarray]:
@@ -49,62 +52,79 @@ def robot_pairs(r, params: TrackerParams) -> tuple[np.ndarray, np.ndarray]:
     return tracker.recorded()
 
 
+def perceived(run: str) -> tuple[list, list]:
+    """The perceived training and test robots of one run (module docstring)."""
+    traj = read_trajectories(ROOT / f"datasets/hermes/corridor_bidirectional/{run}.txt",
+                             format="hermes_txt")
+    params = PerceptionParams(range_noise_m=0.02, dropout=0.01)
+    test = perception_schedule(traj, robots="test")
+    held = {rid for rid, _ in test}
+    train = [(rid, f) for rid, f in perception_schedule(traj, robots="all") if rid not in held]
+    return tuple([perceive_robot(traj, robot_id=rid, frames=frames,
+                                 sensor=LidarSensor().sense_kwargs(), params=params)
+                  for rid, frames in schedule] for schedule in (train, test))
+
+
+def pairs(robots, params: TrackerParams, max_pairs: int | None = None, seed: int = 0):
+    """The robots' pairs, at most ``max_pairs`` of them (a seeded sample, in order)."""
+    X, y = (np.concatenate(a) for a in zip(*(robot_pairs(r, params) for r in robots)))
+    if max_pairs is not None and y.size > max_pairs:
+        keep = np.sort(np.random.default_rng(seed).permutation(y.size)[:max_pairs])
+        X, y = X[keep], y[keep]
+    return X, y
+
+
 def main() -> None:
     from sklearn.metrics import log_loss, roc_auc_score
 
     from pipelines.tracking import git_revision
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--run", default="bot-360-075-075")
-    ap.add_argument("--robots", type=int, default=None, help="first N training robots")
+    ap.add_argument("--runs", nargs="+", default=list(RUNS))
+    ap.add_argument("--max-pairs", type=int, default=350_000, help="per run")
     ap.add_argument("--write", action="store_true", help="write models/affinity/")
     args = ap.parse_args()
     rev = git_revision(ROOT)      # of the code that fits, before anything is written
-    path = ROOT / f"datasets/hermes/corridor_bidirectional/{args.run}.txt"
-    traj = read_trajectories(path, format="hermes_txt")
-    params = PerceptionParams(range_noise_m=0.02, dropout=0.01)
-    test = perception_schedule(traj, robots="test")
-    held_ids = {rid for rid, _ in test}
-    train = [(rid, f) for rid, f in perception_schedule(traj, robots="all")
-             if rid not in held_ids][:args.robots]
-
-    def pairs(schedule):
-        return (np.concatenate(a) for a in zip(*(robot_pairs(perceive_robot(
-            traj, robot_id=rid, frames=frames, sensor=LidarSensor().sense_kwargs(),
-            params=params), params.tracker) for rid, frames in schedule)))
-
-    X, y = pairs(train)
-    Xt, yt = pairs(test)
+    robots = {run: perceived(run) for run in args.runs}
+    joint = TrackerParams(association="joint")
+    X, y = (np.concatenate(a) for a in zip(*(pairs(train, joint, args.max_pairs)
+                                             for train, _ in robots.values())))
     affinity = fit_affinity(X, y)
+    Xt, yt = (np.concatenate(a) for a in zip(*(pairs(test, joint)
+                                               for _, test in robots.values())))
     held = affinity.probability(Xt)
-    facts = {"run": args.run, "robots": len(train), "pairs": int(y.size),
+    facts = {"runs": list(args.runs), "max_pairs": args.max_pairs,
+             "robots": sum(len(tr) for tr, _ in robots.values()), "pairs": int(y.size),
              "same_share": round(float(y.mean()), 4),
-             "held_out": {"robots": len(test), "pairs": int(yt.size),
+             "held_out": {"robots": sum(len(te) for _, te in robots.values()),
+                          "pairs": int(yt.size),
                           "log_loss": round(float(log_loss(yt, held)), 4),
                           "auc": round(float(roc_auc_score(yt, held)), 4)}}
     print(json.dumps(facts, indent=1))
     if not args.write:
         return
-    command = "python -m pipelines.fit_affinity " + " ".join(
-        a for a in (f"--run {args.run}", f"--robots {args.robots}" if args.robots else "",
-                    "--write") if a)
+    command = (f"python -m pipelines.fit_affinity --runs {' '.join(args.runs)} --max-pairs "
+               f"{args.max_pairs} --write")
     affinity = dataclasses.replace(affinity, about={**facts, "command": command, "revision": rev})
     OUT.mkdir(parents=True, exist_ok=True)
     affinity.save(OUT / "hermes.npz")
     ho = facts["held_out"]
     rows = "\n".join(f"| {k} | {v} |" for k, v in (
-        ("run, training robots", f"{args.run}, {facts['robots']}"),
+        ("runs (training robots)", f"{', '.join(args.runs)} ({facts['robots']})"),
+        ("pairs per run at most", f"{args.max_pairs}"),
         ("gated pairs (share of the track's own person)",
          f"{facts['pairs']} ({facts['same_share']})"),
-        ("held out (the run's test robots): robots, pairs", f"{ho['robots']}, {ho['pairs']}"),
+        ("held out (the runs' test robots): robots, pairs",
+         f"{ho['robots']}, {ho['pairs']}"),
         ("held out: log-loss, AUC", f"{ho['log_loss']}, {ho['auc']}"),
-        ("trees, learning rate", f"{affinity.roots.size - 1}, {affinity.rate}")))
+        ("trees", f"{affinity.roots.size - 1}")))
     (OUT / "README.md").write_text(
         "# Learned association affinity of the tracker\n\n"
         f"Written by `{command}` at revision `{rev}`; do not edit by hand. `hermes.npz` is a "
         "`crowdkit.perception.affinity.Affinity` (trees as arrays, no pickles), read by "
         "`perception.tracker.association=learned` (`affinity_path`). Features and method: "
-        "crowdkit/perception/affinity.py; measured: docs/perception.md.\n\n"
+        "crowdkit/perception/affinity.py and pipelines/fit_affinity.py; measured: "
+        "docs/perception.md.\n\n"
         "| fact | value |\n|---|---|\n" + rows + "\n\nFeatures: "
         + ", ".join(f"`{f}`" for f in FEATURES) + ".\n")
     print(f"wrote {OUT / 'hermes.npz'} and README.md")

@@ -43,6 +43,6 @@ tracker:
   report_coast_s: 0.25    # s; ... and reported only while it coasted at most this long (<= death_after_s)
   report_sigma_m: null    # m; ... and, if set, while its position sigma is at most this
   birth_separation_m: 0.6 # m; no new track this close to a confirmed one (a second leg, a coasting track's person)
-  merge_m: 0.2            # m; a coasting track closer than this to another confirmed one is deleted
+  merge_m: 0.15           # m; a coasting track closer than this to another confirmed one is deleted
 distance_bin_m: 1.0       # m; detector table bins
 density_edges_per_m2: [0.0, 0.25, 0.5, 0.75, 1.0, 4.0]   # 1/m^2, local density at the robot

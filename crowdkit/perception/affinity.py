@@ -19,8 +19,8 @@ has about a pair, every feature in m, m/s or frames (``FEATURES``):
 - ``last_innovation_m``: |y| of the track's last update; ``frames_since_pair``: frames since a
   two-leg detection last updated it (capped at 50).
 
-A gradient-boosted classifier (scikit-learn's ``GradientBoostingClassifier``, log-loss, 300
-regression trees of depth 5) is fitted to the gated pairs of tracked HERMES robots, labelled by
+A gradient-boosted classifier (scikit-learn's ``HistGradientBoostingClassifier``, log-loss, 300
+trees of depth at most 5) is fitted to the gated pairs of tracked HERMES robots, labelled by
 the truth (:func:`fit_affinity`); its trees are kept as plain arrays (:class:`Affinity`, an ``.npz``
 without pickles) and evaluated by a compiled kernel. With ``association="learned"`` the tracker
 assigns by Hungarian on -ln p over the gated pairs with p >= ``affinity_min_p``.
@@ -190,8 +190,7 @@ class Affinity:
 
     def probability(self, X: np.ndarray) -> np.ndarray:
         """p for features X (..., len(FEATURES))."""
-        # float32 as scikit-learn's trees compare, so that a value at a threshold goes the same way
-        flat = np.asarray(X, np.float32).reshape(-1, len(FEATURES)).astype(float)
+        flat = np.ascontiguousarray(np.asarray(X, float).reshape(-1, len(FEATURES)))
         raw = _raw(flat, *self._complete_trees, self.init, self.rate)
         return (1.0 / (1.0 + np.exp(-raw))).reshape(np.shape(X)[:-1])
 
@@ -253,8 +252,9 @@ class Affinity:
 def fit_affinity(X: np.ndarray, same: np.ndarray, *, n_trees: int = 300, depth: int = 5,
                  seed: int = 0, about: dict | None = None) -> Affinity:
     """Fit :class:`Affinity` to pair features X (k, len(FEATURES)) labelled ``same`` (k,) bool
-    (the detection is the track's person) with scikit-learn's GradientBoostingClassifier."""
-    from sklearn.ensemble import GradientBoostingClassifier
+    (the detection is the track's person) with scikit-learn's HistGradientBoostingClassifier
+    (log-loss, ``n_trees`` trees of depth <= ``depth``, learning rate 0.1, no early stop)."""
+    from sklearn.ensemble import HistGradientBoostingClassifier
 
     X = np.asarray(X, float)
     same = np.asarray(same, bool)
@@ -265,26 +265,24 @@ def fit_affinity(X: np.ndarray, same: np.ndarray, *, n_trees: int = 300, depth: 
         raise InputError("X has non-finite features", argument="X")
     if same.all() or not same.any():
         raise InputError("same must hold both classes", argument="same")
-    clf = GradientBoostingClassifier(n_estimators=n_trees, max_depth=depth, random_state=seed)
+    clf = HistGradientBoostingClassifier(max_iter=n_trees, max_depth=depth, learning_rate=0.1,
+                                         early_stopping=False, random_state=seed)
     clf.fit(X, same)
     parts = {k: [] for k in ("feature", "threshold", "left", "right", "value")}
     roots = [0]
-    for est in clf.estimators_[:, 0]:
-        t = est.tree_
-        leaf = t.children_left < 0
-        off = roots[-1]
-        parts["feature"].append(np.where(leaf, 0, t.feature))
-        parts["threshold"].append(np.where(leaf, 0.0, t.threshold))
-        parts["left"].append(np.where(leaf, -1, t.children_left + off))
-        parts["right"].append(np.where(leaf, -1, t.children_right + off))
-        parts["value"].append(t.value[:, 0, 0])
-        roots.append(off + t.node_count)
-    prior = same.mean()
+    for (tree,) in clf._predictors:       # the fitted trees (leaf values include the rate)
+        nodes, off = tree.nodes, roots[-1]
+        leaf = nodes["is_leaf"].astype(bool)
+        parts["feature"].append(np.where(leaf, 0, nodes["feature_idx"]))
+        parts["threshold"].append(np.where(leaf, 0.0, nodes["num_threshold"]))
+        parts["left"].append(np.where(leaf, -1, nodes["left"].astype(np.int64) + off))
+        parts["right"].append(np.where(leaf, -1, nodes["right"].astype(np.int64) + off))
+        parts["value"].append(nodes["value"])
+        roots.append(off + nodes.size)
     a = Affinity(**{k: np.concatenate(v) for k, v in parts.items()},
-                 roots=np.asarray(roots, np.int64), init=float(np.log(prior / (1 - prior))),
-                 rate=float(clf.learning_rate), about=dict(about or {}))
-    raw = a.probability(X[:2000])
-    want = 1.0 / (1.0 + np.exp(-clf.decision_function(X[:2000])))
-    if not np.allclose(raw, want, atol=1e-9):   # the export must be the fitted classifier
+                 roots=np.asarray(roots, np.int64),
+                 init=float(np.ravel(clf._baseline_prediction)[0]), rate=1.0,
+                 about=dict(about or {}))
+    if not np.allclose(a.probability(X[:2000]), clf.predict_proba(X[:2000])[:, 1], atol=1e-9):
         raise RuntimeError("exported trees disagree with the fitted classifier")
     return a

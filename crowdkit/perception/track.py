@@ -72,7 +72,7 @@ class TrackerParams:
     report_coast_s: float = 0.25
     report_sigma_m: float | None = None
     birth_separation_m: float = 0.6
-    merge_m: float = 0.2
+    merge_m: float = 0.15
 
     def __post_init__(self) -> None:
         if self.motion_model not in MOTION_MODELS:

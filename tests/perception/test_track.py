@@ -131,7 +131,7 @@ def test_a_coasting_duplicate_of_a_tracked_person_is_deleted():
         tr = track_sequence(np.arange(t.size), t, dets, p)
         return tr[tr["reported"]].groupby("frame").size().reindex(range(t.size), fill_value=0)
 
-    merged, kept = reported_per_frame(0.2), reported_per_frame(0.0)
+    merged, kept = reported_per_frame(TrackerParams().merge_m), reported_per_frame(0.0)
     assert (merged.iloc[2:16] == 2).all() and (merged.iloc[16:] == 1).all()
     assert (kept.iloc[16:20] == 2).all()                    # the duplicate, reported while coasting
 
