@@ -67,7 +67,7 @@ class TrackerParams:
     association: Literal["joint", "confirmed_first", "learned"] = "joint"
     affinity_path: str | None = None
     affinity_min_p: float = 0.1
-    birth_hits: int = 3
+    birth_hits: int = 4
     death_after_s: float = 1.0
     report_coast_s: float = 0.25
     report_sigma_m: float | None = None

@@ -127,7 +127,7 @@ def test_a_coasting_duplicate_of_a_tracked_person_is_deleted():
     dets = [np.vstack([w, w + [0.08, 0.0]]) if k < 16 else w[None] for k, w in enumerate(walker)]
 
     def reported_per_frame(merge_m):
-        p = TrackerParams(birth_separation_m=0.0, merge_m=merge_m)
+        p = TrackerParams(birth_separation_m=0.0, merge_m=merge_m, birth_hits=3)
         tr = track_sequence(np.arange(t.size), t, dets, p)
         return tr[tr["reported"]].groupby("frame").size().reindex(range(t.size), fill_value=0)
 
