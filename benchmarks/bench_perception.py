@@ -11,13 +11,13 @@ Two scenes; the scans are cast and degraded first (not timed), as the perception
    ``--frames`` frames at 16 Hz (denser than HERMES).
 
 Timed per robot-frame: the detector, this tracker (joint association, and ``learned`` with
-models/affinity/hermes.npz, the main job's), and the baseline tracker on the same detections: the tracker of
-commit ``BASELINE`` (D4.3's constant acceleration, before the tracker's rework), read with
-``git show``; outside a git checkout the baseline is this tracker with ``motion_model=ca``. Each
-is run ``--rounds`` times, interleaved, and the fastest round is kept (the machine is shared).
-Goal: detector + tracker under 2 ms per robot-frame (``< 2 ms``: joint association;
-``lrn < 2 ms``: learned, the main job's). ``--docs`` writes the printout into docs/perception.md's section
-``bench_perception``.
+models/affinity/hermes.npz, the main job's), and the baseline tracker on the same detections:
+the tracker of commit ``BASELINE`` (D4.3's constant acceleration, before the tracker's rework),
+read with ``git show``; outside a git checkout the baseline is this tracker with
+``motion_model=ca``. Each is run ``--rounds`` times, interleaved, and the fastest round is kept
+(the machine is shared). Goal: detector + tracker under 2 ms per robot-frame (``< 2 ms``: joint
+association; ``lrn < 2 ms``: learned, the main job's). ``--docs`` writes the printout into
+docs/perception.md's section ``bench_perception``.
 """
 
 from __future__ import annotations

@@ -20,13 +20,14 @@ a markdown table; ``--docs`` writes it into docs/perception.md's marked section.
 ``--anatomy``: where this tracker's ID switches come from (:func:`anatomy`), section
 ``switch_anatomy``. ``--ceilings``: the same tracker on better inputs than the detector's
 (:func:`ceiling_inputs`), section ``switch_ceilings``. ``--associations``: this tracker with
-each association (``ASSOCIATIONS``; ``learned`` reads models/affinity/hermes.npz), section
-``associations``.
+each association at two confirmations (``ASSOCIATIONS``; ``learned`` reads
+models/affinity/hermes.npz), section ``associations``.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -103,9 +104,13 @@ CEILINGS = {
 }
 
 
-ASSOCIATIONS = {"joint": TrackerParams(),
-                "learned": TrackerParams(association="learned",
-                                         affinity_path=str(ROOT / "models/affinity/hermes.npz"))}
+LEARNED = TrackerParams(association="learned",
+                        affinity_path=str(ROOT / "models/affinity/hermes.npz"))
+# each association at the old confirmation (3 hits) and the default (4; learned: the main job's)
+ASSOCIATIONS = {"joint, 3 hits": dataclasses.replace(TrackerParams(), birth_hits=3),
+                "joint": TrackerParams(),
+                "learned, 3 hits": dataclasses.replace(LEARNED, birth_hits=3),
+                "learned (main job)": LEARNED}
 
 
 def ceiling_inputs(runs, variant: str):
@@ -292,7 +297,7 @@ def main_ceilings(args) -> None:
 
 
 def main_associations(args) -> None:
-    lines = ["| run | robots | persons | association | MOTA dontcare | IDF1 dontcare | "
+    lines = ["| run | robots | persons | tracker | MOTA dontcare | IDF1 dontcare | "
              "switches / person | MOTA visible | IDF1 visible |",
              "|---|---|---|---|---|---|---|---|---|"]
     print("\n".join(lines))
