@@ -22,7 +22,9 @@ Li & Kirubarajan 2001, 6.2-6.3), in m, m/s, m/s^2; measurement z = (x, y), sigma
 - of two confirmed tracks closer than ``merge_m``, one coasting, the coasting one is deleted.
 
 :func:`track_sequence` returns each track's internal history (predicted spans included) with
-the ``reported`` flag. Defaults and their measurement: docs/perception.md.
+the ``reported`` flag. Defaults and their measurement: docs/perception.md; the main job
+(conf/perception/default.yaml) takes them with ``association="learned"`` on the shipped
+models/affinity/hermes.npz.
 """
 
 from __future__ import annotations
