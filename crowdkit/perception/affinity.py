@@ -270,7 +270,9 @@ def fit_affinity(X: np.ndarray, same: np.ndarray, *, n_trees: int = 300, depth: 
     clf.fit(X, same)
     parts = {k: [] for k in ("feature", "threshold", "left", "right", "value")}
     roots = [0]
-    for (tree,) in clf._predictors:       # the fitted trees (leaf values include the rate)
+    # the fitted trees (leaf values include the rate); scikit-learn keeps them in private
+    # attributes, so the export is checked against predict_proba below
+    for (tree,) in clf._predictors:
         nodes, off = tree.nodes, roots[-1]
         leaf = nodes["is_leaf"].astype(bool)
         parts["feature"].append(np.where(leaf, 0, nodes["feature_idx"]))
