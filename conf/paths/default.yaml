@@ -3,7 +3,7 @@
 root_dir: ${project_root:}
 data_dir: ${paths.root_dir}/datasets
 scenarios_dir: ${paths.root_dir}/crowdkit/sim/scenarios   # the shipped UMANS scenarios
-models_dir: ${paths.root_dir}/models    # the shipped Social-Ways weights and tracker affinity
+models_dir: ${paths.root_dir}/models    # the shipped Social-Ways weights
 output_dir: ${paths.root_dir}/outputs
 cache_dir: ${paths.output_dir}/cache
 artifact_dir: ${paths.output_dir}/mlartifacts

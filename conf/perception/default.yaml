@@ -36,7 +36,7 @@ tracker:
   init_accel_sigma_mps2: 1.0 # ca only
   gate_chi2: 9.21         # Mahalanobis gate, chi-square 2 dof (99 %)
   association: learned    # learned: on a learned affinity (the main job) | joint: all tracks in one assignment on the Kalman likelihood | confirmed_first: SORT-style cascade
-  affinity_path: ${paths.models_dir}/affinity/hermes.npz   # learned: the classifier (python -m pipelines.fit_affinity --write)
+  affinity_path: models/affinity/hermes.npz   # learned: the classifier (python -m pipelines.fit_affinity --write); relative: to the project root
   affinity_min_p: 0.1     # learned: pairs below this probability of being the track's person are not assigned (chosen on the tuning run)
   birth_hits: 4           # n: a tentative track is confirmed after n hits (4: 0.25 s at 16 Hz; chosen on the tuning run, docs/perception.md)
   death_after_s: 1.0      # s; a confirmed track is kept (for re-association) until it coasted this long

@@ -43,7 +43,7 @@ from crowdkit.perception.evaluation import summarize_detections
 from crowdkit.perception.plot import plot_detector_by_distance, plot_mot_by_density
 from crowdkit.perception.track import TrackerParams
 from crowdkit.sensing.robot import LidarSensor
-from pipelines.config import config_keys, params_of, selected_datasets, stage_params
+from pipelines.config import PROJECT_ROOT, config_keys, params_of, selected_datasets, stage_params
 from pipelines.dag import Stage, StageContext
 from pipelines.progress import progress
 from pipelines.stages import ingest
@@ -103,6 +103,10 @@ def affinity_files(tracker: TrackerParams) -> tuple[Path, ...]:
 def parse(p: dict) -> tuple[PerceptionParams, dict]:
     """The chain's parameters and the scan's sense_crowd keyword arguments; errors name the key."""
     chain = params_of(PerceptionParams, p, "perception", ignore=STAGE_KEYS)
+    path = chain.tracker.affinity_path
+    if path and not Path(path).is_absolute():   # the config's path is the project's, kept short
+        chain = dataclasses.replace(chain, tracker=dataclasses.replace(
+            chain.tracker, affinity_path=str(PROJECT_ROOT / path)))
     scan = params_of(LidarSensor, p["sensor"], "sensor").sense_kwargs()
     if isinstance(p["distance_bin_m"], bool) or not (
             isinstance(p["distance_bin_m"], (int, float)) and p["distance_bin_m"] > 0):
