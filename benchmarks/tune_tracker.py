@@ -34,7 +34,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from bench_perception import tracker_at  # noqa: E402
+from bench_perception import LEARNED, tracker_at  # noqa: E402
 
 from crowdkit.io import read_trajectories  # noqa: E402
 from crowdkit.perception import DetectorParams, PerceptionParams, TrackerParams  # noqa: E402
@@ -104,8 +104,6 @@ CEILINGS = {
 }
 
 
-LEARNED = TrackerParams(association="learned",
-                        affinity_path=str(ROOT / "models/affinity/hermes.npz"))
 # each association at the old confirmation (3 hits) and the default (4; learned: the main job's)
 ASSOCIATIONS = {"joint, 3 hits": dataclasses.replace(TrackerParams(), birth_hits=3),
                 "joint": TrackerParams(),
