@@ -148,12 +148,15 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame] | None,
         "20 ADE);",
         f"- model: {cfg['encoder_size']}-unit LSTM encoder and decoder, noise {cfg['noise_size']} "
         f"+ code {cfg['code_size']}, attention pooling {'on' if cfg['use_social'] else 'off'}, "
-        f"{cfg['anchors']} anchors per speed bin ({cfg['anchor_bins']} bins), batch "
+        f"{cfg['anchors']} anchors per speed bin ({cfg['anchor_bins']} bins), anchor head "
+        f"`{cfg.get('anchor_head', 'encoder')}` pre-fitted for "
+        f"{cfg.get('anchor_prefit_epochs', 0)} passes, batch "
         f"{cfg['batch_size']}, Adam lr G {cfg['lr_g']:g} / D {cfg['lr_d']:g};",
-        f"- sampling in the evaluation: `anchor_mix` {sampling['anchor_mix']:g}, "
-        f"`slow_anchor_mix` {sampling.get('slow_anchor_mix')} (the slowest speed bin's agents; "
-        "the pretrained experiment's `prediction.model_overrides`, chosen on the validation "
-        "splits: docs/socialways_validation.md);",
+        f"- sampling in the evaluation: `anchor_select` "
+        f"`{sampling.get('anchor_select', 'quantile')}`, `anchor_mix` "
+        f"{sampling['anchor_mix']:g}, `slow_anchor_mix` {sampling.get('slow_anchor_mix')} "
+        "(the checkpoints' values and the pretrained experiment's `prediction.model_overrides`; "
+        "chosen on the validation splits: docs/socialways_validation.md);",
         "- the training time is the stage's own (epochs and validation), one torch thread per "
         "benchmark; the five-benchmark wall time on two cores is measured by "
         "benchmarks/bench_training_budget.py.",

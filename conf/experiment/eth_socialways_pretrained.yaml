@@ -8,9 +8,8 @@ experiment_name: eth_socialways_pretrained
 pipeline: [prediction]
 prediction:
   pretrained: ${paths.models_dir}/socialways/{benchmark}.pt
-  # The anchors recipe's sampling, chosen on the validation splits after these weights were trained
-  # (their checkpoints hold anchor_mix 0.5 and no slow_anchor_mix; docs/socialways_validation.md).
-  model_overrides: {slow_anchor_mix: 0.25}
+  # The checkpoints hold their sampling (the anchors recipe's); change it here, e.g. {anchor_mix: 0.5}.
+  model_overrides: {}
 hydra:
   launcher:
     n_jobs: -1

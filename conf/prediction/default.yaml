@@ -9,13 +9,16 @@ min_agents: 1             # windows with at least this many fully tracked agents
 model: d43                # d43 (D4.3 sizes and losses) | reference (the reference code's)
 recipe: anchors           # the training recipe (below); prediction.recipe=gan is D4.3's pure-GAN objective
 recipes:
-  anchors:                # default: GAN + info terms + learned residuals on 20 anchors per speed bin
+  anchors:                # default: GAN + info terms + learned residuals on 40 anchors per speed bin
     model:                # (MultiPath-style), inputs in each agent's heading frame, augmented windows
-      anchors: 20
+      anchors: 40
       anchor_bins: 6
       anchor_weight: 1.0  # cross-entropy of the anchor closest to the truth (its regression: variety_weight)
-      anchor_mix: 0.5     # sampling: anchor probabilities mixed with the uniform (1: each anchor once in 20)
-      slow_anchor_mix: 0.25  # sampling: the same for agents of the slowest speed bin (docs/prediction.md)
+      anchor_head: history   # anchor probabilities from the agent's observed positions (encoder: from [h, s])
+      anchor_prefit_epochs: 8  # passes of that cross-entropy alone before the GAN's epoch
+      anchor_select: cover   # the K samples: K distinct anchors covering the learned distribution
+      anchor_mix: 0.0     # sampling: anchor probabilities mixed with the uniform (docs/prediction.md)
+      slow_anchor_mix: null  # sampling: the same for agents of the slowest speed bin (null: anchor_mix)
       variety_k: 0
       info_weight: 0.5
       frame: heading

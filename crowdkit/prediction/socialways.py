@@ -9,7 +9,9 @@ pooling s_i = sum_j softmax_j(f(delta_ij) . W h_j / sqrt(64)) W h_j (64-d); nois
 p_{t+1} = p_t + dp, the new state fed back through the same mu and LSTM-E. ``residual`` adds the
 last observed displacement to dp (constant velocity plus a learned residual); ``anchors`` (K_a per
 speed bin, ``set_anchors``) adds anchor a's increment too and feeds the anchor to LSTM-D, with
-sampling probabilities over anchors from [h, s] (MultiPath-style learned residuals on anchors;
+sampling probabilities over anchors from [h, s] or (``anchor_head="history"``) from the agent's
+own observed positions, and K samples on K anchors allocated by quantiles of those probabilities
+or (``anchor_select="cover"``) chosen to cover them (MultiPath-style learned residuals on anchors;
 the residual head starts at zero, i.e. as the anchors baseline).
 
 Discriminator: LSTM-OE and LSTM-PE (128) over the observed and future states, FC 64 layers, a
@@ -37,6 +39,9 @@ ADVERSARIAL_LOSSES = ("bce", "lsgan")
 NOISE_KINDS = ("normal", "uniform01")
 BEARINGS = ("angle", "cos_reference")
 FRAMES = ("world", "heading")
+ANCHOR_SELECTS = ("quantile", "cover")
+ANCHOR_HEADS = ("encoder", "history")
+HISTORY_HEAD = (256, 256)  # hidden widths of the "history" anchor head
 _EPS = 1e-6
 
 
@@ -76,6 +81,9 @@ class SocialWaysConfig:
     anchor_weight: float = 1.0
     anchor_mix: float = 0.0
     slow_anchor_mix: float | None = None
+    anchor_select: str = "quantile"
+    anchor_head: str = "encoder"
+    anchor_prefit_epochs: int = 0
     unroll_steps: int = 0
     batch_size: int = 64
     lr_g: float = 1e-3
@@ -98,6 +106,10 @@ class SocialWaysConfig:
             "anchor_bins": self.anchor_bins >= 1, "anchor_weight": self.anchor_weight >= 0,
             "anchor_mix": 0.0 <= self.anchor_mix <= 1.0,
             "slow_anchor_mix": self.slow_anchor_mix is None or 0.0 <= self.slow_anchor_mix <= 1.0,
+            "anchor_select": self.anchor_select in ANCHOR_SELECTS,
+            "anchor_head": self.anchor_head in ANCHOR_HEADS,
+            "anchor_prefit_epochs": self.anchor_prefit_epochs >= 0 and (
+                self.anchor_prefit_epochs == 0 or self.anchors > 0),
         }
         for key, ok in checks.items():
             if not ok:
@@ -275,9 +287,15 @@ class Generator(nn.Module):
             self.register_buffer("anchor_edges", torch.zeros(cfg.anchor_bins - 1))
             self.register_buffer("anchor_set",
                                  torch.zeros(cfg.anchor_bins, cfg.anchors, cfg.n_pred, 2))
-            self.anchor_head = _mlp([cfg.encoder_size + cfg.pool_size, cfg.decoder_fc[0],
-                                     cfg.anchors],
-                                    cfg.leaky_slope, last_act=False)
+            if cfg.anchor_head == "encoder":
+                self.anchor_head = _mlp([cfg.encoder_size + cfg.pool_size, cfg.decoder_fc[0],
+                                         cfg.anchors], cfg.leaky_slope, last_act=False)
+            else:  # "history": the observation's own features, standardised (set_history_scale)
+                n_in = 4 * cfg.n_obs - 2
+                self.register_buffer("history_mean", torch.zeros(n_in))
+                self.register_buffer("history_std", torch.ones(n_in))
+                self.anchor_head = _mlp([n_in, *HISTORY_HEAD, cfg.anchor_bins * cfg.anchors],
+                                        cfg.leaky_slope, last_act=False)  # logits per speed bin
             for q in self.head[-1].parameters():  # start as the anchors baseline: zero residual
                 nn.init.zeros_(q)
 
@@ -293,6 +311,22 @@ class Generator(nn.Module):
         self.anchor_edges.copy_(edges)
         self.anchor_set.copy_(anchors)
 
+    @staticmethod
+    def history_features(rel: torch.Tensor) -> torch.Tensor:
+        """(N, 4 n_obs - 2) input of the "history" anchor head: the observed positions relative to
+        p_0 in the agent's heading frame (``rel``, N x n_obs x 2, m) and their displacements."""
+        return torch.cat([rel.flatten(1), torch.diff(rel, dim=1).flatten(1)], dim=1)
+
+    def set_history_scale(self, obs: torch.Tensor) -> None:
+        """Standardise the "history" head's input by its mean and standard deviation over the
+        observations ``obs`` (N, n_obs, 2, world m) of the training split."""
+        origin, rot = agent_frame(obs, heading=True)
+        x = self.history_features((obs - origin[:, None]) @ rot)
+        self.history_mean.copy_(x.mean(0))
+        # floor 1 cm: the last displacement's lateral component is 0 by construction, and
+        # float32 noise divided by its ~0 spread would swamp the feature
+        self.history_std.copy_(x.std(0).clamp_min(0.01))
+
     def anchor_probabilities(self, enc: Encoded) -> torch.Tensor:
         """(N, K_a) sampling probabilities: softmax of the logits mixed with the uniform by
         ``anchor_mix``, by ``slow_anchor_mix`` for the agents of the slowest speed bin (None:
@@ -304,16 +338,44 @@ class Generator(nn.Module):
         return (1.0 - mix) * p + mix / self.cfg.anchors
 
     def allocate_anchors(self, enc: Encoded, k: int) -> torch.Tensor:
-        """(k, N) anchor of each sample, by systematic sampling of the agent's anchor distribution:
-        sample j takes the anchor at the (j + 1/2)/k quantile of its anchors sorted by probability,
-        so sample j has the same rank for every agent (sample 0 is each agent's likeliest
-        anchor)."""
+        """(k, N) anchor of each sample.
+
+        ``anchor_select="quantile"``, and whenever k > K_a: systematic sampling of the agent's
+        anchor distribution p: sample j takes the anchor at the (j + 1/2)/k quantile of its anchors
+        sorted by probability, so sample j has the same rank for every agent (sample 0 is each
+        agent's likeliest anchor). ``"cover"`` (k <= K_a): k distinct anchors S chosen greedily to
+        minimise sum_a p_a min_{s in S} d(a, s), d the mean distance (m) between two anchors'
+        futures: the expected best-of-k error if the future were an anchor drawn from p; sample 0
+        is the anchor nearest to all in expectation, the next ones cover what it misses.
+        """
         p = self.anchor_probabilities(enc)
+        if self.cfg.anchor_select == "cover" and k <= p.shape[1]:
+            return self._cover(p, enc.anchor_bin, k)
         order = torch.argsort(p, dim=-1, descending=True, stable=True)
         cum = torch.cumsum(torch.gather(p, -1, order), dim=-1)
         u = ((torch.arange(k, dtype=p.dtype, device=p.device) + 0.5) / k).expand(p.shape[0], k)
         rank = torch.searchsorted(cum.contiguous(), u.contiguous()).clamp(max=p.shape[1] - 1)
         return torch.gather(order, -1, rank).T
+
+    def _cover(self, p: torch.Tensor, anchor_bin: torch.Tensor, k: int) -> torch.Tensor:
+        """(k, N) the greedy cover of ``allocate_anchors``, p (N, K_a)."""
+        a = self.anchor_set
+        dist = (a[:, :, None] - a[:, None]).norm(dim=-1).mean(-1)  # (bins, K_a, K_a), m
+        out = []
+        for start in range(0, p.shape[0], 4096):  # chunks bound the (chunk, K_a, K_a) tensor
+            d, pc = dist[anchor_bin[start:start + 4096]], p[start:start + 4096]
+            rows = torch.arange(pc.shape[0], device=p.device)
+            gap = torch.full_like(pc, torch.inf)  # distance of each anchor to the chosen set
+            taken = torch.zeros_like(pc, dtype=torch.bool)
+            picks = []
+            for _ in range(k):
+                cost = (pc[:, :, None] * torch.minimum(gap[:, :, None], d)).sum(1)
+                c = cost.masked_fill(taken, torch.inf).argmin(-1)
+                picks.append(c)
+                taken[rows, c] = True
+                gap = torch.minimum(gap, d[rows, :, c])
+            out.append(torch.stack(picks))
+        return torch.cat(out, dim=1)
 
     def draw_anchors(self, enc: Encoded, generator: torch.Generator) -> torch.Tensor:
         """(N,) one anchor per agent drawn from its learned probabilities (``generator`` on the CPU;
@@ -337,10 +399,17 @@ class Generator(nn.Module):
         e, enc = self.embed, self.encoder
         return enc.weight_ih @ e.weight, enc.weight_ih @ e.bias + enc.bias_ih
 
-    def encode(self, obs: torch.Tensor, nbr: torch.Tensor) -> Encoded:
+    def encode(self, obs: torch.Tensor, nbr: torch.Tensor, *, anchors_only: bool = False
+               ) -> Encoded:
+        """The agent's encoding; ``anchors_only`` (with the "history" anchor head) computes only
+        its frame, speed bin and anchor logits (h, cell and s None), as the pre-fit needs."""
         cfg = self.cfg
         origin, rot = agent_frame(obs, heading=cfg.frame == "heading")
         rel = (obs - origin[:, None]) @ rot
+        cv_step = rel[:, -1] - rel[:, -2]
+        history = cfg.anchors and cfg.anchor_head == "history"
+        if anchors_only and history:
+            return Encoded(None, None, None, origin, rot, cv_step, *self._anchor(rel, None))
         states = states_from_positions(rel, dt_s=cfg.dt_s)
         n = obs.shape[0]
         zero = obs.new_zeros(1, n, cfg.encoder_size)
@@ -354,12 +423,20 @@ class Generator(nn.Module):
             s = self.pool(h, obs[:, -1], (obs[:, -1] - obs[:, -2]) / cfg.dt_s, nbr)
         else:
             s = obs.new_zeros(n, cfg.pool_size)
-        cv_step = rel[:, -1] - rel[:, -2]
         if not cfg.anchors:
             return Encoded(h, cell, s, origin, rot, cv_step)
-        anchor_bin = torch.bucketize(cv_step.norm(dim=-1), self.anchor_edges)
-        return Encoded(h, cell, s, origin, rot, cv_step, anchor_bin,
-                       self.anchor_head(torch.cat([h, s], -1)))
+        return Encoded(h, cell, s, origin, rot, cv_step, *self._anchor(rel, torch.cat([h, s], -1)))
+
+    def _anchor(self, rel: torch.Tensor, hs: torch.Tensor | None
+                ) -> tuple[torch.Tensor, torch.Tensor]:
+        """(speed bin (N,), anchor logits (N, K_a)) from the heading-frame observation ``rel``
+        and, for the "encoder" head, [h, s]."""
+        anchor_bin = torch.bucketize((rel[:, -1] - rel[:, -2]).norm(dim=-1), self.anchor_edges)
+        if self.cfg.anchor_head == "history":
+            x = (self.history_features(rel) - self.history_mean) / self.history_std
+            logits = self.anchor_head(x).unflatten(-1, (self.cfg.anchor_bins, self.cfg.anchors))
+            return anchor_bin, logits[torch.arange(len(x), device=x.device), anchor_bin]
+        return anchor_bin, self.anchor_head(hs)
 
     def decode(self, enc: Encoded, z: torch.Tensor, c: torch.Tensor, a: torch.Tensor
                | None = None) -> torch.Tensor:

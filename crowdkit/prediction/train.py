@@ -256,6 +256,39 @@ def deterministic(device: torch.device) -> Iterator[None]:
         torch.backends.cudnn.deterministic, torch.backends.cudnn.benchmark = before[2], before[3]
 
 
+PREFIT_BATCH = 512  # agents per pre-fit batch (whole windows, as the GAN's batches)
+
+
+def prefit_anchor_head(model: SocialWays, train_ws: WindowSet, frames: FrameTensors, *,
+                       seed: int, gen: torch.Generator, augment_windows: bool) -> dict:
+    """Before the GAN's epochs: ``anchor_prefit_epochs`` passes of the anchor cross-entropy alone
+    (the closest anchor as target) over the anchor head and what feeds it (with the "encoder"
+    head also LSTM-E and the pooling), Adam at lr_g, batches of ``PREFIT_BATCH`` agents in the
+    order ``default_rng([seed, 10**6 + e])``, augmented as the GAN's. One GAN epoch in batches of
+    64 is too few updates for the head to learn what the observation tells about the anchor
+    (docs/prediction.md); nothing is decoded here, so a pass costs a fraction of a GAN epoch.
+    Returns the mean cross-entropy of each pass."""
+    cfg = model.cfg
+    g = model.generator
+    opt = torch.optim.Adam(g.parameters(), lr=cfg.lr_g, betas=cfg.betas)  # only those with a grad
+    losses = {}
+    for e in range(cfg.anchor_prefit_epochs):
+        total, n = 0.0, 0
+        for idx in batch_indices(train_ws, batch_size=PREFIT_BATCH,
+                                 rng=np.random.default_rng([seed, 10**6 + e])):
+            obs, fut, nbr, window = frames.batch(idx)
+            if augment_windows:
+                obs, fut = augment(obs, fut, window, gen)
+            enc = g.encode(obs, nbr, anchors_only=True)
+            loss = torch.nn.functional.cross_entropy(enc.anchor_logits, g.closest_anchor(enc, fut))
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            total, n = total + float(loss.detach()) * len(idx), n + len(idx)
+        losses[f"prefit_ce_{e}"] = total / max(n, 1)
+    return losses
+
+
 def train(model_cfg: SocialWaysConfig, data, *, device: str = "cpu", **kwargs) -> TrainResult:
     """Train Social Ways on ``data`` (a Benchmark or (train, val) WindowSets) on ``device``.
 
@@ -304,6 +337,9 @@ def _train(
         fitted = fit_anchors(train_ws.obs, train_ws.fut, k=model_cfg.anchors,
                              n_bins=model_cfg.anchor_bins, seed=seed)
         model.generator.set_anchors(fitted.edges, fitted.anchors)
+        if model_cfg.anchor_head == "history":
+            model.generator.set_history_scale(torch.as_tensor(train_ws.obs, dtype=torch.float32,
+                                                              device=dev))
     opt_g, opt_d = make_optimizers(model)
     gen = torch.Generator().manual_seed(int(seed))
     n_batches = len(batch_indices(train_ws, batch_size=model_cfg.batch_size, rng=None))
@@ -315,6 +351,7 @@ def _train(
 
     epoch, batch_pos, step = 0, 0, 0
     history: list[dict] = []
+    prefit: dict | None = None  # the pre-fit's record (anchor_prefit_epochs), once it has run
     best_ade, best_epoch, best_state = math.inf, -1, None
     ckpt = Path(checkpoint_dir) if checkpoint_dir is not None else None
     if ckpt is not None:
@@ -334,6 +371,7 @@ def _train(
             torch.set_rng_state(st["torch_rng"])
             epoch, batch_pos, step = int(st["epoch"]), int(st["batch_pos"]), int(st["step"])
             history = list(st["history"])
+            prefit = st.get("prefit")
             best_ade, best_epoch = float(st["best_val_ade"]), int(st["best_epoch"])
             if (ckpt / BEST).exists():
                 best_state = torch.load(ckpt / BEST, map_location=dev, weights_only=True)["model"]
@@ -347,10 +385,17 @@ def _train(
             "torch_rng": torch.get_rng_state(), "augment": augment_windows, "epoch": epoch,
             "batch_pos": batch_pos, "step": step,
             "history": history, "best_val_ade": best_ade, "best_epoch": best_epoch,
+            "prefit": prefit,
         }, ckpt / LAST)
 
     frames = FrameTensors(train_ws, dev)
     model.train()
+    if prefit is None and model_cfg.anchor_prefit_epochs:
+        t0 = time.perf_counter()
+        prefit = prefit_anchor_head(model, train_ws, frames, seed=seed, gen=gen,
+                                    augment_windows=augment_windows)
+        prefit["prefit_seconds"] = time.perf_counter() - t0
+        save_last()
     while epoch < epochs and step < max_iter:
         batches = batch_indices(train_ws, batch_size=model_cfg.batch_size,
                                 rng=np.random.default_rng([seed, epoch]))
@@ -390,6 +435,9 @@ def _train(
                     _atomic_save({"config": model_cfg.to_dict(), "model": best_state,
                                   "epoch": epoch}, ckpt / BEST)
         metrics["seconds"] = time.perf_counter() - t0
+        if epoch == 0 and prefit is not None:  # the pre-fit counts in the first epoch's time
+            metrics.update(prefit)
+            metrics["seconds"] += prefit["prefit_seconds"]
         history.append(metrics)
         epoch, batch_pos = epoch + 1, 0
         save_last()

@@ -73,9 +73,8 @@ def test_pretrained_weights_take_the_sampling_overrides(compose, tmp_path):
 
     shipped, mixed = run("{}"), run("{anchor_mix:1.0}")
     assert shipped[0] != mixed[0]  # the stage's cache key, and so the evaluation's, changes
-    assert shipped[1].anchor_mix == 0.5 and mixed[1] == shipped[1].with_(anchor_mix=1.0)
-    # the experiment's own sampling (slow_anchor_mix) reaches the checkpoint, and can be undone
-    assert shipped[1].slow_anchor_mix is not None
-    assert run("{slow_anchor_mix:null}")[1] == shipped[1].with_(slow_anchor_mix=None)
+    assert shipped[1].anchor_mix == 0.0 and mixed[1] == shipped[1].with_(anchor_mix=1.0)
+    assert shipped[1].anchor_select == "cover"
+    assert run("{anchor_select:quantile}")[1] == shipped[1].with_(anchor_select="quantile")
     with pytest.raises(ConfigError, match="prediction.model_overrides"):
         run("{encoder_size:64}")

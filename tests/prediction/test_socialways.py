@@ -1,3 +1,4 @@
+import itertools
 import math
 
 import numpy as np
@@ -6,8 +7,10 @@ import torch
 
 from crowdkit.errors import InputError
 from crowdkit.prediction.socialways import (
+    Encoded,
     SocialWays,
     SocialWaysConfig,
+    agent_frame,
     social_features,
     states_from_positions,
 )
@@ -264,6 +267,62 @@ def test_anchor_allocation_is_systematic_and_ranked():
            - torch.arange(1, 13)[None, :, None] * enc.cv_step[:, None])
     d = ((g.anchor_set[enc.anchor_bin] - res[:, None]) ** 2).sum(-1).mean(-1)
     assert torch.equal(target, d.argmin(-1)) and len(torch.unique(target)) > 1
+
+
+def test_anchor_cover_picks_distinct_anchors_that_minimise_the_expected_best_of_k():
+    """anchor_select="cover": k distinct anchors, sample 0 the anchor nearest to all in
+    expectation under p; on this case the greedy cover is the exhaustive optimum of
+    sum_a p_a min_{s in S} d(a, s); k > K_a falls back to the quantile allocation."""
+    torch.manual_seed(0)
+    model = SocialWays(SMALL.with_(frame="heading", residual=True, anchors=7, anchor_bins=2,
+                                   anchor_select="cover"))
+    g = model.generator
+    g.set_anchors(torch.tensor([0.1]), torch.randn(2, 7, 12, 2))
+    bins = torch.tensor([0, 1, 0, 1, 1, 0])
+    enc = Encoded(*(None,) * 6, bins, 3.0 * torch.randn(6, 7))
+    p = g.anchor_probabilities(enc)
+    dist = (g.anchor_set[:, :, None] - g.anchor_set[:, None]).norm(dim=-1).mean(-1)
+    cost = lambda i, s: float((p[i] * dist[bins[i]][:, list(s)].min(1).values).sum())  # noqa: E731
+    a = g.allocate_anchors(enc, 3)
+    for i in range(6):
+        assert len(set(a[:, i].tolist())) == 3
+        assert a[0, i] == min(range(7), key=lambda j: cost(i, [j]))
+        optimum = min(itertools.combinations(range(7), 3), key=lambda s: cost(i, s))
+        assert cost(i, a[:, i].tolist()) == pytest.approx(cost(i, optimum))
+    assert sorted(g.allocate_anchors(enc, 7)[:, 0].tolist()) == list(range(7))
+    quantile = SocialWays(model.cfg.with_(anchor_select="quantile"))
+    quantile.load_state_dict(model.state_dict())
+    assert torch.equal(g.allocate_anchors(enc, 20), quantile.generator.allocate_anchors(enc, 20))
+    with pytest.raises(InputError) as err:
+        model.cfg.with_(anchor_select="nearest")
+    assert err.value.argument == "anchor_select"
+
+
+def test_history_anchor_head_reads_the_own_observation_with_logits_per_speed_bin():
+    """anchor_head="history": the logits come from the agent's standardised heading-frame
+    positions and displacements alone (neighbours change nothing, nor does a turn or shift of
+    the world), one set of K_a logits per speed bin; anchors_only skips LSTM-E and pooling."""
+    model, fitted, obs, _, nbr = _anchored()
+    hist = SocialWays(model.cfg.with_(anchor_head="history"))
+    g = hist.generator
+    g.set_anchors(fitted.edges, fitted.anchors)
+    g.set_history_scale(obs)
+    origin, rot = agent_frame(obs, heading=True)
+    x = g.history_features((obs - origin[:, None]) @ rot)
+    assert x.shape == (40, 4 * 8 - 2)
+    torch.testing.assert_close(((x - g.history_mean) / g.history_std).mean(0), torch.zeros(30),
+                               atol=1e-5, rtol=0)
+    enc = g.encode(obs, nbr)
+    alone = g.encode(obs, torch.full_like(nbr, -1))
+    torch.testing.assert_close(enc.anchor_logits, alone.anchor_logits)
+    turn = torch.tensor([[0.6, 0.8], [-0.8, 0.6]])
+    moved = g.encode(obs @ turn + torch.tensor([3.0, -2.0]), nbr)
+    torch.testing.assert_close(enc.anchor_logits, moved.anchor_logits, atol=1e-3, rtol=0)
+    full = g.anchor_head((x - g.history_mean) / g.history_std).reshape(40, 2, 4)
+    torch.testing.assert_close(enc.anchor_logits, full[torch.arange(40), enc.anchor_bin])
+    assert 0 < int((enc.anchor_bin == 0).sum()) < 40
+    light = g.encode(obs, nbr, anchors_only=True)
+    assert light.h is None and torch.equal(light.anchor_logits, enc.anchor_logits)
 
 
 def test_anchor_config_needs_the_heading_frame_and_residuals():

@@ -238,3 +238,24 @@ def test_anchor_recipe_learns_the_closest_anchor(data, variety_k):
     assert r.history[-1]["loss_anchor_ce"] < 0.95 * np.log(5)
     assert (r.history[-1]["loss_anchor_reg"] == 0.0) is bool(variety_k)
     assert (r.history[-1]["loss_g_variety"] > 0.0) is bool(variety_k)
+
+
+def test_anchor_prefit_learns_the_closest_anchor_and_resumes_after_it(data, tmp_path):
+    """anchor_prefit_epochs: passes of the anchor cross-entropy alone before the GAN's epochs; its
+    record is in the first epoch's metrics, and a run resumed after it (mid first epoch) does not
+    redo it and ends with the same weights as an uninterrupted one."""
+    cfg = SMALL.with_(frame="heading", residual=True, anchors=5, anchor_bins=2,
+                      anchor_prefit_epochs=10, lr_g=5e-3)
+    straight = train(cfg, data, iterations=3, seed=0, checkpoint_dir=tmp_path / "a",
+                     progress=False, val_k=2)
+    ce = [straight.history[0][f"prefit_ce_{e}"] for e in range(10)]
+    assert ce[-1] < 0.9 * ce[0] and ce[-1] < 0.9 * np.log(5)
+    assert straight.history[0]["prefit_seconds"] > 0
+    train(cfg, data, iterations=1, seed=0, checkpoint_dir=tmp_path / "b", progress=False, val_k=2)
+    resumed = train(cfg, data, iterations=3, seed=0, checkpoint_dir=tmp_path / "b",
+                    progress=False, val_k=2)
+    assert resumed.history[0]["prefit_ce_9"] == ce[-1]
+    assert torch.equal(_params(resumed.model), _params(straight.model))
+    with pytest.raises(InputError) as err:
+        SocialWaysConfig(anchor_prefit_epochs=2)  # no anchors to pre-fit
+    assert err.value.argument == "anchor_prefit_epochs"
