@@ -93,7 +93,8 @@ def main() -> None:
 
         write_command_section(ROOT / "docs" / "prediction.md", "training_budget",
                               "```\n" + "\n".join(lines).replace(str(out), "OUT") + "\n```",
-                              about="the output folder's path left out")
+                              about="the output folder's path left out",
+                              argv=[a.replace(str(out), "OUT") for a in sys.argv[1:]])
 
 
 if __name__ == "__main__":
