@@ -345,8 +345,9 @@ class Generator(nn.Module):
         sorted by probability, so sample j has the same rank for every agent (sample 0 is each
         agent's likeliest anchor). ``"cover"`` (k <= K_a): k distinct anchors S chosen greedily to
         minimise sum_a p_a min_{s in S} d(a, s), d the mean distance (m) between two anchors'
-        futures: the expected best-of-k error if the future were an anchor drawn from p; sample 0
-        is the anchor nearest to all in expectation, the next ones cover what it misses.
+        futures: the expected best-of-k error if the future were an anchor drawn from p (the
+        first pick is the anchor nearest to all in expectation, the next ones cover what it
+        misses), in the anchors' order.
         """
         p = self.anchor_probabilities(enc)
         if self.cfg.anchor_select == "cover" and k <= p.shape[1]:
@@ -375,7 +376,9 @@ class Generator(nn.Module):
                 taken[rows, c] = True
                 gap = torch.minimum(gap, d[rows, :, c])
             out.append(torch.stack(picks))
-        return torch.cat(out, dim=1)
+        # in the anchors' order (by cluster size), so that sample j of a window's agents tends to
+        # be the same kind of future: Social-GAN's per-window counting pairs them
+        return torch.sort(torch.cat(out, dim=1), dim=0).values
 
     def draw_anchors(self, enc: Encoded, generator: torch.Generator) -> torch.Tensor:
         """(N,) one anchor per agent drawn from its learned probabilities (``generator`` on the CPU;

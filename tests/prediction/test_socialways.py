@@ -270,9 +270,9 @@ def test_anchor_allocation_is_systematic_and_ranked():
 
 
 def test_anchor_cover_picks_distinct_anchors_that_minimise_the_expected_best_of_k():
-    """anchor_select="cover": k distinct anchors, sample 0 the anchor nearest to all in
-    expectation under p; on this case the greedy cover is the exhaustive optimum of
-    sum_a p_a min_{s in S} d(a, s); k > K_a falls back to the quantile allocation."""
+    """anchor_select="cover": k distinct anchors in the anchors' order, among them the anchor
+    nearest to all in expectation under p; on this case the greedy cover is the exhaustive
+    optimum of sum_a p_a min_{s in S} d(a, s); k > K_a falls back to the quantile allocation."""
     torch.manual_seed(0)
     model = SocialWays(SMALL.with_(frame="heading", residual=True, anchors=7, anchor_bins=2,
                                    anchor_select="cover"))
@@ -285,8 +285,8 @@ def test_anchor_cover_picks_distinct_anchors_that_minimise_the_expected_best_of_
     cost = lambda i, s: float((p[i] * dist[bins[i]][:, list(s)].min(1).values).sum())  # noqa: E731
     a = g.allocate_anchors(enc, 3)
     for i in range(6):
-        assert len(set(a[:, i].tolist())) == 3
-        assert a[0, i] == min(range(7), key=lambda j: cost(i, [j]))
+        assert a[:, i].tolist() == sorted(set(a[:, i].tolist())) and len(a[:, i]) == 3
+        assert min(range(7), key=lambda j: cost(i, [j])) in a[:, i].tolist()
         optimum = min(itertools.combinations(range(7), 3), key=lambda s: cost(i, s))
         assert cost(i, a[:, i].tolist()) == pytest.approx(cost(i, optimum))
     assert sorted(g.allocate_anchors(enc, 7)[:, 0].tolist()) == list(range(7))
