@@ -410,9 +410,8 @@ class Generator(nn.Module):
         origin, rot = agent_frame(obs, heading=cfg.frame == "heading")
         rel = (obs - origin[:, None]) @ rot
         cv_step = rel[:, -1] - rel[:, -2]
-        history = cfg.anchors and cfg.anchor_head == "history"
-        if anchors_only and history:
-            return Encoded(None, None, None, origin, rot, cv_step, *self._anchor(rel, None))
+        if anchors_only and cfg.anchors and cfg.anchor_head == "history":
+            return Encoded(None, None, None, origin, rot, cv_step, *self._anchor(rel, cv_step))
         states = states_from_positions(rel, dt_s=cfg.dt_s)
         n = obs.shape[0]
         zero = obs.new_zeros(1, n, cfg.encoder_size)
@@ -428,13 +427,14 @@ class Generator(nn.Module):
             s = obs.new_zeros(n, cfg.pool_size)
         if not cfg.anchors:
             return Encoded(h, cell, s, origin, rot, cv_step)
-        return Encoded(h, cell, s, origin, rot, cv_step, *self._anchor(rel, torch.cat([h, s], -1)))
+        return Encoded(h, cell, s, origin, rot, cv_step,
+                       *self._anchor(rel, cv_step, torch.cat([h, s], -1)))
 
-    def _anchor(self, rel: torch.Tensor, hs: torch.Tensor | None
+    def _anchor(self, rel: torch.Tensor, cv_step: torch.Tensor, hs: torch.Tensor | None = None
                 ) -> tuple[torch.Tensor, torch.Tensor]:
-        """(speed bin (N,), anchor logits (N, K_a)) from the heading-frame observation ``rel``
-        and, for the "encoder" head, [h, s]."""
-        anchor_bin = torch.bucketize((rel[:, -1] - rel[:, -2]).norm(dim=-1), self.anchor_edges)
+        """(speed bin (N,), anchor logits (N, K_a)) from the heading-frame observation ``rel``,
+        its last step ``cv_step`` and, for the "encoder" head, [h, s]."""
+        anchor_bin = torch.bucketize(cv_step.norm(dim=-1), self.anchor_edges)
         if self.cfg.anchor_head == "history":
             x = (self.history_features(rel) - self.history_mean) / self.history_std
             logits = self.anchor_head(x).unflatten(-1, (self.cfg.anchor_bins, self.cfg.anchors))
