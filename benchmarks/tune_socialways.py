@@ -17,6 +17,12 @@ best-of-20 ADE, so that measure is slightly optimistic for them). ``--frontier``
 on the validation splits, best-of-20 per agent and mean-of-20 of constant velocity plus the
 anchors' residuals scaled by alpha (alpha = 0: deterministic cv; 1: anchors_k20): how much spread
 best-of-20 needs and what it costs mean-of-20; with ``--docs`` into docs/prediction.md.
+
+``--unseen-place`` trains and scores on ``crowdkit.prediction.unseen_place_folds`` of each
+benchmark instead (train without one place of its training split, validate on that place): the
+leave-one-out test's condition, a place not seen in training, on training data only.
+``--sampling field=value,...`` (repeatable) also scores each trained candidate with those sampling
+fields changed (e.g. ``anchor_mix=0.25``), without retraining.
 """
 
 from __future__ import annotations
@@ -33,7 +39,12 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # runnable from a checkout
     sys.path.insert(0, str(ROOT))
 
-from crowdkit.prediction import BENCHMARKS, build_benchmark, fit_anchors  # noqa: E402
+from crowdkit.prediction import (  # noqa: E402
+    BENCHMARKS,
+    build_benchmark,
+    fit_anchors,
+    unseen_place_folds,
+)
 from crowdkit.prediction.evaluation import (  # noqa: E402
     Method,
     baseline_methods,
@@ -72,8 +83,22 @@ def assignments(kv: str) -> dict:
                                                          for item in filter(None, kv.split(",")))}
 
 
+def load_benchmark(name: str):
+    """Benchmark ``name`` (eth, ...) or its unseen-place fold ``<benchmark>/-<place>``."""
+    base, _, place = name.partition("/-")
+    b = build_benchmark(base, data_dir=ROOT / "datasets" / "eth_ucy_sgan")
+    if not place:
+        return b
+    folds = {f.name: f for f in unseen_place_folds(b)}
+    if name not in folds:
+        raise SystemExit(f"no fold {name!r}; known: {sorted(folds)}")
+    return folds[name]
+
+
 def run_one(text: str, bench: str, *, epochs: int, seed: int, work_dir: Path, nll_samples: int,
-            nll_agents: int) -> pd.DataFrame:
+            nll_agents: int, samplings: list[str]) -> list[pd.DataFrame]:
+    """Train candidate ``text`` on ``bench`` (or reuse its checkpoint) and score it on the
+    validation split with each sampling change of ``samplings`` ('' = as trained)."""
     import torch
 
     from crowdkit.prediction.socialways import SocialWaysConfig
@@ -81,11 +106,11 @@ def run_one(text: str, bench: str, *, epochs: int, seed: int, work_dir: Path, nl
 
     torch.set_num_threads(1)
     fields, augment = candidate(text)
-    out = work_dir / text.replace("/", "_") / bench
-    cached = out / "val_results.csv"
-    if cached.is_file():
-        return pd.read_csv(cached)
-    b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan")
+    out = work_dir / text.replace("/", "_") / bench.replace("/", "_")
+    cached = [out / f"val_results{'_' + s if s else ''}.csv" for s in samplings]
+    if all(c.is_file() for c in cached):
+        return [pd.read_csv(c) for c in cached]
+    b = load_benchmark(bench)
     t0 = time.perf_counter()
     res = train(SocialWaysConfig(**fields), b, epochs=epochs, seed=seed, checkpoint_dir=out
                 / "checkpoints", progress=False, augment_windows=augment,
@@ -93,12 +118,25 @@ def run_one(text: str, bench: str, *, epochs: int, seed: int, work_dir: Path, nl
                                             f"{m.get('val_ade', float('nan')):.3f}/"
                                             f"{m.get('val_fde', float('nan')):.3f}, "
                                             f"{m['seconds']:.0f} s", flush=True))
-    table = score_on_validation(res.model, b, seed=seed, nll_samples=nll_samples,
-                                nll_agents=nll_agents)
-    table["best_epoch"], table["train_s"] = res.best_epoch, time.perf_counter() - t0
-    out.mkdir(parents=True, exist_ok=True)
-    table.to_csv(cached, index=False)
-    return table
+    train_s = time.perf_counter() - t0
+    tables = []
+    for sampling, path in zip(samplings, cached):
+        if path.is_file():
+            tables.append(pd.read_csv(path))
+            continue
+        model = res.model
+        if sampling:
+            from crowdkit.prediction.socialways import SocialWays
+
+            model = SocialWays(model.cfg.with_(**assignments(sampling)))
+            model.load_state_dict(res.model.state_dict())
+        table = score_on_validation(model.eval(), b, seed=seed, nll_samples=nll_samples,
+                                    nll_agents=nll_agents)
+        table["best_epoch"], table["train_s"] = res.best_epoch, train_s
+        out.mkdir(parents=True, exist_ok=True)
+        table.to_csv(path, index=False)
+        tables.append(table)
+    return tables
 
 
 def score_on_validation(model, b, *, seed: int, nll_samples: int, nll_agents: int) -> pd.DataFrame:
@@ -130,6 +168,28 @@ def score_weights(weights: Path, bench: str, changes: dict, *, seed: int, nll_sa
                                 nll_agents=nll_agents)
     table["best_epoch"], table["train_s"] = int(st["epoch"]), 0.0
     return table
+
+
+def unseen_place_choice(by_candidate: dict[str, dict[str, pd.DataFrame]]) -> str:
+    """Per benchmark, each candidate's per-agent best-of-20 relative to ``anchors_k20`` (the mean
+    of ADE / ADE_anchors and FDE / FDE_anchors), averaged over the benchmark's unseen-place folds
+    (which never hold its test sequences), and the candidate with the lowest: a markdown table."""
+    ratio: dict[str, dict[str, list[float]]] = {}
+    for c, results in by_candidate.items():
+        for fold, t in results.items():
+            t = t[(t["protocol"] == "socialways") & (t["reduce"] == "best_of_k")
+                  & (t["scene"] == "all")].set_index("method")
+            r = (t.loc["socialways", ["ade", "fde"]] / t.loc["anchors_k20", ["ade", "fde"]]).mean()
+            ratio.setdefault(fold.partition("/-")[0], {}).setdefault(c, []).append(float(r))
+    names = list(by_candidate)
+    lines = ["| benchmark | folds | " + " | ".join(names) + " | lowest |",
+             "|---" * (len(names) + 3) + "|"]
+    for bench, per in ratio.items():
+        mean = {c: sum(v) / len(v) for c, v in per.items()}
+        lines.append(f"| {bench} | {len(per[names[0]])} | "
+                     + " | ".join(f"{mean[c]:.3f}" for c in names)
+                     + f" | {min(names, key=mean.get)} |")
+    return "\n".join(lines)
 
 
 def frontier(benches: list[str], seed: int) -> str:
@@ -174,6 +234,10 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--write", type=Path, help="also write the tables (markdown) to this file")
     ap.add_argument("--docs", action="store_true",
                     help="with --frontier: write the table into docs/prediction.md")
+    ap.add_argument("--unseen-place", action="store_true",
+                    help="train and score on each benchmark's unseen-place folds")
+    ap.add_argument("--sampling", action="append", default=[],
+                    help="field=value,... sampling change also scored on each trained candidate")
     ap.add_argument("--work-dir", type=Path, default=ROOT / "outputs" / "tune_socialways")
     argv = sys.argv[1:] if argv is None else argv
     args = ap.parse_args(argv)
@@ -184,6 +248,10 @@ def main(argv: list[str] | None = None) -> None:
     revision = git_revision(ROOT)  # at the start: the code that made the numbers
 
     benches = args.benchmarks.split(",")
+    if args.unseen_place:
+        benches = [f.name for b in benches
+                   for f in unseen_place_folds(build_benchmark(b, data_dir=ROOT / "datasets"
+                                                               / "eth_ucy_sgan"))]
     if args.frontier:
         table = frontier(benches, args.seed)
         print(table)
@@ -201,10 +269,14 @@ def main(argv: list[str] | None = None) -> None:
             delayed(score_weights)(args.weights, b, assignments(c), **nll)
             for c in settings for b in benches)
     else:
-        jobs = [(c, b) for c in args.candidates for b in benches]
-        tables = Parallel(n_jobs=args.jobs)(delayed(run_one)(c, b, epochs=args.epochs,
-                                                             work_dir=args.work_dir, **nll)
-                                            for c, b in jobs)
+        samplings = ["", *args.sampling]
+        trained = Parallel(n_jobs=args.jobs)(delayed(run_one)(c, b, epochs=args.epochs,
+                                                              work_dir=args.work_dir,
+                                                              samplings=samplings, **nll)
+                                             for c in args.candidates for b in benches)
+        jobs = [(f"{c} {s}".strip(), b) for c in args.candidates for b in benches
+                for s in samplings]
+        tables = [t for ts in trained for t in ts]
     by_candidate: dict[str, dict[str, pd.DataFrame]] = {}
     for (c, b), t in zip(jobs, tables):
         by_candidate.setdefault(c, {})[b] = t
@@ -224,6 +296,10 @@ def main(argv: list[str] | None = None) -> None:
             lines += ["", f"{reduce} ({protocol} protocol):", "", to_markdown(table)]
         if len(results) > 1:  # the goals count averages over benchmarks
             lines += ["", to_markdown(goals(results).set_index("goal"))]
+    if args.unseen_place:
+        lines += ["", "Per-agent best of 20 relative to anchors_k20 (mean of the ADE and FDE "
+                  "ratios), averaged over each benchmark's unseen-place folds:", "",
+                  unseen_place_choice(by_candidate)]
     text = "\n".join(lines) + "\n"
     print(text)
     if args.write is not None:

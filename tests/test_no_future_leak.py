@@ -92,7 +92,7 @@ def test_social_ways_inputs_and_samples_use_the_past_only(windows, changes):
     model = SocialWays(SocialWaysConfig(**changes))
     if changes.get("anchors"):  # fitted once, on "training" windows
         fitted = fit_anchors(windows.obs, windows.fut, k=5, n_bins=2, seed=0)
-        model.generator.set_anchors(fitted.edges, fitted.anchors)
+        model.generator.set_anchors(fitted.edges, fitted.anchors, fitted.counts)
     if changes.get("anchor_head") == "history":
         model.generator.set_history_scale(torch.as_tensor(windows.obs, dtype=torch.float32))
 

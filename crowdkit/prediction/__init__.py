@@ -14,6 +14,7 @@ from crowdkit.prediction.baselines import (
 )
 from crowdkit.prediction.windows import (
     BENCHMARKS,
+    PLACES,
     SEQUENCES,
     Benchmark,
     WindowSet,
@@ -26,14 +27,15 @@ from crowdkit.prediction.windows import (
     neighbour_index,
     observed_states,
     temporal_split,
+    unseen_place_folds,
     windows_from_arrays,
 )
 
 __all__ = [
     "ResidualAnchors", "constant_velocity", "constant_velocity_samples", "fit_anchors",
     "linear_fit",
-    "BENCHMARKS", "SEQUENCES", "Benchmark", "WindowSet", "WindowSpec", "batch_indices",
+    "BENCHMARKS", "PLACES", "SEQUENCES", "Benchmark", "WindowSet", "WindowSpec", "batch_indices",
     "build_benchmark",
     "build_temporal_benchmark", "build_windows", "concat_windows", "neighbour_index",
-    "observed_states", "temporal_split", "windows_from_arrays",
+    "observed_states", "temporal_split", "unseen_place_folds", "windows_from_arrays",
 ]

@@ -95,10 +95,12 @@ def _residuals(obs: np.ndarray, fut: np.ndarray) -> tuple[np.ndarray, np.ndarray
 @dataclass(frozen=True, eq=False)
 class ResidualAnchors:
     """K residual futures per speed bin: ``edges`` (n_bins - 1,) in m per step, ``anchors``
-    (n_bins, K, n_pred, 2) in m (heading frame)."""
+    (n_bins, K, n_pred, 2) in m (heading frame), ``counts`` (n_bins, K) the training windows
+    (mirror images included) of each anchor's cluster."""
 
     edges: np.ndarray
     anchors: np.ndarray
+    counts: np.ndarray
 
     def predict(self, obs: np.ndarray) -> np.ndarray:
         """(K, N, n_pred, 2) world positions: constant velocity plus each anchor of the bin."""
@@ -128,12 +130,14 @@ def fit_anchors(obs: np.ndarray, fut: np.ndarray, *, k: int = 20, n_bins: int = 
     speed = np.concatenate([speed, speed])
     edges = np.quantile(speed, np.arange(1, n_bins) / n_bins)
     which = np.searchsorted(edges, speed)
-    anchors = []
+    anchors, counts = [], []
     for b in range(n_bins):
         x = res[which == b].reshape(int((which == b).sum()), -1)
         if len(x) < k:
             raise InputError(f"speed bin {b} has {len(x)} training windows, fewer than k={k}")
         km = KMeans(n_clusters=k, n_init=3, random_state=seed).fit(x)
-        by_size = np.argsort(-np.bincount(km.labels_, minlength=k), kind="stable")
+        size = np.bincount(km.labels_, minlength=k)
+        by_size = np.argsort(-size, kind="stable")
         anchors.append(km.cluster_centers_[by_size].reshape(k, *fut.shape[1:]))
-    return ResidualAnchors(edges=edges, anchors=np.stack(anchors))
+        counts.append(size[by_size])
+    return ResidualAnchors(edges=edges, anchors=np.stack(anchors), counts=np.stack(counts))

@@ -19,6 +19,7 @@ five-benchmark tables of docs/prediction.md.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
@@ -197,9 +198,10 @@ def goals(results: Mapping[str, pd.DataFrame], *, model: str = "socialways", k: 
           per_agent: str = "socialways", per_window: str = "sgan",
           avg_target: tuple[float, float] = (0.21, 0.37)) -> pd.DataFrame:
     """The acceptance goals of the learned model (docs/prediction.md), each measured and judged:
-    best-of-K below both ``anchors_k<K>`` and ``cv_k`` per agent and per window on >= 4 benchmarks
-    (ADE and FDE both lower), the per-agent average <= ``avg_target``, the mean-of-K average below
-    deterministic CV (each protocol), the KDE-NLL below both on >= 4 benchmarks."""
+    best-of-K below both ``anchors_k<K>`` and ``cv_k`` per agent and per window on 4/5 of the
+    benchmarks, rounded up (4 of 5; ADE and FDE both lower), the per-agent average <=
+    ``avg_target``, the mean-of-K average below deterministic CV (each protocol), the KDE-NLL
+    below both on 4/5 of the benchmarks."""
     anchors = f"anchors_k{k}"
     rows = []
 
@@ -213,9 +215,10 @@ def goals(results: Mapping[str, pd.DataFrame], *, model: str = "socialways", k: 
                                     ("best-of-K per window", per_window, "best_of_k_window"),
                                     ("KDE-NLL", per_agent, "kde_nll")):
         won, benches = wins(protocol, reduce, ["cv_k", anchors])
-        rows.append({"goal": f"{label} below cv_k and {anchors} on >= 4 of {len(benches)}",
+        need = math.ceil(0.8 * len(benches))  # 4 of the 5 benchmarks
+        rows.append({"goal": f"{label} below cv_k and {anchors} on >= {need} of {len(benches)}",
                      "measured": f"{len(won)} of {len(benches)} ({', '.join(won) or 'none'})",
-                     "met": len(won) >= min(4, len(benches))})
+                     "met": len(won) >= need})
     avg = benchmark_table(results, protocol=per_agent, reduce="best_of_k").loc[model, "avg"]
     rows.append({"goal": "best-of-K per agent average <= "
                          f"{avg_target[0]:.2f}/{avg_target[1]:.2f} m",

@@ -41,6 +41,7 @@ BEARINGS = ("angle", "cos_reference")
 FRAMES = ("world", "heading")
 ANCHOR_SELECTS = ("quantile", "cover")
 ANCHOR_HEADS = ("encoder", "history")
+ANCHOR_MIX_TO = ("uniform", "prior")
 HISTORY_HEAD = (256, 256)  # hidden widths of the "history" anchor head
 _EPS = 1e-6
 
@@ -80,6 +81,7 @@ class SocialWaysConfig:
     anchor_bins: int = 6
     anchor_weight: float = 1.0
     anchor_mix: float = 0.0
+    anchor_mix_to: str = "uniform"
     slow_anchor_mix: float | None = None
     anchor_select: str = "quantile"
     anchor_head: str = "encoder"
@@ -105,6 +107,7 @@ class SocialWaysConfig:
                                               or (self.frame == "heading" and self.residual)),
             "anchor_bins": self.anchor_bins >= 1, "anchor_weight": self.anchor_weight >= 0,
             "anchor_mix": 0.0 <= self.anchor_mix <= 1.0,
+            "anchor_mix_to": self.anchor_mix_to in ANCHOR_MIX_TO,
             "slow_anchor_mix": self.slow_anchor_mix is None or 0.0 <= self.slow_anchor_mix <= 1.0,
             "anchor_select": self.anchor_select in ANCHOR_SELECTS,
             "anchor_head": self.anchor_head in ANCHOR_HEADS,
@@ -287,6 +290,8 @@ class Generator(nn.Module):
             self.register_buffer("anchor_edges", torch.zeros(cfg.anchor_bins - 1))
             self.register_buffer("anchor_set",
                                  torch.zeros(cfg.anchor_bins, cfg.anchors, cfg.n_pred, 2))
+            self.register_buffer("anchor_prior",
+                                 torch.full((cfg.anchor_bins, cfg.anchors), 1.0 / cfg.anchors))
             if cfg.anchor_head == "encoder":
                 self.anchor_head = _mlp([cfg.encoder_size + cfg.pool_size, cfg.decoder_fc[0],
                                          cfg.anchors], cfg.leaky_slope, last_act=False)
@@ -299,17 +304,26 @@ class Generator(nn.Module):
             for q in self.head[-1].parameters():  # start as the anchors baseline: zero residual
                 nn.init.zeros_(q)
 
-    def set_anchors(self, edges, anchors) -> None:
+    def set_anchors(self, edges, anchors, counts=None) -> None:
         """The residual anchors (``crowdkit.prediction.fit_anchors``: edges (bins - 1,) in m per
-        step, anchors (bins, K_a, n_pred, 2) in m, heading frame) this generator refines."""
+        step, anchors (bins, K_a, n_pred, 2) in m, heading frame) this generator refines, and
+        their training cluster sizes ``counts`` (bins, K_a), normalised per bin into the anchor
+        prior (None: uniform)."""
         edges = torch.as_tensor(edges, dtype=self.anchor_edges.dtype)
         anchors = torch.as_tensor(anchors, dtype=self.anchor_set.dtype)
         if edges.shape != self.anchor_edges.shape or anchors.shape != self.anchor_set.shape:
             raise InputError(f"anchors of shape {tuple(anchors.shape)} (edges "
                              f"{tuple(edges.shape)}) do not fit {tuple(self.anchor_set.shape)}",
                              argument="anchors")
+        prior = torch.ones_like(self.anchor_prior) if counts is None else torch.as_tensor(
+            counts, dtype=self.anchor_prior.dtype)
+        if prior.shape != self.anchor_prior.shape or not (prior.sum(-1) > 0).all():
+            raise InputError(f"anchor counts of shape {tuple(prior.shape)} must be "
+                             f"{tuple(self.anchor_prior.shape)}, with a positive sum per bin",
+                             argument="counts")
         self.anchor_edges.copy_(edges)
         self.anchor_set.copy_(anchors)
+        self.anchor_prior.copy_(prior / prior.sum(-1, keepdim=True))
 
     @staticmethod
     def history_features(rel: torch.Tensor) -> torch.Tensor:
@@ -328,14 +342,17 @@ class Generator(nn.Module):
         self.history_std.copy_(x.std(0).clamp_min(0.01))
 
     def anchor_probabilities(self, enc: Encoded) -> torch.Tensor:
-        """(N, K_a) sampling probabilities: softmax of the logits mixed with the uniform by
-        ``anchor_mix``, by ``slow_anchor_mix`` for the agents of the slowest speed bin (None:
-        ``anchor_mix`` too)."""
+        """(N, K_a) sampling probabilities: softmax of the logits mixed by ``anchor_mix`` with
+        the uniform or (``anchor_mix_to="prior"``) with the anchors' training frequencies of the
+        agent's speed bin (the prior a head that has learned nothing predicts), by
+        ``slow_anchor_mix`` for the agents of the slowest speed bin (None: ``anchor_mix`` too)."""
         p = torch.softmax(enc.anchor_logits, dim=-1)
         mix = torch.full_like(p[:, :1], self.cfg.anchor_mix)
         if self.cfg.slow_anchor_mix is not None:
             mix[enc.anchor_bin == 0] = self.cfg.slow_anchor_mix
-        return (1.0 - mix) * p + mix / self.cfg.anchors
+        to = (self.anchor_prior[enc.anchor_bin] if self.cfg.anchor_mix_to == "prior"
+              else torch.full_like(p, 1.0 / self.cfg.anchors))
+        return (1.0 - mix) * p + mix * to
 
     def allocate_anchors(self, enc: Encoded, k: int) -> torch.Tensor:
         """(k, N) anchor of each sample.

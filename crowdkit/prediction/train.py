@@ -336,7 +336,7 @@ def _train(
 
         fitted = fit_anchors(train_ws.obs, train_ws.fut, k=model_cfg.anchors,
                              n_bins=model_cfg.anchor_bins, seed=seed)
-        model.generator.set_anchors(fitted.edges, fitted.anchors)
+        model.generator.set_anchors(fitted.edges, fitted.anchors, fitted.counts)
         if model_cfg.anchor_head == "history":
             model.generator.set_history_scale(torch.as_tensor(train_ws.obs, dtype=torch.float32,
                                                               device=dev))

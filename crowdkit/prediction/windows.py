@@ -44,6 +44,12 @@ SEQUENCES: tuple[str, ...] = (
     "biwi_eth", "biwi_hotel", "crowds_zara01", "crowds_zara02", "crowds_zara03",
     "students001", "students003", "uni_examples",
 )
+PLACES: dict[str, tuple[str, ...]] = {  # the sequences filmed at one place
+    "eth": ("biwi_eth",),
+    "hotel": ("biwi_hotel",),
+    "univ": ("students001", "students003", "uni_examples"),
+    "zara": ("crowds_zara01", "crowds_zara02", "crowds_zara03"),
+}
 _TOL = 1e-6
 
 
@@ -337,6 +343,24 @@ def build_benchmark(name: str, *, data_dir: str | Path, spec: WindowSpec = Windo
     ])
     return Benchmark(name=name, train=part("train", others, "_train"),
                      val=part("val", others, "_val"), test=part("all_data", test_seqs, ""))
+
+
+def unseen_place_folds(b: Benchmark) -> list[Benchmark]:
+    """Validation on a place the model has not seen, from ``b``'s training data only: for each
+    place with sequences in ``b.train`` (``PLACES``), a fold that trains on ``b.train`` without
+    that place and validates on all its windows (train and val files), as the leave-one-out test
+    meets a new place; ``b.test`` is never used (each fold's test is empty). Named
+    ``<b.name>/-<place>``."""
+    folds = []
+    for place, seqs in PLACES.items():
+        held_train, held_val = np.isin(b.train.scene, seqs), np.isin(b.val.scene, seqs)
+        if not held_train.any() and not held_val.any():
+            continue
+        folds.append(Benchmark(name=f"{b.name}/-{place}", train=b.train.subset(~held_train),
+                               val=concat_windows([b.train.subset(held_train),
+                                                   b.val.subset(held_val)]),
+                               test=b.test.subset(np.zeros(len(b.test), dtype=bool))))
+    return folds
 
 
 def temporal_split(ws: WindowSet, *, train_fraction: float = 0.8) -> tuple[WindowSet, WindowSet]:

@@ -138,6 +138,12 @@ def test_tables_average_over_benchmarks_and_goals_count_wins():
     g = goals(results).set_index("goal")
     assert g["met"].tolist() == [False, False, True, False, True, True]
     assert g["measured"].iloc[0] == "3 of 5 (eth, univ, zara1)"
+    # over more results (e.g. unseen-place folds) a goal needs 4/5 of them, rounded up
+    ten = _results({f"f{i}": good if i < 8 else worse for i in range(10)})
+    g = goals(ten).set_index("goal")
+    assert g.index[0].endswith(">= 8 of 10") and g["met"].iloc[0]
+    ten = _results({f"f{i}": good if i < 7 else worse for i in range(10)})
+    assert not goals(ten)["met"].iloc[0]
 
 
 def test_published_numbers_carry_source_and_counting():

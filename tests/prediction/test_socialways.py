@@ -203,6 +203,7 @@ def test_discriminator_scores_several_futures_at_once():
 
 @pytest.mark.parametrize("bad", [dict(adversarial_loss="hinge"), dict(variety_k=1),
                                  dict(noise="cauchy"), dict(frame="polar"),
+                                 dict(anchor_mix_to="data"),
                                  dict(code_size=40, code_from_noise=True, noise_size=32)])
 def test_bad_config_is_config_error(bad):
     with pytest.raises(InputError) as err:  # names the field; pipelines maps it to its config key
@@ -223,7 +224,7 @@ def _anchored(n_agents=40, seed=0):
     fitted = fit_anchors(traj[:, :8], traj[:, 8:], k=4, n_bins=2, seed=0)
     torch.manual_seed(0)
     model = SocialWays(SMALL.with_(frame="heading", residual=True, anchors=4, anchor_bins=2))
-    model.generator.set_anchors(fitted.edges, fitted.anchors)
+    model.generator.set_anchors(fitted.edges, fitted.anchors, fitted.counts)
     obs = torch.tensor(traj[:n_agents, :8], dtype=torch.float32)
     fut = torch.tensor(traj[:n_agents, 8:], dtype=torch.float32)
     return model, fitted, obs, fut, torch.as_tensor(neighbour_index(np.arange(n_agents) // 4))
@@ -242,7 +243,7 @@ def test_an_untrained_anchors_model_is_the_anchors_baseline():
 
 
 def test_anchor_allocation_is_systematic_and_ranked():
-    model, _, obs, fut, nbr = _anchored()
+    model, fitted, obs, fut, nbr = _anchored()
     g = model.generator
     enc = g.encode(obs, nbr)
     p = g.anchor_probabilities(enc)
@@ -261,6 +262,15 @@ def test_anchor_allocation_is_systematic_and_ranked():
     assert 0 < first.sum() < 40
     torch.testing.assert_close(p_slow[first], torch.softmax(enc.anchor_logits[first], -1))
     torch.testing.assert_close(p_slow[~first], torch.full((int((~first).sum()), 4), 0.25))
+    # anchor_mix_to="prior": towards the anchors' training frequencies in the agent's speed bin
+    prior = SocialWays(model.cfg.with_(anchor_mix=0.5, anchor_mix_to="prior"))
+    prior.load_state_dict(model.state_dict())
+    freq = torch.as_tensor(fitted.counts / fitted.counts.sum(1, keepdims=True), dtype=p.dtype)
+    assert fitted.counts.sum() == 2 * 400  # the 400 training walks and their mirror images
+    assert (np.diff(fitted.counts, axis=1) <= 0).all()  # the anchors are sorted by cluster size
+    torch.testing.assert_close(prior.generator.anchor_probabilities(enc),
+                               0.5 * torch.softmax(enc.anchor_logits, -1)
+                               + 0.5 * freq[enc.anchor_bin])
     # The target of the regression: the anchor nearest to the residual future.
     target = g.closest_anchor(enc, fut)
     res = ((fut - enc.origin[:, None]) @ enc.rot
@@ -305,7 +315,7 @@ def test_history_anchor_head_reads_the_own_observation_with_logits_per_speed_bin
     model, fitted, obs, _, nbr = _anchored()
     hist = SocialWays(model.cfg.with_(anchor_head="history"))
     g = hist.generator
-    g.set_anchors(fitted.edges, fitted.anchors)
+    g.set_anchors(fitted.edges, fitted.anchors, fitted.counts)
     g.set_history_scale(obs)
     origin, rot = agent_frame(obs, heading=True)
     x = g.history_features((obs - origin[:, None]) @ rot)

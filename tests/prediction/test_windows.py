@@ -6,6 +6,7 @@ from crowdkit.metrics import ade_fde
 from crowdkit.prediction.baselines import constant_velocity
 from crowdkit.prediction.windows import (
     BENCHMARKS,
+    PLACES,
     Benchmark,
     WindowSet,
     WindowSpec,
@@ -14,6 +15,7 @@ from crowdkit.prediction.windows import (
     neighbour_index,
     observed_states,
     temporal_split,
+    unseen_place_folds,
 )
 
 from .conftest import make_table
@@ -98,6 +100,25 @@ def test_benchmark_splits_leave_the_test_scene_out(all_benchmarks):
         assert np.all(np.diff(b.train.group) >= 0)
         assert b.test.obs.shape[1:] == (8, 2) and b.test.fut.shape[1:] == (12, 2)
         assert np.isfinite(b.test.obs).all() and np.isfinite(b.test.fut).all()
+
+
+def test_unseen_place_folds_hold_out_whole_places_of_the_training_data(all_benchmarks):
+    """Each fold validates on one place's windows (its train and val files) and trains on the
+    rest of the training split; together they use every training window, the test never."""
+    for name, b in all_benchmarks.items():
+        folds = unseen_place_folds(b)
+        held = {f.name.split("/-")[1] for f in folds}
+        assert held == {p for p, seqs in PLACES.items() if set(seqs) & set(b.train.scene)}
+        # univ and zara keep their place's other sequences in training: a fourth fold
+        assert len(held) == (3 if name in ("eth", "hotel") else 4)
+        for f in folds:
+            seqs = PLACES[f.name.split("/-")[1]]
+            assert set(f.val.scene) <= set(seqs) and not set(f.train.scene) & set(seqs)
+            assert len(f.test) == 0
+            assert len(f.train) + len(f.val) == len(b.train) + int(
+                np.isin(b.val.scene, seqs).sum())
+            assert not set(f.train.scene) & set(BENCHMARKS[name])
+            assert np.all(np.diff(f.val.group) >= 0)
 
 
 def test_benchmark_is_deterministic(hotel):
