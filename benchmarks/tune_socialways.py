@@ -192,6 +192,30 @@ def unseen_place_choice(by_candidate: dict[str, dict[str, pd.DataFrame]]) -> str
     return "\n".join(lines)
 
 
+def speed_profile() -> str:
+    """Per place (``PLACES``, all windows of its sequences' all_data files): median speed (m/s)
+    at the last observed step and at predicted steps 6 and 12, and the median ratio of the last
+    predicted speed to the last observed one (walkers above 0.2 m/s): a markdown table."""
+    import numpy as np
+
+    from crowdkit.prediction import PLACES, build_windows, concat_windows
+    from crowdkit.prediction.windows import _read_sequence
+
+    lines = ["| place | windows | observed | step 6 | step 12 | ratio |", "|---" * 6 + "|"]
+    for place, seqs in PLACES.items():
+        ws = concat_windows([build_windows(_read_sequence(
+            ROOT / "datasets" / "eth_ucy_sgan" / "all_data" / f"{q}.txt", q, "published"),
+            scene=q) for q in seqs])
+        path = np.concatenate([ws.obs[:, -2:], ws.fut], axis=1)
+        speed = np.linalg.norm(np.diff(path, axis=1), axis=-1) / ws.dt_s  # (N, 1 + n_pred)
+        moving = speed[:, 0] > 0.2
+        ratio = np.median(speed[moving, -1] / speed[moving, 0])
+        lines.append(f"| {place} | {len(ws)} | {np.median(speed[:, 0]):.2f} | "
+                     f"{np.median(speed[:, 6]):.2f} | {np.median(speed[:, -1]):.2f} | "
+                     f"{ratio:.2f} |")
+    return "\n".join(lines)
+
+
 def frontier(benches: list[str], seed: int) -> str:
     """The spread frontier (module docstring) as a markdown table, one row per alpha."""
     from crowdkit.metrics import ade_fde
@@ -217,11 +241,19 @@ def frontier(benches: list[str], seed: int) -> str:
     return "\n".join(lines)
 
 
+def shown_argv(argv: list[str]) -> list[str]:
+    """``argv`` with the --work-dir path shown as DIR (no machine paths in written files)."""
+    return ["DIR" if prev == "--work-dir" else "--work-dir=DIR" if arg.startswith("--work-dir=")
+            else arg for prev, arg in zip([None, *argv], argv)]
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("candidates", nargs="*")
     ap.add_argument("--frontier", action="store_true",
                     help="print the spread frontier of the anchors and stop")
+    ap.add_argument("--speed-profile", action="store_true",
+                    help="print each place's speed over the window and stop")
     ap.add_argument("--benchmarks", default=",".join(BENCHMARKS))
     ap.add_argument("--epochs", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
@@ -233,7 +265,8 @@ def main(argv: list[str] | None = None) -> None:
                     help="score DIR/<benchmark>.pt on validation instead of training")
     ap.add_argument("--write", type=Path, help="also write the tables (markdown) to this file")
     ap.add_argument("--docs", action="store_true",
-                    help="with --frontier: write the table into docs/prediction.md")
+                    help="with --frontier or --speed-profile: write the table into "
+                    "docs/prediction.md")
     ap.add_argument("--unseen-place", action="store_true",
                     help="train and score on each benchmark's unseen-place folds")
     ap.add_argument("--sampling", action="append", default=[],
@@ -247,6 +280,16 @@ def main(argv: list[str] | None = None) -> None:
 
     revision = git_revision(ROOT)  # at the start: the code that made the numbers
 
+    if args.speed_profile:
+        table = speed_profile()
+        print(table)
+        if args.docs:
+            from pipelines.docsection import write_command_section
+
+            write_command_section(ROOT / "docs" / "prediction.md", "speed_profile", table,
+                                  about="all windows of each place's sequences, median speeds "
+                                  "in m/s", argv=argv)
+        return
     benches = args.benchmarks.split(",")
     if args.unseen_place:
         benches = [f.name for b in benches
@@ -283,7 +326,8 @@ def main(argv: list[str] | None = None) -> None:
     trained = "" if args.weights is not None else f"{args.epochs} epochs, "
     lines = [f"Validation splits, {trained}seed {args.seed}, KDE-NLL from {args.nll_samples} "
              f"samples on {args.nll_agents} agents; written by `python "
-             f"benchmarks/tune_socialways.py {' '.join(argv)}` (revision {revision})."]
+             f"benchmarks/tune_socialways.py {' '.join(shown_argv(argv))}` (revision "
+             f"{revision})."]
     for c, results in by_candidate.items():
         epochs = {b: int(t["best_epoch"].iloc[0]) for b, t in results.items()}
         seconds = {b: float(t["train_s"].iloc[0]) for b, t in results.items()}

@@ -103,8 +103,11 @@ def training_table(models_dir: Path) -> pd.DataFrame:
     for bench in BENCHMARKS:
         st = torch.load(models_dir / f"{bench}.pt", map_location="cpu", weights_only=True)
         t = st.get("training", {})
+        c = st["config"]
         rows.append({"benchmark": bench, "epochs": t.get("epochs"),
                      "generator updates": t.get("iterations"), "epoch kept": st.get("epoch"),
+                     "anchor_mix": (f"{c.get('anchor_mix', 0.0):g} to "
+                                    f"{c.get('anchor_mix_to', 'uniform')}"),
                      "validation best of 20 ADE/FDE (m)": _pair(t.get("val_ade"), t.get("val_fde")),
                      "training time (s)": (None if t.get("train_seconds") is None
                                            else round(t["train_seconds"]))})
@@ -153,10 +156,10 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame] | None,
         f"{cfg.get('anchor_prefit_epochs', 0)} passes, batch "
         f"{cfg['batch_size']}, Adam lr G {cfg['lr_g']:g} / D {cfg['lr_d']:g};",
         f"- sampling in the evaluation: `anchor_select` "
-        f"`{sampling.get('anchor_select', 'quantile')}`, `anchor_mix` "
-        f"{sampling['anchor_mix']:g}, `slow_anchor_mix` {sampling.get('slow_anchor_mix')} "
-        "(the checkpoints' values and the pretrained experiment's `prediction.model_overrides`; "
-        "chosen on the validation splits: docs/socialways_validation.md);",
+        f"`{sampling.get('anchor_select', 'quantile')}`, `slow_anchor_mix` "
+        f"{sampling.get('slow_anchor_mix')}, `anchor_mix` per benchmark in the table below, "
+        "chosen on its unseen-place folds (docs/socialways_unseen_place.md; the checkpoints' "
+        "values, changed only by the pretrained experiment's `prediction.model_overrides`);",
         "- the training time is the stage's own (epochs and validation), one torch thread per "
         "benchmark; the five-benchmark wall time on two cores is measured by "
         "benchmarks/bench_training_budget.py.",

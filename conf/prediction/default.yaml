@@ -17,13 +17,20 @@ recipes:
       anchor_head: history   # anchor probabilities from the agent's observed positions (encoder: from [h, s])
       anchor_prefit_epochs: 8  # passes of that cross-entropy alone before the GAN's epoch
       anchor_select: cover   # the K samples: K distinct anchors covering the learned distribution
-      anchor_mix: 0.0     # sampling: anchor probabilities mixed with the uniform (docs/prediction.md)
+      anchor_mix: 0.0     # sampling: anchor probabilities mixed with anchor_mix_to (docs/prediction.md)
+      anchor_mix_to: prior  # the anchors' training frequencies (uniform: 1 / K_a)
       slow_anchor_mix: null  # sampling: the same for agents of the slowest speed bin (null: anchor_mix)
       variety_k: 0
       info_weight: 0.5
       frame: heading
       residual: true
     augment: true         # each training window turned by U(0, 2 pi) and mirrored with probability 1/2
+    by_benchmark:         # sampling chosen on each benchmark's unseen-place folds (docs/socialways_unseen_place.md)
+      eth: {anchor_mix: 0.75}
+      hotel: {anchor_mix: 0.25}
+      univ: {anchor_mix: 0.75}
+      zara1: {anchor_mix: 1.0}
+      zara2: {anchor_mix: 0.5}
   variety:                # the previous default: GAN + info terms + variety loss (best of K = 8 per agent)
     model: {variety_k: 8, variety_weight: 1.0, info_weight: 0.5, frame: heading, residual: true}
     augment: true

@@ -72,8 +72,11 @@ def build(cfg: DictConfig) -> list[Stage]:
     if p["recipe"] not in p["recipes"]:
         raise ConfigError(f"unknown recipe {p['recipe']!r}; known: {sorted(p['recipes'])}",
                           key="prediction.recipe")
-    train_params = {"model": p["model"], "recipe": p["recipes"][p["recipe"]],
-                    "recipe_name": p["recipe"],
+    recipe = dict(p["recipes"][p["recipe"]])
+    # sampling chosen per benchmark (docs/socialways_unseen_place.md), merged into the recipe
+    per_benchmark = (recipe.pop("by_benchmark", None) or {}).get(p["benchmark"]) or {}
+    recipe["model"] = {**(recipe.get("model") or {}), **per_benchmark}
+    train_params = {"model": p["model"], "recipe": recipe, "recipe_name": p["recipe"],
                     "model_overrides": p["model_overrides"], "epochs": p["epochs"],
                     "iterations": p["iterations"], "device": p["device"],
                     "torch_threads": int(p["torch_threads"]), "seed": int(cfg.seed)}

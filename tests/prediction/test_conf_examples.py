@@ -73,8 +73,41 @@ def test_pretrained_weights_take_the_sampling_overrides(compose, tmp_path):
 
     shipped, mixed = run("{}"), run("{anchor_mix:1.0}")
     assert shipped[0] != mixed[0]  # the stage's cache key, and so the evaluation's, changes
-    assert shipped[1].anchor_mix == 0.0 and mixed[1] == shipped[1].with_(anchor_mix=1.0)
-    assert shipped[1].anchor_select == "cover"
+    assert mixed[1] == shipped[1].with_(anchor_mix=1.0)
+    # the checkpoint holds the sampling its training config resolves to for hotel
+    trained = P.model_config(next(s for s in P.build(compose(["+experiment=eth_socialways",
+                                                             "prediction.benchmark=hotel"]))
+                                  if s.name.startswith("train/")).params)
+    assert shipped[1] == trained and shipped[1].anchor_select == "cover"
     assert run("{anchor_select:quantile}")[1] == shipped[1].with_(anchor_select="quantile")
     with pytest.raises(ConfigError, match="prediction.model_overrides"):
         run("{encoder_size:64}")
+
+
+def test_the_per_benchmark_sampling_is_the_unseen_place_choice(compose):
+    """conf's ``by_benchmark`` sampling is what docs/socialways_unseen_place.md (written by
+    benchmarks/tune_socialways.py --unseen-place) chose for each benchmark: typed values drift."""
+    import json
+
+    from crowdkit.prediction import BENCHMARKS
+    from pipelines.stages import prediction as P
+
+    text = (PROJECT_ROOT / "docs" / "socialways_unseen_place.md").read_text()
+    table = text[text.rindex("| benchmark | folds |"):]
+    chosen = {}
+    for line in table.splitlines()[2:]:
+        if not line.startswith("|"):
+            break
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        _, _, kv = cells[-1].partition(" ")  # "<recipe> field=value,..."
+        chosen[cells[0]] = {k: json.loads(v) for k, _, v in
+                            (item.partition("=") for item in filter(None, kv.split(",")))}
+    assert set(chosen) == set(BENCHMARKS)
+    for bench, changes in chosen.items():
+        stage = next(s for s in P.build(compose(["+experiment=eth_socialways",
+                                                 f"prediction.benchmark={bench}"]))
+                     if s.name.startswith("train/"))
+        cfg = P.model_config(stage.params)
+        assert set(changes) <= {"anchor_mix", "anchor_mix_to"}, bench
+        assert cfg.anchor_mix == changes.get("anchor_mix", 0.0), bench
+        assert cfg.anchor_mix == 0.0 or cfg.anchor_mix_to == changes["anchor_mix_to"], bench
