@@ -324,7 +324,8 @@ def main(argv: list[str] | None = None) -> None:
     for (c, b), t in zip(jobs, tables):
         by_candidate.setdefault(c, {})[b] = t
     trained = "" if args.weights is not None else f"{args.epochs} epochs, "
-    lines = [f"Validation splits, {trained}seed {args.seed}, KDE-NLL from {args.nll_samples} "
+    where = "Unseen-place folds" if args.unseen_place else "Validation splits"
+    lines = [f"{where}, {trained}seed {args.seed}, KDE-NLL from {args.nll_samples} "
              f"samples on {args.nll_agents} agents; written by `python "
              f"benchmarks/tune_socialways.py {' '.join(shown_argv(argv))}` (revision "
              f"{revision})."]
