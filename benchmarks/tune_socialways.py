@@ -124,19 +124,24 @@ def run_one(text: str, bench: str, *, epochs: int, seed: int, work_dir: Path, nl
         if path.is_file():
             tables.append(pd.read_csv(path))
             continue
-        model = res.model
-        if sampling:
-            from crowdkit.prediction.socialways import SocialWays
-
-            model = SocialWays(model.cfg.with_(**assignments(sampling)))
-            model.load_state_dict(res.model.state_dict())
-        table = score_on_validation(model.eval(), b, seed=seed, nll_samples=nll_samples,
+        model = resampled(res.model.cfg, res.model.state_dict(), assignments(sampling))
+        table = score_on_validation(model, b, seed=seed, nll_samples=nll_samples,
                                     nll_agents=nll_agents)
         table["best_epoch"], table["train_s"] = res.best_epoch, train_s
         out.mkdir(parents=True, exist_ok=True)
         table.to_csv(path, index=False)
         tables.append(table)
     return tables
+
+
+def resampled(cfg, state: dict, changes: dict):
+    """The model of ``cfg`` and weights ``state`` with the sampling fields ``changes`` set, in
+    evaluation mode."""
+    from crowdkit.prediction.socialways import SocialWays
+
+    model = SocialWays(cfg.with_(**changes))
+    model.load_state_dict(state)
+    return model.eval()
 
 
 def score_on_validation(model, b, *, seed: int, nll_samples: int, nll_agents: int) -> pd.DataFrame:
@@ -157,14 +162,13 @@ def score_weights(weights: Path, bench: str, changes: dict, *, seed: int, nll_sa
     ``changes`` (e.g. anchor_mix) set, its kept epoch as best_epoch."""
     import torch
 
-    from crowdkit.prediction.socialways import SocialWays, SocialWaysConfig
+    from crowdkit.prediction.socialways import SocialWaysConfig
 
     torch.set_num_threads(1)
     st = torch.load(weights / f"{bench}.pt", map_location="cpu", weights_only=True)
-    model = SocialWays(SocialWaysConfig.from_dict(st["config"]).with_(**changes))
-    model.load_state_dict(st["model"])
+    model = resampled(SocialWaysConfig.from_dict(st["config"]), st["model"], changes)
     b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan")
-    table = score_on_validation(model.eval(), b, seed=seed, nll_samples=nll_samples,
+    table = score_on_validation(model, b, seed=seed, nll_samples=nll_samples,
                                 nll_agents=nll_agents)
     table["best_epoch"], table["train_s"] = int(st["epoch"]), 0.0
     return table
@@ -198,14 +202,14 @@ def speed_profile() -> str:
     predicted speed to the last observed one (walkers above 0.2 m/s): a markdown table."""
     import numpy as np
 
+    from crowdkit.io import read_trajectories
     from crowdkit.prediction import PLACES, build_windows, concat_windows
-    from crowdkit.prediction.windows import _read_sequence
 
     lines = ["| place | windows | observed | step 6 | step 12 | ratio |", "|---" * 6 + "|"]
     for place, seqs in PLACES.items():
-        ws = concat_windows([build_windows(_read_sequence(
-            ROOT / "datasets" / "eth_ucy_sgan" / "all_data" / f"{q}.txt", q, "published"),
-            scene=q) for q in seqs])
+        ws = concat_windows([build_windows(read_trajectories(
+            ROOT / "datasets" / "eth_ucy_sgan" / "all_data" / f"{q}.txt", format="sgan_txt",
+            scene=q, time="published"), scene=q) for q in seqs])
         path = np.concatenate([ws.obs[:, -2:], ws.fut], axis=1)
         speed = np.linalg.norm(np.diff(path, axis=1), axis=-1) / ws.dt_s  # (N, 1 + n_pred)
         moving = speed[:, 0] > 0.2
