@@ -21,6 +21,10 @@ best-of-20 needs and what it costs mean-of-20; with ``--docs`` into docs/predict
 ``--unseen-place`` trains and scores on ``crowdkit.prediction.unseen_place_folds`` of each
 benchmark instead (train without one place of its training split, validate on that place): the
 leave-one-out test's condition, a place not seen in training, on training data only.
+``--test-like`` does so on ``crowdkit.prediction.folds_like_test``: the unseen-place folds for
+eth and hotel, whose test places have no other recording; for univ, zara1 and zara2, whose test
+is a new recording of a place seen in training, a fold per training sequence with a sibling
+recording there (train without it, validate on it).
 ``--sampling field=value,...`` (repeatable) also scores each trained candidate with those sampling
 fields changed (e.g. ``anchor_mix=0.25``), without retraining.
 """
@@ -43,7 +47,9 @@ from crowdkit.prediction import (  # noqa: E402
     BENCHMARKS,
     build_benchmark,
     fit_anchors,
+    folds_like_test,
     unseen_place_folds,
+    unseen_recording_folds,
 )
 from crowdkit.prediction.evaluation import (  # noqa: E402
     Method,
@@ -84,12 +90,13 @@ def assignments(kv: str) -> dict:
 
 
 def load_benchmark(name: str):
-    """Benchmark ``name`` (eth, ...) or its unseen-place fold ``<benchmark>/-<place>``."""
+    """Benchmark ``name`` (eth, ...) or its fold ``<benchmark>/-<place>`` (unseen place) or
+    ``<benchmark>/-<sequence>`` (unseen recording)."""
     base, _, place = name.partition("/-")
     b = build_benchmark(base, data_dir=ROOT / "datasets" / "eth_ucy_sgan")
     if not place:
         return b
-    folds = {f.name: f for f in unseen_place_folds(b)}
+    folds = {f.name: f for f in [*unseen_place_folds(b), *unseen_recording_folds(b)]}
     if name not in folds:
         raise SystemExit(f"no fold {name!r}; known: {sorted(folds)}")
     return folds[name]
@@ -174,10 +181,10 @@ def score_weights(weights: Path, bench: str, changes: dict, *, seed: int, nll_sa
     return table
 
 
-def unseen_place_choice(by_candidate: dict[str, dict[str, pd.DataFrame]]) -> str:
+def fold_choice(by_candidate: dict[str, dict[str, pd.DataFrame]]) -> str:
     """Per benchmark, each candidate's per-agent best-of-20 relative to ``anchors_k20`` (the mean
-    of ADE / ADE_anchors and FDE / FDE_anchors), averaged over the benchmark's unseen-place folds
-    (which never hold its test sequences), and the candidate with the lowest: a markdown table."""
+    of ADE / ADE_anchors and FDE / FDE_anchors), averaged over the benchmark's folds (which never
+    hold its test sequences), and the candidate with the lowest: a markdown table."""
     ratio: dict[str, dict[str, list[float]]] = {}
     for c, results in by_candidate.items():
         for fold, t in results.items():
@@ -273,6 +280,9 @@ def main(argv: list[str] | None = None) -> None:
                     "docs/prediction.md")
     ap.add_argument("--unseen-place", action="store_true",
                     help="train and score on each benchmark's unseen-place folds")
+    ap.add_argument("--test-like", action="store_true",
+                    help="train and score on each benchmark's folds like its test "
+                    "(crowdkit.prediction.folds_like_test)")
     ap.add_argument("--sampling", action="append", default=[],
                     help="field=value,... sampling change also scored on each trained candidate")
     ap.add_argument("--work-dir", type=Path, default=ROOT / "outputs" / "tune_socialways")
@@ -295,10 +305,11 @@ def main(argv: list[str] | None = None) -> None:
                                   "in m/s", argv=argv)
         return
     benches = args.benchmarks.split(",")
-    if args.unseen_place:
+    folds = (folds_like_test if args.test_like else unseen_place_folds if args.unseen_place
+             else None)
+    if folds is not None:
         benches = [f.name for b in benches
-                   for f in unseen_place_folds(build_benchmark(b, data_dir=ROOT / "datasets"
-                                                               / "eth_ucy_sgan"))]
+                   for f in folds(build_benchmark(b, data_dir=ROOT / "datasets" / "eth_ucy_sgan"))]
     if args.frontier:
         table = frontier(benches, args.seed)
         print(table)
@@ -328,7 +339,8 @@ def main(argv: list[str] | None = None) -> None:
     for (c, b), t in zip(jobs, tables):
         by_candidate.setdefault(c, {})[b] = t
     trained = "" if args.weights is not None else f"{args.epochs} epochs, "
-    where = "Unseen-place folds" if args.unseen_place else "Validation splits"
+    where = ("Folds like each benchmark's test" if args.test_like else "Unseen-place folds"
+             if args.unseen_place else "Validation splits")
     lines = [f"{where}, {trained}seed {args.seed}, KDE-NLL from {args.nll_samples} "
              f"samples on {args.nll_agents} agents; written by `python "
              f"benchmarks/tune_socialways.py {' '.join(shown_argv(argv))}` (revision "
@@ -345,10 +357,9 @@ def main(argv: list[str] | None = None) -> None:
             lines += ["", f"{reduce} ({protocol} protocol):", "", to_markdown(table)]
         if len(results) > 1:  # the goals count averages over benchmarks
             lines += ["", to_markdown(goals(results).set_index("goal"))]
-    if args.unseen_place:
+    if folds is not None:
         lines += ["", "Per-agent best of 20 relative to anchors_k20 (mean of the ADE and FDE "
-                  "ratios), averaged over each benchmark's unseen-place folds:", "",
-                  unseen_place_choice(by_candidate)]
+                  "ratios), averaged over each benchmark's folds:", "", fold_choice(by_candidate)]
     text = "\n".join(lines) + "\n"
     print(text)
     if args.write is not None:

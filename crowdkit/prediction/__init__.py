@@ -24,10 +24,12 @@ from crowdkit.prediction.windows import (
     build_temporal_benchmark,
     build_windows,
     concat_windows,
+    folds_like_test,
     neighbour_index,
     observed_states,
     temporal_split,
     unseen_place_folds,
+    unseen_recording_folds,
     windows_from_arrays,
 )
 
@@ -37,5 +39,6 @@ __all__ = [
     "BENCHMARKS", "PLACES", "SEQUENCES", "Benchmark", "WindowSet", "WindowSpec", "batch_indices",
     "build_benchmark",
     "build_temporal_benchmark", "build_windows", "concat_windows", "neighbour_index",
-    "observed_states", "temporal_split", "unseen_place_folds", "windows_from_arrays",
+    "observed_states", "temporal_split", "folds_like_test", "unseen_place_folds",
+    "unseen_recording_folds", "windows_from_arrays",
 ]

@@ -345,22 +345,42 @@ def build_benchmark(name: str, *, data_dir: str | Path, spec: WindowSpec = Windo
                      val=part("val", others, "_val"), test=part("all_data", test_seqs, ""))
 
 
+def _held_out(b: Benchmark, label: str, seqs) -> Benchmark:
+    """``b`` trained without the sequences ``seqs``, validated on all their windows (train and
+    val files), with an empty test: the fold ``<b.name>/-<label>``."""
+    held_train, held_val = np.isin(b.train.scene, seqs), np.isin(b.val.scene, seqs)
+    return Benchmark(name=f"{b.name}/-{label}", train=b.train.subset(~held_train),
+                     val=concat_windows([b.train.subset(held_train), b.val.subset(held_val)]),
+                     test=b.test.subset(np.zeros(len(b.test), dtype=bool)))
+
+
 def unseen_place_folds(b: Benchmark) -> list[Benchmark]:
     """Validation on a place the model has not seen, from ``b``'s training data only: for each
     place with sequences in ``b.train`` (``PLACES``), a fold that trains on ``b.train`` without
     that place and validates on all its windows (train and val files), as the leave-one-out test
     meets a new place; ``b.test`` is never used (each fold's test is empty). Named
     ``<b.name>/-<place>``."""
-    folds = []
-    for place, seqs in PLACES.items():
-        held_train, held_val = np.isin(b.train.scene, seqs), np.isin(b.val.scene, seqs)
-        if not held_train.any() and not held_val.any():
-            continue
-        folds.append(Benchmark(name=f"{b.name}/-{place}", train=b.train.subset(~held_train),
-                               val=concat_windows([b.train.subset(held_train),
-                                                   b.val.subset(held_val)]),
-                               test=b.test.subset(np.zeros(len(b.test), dtype=bool))))
-    return folds
+    return [_held_out(b, place, seqs) for place, seqs in PLACES.items()
+            if np.isin(b.train.scene, seqs).any() or np.isin(b.val.scene, seqs).any()]
+
+
+def unseen_recording_folds(b: Benchmark) -> list[Benchmark]:
+    """Validation on a new recording of a place seen in training, from ``b``'s training data
+    only: for each sequence of ``b.train`` whose place has another sequence there, a fold that
+    trains without that sequence and validates on all its windows. Named
+    ``<b.name>/-<sequence>``."""
+    present = set(b.train.scene)
+    return [_held_out(b, s, (s,)) for seqs in PLACES.values() for s in seqs
+            if s in present and len(present & set(seqs)) > 1]
+
+
+def folds_like_test(b: Benchmark) -> list[Benchmark]:
+    """The folds of ``b``'s test condition: ``unseen_recording_folds`` where the place of
+    ``b.test`` has a sequence in ``b.train`` (univ: uni_examples; zara1, zara2: the other zara
+    recordings), else ``unseen_place_folds`` (eth, hotel)."""
+    test_places = {p for p, seqs in PLACES.items() if set(seqs) & set(b.test.scene)}
+    seen = any(set(PLACES[p]) & set(b.train.scene) for p in test_places)
+    return unseen_recording_folds(b) if seen else unseen_place_folds(b)
 
 
 def temporal_split(ws: WindowSet, *, train_fraction: float = 0.8) -> tuple[WindowSet, WindowSet]:

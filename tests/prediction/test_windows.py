@@ -12,10 +12,12 @@ from crowdkit.prediction.windows import (
     WindowSpec,
     build_windows,
     concat_windows,
+    folds_like_test,
     neighbour_index,
     observed_states,
     temporal_split,
     unseen_place_folds,
+    unseen_recording_folds,
 )
 
 from .conftest import make_table
@@ -119,6 +121,27 @@ def test_unseen_place_folds_hold_out_whole_places_of_the_training_data(all_bench
                 np.isin(b.val.scene, seqs).sum())
             assert not set(f.train.scene) & set(BENCHMARKS[name])
             assert np.all(np.diff(f.val.group) >= 0)
+
+
+def test_unseen_recording_folds_hold_out_one_recording_of_a_seen_place(all_benchmarks):
+    """Each fold validates on one sequence's windows while another sequence of its place stays
+    in training; eth and hotel (whose test places have no other recording) get unseen-place
+    folds as their test-like folds, univ, zara1 and zara2 recording folds."""
+    for name, b in all_benchmarks.items():
+        folds = unseen_recording_folds(b)
+        held = [f.name.split("/-")[1] for f in folds]
+        assert "biwi_eth" not in held and "biwi_hotel" not in held  # no second recording
+        assert ("crowds_zara01" in held) == (name != "zara1")
+        for f in folds:
+            seq = f.name.split("/-")[1]
+            place = next(seqs for seqs in PLACES.values() if seq in seqs)
+            assert set(f.val.scene) == {seq} and seq not in set(f.train.scene)
+            assert set(place) & set(f.train.scene)  # the place is still seen in training
+            assert len(f.test) == 0
+            assert len(f.train) + len(f.val) == len(b.train) + int((b.val.scene == seq).sum())
+        like = [f.name for f in folds_like_test(b)]
+        expected = unseen_place_folds(b) if name in ("eth", "hotel") else folds
+        assert like == [f.name for f in expected]
 
 
 def test_benchmark_is_deterministic(hotel):
