@@ -158,7 +158,7 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame] | None,
         f"- sampling in the evaluation: `anchor_select` "
         f"`{sampling.get('anchor_select', 'quantile')}`, `slow_anchor_mix` "
         f"{sampling.get('slow_anchor_mix')}, `anchor_mix` per benchmark in the table below, "
-        "chosen on its unseen-place folds (docs/socialways_unseen_place.md; the checkpoints' "
+        "chosen on folds like its test (docs/socialways_folds.md; the checkpoints' "
         "values, changed only by the pretrained experiment's `prediction.model_overrides`);",
         "- the training time is the stage's own (epochs and validation), one torch thread per "
         "benchmark; the five-benchmark wall time on two cores is measured by "

@@ -25,12 +25,12 @@ recipes:
       frame: heading
       residual: true
     augment: true         # each training window turned by U(0, 2 pi) and mirrored with probability 1/2
-    by_benchmark:         # sampling chosen on each benchmark's unseen-place folds (docs/socialways_unseen_place.md)
+    by_benchmark:         # sampling chosen on each benchmark's folds like its test (docs/socialways_folds.md)
       eth: {anchor_mix: 0.75}
       hotel: {anchor_mix: 0.25}
-      univ: {anchor_mix: 0.75}
-      zara1: {anchor_mix: 1.0}
-      zara2: {anchor_mix: 0.5}
+      univ: {anchor_mix: 0.5}
+      zara1: {anchor_mix: 0.0}
+      zara2: {anchor_mix: 0.25}
   variety:                # the previous default: GAN + info terms + variety loss (best of K = 8 per agent)
     model: {variety_k: 8, variety_weight: 1.0, info_weight: 0.5, frame: heading, residual: true}
     augment: true

@@ -84,15 +84,15 @@ def test_pretrained_weights_take_the_sampling_overrides(compose, tmp_path):
         run("{encoder_size:64}")
 
 
-def test_the_per_benchmark_sampling_is_the_unseen_place_choice(compose):
-    """conf's ``by_benchmark`` sampling is what docs/socialways_unseen_place.md (written by
-    benchmarks/tune_socialways.py --unseen-place) chose for each benchmark: typed values drift."""
+def test_the_per_benchmark_sampling_is_the_choice_of_the_folds_like_the_test(compose):
+    """conf's ``by_benchmark`` sampling is what docs/socialways_folds.md (written by
+    benchmarks/tune_socialways.py --test-like) chose for each benchmark: typed values drift."""
     import json
 
     from crowdkit.prediction import BENCHMARKS
     from pipelines.stages import prediction as P
 
-    text = (PROJECT_ROOT / "docs" / "socialways_unseen_place.md").read_text()
+    text = (PROJECT_ROOT / "docs" / "socialways_folds.md").read_text()
     table = text[text.rindex("| benchmark | folds |"):]
     chosen = {}
     for line in table.splitlines()[2:]:
