@@ -1,4 +1,4 @@
-"""The shipped Social-Ways weights' KDE-NLL on the test splits, by the agent's observed speed:
+"""The shipped Social-Ways weights' KDE-NLL and best of 20 on the test splits, by observed speed:
 
     python benchmarks/kde_by_speed.py [--benchmarks zara2,eth] [--jobs 2] [--docs]
 
@@ -8,7 +8,8 @@ counts the KDE-NLL), samples (``--nll-samples`` per agent, seed 1) and methods a
 stage (Social-Ways from models/socialways with the sampling of
 ``+experiment=eth_socialways_pretrained``, CV-K20 with 25 deg heading noise, ``anchors_k20``
 fitted on the training split), the per-agent KDE-NLL averaged within bins of the last observed
-speed |p_0 - p_-1| / dt. An agent whose last step is zero gets 2,000
+speed |p_0 - p_-1| / dt; and, on every test agent, the per-agent best-of-20 ADE/FDE (the model
+card's samples: seed 0) within the same bins. An agent whose last step is zero gets 2,000
 identical CV-K20 samples: a degenerate cloud, for which Trajectron++'s code raises LinAlgError
 (NaN) and ``crowdkit.metrics.kde_nll`` adds a (1 mm)^2 ridge. ``--docs`` writes the table into
 docs/prediction.md's section ``kde_by_speed``.
@@ -31,11 +32,22 @@ SPEED_BINS_MPS = (0.0, 0.05, 0.5, 1.0, np.inf)
 METHODS = ("socialways", "cv_k", "anchors_k20")
 
 
-def by_speed(bench: str, *, nll_samples: int, nll_agents: int, seed: int = 0) -> list[list]:
-    """Rows [benchmark, speed bin, agents, NLL per method] of one benchmark, then its 'all'."""
+def speed_bins(ws) -> list[tuple[str, np.ndarray]]:
+    """(label, mask) of each bin of the last observed speed (m/s), then ('all', every agent)."""
+    speed = np.linalg.norm(ws.obs[:, -1] - ws.obs[:, -2], axis=-1) / ws.dt_s
+    bins = [(f"[{lo:g}, {hi:g})" if np.isfinite(hi) else f">= {lo:g}", (speed >= lo) & (speed < hi))
+            for lo, hi in zip(SPEED_BINS_MPS[:-1], SPEED_BINS_MPS[1:])]
+    return [*bins, ("all", np.ones(len(ws), dtype=bool))]
+
+
+def by_speed(bench: str, *, nll_samples: int, nll_agents: int, seed: int = 0
+             ) -> tuple[list[list], list[list]]:
+    """Rows [benchmark, speed bin, agents, NLL per method] of one benchmark, then its 'all'; and
+    the same with each method's mean per-agent best-of-20 (ADE, FDE) on all test agents."""
     import torch
     from omegaconf import OmegaConf
 
+    from crowdkit.metrics import ade_fde
     from crowdkit.prediction.evaluation import Method, baseline_methods, nll_subset, per_agent_nll
     from crowdkit.prediction.socialways import SocialWays
     from crowdkit.prediction.train import load_model, predict
@@ -54,15 +66,14 @@ def by_speed(bench: str, *, nll_samples: int, nll_agents: int, seed: int = 0) ->
     methods["socialways"] = Method("socialways", lambda ws, k, s: predict(model, ws, k=k, seed=s))
     nll = {name: per_agent_nll(methods[name], test, n_samples=nll_samples, seed=seed + 1)
            for name in METHODS}
-    speed = np.linalg.norm(test.obs[:, -1] - test.obs[:, -2], axis=-1) / test.dt_s
-    rows = []
-    for lo, hi in zip(SPEED_BINS_MPS[:-1], SPEED_BINS_MPS[1:]):
-        m = (speed >= lo) & (speed < hi)
-        label = f"[{lo:g}, {hi:g})" if np.isfinite(hi) else f">= {lo:g}"
-        rows.append([bench, label, int(m.sum()), *(nll[k][m].mean() if m.any() else np.nan
-                                                    for k in METHODS)])
-    rows.append([bench, "all", len(test), *(nll[k].mean() for k in METHODS)])
-    return rows
+    nll_rows = [[bench, label, int(m.sum()), *(nll[k][m].mean() if m.any() else np.nan
+                                                for k in METHODS)] for label, m in speed_bins(test)]
+    best = {name: ade_fde(np.asarray(methods[name].draw(b.test, 20, seed)), b.test.fut)
+            for name in METHODS}  # best of 20 per agent, as the evaluate stage draws them
+    best_rows = [[bench, label, int(m.sum()),
+                  *((best[k].ade_per_agent[m].mean(), best[k].fde_per_agent[m].mean()) if m.any()
+                    else (np.nan, np.nan) for k in METHODS)] for label, m in speed_bins(b.test)]
+    return nll_rows, best_rows
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -82,17 +93,22 @@ def main(argv: list[str] | None = None) -> None:
         for b in args.benchmarks.split(","))
     header = ["benchmark", "speed (m/s)", "agents", *METHODS]
     lines = ["| " + " | ".join(header) + " |", "|---" * len(header) + "|"]
-    for row in (r for t in tables for r in t):
+    for row in (r for t, _ in tables for r in t):
         lines.append(f"| {row[0]} | {row[1]} | {row[2]} | "
                      + " | ".join(f"{v:.2f}" for v in row[3:]) + " |")
+    lines += ["", "Best of 20 per agent (ADE/FDE in m, every test agent):", "",
+              "| " + " | ".join(header) + " |", "|---" * len(header) + "|"]
+    for row in (r for _, t in tables for r in t):
+        lines.append(f"| {row[0]} | {row[1]} | {row[2]} | "
+                     + " | ".join(f"{a:.4f}/{f:.4f}" for a, f in row[3:]) + " |")
     table = "\n".join(lines)
     print(table)
     if args.docs:
         from pipelines.docsection import write_command_section
 
         write_command_section(ROOT / "docs" / "prediction.md", "kde_by_speed", table,
-                              about="test splits, KDE-NLL in nats averaged over the agents of "
-                              "each bin of observed speed", argv=argv)
+                              about="test splits; KDE-NLL in nats averaged over the agents of "
+                              "each bin of observed speed, then best of 20 per agent", argv=argv)
 
 
 if __name__ == "__main__":
