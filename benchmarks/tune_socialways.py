@@ -278,11 +278,12 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--docs", action="store_true",
                     help="with --frontier or --speed-profile: write the table into "
                     "docs/prediction.md")
-    ap.add_argument("--unseen-place", action="store_true",
-                    help="train and score on each benchmark's unseen-place folds")
-    ap.add_argument("--test-like", action="store_true",
-                    help="train and score on each benchmark's folds like its test "
-                    "(crowdkit.prediction.folds_like_test)")
+    fold_kind = ap.add_mutually_exclusive_group()
+    fold_kind.add_argument("--unseen-place", action="store_true",
+                           help="train and score on each benchmark's unseen-place folds")
+    fold_kind.add_argument("--test-like", action="store_true",
+                           help="train and score on each benchmark's folds like its test "
+                           "(crowdkit.prediction.folds_like_test)")
     ap.add_argument("--sampling", action="append", default=[],
                     help="field=value,... sampling change also scored on each trained candidate")
     ap.add_argument("--work-dir", type=Path, default=ROOT / "outputs" / "tune_socialways")
