@@ -20,6 +20,7 @@ recipes:
       anchor_mix: 0.0     # sampling: anchor probabilities mixed with anchor_mix_to (docs/prediction.md)
       anchor_mix_to: prior  # the anchors' training frequencies (uniform: 1 / K_a)
       slow_anchor_mix: null  # sampling: the same for agents of the slowest speed bin (null: anchor_mix)
+      slow_residual: true  # sampling: false gives the slowest speed bin's agents their anchors alone
       variety_k: 0
       info_weight: 0.5
       frame: heading

@@ -83,6 +83,7 @@ class SocialWaysConfig:
     anchor_mix: float = 0.0
     anchor_mix_to: str = "uniform"
     slow_anchor_mix: float | None = None
+    slow_residual: bool = True
     anchor_select: str = "quantile"
     anchor_head: str = "encoder"
     anchor_prefit_epochs: int = 0
@@ -109,6 +110,7 @@ class SocialWaysConfig:
             "anchor_mix": 0.0 <= self.anchor_mix <= 1.0,
             "anchor_mix_to": self.anchor_mix_to in ANCHOR_MIX_TO,
             "slow_anchor_mix": self.slow_anchor_mix is None or 0.0 <= self.slow_anchor_mix <= 1.0,
+            "slow_residual": self.slow_residual or self.anchors > 0,
             "anchor_select": self.anchor_select in ANCHOR_SELECTS,
             "anchor_head": self.anchor_head in ANCHOR_HEADS,
             "anchor_prefit_epochs": self.anchor_prefit_epochs >= 0 and (
@@ -404,6 +406,15 @@ class Generator(nn.Module):
         u = torch.rand(p.shape[0], 1, generator=generator).to(p.device, p.dtype)
         return torch.searchsorted(torch.cumsum(p, -1), u).clamp(max=p.shape[1] - 1)[:, 0]
 
+    def anchor_futures(self, enc: Encoded, a: torch.Tensor) -> torch.Tensor:
+        """(K, N, n_pred, 2) world positions of the anchors a (K, N) alone: constant velocity
+        plus the anchor, without the learned residual (as ``anchors_k<K>`` predicts)."""
+        steps = torch.arange(1, self.cfg.n_pred + 1, dtype=enc.cv_step.dtype,
+                             device=enc.cv_step.device)
+        local = (steps[None, None, :, None] * enc.cv_step[None, :, None]
+                 + self.anchor_set[enc.anchor_bin[None].expand_as(a), a])
+        return local @ enc.rot.transpose(-1, -2)[None] + enc.origin[None, :, None]
+
     def closest_anchor(self, enc: Encoded, fut: torch.Tensor) -> torch.Tensor:
         """(N,) the anchor of each agent's speed bin closest to its future (N, n_pred, 2), by the
         mean squared distance of the residual futures (MultiPath's assignment)."""
@@ -599,6 +610,9 @@ class SocialWays(nn.Module):
         enc = self.generator.encode(obs, nbr)
         a = self.generator.allocate_anchors(enc, k) if self.cfg.anchors else None
         out = self.generator.decode(enc, z, c, a)
+        if not self.cfg.slow_residual:
+            slow = enc.anchor_bin == 0
+            out[:, slow] = self.generator.anchor_futures(enc, a)[:, slow]
         return (out, c) if return_codes else out
 
 

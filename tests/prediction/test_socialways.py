@@ -242,6 +242,31 @@ def test_an_untrained_anchors_model_is_the_anchors_baseline():
                                atol=1e-4)
 
 
+def test_slow_residual_false_gives_the_slowest_bin_its_anchors_alone():
+    """slow_residual=False: the agents of the slowest speed bin get constant velocity plus their
+    anchors (anchors_k's prediction) even with a non-zero residual head; the others keep it."""
+    model, fitted, obs, _, nbr = _anchored()
+    with torch.no_grad():
+        for q in model.generator.head[-1].parameters():
+            q.add_(0.05)  # a learned residual that moves every sample
+    plain = SocialWays(model.cfg.with_(slow_residual=False))
+    plain.load_state_dict(model.state_dict())
+    enc = plain.generator.encode(obs, nbr)
+    slow, a = enc.anchor_bin == 0, plain.generator.allocate_anchors(enc, 4).numpy()
+    assert 0 < slow.sum() < len(slow)
+    with torch.no_grad():
+        out = plain.sample(obs, nbr, k=4, generator=torch.Generator().manual_seed(0)).numpy()
+        ref = model.sample(obs, nbr, k=4, generator=torch.Generator().manual_seed(0)).numpy()
+    # anchors_k's prediction (K_a, N, 12, 2) at each sample's allocated anchor
+    anchors = fitted.predict(obs.double().numpy())[a, np.arange(len(slow))]
+    np.testing.assert_allclose(out[:, slow], anchors[:, slow.numpy()], atol=1e-4)
+    np.testing.assert_array_equal(out[:, ~slow], ref[:, ~slow.numpy()])
+    assert np.abs(ref[:, slow.numpy()] - anchors[:, slow.numpy()]).max() > 0.01
+    with pytest.raises(InputError) as err:
+        SocialWaysConfig(slow_residual=False)
+    assert err.value.argument == "slow_residual"
+
+
 def test_anchor_allocation_is_systematic_and_ranked():
     model, fitted, obs, fut, nbr = _anchored()
     g = model.generator
