@@ -360,7 +360,8 @@ def _train(
             # On the CPU: RNG states must stay CPU byte tensors;
             # load_state_dict moves weights to dev.
             st = torch.load(ckpt / LAST, map_location="cpu", weights_only=True)
-            if (st["config"] != model_cfg.to_dict() or st["seed"] != seed
+            # compared as configs: a field added since, at its default, is the same config
+            if (SocialWaysConfig.from_dict(st["config"]) != model_cfg or st["seed"] != seed
                     or bool(st.get("augment", False)) != augment_windows):
                 raise InputError(f"{ckpt / LAST} was written with another config or seed",
                                  argument="checkpoint_dir")

@@ -92,6 +92,11 @@ def test_checkpoint_of_another_config_is_refused(data, tmp_path):
     with pytest.raises(InputError, match="another config or seed"):
         train(SMALL.with_(lr_g=5e-4), data, iterations=2, seed=0, checkpoint_dir=tmp_path,
               progress=False)
+    # A checkpoint from before a field was added (at its default) is the same config: it resumes.
+    st = torch.load(tmp_path / LAST, weights_only=True)
+    del st["config"]["slow_residual"]
+    torch.save(st, tmp_path / LAST)
+    train(SMALL, data, iterations=1, seed=0, checkpoint_dir=tmp_path, progress=False, val_k=2)
 
 
 def test_bad_arguments(data):
