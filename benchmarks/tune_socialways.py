@@ -335,7 +335,9 @@ def main(argv: list[str] | None = None) -> None:
                                              for c in args.candidates for b in benches)
         jobs = [(f"{c} {s}".strip(), b) for c in args.candidates for b in benches
                 for s in samplings]
-        tables = [t for ts in trained for t in ts]
+        # the training time is the candidate's (its first scoring), not that of a later
+        # re-scoring that found the checkpoint trained
+        tables = [t.assign(train_s=ts[0]["train_s"].iloc[0]) for ts in trained for t in ts]
     by_candidate: dict[str, dict[str, pd.DataFrame]] = {}
     for (c, b), t in zip(jobs, tables):
         by_candidate.setdefault(c, {})[b] = t

@@ -108,6 +108,7 @@ def test_the_per_benchmark_sampling_is_the_choice_of_the_folds_like_the_test(com
                                                  f"prediction.benchmark={bench}"]))
                      if s.name.startswith("train/"))
         cfg = P.model_config(stage.params)
-        assert set(changes) <= {"anchor_mix", "anchor_mix_to"}, bench
+        assert set(changes) <= {"anchor_mix", "anchor_mix_to", "slow_residual"}, bench
         assert cfg.anchor_mix == changes.get("anchor_mix", 0.0), bench
         assert cfg.anchor_mix == 0.0 or cfg.anchor_mix_to == changes["anchor_mix_to"], bench
+        assert cfg.slow_residual == changes.get("slow_residual", True), bench
