@@ -27,11 +27,11 @@ recipes:
       residual: true
     augment: true         # each training window turned by U(0, 2 pi) and mirrored with probability 1/2
     by_benchmark:         # sampling chosen on each benchmark's folds like its test (docs/socialways_folds.md)
-      eth: {anchor_mix: 0.75}
-      hotel: {anchor_mix: 0.25}
-      univ: {anchor_mix: 0.5}
-      zara1: {anchor_mix: 0.0}
-      zara2: {anchor_mix: 0.25}
+      eth: {anchor_mix: 0.75, slow_residual: false}
+      hotel: {anchor_mix: 0.25, slow_residual: false}
+      univ: {anchor_mix: 0.5, slow_residual: false}
+      zara1: {anchor_mix: 0.0, slow_residual: false}
+      zara2: {anchor_mix: 0.25, slow_residual: false}
   variety:                # the previous default: GAN + info terms + variety loss (best of K = 8 per agent)
     model: {variety_k: 8, variety_weight: 1.0, info_weight: 0.5, frame: heading, residual: true}
     augment: true
