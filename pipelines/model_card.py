@@ -108,6 +108,7 @@ def training_table(models_dir: Path) -> pd.DataFrame:
                      "generator updates": t.get("iterations"), "epoch kept": st.get("epoch"),
                      "anchor_mix": (f"{c.get('anchor_mix', 0.0):g} to "
                                     f"{c.get('anchor_mix_to', 'uniform')}"),
+                     "slow_residual": c.get("slow_residual", True),
                      "validation best of 20 ADE/FDE (m)": _pair(t.get("val_ade"), t.get("val_fde")),
                      "training time (s)": (None if t.get("train_seconds") is None
                                            else round(t["train_seconds"]))})
@@ -157,9 +158,10 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame] | None,
         f"{cfg['batch_size']}, Adam lr G {cfg['lr_g']:g} / D {cfg['lr_d']:g};",
         f"- sampling in the evaluation: `anchor_select` "
         f"`{sampling.get('anchor_select', 'quantile')}`, `slow_anchor_mix` "
-        f"{sampling.get('slow_anchor_mix')}, `anchor_mix` per benchmark in the table below, "
-        "chosen on folds like its test (docs/socialways_folds.md; the checkpoints' "
-        "values, changed only by the pretrained experiment's `prediction.model_overrides`);",
+        f"{sampling.get('slow_anchor_mix')}, `anchor_mix` and `slow_residual` per benchmark in "
+        "the table below, chosen on folds like its test (docs/socialways_folds.md; the "
+        "checkpoints' values, changed only by the pretrained experiment's "
+        "`prediction.model_overrides`);",
         "- the training time is the stage's own (epochs and validation), one torch thread per "
         "benchmark; the five-benchmark wall time on two cores is measured by "
         "benchmarks/bench_training_budget.py.",
