@@ -12,7 +12,8 @@ speed bin, ``set_anchors``) adds anchor a's increment too and feeds the anchor t
 sampling probabilities over anchors from [h, s] or (``anchor_head="history"``) from the agent's
 own observed positions, and K samples on K anchors allocated by quantiles of those probabilities
 or (``anchor_select="cover"``) chosen to cover them (MultiPath-style learned residuals on anchors;
-the residual head starts at zero, i.e. as the anchors baseline).
+the residual head starts at zero, i.e. as the anchors baseline); ``slow_residual=False`` samples
+the agents of the slowest speed bin as their anchors alone.
 
 Discriminator: LSTM-OE and LSTM-PE (128) over the observed and future states, FC 64 layers, a
 real/fake logit and a code head Q (2); LeakyReLU(0.1). Losses: BCE (or least squares); InfoGAN
