@@ -18,6 +18,7 @@ from crowdkit.prediction import (
     constant_velocity,
     constant_velocity_samples,
     linear_fit,
+    neighbour_index,
     observed_states,
 )
 from crowdkit.ties import compute_ties
@@ -73,13 +74,16 @@ def test_baselines_use_the_past_only(windows, baseline):
                                       "anchor_bins": 2},
                                      {"frame": "heading", "residual": True, "anchors": 5,
                                       "anchor_bins": 2, "anchor_head": "history",
-                                      "anchor_select": "cover"}])
+                                      "anchor_select": "cover"},
+                                     {"frame": "heading", "residual": True, "anchors": 5,
+                                      "anchor_bins": 2, "anchor_head": "history",
+                                      "anchor_neighbours": 3, "anchor_select": "cover"}])
 def test_social_ways_inputs_and_samples_use_the_past_only(windows, changes):
     """Every model input (states, heading frame, neighbours, social features, and with anchors the
     speed bin, the anchor probabilities and their allocation to samples) through the generator's
     output, for the D4.3 world-frame inputs, the variety recipe and the anchors recipe (its
     anchor head on [h, s] with the quantile allocation, and on the observation's own features with
-    the cover)."""
+    the cover, also with its nearest neighbours')."""
     import dataclasses
 
     import torch
@@ -94,7 +98,8 @@ def test_social_ways_inputs_and_samples_use_the_past_only(windows, changes):
         fitted = fit_anchors(windows.obs, windows.fut, k=5, n_bins=2, seed=0)
         model.generator.set_anchors(fitted.edges, fitted.anchors, fitted.counts)
     if changes.get("anchor_head") == "history":
-        model.generator.set_history_scale(torch.as_tensor(windows.obs, dtype=torch.float32))
+        model.generator.set_history_scale(torch.as_tensor(windows.obs, dtype=torch.float32),
+                                          torch.as_tensor(neighbour_index(windows.group)))
 
     def samples(obs, fut):
         return predict(model, dataclasses.replace(windows, obs=obs, fut=fut), k=3, seed=1)

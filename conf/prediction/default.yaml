@@ -21,6 +21,7 @@ recipes:
       anchor_mix_to: prior  # the anchors' training frequencies (uniform: 1 / K_a)
       slow_anchor_mix: null  # sampling: the same for agents of the slowest speed bin (null: anchor_mix)
       slow_residual: true  # sampling: false gives the slowest speed bin's agents their anchors alone
+      anchors_alone: false  # sampling: true gives every agent its anchors alone (the residual's ablation)
       variety_k: 0
       info_weight: 0.5
       frame: heading

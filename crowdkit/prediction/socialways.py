@@ -10,10 +10,12 @@ p_{t+1} = p_t + dp, the new state fed back through the same mu and LSTM-E. ``res
 last observed displacement to dp (constant velocity plus a learned residual); ``anchors`` (K_a per
 speed bin, ``set_anchors``) adds anchor a's increment too and feeds the anchor to LSTM-D, with
 sampling probabilities over anchors from [h, s] or (``anchor_head="history"``) from the agent's
-own observed positions, and K samples on K anchors allocated by quantiles of those probabilities
+own observed positions (with ``anchor_neighbours`` also its nearest neighbours' relative state),
+and K samples on K anchors allocated by quantiles of those probabilities
 or (``anchor_select="cover"``) chosen to cover them (MultiPath-style learned residuals on anchors;
 the residual head starts at zero, i.e. as the anchors baseline); ``slow_residual=False`` samples
-the agents of the slowest speed bin as their anchors alone.
+the agents of the slowest speed bin as their anchors alone, ``anchors_alone=True`` every agent
+(the ablation of the learned residual).
 
 Discriminator: LSTM-OE and LSTM-PE (128) over the observed and future states, FC 64 layers, a
 real/fake logit and a code head Q (2); LeakyReLU(0.1). Losses: BCE (or least squares); InfoGAN
@@ -44,6 +46,7 @@ ANCHOR_SELECTS = ("quantile", "cover")
 ANCHOR_HEADS = ("encoder", "history")
 ANCHOR_MIX_TO = ("uniform", "prior")
 HISTORY_HEAD = (256, 256)  # hidden widths of the "history" anchor head
+NEIGHBOUR_FEATURES = 5  # per neighbour of the "history" head: dp (2), dv (2), present (1)
 _EPS = 1e-6
 
 
@@ -85,8 +88,10 @@ class SocialWaysConfig:
     anchor_mix_to: str = "uniform"
     slow_anchor_mix: float | None = None
     slow_residual: bool = True
+    anchors_alone: bool = False
     anchor_select: str = "quantile"
     anchor_head: str = "encoder"
+    anchor_neighbours: int = 0
     anchor_prefit_epochs: int = 0
     unroll_steps: int = 0
     batch_size: int = 64
@@ -112,8 +117,11 @@ class SocialWaysConfig:
             "anchor_mix_to": self.anchor_mix_to in ANCHOR_MIX_TO,
             "slow_anchor_mix": self.slow_anchor_mix is None or 0.0 <= self.slow_anchor_mix <= 1.0,
             "slow_residual": self.slow_residual or self.anchors > 0,
+            "anchors_alone": not self.anchors_alone or self.anchors > 0,
             "anchor_select": self.anchor_select in ANCHOR_SELECTS,
             "anchor_head": self.anchor_head in ANCHOR_HEADS,
+            "anchor_neighbours": self.anchor_neighbours >= 0 and (
+                self.anchor_neighbours == 0 or self.anchor_head == "history"),
             "anchor_prefit_epochs": self.anchor_prefit_epochs >= 0 and (
                 self.anchor_prefit_epochs == 0 or self.anchors > 0),
         }
@@ -198,6 +206,29 @@ def social_features(p: torch.Tensor, v: torch.Tensor, nbr: torch.Tensor, *, bear
     dca = (dp + ttca[..., None] * dv).norm(dim=-1)
     feat = torch.stack([dist, brg, dca], dim=-1)
     return feat * valid[..., None]
+
+
+def neighbour_features(obs: torch.Tensor, rot: torch.Tensor, nbr: torch.Tensor,
+                       k: int) -> torch.Tensor:
+    """(N, 5 k) the k nearest neighbours of each agent at its last observed step, nearest first:
+    their position p_j - p_i and last displacement dp_j - dp_i (m, over one step) in the agent's
+    frame ``rot`` (N, 2, 2), positions clamped at +-10 m, then 1; a missing neighbour is all 0.
+    obs (N, n_obs, 2) world m; nbr (N, M) neighbour indices, -1 = padding."""
+    n = obs.shape[0]
+    out = obs.new_zeros(n, k, NEIGHBOUR_FEATURES)
+    m = min(k, nbr.shape[1])
+    if m:
+        p, v = obs[:, -1], obs[:, -1] - obs[:, -2]
+        valid = nbr >= 0
+        j = nbr.clamp(min=0)
+        dp, dv = (p[j] - p[:, None]) @ rot, (v[j] - v[:, None]) @ rot  # (N, M, 2)
+        dist = dp.norm(dim=-1).masked_fill(~valid, torch.inf)
+        order = torch.argsort(dist, dim=1, stable=True)[:, :m]
+        ok = torch.gather(valid, 1, order)[..., None].to(obs.dtype)
+        idx = order[..., None].expand(-1, -1, 2)
+        out[:, :m] = torch.cat([torch.gather(dp, 1, idx).clamp(-10.0, 10.0) * ok,
+                                torch.gather(dv, 1, idx) * ok, ok], -1)
+    return out.flatten(1)
 
 
 def _mlp(sizes: list[int], slope: float, *, last_act: bool) -> nn.Sequential:
@@ -299,7 +330,7 @@ class Generator(nn.Module):
                 self.anchor_head = _mlp([cfg.encoder_size + cfg.pool_size, cfg.decoder_fc[0],
                                          cfg.anchors], cfg.leaky_slope, last_act=False)
             else:  # "history": the observation's own features, standardised (set_history_scale)
-                n_in = 4 * cfg.n_obs - 2
+                n_in = 4 * cfg.n_obs - 2 + NEIGHBOUR_FEATURES * cfg.anchor_neighbours
                 self.register_buffer("history_mean", torch.zeros(n_in))
                 self.register_buffer("history_std", torch.ones(n_in))
                 self.anchor_head = _mlp([n_in, *HISTORY_HEAD, cfg.anchor_bins * cfg.anchors],
@@ -334,11 +365,23 @@ class Generator(nn.Module):
         p_0 in the agent's heading frame (``rel``, N x n_obs x 2, m) and their displacements."""
         return torch.cat([rel.flatten(1), torch.diff(rel, dim=1).flatten(1)], dim=1)
 
-    def set_history_scale(self, obs: torch.Tensor) -> None:
+    def head_input(self, rel: torch.Tensor, obs: torch.Tensor, rot: torch.Tensor,
+                   nbr: torch.Tensor | None) -> torch.Tensor:
+        """The "history" head's input before standardising: ``history_features(rel)`` and, with
+        ``anchor_neighbours`` K_n, ``neighbour_features`` of the K_n nearest (``nbr`` needed)."""
+        x = self.history_features(rel)
+        if not self.cfg.anchor_neighbours:
+            return x
+        if nbr is None:
+            raise InputError("anchor_neighbours needs the neighbour index", argument="nbr")
+        return torch.cat([x, neighbour_features(obs, rot, nbr, self.cfg.anchor_neighbours)], 1)
+
+    def set_history_scale(self, obs: torch.Tensor, nbr: torch.Tensor | None = None) -> None:
         """Standardise the "history" head's input by its mean and standard deviation over the
-        observations ``obs`` (N, n_obs, 2, world m) of the training split."""
+        observations ``obs`` (N, n_obs, 2, world m) of the training split (``nbr`` (N, M): their
+        neighbour index, for ``anchor_neighbours``)."""
         origin, rot = agent_frame(obs, heading=True)
-        x = self.history_features((obs - origin[:, None]) @ rot)
+        x = self.head_input((obs - origin[:, None]) @ rot, obs, rot, nbr)
         self.history_mean.copy_(x.mean(0))
         # floor 1 cm: the last displacement's lateral component is 0 by construction, and
         # float32 noise divided by its ~0 spread would swamp the feature
@@ -440,7 +483,8 @@ class Generator(nn.Module):
         rel = (obs - origin[:, None]) @ rot
         cv_step = rel[:, -1] - rel[:, -2]
         if anchors_only and cfg.anchors and cfg.anchor_head == "history":
-            return Encoded(None, None, None, origin, rot, cv_step, *self._anchor(rel, cv_step))
+            return Encoded(None, None, None, origin, rot, cv_step,
+                           *self._anchor(rel, cv_step, obs, rot, nbr))
         states = states_from_positions(rel, dt_s=cfg.dt_s)
         n = obs.shape[0]
         zero = obs.new_zeros(1, n, cfg.encoder_size)
@@ -457,15 +501,17 @@ class Generator(nn.Module):
         if not cfg.anchors:
             return Encoded(h, cell, s, origin, rot, cv_step)
         return Encoded(h, cell, s, origin, rot, cv_step,
-                       *self._anchor(rel, cv_step, torch.cat([h, s], -1)))
+                       *self._anchor(rel, cv_step, obs, rot, nbr, torch.cat([h, s], -1)))
 
-    def _anchor(self, rel: torch.Tensor, cv_step: torch.Tensor, hs: torch.Tensor | None = None
+    def _anchor(self, rel: torch.Tensor, cv_step: torch.Tensor, obs: torch.Tensor,
+                rot: torch.Tensor, nbr: torch.Tensor, hs: torch.Tensor | None = None
                 ) -> tuple[torch.Tensor, torch.Tensor]:
-        """(speed bin (N,), anchor logits (N, K_a)) from the heading-frame observation ``rel``,
-        its last step ``cv_step`` and, for the "encoder" head, [h, s]."""
+        """(speed bin (N,), anchor logits (N, K_a)) from the heading-frame observation ``rel``
+        (frame ``rot`` of the world observation ``obs``), its last step ``cv_step``, with
+        ``anchor_neighbours`` the neighbours ``nbr`` and, for the "encoder" head, [h, s]."""
         anchor_bin = torch.bucketize(cv_step.norm(dim=-1), self.anchor_edges)
         if self.cfg.anchor_head == "history":
-            x = (self.history_features(rel) - self.history_mean) / self.history_std
+            x = (self.head_input(rel, obs, rot, nbr) - self.history_mean) / self.history_std
             logits = self.anchor_head(x).unflatten(-1, (self.cfg.anchor_bins, self.cfg.anchors))
             return anchor_bin, logits[torch.arange(len(x), device=x.device), anchor_bin]
         return anchor_bin, self.anchor_head(hs)
@@ -610,6 +656,9 @@ class SocialWays(nn.Module):
         z, c = z.reshape(k, n, -1), c.reshape(k, n, -1)
         enc = self.generator.encode(obs, nbr)
         a = self.generator.allocate_anchors(enc, k) if self.cfg.anchors else None
+        if self.cfg.anchors_alone:  # the same draws, the residual ablated
+            out = self.generator.anchor_futures(enc, a)
+            return (out, c) if return_codes else out
         out = self.generator.decode(enc, z, c, a)
         if not self.cfg.slow_residual:
             slow = enc.anchor_bin == 0

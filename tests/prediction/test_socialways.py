@@ -11,6 +11,7 @@ from crowdkit.prediction.socialways import (
     SocialWays,
     SocialWaysConfig,
     agent_frame,
+    neighbour_features,
     social_features,
     states_from_positions,
 )
@@ -244,7 +245,8 @@ def test_an_untrained_anchors_model_is_the_anchors_baseline():
 
 def test_slow_residual_false_gives_the_slowest_bin_its_anchors_alone():
     """slow_residual=False: the agents of the slowest speed bin get constant velocity plus their
-    anchors (anchors_k's prediction) even with a non-zero residual head; the others keep it."""
+    anchors (anchors_k's prediction) even with a non-zero residual head; the others keep it.
+    anchors_alone=True: every agent does."""
     model, fitted, obs, _, nbr = _anchored()
     with torch.no_grad():
         for q in model.generator.head[-1].parameters():
@@ -265,6 +267,15 @@ def test_slow_residual_false_gives_the_slowest_bin_its_anchors_alone():
     with pytest.raises(InputError) as err:
         SocialWaysConfig(slow_residual=False)
     assert err.value.argument == "slow_residual"
+    # anchors_alone: every agent, on the same allocated anchors
+    alone = SocialWays(model.cfg.with_(anchors_alone=True))
+    alone.load_state_dict(model.state_dict())
+    with torch.no_grad():
+        out = alone.sample(obs, nbr, k=4, generator=torch.Generator().manual_seed(0)).numpy()
+    np.testing.assert_allclose(out, anchors, atol=1e-4)
+    with pytest.raises(InputError) as err:
+        SocialWaysConfig(anchors_alone=True)
+    assert err.value.argument == "anchors_alone"
 
 
 def test_anchor_allocation_is_systematic_and_ranked():
@@ -358,6 +369,52 @@ def test_history_anchor_head_reads_the_own_observation_with_logits_per_speed_bin
     assert 0 < int((enc.anchor_bin == 0).sum()) < 40
     light = g.encode(obs, nbr, anchors_only=True)
     assert light.h is None and torch.equal(light.anchor_logits, enc.anchor_logits)
+
+
+def test_neighbour_features_of_a_hand_made_pair():
+    """Agent 0 walks +x at 0.4 m per step, agent 1 stands 3 m to its left (+y), agent 2 walks
+    -x 1 m ahead: in agent 0's heading frame the nearest first, each [dp (2), dv (2), 1]; a third
+    slot has no neighbour (zeros); positions beyond 10 m are clamped."""
+    t = torch.arange(8, dtype=torch.float32)[:, None]
+    obs = torch.stack([torch.cat([0.4 * t, 0 * t], 1),
+                       torch.cat([2.8 + 0 * t, 3.0 + 0 * t], 1),
+                       torch.cat([6.6 - 0.4 * t, 0 * t], 1),
+                       torch.cat([2.8 + 0 * t, -30.0 + 0 * t], 1)])
+    nbr = torch.as_tensor(neighbour_index(np.array([0, 0, 0, 0])))
+    _, rot = agent_frame(obs, heading=True)
+    f = neighbour_features(obs, rot, nbr, 4).reshape(4, 4, 5)
+    torch.testing.assert_close(f[0, 0], torch.tensor([1.0, 0.0, -0.8, 0.0, 1.0]), atol=1e-5,
+                               rtol=0)  # agent 2: 1 m ahead, coming towards it
+    torch.testing.assert_close(f[0, 1], torch.tensor([0.0, 3.0, -0.4, 0.0, 1.0]), atol=1e-5,
+                               rtol=0)  # agent 1: 3 m left, standing
+    torch.testing.assert_close(f[0, 2], torch.tensor([0.0, -10.0, -0.4, 0.0, 1.0]), atol=1e-5,
+                               rtol=0)  # agent 3: 30 m right, clamped
+    assert torch.equal(f[0, 3], torch.zeros(5))  # only three neighbours
+    alone = neighbour_features(obs, rot, torch.full_like(nbr, -1), 2)
+    assert torch.equal(alone, torch.zeros(4, 10))
+
+
+def test_history_head_with_neighbours_reads_them_and_is_frame_invariant():
+    """anchor_neighbours=2: the neighbours change the logits, a turn and shift of the world does
+    not; the scale needs the neighbour index; the field needs the "history" head."""
+    model, fitted, obs, _, nbr = _anchored()
+    hist = SocialWays(model.cfg.with_(anchor_head="history", anchor_neighbours=2))
+    g = hist.generator
+    g.set_anchors(fitted.edges, fitted.anchors, fitted.counts)
+    with pytest.raises(InputError) as err:
+        g.set_history_scale(obs)
+    assert err.value.argument == "nbr"
+    g.set_history_scale(obs, nbr)
+    assert g.history_mean.shape == (4 * 8 - 2 + 2 * 5,)
+    enc = g.encode(obs, nbr)
+    alone = g.encode(obs, torch.full_like(nbr, -1))
+    assert (enc.anchor_logits - alone.anchor_logits).abs().max() > 1e-3
+    turn = torch.tensor([[0.6, 0.8], [-0.8, 0.6]])
+    moved = g.encode(obs @ turn + torch.tensor([3.0, -2.0]), nbr, anchors_only=True)
+    torch.testing.assert_close(enc.anchor_logits, moved.anchor_logits, atol=1e-3, rtol=0)
+    with pytest.raises(InputError) as err:
+        model.cfg.with_(anchor_neighbours=2)
+    assert err.value.argument == "anchor_neighbours"
 
 
 def test_anchor_config_needs_the_heading_frame_and_residuals():
