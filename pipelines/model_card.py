@@ -109,6 +109,7 @@ def training_table(models_dir: Path) -> pd.DataFrame:
                      "anchor_mix": (f"{c.get('anchor_mix', 0.0):g} to "
                                     f"{c.get('anchor_mix_to', 'uniform')}"),
                      "slow_residual": c.get("slow_residual", True),
+                     "anchor_neighbours": c.get("anchor_neighbours", 0),
                      "validation best of 20 ADE/FDE (m)": _pair(t.get("val_ade"), t.get("val_fde")),
                      "training time (s)": (None if t.get("train_seconds") is None
                                            else round(t["train_seconds"]))})
@@ -159,7 +160,8 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame] | None,
         f"- sampling in the evaluation: `anchor_select` "
         f"`{sampling.get('anchor_select', 'quantile')}`, `slow_anchor_mix` "
         f"{sampling.get('slow_anchor_mix')}, `anchor_mix` and `slow_residual` per benchmark in "
-        "the table below, chosen on folds like its test (docs/socialways_folds.md; the "
+        "the table below (as `anchor_neighbours`, the neighbours the anchor head reads), chosen "
+        "on folds like its test (docs/socialways_folds.md; the "
         "checkpoints' values, changed only by the pretrained experiment's "
         "`prediction.model_overrides`);",
         "- the training time is the stage's own (epochs and validation), one torch thread per "

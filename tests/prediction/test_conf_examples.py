@@ -85,8 +85,9 @@ def test_pretrained_weights_take_the_sampling_overrides(compose, tmp_path):
 
 
 def test_the_per_benchmark_sampling_is_the_choice_of_the_folds_like_the_test(compose):
-    """conf's ``by_benchmark`` sampling is what docs/socialways_folds.md (written by
-    benchmarks/tune_socialways.py --test-like) chose for each benchmark: typed values drift."""
+    """conf's ``by_benchmark`` (the candidate's ``anchor_neighbours`` and the sampling) is what
+    docs/socialways_folds.md (written by benchmarks/tune_socialways.py --test-like) chose for each
+    benchmark: typed values drift."""
     import json
 
     from crowdkit.prediction import BENCHMARKS
@@ -99,16 +100,22 @@ def test_the_per_benchmark_sampling_is_the_choice_of_the_folds_like_the_test(com
         if not line.startswith("|"):
             break
         cells = [c.strip() for c in line.strip("|").split("|")]
-        _, _, kv = cells[-1].partition(" ")  # "<recipe> field=value,..."
+        # "<recipe>[:field=value,...] [field=value,...]": the candidate trained, its sampling
+        candidate, _, sampling = cells[-1].partition(" ")
+        recipe, _, trained = candidate.partition(":")
+        assert recipe == "anchors", cells[0]
         chosen[cells[0]] = {k: json.loads(v) for k, _, v in
-                            (item.partition("=") for item in filter(None, kv.split(",")))}
+                            (item.partition("=") for item in
+                             filter(None, f"{trained},{sampling}".split(",")))}
     assert set(chosen) == set(BENCHMARKS)
     for bench, changes in chosen.items():
         stage = next(s for s in P.build(compose(["+experiment=eth_socialways",
                                                  f"prediction.benchmark={bench}"]))
                      if s.name.startswith("train/"))
         cfg = P.model_config(stage.params)
-        assert set(changes) <= {"anchor_mix", "anchor_mix_to", "slow_residual"}, bench
+        assert set(changes) <= {"anchor_mix", "anchor_mix_to", "slow_residual",
+                                "anchor_neighbours"}, bench
+        assert cfg.anchor_neighbours == changes.get("anchor_neighbours", 0), bench
         assert cfg.anchor_mix == changes.get("anchor_mix", 0.0), bench
         assert cfg.anchor_mix == 0.0 or cfg.anchor_mix_to == changes["anchor_mix_to"], bench
         assert cfg.slow_residual == changes.get("slow_residual", True), bench
