@@ -15,6 +15,7 @@ recipes:
       anchor_bins: 6
       anchor_weight: 1.0  # cross-entropy of the anchor closest to the truth (its regression: variety_weight)
       anchor_head: history   # anchor probabilities from the agent's observed positions (encoder: from [h, s])
+      anchor_neighbours: 0  # with history: also its K_n nearest neighbours' relative state (by_benchmark)
       anchor_prefit_epochs: 8  # passes of that cross-entropy alone before the GAN's epoch
       anchor_select: cover   # the K samples: K distinct anchors covering the learned distribution
       anchor_mix: 0.0     # sampling: anchor probabilities mixed with anchor_mix_to (docs/prediction.md)
@@ -27,12 +28,12 @@ recipes:
       frame: heading
       residual: true
     augment: true         # each training window turned by U(0, 2 pi) and mirrored with probability 1/2
-    by_benchmark:         # sampling chosen on each benchmark's folds like its test (docs/socialways_folds.md)
-      eth: {anchor_mix: 0.75, slow_residual: false}
+    by_benchmark:         # chosen on each benchmark's folds like its test (docs/socialways_folds.md)
+      eth: {anchor_neighbours: 4, anchor_mix: 0.5, slow_residual: false}
       hotel: {anchor_mix: 0.25, slow_residual: false}
-      univ: {anchor_mix: 0.5, slow_residual: false}
-      zara1: {anchor_mix: 0.0, slow_residual: false}
-      zara2: {anchor_mix: 0.25, slow_residual: false}
+      univ: {anchor_neighbours: 4, anchor_mix: 0.25, slow_residual: false}
+      zara1: {anchor_neighbours: 4, anchor_mix: 0.5, slow_residual: false}
+      zara2: {anchor_neighbours: 4, anchor_mix: 0.25, slow_residual: false}
   variety:                # the previous default: GAN + info terms + variety loss (best of K = 8 per agent)
     model: {variety_k: 8, variety_weight: 1.0, info_weight: 0.5, frame: heading, residual: true}
     augment: true
