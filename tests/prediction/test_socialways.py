@@ -373,8 +373,9 @@ def test_history_anchor_head_reads_the_own_observation_with_logits_per_speed_bin
 
 def test_neighbour_features_of_a_hand_made_pair():
     """Agent 0 walks +x at 0.4 m per step, agent 1 stands 3 m to its left (+y), agent 2 walks
-    -x 1 m ahead: in agent 0's heading frame the nearest first, each [dp (2), dv (2), 1]; a third
-    slot has no neighbour (zeros); positions beyond 10 m are clamped."""
+    -x 1 m ahead, agent 3 stands 30 m to its right: in agent 0's heading frame, nearest first,
+    each [dp (2), dv (2), 1], agent 3's position clamped at 10 m; the fourth slot, with no
+    neighbour, is zeros."""
     t = torch.arange(8, dtype=torch.float32)[:, None]
     obs = torch.stack([torch.cat([0.4 * t, 0 * t], 1),
                        torch.cat([2.8 + 0 * t, 3.0 + 0 * t], 1),
