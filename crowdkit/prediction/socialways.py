@@ -658,11 +658,11 @@ class SocialWays(nn.Module):
         a = self.generator.allocate_anchors(enc, k) if self.cfg.anchors else None
         if self.cfg.anchors_alone:  # the same draws, the residual ablated
             out = self.generator.anchor_futures(enc, a)
-            return (out, c) if return_codes else out
-        out = self.generator.decode(enc, z, c, a)
-        if not self.cfg.slow_residual:
-            slow = enc.anchor_bin == 0
-            out[:, slow] = self.generator.anchor_futures(enc, a)[:, slow]
+        else:
+            out = self.generator.decode(enc, z, c, a)
+            if not self.cfg.slow_residual:
+                slow = enc.anchor_bin == 0
+                out[:, slow] = self.generator.anchor_futures(enc, a)[:, slow]
         return (out, c) if return_codes else out
 
 

@@ -338,9 +338,10 @@ def _train(
                              n_bins=model_cfg.anchor_bins, seed=seed)
         model.generator.set_anchors(fitted.edges, fitted.anchors, fitted.counts)
         if model_cfg.anchor_head == "history":
+            nbr = (torch.as_tensor(neighbour_index(train_ws.group), device=dev)
+                   if model_cfg.anchor_neighbours else None)
             model.generator.set_history_scale(
-                torch.as_tensor(train_ws.obs, dtype=torch.float32, device=dev),
-                torch.as_tensor(neighbour_index(train_ws.group), device=dev))
+                torch.as_tensor(train_ws.obs, dtype=torch.float32, device=dev), nbr)
     opt_g, opt_d = make_optimizers(model)
     gen = torch.Generator().manual_seed(int(seed))
     n_batches = len(batch_indices(train_ws, batch_size=model_cfg.batch_size, rng=None))
