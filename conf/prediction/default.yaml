@@ -4,7 +4,7 @@ split: leave_one_out      # leave_one_out (Social-GAN protocol) | temporal (refe
 obs_s: 3.2
 pred_s: 4.8
 step_s: 0.4
-time: published           # published: biwi_eth at 0.4 s as the published tables | physical: 0.667 s
+time: published           # published: biwi_eth's file at 0.4 s as the published tables | physical: biwi_eth from seq_eth's obsmat
 min_agents: 1             # windows with at least this many fully tracked agents (Social-GAN's loader: 2)
 model: d43                # d43 (D4.3 sizes and losses) | reference (the reference code's)
 recipe: anchors           # the training recipe (below); prediction.recipe=gan is D4.3's pure-GAN objective

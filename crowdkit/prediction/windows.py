@@ -164,11 +164,12 @@ def build_windows(table: pd.DataFrame, *, spec: WindowSpec = WindowSpec(), scene
     if len(table) == 0:
         return _empty(n_obs, n_pred, spec.step_s)
 
-    k_float = table[schema.T].to_numpy(np.float64) / dt
-    k = np.rint(k_float).astype(np.int64)
-    if np.abs(k_float - k).max() > 1e-3:
-        raise InputError(f"scene {name!r}: times are not on a {dt} s grid")
-    k -= k.min()
+    t = table[schema.T].to_numpy(np.float64)
+    runs = _grid_runs(t, dt, name)
+    if len(runs) > 1:  # each stretch on its own grid; no window spans the gap between two
+        return concat_windows([build_windows(table[(t >= lo) & (t <= hi)], spec=spec, scene=name)
+                               for lo, hi in runs])
+    k = np.rint((t - t.min()) / dt).astype(np.int64)
     ids, agent_idx = np.unique(table[schema.AGENT_ID].to_numpy(), return_inverse=True)
     n_frames = int(k.max()) + 1
     # Dense (agent, frame) grids: ETH/UCY scenes are at most a few hundred x ~2000 cells.
@@ -193,6 +194,22 @@ def build_windows(table: pd.DataFrame, *, spec: WindowSpec = WindowSpec(), scene
         agent_id=ids[ag].astype(np.int64), t_last_obs_s=t_last.astype(np.float64),
         scene=np.full(win.size, name), dt_s=spec.step_s,
     )
+
+
+def _grid_runs(t: np.ndarray, dt: float, name: str) -> list[tuple[float, float]]:
+    """(first, last) time of each stretch of the times ``t`` (s) on one grid of step ``dt`` (s).
+    The grid's phase may change only across a gap, a step of more than 1.5 dt, i.e. at least one
+    sample missing (seq_eth's obsmat: its frames are 0, 5 and 3 mod 6 in three stretches of the
+    recording); otherwise InputError."""
+    u = np.unique(t)
+    k = (u - u[0]) / dt
+    phase = np.diff(k - np.rint(k))
+    change = np.abs(phase - np.rint(phase)) > 1e-3
+    bad = change & (np.diff(u) <= 1.5 * dt)
+    if bad.any():
+        raise InputError(f"scene {name!r}: times are not on a {dt} s grid (t = "
+                         f"{u[1:][bad][0]:.3f} s)")
+    return [(r[0], r[-1]) for r in np.split(u, np.flatnonzero(change) + 1)]
 
 
 def windows_from_arrays(obs: np.ndarray, fut: np.ndarray, *, dt_s: float, group: np.ndarray
@@ -319,28 +336,56 @@ class Benchmark:
                                          for p in ("train", "val", "test")))
 
 
+ETH_OBSMAT = Path("eth") / "seq_eth" / "obsmat.txt"  # seq_eth's own annotation, datasets/-relative
+TIMES = ("published", "physical")
+
+
 def _read_sequence(path: Path, scene: str, time: str) -> pd.DataFrame:
     from crowdkit.io import read_trajectories  # io is a sibling feature; import on use
 
     return read_trajectories(path, format="sgan_txt", scene=scene, time=time)
 
 
+def _physical_eth(root: Path, folder: str, eth_obsmat: Path) -> pd.DataFrame:
+    """biwi_eth's rows of ``folder`` (all_data, train or val) from seq_eth's obsmat, 0.4 s apart
+    in physical time: the frames up to the last of biwi_eth_train.txt for train, the later ones
+    for val (the same cut in the same frame counter), all for all_data."""
+    from crowdkit.io import read_trajectories
+
+    table = read_trajectories(eth_obsmat, format="eth_obsmat", scene="biwi_eth")
+    if folder == "all_data":
+        return table
+    cut = _read_sequence(root / "train" / "biwi_eth_train.txt", "biwi_eth", "published")
+    keep = table[schema.FRAME] <= cut[schema.FRAME].max()
+    return table[keep if folder == "train" else ~keep]
+
+
 def build_benchmark(name: str, *, data_dir: str | Path, spec: WindowSpec = WindowSpec(),
-                    time: str = "published") -> Benchmark:
+                    time: str = "published", eth_obsmat: str | Path | None = None) -> Benchmark:
     """Leave-one-out benchmark ``name`` (eth, hotel, univ, zara1, zara2) from ``data_dir``.
 
-    ``data_dir`` is the ``eth_ucy_sgan`` folder (with all_data/, train/, val/); ``time`` is the
-    sgan_txt reader's convention ("published": 0.4 s steps everywhere, as the published tables).
+    ``data_dir`` is the ``eth_ucy_sgan`` folder (with all_data/, train/, val/). ``time``:
+    "published" (0.4 s steps everywhere, as the published tables, though biwi_eth's frames are
+    really 0.667 s apart: datasets/MANIFEST.md, F-SGAN4) or "physical" (biwi_eth from seq_eth's
+    obsmat, ``eth_obsmat``, default ``data_dir/../eth/seq_eth/obsmat.txt``, at its own 0.4 s
+    annotation rate; the other sequences are the same under both).
     """
     if name not in BENCHMARKS:
         raise InputError(f"unknown benchmark {name!r}; known: {sorted(BENCHMARKS)}")
+    if time not in TIMES:
+        raise InputError(f"unknown time {time!r}; known: {TIMES}", argument="time")
     root = Path(data_dir)
+    obsmat = Path(eth_obsmat) if eth_obsmat is not None else root.parent / ETH_OBSMAT
     test_seqs = BENCHMARKS[name]
     others = [s for s in SEQUENCES if s not in test_seqs]
+
+    def table(folder: str, s: str, suffix: str) -> pd.DataFrame:
+        if time == "physical" and s == "biwi_eth":
+            return _physical_eth(root, folder, obsmat)
+        return _read_sequence(root / folder / f"{s}{suffix}.txt", s, time)
+
     part = lambda folder, seqs, suffix: concat_windows([  # noqa: E731
-        build_windows(_read_sequence(root / folder / f"{s}{suffix}.txt", s, time), spec=spec,
-                      scene=s) for s in seqs
-    ])
+        build_windows(table(folder, s, suffix), spec=spec, scene=s) for s in seqs])
     return Benchmark(name=name, train=part("train", others, "_train"),
                      val=part("val", others, "_val"), test=part("all_data", test_seqs, ""))
 

@@ -36,6 +36,7 @@ from crowdkit.prediction import (
 )
 from crowdkit.prediction.evaluation import Method, baseline_methods, evaluate_benchmark
 from crowdkit.prediction.plot import plot_predictions, turning_agent
+from crowdkit.prediction.windows import ETH_OBSMAT, TIMES
 from pipelines.config import config_keys, plain, stage_params
 from pipelines.dag import Stage, StageContext
 from pipelines.headline import Table
@@ -66,6 +67,10 @@ def build(cfg: DictConfig) -> list[Stage]:
     bid = benchmark_id(p)
     data = Path(cfg.paths.data_dir) / "eth_ucy_sgan"
     files = tuple(sorted(data.rglob("*.txt")))
+    if p["time"] not in TIMES:
+        raise ConfigError(f"expected one of {TIMES}, got {p['time']!r}", key="prediction.time")
+    if p["time"] == "physical":  # biwi_eth from seq_eth's own annotation
+        files += (Path(cfg.paths.data_dir) / ETH_OBSMAT,)
     win = {k: p[k] for k in ("benchmark", "split", "obs_s", "pred_s", "step_s", "time",
                              "min_agents")}
     tags = {"dataset": f"eth_ucy:{bid}", "benchmark": bid}
@@ -134,9 +139,12 @@ def _spec(p: dict) -> WindowSpec:
 
 def run_windows(ctx: StageContext) -> dict[str, float]:
     p = ctx.params
-    data = Path(os.path.commonpath([str(f) for f in ctx.files]))  # the eth_ucy_sgan folder
+    sgan = [str(f) for f in ctx.files if f.name != ETH_OBSMAT.name]
+    data = Path(os.path.commonpath(sgan))  # the eth_ucy_sgan folder
     if p["split"] == "leave_one_out":
-        bench = build_benchmark(p["benchmark"], data_dir=data, spec=_spec(p), time=p["time"])
+        obsmat = next((f for f in ctx.files if f.name == ETH_OBSMAT.name), None)
+        bench = build_benchmark(p["benchmark"], data_dir=data, spec=_spec(p), time=p["time"],
+                                eth_obsmat=obsmat)
     else:
         bench = build_temporal_benchmark(p["benchmark"], data_dir=data, spec=_spec(p))
     bench.to_npz(ctx.out_dir / BENCHMARK)

@@ -38,6 +38,7 @@ CASES = [  # (overrides, the key the error must name); {tmp}: a scratch folder
      "datasets.zara01.format"),
     (["+experiment=eth_socialways", "+prediction.model_overrides.batch_size=0", DRY],
      "prediction.model_overrides.batch_size"),
+    (["+experiment=eth_socialways", "prediction.time=video", DRY], "prediction.time"),
     (["+experiment=toy_modes", "+toy.model.batch_size=0", DRY], "toy.model.batch_size"),
     (["+experiment=toy_modes", "+debug=smoke", "toy.device=tpu"], "toy.device"),
     (["+experiment=toy_modes", "toy.data.noise_deg=[2.0]", DRY], "toy.data.noise_deg"),

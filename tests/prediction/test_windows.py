@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 
+from crowdkit import schema
 from crowdkit.errors import InputError
 from crowdkit.metrics import ade_fde
 from crowdkit.prediction.baselines import constant_velocity
@@ -10,6 +11,7 @@ from crowdkit.prediction.windows import (
     Benchmark,
     WindowSet,
     WindowSpec,
+    build_benchmark,
     build_windows,
     concat_windows,
     folds_like_test,
@@ -20,7 +22,7 @@ from crowdkit.prediction.windows import (
     unseen_recording_folds,
 )
 
-from .conftest import make_table
+from .conftest import DATA, make_table
 
 SHORT = WindowSpec(obs_s=0.8, pred_s=0.4, step_s=0.4)  # 2 observed + 1 predicted sample
 
@@ -55,6 +57,47 @@ def test_resampling_to_integer_multiples_only():
         build_windows(table, spec=WindowSpec(obs_s=0.9, pred_s=0.3, step_s=0.3))
     with pytest.raises(InputError, match="integer multiple"):
         WindowSpec(obs_s=3.0, pred_s=4.8, step_s=0.4).steps()
+
+
+def test_grid_phase_may_change_across_a_gap_only():
+    """seq_eth's obsmat: its frames are 0, 5 and 3 mod 6 in three stretches. Here agent 1 walks
+    at t = 0..1.6 s, agent 2 at t = 10.1..11.7 s (a 0.1 s shift of the 0.4 s grid after a gap):
+    each stretch gives its windows, none spans the gap; a shift without a gap is refused."""
+    rows = [(f, 1, 0.5 * f, 0.0) for f in range(5)] + [(f, 2, 0.5 * f, 1.0) for f in range(5)]
+    table = make_table(rows)
+    table.loc[table[schema.AGENT_ID] == 2, schema.T] += 10.1
+    ws = build_windows(table, spec=SHORT)
+    assert ws.agent_id.tolist() == [1, 1, 1, 2, 2, 2]
+    assert ws.n_windows == 6
+    np.testing.assert_allclose(ws.t_last_obs_s, [0.4, 0.8, 1.2, 10.5, 10.9, 11.3])
+    np.testing.assert_allclose(ws.obs[3], [[0.0, 1.0], [0.5, 1.0]])
+    jitter = make_table([(f, 1, 0.5 * f, 0.0) for f in range(5)])
+    jitter.loc[3, schema.T] += 0.1  # 1.3 s: between two grid times, no gap before it
+    with pytest.raises(InputError, match=r"not on a 0.4 s grid \(t = 1.300 s\)"):
+        build_windows(jitter, spec=SHORT)
+
+
+def test_physical_eth_comes_from_obsmat_at_its_own_rate():
+    """time="physical": biwi_eth from seq_eth's obsmat (0.4 s apart in physical time) instead of
+    the benchmark file (0.667 s apart, read as 0.4 s). A window's 20 samples then span 8 s, not
+    13.3 s, so far more of seq_eth's 360 pedestrians are tracked over a whole window; the
+    published test keeps the few who stay in view that long. The train/val cut of biwi_eth for
+    the other benchmarks is the benchmark files' frame."""
+    pub = build_benchmark("eth", data_dir=DATA)
+    phy = build_benchmark("eth", data_dir=DATA, time="physical")
+    assert np.unique(pub.test.agent_id).size == 44
+    assert np.unique(phy.test.agent_id).size > 250 and phy.test.dt_s == 0.4
+    speed = lambda ws: np.median(np.linalg.norm(np.diff(ws.obs, axis=1), axis=-1)) / ws.dt_s  # noqa: E731
+    assert speed(pub.test) < 1.1 < 1.3 < speed(phy.test) < 1.5  # obsmat's median: 1.47 m/s
+    assert len(phy.train) == len(pub.train)  # no biwi_eth in ETH's training split
+    hotel = build_benchmark("hotel", data_dir=DATA, time="physical")
+    eth_train = hotel.train.subset(hotel.train.scene == "biwi_eth")
+    eth_val = hotel.val.subset(hotel.val.scene == "biwi_eth")
+    cut = 10230 / 15.0  # biwi_eth_train.txt's last frame, seq_eth's 15 fps counter
+    assert len(eth_train) and len(eth_val)
+    assert eth_train.t_last_obs_s.max() + 12 * 0.4 <= cut + 1e-6 < eth_val.t_last_obs_s.min()
+    with pytest.raises(InputError, match="unknown time"):
+        build_benchmark("eth", data_dir=DATA, time="video")
 
 
 def test_neighbour_index_variable_counts():

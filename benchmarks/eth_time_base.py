@@ -1,0 +1,123 @@
+"""The shipped Social-Ways weights on the test splits with biwi_eth at both time bases:
+
+    python benchmarks/eth_time_base.py [--nll-samples 2000] [--nll-agents 500] [--jobs 2] [--docs]
+
+A diagnosis of ETH's test (no choice is made from it). The benchmark file biwi_eth.txt samples
+seq_eth every 0.667 s, and the published protocol reads it as 0.4 s (datasets/MANIFEST.md,
+F-SGAN4); ``time="physical"`` reads seq_eth's own annotation instead, 0.4 s apart
+(``crowdkit.prediction.build_benchmark``). Each benchmark is evaluated under both, as the evaluate
+stage does (crowdkit.prediction.evaluation, seed 0: Social-Ways from models/socialways with the
+sampling of ``+experiment=eth_socialways_pretrained``, CV-K20 with 25 deg heading noise,
+``anchors_k20`` fitted on that benchmark's training split, which holds biwi_eth's physical rows
+for the four others under "physical"). Two tables: ETH's test under both (its size, and every
+measure of the model card, the KDE-NLL from ``--nll-samples`` per agent on up to
+``--nll-agents``), then best of 20 per agent on every benchmark and their average. The other
+benchmarks' test windows and the weights are the same under both time bases. ``--docs`` writes
+them into docs/prediction.md's section ``eth_time_base``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from crowdkit.prediction import BENCHMARKS, build_benchmark, fit_anchors  # noqa: E402
+from crowdkit.prediction.windows import TIMES  # noqa: E402
+
+METHODS = ("socialways", "anchors_k20", "cv_k", "cv")
+
+
+def evaluate(bench: str, time: str, *, nll_samples: int, nll_agents: int, seed: int = 0
+             ) -> tuple[dict, pd.DataFrame]:
+    """({pedestrians, agents, windows, median speed}, the evaluation table) of ``bench``'s test."""
+    import torch
+    from tune_socialways import protocols
+
+    from crowdkit.prediction.evaluation import Method, baseline_methods, evaluate_benchmark
+    from crowdkit.prediction.socialways import SocialWays
+    from crowdkit.prediction.train import load_model, predict
+    from pipelines.model_card import sampling_overrides
+
+    torch.set_num_threads(1)
+    b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan", time=time)
+    shipped = load_model(ROOT / "models" / "socialways" / f"{bench}.pt")
+    model = SocialWays(shipped.cfg.with_(**sampling_overrides()))  # the model card's sampling
+    model.load_state_dict(shipped.state_dict())
+    model.eval()
+    anchors = fit_anchors(b.train.obs, b.train.fut, k=20, n_bins=6, seed=seed)
+    method = Method("socialways", lambda ws, k, s: predict(model, ws, k=k, seed=s))
+    table = evaluate_benchmark(
+        b.test, protocols(),
+        lambda r: [method, *baseline_methods(r, sigma_deg=25.0, anchors=anchors)],
+        nll_samples=nll_samples, nll_agents=nll_agents, seed=seed)
+    step = np.linalg.norm(np.diff(b.test.obs, axis=1), axis=-1) / b.test.dt_s
+    size = {"pedestrians": np.unique(b.test.agent_id).size, "agents": len(b.test),
+            "windows": b.test.n_windows, "speed": float(np.median(step))}
+    return size, table
+
+
+def cell(table: pd.DataFrame, method: str, protocol: str, reduce: str) -> str:
+    row = table[(table.method == method) & (table.protocol == protocol)
+                & (table["reduce"] == reduce) & (table.scene == "all")].iloc[0]
+    if reduce == "kde_nll":
+        return "-" if np.isnan(row.nll) else f"{row.nll:.2f}"  # none for a deterministic method
+    return f"{row.ade:.4f}/{row.fde:.4f}"
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--nll-samples", type=int, default=2000)
+    ap.add_argument("--nll-agents", type=int, default=500)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--docs", action="store_true",
+                    help="write the tables into docs/prediction.md (section eth_time_base)")
+    argv = sys.argv[1:] if argv is None else argv
+    args = ap.parse_args(argv)
+    from joblib import Parallel, delayed
+
+    from pipelines.model_card import MEASURES
+
+    runs = [(b, t) for t in TIMES for b in BENCHMARKS]
+    out = dict(zip(runs, Parallel(n_jobs=args.jobs)(  # the KDE-NLL counts on ETH only
+        delayed(evaluate)(b, t, nll_samples=args.nll_samples if b == "eth" else 2,
+                          nll_agents=args.nll_agents if b == "eth" else 1) for b, t in runs)))
+    head = ["time", "pedestrians", "agents", "windows", "median speed (m/s)", "method",
+            *(label.split(" (")[0] for *_, label in MEASURES)]
+    lines = ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
+    for t in TIMES:
+        size, table = out[("eth", t)]
+        for i, m in enumerate(METHODS):
+            first = [t, str(size["pedestrians"]), str(size["agents"]), str(size["windows"]),
+                     f"{size['speed']:.2f}"] if i == 0 else [""] * 5
+            lines.append("| " + " | ".join([*first, m, *(cell(table, m, p, r)
+                                                         for p, r, _ in MEASURES)]) + " |")
+    lines += ["", "Best of 20 per agent (ADE/FDE in m) on each benchmark's test:", "",
+              "| time | method | " + " | ".join(BENCHMARKS) + " | average |",
+              "|---|---|" + "---|" * (len(BENCHMARKS) + 1)]
+    for t in TIMES:
+        for m in METHODS[:2]:
+            ade_fde = [[float(x) for x in cell(out[(b, t)][1], m, "socialways", "best_of_k")
+                        .split("/")] for b in BENCHMARKS]
+            mean = np.mean(ade_fde, axis=0)
+            lines.append(f"| {t} | {m} | " + " | ".join(f"{a:.4f}/{f:.4f}" for a, f in ade_fde)
+                         + f" | {mean[0]:.3f}/{mean[1]:.3f} |")
+    text = "\n".join(lines)
+    print(text)
+    if args.docs:
+        from pipelines.docsection import write_command_section
+
+        write_command_section(ROOT / "docs" / "prediction.md", "eth_time_base", text,
+                              about="test splits; ETH's test at the benchmark file's time base "
+                              "(published) and at seq_eth's own (physical); KDE-NLL in nats",
+                              argv=argv)
+
+
+if __name__ == "__main__":
+    main()
