@@ -49,7 +49,11 @@ PROTOCOLS = "protocols.json"
 
 
 def benchmark_id(p: dict) -> str:
-    return p["benchmark"] if p["split"] == "leave_one_out" else f"{p['benchmark']}-temporal"
+    """The stages' and figures' name of the benchmark: eth, eth-physical (biwi_eth's physical
+    time base), eth-temporal (the within-scene split)."""
+    if p["split"] != "leave_one_out":
+        return f"{p['benchmark']}-temporal"
+    return p["benchmark"] if p["time"] == "published" else f"{p['benchmark']}-{p['time']}"
 
 
 def dataset_names(cfg: DictConfig) -> list[str]:
@@ -64,11 +68,11 @@ def build(cfg: DictConfig) -> list[Stage]:
     if p["split"] == "leave_one_out" and p["benchmark"] not in BENCHMARKS:
         raise ConfigError(f"unknown benchmark {p['benchmark']!r}; known: {sorted(BENCHMARKS)}",
                           key="prediction.benchmark")
+    if p["time"] not in TIMES:
+        raise ConfigError(f"expected one of {TIMES}, got {p['time']!r}", key="prediction.time")
     bid = benchmark_id(p)
     data = Path(cfg.paths.data_dir) / "eth_ucy_sgan"
     files = tuple(sorted(data.rglob("*.txt")))
-    if p["time"] not in TIMES:
-        raise ConfigError(f"expected one of {TIMES}, got {p['time']!r}", key="prediction.time")
     if p["time"] == "physical":  # biwi_eth from seq_eth's own annotation
         files += (Path(cfg.paths.data_dir) / ETH_OBSMAT,)
     win = {k: p[k] for k in ("benchmark", "split", "obs_s", "pred_s", "step_s", "time",
@@ -112,7 +116,9 @@ def build(cfg: DictConfig) -> list[Stage]:
                    "nll_samples": int(p["nll_samples"]), "nll_agents": p["nll_agents"],
                    "device": p["device"], "plot_samples": p["plot_samples"], "seed": int(cfg.seed)}
     if p["pretrained"]:
-        weights = Path(str(p["pretrained"]).format(benchmark=bid))
+        # a benchmark's weights serve it at either time base
+        weights = Path(str(p["pretrained"]).format(
+            benchmark=p["benchmark"] if p["split"] == "leave_one_out" else bid))
         if not weights.is_file():
             raise ConfigError(f"no file {weights}", key="prediction.pretrained")
         model_stage = Stage(f"pretrained/{bid}", run_pretrained,

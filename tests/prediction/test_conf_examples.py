@@ -119,3 +119,23 @@ def test_the_per_benchmark_sampling_is_the_choice_of_the_folds_like_the_test(com
         assert cfg.anchor_mix == changes.get("anchor_mix", 0.0), bench
         assert cfg.anchor_mix == 0.0 or cfg.anchor_mix_to == changes["anchor_mix_to"], bench
         assert cfg.slow_residual == changes.get("slow_residual", True), bench
+
+
+def test_physical_time_reads_seq_eth_obsmat_under_its_own_name(compose, tmp_path):
+    """``prediction.time=physical``: the windows stage reads seq_eth's obsmat (a file of its cache
+    key) and its stages and figures are ``<benchmark>-physical``, apart from the published ones;
+    the benchmark's shipped weights serve it."""
+    from crowdkit.prediction import Benchmark
+    from pipelines.dag import StageContext
+    from pipelines.stages import prediction as P
+
+    cfg = compose(["+experiment=eth_socialways_pretrained", "prediction.time=physical"])
+    stages = {s.name.split("/")[0]: s for s in P.build(cfg)}
+    assert {s.name for s in stages.values()} == {"windows/eth-physical", "pretrained/eth-physical",
+                                                 "evaluate/eth-physical"}
+    assert stages["pretrained"].files[0].name == "eth.pt"
+    windows = stages["windows"]
+    assert any(f.name == "obsmat.txt" and f.parent.name == "seq_eth" for f in windows.files)
+    windows.run(StageContext(windows.name, windows.params, tmp_path, {}, windows.files))
+    test = Benchmark.from_npz(tmp_path / P.BENCHMARK).test
+    assert test.dt_s == 0.4 and np.unique(test.agent_id).size > 250  # published: 44
