@@ -204,19 +204,22 @@ def fold_choice(by_candidate: dict[str, dict[str, pd.DataFrame]]) -> str:
 
 
 def speed_profile() -> str:
-    """Per place (``PLACES``, all windows of its sequences' all_data files): median speed (m/s)
-    at the last observed step and at predicted steps 6 and 12, and the median ratio of the last
-    predicted speed to the last observed one (walkers above 0.2 m/s): a markdown table."""
+    """Per place (``PLACES``, all windows of its sequences' all_data files), and for eth also at
+    seq_eth's own time base (``time="physical"``): median speed (m/s) at the last observed step
+    and at predicted steps 6 and 12, and the median ratio of the last predicted speed to the last
+    observed one (walkers above 0.2 m/s): a markdown table."""
     import numpy as np
 
     from crowdkit.io import read_trajectories
     from crowdkit.prediction import PLACES, build_windows, concat_windows
 
+    data = ROOT / "datasets" / "eth_ucy_sgan"
+    places = {place: concat_windows([build_windows(read_trajectories(
+        data / "all_data" / f"{q}.txt", format="sgan_txt", scene=q, time="published"), scene=q)
+        for q in seqs]) for place, seqs in PLACES.items()}
+    places["eth (physical time)"] = build_benchmark("eth", data_dir=data, time="physical").test
     lines = ["| place | windows | observed | step 6 | step 12 | ratio |", "|---" * 6 + "|"]
-    for place, seqs in PLACES.items():
-        ws = concat_windows([build_windows(read_trajectories(
-            ROOT / "datasets" / "eth_ucy_sgan" / "all_data" / f"{q}.txt", format="sgan_txt",
-            scene=q, time="published"), scene=q) for q in seqs])
+    for place, ws in places.items():
         path = np.concatenate([ws.obs[:, -2:], ws.fut], axis=1)
         speed = np.linalg.norm(np.diff(path, axis=1), axis=-1) / ws.dt_s  # (N, 1 + n_pred)
         moving = speed[:, 0] > 0.2
