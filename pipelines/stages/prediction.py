@@ -68,13 +68,17 @@ def build(cfg: DictConfig) -> list[Stage]:
     if p["split"] == "leave_one_out" and p["benchmark"] not in BENCHMARKS:
         raise ConfigError(f"unknown benchmark {p['benchmark']!r}; known: {sorted(BENCHMARKS)}",
                           key="prediction.benchmark")
-    if p["time"] not in TIMES:
-        raise ConfigError(f"expected one of {TIMES}, got {p['time']!r}", key="prediction.time")
+    if p["time"] not in TIMES or (p["time"] != "published" and p["split"] != "leave_one_out"):
+        raise ConfigError(f"expected one of {TIMES} (physical: leave_one_out split only), got "
+                          f"{p['time']!r}", key="prediction.time")
     bid = benchmark_id(p)
     data = Path(cfg.paths.data_dir) / "eth_ucy_sgan"
     files = tuple(sorted(data.rglob("*.txt")))
     if p["time"] == "physical":  # biwi_eth from seq_eth's own annotation
-        files += (Path(cfg.paths.data_dir) / ETH_OBSMAT,)
+        obsmat = Path(cfg.paths.data_dir) / ETH_OBSMAT
+        if not obsmat.is_file():
+            raise ConfigError(f"no file {obsmat} for time=physical", key="paths.data_dir")
+        files += (obsmat,)
     win = {k: p[k] for k in ("benchmark", "split", "obs_s", "pred_s", "step_s", "time",
                              "min_agents")}
     tags = {"dataset": f"eth_ucy:{bid}", "benchmark": bid}

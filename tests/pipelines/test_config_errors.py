@@ -39,6 +39,8 @@ CASES = [  # (overrides, the key the error must name); {tmp}: a scratch folder
     (["+experiment=eth_socialways", "+prediction.model_overrides.batch_size=0", DRY],
      "prediction.model_overrides.batch_size"),
     (["+experiment=eth_socialways", "prediction.time=video", DRY], "prediction.time"),
+    (["+experiment=eth_socialways", "prediction.split=temporal", "prediction.benchmark=biwi_hotel",
+      "prediction.time=physical", DRY], "prediction.time"),
     (["+experiment=toy_modes", "+toy.model.batch_size=0", DRY], "toy.model.batch_size"),
     (["+experiment=toy_modes", "+debug=smoke", "toy.device=tpu"], "toy.device"),
     (["+experiment=toy_modes", "toy.data.noise_deg=[2.0]", DRY], "toy.data.noise_deg"),
