@@ -1,19 +1,23 @@
-"""The shipped Social-Ways weights on the test splits with biwi_eth at both time bases:
+"""The Social-Ways weights on the test splits with biwi_eth at both time bases:
 
-    python benchmarks/eth_time_base.py [--nll-samples 2000] [--nll-agents 500] [--jobs 2] [--docs]
+    python benchmarks/eth_time_base.py [--nll-samples 2000] [--nll-agents 500] [--jobs 2] \\
+        [--work-dir DIR] [--docs]
 
 A diagnosis of ETH's test (no choice is made from it). The benchmark file biwi_eth.txt samples
 seq_eth every 0.667 s, and the published protocol reads it as 0.4 s (datasets/MANIFEST.md,
 F-SGAN4); ``time="physical"`` reads seq_eth's own annotation instead, 0.4 s apart
 (``crowdkit.prediction.build_benchmark``). Each benchmark is evaluated under both, as the evaluate
-stage does (crowdkit.prediction.evaluation, seed 0: Social-Ways from models/socialways with the
-sampling of ``+experiment=eth_socialways_pretrained``, CV-K20 with 25 deg heading noise,
-``anchors_k20`` fitted on that benchmark's training split, which holds biwi_eth's physical rows
-for the four others under "physical"). Two tables: ETH's test under both (its size, and every
-measure of the model card, the KDE-NLL from ``--nll-samples`` per agent on up to
-``--nll-agents``), then best of 20 per agent on every benchmark and their average. The other
-benchmarks' test windows and the weights are the same under both time bases. ``--docs`` writes
-them into docs/prediction.md's section ``eth_time_base``.
+stage does (crowdkit.prediction.evaluation, seed 0: Social-Ways with the sampling of
+``+experiment=eth_socialways_pretrained``, CV-K20 with 25 deg heading noise, ``anchors_k20``
+fitted on that benchmark's training split, which holds biwi_eth's physical rows for the four
+others under "physical"). Three tables: ETH's test under both with the shipped weights
+(models/socialways; its size, and every measure of the model card, the KDE-NLL from
+``--nll-samples`` per agent on up to ``--nll-agents``); best of 20 per agent on every benchmark
+and their average; the same for weights retrained with biwi_eth's physical rows in the training
+splits (``+experiment=eth_socialways prediction.time=physical``, the shipped recipe and choices,
+cached under ``--work-dir``, so a rerun reuses them). The other benchmarks' test windows are the
+same under both time bases. ``--docs`` writes them into docs/prediction.md's section
+``eth_time_base``.
 """
 
 from __future__ import annotations
@@ -34,9 +38,10 @@ from crowdkit.prediction.windows import TIMES  # noqa: E402
 METHODS = ("socialways", "anchors_k20", "cv_k", "cv")
 
 
-def evaluate(bench: str, time: str, *, nll_samples: int, nll_agents: int, seed: int = 0
-             ) -> tuple[dict, pd.DataFrame]:
-    """({pedestrians, agents, windows, median speed}, the evaluation table) of ``bench``'s test."""
+def evaluate(bench: str, time: str, weights: Path, *, nll_samples: int, nll_agents: int,
+             seed: int = 0) -> tuple[dict, pd.DataFrame]:
+    """({pedestrians, agents, windows, median speed}, the evaluation table) of ``bench``'s test
+    for the checkpoint ``weights``."""
     import torch
     from tune_socialways import protocols
 
@@ -47,7 +52,7 @@ def evaluate(bench: str, time: str, *, nll_samples: int, nll_agents: int, seed: 
 
     torch.set_num_threads(1)
     b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan", time=time)
-    shipped = load_model(ROOT / "models" / "socialways" / f"{bench}.pt")
+    shipped = load_model(weights)
     model = SocialWays(shipped.cfg.with_(**sampling_overrides()))  # the model card's sampling
     model.load_state_dict(shipped.state_dict())
     model.eval()
@@ -63,6 +68,19 @@ def evaluate(bench: str, time: str, *, nll_samples: int, nll_agents: int, seed: 
     return size, table
 
 
+def retrain(bench: str, work_dir: Path) -> Path:
+    """The best.pt of ``bench`` trained by ``+experiment=eth_socialways`` at the physical time
+    base, under ``work_dir`` (run or cached; its evaluation cut to a token KDE-NLL)."""
+    from pipelines.model_card import run_benchmark
+    from pipelines.stages.prediction import BEST
+
+    out = run_benchmark("eth_socialways", bench, [
+        "prediction.time=physical", f"paths.output_dir={work_dir}",
+        f"paths.reports_dir={work_dir / 'reports'}", "prediction.nll_samples=2",
+        "prediction.nll_agents=1"])
+    return out[f"train/{bench}-physical"].out_dir / BEST
+
+
 def cell(table: pd.DataFrame, method: str, protocol: str, reduce: str) -> str:
     row = table[(table.method == method) & (table.protocol == protocol)
                 & (table["reduce"] == reduce) & (table.scene == "all")].iloc[0]
@@ -76,6 +94,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--nll-samples", type=int, default=2000)
     ap.add_argument("--nll-agents", type=int, default=500)
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--work-dir", type=Path, default=ROOT / "outputs" / "eth_time_base",
+                    help="the pipeline's output folder of the retraining (cache, MLflow store)")
     ap.add_argument("--docs", action="store_true",
                     help="write the tables into docs/prediction.md (section eth_time_base)")
     argv = sys.argv[1:] if argv is None else argv
@@ -84,29 +104,37 @@ def main(argv: list[str] | None = None) -> None:
 
     from pipelines.model_card import MEASURES
 
-    runs = [(b, t) for t in TIMES for b in BENCHMARKS]
-    out = dict(zip(runs, Parallel(n_jobs=args.jobs)(  # the KDE-NLL counts on ETH only
-        delayed(evaluate)(b, t, nll_samples=args.nll_samples if b == "eth" else 2,
-                          nll_agents=args.nll_agents if b == "eth" else 1) for b, t in runs)))
+    shipped = {b: ROOT / "models" / "socialways" / f"{b}.pt" for b in BENCHMARKS}
+    retrained = dict(zip(BENCHMARKS, Parallel(n_jobs=args.jobs)(
+        delayed(retrain)(b, args.work_dir.resolve()) for b in BENCHMARKS)))
+    runs = [("shipped", t, b) for t in TIMES for b in BENCHMARKS]
+    runs += [("retrained", "physical", b) for b in BENCHMARKS]
+    out = dict(zip(runs, Parallel(n_jobs=args.jobs)(  # the KDE-NLL counts on ETH's only
+        delayed(evaluate)(b, t, (shipped if w == "shipped" else retrained)[b],
+                          nll_samples=args.nll_samples if (w, b) == ("shipped", "eth") else 2,
+                          nll_agents=args.nll_agents if (w, b) == ("shipped", "eth") else 1)
+        for w, t, b in runs)))
     head = ["time", "pedestrians", "agents", "windows", "median speed (m/s)", "method",
             *(label.split(" (")[0] for *_, label in MEASURES)]
     lines = ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
     for t in TIMES:
-        size, table = out[("eth", t)]
+        size, table = out[("shipped", t, "eth")]
         for i, m in enumerate(METHODS):
             first = [t, str(size["pedestrians"]), str(size["agents"]), str(size["windows"]),
                      f"{size['speed']:.2f}"] if i == 0 else [""] * 5
             lines.append("| " + " | ".join([*first, m, *(cell(table, m, p, r)
                                                          for p, r, _ in MEASURES)]) + " |")
-    lines += ["", "Best of 20 per agent (ADE/FDE in m) on each benchmark's test:", "",
-              "| time | method | " + " | ".join(BENCHMARKS) + " | average |",
-              "|---|---|" + "---|" * (len(BENCHMARKS) + 1)]
-    for t in TIMES:
+    lines += ["", "Best of 20 per agent (ADE/FDE in m) on each benchmark's test; weights: the "
+              "shipped ones, or retrained with biwi_eth's physical rows in training:", "",
+              "| weights | time | method | " + " | ".join(BENCHMARKS) + " | average |",
+              "|---|---|---|" + "---|" * (len(BENCHMARKS) + 1)]
+    for w, t in [("shipped", t) for t in TIMES] + [("retrained", "physical")]:
         for m in METHODS[:2]:
-            ade_fde = [[float(x) for x in cell(out[(b, t)][1], m, "socialways", "best_of_k")
+            ade_fde = [[float(x) for x in cell(out[(w, t, b)][1], m, "socialways", "best_of_k")
                         .split("/")] for b in BENCHMARKS]
             mean = np.mean(ade_fde, axis=0)
-            lines.append(f"| {t} | {m} | " + " | ".join(f"{a:.4f}/{f:.4f}" for a, f in ade_fde)
+            lines.append(f"| {w} | {t} | {m} | "
+                         + " | ".join(f"{a:.4f}/{f:.4f}" for a, f in ade_fde)
                          + f" | {mean[0]:.3f}/{mean[1]:.3f} |")
     text = "\n".join(lines)
     print(text)
