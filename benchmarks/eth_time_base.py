@@ -52,9 +52,9 @@ def evaluate(bench: str, time: str, weights: Path, *, nll_samples: int, nll_agen
 
     torch.set_num_threads(1)
     b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan", time=time)
-    shipped = load_model(weights)
-    model = SocialWays(shipped.cfg.with_(**sampling_overrides()))  # the model card's sampling
-    model.load_state_dict(shipped.state_dict())
+    loaded = load_model(weights)
+    model = SocialWays(loaded.cfg.with_(**sampling_overrides()))  # the model card's sampling
+    model.load_state_dict(loaded.state_dict())
     model.eval()
     anchors = fit_anchors(b.train.obs, b.train.fut, k=20, n_bins=6, seed=seed)
     method = Method("socialways", lambda ws, k, s: predict(model, ws, k=k, seed=s))
@@ -81,9 +81,14 @@ def retrain(bench: str, work_dir: Path) -> Path:
     return out[f"train/{bench}-physical"].out_dir / BEST
 
 
+def value(table: pd.DataFrame, method: str, protocol: str, reduce: str) -> pd.Series:
+    """The row of ``method``'s measure over all the test agents."""
+    return table[(table.method == method) & (table.protocol == protocol)
+                 & (table["reduce"] == reduce) & (table.scene == "all")].iloc[0]
+
+
 def cell(table: pd.DataFrame, method: str, protocol: str, reduce: str) -> str:
-    row = table[(table.method == method) & (table.protocol == protocol)
-                & (table["reduce"] == reduce) & (table.scene == "all")].iloc[0]
+    row = value(table, method, protocol, reduce)
     if reduce == "kde_nll":
         return "-" if np.isnan(row.nll) else f"{row.nll:.2f}"  # none for a deterministic method
     return f"{row.ade:.4f}/{row.fde:.4f}"
@@ -130,8 +135,8 @@ def main(argv: list[str] | None = None) -> None:
               "|---|---|---|" + "---|" * (len(BENCHMARKS) + 1)]
     for w, t in [("shipped", t) for t in TIMES] + [("retrained", "physical")]:
         for m in METHODS[:2]:
-            ade_fde = [[float(x) for x in cell(out[(w, t, b)][1], m, "socialways", "best_of_k")
-                        .split("/")] for b in BENCHMARKS]
+            ade_fde = [value(out[(w, t, b)][1], m, "socialways", "best_of_k")[["ade", "fde"]]
+                       .to_numpy(float) for b in BENCHMARKS]
             mean = np.mean(ade_fde, axis=0)
             lines.append(f"| {w} | {t} | {m} | "
                          + " | ".join(f"{a:.4f}/{f:.4f}" for a, f in ade_fde)
