@@ -10,14 +10,19 @@ F-SGAN4); ``time="physical"`` reads seq_eth's own annotation instead, 0.4 s apar
 stage does (crowdkit.prediction.evaluation, seed 0: Social-Ways with the sampling of
 ``+experiment=eth_socialways_pretrained``, CV-K20 with 25 deg heading noise, ``anchors_k20``
 fitted on that benchmark's training split, which holds biwi_eth's physical rows for the four
-others under "physical"). Three tables: ETH's test under both with the shipped weights
-(models/socialways; its size, and every measure of the model card, the KDE-NLL from
-``--nll-samples`` per agent on up to ``--nll-agents``); best of 20 per agent on every benchmark
-and their average; the same for weights retrained with biwi_eth's physical rows in the training
-splits (``+experiment=eth_socialways prediction.time=physical``, the shipped recipe and choices,
-cached under ``--work-dir``, so a rerun reuses them). The other benchmarks' test windows are the
-same under both time bases. ``--docs`` writes them into docs/prediction.md's section
-``eth_time_base``.
+others under "physical"). Two tables:
+
+- ETH's test under both, with the shipped weights (models/socialways): its size, every measure
+  of the model card (the KDE-NLL from ``--nll-samples`` per agent on up to ``--nll-agents``),
+  and a 95 % interval of Social-Ways' per-agent ADE minus the anchors', resampling pedestrians
+  (``paired_interval``);
+- best of 20 per agent on every benchmark and their average, for the shipped weights and for
+  weights retrained with biwi_eth's physical rows in the training splits
+  (``+experiment=eth_socialways prediction.time=physical``: the shipped recipe and choices,
+  cached under ``--work-dir``, so a rerun reuses them).
+
+The other benchmarks' test windows are the same under both time bases. ``--docs`` writes the
+tables into docs/prediction.md's section ``eth_time_base``.
 """
 
 from __future__ import annotations
@@ -66,6 +71,31 @@ def evaluate(bench: str, time: str, weights: Path, *, nll_samples: int, nll_agen
     size = {"pedestrians": np.unique(b.test.agent_id).size, "agents": len(b.test),
             "windows": b.test.n_windows, "speed": float(np.median(step))}
     return size, table
+
+
+def paired_interval(bench: str, time: str, weights: Path, *, seed: int = 0,
+                    resamples: int = 2000) -> tuple[float, float]:
+    """95 % interval of the mean per-agent best-of-20 ADE of Social-Ways minus ``anchors_k20`` on
+    ``bench``'s test (the evaluate stage's samples), by a bootstrap that resamples pedestrians
+    (an agent id's windows stay together; seed ``seed``)."""
+    from crowdkit.metrics import ade_fde
+    from crowdkit.prediction.socialways import SocialWays
+    from crowdkit.prediction.train import load_model, predict
+    from pipelines.model_card import sampling_overrides
+
+    b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan", time=time)
+    loaded = load_model(weights)
+    model = SocialWays(loaded.cfg.with_(**sampling_overrides()))
+    model.load_state_dict(loaded.state_dict())
+    model.eval()
+    anchors = fit_anchors(b.train.obs, b.train.fut, k=20, n_bins=6, seed=seed)
+    diff = (ade_fde(np.asarray(predict(model, b.test, k=20, seed=seed)), b.test.fut).ade_per_agent
+            - ade_fde(anchors.predict(b.test.obs), b.test.fut).ade_per_agent)
+    _, who = np.unique(b.test.agent_id, return_inverse=True)
+    total, count = np.bincount(who, weights=diff), np.bincount(who)
+    pick = np.random.default_rng(seed).integers(0, total.size, (resamples, total.size))
+    lo, hi = np.quantile(total[pick].sum(1) / count[pick].sum(1), [0.025, 0.975])
+    return float(lo), float(hi)
 
 
 def retrain(bench: str, work_dir: Path) -> Path:
@@ -119,16 +149,19 @@ def main(argv: list[str] | None = None) -> None:
                           nll_samples=args.nll_samples if (w, b) == ("shipped", "eth") else 2,
                           nll_agents=args.nll_agents if (w, b) == ("shipped", "eth") else 1)
         for w, t, b in runs)))
+    paired = {t: paired_interval("eth", t, shipped["eth"]) for t in TIMES}
     head = ["time", "pedestrians", "agents", "windows", "median speed (m/s)", "method",
-            *(label.split(" (")[0] for *_, label in MEASURES)]
+            *(label.split(" (")[0] for *_, label in MEASURES),
+            "ADE per agent minus anchors_k20's, 95 % interval"]
     lines = ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
     for t in TIMES:
         size, table = out[("shipped", t, "eth")]
         for i, m in enumerate(METHODS):
             first = [t, str(size["pedestrians"]), str(size["agents"]), str(size["windows"]),
                      f"{size['speed']:.2f}"] if i == 0 else [""] * 5
+            last = f"{paired[t][0]:+.4f} to {paired[t][1]:+.4f}" if i == 0 else ""
             lines.append("| " + " | ".join([*first, m, *(cell(table, m, p, r)
-                                                         for p, r, _ in MEASURES)]) + " |")
+                                                         for p, r, _ in MEASURES), last]) + " |")
     lines += ["", "Best of 20 per agent (ADE/FDE in m) on each benchmark's test; weights: the "
               "shipped ones, or retrained with biwi_eth's physical rows in training:", "",
               "| weights | time | method | " + " | ".join(BENCHMARKS) + " | average |",
