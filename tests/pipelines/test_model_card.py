@@ -66,3 +66,14 @@ def test_results_md_prediction_section_has_the_cards_tables(tmp_path):
     assert ("| socialways | 0.20/0.40 | 0.20/0.40 | 0.20/0.40 | 0.20/0.40 | 0.20/0.40 "
             "| 0.20/0.40 |" in best)
     assert tables[4].title.startswith("Goals") and tables[5].title.startswith("Published numbers")
+
+
+def test_the_card_refuses_another_time_base():
+    """The card is the published protocol's: ``prediction.time=physical`` is refused before
+    anything is run or written (benchmarks/eth_time_base.py counts that time base)."""
+    from pipelines.model_card import main
+
+    before = (MODELS / "README.md").read_text()
+    with pytest.raises(SystemExit, match="published protocol"):
+        main(["prediction.time=physical"])
+    assert (MODELS / "README.md").read_text() == before
