@@ -43,25 +43,32 @@ from crowdkit.prediction.windows import TIMES  # noqa: E402
 METHODS = ("socialways", "anchors_k20", "cv_k", "cv")
 
 
-def evaluate(bench: str, time: str, weights: Path, *, nll_samples: int, nll_agents: int,
-             seed: int = 0) -> tuple[dict, pd.DataFrame]:
-    """({pedestrians, agents, windows, median speed}, the evaluation table) of ``bench``'s test
-    for the checkpoint ``weights``."""
+def loaded(bench: str, time: str, weights: Path, *, seed: int = 0):
+    """(benchmark, Social-Ways of the checkpoint ``weights`` with the model card's sampling,
+    ``anchors_k20`` fitted on its training split) of ``bench`` at the time base ``time``."""
     import torch
-    from tune_socialways import protocols
+    from tune_socialways import resampled
 
-    from crowdkit.prediction.evaluation import Method, baseline_methods, evaluate_benchmark
-    from crowdkit.prediction.socialways import SocialWays
-    from crowdkit.prediction.train import load_model, predict
+    from crowdkit.prediction.train import load_model
     from pipelines.model_card import sampling_overrides
 
     torch.set_num_threads(1)
     b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan", time=time)
-    loaded = load_model(weights)
-    model = SocialWays(loaded.cfg.with_(**sampling_overrides()))  # the model card's sampling
-    model.load_state_dict(loaded.state_dict())
-    model.eval()
-    anchors = fit_anchors(b.train.obs, b.train.fut, k=20, n_bins=6, seed=seed)
+    checkpoint = load_model(weights)
+    model = resampled(checkpoint.cfg, checkpoint.state_dict(), sampling_overrides())
+    return b, model, fit_anchors(b.train.obs, b.train.fut, k=20, n_bins=6, seed=seed)
+
+
+def evaluate(bench: str, time: str, weights: Path, *, nll_samples: int, nll_agents: int,
+             seed: int = 0) -> tuple[dict, pd.DataFrame]:
+    """({pedestrians, agents, windows, median speed}, the evaluation table) of ``bench``'s test
+    for the checkpoint ``weights``."""
+    from tune_socialways import protocols
+
+    from crowdkit.prediction.evaluation import Method, baseline_methods, evaluate_benchmark
+    from crowdkit.prediction.train import predict
+
+    b, model, anchors = loaded(bench, time, weights, seed=seed)
     method = Method("socialways", lambda ws, k, s: predict(model, ws, k=k, seed=s))
     table = evaluate_benchmark(
         b.test, protocols(),
@@ -79,16 +86,9 @@ def paired_interval(bench: str, time: str, weights: Path, *, seed: int = 0,
     ``bench``'s test (the evaluate stage's samples), by a bootstrap that resamples pedestrians
     (an agent id's windows stay together; seed ``seed``)."""
     from crowdkit.metrics import ade_fde
-    from crowdkit.prediction.socialways import SocialWays
-    from crowdkit.prediction.train import load_model, predict
-    from pipelines.model_card import sampling_overrides
+    from crowdkit.prediction.train import predict
 
-    b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan", time=time)
-    loaded = load_model(weights)
-    model = SocialWays(loaded.cfg.with_(**sampling_overrides()))
-    model.load_state_dict(loaded.state_dict())
-    model.eval()
-    anchors = fit_anchors(b.train.obs, b.train.fut, k=20, n_bins=6, seed=seed)
+    b, model, anchors = loaded(bench, time, weights, seed=seed)
     diff = (ade_fde(np.asarray(predict(model, b.test, k=20, seed=seed)), b.test.fut).ade_per_agent
             - ade_fde(anchors.predict(b.test.obs), b.test.fut).ade_per_agent)
     _, who = np.unique(b.test.agent_id, return_inverse=True)
