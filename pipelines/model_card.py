@@ -239,9 +239,10 @@ def main(argv: list[str] | None = None) -> int:
     from crowdkit.prediction import BENCHMARKS
 
     if compose(["+experiment=eth_socialways_pretrained", *args.overrides]).prediction.time != \
-            "published":
-        raise SystemExit("the model card counts the published protocol (prediction.time="
-                         "published); ETH at seq_eth's own time base: benchmarks/eth_time_base.py")
+            "matched":
+        raise SystemExit("the model card counts the published test files with the shipped "
+                         "training time base (prediction.time=matched); the others: "
+                         "benchmarks/eth_time_base.py")
 
     if args.ship:
         ship(args.models_dir, args.overrides)

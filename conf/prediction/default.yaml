@@ -4,7 +4,9 @@ split: leave_one_out      # leave_one_out (Social-GAN protocol) | temporal (refe
 obs_s: 3.2
 pred_s: 4.8
 step_s: 0.4
-time: published           # published: biwi_eth's file at 0.4 s as the published tables | physical: biwi_eth from seq_eth's obsmat
+time: matched             # matched: the published test files, training and validation at the test file's sampling interval
+                          # (biwi_eth.txt: 0.667 s read as 0.4 s) | published: every file at 0.4 s, training too
+                          # | physical: biwi_eth from seq_eth's obsmat, test included (docs/prediction.md)
 min_agents: 1             # windows with at least this many fully tracked agents (Social-GAN's loader: 2)
 model: d43                # d43 (D4.3 sizes and losses) | reference (the reference code's)
 recipe: anchors           # the training recipe (below); prediction.recipe=gan is D4.3's pure-GAN objective
@@ -29,7 +31,7 @@ recipes:
       residual: true
     augment: true         # each training window turned by U(0, 2 pi) and mirrored with probability 1/2
     by_benchmark:         # chosen on each benchmark's folds like its test (docs/socialways_folds.md)
-      eth: {anchor_neighbours: 4, anchor_mix: 0.5, slow_residual: false}
+      eth: {anchor_neighbours: 4, anchor_mix: 0.25, slow_residual: false}  # anchor_mix: folds at the test's time base
       hotel: {anchor_mix: 0.25, slow_residual: false}
       univ: {anchor_neighbours: 4, anchor_mix: 0.25, slow_residual: false}
       zara1: {anchor_neighbours: 4, anchor_mix: 0.5, slow_residual: false}

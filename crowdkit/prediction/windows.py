@@ -337,7 +337,47 @@ class Benchmark:
 
 
 ETH_OBSMAT = Path("eth") / "seq_eth" / "obsmat.txt"  # seq_eth's own annotation, datasets/-relative
-TIMES = ("published", "physical")
+TIMES = ("published", "physical", "matched")
+
+
+def time_scale(sequence: str) -> float:
+    """Physical seconds per nominal second of a sequence's published file: 25/15 for biwi_eth
+    (10 frames of a 15 fps video, 0.667 s, read as 0.4 s: datasets/MANIFEST.md, F-SGAN4), else 1."""
+    from crowdkit.io import sgan_txt
+
+    return sgan_txt.NOMINAL_FPS / sgan_txt.physical_fps(Path(f"{sequence}.txt"))
+
+
+def stretch(table: pd.DataFrame, factor: float) -> pd.DataFrame:
+    """``table`` sampled every ``factor`` dt of its time and read dt apart, as biwi_eth.txt's
+    0.667 s samples are read as 0.4 s (``factor`` 25/15): positions linearly interpolated within
+    each agent's track (a step of more than 1.5 dt ends a track), on one grid from the table's
+    first time. Columns scene, frame (the source's, interpolated and rounded), t, agent_id, x, y;
+    ``attrs`` kept."""
+    if not (np.isfinite(factor) and factor > 0):
+        raise InputError(f"stretch factor {factor} must be positive")
+    dt = float(table.attrs[schema.META_DT])
+    t0, step = float(table[schema.T].min()), dt * factor
+    parts = []
+    for aid, g in table.sort_values(schema.T).groupby(schema.AGENT_ID, sort=True):
+        t = g[schema.T].to_numpy(np.float64)
+        cols = {c: g[c].to_numpy(np.float64) for c in (schema.X, schema.Y, schema.FRAME)}
+        for track in np.split(np.arange(t.size), np.flatnonzero(np.diff(t) > 1.5 * dt) + 1):
+            ts = t[track]
+            j = np.arange(np.ceil((ts[0] - t0) / step - 1e-9),
+                          np.floor((ts[-1] - t0) / step + 1e-9) + 1)
+            tq = t0 + j * step
+            parts.append(pd.DataFrame({
+                schema.FRAME: np.rint(np.interp(tq, ts, cols[schema.FRAME][track])).astype(np.int64),
+                schema.T: t0 + j * dt, schema.AGENT_ID: aid,
+                schema.X: np.interp(tq, ts, cols[schema.X][track]),
+                schema.Y: np.interp(tq, ts, cols[schema.Y][track])}))
+    out = (pd.concat(parts, ignore_index=True) if parts else
+           pd.DataFrame(columns=[schema.FRAME, schema.T, schema.AGENT_ID, schema.X, schema.Y]))
+    out = out.sort_values([schema.T, schema.AGENT_ID], kind="stable").reset_index(drop=True)
+    out.insert(0, schema.SCENE, table[schema.SCENE].iloc[0] if len(table) else "")
+    out.attrs = dict(table.attrs)
+    return out
 
 
 def _read_sequence(path: Path, scene: str, time: str) -> pd.DataFrame:
@@ -365,10 +405,17 @@ def build_benchmark(name: str, *, data_dir: str | Path, spec: WindowSpec = Windo
     """Leave-one-out benchmark ``name`` (eth, hotel, univ, zara1, zara2) from ``data_dir``.
 
     ``data_dir`` is the ``eth_ucy_sgan`` folder (with all_data/, train/, val/). ``time``:
-    "published" (0.4 s steps everywhere, as the published tables, though biwi_eth's frames are
-    really 0.667 s apart: datasets/MANIFEST.md, F-SGAN4) or "physical" (biwi_eth from seq_eth's
-    obsmat, ``eth_obsmat``, default ``data_dir/../eth/seq_eth/obsmat.txt``, at its own 0.4 s
-    annotation rate; the other sequences are the same under both).
+
+    - "published": every file read at 0.4 s steps, as the published tables, though biwi_eth's
+      samples are really 0.667 s apart (``time_scale``);
+    - "physical": biwi_eth from seq_eth's obsmat, ``eth_obsmat`` (default
+      ``data_dir/../eth/seq_eth/obsmat.txt``), at its own 0.4 s annotation rate, test included;
+    - "matched": the published test; training and validation at the test file's sampling
+      interval (``time_scale``), so that their windows span the same physical time as the
+      test's. Training holds the published windows and, of each sequence sampled otherwise, its
+      windows resampled at the test's interval; validation holds the latter in place of the
+      published. eth: the other sequences ``stretch``-ed by 25/15; the others: biwi_eth from the
+      obsmat as under "physical".
     """
     if name not in BENCHMARKS:
         raise InputError(f"unknown benchmark {name!r}; known: {sorted(BENCHMARKS)}")
@@ -382,12 +429,29 @@ def build_benchmark(name: str, *, data_dir: str | Path, spec: WindowSpec = Windo
     def table(folder: str, s: str, suffix: str) -> pd.DataFrame:
         if time == "physical" and s == "biwi_eth":
             return _physical_eth(root, folder, obsmat)
-        return _read_sequence(root / folder / f"{s}{suffix}.txt", s, time)
+        return _read_sequence(root / folder / f"{s}{suffix}.txt", s,
+                              "physical" if time == "physical" else "published")
 
-    part = lambda folder, seqs, suffix: concat_windows([  # noqa: E731
-        build_windows(table(folder, s, suffix), spec=spec, scene=s) for s in seqs])
-    return Benchmark(name=name, train=part("train", others, "_train"),
-                     val=part("val", others, "_val"), test=part("all_data", test_seqs, ""))
+    def at_test_rate(folder: str, s: str, suffix: str) -> pd.DataFrame | None:
+        """Sequence ``s`` at the test file's sampling interval; None where it is so already."""
+        scale, test_scale = time_scale(s), time_scale(test_seqs[0])
+        if scale == test_scale:
+            return None
+        if s == "biwi_eth":  # the test is at 0.4 s: seq_eth's own annotation
+            return _physical_eth(root, folder, obsmat)
+        return stretch(table(folder, s, suffix), test_scale / scale)
+
+    def part(folder: str, seqs, suffix: str, published: bool = True, matched: bool = False):
+        resampled = {s: at_test_rate(folder, s, suffix) for s in seqs} if matched else {}
+        tables = [(s, table(folder, s, suffix)) for s in seqs  # the published, then the resampled
+                  if published or resampled.get(s) is None]
+        tables += [(s, t) for s, t in resampled.items() if t is not None]
+        return concat_windows([build_windows(t, spec=spec, scene=s) for s, t in tables])
+
+    m = time == "matched"
+    return Benchmark(name=name, train=part("train", others, "_train", matched=m),
+                     val=part("val", others, "_val", published=not m, matched=m),
+                     test=part("all_data", test_seqs, ""))
 
 
 def _held_out(b: Benchmark, label: str, seqs) -> Benchmark:

@@ -49,11 +49,11 @@ PROTOCOLS = "protocols.json"
 
 
 def benchmark_id(p: dict) -> str:
-    """The stages' and figures' name of the benchmark: eth, eth-physical (biwi_eth's physical
-    time base), eth-temporal (the within-scene split)."""
+    """The stages' and figures' name of the benchmark: eth (the default time base, matched),
+    eth-published or eth-physical (the other time bases), eth-temporal (the within-scene split)."""
     if p["split"] != "leave_one_out":
         return f"{p['benchmark']}-temporal"
-    return p["benchmark"] if p["time"] == "published" else f"{p['benchmark']}-{p['time']}"
+    return p["benchmark"] if p["time"] == "matched" else f"{p['benchmark']}-{p['time']}"
 
 
 def dataset_names(cfg: DictConfig) -> list[str]:
@@ -68,16 +68,17 @@ def build(cfg: DictConfig) -> list[Stage]:
     if p["split"] == "leave_one_out" and p["benchmark"] not in BENCHMARKS:
         raise ConfigError(f"unknown benchmark {p['benchmark']!r}; known: {sorted(BENCHMARKS)}",
                           key="prediction.benchmark")
-    if p["time"] not in TIMES or (p["time"] != "published" and p["split"] != "leave_one_out"):
-        raise ConfigError(f"expected one of {TIMES} (physical: leave_one_out split only), got "
-                          f"{p['time']!r}", key="prediction.time")
+    if p["time"] not in TIMES or (p["time"] == "physical" and p["split"] != "leave_one_out"):
+        raise ConfigError(f"expected one of {TIMES} (physical: leave_one_out split only; the "
+                          f"temporal split trains and tests on one file), got {p['time']!r}",
+                          key="prediction.time")
     bid = benchmark_id(p)
     data = Path(cfg.paths.data_dir) / "eth_ucy_sgan"
     files = tuple(sorted(data.rglob("*.txt")))
-    if p["time"] == "physical":  # biwi_eth from seq_eth's own annotation
+    if p["split"] == "leave_one_out" and p["time"] != "published":  # seq_eth's own annotation
         obsmat = Path(cfg.paths.data_dir) / ETH_OBSMAT
         if not obsmat.is_file():
-            raise ConfigError(f"no file {obsmat} for time=physical", key="paths.data_dir")
+            raise ConfigError(f"no file {obsmat} for time={p['time']}", key="paths.data_dir")
         files += (obsmat,)
     win = {k: p[k] for k in ("benchmark", "split", "obs_s", "pred_s", "step_s", "time",
                              "min_agents")}
@@ -92,7 +93,8 @@ def build(cfg: DictConfig) -> list[Stage]:
     train_params = {"model": p["model"], "recipe": recipe, "recipe_name": p["recipe"],
                     "model_overrides": p["model_overrides"], "epochs": p["epochs"],
                     "iterations": p["iterations"], "device": p["device"],
-                    "torch_threads": int(p["torch_threads"]), "seed": int(cfg.seed)}
+                    "torch_threads": int(p["torch_threads"]), "seed": int(cfg.seed),
+                    "time": p["time"]}
     with config_keys("prediction.model_overrides"):
         model_config(train_params)  # refuses unknown fields and bad values before any stage runs
     from crowdkit.prediction.train import resolve_device
@@ -202,7 +204,7 @@ def run_train(ctx: StageContext) -> dict[str, float]:
                        on_epoch=on_epoch, progress=True,
                        augment_windows=bool(p["recipe"].get("augment", False)))
     best = next((h for h in result.history if h["epoch"] == result.best_epoch), {})
-    training = {"seed": p["seed"], "recipe_name": p["recipe_name"],
+    training = {"seed": p["seed"], "recipe_name": p["recipe_name"], "time": p["time"],
                 "augment": bool(p["recipe"].get("augment", False)),
                 "epochs": len(result.history), "iterations": result.iterations,
                 "best_epoch": result.best_epoch,

@@ -68,12 +68,14 @@ def test_results_md_prediction_section_has_the_cards_tables(tmp_path):
     assert tables[4].title.startswith("Goals") and tables[5].title.startswith("Published numbers")
 
 
-def test_the_card_refuses_another_time_base():
-    """The card is the published protocol's: ``prediction.time=physical`` is refused before
-    anything is run or written (benchmarks/eth_time_base.py counts that time base)."""
+@pytest.mark.parametrize("time", ["physical", "published"])
+def test_the_card_refuses_another_time_base(time):
+    """The card counts the published test files with the shipped weights' time base (matched):
+    another is refused before anything is run or written (benchmarks/eth_time_base.py counts
+    the others)."""
     from pipelines.model_card import main
 
     before = (MODELS / "README.md").read_text()
-    with pytest.raises(SystemExit, match="published protocol"):
-        main(["prediction.time=physical"])
+    with pytest.raises(SystemExit, match="prediction.time=matched"):
+        main([f"prediction.time={time}"])
     assert (MODELS / "README.md").read_text() == before
