@@ -17,6 +17,8 @@ out (test = the scene's ``all_data`` file(s), train/val = the ``_train``/``_val`
 other sequence; datasets/MANIFEST.md, F-SGAN4); ``build_temporal_benchmark(sequence)``, the
 Social-Ways code's split (the first 4/5 of one scene's windows in time for training, the rest
 for testing, the last ``val_fraction`` of training held out for validation, AC-VRNN's choice).
+Time bases of the leave-one-out files (``time``: published, physical, matched, the default of
+conf/prediction): ``build_benchmark``; biwi_eth.txt's samples are 0.667 s apart (``time_scale``).
 Model inputs use observed positions only (``observed_states``: backward differences, v_0 := v_1
 as the reference ``get_traj_4d``); which agents enter a window still depends on their presence
 during the prediction horizon (as in S-GAN and the Social-Ways code).
@@ -366,12 +368,10 @@ def stretch(table: pd.DataFrame, factor: float) -> pd.DataFrame:
             ts = t[track]
             j = np.arange(np.ceil((ts[0] - t0) / step - 1e-9),
                           np.floor((ts[-1] - t0) / step + 1e-9) + 1)
-            tq = t0 + j * step
+            at = {c: np.interp(t0 + j * step, ts, v[track]) for c, v in cols.items()}
             parts.append(pd.DataFrame({
-                schema.FRAME: np.rint(np.interp(tq, ts, cols[schema.FRAME][track])).astype(np.int64),
-                schema.T: t0 + j * dt, schema.AGENT_ID: aid,
-                schema.X: np.interp(tq, ts, cols[schema.X][track]),
-                schema.Y: np.interp(tq, ts, cols[schema.Y][track])}))
+                schema.FRAME: np.rint(at[schema.FRAME]).astype(np.int64), schema.T: t0 + j * dt,
+                schema.AGENT_ID: aid, schema.X: at[schema.X], schema.Y: at[schema.Y]}))
     out = (pd.concat(parts, ignore_index=True) if parts else
            pd.DataFrame(columns=[schema.FRAME, schema.T, schema.AGENT_ID, schema.X, schema.Y]))
     out = out.sort_values([schema.T, schema.AGENT_ID], kind="stable").reset_index(drop=True)
