@@ -7,7 +7,7 @@ A diagnosis of the model card's KDE-NLL table (no choice is made from it): the s
 counts the KDE-NLL), samples (``--nll-samples`` per agent, seed 1) and methods as the evaluate
 stage (Social-Ways from models/socialways with the sampling of
 ``+experiment=eth_socialways_pretrained``, CV-K20 with 25 deg heading noise, ``anchors_k20``
-fitted on the training split), the per-agent KDE-NLL averaged within bins of the last observed
+fitted on the training split at the weights' time base), the per-agent KDE-NLL averaged within bins of the last observed
 speed |p_0 - p_-1| / dt; and, on every test agent, the per-agent best-of-20 ADE/FDE (the model
 card's samples: seed 0) within the same bins. An agent whose last step is zero gets 2,000
 identical CV-K20 samples: a degenerate cloud, for which Trajectron++'s code raises LinAlgError
@@ -51,12 +51,14 @@ def by_speed(bench: str, *, nll_samples: int, nll_agents: int, seed: int = 0
     from crowdkit.prediction.evaluation import Method, baseline_methods, nll_subset, per_agent_nll
     from crowdkit.prediction.socialways import SocialWays
     from crowdkit.prediction.train import load_model, predict
-    from pipelines.model_card import sampling_overrides
+    from pipelines.model_card import sampling_overrides, trained_time
 
     torch.set_num_threads(1)
-    b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan")
+    weights = ROOT / "models" / "socialways" / f"{bench}.pt"
+    b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan",
+                        time=trained_time(weights))  # the anchors fitted on its training split
     test = b.test.subset(nll_subset(b.test, n_agents=nll_agents, seed=seed))
-    shipped = load_model(ROOT / "models" / "socialways" / f"{bench}.pt")
+    shipped = load_model(weights)
     model = SocialWays(shipped.cfg.with_(**sampling_overrides()))  # the model card's sampling
     model.load_state_dict(shipped.state_dict())
     model.eval()

@@ -60,7 +60,7 @@ from crowdkit.prediction.evaluation import (  # noqa: E402
     goals,
 )
 from pipelines.compare import to_markdown  # noqa: E402
-from pipelines.model_card import MEASURES  # noqa: E402
+from pipelines.model_card import MEASURES, trained_time  # noqa: E402
 
 
 def protocols() -> dict[str, dict]:
@@ -174,7 +174,8 @@ def score_weights(weights: Path, bench: str, changes: dict, *, seed: int, nll_sa
     torch.set_num_threads(1)
     st = torch.load(weights / f"{bench}.pt", map_location="cpu", weights_only=True)
     model = resampled(SocialWaysConfig.from_dict(st["config"]), st["model"], changes)
-    b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan")
+    b = build_benchmark(bench, data_dir=ROOT / "datasets" / "eth_ucy_sgan",  # its training's
+                        time=trained_time(weights / f"{bench}.pt"))
     table = score_on_validation(model, b, seed=seed, nll_samples=nll_samples,
                                 nll_agents=nll_agents)
     table["best_epoch"], table["train_s"] = int(st["epoch"]), 0.0

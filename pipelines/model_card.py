@@ -46,6 +46,15 @@ def sampling_overrides(overrides=()) -> dict:
     return OmegaConf.to_container(cfg.prediction.model_overrides)
 
 
+def trained_time(checkpoint: Path) -> str:
+    """The time base (``prediction.time``) a checkpoint was trained at, from its training record
+    (published for checkpoints older than the record's field)."""
+    import torch
+
+    st = torch.load(checkpoint, map_location="cpu", weights_only=True)
+    return st.get("training", {}).get("time", "published")
+
+
 def run_benchmark(experiment: str, benchmark: str, overrides: list[str]):
     from pipelines.run import run
 

@@ -87,8 +87,10 @@ def test_pretrained_weights_take_the_sampling_overrides(compose, tmp_path):
 def test_the_per_benchmark_sampling_is_the_choice_of_the_folds_like_the_test(compose):
     """conf's ``by_benchmark`` (the candidate's ``anchor_neighbours`` and the sampling) is what
     docs/socialways_folds.md (written by benchmarks/tune_socialways.py --test-like) chose for each
-    benchmark: typed values drift."""
+    benchmark, but eth's ``anchor_mix`` and the time base: those chose on eth's folds at the test
+    file's interval (docs/prediction.md, by benchmarks/eth_time_base.py): typed values drift."""
     import json
+    import re
 
     from crowdkit.prediction import BENCHMARKS
     from pipelines.stages import prediction as P
@@ -108,6 +110,12 @@ def test_the_per_benchmark_sampling_is_the_choice_of_the_folds_like_the_test(com
                             (item.partition("=") for item in
                              filter(None, f"{trained},{sampling}".split(",")))}
     assert set(chosen) == set(BENCHMARKS)
+    doc = (PROJECT_ROOT / "docs" / "prediction.md").read_text()
+    section = doc[doc.index("<!-- eth_time_base: begin -->"):
+                  doc.index("<!-- eth_time_base: end -->")]
+    time, mix = re.search(r"Lowest: (\w+), anchor_mix=([0-9.]+)\.", section).groups()
+    assert compose(["+experiment=eth_socialways"]).prediction.time == time
+    chosen["eth"]["anchor_mix"] = float(mix)
     for bench, changes in chosen.items():
         stage = next(s for s in P.build(compose(["+experiment=eth_socialways",
                                                  f"prediction.benchmark={bench}"]))

@@ -17,6 +17,7 @@ from crowdkit.prediction.windows import (
     folds_like_test,
     neighbour_index,
     observed_states,
+    stretch,
     temporal_split,
     unseen_place_folds,
     unseen_recording_folds,
@@ -98,6 +99,44 @@ def test_physical_eth_comes_from_obsmat_at_its_own_rate():
     assert eth_train.t_last_obs_s.max() + 12 * 0.4 <= cut + 1e-6 < eth_val.t_last_obs_s.min()
     with pytest.raises(InputError, match="unknown time"):
         build_benchmark("eth", data_dir=DATA, time="video")
+
+
+def test_stretch_reads_samples_25_15_apart_as_the_eth_file_does():
+    """``stretch``: agent 1 walks 1 m/s for 4 s; agent 2 the same with a 1.2 s gap. Sampled every
+    0.667 s and read 0.4 s apart, positions are interpolated within a track, never across a gap."""
+    rows = [(f, 1, 0.4 * f, 0.0) for f in range(11)]
+    rows += [(f, 2, 0.4 * f, 1.0) for f in (0, 1, 2, 3, 6, 7, 8, 9)]
+    out = stretch(make_table(rows), 25 / 15)
+    one, two = (out[out[schema.AGENT_ID] == a] for a in (1, 2))
+    np.testing.assert_allclose(one[schema.T], 0.4 * np.arange(7))
+    np.testing.assert_allclose(one[schema.X], 2 / 3 * np.arange(7))
+    assert one[schema.FRAME].tolist() == [0, 2, 3, 5, 7, 8, 10]
+    np.testing.assert_allclose(two[schema.T], 0.4 * np.array([0, 1, 4, 5]))  # none in the gap
+    np.testing.assert_allclose(two[schema.X], 2 / 3 * np.array([0, 1, 4, 5]))
+    assert out.attrs[schema.META_DT] == 0.4
+    with pytest.raises(InputError, match="stretch factor"):
+        stretch(make_table(rows), 0.0)
+
+
+def test_matched_time_trains_at_the_test_files_interval():
+    """time="matched": the published test; training adds each sequence sampled otherwise than the
+    test file, resampled at its interval, after the published windows; validation holds those in
+    place of the published. eth: the others stretched to biwi_eth.txt's 0.667 s, so their windows
+    span 13.3 s and fewer agents are tracked over one; hotel: biwi_eth from seq_eth's obsmat."""
+    pub = build_benchmark("eth", data_dir=DATA)
+    mat = build_benchmark("eth", data_dir=DATA, time="matched")
+    np.testing.assert_array_equal(mat.test.obs, pub.test.obs)
+    n = len(pub.train)
+    np.testing.assert_array_equal(mat.train.obs[:n], pub.train.obs)
+    assert 0.2 * n < len(mat.train) - n < 0.5 * n
+    assert set(mat.val.scene) <= set(pub.val.scene) and len(mat.val) < 0.5 * len(pub.val)
+    hotel = {t: build_benchmark("hotel", data_dir=DATA, time=t)
+             for t in ("published", "physical", "matched")}
+    eth = lambda ws: ws.subset(ws.scene == "biwi_eth")  # noqa: E731
+    assert len(hotel["matched"].train) == len(hotel["published"].train) + len(
+        eth(hotel["physical"].train))
+    np.testing.assert_array_equal(eth(hotel["matched"].val).obs, eth(hotel["physical"].val).obs)
+    np.testing.assert_array_equal(hotel["matched"].test.obs, hotel["published"].test.obs)
 
 
 def test_neighbour_index_variable_counts():
