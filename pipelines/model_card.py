@@ -160,6 +160,13 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame] | None,
         f"`{prov.get('git_revision', 'unknown')}`, seed {prov.get('seed')}, recipe "
         f"`{prov.get('recipe_name')}`; the epoch kept is the best on the validation split (best of "
         "20 ADE);",
+        f"- time base `{prov.get('time', 'published')}`: "
+        + ("the published test files; training and validation at the test file's sampling "
+           "interval (biwi_eth.txt's samples are 0.667 s apart, read as 0.4 s: for eth the other "
+           "sequences are added resampled so, for the others biwi_eth from seq_eth's own 0.4 s "
+           "annotation). The published methods below train on the files as they are; "
+           "docs/prediction.md, \"ETH's time base\";"
+           if prov.get("time") == "matched" else "every file as published;"),
         f"- model: {cfg['encoder_size']}-unit LSTM encoder and decoder, noise {cfg['noise_size']} "
         f"+ code {cfg['code_size']}, attention pooling {'on' if cfg['use_social'] else 'off'}, "
         f"{cfg['anchors']} anchors per speed bin ({cfg['anchor_bins']} bins), anchor head "
@@ -170,7 +177,8 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame] | None,
         f"`{sampling.get('anchor_select', 'quantile')}`, `slow_anchor_mix` "
         f"{sampling.get('slow_anchor_mix')}, `anchor_mix` and `slow_residual` per benchmark in "
         "the table below (as `anchor_neighbours`, the neighbours the anchor head reads), chosen "
-        "on folds like its test (docs/socialways_folds.md; the "
+        "on folds like its test (docs/socialways_folds.md; eth's `anchor_mix` on its folds at "
+        "the test file's interval, docs/prediction.md; the "
         "checkpoints' values, changed only by the pretrained experiment's "
         "`prediction.model_overrides`);",
         "- the training time is the stage's own (epochs and validation), one torch thread per "
@@ -212,7 +220,8 @@ def evaluation_tables(results: dict[str, pd.DataFrame]) -> list[tuple[str, pd.Da
     return tables + [("Goals (crowdkit.prediction.evaluation.goals):",
                       goals(results).set_index("goal")),
                      ("Published numbers beside ours on the same counting (ours: the "
-                      "five-benchmark average):", published)]
+                      "five-benchmark average; our training's time base differs from all of "
+                      "theirs, above):", published)]
 
 
 def nll_counts(results: dict[str, pd.DataFrame], protocol: str) -> str:
