@@ -7,12 +7,12 @@ A diagnosis of the model card's KDE-NLL table (no choice is made from it): the s
 counts the KDE-NLL), samples (``--nll-samples`` per agent, seed 1) and methods as the evaluate
 stage (Social-Ways from models/socialways with the sampling of
 ``+experiment=eth_socialways_pretrained``, CV-K20 with 25 deg heading noise, ``anchors_k20``
-fitted on the training split at the weights' time base), the per-agent KDE-NLL averaged within bins of the last observed
-speed |p_0 - p_-1| / dt; and, on every test agent, the per-agent best-of-20 ADE/FDE (the model
-card's samples: seed 0) within the same bins. An agent whose last step is zero gets 2,000
-identical CV-K20 samples: a degenerate cloud, for which Trajectron++'s code raises LinAlgError
-(NaN) and ``crowdkit.metrics.kde_nll`` adds a (1 mm)^2 ridge. ``--docs`` writes the table into
-docs/prediction.md's section ``kde_by_speed``.
+fitted on the training split at the weights' time base), the per-agent KDE-NLL averaged within
+bins of the last observed speed |p_0 - p_-1| / dt; and, on every test agent, the per-agent
+best-of-20 ADE/FDE (the model card's samples: seed 0) within the same bins. An agent whose last
+step is zero gets 2,000 identical CV-K20 samples: a degenerate cloud, for which Trajectron++'s
+code raises LinAlgError (NaN) and ``crowdkit.metrics.kde_nll`` adds a (1 mm)^2 ridge. ``--docs``
+writes the table into docs/prediction.md's section ``kde_by_speed``.
 """
 
 from __future__ import annotations

@@ -87,7 +87,7 @@ def test_pretrained_weights_take_the_sampling_overrides(compose, tmp_path):
 def test_the_per_benchmark_sampling_is_the_choice_of_the_folds_like_the_test(compose):
     """conf's ``by_benchmark`` (the candidate's ``anchor_neighbours`` and the sampling) is what
     docs/socialways_folds.md (written by benchmarks/tune_socialways.py --test-like) chose for each
-    benchmark, but eth's ``anchor_mix`` and the time base: those chose on eth's folds at the test
+    benchmark, but eth's ``anchor_mix`` and the time base: those chosen on eth's folds at the test
     file's interval (docs/prediction.md, by benchmarks/eth_time_base.py): typed values drift."""
     import json
     import re
@@ -127,6 +127,19 @@ def test_the_per_benchmark_sampling_is_the_choice_of_the_folds_like_the_test(com
         assert cfg.anchor_mix == changes.get("anchor_mix", 0.0), bench
         assert cfg.anchor_mix == 0.0 or cfg.anchor_mix_to == changes["anchor_mix_to"], bench
         assert cfg.slow_residual == changes.get("slow_residual", True), bench
+
+
+@pytest.mark.parametrize("time, name", [(None, "eth"), ("matched", "eth"),
+                                        ("published", "eth-published")])
+def test_stages_are_named_by_time_base(compose, time, name):
+    """The default time base (matched, the shipped weights') keeps the plain benchmark name; the
+    others are named apart, so that their figures and runs never overwrite the shipped ones'."""
+    from pipelines.stages import prediction as P
+
+    cfg = compose(["+experiment=eth_socialways_pretrained",
+                   *([f"prediction.time={time}"] if time else [])])
+    assert {s.name for s in P.build(cfg)} == {f"windows/{name}", f"pretrained/{name}",
+                                              f"evaluate/{name}"}
 
 
 def test_physical_time_reads_seq_eth_obsmat_under_its_own_name(compose, tmp_path):
