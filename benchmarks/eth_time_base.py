@@ -66,34 +66,23 @@ def shipped_recipe():
 
 
 def fold_sets(place: str):
-    """({variant: training windows}, validation windows) of eth's fold without ``place``: the
-    training split of the other places as published, stretched by biwi_eth's 25/15, or both
-    (published first); validation: all of ``place``'s windows (train and val files) stretched."""
-    from crowdkit.io import read_trajectories
-    from crowdkit.prediction.windows import (
-        PLACES,
-        SEQUENCES,
-        build_windows,
-        concat_windows,
-        stretch,
-        time_scale,
-    )
+    """({variant: training windows}, validation windows) of eth's fold without ``place``, from
+    eth's published and matched splits (``build_benchmark``): the training split of the other
+    places as published, stretched by biwi_eth's 25/15 (matched's windows after the published
+    ones), or both; validation: all of ``place``'s stretched windows (train and val files)."""
+    from crowdkit.prediction.windows import PLACES, concat_windows
 
-    factor = time_scale("biwi_eth")
-    sets = {}
-    for s in (q for q in SEQUENCES if q != "biwi_eth"):
-        for folder, suffix in (("train", "_train"), ("val", "_val")):
-            table = read_trajectories(DATA / folder / f"{s}{suffix}.txt", format="sgan_txt",
-                                      scene=s)
-            sets[s, folder] = (build_windows(table, scene=s),
-                               build_windows(stretch(table, factor), scene=s))
+    published_split = build_benchmark("eth", data_dir=DATA)
+    matched = build_benchmark("eth", data_dir=DATA, time="matched")
+    n = len(published_split.train)
+    stretched = matched.train.subset(np.arange(len(matched.train)) >= n)
     held = PLACES[place]
-    train = [s for s in SEQUENCES if s != "biwi_eth" and s not in held]
-    published = concat_windows([sets[s, "train"][0] for s in train])
-    stretched = concat_windows([sets[s, "train"][1] for s in train])
-    val = concat_windows([sets[s, f][1] for s in held for f in ("train", "val")])
-    return {"published": published, "stretched": stretched,
-            "matched": concat_windows([published, stretched])}, val
+    without = lambda ws: concat_windows([ws.subset(~np.isin(ws.scene, held))])  # noqa: E731
+    published, stretched_train = without(published_split.train), without(stretched)
+    val = concat_windows([ws.subset(ws.scene == s) for s in held
+                          for ws in (stretched, matched.val)])
+    return {"published": published, "stretched": stretched_train,
+            "matched": concat_windows([published, stretched_train])}, val
 
 
 def score_fold(variant: str, place: str, work_dir: Path) -> pd.DataFrame:
