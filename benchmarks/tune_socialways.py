@@ -25,6 +25,8 @@ leave-one-out test's condition, a place not seen in training, on training data o
 eth and hotel, whose test places have no other recording; for univ, zara1 and zara2, whose test
 is a new recording of a place seen in training, a fold per training sequence with a sibling
 recording there (train without it, validate on it).
+``--time matched`` trains and scores at the shipped time base instead, the folds by
+``crowdkit.prediction.matched_folds`` (checkpoints apart, ``<fold>-matched``).
 ``--sampling field=value,...`` (repeatable) also scores each trained candidate with those sampling
 fields changed (e.g. ``anchor_mix=0.25``), without retraining.
 """
@@ -48,6 +50,7 @@ from crowdkit.prediction import (  # noqa: E402
     build_benchmark,
     fit_anchors,
     folds_like_test,
+    matched_folds,
     unseen_place_folds,
     unseen_recording_folds,
 )
@@ -89,23 +92,26 @@ def assignments(kv: str) -> dict:
                                                          for item in filter(None, kv.split(",")))}
 
 
-def load_benchmark(name: str):
+def load_benchmark(name: str, time: str = "published"):
     """Benchmark ``name`` (eth, ...) or its fold ``<benchmark>/-<place>`` (unseen place) or
-    ``<benchmark>/-<sequence>`` (unseen recording)."""
+    ``<benchmark>/-<sequence>`` (unseen recording), at the time base ``time`` (published or
+    matched: ``build_benchmark``, ``matched_folds``)."""
     base, _, place = name.partition("/-")
-    b = build_benchmark(base, data_dir=ROOT / "datasets" / "eth_ucy_sgan")
+    data = ROOT / "datasets" / "eth_ucy_sgan"
     if not place:
-        return b
-    folds = {f.name: f for f in [*unseen_place_folds(b), *unseen_recording_folds(b)]}
+        return build_benchmark(base, data_dir=data, time=time)
+    every = lambda b: [*unseen_place_folds(b), *unseen_recording_folds(b)]  # noqa: E731
+    folds = {f.name: f for f in (matched_folds(every, base, data_dir=data) if time == "matched"
+                                 else every(build_benchmark(base, data_dir=data)))}
     if name not in folds:
         raise SystemExit(f"no fold {name!r}; known: {sorted(folds)}")
     return folds[name]
 
 
 def run_one(text: str, bench: str, *, epochs: int, seed: int, work_dir: Path, nll_samples: int,
-            nll_agents: int, samplings: list[str]) -> list[pd.DataFrame]:
-    """Train candidate ``text`` on ``bench`` (or reuse its checkpoint) and score it on the
-    validation split with each sampling change of ``samplings`` ('' = as trained)."""
+            nll_agents: int, samplings: list[str], time_base: str) -> list[pd.DataFrame]:
+    """Train candidate ``text`` on ``bench`` at ``time_base`` (or reuse its checkpoint) and score
+    it on the validation split with each sampling change of ``samplings`` ('' = as trained)."""
     import torch
 
     from crowdkit.prediction.socialways import SocialWaysConfig
@@ -114,10 +120,12 @@ def run_one(text: str, bench: str, *, epochs: int, seed: int, work_dir: Path, nl
     torch.set_num_threads(1)
     fields, augment = candidate(text)
     out = work_dir / text.replace("/", "_") / bench.replace("/", "_")
+    if time_base != "published":
+        out = out.with_name(f"{out.name}-{time_base}")
     cached = [out / f"val_results{'_' + s if s else ''}.csv" for s in samplings]
     if all(c.is_file() for c in cached):
         return [pd.read_csv(c) for c in cached]
-    b = load_benchmark(bench)
+    b = load_benchmark(bench, time_base)
     t0 = time.perf_counter()
     res = train(SocialWaysConfig(**fields), b, epochs=epochs, seed=seed, checkpoint_dir=out
                 / "checkpoints", progress=False, augment_windows=augment,
@@ -288,6 +296,9 @@ def main(argv: list[str] | None = None) -> None:
     fold_kind.add_argument("--test-like", action="store_true",
                            help="train and score on each benchmark's folds like its test "
                            "(crowdkit.prediction.folds_like_test)")
+    ap.add_argument("--time", choices=("published", "matched"), default="published",
+                    help="time base of the benchmarks and folds (crowdkit.prediction."
+                    "build_benchmark); --weights: each checkpoint's own")
     ap.add_argument("--sampling", action="append", default=[],
                     help="field=value,... sampling change also scored on each trained candidate")
     ap.add_argument("--work-dir", type=Path, default=ROOT / "outputs" / "tune_socialways")
@@ -298,6 +309,10 @@ def main(argv: list[str] | None = None) -> None:
     from pipelines.tracking import git_revision
 
     revision = git_revision(ROOT)  # at the start: the code that made the numbers
+    if args.time != "published" and (args.frontier or args.speed_profile
+                                      or args.weights is not None):
+        raise SystemExit("--time applies to trained candidates; --weights scores each checkpoint "
+                         "at its own time base")
 
     if args.speed_profile:
         table = speed_profile()
@@ -335,7 +350,8 @@ def main(argv: list[str] | None = None) -> None:
         samplings = ["", *args.sampling]
         trained = Parallel(n_jobs=args.jobs)(delayed(run_one)(c, b, epochs=args.epochs,
                                                               work_dir=args.work_dir,
-                                                              samplings=samplings, **nll)
+                                                              samplings=samplings,
+                                                              time_base=args.time, **nll)
                                              for c in args.candidates for b in benches)
         jobs = [(f"{c} {s}".strip(), b) for c in args.candidates for b in benches
                 for s in samplings]
@@ -348,6 +364,8 @@ def main(argv: list[str] | None = None) -> None:
     trained = "" if args.weights is not None else f"{args.epochs} epochs, "
     where = ("Folds like each benchmark's test" if args.test_like else "Unseen-place folds"
              if args.unseen_place else "Validation splits")
+    if args.weights is None and args.time != "published":
+        where += f" at the {args.time} time base"
     lines = [f"{where}, {trained}seed {args.seed}, KDE-NLL from {args.nll_samples} "
              f"samples on {args.nll_agents} agents; written by `python "
              f"benchmarks/tune_socialways.py {' '.join(shown_argv(argv))}` (revision "

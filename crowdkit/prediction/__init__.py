@@ -25,6 +25,7 @@ from crowdkit.prediction.windows import (
     build_windows,
     concat_windows,
     folds_like_test,
+    matched_folds,
     neighbour_index,
     observed_states,
     temporal_split,
@@ -39,6 +40,6 @@ __all__ = [
     "BENCHMARKS", "PLACES", "SEQUENCES", "Benchmark", "WindowSet", "WindowSpec", "batch_indices",
     "build_benchmark",
     "build_temporal_benchmark", "build_windows", "concat_windows", "neighbour_index",
-    "observed_states", "temporal_split", "folds_like_test", "unseen_place_folds",
+    "observed_states", "temporal_split", "folds_like_test", "matched_folds", "unseen_place_folds",
     "unseen_recording_folds", "windows_from_arrays",
 ]

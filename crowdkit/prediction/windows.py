@@ -492,6 +492,29 @@ def folds_like_test(b: Benchmark) -> list[Benchmark]:
     return unseen_recording_folds(b) if seen else unseen_place_folds(b)
 
 
+def matched_folds(make_folds, name: str, *, data_dir: str | Path, spec: WindowSpec = WindowSpec(),
+                  eth_obsmat: str | Path | None = None) -> list[Benchmark]:
+    """``make_folds`` (e.g. ``folds_like_test``) of benchmark ``name`` at the matched time base,
+    as ``build_benchmark(time="matched")`` trains and validates: each fold of the published
+    split trains on the matched training split without its held-out sequences and validates on
+    all their windows at the test file's sampling interval (of a sequence sampled otherwise, its
+    resampled windows only: hotel's fold without eth validates on biwi_eth from the obsmat)."""
+    published = build_benchmark(name, data_dir=data_dir, spec=spec)
+    matched = build_benchmark(name, data_dir=data_dir, spec=spec, time="matched",
+                              eth_obsmat=eth_obsmat)
+    resampled = np.arange(len(matched.train)) >= len(published.train)  # after the published
+    at_rate = resampled | ~np.isin(matched.train.scene, np.unique(matched.train.scene[resampled]))
+    folds = []
+    for f in make_folds(published):
+        held = np.unique(f.val.scene)
+        out = np.isin(matched.train.scene, held)
+        folds.append(Benchmark(name=f.name, train=matched.train.subset(~out), test=f.test,
+                               val=concat_windows([matched.train.subset(out & at_rate),
+                                                   matched.val.subset(np.isin(matched.val.scene,
+                                                                              held))])))
+    return folds
+
+
 def temporal_split(ws: WindowSet, *, train_fraction: float = 0.8) -> tuple[WindowSet, WindowSet]:
     """The first ``train_fraction`` of the windows (in time order) and the rest."""
     if not 0.0 < train_fraction < 1.0:

@@ -15,6 +15,7 @@ from crowdkit.prediction.windows import (
     build_windows,
     concat_windows,
     folds_like_test,
+    matched_folds,
     neighbour_index,
     observed_states,
     stretch,
@@ -137,6 +138,25 @@ def test_matched_time_trains_at_the_test_files_interval():
         eth(hotel["physical"].train))
     np.testing.assert_array_equal(eth(hotel["matched"].val).obs, eth(hotel["physical"].val).obs)
     np.testing.assert_array_equal(hotel["matched"].test.obs, hotel["published"].test.obs)
+
+
+def test_matched_folds_validate_at_the_test_files_interval():
+    """matched_folds: hotel's fold without eth validates on biwi_eth from seq_eth's obsmat only
+    (hotel's test interval, 0.4 s), never on biwi_eth.txt's 0.667 s windows, and trains on none
+    of eth; the fold without univ trains on both biwi_eth versions and validates on exactly the
+    published fold's windows."""
+    folds = {f.name: f for f in matched_folds(folds_like_test, "hotel", data_dir=DATA)}
+    published = {f.name: f for f in folds_like_test(build_benchmark("hotel", data_dir=DATA))}
+    assert list(folds) == list(published)
+    physical = build_benchmark("hotel", data_dir=DATA, time="physical")
+    eth = lambda ws: ws.subset(ws.scene == "biwi_eth")  # noqa: E731
+    no_eth = folds["hotel/-eth"]
+    assert "biwi_eth" not in set(no_eth.train.scene)
+    np.testing.assert_array_equal(
+        no_eth.val.obs, concat_windows([eth(physical.train), eth(physical.val)]).obs)
+    no_univ, pub = folds["hotel/-univ"], published["hotel/-univ"]
+    np.testing.assert_array_equal(no_univ.val.obs, pub.val.obs)
+    assert len(eth(no_univ.train)) == len(eth(pub.train)) + len(eth(physical.train))
 
 
 def test_neighbour_index_variable_counts():
