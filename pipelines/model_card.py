@@ -177,8 +177,9 @@ def card(models_dir: Path, results: dict[str, pd.DataFrame] | None,
         f"`{sampling.get('anchor_select', 'quantile')}`, `slow_anchor_mix` "
         f"{sampling.get('slow_anchor_mix')}, `anchor_mix` and `slow_residual` per benchmark in "
         "the table below (as `anchor_neighbours`, the neighbours the anchor head reads), chosen "
-        "on folds like its test (docs/socialways_folds.md; eth's `anchor_mix` on its folds at "
-        "the test file's interval, docs/prediction.md; the "
+        "on folds like its test at the weights' time base (docs/socialways_folds_matched.md; "
+        "eth's `anchor_neighbours` and `slow_residual` in docs/socialways_folds.md, its "
+        "`anchor_mix` on its folds at the test file's interval, docs/prediction.md; the "
         "checkpoints' values, changed only by the pretrained experiment's "
         "`prediction.model_overrides`);",
         "- the training time is the stage's own (epochs and validation), one torch thread per "

@@ -30,10 +30,11 @@ recipes:
       frame: heading
       residual: true
     augment: true         # each training window turned by U(0, 2 pi) and mirrored with probability 1/2
-    by_benchmark:         # chosen on each benchmark's folds like its test (docs/socialways_folds.md)
-      eth: {anchor_neighbours: 4, anchor_mix: 0.25, slow_residual: false}  # anchor_mix: folds at the test's time base
-      hotel: {anchor_mix: 0.25, slow_residual: false}
-      univ: {anchor_neighbours: 4, anchor_mix: 0.25, slow_residual: false}
+    by_benchmark:         # chosen on each benchmark's folds like its test at the matched time base
+      # (docs/socialways_folds_matched.md); eth: docs/socialways_folds.md, anchor_mix by eth_time_base
+      eth: {anchor_neighbours: 4, anchor_mix: 0.25, slow_residual: false}
+      hotel: {anchor_neighbours: 4, anchor_mix: 0.5, slow_residual: false}
+      univ: {anchor_neighbours: 4, anchor_mix: 0.0, slow_residual: false}
       zara1: {anchor_neighbours: 4, anchor_mix: 0.5, slow_residual: false}
       zara2: {anchor_neighbours: 4, anchor_mix: 0.25, slow_residual: false}
   variety:                # the previous default: GAN + info terms + variety loss (best of K = 8 per agent)

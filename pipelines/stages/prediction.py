@@ -87,7 +87,7 @@ def build(cfg: DictConfig) -> list[Stage]:
         raise ConfigError(f"unknown recipe {p['recipe']!r}; known: {sorted(p['recipes'])}",
                           key="prediction.recipe")
     recipe = dict(p["recipes"][p["recipe"]])
-    # sampling chosen per benchmark (docs/socialways_folds.md), merged into the recipe
+    # the fields chosen per benchmark (conf/prediction by_benchmark), merged into the recipe
     per_benchmark = (recipe.pop("by_benchmark", None) or {}).get(p["benchmark"]) or {}
     recipe["model"] = {**(recipe.get("model") or {}), **per_benchmark}
     train_params = {"model": p["model"], "recipe": recipe, "recipe_name": p["recipe"],

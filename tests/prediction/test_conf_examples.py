@@ -84,31 +84,43 @@ def test_pretrained_weights_take_the_sampling_overrides(compose, tmp_path):
         run("{encoder_size:64}")
 
 
-def test_the_per_benchmark_sampling_is_the_choice_of_the_folds_like_the_test(compose):
-    """conf's ``by_benchmark`` (the candidate's ``anchor_neighbours`` and the sampling) is what
-    docs/socialways_folds.md (written by benchmarks/tune_socialways.py --test-like) chose for each
-    benchmark, but eth's ``anchor_mix`` and the time base: those chosen on eth's folds at the test
-    file's interval (docs/prediction.md, by benchmarks/eth_time_base.py): typed values drift."""
+def fold_choices(doc: str) -> dict[str, dict]:
+    """The last table of ``docs/<doc>`` (benchmarks/tune_socialways.py --test-like): per benchmark,
+    the fields of the lowest candidate ("<recipe>[:field=value,...] [field=value,...]": the
+    candidate trained, its sampling)."""
     import json
-    import re
 
-    from crowdkit.prediction import BENCHMARKS
-    from pipelines.stages import prediction as P
-
-    text = (PROJECT_ROOT / "docs" / "socialways_folds.md").read_text()
-    table = text[text.rindex("| benchmark | folds |"):]
+    text = (PROJECT_ROOT / "docs" / doc).read_text()
     chosen = {}
-    for line in table.splitlines()[2:]:
+    for line in text[text.rindex("| benchmark | folds |"):].splitlines()[2:]:
         if not line.startswith("|"):
             break
         cells = [c.strip() for c in line.strip("|").split("|")]
-        # "<recipe>[:field=value,...] [field=value,...]": the candidate trained, its sampling
         candidate, _, sampling = cells[-1].partition(" ")
         recipe, _, trained = candidate.partition(":")
         assert recipe == "anchors", cells[0]
         chosen[cells[0]] = {k: json.loads(v) for k, _, v in
                             (item.partition("=") for item in
                              filter(None, f"{trained},{sampling}".split(",")))}
+    return chosen
+
+
+def test_the_per_benchmark_sampling_is_the_choice_of_the_folds_like_the_test(compose):
+    """conf's ``by_benchmark`` (the candidate's ``anchor_neighbours`` and the sampling) is what
+    the folds like each benchmark's test chose (benchmarks/tune_socialways.py --test-like): at the
+    matched time base (docs/socialways_folds_matched.md) for hotel, univ, zara1 and zara2; for
+    eth the published one's (docs/socialways_folds.md) but its ``anchor_mix`` and the time base,
+    chosen on eth's folds at the test file's interval (docs/prediction.md, by
+    benchmarks/eth_time_base.py): typed values drift."""
+    import re
+
+    from crowdkit.prediction import BENCHMARKS
+    from pipelines.stages import prediction as P
+
+    chosen = fold_choices("socialways_folds.md")
+    matched = fold_choices("socialways_folds_matched.md")
+    assert set(matched) == set(BENCHMARKS) - {"eth"}
+    chosen.update(matched)
     assert set(chosen) == set(BENCHMARKS)
     doc = (PROJECT_ROOT / "docs" / "prediction.md").read_text()
     section = doc[doc.index("<!-- eth_time_base: begin -->"):
