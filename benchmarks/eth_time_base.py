@@ -66,23 +66,21 @@ def shipped_recipe():
 
 
 def fold_sets(place: str):
-    """({variant: training windows}, validation windows) of eth's fold without ``place``, from
-    eth's published and matched splits (``build_benchmark``): the training split of the other
-    places as published, stretched by biwi_eth's 25/15 (matched's windows after the published
-    ones), or both; validation: all of ``place``'s stretched windows (train and val files)."""
-    from crowdkit.prediction.windows import PLACES, concat_windows
+    """({variant: training windows}, validation windows) of eth's fold without ``place``: the
+    training split of the other places as published (``unseen_place_folds``), stretched by
+    biwi_eth's 25/15, or both (``crowdkit.prediction.matched_folds``, the published windows
+    first); validation: the matched fold's, all of ``place``'s windows stretched."""
+    from crowdkit.prediction import concat_windows, matched_folds, unseen_place_folds
 
-    published_split = build_benchmark("eth", data_dir=DATA)
-    matched = build_benchmark("eth", data_dir=DATA, time="matched")
-    n = len(published_split.train)
-    stretched = matched.train.subset(np.arange(len(matched.train)) >= n)
-    held = PLACES[place]
-    without = lambda ws: concat_windows([ws.subset(~np.isin(ws.scene, held))])  # noqa: E731
-    published, stretched_train = without(published_split.train), without(stretched)
-    val = concat_windows([ws.subset(ws.scene == s) for s in held
-                          for ws in (stretched, matched.val)])
-    return {"published": published, "stretched": stretched_train,
-            "matched": concat_windows([published, stretched_train])}, val
+    name = f"eth/-{place}"
+    published = next(f for f in unseen_place_folds(build_benchmark("eth", data_dir=DATA))
+                     if f.name == name).train
+    matched = next(f for f in matched_folds(unseen_place_folds, "eth", data_dir=DATA)
+                   if f.name == name)
+    stretched = matched.train.subset(np.arange(len(matched.train)) >= len(published))
+    numbered = lambda ws: concat_windows([ws])  # noqa: E731  (windows numbered from 0)
+    return ({"published": numbered(published), "stretched": numbered(stretched),
+             "matched": numbered(matched.train)}, matched.val)
 
 
 def score_fold(variant: str, place: str, work_dir: Path) -> pd.DataFrame:
